@@ -85,8 +85,8 @@ def render(
     return Result(image=image, aovs=aovs, report=report)
 
 
-def load_usd(path):
-    """Load a USD file: returns (Scene, warnings)."""
+def load_usd(path, frame=None):
+    """Load a USD file: returns (Scene, warnings); ``frame`` = the time code to read (default: start)."""
     from .usd import load_usd as _load
 
-    return _load(path)
+    return _load(path, frame)

@@ -88,6 +88,8 @@ def _parser() -> argparse.ArgumentParser:
     budget.add_argument("--time", type=_positive(float), metavar="SECONDS", help="time budget in seconds")
     r.add_argument("--size", metavar="WxH", help="image size (default: the file's resolution, else 256x256)")
     r.add_argument("--seed", type=_non_negative(int), default=0, help="random seed (default 0)")
+    r.add_argument("--frame", type=float, metavar="T",
+                    help="USD time code to read time samples at (default: the stage's start time code)")
     r.add_argument("--threads", type=_non_negative(int), default=0, help="worker threads (0 = all cores)")
     r.add_argument("-o", "--output", metavar="OUT.exr", help="EXR output (image + AOVs)")
     r.add_argument("--png", metavar="OUT.png", help="PNG output (tone-mapped sRGB)")
@@ -119,6 +121,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--steps", type=_positive(int), default=5, help="budgets with --time: T/2^(steps-1) ... T (default 5)")
     c.add_argument("--size", metavar="WxH", help="image size (default: the reference's, else the file's, else 256x256)")
     c.add_argument("--seed", type=_non_negative(int), default=0, help="random seed of every compared render (default 0)")
+    c.add_argument("--frame", type=float, metavar="T",
+                    help="USD time code to read time samples at (default: the stage's start time code)")
     c.add_argument("--threads", type=_non_negative(int), default=0, help="worker threads (0 = all cores)")
     c.add_argument("--plot", metavar="OUT.png", help="error against time, log-log (needs matplotlib)")
     c.add_argument("--json", metavar="OUT.json", help="every measured point as JSON")
@@ -128,6 +132,8 @@ def _parser() -> argparse.ArgumentParser:
 
     i = sub.add_parser("info", help="count what a USD scene contains", description="Load a scene, print counts.")
     i.add_argument("scene")
+    i.add_argument("--frame", type=float, metavar="T",
+                    help="USD time code to read time samples at (default: the stage's start time code)")
     i.add_argument("--json", action="store_true", help="print JSON")
     i.set_defaults(func=cmd_info)
 
@@ -264,12 +270,12 @@ def _find_method(penumbra, method_id: str) -> dict:
 # -- commands -----------------------------------------------------------------
 
 
-def _load(path: str):
+def _load(path: str, frame=None):
     """Read + build the scene; prints warnings; returns (scene, SceneData, seconds)."""
     from .usd import read_usd
 
     t0 = time.perf_counter()
-    data = read_usd(path)
+    data = read_usd(path, frame)
     scene = data.build()
     seconds = time.perf_counter() - t0
     for w in data.warnings:
@@ -296,7 +302,7 @@ def cmd_render(args) -> int:
     for p in outputs:
         os.makedirs(os.path.dirname(os.path.abspath(p)), exist_ok=True)
 
-    scene, data, load_seconds = _load(args.scene)
+    scene, data, load_seconds = _load(args.scene, args.frame)
     if size is None:
         size = check_size(*data.resolution) if data.resolution else DEFAULT_SIZE
     if ref is not None and tuple(ref.shape[:2]) != (size[1], size[0]):
@@ -469,7 +475,7 @@ def cmd_compare(args) -> int:
         if p:
             os.makedirs(os.path.dirname(os.path.abspath(p)), exist_ok=True)
 
-    scene, data, load_seconds = _load(args.scene)
+    scene, data, load_seconds = _load(args.scene, args.frame)
     if size is None:
         size = check_size(*data.resolution) if data.resolution else DEFAULT_SIZE
     reference_info = {"path": args.reference}
@@ -509,7 +515,7 @@ def cmd_info(args) -> int:
     _engine()
     if not os.path.exists(args.scene):
         raise UsageError(f"scene not found: {args.scene}")
-    scene, data, seconds = _load(args.scene)
+    scene, data, seconds = _load(args.scene, args.frame)
     info = {
         "meshes": len(data.meshes),
         "triangles": int(sum(len(m.indices) for m in data.meshes)),

@@ -26,8 +26,13 @@ resolution. Light units: L = intensity · 2^exposure · color, divided by the
 world-space area when ``normalize``; so a normalized SphereLight of intensity
 P/π emits P watts whatever its radius (what Blender writes for a P W point
 light). Textures are decoded by :mod:`penumbra.textures` and stored in
-``SceneData.textures`` (ids = list index). Anything else that would render
-(other gprims, other lights, instancing, …) yields one warning naming the prim,
+``SceneData.textures`` (ids = list index). Instancing stays instancing:
+an instanceable prim's prototype and each PointInstancer prototype are read
+once and shared (one ``MeshData``, one ``InstanceData`` per placement; the
+point instancer's ``invisibleIds`` / ``inactiveIds`` mask is honoured).
+Time-sampled values are read at ``frame`` (default: ``startTimeCode``).
+Anything else that would render
+(other gprims, other lights, …) yields one warning naming the prim,
 never silence. Bad input raises ``FileNotFoundError`` / ``ValueError`` naming the
 file or prim; a missing or corrupt texture file is a warning naming it.
 """
@@ -51,14 +56,17 @@ DEFAULT_MATERIAL = ("default", {"type": "diffuse", "base_color": [0.8, 0.8, 0.8]
 _SUPPORTED_LIGHTS = LIGHT_TYPES
 
 
-def load_usd(path):
+def load_usd(path, frame: Optional[float] = None):
     """Load a USD file into a ``penumbra.Scene``: returns ``(scene, warnings)``."""
-    d = read_usd(path)
+    d = read_usd(path, frame)
     return d.build(), d.warnings
 
 
-def read_usd(path) -> SceneData:
-    """Read the USD file at ``path`` into a :class:`SceneData` (see module doc)."""
+def read_usd(path, frame: Optional[float] = None) -> SceneData:
+    """Read the USD file at ``path`` into a :class:`SceneData` (see module doc).
+
+    ``frame``: the time code whose time samples are read (default: the stage's
+    ``startTimeCode`` when it has a time code range, else the default values)."""
     from pxr import Usd
 
     path = os.fspath(path)
@@ -70,7 +78,9 @@ def read_usd(path) -> SceneData:
         raise ValueError(f"cannot open USD file {path}: {_first_line(e)}") from None
     if stage is None:
         raise ValueError(f"cannot open USD file {path}: not a USD stage")
-    return _Reader(stage).read()
+    if frame is not None and not math.isfinite(float(frame)):
+        raise ValueError(f"{path}: frame must be a finite number, got {frame!r}")
+    return _Reader(stage, frame).read()
 
 
 def _first_line(e: Exception) -> str:
@@ -101,7 +111,7 @@ def _world_matrix(stage, warnings) -> np.ndarray:
 class _Reader:
     """One pass over a stage; collects into ``self.data``."""
 
-    def __init__(self, stage):
+    def __init__(self, stage, frame: Optional[float] = None):
         from pxr import Usd, UsdGeom
 
         self.stage = stage
@@ -109,11 +119,12 @@ class _Reader:
         self.warn = self.data.warnings.append
         self.mpu = float(UsdGeom.GetStageMetersPerUnit(stage))
         self.world = _world_matrix(stage, self.data.warnings)
-        self.time = (
-            Usd.TimeCode(stage.GetStartTimeCode())
-            if stage.HasAuthoredTimeCodeRange()
-            else Usd.TimeCode.Default()
-        )
+        if frame is not None:
+            self.time = Usd.TimeCode(float(frame))
+        elif stage.HasAuthoredTimeCodeRange():
+            self.time = Usd.TimeCode(stage.GetStartTimeCode())
+        else:
+            self.time = Usd.TimeCode.Default()
         self.xforms = UsdGeom.XformCache(self.time)
         self.material_index: dict[str, int] = {}
         self.material_uv: dict[int, tuple[str, str]] = {}  # material -> (primvar, texture node) of its texture
@@ -121,46 +132,188 @@ class _Reader:
         self.texture_index: dict = {}
         self.cameras = []
         self.lights = LightConverter(self)
+        # instancing: prototype key -> [(mesh index, prototype-root -> mesh matrix, relative path)]
+        self.prototypes: dict = {}
 
     def read(self) -> SceneData:
-        from pxr import Usd, UsdGeom, UsdLux
+        from pxr import Usd
 
         it = iter(Usd.PrimRange(self.stage.GetPseudoRoot()))
         for prim in it:
             if prim.IsPseudoRoot():
                 continue
-            if prim.IsA(UsdGeom.Imageable):
-                img = UsdGeom.Imageable(prim)
-                if img.ComputePurpose() in (UsdGeom.Tokens.guide, UsdGeom.Tokens.proxy):
-                    it.PruneChildren()
-                    continue
-                if img.ComputeVisibility(self.time) == UsdGeom.Tokens.invisible:
-                    it.PruneChildren()
-                    continue
+            if self.hidden(prim):
+                it.PruneChildren()
+                continue
             path = str(prim.GetPath())
             if prim.IsInstance():
-                self.warn(f"{path}: instanceable prims are not supported yet; its content is skipped")
+                self.instanceable(prim)
                 it.PruneChildren()
-            elif prim.IsA(UsdGeom.PointInstancer):
-                self.warn(f"{path}: PointInstancer is not supported yet; skipped")
+            elif self.is_point_instancer(prim):
+                self.point_instancer(prim)
                 it.PruneChildren()
-            elif prim.IsA(UsdGeom.Mesh):
-                self.mesh(prim)
-            elif prim.IsA(UsdGeom.Camera):
+            elif self.is_mesh(prim):
+                k = self.mesh(prim)
+                if k is not None:
+                    self.data.instances.append(InstanceData(k, self.world_of(prim), path))
+            elif self.is_camera(prim):
                 self.cameras.append(prim)
-            elif prim.HasAPI(UsdLux.LightAPI) or prim.IsA(UsdLux.BoundableLightBase) or prim.IsA(
-                UsdLux.NonboundableLightBase
-            ):
+            elif self.is_light(prim):
                 if prim.GetTypeName() in _SUPPORTED_LIGHTS:
                     self.lights.convert(prim)
                 else:
                     self.warn(f"{path}: {prim.GetTypeName() or 'light'} lights are not supported yet; skipped")
-            elif prim.IsA(UsdGeom.Gprim):
+            elif self.is_gprim(prim):
                 self.warn(f"{path}: {prim.GetTypeName()} prims are not supported yet (only Mesh); skipped")
         self.camera_and_resolution()
         self.drop_unused_materials()
         self.lights = None  # break the reader <-> converter cycle: the stage (and its layer) must go now
         return self.data
+
+    # -- prim kinds -----------------------------------------------------------
+
+    def hidden(self, prim) -> bool:
+        """Guides, proxies and invisible prims are not rendered (their subtree neither)."""
+        from pxr import UsdGeom
+
+        if not prim.IsA(UsdGeom.Imageable):
+            return False
+        img = UsdGeom.Imageable(prim)
+        if img.ComputePurpose() in (UsdGeom.Tokens.guide, UsdGeom.Tokens.proxy):
+            return True
+        return img.ComputeVisibility(self.time) == UsdGeom.Tokens.invisible
+
+    @staticmethod
+    def is_point_instancer(prim) -> bool:
+        from pxr import UsdGeom
+
+        return prim.IsA(UsdGeom.PointInstancer)
+
+    @staticmethod
+    def is_mesh(prim) -> bool:
+        from pxr import UsdGeom
+
+        return prim.IsA(UsdGeom.Mesh)
+
+    @staticmethod
+    def is_camera(prim) -> bool:
+        from pxr import UsdGeom
+
+        return prim.IsA(UsdGeom.Camera)
+
+    @staticmethod
+    def is_light(prim) -> bool:
+        from pxr import UsdLux
+
+        return bool(prim.HasAPI(UsdLux.LightAPI) or prim.IsA(UsdLux.BoundableLightBase)
+                    or prim.IsA(UsdLux.NonboundableLightBase))
+
+    @staticmethod
+    def is_gprim(prim) -> bool:
+        from pxr import UsdGeom
+
+        return prim.IsA(UsdGeom.Gprim)
+
+    # -- instancing -------------------------------------------------------------
+
+    def instanceable(self, prim):
+        """An instanceable prim: its prototype's meshes are read once (per bound material of the
+        instance, which its content inherits) and shared by every instance, each with its own
+        transform — the engine's two-level BVH keeps one copy of the triangles."""
+        from pxr import UsdShade
+
+        proto = prim.GetPrototype()
+        mat, _ = UsdShade.MaterialBindingAPI(prim).ComputeBoundMaterial(UsdShade.Tokens.full)
+        key = ("instance", str(proto.GetPath()), str(mat.GetPath()) if mat else "")
+        if key not in self.prototypes:
+            self.prototypes[key] = self.subtree(prim, include_root=False)
+        self.place(self.prototypes[key], self.world_of(prim), str(prim.GetPath()))
+
+    def point_instancer(self, prim):
+        """A PointInstancer: every prototype subtree is read once; each visible, active instance
+        places it with the instancer's world matrix times the instance transform (which includes
+        the prototype root's own transform, as UsdGeom specifies)."""
+        from pxr import UsdGeom
+
+        path = str(prim.GetPath())
+        pi = UsdGeom.PointInstancer(prim)
+        targets = pi.GetPrototypesRel().GetTargets()
+        protos = [self.stage.GetPrimAtPath(t) for t in targets]
+        indices = _arr(pi.GetProtoIndicesAttr().Get(self.time), np.int64)
+        if len(indices) == 0:
+            self.warn(f"{path}: PointInstancer has no protoIndices; nothing instanced")
+            return
+        if not protos:
+            self.warn(f"{path}: PointInstancer has no prototypes; skipped")
+            return
+        bad = (indices < 0) | (indices >= len(protos))
+        if bad.any():
+            raise ValueError(
+                f"{path}: protoIndices out of range [0, {len(protos)}) "
+                f"({int(bad.sum())} of {len(indices)} instances)"
+            )
+        xf = pi.ComputeInstanceTransformsAtTime(
+            self.time, self.time, UsdGeom.PointInstancer.IncludeProtoXform, UsdGeom.PointInstancer.IgnoreMask
+        )
+        if xf is None or len(xf) != len(indices):
+            raise ValueError(f"{path}: cannot compute the instance transforms (positions, orientations and "
+                             f"scales must have one entry per protoIndices entry)")
+        xf = np.transpose(np.array(xf, dtype=np.float64).reshape(-1, 4, 4), (0, 2, 1))
+        if not np.isfinite(xf).all():
+            raise ValueError(f"{path}: instance transforms contain NaN or Inf")
+        mask = pi.ComputeMaskAtTime(self.time)
+        keep = np.asarray(mask, dtype=bool) if mask is not None and len(mask) else np.ones(len(indices), bool)
+        parts = []
+        for k, proto in enumerate(protos):
+            if not proto or not proto.IsValid():
+                self.warn(f"{path}: prototype {targets[k]} does not exist; its instances are skipped")
+                parts.append([])
+                continue
+            key = ("point", str(proto.GetPath()))
+            if key not in self.prototypes:
+                self.prototypes[key] = self.subtree(proto, include_root=True)
+            parts.append(self.prototypes[key])
+        # parts are in the prototype root's local frame; xf[i] already holds the root's own
+        # transform as its most local component
+        world = self.world_of(prim)
+        for i in np.flatnonzero(keep):
+            k = int(indices[i])
+            if parts[k]:
+                self.place(parts[k], world @ xf[i], f"{path}[{i}]")
+
+    def subtree(self, root, include_root: bool):
+        """The meshes below ``root`` (instance proxies included), each with its matrix relative to
+        ``root``'s world frame: ``[(mesh index, matrix, relative path)]``."""
+        from pxr import Usd
+
+        inv_root = np.linalg.inv(self.world_of(root))
+        root_path = str(root.GetPath())
+        out = []
+        it = iter(Usd.PrimRange(root, Usd.TraverseInstanceProxies()))
+        for prim in it:
+            if prim == root and not include_root:
+                continue
+            if prim != root and self.hidden(prim):
+                it.PruneChildren()
+                continue
+            rel = str(prim.GetPath())[len(root_path):]
+            if self.is_point_instancer(prim):
+                self.warn(f"{prim.GetPath()}: a PointInstancer inside a prototype is not supported; skipped")
+                it.PruneChildren()
+            elif self.is_mesh(prim):
+                k = self.mesh(prim)
+                if k is not None:
+                    out.append((k, inv_root @ self.world_of(prim), rel))
+            elif self.is_light(prim) or self.is_camera(prim):
+                self.warn(f"{prim.GetPath()}: lights and cameras inside instance prototypes are not "
+                          f"supported; skipped")
+            elif self.is_gprim(prim):
+                self.warn(f"{prim.GetPath()}: {prim.GetTypeName()} prims are not supported yet (only Mesh); skipped")
+        return out
+
+    def place(self, parts, matrix: np.ndarray, name: str):
+        for k, rel, rel_path in parts:
+            self.data.instances.append(InstanceData(k, matrix @ rel, name + rel_path))
 
     def drop_unused_materials(self):
         """Keep only materials some face uses (a one-sided original replaced by its two-sided copy goes)."""
@@ -226,7 +379,7 @@ class _Reader:
                 material_ids=material_ids,
             )
         )
-        self.data.instances.append(InstanceData(len(self.data.meshes) - 1, self.world_of(prim), path))
+        return len(self.data.meshes) - 1
 
     def primvar_normals(self, mesh, path, topo):
         from pxr import UsdGeom

@@ -834,10 +834,10 @@ def Sphere "guide"
 {
     uniform token purpose = "guide"
 }"""))
-    for prim in ("/box", "/tube", "/portal", "/scatter", "/copy"):
+    for prim in ("/box", "/tube", "/portal", "/scatter"):
         assert sum(w.startswith(prim + ":") for w in d.warnings) == 1, (prim, d.warnings)
-    assert not any("/hidden" in w or "/guide" in w or "/scatter/proto" in w for w in d.warnings)
-    assert [m.name for m in d.meshes] == ["/proto/m"]  # the instance's copy is skipped (warned)
+    assert not any("/hidden" in w or "/guide" in w or "/scatter/proto" in w or "/copy" in w for w in d.warnings)
+    assert [m.name for m in d.meshes] == ["/proto/m", "/copy/m"]  # the instance reads its prototype
     assert "stage has no camera" in d.warnings
 
 
