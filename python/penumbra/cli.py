@@ -110,8 +110,12 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("scene", help="USD file")
     c.add_argument("--methods", required=True, metavar="M1,M2,...", help="method ids, comma-separated")
     c.add_argument("--reference", metavar="REF.exr", help="reference image (same size as the renders)")
-    c.add_argument("--reference-method", metavar="METHOD", help="render the reference first with this method")
+    c.add_argument("--reference-method", metavar="METHOD",
+                   help="without --reference: render the reference first with this unbiased method (default pt)")
     c.add_argument("--reference-spp", type=_positive(int), metavar="N", help="samples per pixel of that reference")
+    c.add_argument("--reference-time", type=_positive(float), metavar="SECONDS",
+                   help="time budget of that reference when --reference-spp is not given "
+                        "(default: 16 x the largest budget)")
     c.add_argument("--reference-seed", type=_non_negative(int), metavar="N",
                    help="seed of that reference (default: --seed + 1, independent of the compared renders)")
     c.add_argument("--save-reference", metavar="OUT.exr", help="write the rendered reference here")
@@ -126,6 +130,9 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--threads", type=_non_negative(int), default=0, help="worker threads (0 = all cores)")
     c.add_argument("--plot", metavar="OUT.png", help="error against time, log-log (needs matplotlib)")
     c.add_argument("--json", metavar="OUT.json", help="every measured point as JSON")
+    c.add_argument("-o", "--output-dir", metavar="DIR",
+                   help="write DIR/table.md, DIR/points.csv, DIR/compare.json, DIR/plot.png "
+                        "(and DIR/reference.exr when the reference is rendered here)")
     c.add_argument("--set", action="append", default=[], metavar="[METHOD.]KEY=VALUE",
                    help="method parameter; without METHOD. it applies to every listed method that has KEY")
     c.set_defaults(func=cmd_compare)
@@ -455,9 +462,20 @@ def cmd_compare(args) -> int:
         except ImportError as e:
             raise UsageError(str(e)) from None
     ref = None
+    if args.output_dir:
+        os.makedirs(args.output_dir, exist_ok=True)
+        args.json = args.json or os.path.join(args.output_dir, "compare.json")
+        args.plot = args.plot or os.path.join(args.output_dir, "plot.png")
+        args.save_reference = args.save_reference or (
+            None if args.reference else os.path.join(args.output_dir, "reference.exr"))
+        try:
+            cmp.require_matplotlib()
+        except ImportError as e:
+            raise UsageError(f"-o DIR writes a plot: {e}") from None
     if args.reference:
-        if args.reference_method or args.reference_spp or args.save_reference:
-            raise UsageError("give either --reference or --reference-method/--reference-spp "
+        if args.reference_method or args.reference_spp or args.reference_time or (
+                args.save_reference and not args.output_dir):
+            raise UsageError("give either --reference or --reference-method/--reference-spp/--reference-time "
                              "[--save-reference], not both")
         if not os.path.exists(args.reference):
             raise UsageError(f"reference not found: {args.reference}")
@@ -466,11 +484,11 @@ def cmd_compare(args) -> int:
         if size is not None and size != ref_size:
             raise UsageError(f"reference {args.reference} is {ref_size[0]}x{ref_size[1]}, --size is {size[0]}x{size[1]}")
         size = ref_size
-    elif not (args.reference_method and args.reference_spp):
-        raise UsageError("--reference REF.exr is required (or render one first with "
-                         "--reference-method pt --reference-spp N)")
     else:
-        ref_method = _find_method(penumbra, args.reference_method)
+        if args.reference_spp and args.reference_time:
+            raise UsageError("give --reference-spp or --reference-time, not both")
+        ref_method = _find_method(penumbra, args.reference_method or "pt")
+        ref_time = None if args.reference_spp else (args.reference_time or 16.0 * max(times))
     for p in (args.plot, args.json, args.save_reference):
         if p:
             os.makedirs(os.path.dirname(os.path.abspath(p)), exist_ok=True)
@@ -481,14 +499,16 @@ def cmd_compare(args) -> int:
     reference_info = {"path": args.reference}
     if ref is None:
         ref_seed = args.seed + 1 if args.reference_seed is None else args.reference_seed
-        print(f"rendering the reference: {args.reference_method}, {args.reference_spp} spp, "
+        amount = f"{args.reference_spp} spp" if args.reference_spp else f"{ref_time:g} s"
+        why = "" if args.reference_method else "no --reference given: "
+        print(f"{why}rendering the reference: {ref_method['id']}, {amount}, "
               f"{size[0]}x{size[1]}, seed {ref_seed}", file=sys.stderr)
         with _Progress() as progress:
             ref, rep = cmp.render_reference(scene, ref_method["id"], args.reference_spp, size, ref_seed,
-                                            args.threads, on_progress=progress)
+                                            args.threads, on_progress=progress, time=ref_time)
         if rep.get("cancelled"):
             raise KeyboardInterrupt
-        reference_info = {"method": ref_method["id"], "spp": args.reference_spp, "seed": ref_seed,
+        reference_info = {"method": ref_method["id"], "spp": rep.get("spp"), "seed": ref_seed,
                           "seconds": (rep.get("seconds") or {}).get("total"), "path": args.save_reference}
         if args.save_reference:
             penumbra.write_exr(args.save_reference, ref, {})
@@ -508,6 +528,11 @@ def cmd_compare(args) -> int:
             f.write("\n")
     if args.plot:
         cmp.plot(result, args.plot)
+    if args.output_dir:
+        with open(os.path.join(args.output_dir, "table.md"), "w") as f:
+            f.write(cmp.format_table(result) + "\n")
+        cmp.write_csv(result, os.path.join(args.output_dir, "points.csv"))
+        print(f"wrote {args.output_dir}/table.md, points.csv, compare.json, plot.png", file=sys.stderr)
     return 0
 
 

@@ -41,12 +41,15 @@ def budgets(total: float, steps: int = 5) -> list[float]:
     return [total / 2 ** (steps - 1 - k) for k in range(steps)]
 
 
-def render_reference(scene, method: str = "pt", spp: int = 1024, size=(256, 256), seed: int = 1, threads: int = 0,
-                     settings: Optional[dict] = None, on_progress: Optional[Callable] = None):
-    """A long render to compare against: returns ``(image, report)``."""
+def render_reference(scene, method: str = "pt", spp: Optional[int] = 1024, size=(256, 256), seed: int = 1,
+                     threads: int = 0, settings: Optional[dict] = None, on_progress: Optional[Callable] = None,
+                     time: Optional[float] = None):
+    """A long render to compare against (``spp`` samples, or a ``time`` budget): returns ``(image, report)``."""
     import penumbra
 
-    res = penumbra.render(scene, method, spp=spp, size=tuple(size), seed=seed, threads=threads,
+    if time is not None:
+        spp = None
+    res = penumbra.render(scene, method, spp=spp, time=time, size=tuple(size), seed=seed, threads=threads,
                           settings=settings or {}, on_progress=on_progress)
     return res.image, res.report
 
@@ -146,6 +149,22 @@ def table_rows(result: dict) -> list[dict]:
             "slope": convergence_slope(entry["points"]),
         })
     return rows
+
+
+CSV_FIELDS = ["method", "budget", "seconds", "wall_seconds", "spp", "rays", "rays_per_second",
+              "rel_mse", "smape", "mse", "bad_samples"]
+
+
+def write_csv(result: dict, path):
+    """Every measured point, one row per (method, budget)."""
+    import csv
+
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=CSV_FIELDS)
+        w.writeheader()
+        for entry in result["methods"]:
+            for p in entry["points"]:
+                w.writerow({"method": entry["id"], **{k: p.get(k) for k in CSV_FIELDS[1:]}})
 
 
 def convergence_slope(points: list[dict]) -> Optional[float]:

@@ -178,6 +178,27 @@ def test_cli_compare_renders_reference_then_reuses_it(tmp_path):
                          "--size", "8x8"), "16x16", "8x8")
 
 
+@needs_core
+def test_cli_compare_output_dir_without_reference(tmp_path):
+    """No --reference: a pt reference is rendered first (said so), and -o DIR gets table, CSV, JSON, plot."""
+    out = tmp_path / "cmp"
+    proc = run("compare", CORNELL, "--methods", "pt,ao", "--times", "0.02,0.04", "--size", "16x16",
+               "--reference-time", "0.3", "-o", out)
+    assert proc.returncode == 0, proc.stderr
+    assert "no --reference given: rendering the reference: pt, 0.3 s, 16x16, seed 1" in proc.stderr
+    assert {p.name for p in out.iterdir()} == {"table.md", "points.csv", "compare.json", "plot.png", "reference.exr"}
+    table = (out / "table.md").read_text().splitlines()
+    assert table[0].startswith("| method | spp |") and len(table) == 4
+    import csv
+
+    rows = list(csv.DictReader((out / "points.csv").open()))
+    assert [(r["method"], float(r["budget"])) for r in rows] == [("pt", 0.02), ("pt", 0.04), ("ao", 0.02), ("ao", 0.04)]
+    assert all(float(r["rel_mse"]) > 0 and int(r["spp"]) >= 1 for r in rows)
+    result = json.loads((out / "compare.json").read_text())
+    assert result["reference"]["method"] == "pt" and result["reference"]["spp"] >= 1
+    assert (out / "plot.png").read_bytes()[:4] == b"\x89PNG"
+
+
 def _have_matplotlib() -> bool:
     try:
         import matplotlib  # noqa: F401
@@ -188,8 +209,8 @@ def _have_matplotlib() -> bool:
 
 @needs_core
 @pytest.mark.parametrize("args, fragments", [
-    (["--methods", "pt", "--time", "1"], ["--reference REF.exr is required", "--reference-method pt --reference-spp N"]),
-    (["--methods", "pt", "--time", "1", "--reference-method", "pt"], ["--reference REF.exr is required"]),
+    (["--methods", "pt", "--time", "1", "--reference-spp", "4", "--reference-time", "2"], ["not both"]),
+    (["--methods", "pt", "--time", "1", "--reference-method", "mlt"], ["not built", "mlt"]),
     (["--methods", "pt,nope", "--time", "1", "--reference-method", "pt", "--reference-spp", "4"], ["unknown method"]),
     (["--methods", "pt,mlt", "--time", "1", "--reference-method", "pt", "--reference-spp", "4"], ["not built", "mlt"]),
     (["--methods", "pt,pt", "--time", "1", "--reference-method", "pt", "--reference-spp", "4"], ["more than once"]),
