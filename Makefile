@@ -71,8 +71,9 @@ bench: $(VENV)/.built $(VENV)/.bench-deps
 	$(PY) benches/run.py
 	$(PY) benches/methods.py
 
-refs: $(VENV)/.built $(VENV)/.bench-deps
+refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py
+	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python tests/refs/cycles_materials.py 8192
 
 scenes: $(VENV)/.deps
 	$(PY) scenes/generate.py

@@ -99,3 +99,128 @@ def read_png(path) -> np.ndarray:
         return buf.reshape(h, w, c)[::-1].copy()
     finally:
         bpy.data.images.remove(img)
+
+
+# -- the `materials` scene: a 3 x 2 grid of spheres under a constant sky ------------------------
+
+#: (name, kind, settings) row by row, top row first (as the image shows them).
+MATERIALS = [
+    ("diffuse", "diffuse", {"color": (0.8, 0.3, 0.2)}),
+    ("rough_metal", "principled", {"color": (0.9, 0.6, 0.3), "metallic": 1.0, "roughness": 0.3}),
+    ("smooth_metal", "principled", {"color": (0.9, 0.9, 0.9), "metallic": 1.0, "roughness": 0.02}),
+    ("rough_glass", "principled", {"color": (1.0, 1.0, 1.0), "transmission": 1.0, "roughness": 0.2, "ior": 1.45}),
+    ("smooth_glass", "glass", {"color": (1.0, 1.0, 1.0), "ior": 1.5}),
+    ("principled_default", "principled", {}),
+]
+MAT_SIZE = 64  # image is MAT_SIZE x MAT_SIZE
+MAT_VIEW = 3.2  # orthographic scale (metres across)
+MAT_RADIUS = 0.42
+MAT_CENTERS = [(-1.0, 0.5), (0.0, 0.5), (1.0, 0.5), (-1.0, -0.5), (0.0, -0.5), (1.0, -0.5)]  # (x, z)
+
+
+def _material(name, kind, p):
+    mat = bpy.data.materials.new(name)
+    if bpy.app.version < (5, 0, 0):
+        mat.use_nodes = True
+    nt = mat.node_tree
+    out = nt.nodes["Material Output"]
+    if kind == "principled":
+        b = nt.nodes["Principled BSDF"]
+        if "color" in p:
+            b.inputs["Base Color"].default_value = (*p["color"], 1.0)
+        for key, sock in (("metallic", "Metallic"), ("roughness", "Roughness"), ("ior", "IOR"),
+                          ("transmission", "Transmission Weight")):
+            if key in p:
+                b.inputs[sock].default_value = p[key]
+        return mat
+    nt.nodes.remove(nt.nodes["Principled BSDF"])
+    if kind == "diffuse":
+        b = nt.nodes.new("ShaderNodeBsdfDiffuse")
+        b.inputs["Color"].default_value = (*p["color"], 1.0)
+    else:
+        b = nt.nodes.new("ShaderNodeBsdfGlass")
+        b.inputs["Color"].default_value = (*p["color"], 1.0)
+        b.inputs["IOR"].default_value = p["ior"]
+        b.inputs["Roughness"].default_value = 0.0
+    nt.links.new(b.outputs["BSDF"], out.inputs["Surface"])
+    return mat
+
+
+def materials_scene(engine="PENUMBRA", spp=256):
+    """Six spheres (diffuse, rough/smooth metal, rough/smooth glass, Principled defaults) in a
+    3 x 2 grid facing an orthographic camera, a grey floor below them (seen only in their
+    reflections and refractions) and a constant white sky of strength 1 as the only light."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    for (name, kind, p), (x, z) in zip(MATERIALS, MAT_CENTERS):
+        bpy.ops.mesh.primitive_uv_sphere_add(segments=96, ring_count=48, radius=MAT_RADIUS, location=(x, 0.0, z))
+        ob = bpy.context.active_object
+        ob.name = name
+        bpy.ops.object.shade_smooth()
+        ob.data.materials.append(_material(name, kind, p))
+    bpy.ops.mesh.primitive_plane_add(size=40, location=(0, 0, -0.95))
+    floor = bpy.context.active_object
+    floor.name = "floor"
+    floor.data.materials.append(_material("floor", "diffuse", {"color": (0.3, 0.3, 0.3)}))
+    cd = bpy.data.cameras.new("cam")
+    cd.type = "ORTHO"
+    cd.ortho_scale = MAT_VIEW
+    co = bpy.data.objects.new("cam", cd)
+    co.location = (0.0, -10.0, 0.0)
+    co.rotation_euler = (math.radians(90), 0.0, 0.0)
+    scene.collection.objects.link(co)
+    scene.camera = co
+    w = bpy.data.worlds.new("sky")
+    if bpy.app.version < (5, 0, 0):
+        w.use_nodes = True
+    bg = w.node_tree.nodes["Background"]
+    bg.inputs["Color"].default_value = (1, 1, 1, 1)
+    bg.inputs["Strength"].default_value = 1.0
+    scene.world = w
+    r = scene.render
+    r.engine = engine
+    r.resolution_x = r.resolution_y = MAT_SIZE
+    r.resolution_percentage = 100
+    r.image_settings.file_format = "OPEN_EXR"
+    r.image_settings.color_depth = "32"
+    r.image_settings.color_mode = "RGBA"
+    r.image_settings.exr_codec = "ZIP"
+    if engine == "PENUMBRA":
+        scene.penumbra.method = "pt"
+        scene.penumbra.samples = spp
+    else:
+        c = scene.cycles
+        c.device = "CPU"
+        c.samples = spp
+        c.use_adaptive_sampling = False
+        c.use_denoising = False
+        c.max_bounces = c.diffuse_bounces = c.glossy_bounces = c.transmission_bounces = 64
+        c.transparent_max_bounces = 64
+        c.volume_bounces = 0
+        c.sample_clamp_direct = c.sample_clamp_indirect = 0.0
+        c.blur_glossy = 0.0
+        c.caustics_reflective = c.caustics_refractive = True
+        c.pixel_filter_type = "BOX"
+        c.filter_width = 1.0
+        c.seed = 1
+        c.use_light_tree = True
+    return scene
+
+
+def sphere_masks(shrink=0.8):
+    """{material name: bool [H, W]}: pixels whose centre lies within shrink·r of a sphere's centre."""
+    px = (np.arange(MAT_SIZE) + 0.5) / MAT_SIZE * MAT_VIEW - MAT_VIEW / 2  # x of column centres
+    pz = MAT_VIEW / 2 - (np.arange(MAT_SIZE) + 0.5) / MAT_SIZE * MAT_VIEW  # z of row centres (top first)
+    X, Z = np.meshgrid(px, pz)
+    return {name: (X - x) ** 2 + (Z - z) ** 2 < (shrink * MAT_RADIUS) ** 2
+            for (name, _, _), (x, z) in zip(MATERIALS, MAT_CENTERS)}
+
+
+def render_exr(path) -> np.ndarray:
+    """Render the current scene to a 32-bit EXR and read it back (f32 [H, W, 4], top row first)."""
+    import penumbra
+
+    scene = bpy.context.scene
+    scene.render.filepath = os.fspath(path)
+    bpy.ops.render.render(write_still=True)
+    return penumbra.read_exr(os.fspath(path))
