@@ -51,7 +51,7 @@ test-python: $(VENV)/.built
 $(BPYENV)/.deps:
 	$(PYTHON) -m venv $(BPYENV)
 	$(BPYENV)/bin/pip install -q --upgrade pip
-	$(BPYENV)/bin/pip install -q "bpy==5.0.1" "numpy>=1.24,<2" "pytest>=7"
+	$(BPYENV)/bin/pip install -q "bpy==5.0.1" "numpy>=1.24,<2" "pytest>=7" "OpenEXR>=3.2"
 	touch $@
 
 # the abi3 wheel the Blender extension carries

@@ -20,6 +20,48 @@ from .deps import penumbra
 from . import props
 
 UPDATE_INTERVAL = 0.25  # seconds between update_result calls while tiles arrive
+NO_HIT_DEPTH = 1e10  # Depth where camera rays escaped (Blender's background depth)
+
+#: (Blender pass name, channels, channel ids, type, engine AOV): the compositor passes we fill.
+PASSES = [("Depth", 1, "Z", "VALUE", "depth"), ("Normal", 3, "XYZ", "VECTOR", "normal"),
+          ("Albedo", 3, "RGB", "COLOR", "albedo")]
+
+
+def wanted_passes(scene, view_layer) -> list:
+    """The extra passes enabled for ``view_layer``: Depth (Z) and Normal from the view layer's own
+    toggles, Albedo from Penumbra's Passes panel."""
+    out = []
+    for name, n, chans, kind, aov in PASSES:
+        on = {"Depth": getattr(view_layer, "use_pass_z", False),
+              "Normal": getattr(view_layer, "use_pass_normal", False),
+              "Albedo": getattr(scene.penumbra, "pass_albedo", False)}[name]
+        if on:
+            out.append((name, n, chans, kind, aov))
+    return out
+
+
+def planar_depth(scene, crop, full_w, full_h, depth):
+    """Blender's Depth pass is the distance along the camera's view axis (Cycles: camera z depth);
+    the engine's depth AOV is the distance along the ray. Scale by each pixel centre's cos."""
+    cam = scene.camera
+    h, w = depth.shape[:2]
+    out = depth[..., 0].astype(np.float32).copy()
+    if cam is not None and cam.data.type == "PERSP":
+        # view frame corners in camera space: top-right, bottom-right, bottom-left, top-left
+        tr, br, bl, tl = [np.array(v, dtype=np.float64) for v in cam.data.view_frame(scene=scene)]
+        cx, cy = (crop[0], crop[1]) if crop else (0, 0)
+        u = (np.arange(w) + cx + 0.5) / full_w
+        v = (np.arange(h) + cy + 0.5) / full_h  # from the top
+        U, V = np.meshgrid(u, v)
+        top = tl[None, None, :] + (tr - tl)[None, None, :] * U[..., None]
+        bottom = bl[None, None, :] + (br - bl)[None, None, :] * U[..., None]
+        d = top + (bottom - top) * V[..., None]
+        cos = np.abs(d[..., 2]) / np.linalg.norm(d, axis=2)
+        out *= cos.astype(np.float32)
+    out[depth[..., 0] <= 0] = NO_HIT_DEPTH
+    unit = float(scene.unit_settings.scale_length) or 1.0
+    out[depth[..., 0] > 0] /= unit  # engine metres -> Blender units
+    return out[..., None]
 
 
 def test_break(engine) -> bool:
@@ -53,12 +95,18 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
     bl_use_preview = False
     bl_use_postprocess = True
 
+    def update_render_passes(self, scene=None, renderlayer=None):
+        self.register_pass(scene, renderlayer, "Combined", 4, "RGBA", "COLOR")
+        for name, n, chans, kind, _ in wanted_passes(scene, renderlayer):
+            self.register_pass(scene, renderlayer, name, n, chans, kind)
+
     def render(self, depsgraph):
         scene = depsgraph.scene
         s = scene.penumbra
         full_w, full_h, crop = render_region(scene)
         rw, rh = (crop[2], crop[3]) if crop else (full_w, full_h)
         buf = np.zeros((rh, rw, 4), dtype=np.float32)
+        self._extra = {}
         result = self.begin_result(0, 0, rw, rh)
         try:
             self._render(depsgraph, scene, s, full_w, full_h, crop, buf, result)
@@ -70,11 +118,31 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
 
     # -------------------------------------------------------------------------------------------
     def _commit(self, result, buf):
+        """All passes of the result in one ``foreach_set`` (it spans the whole collection, in its
+        order): Combined from ``buf``, the extra passes once computed, zeros before that."""
         try:
-            rect = np.ascontiguousarray(buf[::-1]).reshape(-1)
-            result.layers[0].passes.foreach_set("rect", rect)
+            passes = result.layers[0].passes
+            h, w = buf.shape[:2]
+            parts = []
+            for rp in passes:
+                if rp.name == "Combined":
+                    parts.append(buf[::-1].reshape(-1))
+                elif rp.name in getattr(self, "_extra", {}):
+                    parts.append(self._extra[rp.name][::-1].reshape(-1))
+                else:
+                    parts.append(np.zeros(w * h * rp.channels, dtype=np.float32))
+            rect = np.ascontiguousarray(np.concatenate(parts) if len(parts) > 1 else parts[0])
+            passes.foreach_set("rect", rect)
         except Exception as e:
             self.report({"ERROR"}, f"Penumbra: could not write pixels ({e})")
+
+    def _write_passes(self, scene, view_layer, aovs, crop, full_w, full_h):
+        """Depth / Normal / Albedo for their render passes (compositor inputs); ``_commit`` writes them."""
+        for name, n, _, _, aov in wanted_passes(scene, view_layer):
+            a = aovs[aov]
+            if aov == "depth":
+                a = planar_depth(scene, crop, full_w, full_h, a)
+            self._extra[name] = np.ascontiguousarray(a[..., :n], dtype=np.float32)
 
     def _render(self, depsgraph, scene, s, full_w, full_h, crop, buf, result):
         seen: list = []
@@ -137,6 +205,7 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
                                f"{buf.shape[1]}x{buf.shape[0]}")
         if not (res.report.get("cancelled") and not res.report.get("spp")):
             buf[...] = img  # else: cancelled inside the first pass, keep the tiles that arrived
+            self._write_passes(scene, depsgraph.view_layer, res.aovs, crop, full_w, full_h)
         self._commit(result, buf)
         report = dict(res.report)
         report["blender"] = {"transfer": s.transfer, "frame": scene.frame_current, "export_seconds": export_s,

@@ -97,6 +97,9 @@ def register():
             items=[("BPY", "bpy", "Walk the evaluated depsgraph and copy meshes with foreach_get (default)"),
                    ("USD", "USD", "Export to a temporary USD file and load it as the CLI does")],
             default="BPY"),
+        "pass_albedo": BoolProperty(
+            name="Albedo", description="Albedo pass: the mean colour of the first surface each pixel sees "
+            "(Depth and Normal follow the view layer's Z and Normal passes)", default=False),
         "last_report": StringProperty(name="Last Report", description="JSON report of the last render",
                                       default=""),
     }

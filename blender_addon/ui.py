@@ -33,10 +33,57 @@ class PENUMBRA_PT_method(_Base, bpy.types.Panel):
             layout.label(text="Not built yet: " + " ".join(unbuilt), icon="INFO")
         group = getattr(s, s.method, None)
         if group is not None:
-            for mid, params in props.BUILT:
-                if mid == s.method:
-                    for p in params:
-                        layout.prop(group, p["name"])
+            for p in _params(s.method):
+                if p["name"] not in LIGHT_PATH_PARAMS:
+                    layout.prop(group, p["name"])
+
+
+#: Parameters shown under Light Paths (as Cycles groups them), whichever method has them.
+LIGHT_PATH_PARAMS = ("max_depth", "rr_depth")
+
+
+def _params(method: str) -> list:
+    for mid, params in props.BUILT:
+        if mid == method:
+            return params
+    return []
+
+
+class PENUMBRA_PT_light_paths(_Base, bpy.types.Panel):
+    bl_label = "Light Paths"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        s = context.scene.penumbra
+        group = getattr(s, s.method, None)
+        shown = [p for p in _params(s.method) if p["name"] in LIGHT_PATH_PARAMS]
+        if group is None or not shown:
+            layout.label(text=f"{s.method} has no path-length settings")
+        for p in shown:
+            layout.prop(group, p["name"])
+
+
+class PENUMBRA_PT_passes(bpy.types.Panel):
+    """View Layer ▸ Passes: the AOVs the engine writes into compositor passes."""
+    bl_label = "Passes"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "view_layer"
+    COMPAT_ENGINES = {"PENUMBRA"}
+
+    @classmethod
+    def poll(cls, context):
+        return context.engine in cls.COMPAT_ENGINES
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        vl = context.view_layer
+        col = layout.column(heading="Data")
+        col.prop(vl, "use_pass_z", text="Depth")
+        col.prop(vl, "use_pass_normal", text="Normal")
+        col.prop(context.scene.penumbra, "pass_albedo")
 
 
 class PENUMBRA_PT_sampling(_Base, bpy.types.Panel):
@@ -96,7 +143,8 @@ class PENUMBRA_PT_report(_Base, bpy.types.Panel):
             col.label(text=f"{k}: {v}")
 
 
-_classes = (PENUMBRA_PT_method, PENUMBRA_PT_sampling, PENUMBRA_PT_performance, PENUMBRA_PT_report)
+_classes = (PENUMBRA_PT_method, PENUMBRA_PT_sampling, PENUMBRA_PT_light_paths, PENUMBRA_PT_performance,
+            PENUMBRA_PT_report, PENUMBRA_PT_passes)
 
 
 def _compat_panels():

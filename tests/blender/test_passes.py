@@ -1,0 +1,71 @@
+"""Compositor passes: Depth (camera-axis distance, as Cycles), Normal (world space) and Albedo
+land in the render result next to Combined; Depth and Normal agree with Cycles' own passes."""
+
+import numpy as np
+import pytest
+
+import bpy
+import scenes
+
+OpenEXR = pytest.importorskip("OpenEXR")
+
+
+def render_passes(path, engine, spp):
+    sc = scenes.basic_scene(engine=engine, spp=spp, sun=False)
+    if engine == "CYCLES":
+        sc.cycles.samples = spp
+        sc.cycles.use_denoising = False
+        sc.cycles.pixel_filter_type = "BOX"
+        sc.cycles.filter_width = 0.01  # every sample through the pixel centre, as our AOVs mostly are
+    vl = sc.view_layers[0]
+    vl.use_pass_z = True
+    vl.use_pass_normal = True
+    if engine == "PENUMBRA":
+        sc.penumbra.pass_albedo = True
+    im = sc.render.image_settings
+    im.media_type = "MULTI_LAYER_IMAGE"
+    im.file_format = "OPEN_EXR_MULTILAYER"
+    im.color_depth = "32"
+    sc.render.filepath = str(path)
+    bpy.ops.render.render(write_still=True)
+    out = {}
+    for part in OpenEXR.File(str(path)).parts:  # Blender writes one part per pass
+        for k, c in part.channels.items():
+            name = k.split(".", 1)[1] if k.count(".") else k
+            out[name] = np.asarray(c.pixels, dtype=np.float64)
+    return out
+
+
+@pytest.fixture(scope="module")
+def passes(addon, tmp_path_factory):
+    d = tmp_path_factory.mktemp("passes")
+    return render_passes(d / "ours.exr", "PENUMBRA", 16), render_passes(d / "cycles.exr", "CYCLES", 4)
+
+
+def test_passes_exist(passes):
+    ours, _ = passes
+    assert {"Combined", "Depth.Z", "Normal.X", "Normal.Y", "Normal.Z", "Albedo"} <= set(ours)
+    assert ours["Albedo"].shape == (scenes.H, scenes.W, 3)
+    assert 0.0 < ours["Albedo"].max() <= 1.0 and np.isfinite(ours["Albedo"]).all()
+    assert ours["Combined"][..., :3].mean() > 0.01
+
+
+def test_depth_matches_cycles(passes):
+    ours, cyc = passes
+    a, b = ours["Depth.Z"], cyc["Depth.Z"]
+    hit = (a < 1e9) & (b < 1e9)
+    assert hit.mean() > 0.3
+    assert np.array_equal(a >= 1e9, b >= 1e9) or np.mean((a >= 1e9) != (b >= 1e9)) < 0.05
+    rel = np.abs(a[hit] / b[hit] - 1)
+    # measured: median 1e-7, edge pixels (mixed surfaces) differ more
+    assert np.median(rel) < 1e-3 and np.mean(rel < 0.01) > 0.9
+
+
+def test_normal_matches_cycles(passes):
+    ours, cyc = passes
+    na = np.stack([ours[f"Normal.{c}"] for c in "XYZ"], -1)
+    nb = np.stack([cyc[f"Normal.{c}"] for c in "XYZ"], -1)
+    hit = (ours["Depth.Z"] < 1e9) & (cyc["Depth.Z"] < 1e9)
+    la, lb = np.linalg.norm(na[hit], axis=1), np.linalg.norm(nb[hit], axis=1)
+    cos = np.sum(na[hit] * nb[hit], axis=1) / np.maximum(la * lb, 1e-12)
+    assert np.median(cos) > 0.999 and np.mean(cos > 0.99) > 0.9
