@@ -25,7 +25,7 @@ def srgb_to_linear(v):
     return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype(np.float32)
 
 
-def image_pixels(image) -> np.ndarray:
+def image_pixels(image, keep_alpha: bool = False) -> np.ndarray:
     """An image's pixels as linear float32 [H, W, C] (C = 3, or 4 with alpha), row 0 on top."""
     w, h = image.size
     c = image.channels
@@ -42,6 +42,8 @@ def image_pixels(image) -> np.ndarray:
     # float images: Blender's pixels are already scene-linear; byte images: values as stored.
     if not image.is_float and space.lower().startswith("srgb"):
         rgb = srgb_to_linear(rgb)
+    if keep_alpha and c == 4:
+        rgb = np.concatenate([rgb, px[..., 3:4]], axis=2)
     return np.ascontiguousarray(rgb, dtype=np.float32)
 
 
@@ -53,11 +55,20 @@ class MaterialConverter:
         self.warn = warn
         self.textures: dict = {}
 
-    def texture_id(self, image, what):
-        key = image.name
+    def texture_id(self, image, what, channel="color", extension="REPEAT"):
+        """Texture id of ``image`` (added once per use): its colour, or for ``channel`` "alpha" /
+        "grey" a one-channel coverage texture from its alpha channel / the mean of its colour;
+        the Image Texture node's extension becomes the wrap mode."""
+        wrap = _WRAP.get(extension, "repeat")
+        key = (image.name if channel == "color" else f"{image.name}:{channel}") + ("" if wrap == "repeat" else f":{wrap}")
         if key not in self.textures:
             try:
-                self.textures[key] = self.scene.add_texture(image.name, image_pixels(image), wrap="repeat")
+                px = image_pixels(image, keep_alpha=channel == "alpha")
+                if channel == "alpha":
+                    px = px[..., 3:4] if px.shape[2] == 4 else np.ones_like(px[..., :1])
+                elif channel == "grey":
+                    px = px.mean(axis=2, keepdims=True)
+                self.textures[key] = self.scene.add_texture(key, np.ascontiguousarray(px), wrap=wrap)
             except Exception as e:  # a missing file, etc.
                 self.warn(f"{what}: image '{image.name}' not used ({e})")
                 self.textures[key] = None
@@ -157,7 +168,7 @@ class MaterialConverter:
         if "Emission Color" in i:
             strength = _float(i["Emission Strength"])
             s.emission = [max(0.0, x * strength) for x in _color(i["Emission Color"])]
-        for name in ("Metallic", "Roughness", "IOR", "Alpha", "Transmission Weight", "Coat Weight",
+        for name in ("Metallic", "Roughness", "IOR", "Transmission Weight", "Coat Weight",
                      "Emission Color", "Emission Strength", "Normal"):
             if name in i and i[name].is_linked:
                 notes.append(f"'{name}' is linked (its default value is used)")
@@ -168,7 +179,23 @@ class MaterialConverter:
         if any(x > 0 for x in d.get("emission", [0.0])):
             d["emission_two_sided"] = True  # Cycles' mesh emission is two-sided
         self._texture_on(i["Base Color"], d, notes)
+        self._alpha_texture(i["Alpha"], d, notes)
         return d
+
+    def _alpha_texture(self, sock, d, notes):
+        """Principled Alpha from an Image Texture (its Alpha output, or its Color as a grey mask)."""
+        if not sock.is_linked:
+            return
+        link = sock.links[0]
+        src = _source(sock)
+        if src is not None and src.bl_idname == "ShaderNodeTexImage" and src.image is not None:
+            channel = "alpha" if link.from_socket.name == "Alpha" else "grey"
+            tid = self.texture_id(src.image, f"node '{src.name}'", channel=channel, extension=src.extension)
+            if tid is not None:
+                d.pop("alpha", None)
+                d["alpha_texture"] = tid
+            return
+        notes.append(f"'Alpha' is linked to {src.bl_idname if src else 'nothing'} (its default value is used)")
 
     def _texture_on(self, sock, d, notes):
         if not sock.is_linked:
@@ -176,11 +203,15 @@ class MaterialConverter:
         src = _source(sock)
         if src is not None and src.bl_idname == "ShaderNodeTexImage" and src.image is not None:
             if d["type"] in ("diffuse", "conductor", "principled"):
-                tid = self.texture_id(src.image, f"node '{src.name}'")
+                tid = self.texture_id(src.image, f"node '{src.name}'", extension=src.extension)
                 if tid is not None:
                     d["base_color_texture"] = tid
             return
         notes.append(f"'{sock.name}' is linked to {src.bl_idname if src else 'nothing'} (its default value is used)")
+
+
+#: Image Texture node extension -> engine wrap (CLIP's transparent border is approximated by clamp).
+_WRAP = {"REPEAT": "repeat", "EXTEND": "clamp", "CLIP": "clamp", "MIRROR": "mirror"}
 
 
 def _source(sock):

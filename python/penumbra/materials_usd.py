@@ -180,6 +180,22 @@ def read_material(mat, time, warn: Callable[[str], None],
                 d["base_color"] = _color([float(c) * k for c in ref.fallback[:3]], "fallback", inputs.notes)
             elif own is not None:
                 d["base_color"] = _color([float(c) * k for c in own[:3]], base, inputs.notes)
+    opacity = {OPENPBR: "geometry_opacity", STANDARD_SURFACE: "opacity"}.get(sid, "opacity")
+    if texture is not None and opacity in inputs.sources:
+        ref = inputs.texture_ref(opacity)
+        if ref is not None:
+            if ref.colorspace == "auto":
+                ref.colorspace = "raw"  # coverage is data, never colour-converted
+            if ref.channels == "rgb":
+                ref.channels = "r"
+            inputs.textured = [n for n in inputs.textured if n != opacity]
+            inputs.notes.extend(ref.notes)
+            if sid == PREVIEW and inputs.float("opacityThreshold", 0.0) > 0.0:
+                inputs.notes.append("opacityThreshold on a textured opacity (the coverage is used as is)")
+            tid = texture(ref, key)
+            if tid is not None:
+                d.pop("alpha", None)
+                d["alpha_texture"] = tid
     if inputs.textured:
         names = ", ".join(inputs.textured)
         inputs.notes.append(f"textures (inputs {names} use the shader's default value)")

@@ -212,17 +212,35 @@ impl Accel {
 
     /// Closest hit with t in (0, tmax). `dir` need not be normalised.
     pub fn intersect(&self, org: Vec3, dir: Vec3, tmax: f32) -> Option<Hit> {
+        self.intersect_filtered(org, dir, tmax, |_, _, _, _| true)
+    }
+
+    /// Closest hit with t in (0, tmax) that `keep(instance, prim, b1, b2)` accepts.
+    pub fn intersect_filtered(
+        &self,
+        org: Vec3,
+        dir: Vec3,
+        tmax: f32,
+        keep: impl Fn(u32, u32, f32, f32) -> bool,
+    ) -> Option<Hit> {
         let (o, d) = (Vec3A::from(org), positive_zeros(Vec3A::from(dir)));
-        let mut best: Option<Hit> = self.baked.closest(o, d, 0.0, tmax).map(|h| {
-            let (instance, prim) = self.baked_map[h.prim as usize];
-            Hit {
-                instance,
-                prim,
-                t: h.hit.t,
-                b1: h.hit.b1,
-                b2: h.hit.b2,
-            }
-        });
+        let baked_keep = |p: u32, b1, b2| {
+            let (i, pr) = self.baked_map[p as usize];
+            keep(i, pr, b1, b2)
+        };
+        let mut best: Option<Hit> = self
+            .baked
+            .closest_filtered(o, d, 0.0, tmax, baked_keep)
+            .map(|h| {
+                let (instance, prim) = self.baked_map[h.prim as usize];
+                Hit {
+                    instance,
+                    prim,
+                    t: h.hit.t,
+                    b1: h.hit.b1,
+                    b2: h.hit.b2,
+                }
+            });
         if self.tlas_inst.is_empty() {
             return best;
         }
@@ -234,7 +252,9 @@ impl Accel {
             let inst = &self.instances[ii as usize];
             let lo = inst.to_local.transform_point3a(o);
             let ld = inst.to_local.transform_vector3a(d);
-            match self.blas[inst.mesh].closest(lo, ld, 0.0, r.tmax / k) {
+            match self.blas[inst.mesh]
+                .closest_filtered(lo, ld, 0.0, r.tmax / k, |p, b1, b2| keep(ii, p, b1, b2))
+            {
                 Some(h) => {
                     best = Some(Hit {
                         instance: ii,
@@ -253,8 +273,23 @@ impl Accel {
 
     /// Whether the segment org + t·dir, t in (0, tmax), hits anything.
     pub fn occluded(&self, org: Vec3, dir: Vec3, tmax: f32) -> bool {
+        self.occluded_filtered(org, dir, tmax, |_, _, _, _| true)
+    }
+
+    /// Whether the segment hits anything `keep(instance, prim, b1, b2)` accepts.
+    pub fn occluded_filtered(
+        &self,
+        org: Vec3,
+        dir: Vec3,
+        tmax: f32,
+        keep: impl Fn(u32, u32, f32, f32) -> bool,
+    ) -> bool {
         let (o, d) = (Vec3A::from(org), positive_zeros(Vec3A::from(dir)));
-        if self.baked.any(o, d, 0.0, tmax) {
+        let baked_keep = |p: u32, b1, b2| {
+            let (i, pr) = self.baked_map[p as usize];
+            keep(i, pr, b1, b2)
+        };
+        if self.baked.any_filtered(o, d, 0.0, tmax, baked_keep) {
             return true;
         }
         if self.tlas_inst.is_empty() {
@@ -263,10 +298,13 @@ impl Accel {
         let k = self.tlas_scale;
         let ray = Ray::new(o * k, d, 0.0, tmax * k);
         !self.tlas.ray_traverse_miss(ray, |r, slot| {
-            let inst = &self.instances[self.tlas_inst[slot] as usize];
+            let ii = self.tlas_inst[slot];
+            let inst = &self.instances[ii as usize];
             let lo = inst.to_local.transform_point3a(o);
             let ld = inst.to_local.transform_vector3a(d);
-            if self.blas[inst.mesh].any(lo, ld, 0.0, r.tmax / k) {
+            if self.blas[inst.mesh]
+                .any_filtered(lo, ld, 0.0, r.tmax / k, |p, b1, b2| keep(ii, p, b1, b2))
+            {
                 0.0
             } else {
                 f32::INFINITY

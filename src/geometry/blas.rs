@@ -158,6 +158,20 @@ impl Blas {
     /// Closest hit with t in (tmin, tmax).
     #[inline]
     pub fn closest(&self, org: Vec3A, dir: Vec3A, tmin: f32, tmax: f32) -> Option<BlasHit> {
+        self.closest_filtered(org, dir, tmin, tmax, |_, _, _| true)
+    }
+
+    /// Closest hit with t in (tmin, tmax) among those `keep(prim, b1, b2)` accepts
+    /// (alpha cut-outs: a rejected hit is passed through).
+    #[inline]
+    pub fn closest_filtered(
+        &self,
+        org: Vec3A,
+        dir: Vec3A,
+        tmin: f32,
+        tmax: f32,
+        keep: impl Fn(u32, f32, f32) -> bool,
+    ) -> Option<BlasHit> {
         if self.tris.is_empty() {
             return None;
         }
@@ -170,14 +184,14 @@ impl Blas {
         self.bvh.ray_traverse(ray, &mut rh, |r, id| {
             let [a, b, c] = self.tris[id];
             match intersect(&sr, a, b, c, r.tmin, r.tmax) {
-                Some(h) => {
+                Some(h) if keep(self.prim[id], h.b1, h.b2) => {
                     best = Some(BlasHit {
                         prim: self.prim[id],
                         hit: h,
                     });
                     h.t
                 }
-                None => f32::INFINITY,
+                _ => f32::INFINITY,
             }
         });
         best.map(|mut b| {
@@ -189,6 +203,19 @@ impl Blas {
     /// Whether anything is hit with t in (tmin, tmax).
     #[inline]
     pub fn any(&self, org: Vec3A, dir: Vec3A, tmin: f32, tmax: f32) -> bool {
+        self.any_filtered(org, dir, tmin, tmax, |_, _, _| true)
+    }
+
+    /// Whether anything `keep(prim, b1, b2)` accepts is hit with t in (tmin, tmax).
+    #[inline]
+    pub fn any_filtered(
+        &self,
+        org: Vec3A,
+        dir: Vec3A,
+        tmin: f32,
+        tmax: f32,
+        keep: impl Fn(u32, f32, f32) -> bool,
+    ) -> bool {
         if self.tris.is_empty() {
             return false;
         }
@@ -198,7 +225,10 @@ impl Blas {
         let ray = Ray::new(org, dir, tmin * k, tmax * k);
         !self.bvh.ray_traverse_miss(ray, |r, id| {
             let [a, b, c] = self.tris[id];
-            intersect(&sr, a, b, c, r.tmin, r.tmax).map_or(f32::INFINITY, |h| h.t)
+            match intersect(&sr, a, b, c, r.tmin, r.tmax) {
+                Some(h) if keep(self.prim[id], h.b1, h.b2) => h.t,
+                _ => f32::INFINITY,
+            }
         })
     }
 }

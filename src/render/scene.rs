@@ -53,6 +53,8 @@ pub struct RenderScene<'a> {
     pub radius: f32,
     pub degenerate_triangles: usize,
     pub bad_normals: usize,
+    /// Some material is a cut-out (alpha < 1 or an alpha texture): rays test coverage.
+    pub cutout: bool,
 }
 
 impl<'a> RenderScene<'a> {
@@ -78,6 +80,7 @@ impl<'a> RenderScene<'a> {
         if materials.is_empty() {
             materials.push(Material::default_diffuse());
         }
+        let cutout = materials.iter().any(|m| m.is_cutout());
         RenderScene {
             scene,
             accel,
@@ -88,12 +91,18 @@ impl<'a> RenderScene<'a> {
             radius,
             degenerate_triangles,
             bad_normals: 0,
+            cutout,
         }
     }
 
     /// Closest surface along o + t·d, t in (0, tmax); `d` is unit length.
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<Interaction> {
-        let mesh_hit = self.accel.intersect(o, d, tmax);
+        let mesh_hit = if self.cutout {
+            self.accel
+                .intersect_filtered(o, d, tmax, |i, p, b1, b2| self.stops(o, d, i, p, b1, b2))
+        } else {
+            self.accel.intersect(o, d, tmax)
+        };
         let tm = mesh_hit.map_or(tmax, |h| h.t);
         if self.lights.has_analytic()
             && let Some((li, t, n)) = self.lights.intersect(o, d, tm)
@@ -134,12 +143,7 @@ impl<'a> RenderScene<'a> {
             }
             None => ng,
         };
-        let uv = mesh
-            .uvs
-            .corners(t, idx)
-            .map_or(Vec2::new(h.b1, h.b2), |[ua, ub, uc]| {
-                ua * b0 + ub * h.b1 + uc * h.b2
-            });
+        let uv = uv_at(mesh, t, h.b1, h.b2);
         let material = mesh.material(t).min(self.materials.len() as u32 - 1);
         Some(Interaction {
             p,
@@ -159,7 +163,7 @@ impl<'a> RenderScene<'a> {
     /// Is the segment from `o` to `target` blocked (the target's own light excluded)?
     pub fn occluded_to(&self, o: Vec3, target: Vec3, light: Option<u32>) -> bool {
         let d = target - o;
-        if self.accel.occluded(o, d, 1.0) {
+        if self.mesh_blocks(o, d, 1.0) {
             return true;
         }
         self.analytic_blocks(o, d, 1.0, light)
@@ -167,7 +171,47 @@ impl<'a> RenderScene<'a> {
 
     /// Is the ray o + t·d, t in (0, tmax), blocked?
     pub fn occluded_dir(&self, o: Vec3, d: Vec3, tmax: f32, light: Option<u32>) -> bool {
-        self.accel.occluded(o, d, tmax) || self.analytic_blocks(o, d, tmax, light)
+        self.mesh_blocks(o, d, tmax) || self.analytic_blocks(o, d, tmax, light)
+    }
+
+    fn mesh_blocks(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
+        if self.cutout {
+            self.accel
+                .occluded_filtered(o, d, tmax, |i, p, b1, b2| self.stops(o, d, i, p, b1, b2))
+        } else {
+            self.accel.occluded(o, d, tmax)
+        }
+    }
+
+    /// Coverage of triangle `prim` of instance `instance` at barycentrics (b1, b2): the
+    /// material's alpha times its alpha texture (1 for opaque and emissive materials).
+    pub fn coverage(&self, instance: u32, prim: u32, b1: f32, b2: f32) -> f32 {
+        let mesh = &self.scene.meshes[self.accel.instances[instance as usize].mesh];
+        let t = prim as usize;
+        let m = &self.materials[(mesh.material(t) as usize).min(self.materials.len() - 1)];
+        if !m.is_cutout() {
+            return 1.0;
+        }
+        let tex = m
+            .alpha_texture
+            .and_then(|id| self.scene.textures.get(id))
+            .map_or(1.0, |tx| tx.eval_alpha(uv_at(mesh, t, b1, b2)));
+        (m.alpha * tex).clamp(0.0, 1.0)
+    }
+
+    /// Does the ray (o, d) stop at this hit? Stochastic cut-out: it passes with probability
+    /// 1 − coverage, decided by a hash of the ray and the triangle — the same ray always
+    /// decides the same way (closest-hit and shadow queries agree; no thread dependence).
+    #[inline]
+    fn stops(&self, o: Vec3, d: Vec3, instance: u32, prim: u32, b1: f32, b2: f32) -> bool {
+        let c = self.coverage(instance, prim, b1, b2);
+        if c >= 1.0 {
+            return true;
+        }
+        if c <= 0.0 {
+            return false;
+        }
+        cutout_random(o, d, instance, prim) < c
     }
 
     fn analytic_blocks(&self, o: Vec3, d: Vec3, tmax: f32, light: Option<u32>) -> bool {
@@ -211,9 +255,36 @@ impl<'a> RenderScene<'a> {
             "glossy": self.materials.iter().any(|m| m.bsdf.has_smooth() && !matches!(m.bsdf, crate::bsdf::Bsdf::Lambert { .. })),
             "transmission": self.materials.iter().any(|m| matches!(m.bsdf, crate::bsdf::Bsdf::Dielectric(_))),
             "textures": !self.scene.textures.is_empty(),
+            "cutout": self.cutout,
             "degenerate_triangles": self.degenerate_triangles,
             "bvh_bytes": self.accel.bytes(),
             "camera": format!("{:?}", self.camera.lens).split([' ', '{']).next().unwrap_or("").to_lowercase(),
         })
     }
+}
+
+/// Texture coordinates of triangle `t` of `mesh` at barycentrics (b1, b2) (the barycentrics
+/// themselves when the mesh has no UVs).
+#[inline]
+fn uv_at(mesh: &crate::scene::Mesh, t: usize, b1: f32, b2: f32) -> Vec2 {
+    let idx = mesh.indices[t];
+    mesh.uvs
+        .corners(t, idx)
+        .map_or(Vec2::new(b1, b2), |[ua, ub, uc]| {
+            ua * (1.0 - b1 - b2) + ub * b1 + uc * b2
+        })
+}
+
+/// A uniform number in [0, 1) from a ray and a triangle (SplitMix64 finaliser over their bits).
+#[inline]
+fn cutout_random(o: Vec3, d: Vec3, instance: u32, prim: u32) -> f32 {
+    let mut h: u64 = 0x9e37_79b9_7f4a_7c15 ^ ((instance as u64) << 32 | prim as u64);
+    for x in [o.x, o.y, o.z, d.x, d.y, d.z] {
+        h = (h ^ x.to_bits() as u64).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        h ^= h >> 31;
+    }
+    h = (h ^ (h >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    h = (h ^ (h >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    h ^= h >> 31;
+    (h >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
 }

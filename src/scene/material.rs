@@ -9,7 +9,8 @@
 //! | `type` | all | `"diffuse"`, `"conductor"`, `"dielectric"`, `"principled"` | `"diffuse"` |
 //! | `emission` | all | emitted radiance `[r,g,b]`, W/(m²·sr) | `[0,0,0]` |
 //! | `emission_two_sided` | all | emit from both faces (else the counter-clockwise front) | `false` |
-//! | `alpha` | all | cut-out coverage in [0, 1] (stored; integrators honour it later) | `1` |
+//! | `alpha` | all | cut-out coverage in [0, 1]: a ray passes through with probability 1 − alpha (ignored on emissive materials) | `1` |
+//! | `alpha_texture` | all | texture id whose alpha (4th channel; the first of a 1–2-channel texture) multiplies `alpha` at the hit's UV | — |
 //! | `base_color` | diffuse, conductor, principled | albedo / F0 `[r,g,b]` ≤ 1 | `[0.8,0.8,0.8]` |
 //! | `base_color_texture` | diffuse, conductor, principled | texture id (`add_texture`) replacing `base_color` at the hit's UV | — |
 //! | `roughness` | conductor, dielectric, principled | in [0, 1]; GGX α = roughness²; below ≈0.018 a delta lobe | 0.5 (dielectric: 0) |
@@ -38,6 +39,7 @@ pub const MATERIAL_KEYS: &[&str] = &[
     "emission",
     "emission_two_sided",
     "alpha",
+    "alpha_texture",
     "base_color",
     "base_color_texture",
     "roughness",
@@ -61,6 +63,7 @@ const DIFFUSE_KEYS: &[&str] = &[
     "emission",
     "emission_two_sided",
     "alpha",
+    "alpha_texture",
     "base_color",
     "base_color_texture",
 ];
@@ -70,6 +73,7 @@ const CONDUCTOR_KEYS: &[&str] = &[
     "emission",
     "emission_two_sided",
     "alpha",
+    "alpha_texture",
     "base_color",
     "base_color_texture",
     "roughness",
@@ -84,6 +88,7 @@ const DIELECTRIC_KEYS: &[&str] = &[
     "emission",
     "emission_two_sided",
     "alpha",
+    "alpha_texture",
     "ior",
     "roughness",
     "anisotropic",
@@ -96,6 +101,7 @@ const PRINCIPLED_KEYS: &[&str] = &[
     "emission",
     "emission_two_sided",
     "alpha",
+    "alpha_texture",
     "base_color",
     "base_color_texture",
     "metallic",
@@ -129,6 +135,19 @@ pub struct Material {
     pub alpha: f32,
     /// Image texture (id) replacing the base colour, looked up at the hit's UV.
     pub base_color_texture: Option<usize>,
+    /// Image texture (id) whose alpha multiplies `alpha`.
+    pub alpha_texture: Option<usize>,
+}
+
+/// An optional texture id.
+fn texture_id(d: &Dict, v: &Value, key: &str) -> Result<Option<usize>> {
+    match v.get(key).filter(|x| !x.is_null()) {
+        None => Ok(None),
+        Some(x) => Ok(Some(
+            x.as_u64()
+                .ok_or_else(|| d.err(key, "must be a texture id"))? as usize,
+        )),
+    }
 }
 
 /// A number in [0, 1].
@@ -169,6 +188,7 @@ impl Material {
             emission_two_sided: false,
             alpha: 1.0,
             base_color_texture: None,
+            alpha_texture: None,
         }
     }
 
@@ -270,18 +290,18 @@ impl Material {
             emission: d.color_or("emission", Vec3::ZERO)?,
             emission_two_sided: d.bool_or("emission_two_sided", false)?,
             alpha: unit_or(&d, "alpha", 1.0)?,
-            base_color_texture: match v.get("base_color_texture").filter(|x| !x.is_null()) {
-                None => None,
-                Some(x) => Some(
-                    x.as_u64()
-                        .ok_or_else(|| d.err("base_color_texture", "must be a texture id"))?
-                        as usize,
-                ),
-            },
+            base_color_texture: texture_id(&d, v, "base_color_texture")?,
+            alpha_texture: texture_id(&d, v, "alpha_texture")?,
         })
     }
 
     pub fn is_emissive(&self) -> bool {
         self.emission.max_element() > 0.0
+    }
+
+    /// Whether rays may pass through this material (a cut-out). Emissive materials stay
+    /// opaque: their light sampling knows nothing of coverage.
+    pub fn is_cutout(&self) -> bool {
+        !self.is_emissive() && (self.alpha < 1.0 || self.alpha_texture.is_some())
     }
 }

@@ -143,14 +143,19 @@ impl Scene {
     /// Check cross references (material and texture ids) before a render.
     pub fn validate(&self) -> Result<()> {
         for m in &self.materials {
-            if let Some(t) = m.base_color_texture
-                && t >= self.textures.len()
-            {
-                return Err(invalid!(
-                    "material \"{}\": base_color_texture {t} does not exist ({} textures)",
-                    m.name,
-                    self.textures.len()
-                ));
+            for (key, id) in [
+                ("base_color_texture", m.base_color_texture),
+                ("alpha_texture", m.alpha_texture),
+            ] {
+                if let Some(t) = id
+                    && t >= self.textures.len()
+                {
+                    return Err(invalid!(
+                        "material \"{}\": {key} {t} does not exist ({} textures)",
+                        m.name,
+                        self.textures.len()
+                    ));
+                }
             }
         }
         let nm = self.materials.len().max(1);

@@ -93,8 +93,30 @@ impl Texture {
         }
     }
 
+    /// Coverage of texel (x, y): its alpha (4th channel), or its first channel when it has
+    /// one or two (a mask).
+    #[inline]
+    pub fn texel_alpha(&self, x: usize, y: usize) -> f32 {
+        let i = (y * self.width + x) * self.channels;
+        match self.channels {
+            4 => self.data[i + 3],
+            3 => 1.0,
+            _ => self.data[i],
+        }
+    }
+
+    /// Bilinear coverage at UV (see [`Texture::texel_alpha`]).
+    pub fn eval_alpha(&self, uv: Vec2) -> f32 {
+        self.bilinear(uv, |x, y| Vec3::splat(self.texel_alpha(x, y)))
+            .x
+    }
+
     /// Bilinear lookup at UV (v up).
     pub fn eval(&self, uv: Vec2) -> Vec3 {
+        self.bilinear(uv, |x, y| self.texel(x, y))
+    }
+
+    fn bilinear(&self, uv: Vec2, texel: impl Fn(usize, usize) -> Vec3) -> Vec3 {
         let x = uv.x * self.width as f32 - 0.5;
         let y = (1.0 - uv.y) * self.height as f32 - 0.5;
         if !(x.is_finite() && y.is_finite()) {
@@ -111,8 +133,8 @@ impl Texture {
             self.wrap_index(y0, self.height),
             self.wrap_index(y0 + 1, self.height),
         );
-        let top = self.texel(xa, ya) * (1.0 - fx) + self.texel(xb, ya) * fx;
-        let bottom = self.texel(xa, yb) * (1.0 - fx) + self.texel(xb, yb) * fx;
+        let top = texel(xa, ya) * (1.0 - fx) + texel(xb, ya) * fx;
+        let bottom = texel(xa, yb) * (1.0 - fx) + texel(xb, yb) * fx;
         top * (1.0 - fy) + bottom * fy
     }
 }
