@@ -82,6 +82,8 @@ def register():
         _classes.append(cls)
         groups[mid] = cls
 
+    _METHOD_ITEMS.append(("auto", "auto", "Chosen from the scene analysis (the report says which and why)",
+                          len(_METHOD_ITEMS)))
     ann = {
         "method": EnumProperty(name="Method", description="Light-transport method (built ones)",
                                items=list(_METHOD_ITEMS), default=_METHOD_ITEMS[0][0] if _METHOD_ITEMS else None),

@@ -141,6 +141,8 @@ class PENUMBRA_PT_report(_Base, bpy.types.Panel):
             col.label(text=f"export ({b.get('transfer')}): {b['export_seconds']:.3f} s")
         for k, v in (r.get("method_stats") or {}).items():
             col.label(text=f"{k}: {v}")
+        if r.get("auto"):
+            col.label(text=f"auto chose {r['auto'].get('chosen')}: {r['auto'].get('why')}")
 
 
 _classes = (PENUMBRA_PT_method, PENUMBRA_PT_sampling, PENUMBRA_PT_light_paths, PENUMBRA_PT_performance,

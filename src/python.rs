@@ -354,6 +354,38 @@ impl PyScene {
         to_py(py, &self.inner.info())
     }
 
+    /// What the engine finds in the scene (built as for a `width` x `height` render): the
+    /// report's `analysis` and `skipped`, and the method `-m auto` would choose (`auto`).
+    #[pyo3(signature = (width=64, height=64))]
+    fn analysis<'py>(
+        &self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let scene = &self.inner;
+        let v = py
+            .detach(|| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    scene.validate()?;
+                    let rs = crate::render::scene::RenderScene::build(
+                        scene,
+                        width.max(1),
+                        height.max(1),
+                    );
+                    let (id, why) = crate::render::auto::choose(&rs);
+                    Ok::<_, crate::Error>(serde_json::json!({
+                        "analysis": rs.analysis(),
+                        "skipped": rs.skipped(),
+                        "auto": {"chosen": id, "why": why},
+                    }))
+                }))
+                .unwrap_or_else(|_| Err(crate::Error::Runtime("internal error in analysis".into())))
+            })
+            .map_err(to_pyerr)?;
+        to_py(py, &v)
+    }
+
     fn __repr__(&self) -> String {
         format!("<penumbra.Scene {}>", self.inner.info())
     }

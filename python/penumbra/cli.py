@@ -82,7 +82,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     r.show_methods = True  # the --set keys
     r.add_argument("scene", help="USD file (.usd, .usda, .usdc, .usdz)")
-    r.add_argument("-m", "--method", default="pt", help="method id (default pt; see `penumbra methods`)")
+    r.add_argument("-m", "--method", default="pt",
+                   help="method id (default pt; see `penumbra methods`), or auto: chosen from the scene analysis")
     budget = r.add_mutually_exclusive_group()
     budget.add_argument("--spp", type=_positive(int), help="samples per pixel")
     budget.add_argument("--time", type=_positive(float), metavar="SECONDS", help="time budget in seconds")
@@ -262,9 +263,16 @@ def _fmt(v) -> str:
     return "-" if v is None else str(v)
 
 
+AUTO = {"id": "auto", "name": "chosen from the scene analysis", "built": True, "params": []}
+
+
 def _find_method(penumbra, method_id: str) -> dict:
     methods = penumbra.methods()
     by_id = {m["id"]: m for m in methods}
+    if method_id == "auto":  # settings every built method takes (the common ones)
+        built = [m for m in methods if m.get("built")]
+        names = set.intersection(*[{p["name"] for p in m.get("params", [])} for m in built]) if built else set()
+        return {**AUTO, "params": [p for p in built[0]["params"] if p["name"] in names] if built else []}
     if method_id not in by_id:
         raise UsageError(f"unknown method {method_id!r}; known: {', '.join(by_id)}")
     m = by_id[method_id]
@@ -349,6 +357,9 @@ def cmd_render(args) -> int:
 
 
 def _summary(method: str, size, report: dict, outputs) -> str:
+    auto = report.get("auto") or {}
+    if auto:
+        method = f"auto -> {auto['chosen']} ({auto['why']})"
     s = f"{method}: {size[0]}x{size[1]}"
     if report.get("spp") is not None:
         s += f", {report['spp']} spp"
@@ -558,12 +569,26 @@ def cmd_info(args) -> int:
     for k, v in dict(engine_info).items():
         info.setdefault(k, v)  # engine extras (its own counts do not override the loader's)
     info["load_seconds"] = round(seconds, 4)
+    size = check_size(*data.resolution) if data.resolution else DEFAULT_SIZE
+    try:
+        info.update(scene.analysis(*size))  # analysis, skipped, auto
+    except AttributeError:
+        pass
     if args.json:
         print(json.dumps(info, indent=2, default=_json_default))
     else:
         width = max(len(k) for k in info)
         for k, v in info.items():
-            print(f"{k:<{width}}  {'-' if v is None else v}")
+            if isinstance(v, dict):
+                print(f"{k}:")
+                for kk, vv in v.items():
+                    print(f"  {kk:<{width}}  {vv}")
+            elif isinstance(v, list):
+                print(f"{k}:" + ("" if v else " -"))
+                for vv in v:
+                    print(f"  - {vv}")
+            else:
+                print(f"{k:<{width}}  {'-' if v is None else v}")
     return 0
 
 

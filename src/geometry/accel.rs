@@ -198,6 +198,11 @@ impl Accel {
         }
     }
 
+    /// Instances of shared meshes (in the TLAS; 0 = no two-level traversal at all).
+    pub fn shared_instances(&self) -> usize {
+        self.tlas_inst.len()
+    }
+
     pub fn is_empty(&self) -> bool {
         self.tlas_inst.is_empty() && self.baked.is_empty()
     }

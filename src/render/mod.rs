@@ -1,6 +1,7 @@
 //! The render session: validate, build, run the integrator on worker threads,
 //! stream events to the caller's thread, and write the report.
 
+pub mod auto;
 pub mod options;
 pub mod scene;
 
@@ -48,7 +49,13 @@ pub fn render(
     alloc::reset_peak();
     let crop = opts.validate()?;
     let (common, method_settings) = opts.split_settings()?;
-    let integrator = integrators::create(&opts.method, &method_settings)?;
+    // `auto` chooses after the scene analysis; every other id is checked before building
+    let auto = opts.method == "auto";
+    let early = if auto {
+        None
+    } else {
+        Some(integrators::create(&opts.method, &method_settings)?)
+    };
     scene.validate()?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
@@ -59,6 +66,15 @@ pub fn render(
     let t_build = Instant::now();
     let rs = pool.install(|| RenderScene::build(scene, opts.width, opts.height));
     let build_secs = t_build.elapsed().as_secs_f64();
+    let (method, integrator, auto_info) = match early {
+        Some(i) => (opts.method.clone(), i, Value::Null),
+        None => {
+            let (id, why) = auto::choose(&rs);
+            let i = integrators::create(id, &method_settings)
+                .map_err(|e| Error::Invalid(format!("-m auto chose '{id}' ({why}): {e}")))?;
+            (id.to_string(), i, json!({"chosen": id, "why": why}))
+        }
+    };
     let mut warnings: Vec<String> = Vec::new();
     if rs.lights.is_empty() {
         warnings.push("the scene has no lights: the image is black".into());
@@ -111,7 +127,7 @@ pub fn render(
         Err(p) => {
             return Err(Error::Runtime(format!(
                 "internal error in '{}': {}",
-                opts.method,
+                method,
                 panic_message(p)
             )));
         }
@@ -132,10 +148,12 @@ pub fn render(
         }
     }
     let report = json!({
-        "method": opts.method,
+        "method": method,
+        "auto": auto_info,
         "settings": settings,
         "scene": scene.info(),
         "analysis": rs.analysis(),
+        "skipped": rs.skipped(),
         "size": [opts.width, opts.height],
         "crop": [crop.x, crop.y, crop.w, crop.h],
         "seed": opts.seed,

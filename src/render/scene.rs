@@ -240,6 +240,42 @@ impl<'a> RenderScene<'a> {
         }
     }
 
+    /// Can light reach a diffuse surface through a specular (delta) or transmissive
+    /// surface (L S+ D paths: caustics)? Some light, some such surface and some rough one.
+    pub fn caustic_paths(&self) -> bool {
+        let specular = self
+            .materials
+            .iter()
+            .any(|m| !m.bsdf.has_smooth() || matches!(m.bsdf, crate::bsdf::Bsdf::Dielectric(_)));
+        let rough = self.materials.iter().any(|m| m.bsdf.has_smooth());
+        !self.lights.is_empty() && specular && rough
+    }
+
+    /// What the engine did not build for this scene because nothing needs it.
+    pub fn skipped(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.lights.environment.is_none() {
+            out.push("environment light (none in the scene)".to_string());
+        } else if self
+            .scene
+            .environment
+            .as_ref()
+            .is_none_or(|e| e.texture.is_none())
+        {
+            out.push("environment importance tables (constant environment)".to_string());
+        }
+        if self.lights.emissive_triangles == 0 {
+            out.push("emissive-triangle light sampling (no emissive meshes)".to_string());
+        }
+        if self.accel.shared_instances() == 0 {
+            out.push("two-level BVH traversal (no shared meshes)".to_string());
+        }
+        if !self.cutout {
+            out.push("cut-out coverage tests (no alpha < 1)".to_string());
+        }
+        out
+    }
+
     /// What the scene contains, and so what a method needs to build.
     pub fn analysis(&self) -> Value {
         use crate::lights::Light;
@@ -254,6 +290,8 @@ impl<'a> RenderScene<'a> {
             "specular": self.materials.iter().any(|m| !m.bsdf.has_smooth()),
             "glossy": self.materials.iter().any(|m| m.bsdf.has_smooth() && !matches!(m.bsdf, crate::bsdf::Bsdf::Lambert { .. })),
             "transmission": self.materials.iter().any(|m| matches!(m.bsdf, crate::bsdf::Bsdf::Dielectric(_))),
+            "caustic_paths": self.caustic_paths(),
+            "shared_instances": self.accel.shared_instances(),
             "textures": !self.scene.textures.is_empty(),
             "cutout": self.cutout,
             "degenerate_triangles": self.degenerate_triangles,

@@ -177,3 +177,14 @@ def test_no_camera_reports_error(addon, tmp_path):
     # Blender itself refuses to render without a camera; it must not crash.
     with pytest.raises(RuntimeError):
         scenes.render_png(tmp_path / "nocam.png")
+
+
+def test_auto_method(addon, tmp_path):
+    s = scenes.basic_scene(spp=4)
+    s.penumbra.method = "auto"
+    img = scenes.render_png(tmp_path / "auto.png")
+    assert img[..., :3].mean() > 0.02
+    import json
+
+    rep = json.loads(s.penumbra.last_report)
+    assert rep["method"] == "pt" and "why" in rep["auto"]
