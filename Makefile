@@ -67,9 +67,10 @@ addon: dist/.wheel
 test-blender: $(VENV)/.built $(BPYENV)/.deps addon
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python -m pytest -q tests/blender
 
-bench: $(VENV)/.built $(VENV)/.bench-deps
+bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) benches/run.py
 	$(PY) benches/methods.py
+	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python benches/materials_cycles.py 1024
 
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py

@@ -354,7 +354,44 @@ def bench_pt(size, spp, equal_time_s, ref_budget_s, variants):
             }
         )
         print(f"  mitsuba {variant}: {m_t:.2f} s at {spp} spp", file=sys.stderr, flush=True)
+    out["renderers"].append(_cycles_row(path, size, spp, equal_time_s, rel_mse))
     return out
+
+
+def _cycles_row(path, size, spp, equal_time_s, rel_mse):
+    """Cycles through the bpy module (the .venv-bpy of `make test-blender`), same arrays, same
+    settings as far as Cycles has them (benches/cycles_anchor.py)."""
+    import json as _json  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
+    import tempfile  # noqa: PLC0415
+
+    import penumbra  # noqa: PLC0415
+
+    py = os.path.join(ROOT, ".venv-bpy", "bin", "python")
+    if not os.path.exists(py):
+        return {"renderer": "cycles (bpy)", "unavailable": True}
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "python"))
+        proc = subprocess.run([py, os.path.join(ROOT, "benches", "cycles_anchor.py"), path,
+                               f"{size[0]}x{size[1]}", str(spp), str(equal_time_s), tmp],
+                              capture_output=True, text=True, env=env, timeout=3600)
+        line = next((ln for ln in proc.stdout.splitlines() if ln.startswith("CYCLES_RESULT ")), None)
+        if proc.returncode != 0 or line is None:
+            print(f"  cycles: failed ({proc.stderr.strip().splitlines()[-1:]})", file=sys.stderr)
+            return {"renderer": "cycles (bpy)", "unavailable": True}
+        r = _json.loads(line.split(" ", 1)[1])
+        img_spp = penumbra.read_exr(r["exr_at_spp"])[:, :, :3]
+        img_eq = penumbra.read_exr(r["exr_equal_time"])[:, :, :3]
+    print(f"  cycles {r['version']}: {r['time_at_spp_s']:.2f} s at {spp} spp", file=sys.stderr, flush=True)
+    return {
+        "renderer": f"cycles {r['version']} (bpy)",
+        "time_at_spp_s": r["time_at_spp_s"],
+        "msamples_per_s": size[0] * size[1] * spp / r["time_at_spp_s"] / 1e6,
+        "equal_time_spp": r["equal_time_spp"],
+        "equal_time_s": r["equal_time_s"],
+        "rel_mse": rel_mse(img_eq),
+        "rel_mse_at_spp": rel_mse(img_spp),
+    }
 
 
 # --------------------------------------------------------------------------
@@ -418,7 +455,9 @@ def tables(res):
             f"({ref['rel_mse_of_reference_noise']:.2e}), is subtracted from every rel_mse. The Mitsuba rows "
             "also carry any systematic difference between the two renderers. "
             "Times: Penumbra = wall time of `penumbra.render` (includes its BVH build); Mitsuba = "
-            "`mi.render` only (scene loading excluded, kernel cache warmed for llvm). All threads.\n"
+            "`mi.render` only (scene loading excluded, kernel cache warmed for llvm); Cycles = wall time of "
+            "`bpy.ops.render.render` (scene sync and BVH build included, like Penumbra's), scene rebuilt "
+            "in Blender from the same arrays (benches/cycles_anchor.py). All threads.\n"
         )
         base = next(r for r in pt["renderers"] if r["renderer"] == "penumbra pt")
         lines.append(
