@@ -71,6 +71,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) benches/run.py
 	$(PY) benches/methods.py
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python benches/materials_cycles.py 1024
+	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python benches/blender_export.py 3
 
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py
