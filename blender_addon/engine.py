@@ -40,6 +40,19 @@ def wanted_passes(scene, view_layer) -> list:
     return out
 
 
+def _changes_content(update) -> bool:
+    """Does a depsgraph update change what the engine scene holds? Any datablock other than the
+    Scene and its collections does (meshes, materials, node trees, lights, worlds, images), and
+    objects whose transform or geometry changed. An object's shading tag alone does not count:
+    Blender raises it on every object when any image is loaded or freed (measured, 5.0.1)."""
+    idb = update.id
+    if isinstance(idb, (bpy.types.Scene, bpy.types.Collection)):
+        return False
+    if isinstance(idb, bpy.types.Object):
+        return bool(update.is_updated_transform or update.is_updated_geometry)
+    return True
+
+
 def planar_depth(scene, crop, full_w, full_h, depth):
     """Blender's Depth pass is the distance along the camera's view axis (Cycles: camera z depth);
     the engine's depth AOV is the distance along the ray. Scale by each pixel centre's cos."""
@@ -136,6 +149,24 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
         except Exception as e:
             self.report({"ERROR"}, f"Penumbra: could not write pixels ({e})")
 
+    def _reusable_scene(self, depsgraph, scene, s, full_w, full_h, warn):
+        """With Render ▸ Performance ▸ Persistent Data, the scene built for the previous render of
+        this engine instance, when no content changed since (a frame change of a static scene, a
+        new output path); the camera is set afresh every time."""
+        cache = getattr(self, "_cache", None)
+        if not scene.render.use_persistent_data or cache is None or cache[0] != (s.transfer, full_w, full_h):
+            return None
+        if any(_changes_content(u) for u in depsgraph.updates):
+            return None
+        from .export_bpy import camera_dict
+
+        cam = scene.camera
+        if cam is None:
+            raise RuntimeError("the scene has no camera")
+        unit = float(scene.unit_settings.scale_length) or 1.0
+        cache[1].set_camera(camera_dict(scene, cam, full_w, full_h, unit, warn))
+        return cache[1]
+
     def _write_passes(self, scene, view_layer, aovs, crop, full_w, full_h):
         """Depth / Normal / Albedo for their render passes (compositor inputs); ``_commit`` writes them."""
         for name, n, _, _, aov in wanted_passes(scene, view_layer):
@@ -152,14 +183,20 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
                 seen.append(msg)
                 self.report({"WARNING"}, msg)
 
-        self.update_stats("Penumbra", "Exporting scene")
         stats: dict = {}
         t0 = time.perf_counter()
-        if s.transfer == "USD":
-            from .export_usd import build_scene
+        pscene = self._reusable_scene(depsgraph, scene, s, full_w, full_h, warn)
+        if pscene is not None:
+            stats["reused"] = True
         else:
-            from .export_bpy import build_scene
-        pscene = build_scene(depsgraph, full_w, full_h, warn, stats)
+            self.update_stats("Penumbra", "Exporting scene")
+            if s.transfer == "USD":
+                from .export_usd import build_scene
+            else:
+                from .export_bpy import build_scene
+            pscene = build_scene(depsgraph, full_w, full_h, warn, stats)
+            # Persistent Data: keep the engine scene for the next render of this engine instance
+            self._cache = ((s.transfer, full_w, full_h), pscene) if scene.render.use_persistent_data else None
         export_s = time.perf_counter() - t0
         if test_break(self):
             return

@@ -188,3 +188,27 @@ def test_auto_method(addon, tmp_path):
 
     rep = json.loads(s.penumbra.last_report)
     assert rep["method"] == "pt" and "why" in rep["auto"]
+
+
+def test_persistent_data_reuses_the_scene(addon, tmp_path):
+    """Render ▸ Persistent Data: an unchanged scene is not exported again (same image); moving an
+    object re-exports it (different image)."""
+    import json
+
+    import bpy
+
+    s = scenes.basic_scene(spp=4)
+    s.render.use_persistent_data = True
+    imgs, reps = [], []
+    for k in range(5):
+        if k == 2:
+            bpy.data.objects["Cube"].location.x += 0.7
+        if k == 4:
+            bpy.data.materials["red"].node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (
+                0.1, 0.2, 0.9, 1.0)
+        imgs.append(scenes.render_png(tmp_path / f"p{k}.png"))
+        reps.append(json.loads(s.penumbra.last_report)["blender"])
+    assert [bool(r.get("reused")) for r in reps] == [False, True, False, True, False]
+    assert (imgs[0] == imgs[1]).all() and (imgs[2] == imgs[3]).all()
+    assert abs(imgs[2] - imgs[1]).mean() > 1e-3 and abs(imgs[4] - imgs[3]).mean() > 1e-3
+    s.render.use_persistent_data = False
