@@ -168,7 +168,7 @@ class MaterialConverter:
         if "Emission Color" in i:
             strength = _float(i["Emission Strength"])
             s.emission = [max(0.0, x * strength) for x in _color(i["Emission Color"])]
-        for name in ("Metallic", "Roughness", "IOR", "Transmission Weight", "Coat Weight",
+        for name in ("Metallic", "IOR", "Transmission Weight", "Coat Weight",
                      "Emission Color", "Emission Strength", "Normal"):
             if name in i and i[name].is_linked:
                 notes.append(f"'{name}' is linked (its default value is used)")
@@ -180,7 +180,23 @@ class MaterialConverter:
             d["emission_two_sided"] = True  # Cycles' mesh emission is two-sided
         self._texture_on(i["Base Color"], d, notes)
         self._alpha_texture(i["Alpha"], d, notes)
+        self._roughness_texture(i["Roughness"], d, notes)
         return d
+
+    def _roughness_texture(self, sock, d, notes):
+        """Roughness from an Image Texture (its Color as luminance, or its Alpha)."""
+        if not sock.is_linked:
+            return
+        link = sock.links[0]
+        src = _source(sock)
+        if (src is not None and src.bl_idname == "ShaderNodeTexImage" and src.image is not None
+                and d["type"] in ("conductor", "dielectric", "principled")):
+            channel = "alpha" if link.from_socket.name == "Alpha" else "color"
+            tid = self.texture_id(src.image, f"node '{src.name}'", channel=channel, extension=src.extension)
+            if tid is not None:
+                d["roughness_texture"] = tid
+            return
+        notes.append(f"'Roughness' is linked to {src.bl_idname if src else 'nothing'} (its default value is used)")
 
     def _alpha_texture(self, sock, d, notes):
         """Principled Alpha from an Image Texture (its Alpha output, or its Color as a grey mask)."""

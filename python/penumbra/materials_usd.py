@@ -61,10 +61,12 @@ callback turns it into a texture id for ``base_color_texture`` (the weight — O
 ``base_weight``, Standard Surface ``base`` — scales the texels). When the callback gives no id
 (the file is missing or unreadable; it warns, naming the file) the material keeps its constant
 colour: the texture node's authored ``fallback`` / ``default``, else a value authored on the input
-next to its connection, else 0.8 grey.
+next to its connection, else 0.8 grey. A texture on ``opacity`` / ``geometry_opacity``
+becomes ``alpha_texture`` (cut-out coverage), one on ``roughness`` / ``specular_roughness``
+``roughness_texture`` (both read as raw data, one channel).
 
 Not supported yet, each named in one warning per material: other textured inputs
-(roughness, metallic, … take the shader's default value), normal maps, subsurface,
+(metallic, ior, … take the shader's default value), normal maps, subsurface,
 fuzz/sheen, thin film, transmission depth/scatter/dispersion, diffuse
 roughness, specular and coat colour.
 """
@@ -180,6 +182,19 @@ def read_material(mat, time, warn: Callable[[str], None],
                 d["base_color"] = _color([float(c) * k for c in ref.fallback[:3]], "fallback", inputs.notes)
             elif own is not None:
                 d["base_color"] = _color([float(c) * k for c in own[:3]], base, inputs.notes)
+    rough = {OPENPBR: "specular_roughness", STANDARD_SURFACE: "specular_roughness"}.get(sid, "roughness")
+    if texture is not None and rough in inputs.sources and d["type"] in ("conductor", "dielectric", "principled"):
+        ref = inputs.texture_ref(rough)
+        if ref is not None:
+            if ref.colorspace == "auto":
+                ref.colorspace = "raw"  # roughness is data, never colour-converted
+            if ref.channels == "rgb":
+                ref.channels = "r"
+            inputs.textured = [n for n in inputs.textured if n != rough]
+            inputs.notes.extend(ref.notes)
+            tid = texture(ref, key)
+            if tid is not None:
+                d["roughness_texture"] = tid
     opacity = {OPENPBR: "geometry_opacity", STANDARD_SURFACE: "opacity"}.get(sid, "opacity")
     if texture is not None and opacity in inputs.sources:
         ref = inputs.texture_ref(opacity)

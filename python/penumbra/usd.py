@@ -541,7 +541,7 @@ class _Reader:
     def material_texture(self, ref: TextureRef, material: str) -> Optional[int]:
         """Load a base colour texture (channels, scale/bias, clamped to [0, 1]); warn and return None
         if its file is missing or unreadable."""
-        keep = "the material keeps its constant base colour"
+        keep = f"the material keeps its constant {ref.input}"
         if ref.file is None:
             self.warn(f"{material}: texture {ref.node} has no file; {keep}")
             return None
@@ -579,7 +579,7 @@ class _Reader:
         if (scale != 1).any() or (bias != 0).any():
             px = px * scale + bias
         if px.min() < 0.0 or px.max() > 1.0:
-            self.warn(f"{material}: base colour texture {ref.shown} has values outside [0, 1] "
+            self.warn(f"{material}: {ref.input} texture {ref.shown} has values outside [0, 1] "
                       f"({px.min():g} .. {px.max():g}); clamped")
             px = np.clip(px, 0.0, 1.0)
         name = f"{material}:{os.path.basename(ref.file)}"

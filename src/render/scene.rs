@@ -7,6 +7,7 @@ use crate::camera::Camera;
 use crate::geometry::accel::{Accel, RenderInstance};
 use crate::geometry::{HIT_ERROR, offset_point};
 use crate::lights::LightSet;
+use crate::scene::material::ROUGHNESS_LEVELS;
 use crate::scene::{Material, Scene};
 use glam::{Vec2, Vec3, Vec3A};
 use serde_json::{Value, json};
@@ -231,12 +232,27 @@ impl<'a> RenderScene<'a> {
     #[inline]
     pub fn bsdf_at(&self, m: u32, uv: Vec2) -> Bsdf {
         let mat = &self.materials[m as usize];
+        let bsdf = match &mat.roughness_texture {
+            Some((t, levels)) => match self.scene.textures.get(*t) {
+                Some(t) => {
+                    let r = t.eval_scalar(uv);
+                    let r = if r.is_finite() {
+                        r.clamp(0.0, 1.0)
+                    } else {
+                        0.5
+                    };
+                    levels[(r * ROUGHNESS_LEVELS as f32).round() as usize]
+                }
+                None => mat.bsdf,
+            },
+            None => mat.bsdf,
+        };
         match mat
             .base_color_texture
             .and_then(|t| self.scene.textures.get(t))
         {
-            Some(t) => mat.bsdf.with_base_color(t.eval(uv)),
-            None => mat.bsdf,
+            Some(t) => bsdf.with_base_color(t.eval(uv)),
+            None => bsdf,
         }
     }
 

@@ -14,6 +14,7 @@
 //! | `base_color` | diffuse, conductor, principled | albedo / F0 `[r,g,b]` ≤ 1 | `[0.8,0.8,0.8]` |
 //! | `base_color_texture` | diffuse, conductor, principled | texture id (`add_texture`) replacing `base_color` at the hit's UV | — |
 //! | `roughness` | conductor, dielectric, principled | in [0, 1]; GGX α = roughness²; below ≈0.018 a delta lobe | 0.5 (dielectric: 0) |
+//! | `roughness_texture` | conductor, dielectric, principled | texture id replacing `roughness` at the hit's UV (first channel; Rec. 709 luminance of RGB), quantised to 1/64, at least 0.02 (the lobe stays glossy) | — |
 //! | `anisotropic` | conductor, dielectric, principled | in [0, 1]; αx = α/√(1−0.9a), αy = α·√(1−0.9a) along the shading frame | `0` |
 //! | `eta`, `k` | conductor | complex IOR `[r,g,b]` (both or neither); replaces the Schlick F0 = `base_color` | — |
 //! | `multiple_scattering` | conductor | Kulla–Conty energy compensation | `true` |
@@ -43,6 +44,7 @@ pub const MATERIAL_KEYS: &[&str] = &[
     "base_color",
     "base_color_texture",
     "roughness",
+    "roughness_texture",
     "anisotropic",
     "eta",
     "k",
@@ -77,6 +79,7 @@ const CONDUCTOR_KEYS: &[&str] = &[
     "base_color",
     "base_color_texture",
     "roughness",
+    "roughness_texture",
     "anisotropic",
     "eta",
     "k",
@@ -91,6 +94,7 @@ const DIELECTRIC_KEYS: &[&str] = &[
     "alpha_texture",
     "ior",
     "roughness",
+    "roughness_texture",
     "anisotropic",
     "thin_walled",
     "transmission_color",
@@ -106,6 +110,7 @@ const PRINCIPLED_KEYS: &[&str] = &[
     "base_color_texture",
     "metallic",
     "roughness",
+    "roughness_texture",
     "ior",
     "specular_ior_level",
     "transmission",
@@ -137,7 +142,16 @@ pub struct Material {
     pub base_color_texture: Option<usize>,
     /// Image texture (id) whose alpha multiplies `alpha`.
     pub alpha_texture: Option<usize>,
+    /// Image texture (id) replacing the roughness, and the BSDF at roughness
+    /// `max(k / ROUGHNESS_LEVELS, MIN_TEXTURED_ROUGHNESS)` for k = 0..=ROUGHNESS_LEVELS.
+    pub roughness_texture: Option<(usize, std::sync::Arc<Vec<Bsdf>>)>,
 }
+
+/// Roughness textures pick one of this many + 1 prebuilt BSDFs.
+pub const ROUGHNESS_LEVELS: usize = 64;
+/// A roughness texture never makes a delta lobe (whether a material is specular must not
+/// depend on where it is hit).
+pub const MIN_TEXTURED_ROUGHNESS: f32 = 0.02;
 
 /// An optional texture id.
 fn texture_id(d: &Dict, v: &Value, key: &str) -> Result<Option<usize>> {
@@ -189,6 +203,7 @@ impl Material {
             alpha: 1.0,
             base_color_texture: None,
             alpha_texture: None,
+            roughness_texture: None,
         }
     }
 
@@ -284,7 +299,7 @@ impl Material {
                 Bsdf::Principled(Principled::new(&p))
             }
         };
-        Ok(Material {
+        Material {
             name: name.to_string(),
             bsdf,
             emission: d.color_or("emission", Vec3::ZERO)?,
@@ -292,7 +307,31 @@ impl Material {
             alpha: unit_or(&d, "alpha", 1.0)?,
             base_color_texture: texture_id(&d, v, "base_color_texture")?,
             alpha_texture: texture_id(&d, v, "alpha_texture")?,
-        })
+            roughness_texture: None,
+        }
+        .with_roughness_texture(name, v, texture_id(&d, v, "roughness_texture")?)
+    }
+
+    /// Prebuild the BSDFs a roughness texture selects from (the same dict at each level).
+    fn with_roughness_texture(mut self, name: &str, v: &Value, tex: Option<usize>) -> Result<Self> {
+        let Some(tex) = tex else { return Ok(self) };
+        let level = |r: f32| -> Result<Bsdf> {
+            let mut d = v.clone();
+            let m = d.as_object_mut().expect("a material dict is an object");
+            m.remove("roughness_texture");
+            m.insert(
+                "roughness".into(),
+                Value::from(r.max(MIN_TEXTURED_ROUGHNESS) as f64),
+            );
+            Ok(Material::from_dict(name, &d)?.bsdf)
+        };
+        let levels = (0..=ROUGHNESS_LEVELS)
+            .map(|k| level(k as f32 / ROUGHNESS_LEVELS as f32))
+            .collect::<Result<Vec<_>>>()?;
+        let r0 = v.get("roughness").and_then(Value::as_f64).unwrap_or(0.5) as f32;
+        self.bsdf = level(r0)?;
+        self.roughness_texture = Some((tex, std::sync::Arc::new(levels)));
+        Ok(self)
     }
 
     pub fn is_emissive(&self) -> bool {

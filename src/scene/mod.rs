@@ -146,6 +146,10 @@ impl Scene {
             for (key, id) in [
                 ("base_color_texture", m.base_color_texture),
                 ("alpha_texture", m.alpha_texture),
+                (
+                    "roughness_texture",
+                    m.roughness_texture.as_ref().map(|t| t.0),
+                ),
             ] {
                 if let Some(t) = id
                     && t >= self.textures.len()

@@ -105,6 +105,22 @@ impl Texture {
         }
     }
 
+    /// A scalar (roughness, …): the first channel, or the Rec. 709 luminance of RGB(A).
+    #[inline]
+    pub fn texel_scalar(&self, x: usize, y: usize) -> f32 {
+        let i = (y * self.width + x) * self.channels;
+        match self.channels {
+            1 | 2 => self.data[i],
+            _ => 0.2126 * self.data[i] + 0.7152 * self.data[i + 1] + 0.0722 * self.data[i + 2],
+        }
+    }
+
+    /// Bilinear scalar at UV (see [`Texture::texel_scalar`]).
+    pub fn eval_scalar(&self, uv: Vec2) -> f32 {
+        self.bilinear(uv, |x, y| Vec3::splat(self.texel_scalar(x, y)))
+            .x
+    }
+
     /// Bilinear coverage at UV (see [`Texture::texel_alpha`]).
     pub fn eval_alpha(&self, uv: Vec2) -> f32 {
         self.bilinear(uv, |x, y| Vec3::splat(self.texel_alpha(x, y)))

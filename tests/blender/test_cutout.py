@@ -82,3 +82,27 @@ def test_cutout_matches_cycles(addon, tmp_path, alpha):
         ours = imgs["PENUMBRA"]
         assert ours[:, :6].mean() < 0.02 and ours[:, -6:].mean() > 0.98
         assert math.isclose(means["PENUMBRA"], 0.5, abs_tol=0.03)
+
+
+def test_roughness_texture_equals_constant(addon, tmp_path):
+    """Principled Roughness from a 1 x 1 Non-Color image of 0.25 renders exactly like Roughness
+    0.25 (0.25 is one of the 65 prebuilt levels)."""
+    imgs = []
+    for textured in (False, True):
+        scenes.basic_scene(spp=8)
+        mat = bpy.data.materials["red"]
+        b = mat.node_tree.nodes["Principled BSDF"]
+        b.inputs["Metallic"].default_value = 1.0
+        if textured:
+            img = bpy.data.images.new("rough", 1, 1, float_buffer=True)
+            img.colorspace_settings.name = "Non-Color"
+            img.pixels.foreach_set(np.array([0.25, 0.25, 0.25, 1.0], dtype=np.float32))
+            img.pack()
+            tex = mat.node_tree.nodes.new("ShaderNodeTexImage")
+            tex.image = img
+            mat.node_tree.links.new(tex.outputs["Color"], b.inputs["Roughness"])
+            b.inputs["Roughness"].default_value = 0.9
+        else:
+            b.inputs["Roughness"].default_value = 0.25
+        imgs.append(scenes.render_png(tmp_path / f"r{textured}.png"))
+    assert (imgs[0] == imgs[1]).all()

@@ -34,6 +34,7 @@ def Material "leaf"
         token inputs:wrapT = "clamp"
         float2 inputs:st.connect = </leaf/st.outputs:result>
         float outputs:a
+        float outputs:r
         float3 outputs:rgb
     }}
     def Shader "st"
@@ -95,3 +96,15 @@ def test_textured_opacity_renders_as_a_cutout(usda, mask_png):
     # opaque black, the right quarter sky, the mean about 1/2
     assert img[:, :6].mean() < 0.02 and img[:, -6:].mean() > 0.98
     assert abs(img.mean() - 0.5) < 0.03
+
+
+def test_textured_roughness(usda, mask_png):
+    body = PLANE.format(opacity=" = 1", file=mask_png).replace(
+        "float inputs:roughness = 1", "float inputs:roughness.connect = </leaf/tex.outputs:r>\n"
+        "        float inputs:metallic = 1")
+    d = read_usd(usda(body))
+    m = dict(d.materials)["/leaf"]
+    assert m["type"] in ("conductor", "principled") and "roughness_texture" in m, (m, d.warnings)
+    name, px, wrap = d.textures[m["roughness_texture"]]
+    assert px.shape == (1, 2, 1)
+    np.testing.assert_allclose(px[0, :, 0], [1.0, 1.0])  # the mask's red channel, raw

@@ -302,7 +302,7 @@ def test_missing_texture_falls_back_to_the_constant_colour(usda):
     assert mat == {"type": "diffuse", "base_color": [0.25, 0.5, 0.75]}  # the texture node's fallback
     assert d.textures == []
     (w,) = warnings_of(d)
-    assert w.startswith("/M: texture file missing.png") and "not found" in w and "constant base colour" in w
+    assert w.startswith("/M: texture file missing.png") and "not found" in w and "keeps its constant diffuseColor" in w
     d = quad(usda, file="missing.png")
     assert d.materials[0][1] == {"type": "diffuse", "base_color": [0.8, 0.8, 0.8]}  # no fallback: 0.8 grey
 

@@ -555,7 +555,9 @@ def test_connections_through_node_graphs_and_constants(usda):
     }"""
     mat, warnings = _read_one(_material_scene(usda, shaders))
     assert mat == {"type": "conductor", "base_color": [0.25, 0.5, 0.75], "roughness": 0.3}  # default roughness
-    assert len(warnings) == 1 and "textures" in warnings[0] and "specular_roughness" in warnings[0]
+    # the roughness texture is read (its file is missing here: one warning naming it)
+    assert len(warnings) == 1 and "rough.png" in warnings[0] and "not found" in warnings[0], warnings
+    assert "keeps its constant specular_roughness" in warnings[0]
 
 
 @pytest.mark.parametrize("inputs, expected", [
