@@ -183,35 +183,32 @@ class MaterialConverter:
         self._roughness_texture(i["Roughness"], d, notes)
         return d
 
-    def _roughness_texture(self, sock, d, notes):
-        """Roughness from an Image Texture (its Color as luminance, or its Alpha)."""
-        if not sock.is_linked:
-            return
-        link = sock.links[0]
-        src = _source(sock)
-        if (src is not None and src.bl_idname == "ShaderNodeTexImage" and src.image is not None
-                and d["type"] in ("conductor", "dielectric", "principled")):
-            channel = "alpha" if link.from_socket.name == "Alpha" else "color"
-            tid = self.texture_id(src.image, f"node '{src.name}'", channel=channel, extension=src.extension)
-            if tid is not None:
-                d["roughness_texture"] = tid
-            return
-        notes.append(f"'Roughness' is linked to {src.bl_idname if src else 'nothing'} (its default value is used)")
-
     def _alpha_texture(self, sock, d, notes):
         """Principled Alpha from an Image Texture (its Alpha output, or its Color as a grey mask)."""
+        tid = self._scalar_texture(sock, notes, color_channel="grey")
+        if tid is not None:
+            d.pop("alpha", None)
+            d["alpha_texture"] = tid
+
+    def _roughness_texture(self, sock, d, notes):
+        """Roughness from an Image Texture (its Color as luminance, or its Alpha)."""
+        if d["type"] in ("conductor", "dielectric", "principled"):
+            tid = self._scalar_texture(sock, notes, color_channel="color")
+            if tid is not None:
+                d["roughness_texture"] = tid
+
+    def _scalar_texture(self, sock, notes, color_channel):
+        """The texture id of the Image Texture driving a scalar input (None: not linked, or
+        linked to something else, which is noted)."""
         if not sock.is_linked:
-            return
+            return None
         link = sock.links[0]
         src = _source(sock)
         if src is not None and src.bl_idname == "ShaderNodeTexImage" and src.image is not None:
-            channel = "alpha" if link.from_socket.name == "Alpha" else "grey"
-            tid = self.texture_id(src.image, f"node '{src.name}'", channel=channel, extension=src.extension)
-            if tid is not None:
-                d.pop("alpha", None)
-                d["alpha_texture"] = tid
-            return
-        notes.append(f"'Alpha' is linked to {src.bl_idname if src else 'nothing'} (its default value is used)")
+            channel = "alpha" if link.from_socket.name == "Alpha" else color_channel
+            return self.texture_id(src.image, f"node '{src.name}'", channel=channel, extension=src.extension)
+        notes.append(f"'{sock.name}' is linked to {src.bl_idname if src else 'nothing'} (its default value is used)")
+        return None
 
     def _texture_on(self, sock, d, notes):
         if not sock.is_linked:

@@ -64,17 +64,10 @@ class PENUMBRA_PT_light_paths(_Base, bpy.types.Panel):
             layout.prop(group, p["name"])
 
 
-class PENUMBRA_PT_passes(bpy.types.Panel):
+class PENUMBRA_PT_passes(_Base, bpy.types.Panel):
     """View Layer ▸ Passes: the AOVs the engine writes into compositor passes."""
     bl_label = "Passes"
-    bl_space_type = "PROPERTIES"
-    bl_region_type = "WINDOW"
     bl_context = "view_layer"
-    COMPAT_ENGINES = {"PENUMBRA"}
-
-    @classmethod
-    def poll(cls, context):
-        return context.engine in cls.COMPAT_ENGINES
 
     def draw(self, context):
         layout = self.layout

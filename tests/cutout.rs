@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use glam::DMat4;
-use penumbra::scene::{Mesh, Scene, texture::Texture};
+use penumbra::scene::{Scene, texture::Texture};
 use serde_json::json;
 
 /// An orthographic camera at height 3 looking straight down at a 2 × 2 m view.
@@ -27,12 +27,7 @@ fn quad_in_front(alpha: f32, alpha_texture: Option<usize>, s: &mut Scene) {
         mat["alpha_texture"] = json!(t);
     }
     s.add_material("leaf", &mat).unwrap();
-    let p = [
-        -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
-    ];
-    let uv = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0];
-    let m = Mesh::new("leaf", &p, &[0, 1, 2, 0, 2, 3], None, Some(&uv), None).unwrap();
-    let id = s.add_mesh(m);
+    let id = s.add_mesh(uv_quad("leaf"));
     s.add_instance(id, translate([0.0, 0.0, 1.0]), "leaf")
         .unwrap();
     s.set_environment(&json!({"color": [1.0, 1.0, 1.0]}))

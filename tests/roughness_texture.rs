@@ -3,7 +3,7 @@
 mod common;
 
 use common::*;
-use penumbra::scene::{Mesh, Scene, texture::Texture};
+use penumbra::scene::{Scene, texture::Texture};
 use serde_json::json;
 
 /// A glossy plane (2 × 2 m, UVs 0..1 along x and y) under a sun, seen obliquely from above.
@@ -15,12 +15,7 @@ fn plane_scene(mat: serde_json::Value, texture: Option<(usize, Vec<f32>)>) -> Sc
         mat["roughness_texture"] = json!(t);
     }
     s.add_material("metal", &mat).unwrap();
-    let p = [
-        -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
-    ];
-    let uv = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0];
-    let m = Mesh::new("plane", &p, &[0, 1, 2, 0, 2, 3], None, Some(&uv), None).unwrap();
-    let id = s.add_mesh(m);
+    let id = s.add_mesh(uv_quad("plane"));
     s.add_instance(id, glam::DMat4::IDENTITY, "plane").unwrap();
     s.add_light("sun", &json!({"type": "distant", "direction": [0.0, 0.6, -0.8], "irradiance": [3, 3, 3], "angle": 5.0}))
         .unwrap();

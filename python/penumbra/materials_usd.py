@@ -183,40 +183,40 @@ def read_material(mat, time, warn: Callable[[str], None],
             elif own is not None:
                 d["base_color"] = _color([float(c) * k for c in own[:3]], base, inputs.notes)
     rough = {OPENPBR: "specular_roughness", STANDARD_SURFACE: "specular_roughness"}.get(sid, "roughness")
-    if texture is not None and rough in inputs.sources and d["type"] in ("conductor", "dielectric", "principled"):
-        ref = inputs.texture_ref(rough)
-        if ref is not None:
-            if ref.colorspace == "auto":
-                ref.colorspace = "raw"  # roughness is data, never colour-converted
-            if ref.channels == "rgb":
-                ref.channels = "r"
-            inputs.textured = [n for n in inputs.textured if n != rough]
-            inputs.notes.extend(ref.notes)
-            tid = texture(ref, key)
-            if tid is not None:
-                d["roughness_texture"] = tid
+    if d["type"] in ("conductor", "dielectric", "principled"):
+        tid = _data_texture(inputs, rough, texture, key)
+        if tid is not None:
+            d["roughness_texture"] = tid
     opacity = {OPENPBR: "geometry_opacity", STANDARD_SURFACE: "opacity"}.get(sid, "opacity")
-    if texture is not None and opacity in inputs.sources:
-        ref = inputs.texture_ref(opacity)
-        if ref is not None:
-            if ref.colorspace == "auto":
-                ref.colorspace = "raw"  # coverage is data, never colour-converted
-            if ref.channels == "rgb":
-                ref.channels = "r"
-            inputs.textured = [n for n in inputs.textured if n != opacity]
-            inputs.notes.extend(ref.notes)
-            if sid == PREVIEW and inputs.float("opacityThreshold", 0.0) > 0.0:
-                inputs.notes.append("opacityThreshold on a textured opacity (the coverage is used as is)")
-            tid = texture(ref, key)
-            if tid is not None:
-                d.pop("alpha", None)
-                d["alpha_texture"] = tid
+    if sid == PREVIEW and opacity in inputs.sources and inputs.float("opacityThreshold", 0.0) > 0.0:
+        inputs.notes.append("opacityThreshold on a textured opacity (the coverage is used as is)")
+    tid = _data_texture(inputs, opacity, texture, key)
+    if tid is not None:
+        d.pop("alpha", None)
+        d["alpha_texture"] = tid
     if inputs.textured:
         names = ", ".join(inputs.textured)
         inputs.notes.append(f"textures (inputs {names} use the shader's default value)")
     if inputs.notes:
         warn(f"{key}: not supported yet, ignored: {'; '.join(inputs.notes)}")
     return d
+
+
+def _data_texture(inputs, name: str, texture, key: str) -> Optional[int]:
+    """The texture id for a textured scalar input (roughness, opacity): one channel, raw data
+    (never colour-converted); None when it is not textured or cannot be loaded (warned)."""
+    if texture is None or name not in inputs.sources:
+        return None
+    ref = inputs.texture_ref(name)
+    if ref is None:
+        return None
+    if ref.colorspace == "auto":
+        ref.colorspace = "raw"
+    if ref.channels == "rgb":
+        ref.channels = "r"
+    inputs.textured = [n for n in inputs.textured if n != name]
+    inputs.notes.extend(ref.notes)
+    return texture(ref, key)
 
 
 def _pick_shader(mat):

@@ -201,6 +201,15 @@ pub fn quad(name: &str, half: f32) -> Mesh {
     Mesh::new(name, &p, &[0, 1, 2, 0, 2, 3], None, None, None).unwrap()
 }
 
+/// A 2 × 2 m quad in z = 0 with UVs (0,0)…(1,1) along x and y.
+pub fn uv_quad(name: &str) -> Mesh {
+    let p = [
+        -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
+    ];
+    let uv = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0];
+    Mesh::new(name, &p, &[0, 1, 2, 0, 2, 3], None, Some(&uv), None).unwrap()
+}
+
 /// A UV sphere of radius `r` (faces CCW seen from outside; `inward` flips them).
 pub fn uv_sphere(name: &str, r: f32, nu: usize, nv: usize, inward: bool) -> Mesh {
     let mut p = Vec::new();
