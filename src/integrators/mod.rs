@@ -9,6 +9,7 @@ pub mod ao;
 pub mod bdpt;
 pub mod lt;
 pub mod path;
+pub mod photon;
 pub mod pixel;
 pub mod pt;
 pub mod registry;

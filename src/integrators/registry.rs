@@ -40,20 +40,20 @@ pub const METHODS: &[MethodInfo] = &[
     MethodInfo {
         id: "pm",
         name: "photon mapping with final gathering",
-        built: false,
-        specs: none,
+        built: true,
+        specs: super::photon::pm::PmParams::specs,
     },
     MethodInfo {
         id: "ppm",
         name: "progressive photon mapping",
-        built: false,
-        specs: none,
+        built: true,
+        specs: super::photon::ppm::PpmParams::specs,
     },
     MethodInfo {
         id: "sppm",
         name: "stochastic progressive photon mapping",
-        built: false,
-        specs: none,
+        built: true,
+        specs: super::photon::sppm::SppmParams::specs,
     },
     MethodInfo {
         id: "ic",
@@ -129,6 +129,15 @@ pub fn create(id: &str, settings: &Map<String, Value>) -> Result<Box<dyn Integra
         "bdpt" => Ok(Box::new(super::bdpt::Bdpt::new(
             super::bdpt::BdptParams::from_settings(id, settings)?,
         ))),
+        "pm" => Ok(Box::new(super::photon::pm::PhotonMapper::new(
+            super::photon::pm::PmParams::from_settings(id, settings)?,
+        )?)),
+        "ppm" => Ok(Box::new(super::photon::ppm::Ppm::new(
+            super::photon::ppm::PpmParams::from_settings(id, settings)?,
+        )?)),
+        "sppm" => Ok(Box::new(super::photon::sppm::Sppm::new(
+            super::photon::sppm::SppmParams::from_settings(id, settings)?,
+        )?)),
         _ => Err(Error::NotBuilt(format!(
             "method '{}' ({}) is not built yet; built methods: {}",
             m.id,

@@ -1,0 +1,149 @@
+//! A photon map (a kd-tree of photons with its emitted-path count) and the
+//! radiance estimate L_r(x, ωo) ≈ Σ_p f(ωo, ωp) Φp K(|x − xp|, r) / N_emitted,
+//! from the k nearest photons or a fixed radius.
+//!
+//! A photon counts at a query point when it lies on a surface facing the same
+//! way (|n_photon · n_query| ≥ 0.5, so no light bleeds round corners); the
+//! BSDF then decides whether light from the photon's side reaches ωo (for a
+//! reflecting surface, photons on the back of a thin wall give zero).
+
+use super::kdtree::{Found, KdTree};
+use super::kernel::Kernel;
+use super::trace::{Photon, PhotonBatch};
+use crate::Rgb;
+use crate::bsdf::{Bsdf, Frame};
+use glam::Vec3;
+
+/// The surface point a radiance estimate is for.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfacePoint<'b> {
+    pub p: Vec3,
+    /// Geometric normal (either side).
+    pub ng: Vec3,
+    /// Shading normal (the BSDF's frame).
+    pub ns: Vec3,
+    /// Unit direction toward the viewer.
+    pub wo: Vec3,
+    pub bsdf: &'b Bsdf,
+}
+
+pub struct PhotonMap {
+    tree: KdTree<Photon>,
+    emitted: u64,
+}
+
+/// Minimum |n_photon · n_query| for a photon to count.
+const NORMAL_COS: f32 = 0.5;
+
+impl PhotonMap {
+    pub fn new(batch: PhotonBatch) -> PhotonMap {
+        PhotonMap {
+            emitted: batch.emitted,
+            tree: KdTree::build(batch.photons),
+        }
+    }
+    /// Emitted paths this map is normalised by.
+    pub fn emitted(&self) -> u64 {
+        self.emitted
+    }
+    pub fn len(&self) -> usize {
+        self.tree.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.tree.is_empty()
+    }
+    pub fn bytes(&self) -> usize {
+        self.tree.bytes()
+    }
+    pub fn tree(&self) -> &KdTree<Photon> {
+        &self.tree
+    }
+
+    /// f(ωo, ωp) · Φp for photon `i` at `x`, or None if it does not count.
+    #[inline]
+    fn contribution(&self, x: &SurfacePoint, frame: &Frame, wo: Vec3, i: u32) -> Option<Rgb> {
+        let ph = &self.tree.items()[i as usize];
+        let c = ph.n.dot(x.ng);
+        if c.abs() < NORMAL_COS {
+            return None;
+        }
+        let wi = frame.to_local(ph.wi);
+        let f = x.bsdf.eval(wo, wi);
+        // same side: always counted (even where f is 0); other side only through a BTDF
+        let same_side = c * x.ng.dot(x.wo) >= 0.0;
+        if !same_side && !(f.max_element() > 0.0) {
+            return None;
+        }
+        Some(f * ph.power)
+    }
+
+    /// Reflected radiance at `x` from the `k` nearest photons within
+    /// `max_r` (∞ for none), the kernel's radius being the k-th distance
+    /// (or `max_r` when fewer are found). `scratch` is reused between calls.
+    pub fn radiance_knn(
+        &self,
+        x: &SurfacePoint,
+        k: usize,
+        max_r: f32,
+        kernel: Kernel,
+        scratch: &mut Vec<Found>,
+    ) -> Rgb {
+        if self.emitted == 0 || self.tree.is_empty() {
+            return Rgb::ZERO;
+        }
+        self.tree.knn(x.p, k, max_r, scratch);
+        let Some(last) = scratch.last() else {
+            return Rgb::ZERO;
+        };
+        let r2 = if scratch.len() < k && max_r.is_finite() {
+            max_r * max_r
+        } else {
+            last.d2
+        };
+        if !(r2 > 0.0) {
+            return Rgb::ZERO;
+        }
+        let frame = Frame::from_normal(x.ns);
+        let wo = frame.to_local(x.wo);
+        let mut sum = Rgb::ZERO;
+        for f in scratch.iter() {
+            if let Some(c) = self.contribution(x, &frame, wo, f.index) {
+                sum += c * kernel.weight(f.d2, r2);
+            }
+        }
+        sum / self.emitted as f32
+    }
+
+    /// Reflected radiance at `x` from the photons within radius `r`.
+    pub fn radiance_radius(&self, x: &SurfacePoint, r: f32, kernel: Kernel) -> Rgb {
+        if self.emitted == 0 {
+            return Rgb::ZERO;
+        }
+        let frame = Frame::from_normal(x.ns);
+        let wo = frame.to_local(x.wo);
+        let r2 = r * r;
+        let mut sum = Rgb::ZERO;
+        self.tree.for_each_within(x.p, r, |i, d2| {
+            if let Some(c) = self.contribution(x, &frame, wo, i) {
+                sum += c * kernel.weight(d2, r2);
+            }
+        });
+        sum / self.emitted as f32
+    }
+
+    /// Progressive photon mapping's per-pass statistics at `x`: the number
+    /// of photons M within `r` and Σ f·Φ over them (not divided by the area
+    /// or the emitted count).
+    pub fn gather(&self, x: &SurfacePoint, r: f32) -> (u32, Rgb) {
+        let frame = Frame::from_normal(x.ns);
+        let wo = frame.to_local(x.wo);
+        let (mut m, mut sum) = (0u32, Rgb::ZERO);
+        self.tree.for_each_within(x.p, r, |i, _| {
+            if let Some(c) = self.contribution(x, &frame, wo, i) {
+                m += 1;
+                sum += c;
+            }
+        });
+        (m, sum)
+    }
+}

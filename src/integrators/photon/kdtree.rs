@@ -1,0 +1,235 @@
+//! A balanced 3-d tree over points, stored implicitly: the items are
+//! reordered so that the median of every range `[lo, hi)` sits at
+//! `(lo + hi) / 2`, with its split axis in a one-byte side array. No nodes,
+//! no pointers: one byte per item on top of the items themselves.
+//!
+//! Queries: every item within a radius, and the k nearest within a maximum
+//! radius. Building is deterministic (the same input order gives the same
+//! tree at any thread count: subranges are independent), and query results
+//! are ordered by (distance, position in the tree), so ties never depend on
+//! the traversal.
+
+use glam::Vec3;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Something with a position.
+pub trait Positioned {
+    fn position(&self) -> Vec3;
+}
+
+impl Positioned for Vec3 {
+    fn position(&self) -> Vec3 {
+        *self
+    }
+}
+
+pub struct KdTree<T> {
+    items: Vec<T>,
+    axis: Vec<u8>,
+}
+
+/// Below this many items a subrange is built on the current thread.
+const PAR_BUILD: usize = 1 << 14;
+
+impl<T: Positioned + Send> KdTree<T> {
+    /// Build over `items` (reordered in place).
+    pub fn build(mut items: Vec<T>) -> KdTree<T> {
+        let mut axis = vec![0u8; items.len()];
+        let (lo, hi) = bounds(&items);
+        build_range(&mut items, &mut axis, lo, hi);
+        KdTree { items, axis }
+    }
+}
+
+impl<T> KdTree<T> {
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+    /// The items in tree order.
+    pub fn items(&self) -> &[T] {
+        &self.items
+    }
+    /// Bytes held: the items plus one axis byte each.
+    pub fn bytes(&self) -> usize {
+        self.items.len() * (std::mem::size_of::<T>() + 1)
+    }
+}
+
+fn bounds<T: Positioned>(items: &[T]) -> (Vec3, Vec3) {
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for it in items {
+        let p = it.position();
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    (lo, hi)
+}
+
+fn build_range<T: Positioned + Send>(items: &mut [T], axis: &mut [u8], lo: Vec3, hi: Vec3) {
+    let n = items.len();
+    if n <= 1 {
+        return;
+    }
+    let ext = hi - lo;
+    let a = if ext.x >= ext.y && ext.x >= ext.z {
+        0
+    } else if ext.y >= ext.z {
+        1
+    } else {
+        2
+    };
+    let mid = n / 2;
+    items.select_nth_unstable_by(mid, |p, q| {
+        p.position()[a]
+            .partial_cmp(&q.position()[a])
+            .unwrap_or(Ordering::Equal)
+    });
+    axis[mid] = a as u8;
+    let split = items[mid].position()[a];
+    let (mut hi_l, mut lo_r) = (hi, lo);
+    hi_l[a] = split;
+    lo_r[a] = split;
+    let (il, rest) = items.split_at_mut(mid);
+    let ir = &mut rest[1..];
+    let (al, arest) = axis.split_at_mut(mid);
+    let ar = &mut arest[1..];
+    if n > PAR_BUILD {
+        rayon::join(
+            || build_range(il, al, lo, hi_l),
+            || build_range(ir, ar, lo_r, hi),
+        );
+    } else {
+        build_range(il, al, lo, hi_l);
+        build_range(ir, ar, lo_r, hi);
+    }
+}
+
+/// A found item: squared distance and index into [`KdTree::items`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Found {
+    pub d2: f32,
+    pub index: u32,
+}
+
+impl Eq for Found {}
+impl Ord for Found {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.d2.total_cmp(&o.d2).then(self.index.cmp(&o.index))
+    }
+}
+impl PartialOrd for Found {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl<T: Positioned> KdTree<T> {
+    /// Call `f(index, d2)` for every item with |p − q|² ≤ r², in tree order.
+    pub fn for_each_within(&self, q: Vec3, r: f32, mut f: impl FnMut(u32, f32)) {
+        let r2 = r * r;
+        if self.items.is_empty() || !(r2 >= 0.0) {
+            return;
+        }
+        self.within(0, self.items.len(), q, r2, &mut f);
+    }
+
+    fn within(&self, lo: usize, hi: usize, q: Vec3, r2: f32, f: &mut impl FnMut(u32, f32)) {
+        if lo >= hi {
+            return;
+        }
+        let mid = (lo + hi) / 2;
+        let p = self.items[mid].position();
+        let d2 = (p - q).length_squared();
+        let a = self.axis[mid] as usize;
+        let delta = q[a] - p[a];
+        let (near, far) = if delta <= 0.0 {
+            ((lo, mid), (mid + 1, hi))
+        } else {
+            ((mid + 1, hi), (lo, mid))
+        };
+        self.within(near.0, near.1, q, r2, f);
+        if d2 <= r2 {
+            f(mid as u32, d2);
+        }
+        if delta * delta <= r2 {
+            self.within(far.0, far.1, q, r2, f);
+        }
+    }
+
+    /// Every item within radius `r`, sorted by (distance, index).
+    pub fn within_sorted(&self, q: Vec3, r: f32) -> Vec<Found> {
+        let mut v = Vec::new();
+        self.for_each_within(q, r, |index, d2| v.push(Found { d2, index }));
+        v.sort_unstable();
+        v
+    }
+
+    /// The `k` nearest items within `max_r` (use `f32::INFINITY` for no
+    /// limit) into `out`, sorted by (distance, index).
+    pub fn knn(&self, q: Vec3, k: usize, max_r: f32, out: &mut Vec<Found>) {
+        out.clear();
+        if k == 0 || self.items.is_empty() {
+            return;
+        }
+        let mut heap: BinaryHeap<Found> = BinaryHeap::with_capacity(k + 1);
+        let r2 = if max_r.is_finite() {
+            max_r * max_r
+        } else {
+            f32::INFINITY
+        };
+        self.knn_rec(0, self.items.len(), q, k, r2, &mut heap);
+        out.extend(heap.into_sorted_vec());
+    }
+
+    fn knn_rec(
+        &self,
+        lo: usize,
+        hi: usize,
+        q: Vec3,
+        k: usize,
+        r2: f32,
+        heap: &mut BinaryHeap<Found>,
+    ) {
+        if lo >= hi {
+            return;
+        }
+        let mid = (lo + hi) / 2;
+        let p = self.items[mid].position();
+        let a = self.axis[mid] as usize;
+        let delta = q[a] - p[a];
+        let (near, far) = if delta <= 0.0 {
+            ((lo, mid), (mid + 1, hi))
+        } else {
+            ((mid + 1, hi), (lo, mid))
+        };
+        self.knn_rec(near.0, near.1, q, k, r2, heap);
+        let bound = |heap: &BinaryHeap<Found>| {
+            if heap.len() < k {
+                r2
+            } else {
+                heap.peek().map_or(r2, |f| f.d2)
+            }
+        };
+        let d2 = (p - q).length_squared();
+        let cand = Found {
+            d2,
+            index: mid as u32,
+        };
+        if d2 <= r2 {
+            if heap.len() < k {
+                heap.push(cand);
+            } else if heap.peek().is_some_and(|top| cand < *top) {
+                heap.pop();
+                heap.push(cand);
+            }
+        }
+        if delta * delta <= bound(heap) {
+            self.knn_rec(far.0, far.1, q, k, r2, heap);
+        }
+    }
+}

@@ -1,0 +1,59 @@
+//! The photon-mapping family: `pm` (two passes with final gathering), `ppm`
+//! (progressive, fixed hit points) and `sppm` (stochastic progressive).
+//!
+//! - [`trace`]: photon paths from the lights, stored at non-specular hits.
+//! - [`kdtree`]: the implicit balanced kd-tree (k nearest, fixed radius).
+//! - [`kernel`]: box, cone and Epanechnikov density kernels.
+//! - [`estimate`]: the photon map and its radiance estimate.
+//! - [`eye`]: camera paths to their first non-specular vertex.
+//! - [`direct`]: next-event estimation at a surface point.
+//! - [`progressive`]: the pass loop shared by `ppm` and `sppm`.
+//!
+//! For other methods (e.g. irradiance caching's secondary estimator):
+//! [`build_global_map`] traces a global map for a scene, and
+//! [`PhotonMap::radiance_knn`] / [`PhotonMap::radiance_radius`] give the
+//! reflected radiance at a surface point:
+//!
+//! ```ignore
+//! use penumbra::integrators::photon::{build_global_map, Kernel, SurfacePoint};
+//! let map = build_global_map(&scene, 200_000, seed);
+//! let x = SurfacePoint { p, ng, ns, wo, bsdf: &bsdf };
+//! let mut scratch = Vec::new();
+//! let l = map.radiance_knn(&x, 64, f32::INFINITY, Kernel::Epanechnikov, &mut scratch);
+//! ```
+//!
+//! The global map holds every photon that reached a non-specular surface,
+//! direct hits included, each carrying flux (W) and normalised by the number
+//! of emitted paths, so its estimate at a point is all the light reflected
+//! there except emission.
+
+pub mod direct;
+pub mod estimate;
+pub mod eye;
+pub mod kdtree;
+pub mod kernel;
+pub mod pm;
+pub mod ppm;
+pub mod progressive;
+pub mod sppm;
+pub mod trace;
+
+pub use estimate::{PhotonMap, SurfacePoint};
+pub use kdtree::{Found, KdTree};
+pub use kernel::Kernel;
+pub use trace::{Keep, Photon, PhotonBatch, TraceOptions, trace_photons};
+
+use crate::render::scene::RenderScene;
+use crate::sampling::sampler::SamplerKind;
+
+/// Trace `photons` emitted paths (Sobol, deterministic for `seed`) and build
+/// the global photon map: every non-specular hit, direct ones included.
+pub fn build_global_map(scene: &RenderScene, photons: u64, seed: u64) -> PhotonMap {
+    let opts = TraceOptions {
+        sampler: SamplerKind::Sobol,
+        seed,
+        max_bounces: -1,
+        stream: 0,
+    };
+    PhotonMap::new(trace_photons(scene, 0, photons, Keep::All, &opts))
+}

@@ -1,0 +1,284 @@
+//! `pm`: photon mapping in two passes, as the lecture draws them.
+//!
+//! Pass 1 traces photons into a **global map** (every non-specular hit,
+//! direct hits included) and, when the scene has specular surfaces, a
+//! **caustic map** (L S+ D only), each from its own emitted paths and
+//! normalised by its own count. Pass 2 renders per pixel (the tiled,
+//! progressive pixel driver): the camera ray follows specular bounces to the
+//! first non-specular point x, and
+//!
+//! - emission seen along that chain (and at x) is added;
+//! - direct light at x comes from next-event estimation (L D);
+//! - caustics at x come from the caustic map (L S+ D);
+//! - the rest (L … D S* D) comes from **final gathering**: `gather_rays`
+//!   BSDF-sampled rays from x follow specular bounces to their first
+//!   non-specular point y and read the global map there — which therefore
+//!   holds y's direct photons too. Gather rays never count emission (that is
+//!   NEE's when they hit a light directly, the caustic map's when they hit it
+//!   through a specular chain).
+//!
+//! Each light path is counted once. `show_global_map` replaces all three
+//! by the global map read at x itself (the blotchy teaching image).
+
+use super::direct::direct_light;
+use super::estimate::{PhotonMap, SurfacePoint};
+use super::eye::{DIMS_PER_BOUNCE, MAX_SPECULAR, trace_eye};
+use super::kdtree::Found;
+use super::kernel::Kernel;
+use super::trace::{Keep, TraceOptions, trace_photons};
+use crate::bsdf::Frame;
+use crate::film::{Film, PixelSample, Splat};
+use crate::integrators::pixel::{PixelIntegrator, run_pixels};
+use crate::integrators::{Context, Event, Integrator, Stats};
+use crate::method_params;
+use crate::sampling::Sampler;
+use crate::{Error, Result, Rgb};
+use glam::UVec2;
+use serde_json::json;
+
+method_params! {
+    /// Photon mapping with final gathering.
+    pub struct PmParams {
+        /// Emitted photon paths for the global map (read where final-gather rays land).
+        photons: i64 = 200000, [Some(1.0), Some(1.0e9)];
+        /// Emitted photon paths for the caustic map (paths L S+ D). Built only when the scene has specular (delta) surfaces; 0 = no caustic map.
+        caustic_photons: i64 = 200000, [Some(0.0), Some(1.0e9)];
+        /// Photons per radiance estimate (k nearest).
+        nearest: i64 = 64, [Some(1.0), Some(100000.0)];
+        /// Largest search radius in metres (0 = unbounded).
+        max_radius: f64 = 0.0, [Some(0.0), None];
+        /// Density-estimation kernel: 0 = box, 1 = cone, 2 = Epanechnikov.
+        kernel: i64 = 2, [Some(0.0), Some(2.0)];
+        /// Final-gather rays per camera sample (indirect light); 0 = none.
+        gather_rays: i64 = 16, [Some(0.0), Some(4096.0)];
+        /// Show the global map at the camera's first non-specular hit instead of NEE + caustic map + final gathering (teaching).
+        show_global_map: bool = false, [None, None];
+        /// Maximum scattering events of a photon path (-1 = unbounded).
+        max_depth: i64 = -1, [Some(-1.0), Some(100000.0)];
+    }
+}
+
+pub struct PhotonMapper {
+    p: PmParams,
+    kernel: Kernel,
+}
+
+impl PhotonMapper {
+    pub fn new(p: PmParams) -> Result<Self> {
+        let kernel = Kernel::from_index(p.kernel).ok_or_else(|| {
+            Error::Invalid(format!(
+                "pm: setting 'kernel' = {} is not 0, 1 or 2",
+                p.kernel
+            ))
+        })?;
+        Ok(PhotonMapper { p, kernel })
+    }
+}
+
+/// Sampler dimensions of a camera sample: film (2), lens (2), the specular
+/// chain, NEE (3), then one block per gather ray.
+const EYE_DIM0: u32 = 4;
+const NEE_DIM: u32 = EYE_DIM0 + DIMS_PER_BOUNCE * (MAX_SPECULAR as u32 + 1);
+const GATHER_DIM0: u32 = NEE_DIM + 4;
+const GATHER_DIMS: u32 = 4 + DIMS_PER_BOUNCE * (MAX_SPECULAR as u32 + 1);
+/// Photon streams of the two maps (independent photon sets).
+const GLOBAL_STREAM: u64 = 1;
+const CAUSTIC_STREAM: u64 = 2;
+
+/// The render pass: the built maps and the settings.
+struct Pass<'a> {
+    p: &'a PmParams,
+    kernel: Kernel,
+    global: Option<PhotonMap>,
+    caustic: Option<PhotonMap>,
+}
+
+impl Pass<'_> {
+    fn max_r(&self) -> f32 {
+        if self.p.max_radius > 0.0 {
+            self.p.max_radius as f32
+        } else {
+            f32::INFINITY
+        }
+    }
+    fn estimate(&self, map: &PhotonMap, x: &SurfacePoint, scratch: &mut Vec<Found>) -> Rgb {
+        map.radiance_knn(
+            x,
+            self.p.nearest as usize,
+            self.max_r(),
+            self.kernel,
+            scratch,
+        )
+    }
+}
+
+impl PixelIntegrator for Pass<'_> {
+    fn sample(
+        &self,
+        ctx: &Context,
+        px: UVec2,
+        sampler: &mut Sampler,
+        stats: &mut Stats,
+        _splats: &mut Vec<Splat>,
+    ) -> PixelSample {
+        let scene = ctx.scene;
+        let film = px.as_vec2() + sampler.next_2d();
+        let lens = sampler.next_2d();
+        let (o, d) = scene.camera.generate_ray(film, lens);
+        let eye = trace_eye(scene, o, d, sampler, EYE_DIM0, true, stats);
+        let mut out = eye.aov;
+        let mut l = eye.le;
+        let mut scratch = Vec::with_capacity(self.p.nearest as usize + 1);
+        if let Some(vp) = &eye.vp {
+            let x = SurfacePoint {
+                p: vp.si.p,
+                ng: vp.si.ng,
+                ns: vp.si.ns,
+                wo: vp.wo,
+                bsdf: &vp.bsdf,
+            };
+            if self.p.show_global_map {
+                if let Some(g) = &self.global {
+                    l += vp.beta * self.estimate(g, &x, &mut scratch);
+                }
+            } else {
+                sampler.set_dimension(NEE_DIM);
+                let ul = sampler.next_1d();
+                let u = sampler.next_2d();
+                l += vp.beta * direct_light(scene, &vp.si, &vp.bsdf, vp.wo, ul, u, stats);
+                if let Some(c) = &self.caustic {
+                    l += vp.beta * self.estimate(c, &x, &mut scratch);
+                }
+                if let Some(g) = &self.global {
+                    l += vp.beta * self.final_gather(ctx, vp, g, sampler, stats, &mut scratch);
+                }
+            }
+        }
+        out.radiance = l;
+        out
+    }
+}
+
+impl Pass<'_> {
+    /// Indirect light at the visible point: the mean over gather rays of
+    /// f·cos/pdf times the global map's estimate where each ray lands.
+    fn final_gather(
+        &self,
+        ctx: &Context,
+        vp: &super::eye::VisiblePoint,
+        global: &PhotonMap,
+        sampler: &mut Sampler,
+        stats: &mut Stats,
+        scratch: &mut Vec<Found>,
+    ) -> Rgb {
+        let n = self.p.gather_rays as u32;
+        let frame = Frame::from_normal(vp.si.ns);
+        let wo = frame.to_local(vp.wo);
+        let mut sum = Rgb::ZERO;
+        for g in 0..n {
+            let dim = GATHER_DIM0 + g * GATHER_DIMS;
+            sampler.set_dimension(dim);
+            let uc = sampler.next_1d();
+            let Some(bs) = vp.bsdf.sample(wo, uc, sampler.next_2d()) else {
+                continue;
+            };
+            let wi = frame.to_world(bs.wi);
+            if wi.dot(vp.si.ng) * bs.wi.z <= 0.0 || !(bs.pdf > 0.0) {
+                continue;
+            }
+            let w = bs.f * (bs.wi.z.abs() / bs.pdf);
+            let hit = trace_eye(
+                ctx.scene,
+                vp.si.spawn(wi),
+                wi,
+                sampler,
+                dim + 4,
+                false,
+                stats,
+            );
+            if let Some(y) = &hit.vp {
+                let x = SurfacePoint {
+                    p: y.si.p,
+                    ng: y.si.ng,
+                    ns: y.si.ns,
+                    wo: y.wo,
+                    bsdf: &y.bsdf,
+                };
+                sum += w * y.beta * self.estimate(global, &x, scratch);
+            }
+        }
+        if n > 0 { sum / n as f32 } else { Rgb::ZERO }
+    }
+}
+
+impl Integrator for PhotonMapper {
+    fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
+        let scene = ctx.scene;
+        let t0 = std::time::Instant::now();
+        let opts = |stream| TraceOptions {
+            sampler: ctx.sampler,
+            seed: ctx.seed,
+            max_bounces: self.p.max_depth,
+            stream,
+        };
+        let mut stats = Stats::default();
+        let specular = scene.materials.iter().any(|m| !m.bsdf.has_smooth());
+        let need_global = self.p.show_global_map || self.p.gather_rays > 0;
+        let need_caustic = !self.p.show_global_map && specular && self.p.caustic_photons > 0;
+        let mut build = |count: i64, keep, stream| {
+            let b = trace_photons(scene, 0, count as u64, keep, &opts(stream));
+            stats.rays += b.rays;
+            stats.bad_samples += b.bad;
+            PhotonMap::new(b)
+        };
+        let global = need_global.then(|| build(self.p.photons, Keep::All, GLOBAL_STREAM));
+        let caustic =
+            need_caustic.then(|| build(self.p.caustic_photons, Keep::Caustic, CAUSTIC_STREAM));
+        let photon_secs = t0.elapsed().as_secs_f64();
+        let describe = |m: &Option<PhotonMap>, why: &str| match m {
+            Some(m) => json!({"emitted": m.emitted(), "stored": m.len(), "bytes": m.bytes()}),
+            None => json!(format!("not built: {why}")),
+        };
+        stats.method.insert(
+            "global_map".into(),
+            describe(&global, "show_global_map is off and gather_rays = 0"),
+        );
+        stats.method.insert(
+            "caustic_map".into(),
+            describe(
+                &caustic,
+                if self.p.show_global_map {
+                    "show_global_map is on"
+                } else if !specular {
+                    "the scene has no specular surfaces (no L S+ D paths)"
+                } else {
+                    "caustic_photons = 0"
+                },
+            ),
+        );
+        stats
+            .method
+            .insert("photon_seconds".into(), json!(photon_secs));
+        stats
+            .method
+            .insert("kernel".into(), json!(self.kernel.name()));
+        ctx.send(Event::Progress {
+            fraction: 0.0,
+            info: json!({"phase": "photons done", "seconds": photon_secs}),
+        });
+        let pass = Pass {
+            p: &self.p,
+            kernel: self.kernel,
+            global,
+            caustic,
+        };
+        let st = run_pixels(&pass, ctx, film);
+        stats.add(&st);
+        stats.passes = st.passes;
+        Ok(stats)
+    }
+
+    fn settings(&self) -> serde_json::Value {
+        self.p.to_json()
+    }
+}

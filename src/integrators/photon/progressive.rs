@@ -1,0 +1,335 @@
+//! The progressive photon-mapping loop shared by `ppm` (fixed hit points) and
+//! `sppm` (new hit points every pass).
+//!
+//! A pass is: an eye pass (camera paths to their first non-specular vertex,
+//! the hit points; direct light there by NEE and emission seen along the way
+//! go into the film as ordinary per-pixel samples), then a photon pass of
+//! `photons_per_pass` paths (photons stored only after at least one bounce:
+//! direct light is NEE's), a kd-tree over them, and for every hit point the
+//! photons M within its radius R and their flux Φ = Σ β f Φp, updated as
+//! (Hachisuka et al. 2008)
+//!
+//!   N' = N + αM,  R' = R √(N' / (N + M)),  τ' = (τ + Φ) R'² / R²
+//!
+//! (nothing when M = 0), giving the radiance τ / (N_e π R²) with N_e the
+//! photon paths emitted so far. In `sppm` the statistics (N, R, τ) belong to
+//! the pixel (Hachisuka & Jensen 2009) and the hit point changes every pass
+//! (anti-aliasing, glossy surfaces, depth of field); in `ppm` each pixel has
+//! `eye_samples` fixed hit points with their own statistics. Memory is
+//! bounded by pixels × hit points plus one pass of photons.
+//!
+//! The photon part reaches the film as a splat buffer holding the current
+//! estimate (each pass adds the difference to what it showed before), so the
+//! image after every pass is exact and deterministic.
+
+use super::direct::direct_light;
+use super::estimate::{PhotonMap, SurfacePoint};
+use super::eye::{DIMS_PER_BOUNCE, EyePath, MAX_SPECULAR, pixel_footprint, trace_eye};
+use super::trace::{Keep, TraceOptions, trace_photons};
+use crate::film::tile::make_tiles;
+use crate::film::{Film, PixelSample, TileBuffer};
+use crate::integrators::{Context, Event, Stats};
+use crate::render::options::DEFAULT_SPP;
+use crate::sampling::Sampler;
+use crate::{Error, Result, Rgb};
+use glam::{UVec2, Vec2};
+use rayon::prelude::*;
+use serde_json::json;
+
+/// Settings common to `ppm` and `sppm`.
+#[derive(Clone, Copy, Debug)]
+pub struct Progressive {
+    pub photons_per_pass: u64,
+    pub alpha: f64,
+    /// Metres; 0 = `radius_pixels` pixel footprints at the first hit point.
+    pub initial_radius: f64,
+    pub radius_pixels: f64,
+    pub max_depth: i64,
+    /// Fixed hit points per pixel (`ppm`), or None: new ones every pass (`sppm`).
+    pub fixed: Option<u32>,
+}
+
+/// One hit point's (or pixel's) statistics.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HitStats {
+    /// Accumulated photon count N.
+    pub n: f64,
+    /// Radius R (0 = not set yet).
+    pub r: f64,
+    /// Flux τ (Σ β f Φ, rescaled with the radius).
+    pub tau: [f64; 3],
+}
+
+impl HitStats {
+    /// The progressive update with M new photons of flux Φ.
+    pub fn update(&mut self, m: u32, phi: Rgb, alpha: f64) {
+        if m == 0 || !(self.r > 0.0) {
+            return;
+        }
+        let m = m as f64;
+        let n_new = self.n + alpha * m;
+        let r_new = self.r * (n_new / (self.n + m)).sqrt();
+        let s = (r_new / self.r).powi(2);
+        for c in 0..3 {
+            self.tau[c] = (self.tau[c] + phi[c] as f64) * s;
+        }
+        self.n = n_new;
+        self.r = r_new;
+    }
+
+    /// τ / (N_e π R²).
+    pub fn radiance(&self, emitted: u64) -> [f64; 3] {
+        if emitted == 0 || !(self.r > 0.0) {
+            return [0.0; 3];
+        }
+        let k = 1.0 / (emitted as f64 * std::f64::consts::PI * self.r * self.r);
+        self.tau.map(|t| t * k)
+    }
+}
+
+/// One tile's eye pass: its samples, its new hit points (slot, path), counters.
+type TileEyes = (TileBuffer, Vec<(usize, EyePath)>, Stats);
+
+const EYE_DIM0: u32 = 4;
+const NEE_DIM: u32 = EYE_DIM0 + DIMS_PER_BOUNCE * (MAX_SPECULAR as u32 + 1);
+/// Photon stream of the progressive passes.
+const STREAM: u64 = 3;
+
+impl Progressive {
+    pub fn check(&self, method: &str) -> Result<()> {
+        if !(self.alpha > 0.0 && self.alpha <= 1.0) {
+            return Err(Error::Invalid(format!(
+                "{method}: setting 'alpha' = {} must be in (0, 1]",
+                self.alpha
+            )));
+        }
+        Ok(())
+    }
+
+    /// Render passes until the sample count or the time budget is reached.
+    pub fn run(&self, method: &str, ctx: &Context, film: &mut Film) -> Result<Stats> {
+        let scene = ctx.scene;
+        let crop = film.crop;
+        let full_w = film.full_width as u64;
+        let tiles = make_tiles(crop.w, crop.h, ctx.tile_size);
+        let k = self.fixed.unwrap_or(1).max(1) as usize;
+        let pixels = crop.area();
+        let target = match (ctx.spp, ctx.time) {
+            (Some(s), _) => s,
+            (None, Some(_)) => u32::MAX,
+            (None, None) => DEFAULT_SPP,
+        };
+        let mut eyes: Vec<EyePath> = vec![EyePath::default(); pixels * k];
+        let mut hits: Vec<HitStats> = vec![HitStats::default(); pixels * k];
+        let mut shown: Vec<[f64; 3]> = vec![[0.0; 3]; pixels];
+        let mut stats = Stats::default();
+        let mut emitted = 0u64;
+        let mut stored = 0u64;
+        let mut pass = 0u32;
+        let mut last_secs = 0.0f64;
+        let mut photon_secs = 0.0f64;
+        let mut tree_bytes = 0usize;
+        let opts = TraceOptions {
+            sampler: ctx.sampler,
+            seed: ctx.seed,
+            max_bounces: self.max_depth,
+            stream: STREAM,
+        };
+        while pass < target && !ctx.cancelled() {
+            if let Some(b) = ctx.time
+                && pass > 0
+                && ctx.elapsed() + last_secs > b
+            {
+                break;
+            }
+            let t0 = std::time::Instant::now();
+            // eye pass: per tile, in parallel; merged in tile order
+            let trace_new = self.fixed.is_none() || pass == 0;
+            let eyes_ref = &eyes;
+            let results: Vec<Option<TileEyes>> = tiles
+                .par_iter()
+                .map(|tile| {
+                    if ctx.cancelled() {
+                        return None;
+                    }
+                    let mut buf = TileBuffer::new(*tile);
+                    let mut st = Stats::default();
+                    let mut new_eyes = Vec::new();
+                    for y in 0..tile.h {
+                        for x in 0..tile.w {
+                            let px = UVec2::new(crop.x + tile.x + x, crop.y + tile.y + y);
+                            let pid = px.y as u64 * full_w + px.x as u64;
+                            let ci = ((tile.y + y) * crop.w + tile.x + x) as usize;
+                            let mut ps = PixelSample::default();
+                            for j in 0..k {
+                                let slot = ci * k + j;
+                                let index = pass * k as u32 + j as u32;
+                                let mut sampler = Sampler::new(ctx.sampler, pid, index, ctx.seed);
+                                let eye = if trace_new {
+                                    let film_pos = px.as_vec2() + sampler.next_2d();
+                                    let lens = sampler.next_2d();
+                                    let (o, d) = scene.camera.generate_ray(film_pos, lens);
+                                    let e = trace_eye(
+                                        scene,
+                                        o,
+                                        d,
+                                        &mut sampler,
+                                        EYE_DIM0,
+                                        true,
+                                        &mut st,
+                                    );
+                                    new_eyes.push((slot, e));
+                                    e
+                                } else {
+                                    eyes_ref[slot]
+                                };
+                                let mut l = eye.le;
+                                if let Some(vp) = &eye.vp {
+                                    sampler.set_dimension(NEE_DIM);
+                                    let ul = sampler.next_1d();
+                                    let u = sampler.next_2d();
+                                    l += vp.beta
+                                        * direct_light(
+                                            scene, &vp.si, &vp.bsdf, vp.wo, ul, u, &mut st,
+                                        );
+                                }
+                                if !l.is_finite() || l.min_element() < 0.0 {
+                                    st.bad_samples += 1;
+                                    l = Rgb::ZERO;
+                                }
+                                ps.radiance += l / k as f32;
+                                ps.albedo += eye.aov.albedo / k as f32;
+                                ps.normal += eye.aov.normal / k as f32;
+                                if j == 0 {
+                                    ps.depth = eye.aov.depth;
+                                }
+                            }
+                            buf.add(x, y, &ps);
+                        }
+                    }
+                    Some((buf, new_eyes, st))
+                })
+                .collect();
+            if results.iter().any(|r| r.is_none()) {
+                break; // cancelled: keep the passes already done
+            }
+            for (buf, new_eyes, st) in results.into_iter().flatten() {
+                film.merge(&buf);
+                stats.add(&st);
+                for (slot, e) in new_eyes {
+                    eyes[slot] = e;
+                }
+            }
+            // initial radii where a hit point appears for the first time
+            for (slot, (e, h)) in eyes.iter().zip(hits.iter_mut()).enumerate() {
+                if h.r == 0.0
+                    && let Some(vp) = &e.vp
+                {
+                    h.r = if self.initial_radius > 0.0 {
+                        self.initial_radius
+                    } else {
+                        let ci = (slot / k) as u32;
+                        let px =
+                            Vec2::new((crop.x + ci % crop.w) as f32, (crop.y + ci / crop.w) as f32);
+                        self.radius_pixels * pixel_footprint(scene, px, vp.distance) as f64
+                    };
+                }
+            }
+            // photon pass
+            let tp = std::time::Instant::now();
+            let batch = trace_photons(
+                scene,
+                pass as u64 * self.photons_per_pass,
+                self.photons_per_pass,
+                Keep::Indirect,
+                &opts,
+            );
+            stats.rays += batch.rays;
+            stats.bad_samples += batch.bad;
+            emitted += batch.emitted;
+            stored += batch.photons.len() as u64;
+            let map = PhotonMap::new(batch);
+            tree_bytes = tree_bytes.max(map.bytes());
+            let alpha = self.alpha;
+            eyes.par_iter().zip(hits.par_iter_mut()).for_each(|(e, h)| {
+                if let Some(vp) = &e.vp {
+                    let x = SurfacePoint {
+                        p: vp.si.p,
+                        ng: vp.si.ng,
+                        ns: vp.si.ns,
+                        wo: vp.wo,
+                        bsdf: &vp.bsdf,
+                    };
+                    let (m, phi) = map.gather(&x, h.r as f32);
+                    h.update(m, vp.beta * phi, alpha);
+                }
+            });
+            drop(map);
+            photon_secs += tp.elapsed().as_secs_f64();
+            // the photon estimate, as the difference to what the film shows
+            let mut delta = vec![[0.0f64; 3]; pixels];
+            let mut bad = 0u64;
+            for (ci, d) in delta.iter_mut().enumerate() {
+                let mut v = [0.0f64; 3];
+                for h in &hits[ci * k..ci * k + k] {
+                    let r = h.radiance(emitted);
+                    for c in 0..3 {
+                        v[c] += r[c] / k as f64;
+                    }
+                }
+                if !v.iter().all(|x| x.is_finite()) {
+                    bad += 1;
+                    v = shown[ci];
+                }
+                for c in 0..3 {
+                    d[c] = v[c] - shown[ci][c];
+                }
+                shown[ci] = v;
+            }
+            stats.bad_samples += bad;
+            film.add_splats(&delta);
+            film.splat_scale = 1.0;
+            pass += 1;
+            last_secs = t0.elapsed().as_secs_f64();
+            for t in &tiles {
+                let rgba = film.rgba_rect(*t, None);
+                ctx.send(Event::Tile {
+                    x: crop.x + t.x,
+                    y: crop.y + t.y,
+                    w: t.w,
+                    h: t.h,
+                    rgba,
+                });
+            }
+            let fraction = match (ctx.spp, ctx.time) {
+                (None, Some(b)) => (ctx.elapsed() / b).min(1.0),
+                _ => pass as f64 / target as f64,
+            };
+            ctx.send(Event::Progress {
+                fraction,
+                info: json!({"pass": pass, "photons": emitted}),
+            });
+        }
+        let radii: Vec<f64> = hits.iter().filter(|h| h.r > 0.0).map(|h| h.r).collect();
+        let mean_r = if radii.is_empty() {
+            0.0
+        } else {
+            radii.iter().sum::<f64>() / radii.len() as f64
+        };
+        stats.passes = pass;
+        stats.method.insert("method".into(), json!(method));
+        stats
+            .method
+            .insert("photons_emitted".into(), json!(emitted));
+        stats.method.insert("photons_stored".into(), json!(stored));
+        stats
+            .method
+            .insert("photon_seconds".into(), json!(photon_secs));
+        stats
+            .method
+            .insert("photon_map_bytes".into(), json!(tree_bytes));
+        stats.method.insert("hit_points".into(), json!(hits.len()));
+        stats.method.insert("mean_radius".into(), json!(mean_r));
+        Ok(stats)
+    }
+}

@@ -1,0 +1,238 @@
+//! Photon tracing: paths from the lights (chosen by power, every light type
+//! including delta lights, the sun and the environment, emitted with
+//! `Light::sample_le`), Russian roulette by the sampled scattering albedo,
+//! photons stored only where the surface has a non-delta BSDF component.
+//!
+//! Photon `i` draws its numbers from sample index `i` of one Sobol stream
+//! (low-discrepancy over photons); chunks of photons are traced in parallel
+//! and concatenated in chunk order, so the stored photons are a function of
+//! (first index, count, seed) only.
+
+use super::kdtree::Positioned;
+use crate::Rgb;
+use crate::bsdf::{Frame, Transport};
+use crate::integrators::path::vertex::shading_correction;
+use crate::render::scene::RenderScene;
+use crate::sampling::Sampler;
+use crate::sampling::sampler::SamplerKind;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// A photon stored at a non-specular surface point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Photon {
+    pub p: Vec3,
+    /// Unit direction back toward where the photon came from.
+    pub wi: Vec3,
+    /// Geometric normal on the side the photon arrived from.
+    pub n: Vec3,
+    /// Flux carried (W), before dividing by the number of emitted paths.
+    pub power: Rgb,
+    /// Scattering events between the light and this point (0: direct).
+    pub bounces: u16,
+    /// Every scattering before this point was a delta (specular) lobe.
+    pub specular_chain: bool,
+}
+
+impl Positioned for Photon {
+    #[inline]
+    fn position(&self) -> Vec3 {
+        self.p
+    }
+}
+
+/// Which photons a trace stores.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Keep {
+    /// Every non-specular hit (the global map of `pm`).
+    All,
+    /// Every non-specular hit after at least one bounce (direct light is
+    /// next-event estimation's: `ppm`, `sppm`).
+    Indirect,
+    /// Paths L S+ D only (the caustic map); the walk stops at its first
+    /// non-specular hit.
+    Caustic,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct TraceOptions {
+    pub sampler: SamplerKind,
+    pub seed: u64,
+    /// Maximum scattering events of a photon path (−1: unbounded, capped at
+    /// [`HARD_MAX_BOUNCES`]).
+    pub max_bounces: i64,
+    /// Distinguishes independent photon sets traced with the same seed.
+    pub stream: u64,
+}
+
+/// Safety cap on photon path length (a photon trapped in lossless glass).
+pub const HARD_MAX_BOUNCES: usize = 1024;
+/// Photons per parallel chunk.
+const CHUNK: u64 = 4096;
+/// Sampler dimensions: light choice (1), position (2), direction (2); then
+/// per bounce lobe (1), direction (2), roulette (1).
+const LIGHT_DIMS: u32 = 5;
+const DIMS_PER_BOUNCE: u32 = 4;
+/// The sampler "pixel" id base of photon streams.
+pub const PHOTON_STREAM: u64 = 0x5048_0000_0000_0000;
+
+/// Photons of one trace and its counters.
+#[derive(Clone, Debug, Default)]
+pub struct PhotonBatch {
+    pub photons: Vec<Photon>,
+    /// Paths emitted (the normalisation of every estimate from this batch).
+    pub emitted: u64,
+    pub rays: u64,
+    /// Photons dropped because their power was not finite.
+    pub bad: u64,
+}
+
+impl PhotonBatch {
+    pub fn append(&mut self, o: PhotonBatch) {
+        self.photons.extend(o.photons);
+        self.emitted += o.emitted;
+        self.rays += o.rays;
+        self.bad += o.bad;
+    }
+}
+
+/// Trace photon paths `first .. first + count` and keep what `keep` asks for.
+pub fn trace_photons(
+    scene: &RenderScene,
+    first: u64,
+    count: u64,
+    keep: Keep,
+    opts: &TraceOptions,
+) -> PhotonBatch {
+    let chunks = count.div_ceil(CHUNK);
+    let parts: Vec<PhotonBatch> = (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let begin = first + c * CHUNK;
+            let end = (begin + CHUNK).min(first + count);
+            let mut b = PhotonBatch {
+                emitted: end - begin,
+                ..Default::default()
+            };
+            for i in begin..end {
+                trace_one(scene, i, keep, opts, &mut b);
+            }
+            b
+        })
+        .collect();
+    let mut out = PhotonBatch {
+        photons: Vec::with_capacity(parts.iter().map(|p| p.photons.len()).sum()),
+        ..Default::default()
+    };
+    for p in parts {
+        out.append(p);
+    }
+    out
+}
+
+fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: &mut PhotonBatch) {
+    let mut sampler = Sampler::new(
+        opts.sampler,
+        PHOTON_STREAM ^ opts.stream.wrapping_mul(0x1_0000_0000) ^ (i >> 32),
+        i as u32,
+        opts.seed,
+    );
+    let ul = sampler.next_1d();
+    let up = sampler.next_2d();
+    let ud = sampler.next_2d();
+    let Some((li, pmf)) = scene.lights.choose(ul) else {
+        return;
+    };
+    let light = &scene.lights.lights[li as usize];
+    let Some(es) = light.sample_le(up, ud, scene.center) else {
+        return;
+    };
+    if !(es.le.max_element() > 0.0) || !(es.pdf_pos > 0.0) || !(es.pdf_dir > 0.0) {
+        return;
+    }
+    let infinite = light.is_infinite();
+    let on_surface = es.n != Vec3::ZERO && !infinite;
+    let cos = if on_surface {
+        es.n.dot(es.dir).abs()
+    } else {
+        1.0
+    };
+    let mut beta = es.le * (cos / (pmf * es.pdf_pos * es.pdf_dir));
+    let mut o = if on_surface {
+        crate::geometry::offset_ray_origin(es.p, if es.n.dot(es.dir) > 0.0 { es.n } else { -es.n })
+    } else {
+        es.p
+    };
+    let mut d = es.dir;
+    let max_bounces = if opts.max_bounces < 0 {
+        HARD_MAX_BOUNCES
+    } else {
+        (opts.max_bounces as usize).min(HARD_MAX_BOUNCES)
+    };
+    let mut bounces = 0usize;
+    let mut specular_chain = true;
+    loop {
+        out.rays += 1;
+        let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
+            return;
+        };
+        // an analytic light's shape absorbs
+        let Some(m) = si.material else { return };
+        let bsdf = scene.bsdf_at(m, si.uv);
+        if bsdf.has_smooth() {
+            let store = match keep {
+                Keep::All => true,
+                Keep::Indirect => bounces > 0,
+                Keep::Caustic => bounces > 0 && specular_chain,
+            };
+            if store {
+                if beta.is_finite() {
+                    let n = if si.ng.dot(-d) >= 0.0 { si.ng } else { -si.ng };
+                    out.photons.push(Photon {
+                        p: si.p,
+                        wi: -d,
+                        n,
+                        power: beta,
+                        bounces: bounces.min(u16::MAX as usize) as u16,
+                        specular_chain: bounces > 0 && specular_chain,
+                    });
+                } else {
+                    out.bad += 1;
+                }
+            }
+            if keep == Keep::Caustic {
+                return; // nothing after a diffuse vertex is a caustic path
+            }
+        }
+        if bounces >= max_bounces || bsdf.is_black() {
+            return;
+        }
+        sampler.set_dimension(LIGHT_DIMS + DIMS_PER_BOUNCE * bounces.min(1 << 20) as u32);
+        let frame = Frame::from_normal(si.ns);
+        let wo = frame.to_local(-d);
+        let uc = sampler.next_1d();
+        let Some(bs) = bsdf.sample_mode(wo, uc, sampler.next_2d(), Transport::Importance) else {
+            return;
+        };
+        let wi = frame.to_world(bs.wi);
+        if wi.dot(si.ng) * bs.wi.z <= 0.0 || (-d).dot(si.ng) * wo.z <= 0.0 || !(bs.pdf > 0.0) {
+            return;
+        }
+        let w = bs.f * (bs.wi.z.abs() / bs.pdf) * shading_correction(si.ng, si.ns, -d, wi);
+        // Russian roulette by the scattering albedo of this bounce: the
+        // surviving photon keeps (about) its power
+        let q = w.max_element().min(1.0);
+        if !(q > 0.0) || sampler.next_1d() >= q {
+            return;
+        }
+        beta *= w / q;
+        if !beta.is_finite() {
+            out.bad += 1;
+            return;
+        }
+        specular_chain &= bs.delta;
+        o = si.spawn(wi);
+        d = wi;
+        bounces += 1;
+    }
+}

@@ -1,0 +1,283 @@
+//! The photon-mapping family: kd-tree queries against brute force, photon
+//! energy per light type against the analytic power, the white furnace,
+//! determinism across thread counts, settings validation.
+
+mod common;
+
+use common::*;
+use glam::{DMat4, Vec3};
+use penumbra::integrators::photon::{
+    Found, KdTree, Keep, PhotonBatch, TraceOptions, trace_photons,
+};
+use penumbra::render::scene::RenderScene;
+use penumbra::sampling::sampler::SamplerKind;
+use penumbra::scene::Scene;
+use serde_json::json;
+
+/// A tiny deterministic generator for the point sets.
+struct Lcg(u64);
+impl Lcg {
+    fn f(&mut self) -> f32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 40) as f32) / (1u64 << 24) as f32
+    }
+    fn v(&mut self) -> Vec3 {
+        Vec3::new(self.f(), self.f(), self.f())
+    }
+}
+
+fn point_sets() -> Vec<Vec<Vec3>> {
+    let mut r = Lcg(7);
+    let uniform: Vec<Vec3> = (0..20000).map(|_| r.v()).collect();
+    // clustered on a plane, with exact duplicates
+    let mut plane: Vec<Vec3> = (0..10000)
+        .map(|_| {
+            let v = r.v();
+            Vec3::new(v.x * 0.1, v.y, 0.5)
+        })
+        .collect();
+    plane.extend_from_slice(&plane[..500].to_vec());
+    vec![uniform, plane, vec![Vec3::ONE], Vec::new()]
+}
+
+#[test]
+fn kdtree_matches_brute_force() {
+    let mut r = Lcg(11);
+    for pts in point_sets() {
+        let tree = KdTree::build(pts.clone());
+        assert_eq!(tree.len(), pts.len());
+        let items = tree.items().to_vec();
+        let mut out = Vec::new();
+        for _ in 0..200 {
+            let q = r.v() * 1.2 - Vec3::splat(0.1);
+            let brute: Vec<Found> = {
+                let mut v: Vec<Found> = items
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| Found {
+                        d2: (*p - q).length_squared(),
+                        index: i as u32,
+                    })
+                    .collect();
+                v.sort_unstable();
+                v
+            };
+            for k in [1usize, 7, 50] {
+                tree.knn(q, k, f32::INFINITY, &mut out);
+                assert_eq!(out, brute[..k.min(brute.len())], "knn k={k} at {q}");
+                // with a radius limit
+                let rr = 0.05;
+                tree.knn(q, k, rr, &mut out);
+                let want: Vec<Found> = brute
+                    .iter()
+                    .filter(|f| f.d2 <= rr * rr)
+                    .take(k)
+                    .copied()
+                    .collect();
+                assert_eq!(out, want, "knn k={k} r={rr}");
+            }
+            for rr in [0.0f32, 0.02, 0.1, 0.3] {
+                let got = tree.within_sorted(q, rr);
+                let want: Vec<Found> = brute.iter().filter(|f| f.d2 <= rr * rr).copied().collect();
+                assert_eq!(got, want, "radius {rr}");
+            }
+        }
+    }
+}
+
+/// A black (absorbing) inward sphere of radius 2 around the origin.
+fn black_box() -> Scene {
+    let mut s = Scene::new();
+    s.add_material("black", &json!({"base_color": [0.0, 0.0, 0.0]}))
+        .unwrap();
+    let m = s.add_mesh(uv_sphere("shell", 2.0, 48, 24, true));
+    s.add_instance(m, DMat4::IDENTITY, "shell").unwrap();
+    s.set_camera(&look_at([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], 60.0))
+        .unwrap();
+    s
+}
+
+/// A black square of side 1 in the plane z = 0 (both faces absorb).
+fn black_square() -> Scene {
+    let mut s = Scene::new();
+    s.add_material("black", &json!({"base_color": [0.0, 0.0, 0.0]}))
+        .unwrap();
+    let m = s.add_mesh(quad("square", 0.5));
+    s.add_instance(m, DMat4::IDENTITY, "square").unwrap();
+    s.set_camera(&look_at([0.0, -3.0, 1.0], [0.0, 0.0, 0.0], 60.0))
+        .unwrap();
+    s
+}
+
+fn trace(scene: &Scene, n: u64, keep: Keep, seed: u64, sampler: SamplerKind) -> PhotonBatch {
+    let rs = RenderScene::build(scene, 16, 16);
+    let opts = TraceOptions {
+        sampler,
+        seed,
+        max_bounces: -1,
+        stream: 0,
+    };
+    trace_photons(&rs, 0, n, keep, &opts)
+}
+
+/// Absorbed flux per channel and its standard error (photon values are
+/// i.i.d. with the independent sampler).
+fn absorbed(b: &PhotonBatch) -> ([f64; 3], [f64; 3]) {
+    let n = b.emitted as f64;
+    let (mut s, mut s2) = ([0.0f64; 3], [0.0f64; 3]);
+    for p in &b.photons {
+        for c in 0..3 {
+            let x = p.power[c] as f64;
+            s[c] += x;
+            s2[c] += x * x;
+        }
+    }
+    let mean = s.map(|x| x / n);
+    let mut se = [0.0; 3];
+    for c in 0..3 {
+        se[c] = ((s2[c] / n - mean[c] * mean[c]).max(0.0) / n).sqrt();
+    }
+    (mean, se)
+}
+
+#[test]
+fn photon_energy_matches_light_power() {
+    use std::f64::consts::PI;
+    let n = 200_000u64;
+    let rot = |m: DMat4| m.transpose().to_cols_array_2d();
+    // (name, scene, analytic power per channel)
+    let mut cases: Vec<(&str, Scene, [f64; 3])> = Vec::new();
+    let i = [1.0, 2.0, 3.0];
+    let mut s = black_box();
+    s.add_light(
+        "l",
+        &json!({"type": "point", "position": [0.3, 0.1, -0.2], "intensity": i}),
+    )
+    .unwrap();
+    cases.push(("point", s, i.map(|x| 4.0 * PI * x)));
+    let mut s = black_box();
+    s.add_light(
+        "l",
+        &json!({"type": "sphere", "position": [0.0, 0.2, 0.0], "radius": 0.3, "radiance": i}),
+    )
+    .unwrap();
+    cases.push(("sphere", s, i.map(|x| 4.0 * PI * PI * 0.09 * x)));
+    let mut s = black_box();
+    let t = rot(DMat4::from_rotation_x(0.4) * DMat4::from_translation([0.0, 0.0, 0.5].into()));
+    s.add_light(
+        "l",
+        &json!({"type": "rect", "transform": t, "width": 0.5, "height": 0.8, "radiance": i}),
+    )
+    .unwrap();
+    cases.push(("rect", s, i.map(|x| PI * 0.4 * x)));
+    let mut s = black_box();
+    s.add_light(
+        "l",
+        &json!({"type": "disk", "transform": t, "radius": 0.3, "radiance": i, "two_sided": true}),
+    )
+    .unwrap();
+    cases.push(("disk two-sided", s, i.map(|x| 2.0 * PI * PI * 0.09 * x)));
+    let mut s = black_box();
+    s.add_light(
+        "l",
+        &json!({"type": "spot", "transform": t, "intensity": i, "cone_angle": 30.0, "blend": 0.0}),
+    )
+    .unwrap();
+    cases.push((
+        "spot",
+        s,
+        i.map(|x| 2.0 * PI * (1.0 - (30.0f64).to_radians().cos()) * x),
+    ));
+    // an emissive mesh: a 1 x 1 quad emitting upward
+    let mut s = black_box();
+    let e = s
+        .add_material(
+            "lamp",
+            &json!({"base_color": [0.0, 0.0, 0.0], "emission": i}),
+        )
+        .unwrap();
+    let mut q = quad("lamp", 0.5);
+    q.material_ids = vec![e as u32; 2];
+    let m = s.add_mesh(q);
+    s.add_instance(m, DMat4::IDENTITY, "lamp").unwrap();
+    cases.push(("emissive mesh", s, i.map(|x| PI * x)));
+    // lights at infinity onto a black unit square: a sun at 30° from the
+    // normal gives E cos θ, a uniform environment π L on each face
+    let mut s = black_square();
+    let d = [0.5f64, 0.0, -(3.0f64).sqrt() / 2.0];
+    s.add_light(
+        "sun",
+        &json!({"type": "distant", "direction": d, "irradiance": i}),
+    )
+    .unwrap();
+    cases.push(("distant", s, i.map(|x| x * (3.0f64).sqrt() / 2.0)));
+    let mut s = black_square();
+    s.add_light(
+        "sun",
+        &json!({"type": "distant", "direction": d, "irradiance": i, "angle": 10.0}),
+    )
+    .unwrap();
+    // a disc of angular radius 5°: irradiance E at normal incidence, mean cos over the disc
+    let half = 5.0f64.to_radians();
+    let mean_cos = (3.0f64).sqrt() / 2.0 * (1.0 + half.cos()) / 2.0;
+    cases.push(("sun disc", s, i.map(|x| x * mean_cos)));
+    let mut s = black_square();
+    s.set_environment(&json!({"color": i})).unwrap();
+    cases.push(("environment", s, i.map(|x| 2.0 * PI * x)));
+    for (name, scene, want) in &cases {
+        let b = trace(scene, n, Keep::All, 1, SamplerKind::Independent);
+        let (got, se) = absorbed(&b);
+        eprintln!("{name}: absorbed {got:?} ± {se:?}, analytic {want:?}");
+        for c in 0..3 {
+            let tol = 3.0 * se[c] + 1e-4 * want[c];
+            assert!(
+                (got[c] - want[c]).abs() <= tol,
+                "{name} channel {c}: {} vs {} (3σ = {})",
+                got[c],
+                want[c],
+                3.0 * se[c]
+            );
+        }
+        // Sobol photons: the same flux, and every photon is a first hit
+        let bs = trace(scene, n, Keep::All, 1, SamplerKind::Sobol);
+        let (gs, _) = absorbed(&bs);
+        assert!(bs.photons.iter().all(|p| p.bounces == 0));
+        for c in 0..3 {
+            assert!(
+                (gs[c] - want[c]).abs() <= 3.0 * se[c] + 1e-4 * want[c],
+                "{name} sobol: {gs:?}"
+            );
+        }
+    }
+}
+
+/// Inside the white furnace (albedo 0.8, emission 0.5) every pixel is 2.5.
+#[test]
+fn white_furnace() {
+    let scene = furnace(0.8, 0.5);
+    for (method, settings, tol) in [
+        ("sppm", json!({"photons_per_pass": 20000}), 0.02),
+        (
+            "ppm",
+            json!({"photons_per_pass": 20000, "eye_samples": 1}),
+            0.02,
+        ),
+        ("pm", json!({"photons": 50000, "gather_rays": 4}), 0.02),
+        (
+            "pm",
+            json!({"photons": 50000, "show_global_map": true}),
+            0.02,
+        ),
+    ] {
+        let out = render(&scene, method, 16, 16, 16, 1, 0, settings.clone());
+        let m = mean_rgb(&out.rgba);
+        eprintln!("furnace {method} {settings}: {m:?}");
+        for c in m {
+            assert!((c / 2.5 - 1.0).abs() < tol, "{method} {settings}: {m:?}");
+        }
+        assert_eq!(out.report["bad_samples"], 0);
+    }
+}
