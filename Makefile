@@ -73,6 +73,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps
 
 refs: $(VENV)/.built $(VENV)/.bench-deps
 	$(PY) tests/refs/make_refs.py
+	$(PY) tests/refs/photon_refs.py
 
 scenes: $(VENV)/.deps
 	$(PY) scenes/generate.py

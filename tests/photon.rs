@@ -39,7 +39,7 @@ fn point_sets() -> Vec<Vec<Vec3>> {
             Vec3::new(v.x * 0.1, v.y, 0.5)
         })
         .collect();
-    plane.extend_from_slice(&plane[..500].to_vec());
+    plane.extend_from_within(..500);
     vec![uniform, plane, vec![Vec3::ONE], Vec::new()]
 }
 
@@ -78,6 +78,19 @@ fn kdtree_matches_brute_force() {
                     .copied()
                     .collect();
                 assert_eq!(out, want, "knn k={k} r={rr}");
+                // radius searches from a hint give the same set, whatever the hint
+                for h in [0.0f32, 1e-4, 0.03, 2.0] {
+                    let mut hint = h;
+                    tree.knn_hinted(q, k, f32::INFINITY, &mut out, &mut hint);
+                    assert_eq!(
+                        out,
+                        brute[..k.min(brute.len())],
+                        "knn_hinted k={k} hint {h}"
+                    );
+                    let mut hint = h;
+                    tree.knn_hinted(q, k, rr, &mut out, &mut hint);
+                    assert_eq!(out, want, "knn_hinted k={k} r={rr} hint {h}");
+                }
             }
             for rr in [0.0f32, 0.02, 0.1, 0.3] {
                 let got = tree.within_sorted(q, rr);
@@ -280,4 +293,41 @@ fn white_furnace() {
         }
         assert_eq!(out.report["bad_samples"], 0);
     }
+}
+
+/// Lookup speed (not a test: `cargo test --test photon -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn kdtree_speed() {
+    let mut r = Lcg(3);
+    let pts: Vec<Vec3> = (0..400_000).map(|_| r.v()).collect();
+    let t = std::time::Instant::now();
+    let tree = KdTree::build(pts);
+    eprintln!("build 400k: {:.3}s", t.elapsed().as_secs_f64());
+    let qs: Vec<Vec3> = (0..100_000).map(|_| r.v()).collect();
+    let mut out = Vec::new();
+    let t = std::time::Instant::now();
+    let mut n = 0;
+    for q in &qs {
+        tree.knn(*q, 64, f32::INFINITY, &mut out);
+        n += out.len();
+    }
+    let s = t.elapsed().as_secs_f64();
+    eprintln!(
+        "knn64: {:.0} queries/s (one thread), {n}",
+        qs.len() as f64 / s
+    );
+    let t = std::time::Instant::now();
+    let mut hint = 0.0;
+    let mut m = 0;
+    for q in &qs {
+        tree.knn_hinted(*q, 64, f32::INFINITY, &mut out, &mut hint);
+        m += out.len();
+    }
+    let s = t.elapsed().as_secs_f64();
+    assert_eq!(n, m);
+    eprintln!(
+        "knn64 hinted: {:.0} queries/s (one thread)",
+        qs.len() as f64 / s
+    );
 }

@@ -205,7 +205,12 @@ renderers, image row 0 = top, front faces = (p1-p0)x(p2-p0) in both
 their analytic irradiance, camera fov/fov_axis/shift/orthographic extents, and
 scenes/furnace.usda renders 2.50 in Mitsuba too.
 """ + "\n".join(extra)
-    with open(os.path.join(args.out, "README.md"), "w") as f:
+    readme_path = os.path.join(args.out, "README.md")
+    # keep the photon references' sections (written by photon_refs.py after its marker)
+    marker = "<!-- photon references (tests/refs/photon_refs.py) -->"
+    if os.path.exists(readme_path) and marker in open(readme_path).read():
+        readme = readme.rstrip("\n") + "\n\n" + marker + open(readme_path).read().split(marker, 1)[1]
+    with open(readme_path, "w") as f:
         f.write(readme)
     print(f"wrote {npz} ({os.path.getsize(npz)} bytes), {exr}; {wall:.0f} s; image mean {img_mean}; "
           f"median rel. s.e. {np.median(rel_se):.4f}", flush=True)

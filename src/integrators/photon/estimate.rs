@@ -7,7 +7,7 @@
 //! BSDF then decides whether light from the photon's side reaches ωo (for a
 //! reflecting surface, photons on the back of a thin wall give zero).
 
-use super::kdtree::{Found, KdTree};
+use super::kdtree::{KdTree, KnnScratch};
 use super::kernel::Kernel;
 use super::trace::{Photon, PhotonBatch};
 use crate::Rgb;
@@ -86,16 +86,18 @@ impl PhotonMap {
         k: usize,
         max_r: f32,
         kernel: Kernel,
-        scratch: &mut Vec<Found>,
+        scratch: &mut KnnScratch,
     ) -> Rgb {
         if self.emitted == 0 || self.tree.is_empty() {
             return Rgb::ZERO;
         }
-        self.tree.knn(x.p, k, max_r, scratch);
-        let Some(last) = scratch.last() else {
+        self.tree
+            .knn_hinted(x.p, k, max_r, &mut scratch.found, &mut scratch.hint);
+        let found = &scratch.found;
+        let Some(last) = found.last() else {
             return Rgb::ZERO;
         };
-        let r2 = if scratch.len() < k && max_r.is_finite() {
+        let r2 = if found.len() < k && max_r.is_finite() {
             max_r * max_r
         } else {
             last.d2
@@ -106,7 +108,7 @@ impl PhotonMap {
         let frame = Frame::from_normal(x.ns);
         let wo = frame.to_local(x.wo);
         let mut sum = Rgb::ZERO;
-        for f in scratch.iter() {
+        for f in found.iter() {
             if let Some(c) = self.contribution(x, &frame, wo, f.index) {
                 sum += c * kernel.weight(f.d2, r2);
             }

@@ -1,7 +1,7 @@
 //! A balanced 3-d tree over points, stored implicitly: the items are
 //! reordered so that the median of every range `[lo, hi)` sits at
-//! `(lo + hi) / 2`, with its split axis in a one-byte side array. No nodes,
-//! no pointers: one byte per item on top of the items themselves.
+//! `(lo + hi) / 2`; a compact node array (position and split axis, 16 bytes)
+//! in the same order is all a traversal reads. No pointers.
 //!
 //! Queries: every item within a radius, and the k nearest within a maximum
 //! radius. Building is deterministic (the same input order gives the same
@@ -26,7 +26,9 @@ impl Positioned for Vec3 {
 
 pub struct KdTree<T> {
     items: Vec<T>,
-    axis: Vec<u8>,
+    /// Positions in tree order with the split axis in `w` (the only data a
+    /// traversal touches: 16 bytes per node, cache-friendly).
+    nodes: Vec<glam::Vec4>,
 }
 
 /// Below this many items a subrange is built on the current thread.
@@ -38,7 +40,12 @@ impl<T: Positioned + Send> KdTree<T> {
         let mut axis = vec![0u8; items.len()];
         let (lo, hi) = bounds(&items);
         build_range(&mut items, &mut axis, lo, hi);
-        KdTree { items, axis }
+        let nodes = items
+            .iter()
+            .zip(&axis)
+            .map(|(it, &a)| it.position().extend(a as f32))
+            .collect();
+        KdTree { items, nodes }
     }
 }
 
@@ -53,9 +60,9 @@ impl<T> KdTree<T> {
     pub fn items(&self) -> &[T] {
         &self.items
     }
-    /// Bytes held: the items plus one axis byte each.
+    /// Bytes held: the items plus a 16-byte node each.
     pub fn bytes(&self) -> usize {
-        self.items.len() * (std::mem::size_of::<T>() + 1)
+        self.items.len() * (std::mem::size_of::<T>() + 16)
     }
 }
 
@@ -109,6 +116,17 @@ fn build_range<T: Positioned + Send>(items: &mut [T], axis: &mut [u8], lo: Vec3,
     }
 }
 
+/// Reusable state of k-nearest queries: the result buffer and the radius
+/// hint carried from one query to the next.
+#[derive(Clone, Debug, Default)]
+pub struct KnnScratch {
+    pub found: Vec<Found>,
+    pub hint: f32,
+}
+
+/// Ranges this small are scanned linearly.
+const LEAF: usize = 8;
+
 /// A found item: squared distance and index into [`KdTree::items`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Found {
@@ -139,13 +157,21 @@ impl<T: Positioned> KdTree<T> {
     }
 
     fn within(&self, lo: usize, hi: usize, q: Vec3, r2: f32, f: &mut impl FnMut(u32, f32)) {
-        if lo >= hi {
+        if hi - lo <= LEAF {
+            // small ranges: a linear scan in tree order (the order the recursion would visit is irrelevant: results are sorted or summed)
+            for i in lo..hi {
+                let d2 = (self.nodes[i].truncate() - q).length_squared();
+                if d2 <= r2 {
+                    f(i as u32, d2);
+                }
+            }
             return;
         }
         let mid = (lo + hi) / 2;
-        let p = self.items[mid].position();
+        let node = self.nodes[mid];
+        let p = node.truncate();
         let d2 = (p - q).length_squared();
-        let a = self.axis[mid] as usize;
+        let a = node.w as usize;
         let delta = q[a] - p[a];
         let (near, far) = if delta <= 0.0 {
             ((lo, mid), (mid + 1, hi))
@@ -186,6 +212,55 @@ impl<T: Positioned> KdTree<T> {
         out.extend(heap.into_sorted_vec());
     }
 
+    /// The same result as [`KdTree::knn`], found by radius searches that
+    /// start at `hint` (then double): usually much faster, since a radius
+    /// search only compares distances. `hint` is updated to a good start
+    /// for a nearby query (the result never depends on it).
+    pub fn knn_hinted(&self, q: Vec3, k: usize, max_r: f32, out: &mut Vec<Found>, hint: &mut f32) {
+        out.clear();
+        let n = self.items.len();
+        if k == 0 || n == 0 {
+            return;
+        }
+        let mut r = if *hint > 0.0 && hint.is_finite() {
+            hint.min(max_r)
+        } else {
+            // a guess from the tree's extent and size
+            let (lo, hi) = (self.nodes[0].truncate(), self.nodes[0].truncate());
+            let ext = self
+                .nodes
+                .iter()
+                .step_by((n / 64).max(1))
+                .fold((lo, hi), |(a, b), p| {
+                    (a.min(p.truncate()), b.max(p.truncate()))
+                });
+            ((ext.1 - ext.0).length() * (k as f32 / n as f32).sqrt())
+                .max(1e-6)
+                .min(max_r)
+        };
+        for _ in 0..64 {
+            out.clear();
+            let r2 = r * r;
+            self.within(0, n, q, r2, &mut |index, d2| out.push(Found { d2, index }));
+            if out.len() >= k || r >= max_r || out.len() == n {
+                break;
+            }
+            r = (r * 2.0).min(max_r);
+        }
+        if out.len() > k {
+            out.select_nth_unstable(k - 1);
+            out.truncate(k);
+        }
+        out.sort_unstable();
+        if let Some(last) = out.last() {
+            if out.len() == k {
+                *hint = last.d2.sqrt() * 1.25;
+            } else {
+                *hint = r;
+            }
+        }
+    }
+
     fn knn_rec(
         &self,
         lo: usize,
@@ -195,12 +270,28 @@ impl<T: Positioned> KdTree<T> {
         r2: f32,
         heap: &mut BinaryHeap<Found>,
     ) {
-        if lo >= hi {
+        if hi - lo <= LEAF {
+            for i in lo..hi {
+                let d2 = (self.nodes[i].truncate() - q).length_squared();
+                let cand = Found {
+                    d2,
+                    index: i as u32,
+                };
+                if d2 <= r2 {
+                    if heap.len() < k {
+                        heap.push(cand);
+                    } else if heap.peek().is_some_and(|top| cand < *top) {
+                        heap.pop();
+                        heap.push(cand);
+                    }
+                }
+            }
             return;
         }
         let mid = (lo + hi) / 2;
-        let p = self.items[mid].position();
-        let a = self.axis[mid] as usize;
+        let node = self.nodes[mid];
+        let p = node.truncate();
+        let a = node.w as usize;
         let delta = q[a] - p[a];
         let (near, far) = if delta <= 0.0 {
             ((lo, mid), (mid + 1, hi))

@@ -18,7 +18,7 @@
 //! use penumbra::integrators::photon::{build_global_map, Kernel, SurfacePoint};
 //! let map = build_global_map(&scene, 200_000, seed);
 //! let x = SurfacePoint { p, ng, ns, wo, bsdf: &bsdf };
-//! let mut scratch = Vec::new();
+//! let mut scratch = KnnScratch::default();
 //! let l = map.radiance_knn(&x, 64, f32::INFINITY, Kernel::Epanechnikov, &mut scratch);
 //! ```
 //!
@@ -39,7 +39,7 @@ pub mod sppm;
 pub mod trace;
 
 pub use estimate::{PhotonMap, SurfacePoint};
-pub use kdtree::{Found, KdTree};
+pub use kdtree::{Found, KdTree, KnnScratch};
 pub use kernel::Kernel;
 pub use trace::{Keep, Photon, PhotonBatch, TraceOptions, trace_photons};
 

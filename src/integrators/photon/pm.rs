@@ -23,7 +23,7 @@
 use super::direct::direct_light;
 use super::estimate::{PhotonMap, SurfacePoint};
 use super::eye::{DIMS_PER_BOUNCE, MAX_SPECULAR, trace_eye};
-use super::kdtree::Found;
+use super::kdtree::KnnScratch;
 use super::kernel::Kernel;
 use super::trace::{Keep, TraceOptions, trace_photons};
 use crate::bsdf::Frame;
@@ -101,7 +101,7 @@ impl Pass<'_> {
             f32::INFINITY
         }
     }
-    fn estimate(&self, map: &PhotonMap, x: &SurfacePoint, scratch: &mut Vec<Found>) -> Rgb {
+    fn estimate(&self, map: &PhotonMap, x: &SurfacePoint, scratch: &mut KnnScratch) -> Rgb {
         map.radiance_knn(
             x,
             self.p.nearest as usize,
@@ -128,7 +128,7 @@ impl PixelIntegrator for Pass<'_> {
         let eye = trace_eye(scene, o, d, sampler, EYE_DIM0, true, stats);
         let mut out = eye.aov;
         let mut l = eye.le;
-        let mut scratch = Vec::with_capacity(self.p.nearest as usize + 1);
+        let mut scratch = KnnScratch::default();
         if let Some(vp) = &eye.vp {
             let x = SurfacePoint {
                 p: vp.si.p,
@@ -169,7 +169,7 @@ impl Pass<'_> {
         global: &PhotonMap,
         sampler: &mut Sampler,
         stats: &mut Stats,
-        scratch: &mut Vec<Found>,
+        scratch: &mut KnnScratch,
     ) -> Rgb {
         let n = self.p.gather_rays as u32;
         let frame = Frame::from_normal(vp.si.ns);

@@ -1,9 +1,10 @@
 //! The progressive photon-mapping loop shared by `ppm` (fixed hit points) and
 //! `sppm` (new hit points every pass).
 //!
-//! A pass is: an eye pass (camera paths to their first non-specular vertex,
-//! the hit points; direct light there by NEE and emission seen along the way
-//! go into the film as ordinary per-pixel samples), then a photon pass of
+//! A pass is: an eye pass (one new camera path per pixel to its first
+//! non-specular vertex; emission seen along the way and direct light there
+//! by NEE go into the film as ordinary per-pixel samples, so that part is
+//! anti-aliased and converges like `pt`'s), then a photon pass of
 //! `photons_per_pass` paths (photons stored only after at least one bounce:
 //! direct light is NEE's), a kd-tree over them, and for every hit point the
 //! photons M within its radius R and their flux Φ = Σ β f Φp, updated as
@@ -14,8 +15,10 @@
 //! (nothing when M = 0), giving the radiance τ / (N_e π R²) with N_e the
 //! photon paths emitted so far. In `sppm` the statistics (N, R, τ) belong to
 //! the pixel (Hachisuka & Jensen 2009) and the hit point changes every pass
-//! (anti-aliasing, glossy surfaces, depth of field); in `ppm` each pixel has
-//! `eye_samples` fixed hit points with their own statistics. Memory is
+//! (anti-aliasing, glossy surfaces, depth of field): it is the visible point
+//! of that pass's camera path. In `ppm` each pixel has `eye_samples` fixed
+//! hit points (traced once, jittered in the pixel) with their own
+//! statistics; only the photon part is estimated at them. Memory is
 //! bounded by pixels × hit points plus one pass of photons.
 //!
 //! The photon part reaches the film as a splat buffer holding the current
@@ -27,7 +30,7 @@ use super::estimate::{PhotonMap, SurfacePoint};
 use super::eye::{DIMS_PER_BOUNCE, EyePath, MAX_SPECULAR, pixel_footprint, trace_eye};
 use super::trace::{Keep, TraceOptions, trace_photons};
 use crate::film::tile::make_tiles;
-use crate::film::{Film, PixelSample, TileBuffer};
+use crate::film::{Film, TileBuffer};
 use crate::integrators::{Context, Event, Stats};
 use crate::render::options::DEFAULT_SPP;
 use crate::sampling::Sampler;
@@ -92,6 +95,23 @@ type TileEyes = (TileBuffer, Vec<(usize, EyePath)>, Stats);
 
 const EYE_DIM0: u32 = 4;
 const NEE_DIM: u32 = EYE_DIM0 + DIMS_PER_BOUNCE * (MAX_SPECULAR as u32 + 1);
+/// Sampler "pixel" salt of ppm's fixed hit points.
+const FIXED_STREAM: u64 = 0x4650_0000_0000_0000;
+
+/// A camera path through a random point of pixel `px` (dimensions 0-3 film
+/// and lens, then the specular chain).
+fn camera_path(
+    scene: &crate::render::scene::RenderScene,
+    px: UVec2,
+    sampler: &mut Sampler,
+    stats: &mut Stats,
+) -> EyePath {
+    let film_pos = px.as_vec2() + sampler.next_2d();
+    let lens = sampler.next_2d();
+    let (o, d) = scene.camera.generate_ray(film_pos, lens);
+    trace_eye(scene, o, d, sampler, EYE_DIM0, true, stats)
+}
+
 /// Photon stream of the progressive passes.
 const STREAM: u64 = 3;
 
@@ -144,8 +164,6 @@ impl Progressive {
             }
             let t0 = std::time::Instant::now();
             // eye pass: per tile, in parallel; merged in tile order
-            let trace_new = self.fixed.is_none() || pass == 0;
-            let eyes_ref = &eyes;
             let results: Vec<Option<TileEyes>> = tiles
                 .par_iter()
                 .map(|tile| {
@@ -160,49 +178,41 @@ impl Progressive {
                             let px = UVec2::new(crop.x + tile.x + x, crop.y + tile.y + y);
                             let pid = px.y as u64 * full_w + px.x as u64;
                             let ci = ((tile.y + y) * crop.w + tile.x + x) as usize;
-                            let mut ps = PixelSample::default();
-                            for j in 0..k {
-                                let slot = ci * k + j;
-                                let index = pass * k as u32 + j as u32;
-                                let mut sampler = Sampler::new(ctx.sampler, pid, index, ctx.seed);
-                                let eye = if trace_new {
-                                    let film_pos = px.as_vec2() + sampler.next_2d();
-                                    let lens = sampler.next_2d();
-                                    let (o, d) = scene.camera.generate_ray(film_pos, lens);
-                                    let e = trace_eye(
-                                        scene,
-                                        o,
-                                        d,
-                                        &mut sampler,
-                                        EYE_DIM0,
-                                        true,
-                                        &mut st,
-                                    );
-                                    new_eyes.push((slot, e));
-                                    e
-                                } else {
-                                    eyes_ref[slot]
-                                };
-                                let mut l = eye.le;
-                                if let Some(vp) = &eye.vp {
-                                    sampler.set_dimension(NEE_DIM);
-                                    let ul = sampler.next_1d();
-                                    let u = sampler.next_2d();
-                                    l += vp.beta
-                                        * direct_light(
-                                            scene, &vp.si, &vp.bsdf, vp.wo, ul, u, &mut st,
+                            // the film's sample: a fresh camera path every pass
+                            // (emission along it + NEE at its visible point)
+                            let mut sampler = Sampler::new(ctx.sampler, pid, pass, ctx.seed);
+                            let eye = camera_path(scene, px, &mut sampler, &mut st);
+                            let mut l = eye.le;
+                            if let Some(vp) = &eye.vp {
+                                sampler.set_dimension(NEE_DIM);
+                                let ul = sampler.next_1d();
+                                let u = sampler.next_2d();
+                                l += vp.beta
+                                    * direct_light(scene, &vp.si, &vp.bsdf, vp.wo, ul, u, &mut st);
+                            }
+                            if !l.is_finite() || l.min_element() < 0.0 {
+                                st.bad_samples += 1;
+                                l = Rgb::ZERO;
+                            }
+                            let mut ps = eye.aov;
+                            ps.radiance = l;
+                            match self.fixed {
+                                // sppm: this path's visible point is the pixel's hit point
+                                None => new_eyes.push((ci, eye)),
+                                // ppm: `k` fixed hit points, traced once
+                                Some(_) if pass == 0 => {
+                                    for j in 0..k {
+                                        let mut sampler = Sampler::new(
+                                            ctx.sampler,
+                                            pid ^ FIXED_STREAM,
+                                            j as u32,
+                                            ctx.seed,
                                         );
+                                        let e = camera_path(scene, px, &mut sampler, &mut st);
+                                        new_eyes.push((ci * k + j, e));
+                                    }
                                 }
-                                if !l.is_finite() || l.min_element() < 0.0 {
-                                    st.bad_samples += 1;
-                                    l = Rgb::ZERO;
-                                }
-                                ps.radiance += l / k as f32;
-                                ps.albedo += eye.aov.albedo / k as f32;
-                                ps.normal += eye.aov.normal / k as f32;
-                                if j == 0 {
-                                    ps.depth = eye.aov.depth;
-                                }
+                                Some(_) => {}
                             }
                             buf.add(x, y, &ps);
                         }
