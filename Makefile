@@ -70,6 +70,7 @@ test-blender: $(VENV)/.built $(BPYENV)/.deps addon
 bench: $(VENV)/.built $(VENV)/.bench-deps
 	$(PY) benches/run.py
 	$(PY) benches/methods.py
+	$(PY) benches/photon.py
 
 refs: $(VENV)/.built $(VENV)/.bench-deps
 	$(PY) tests/refs/make_refs.py

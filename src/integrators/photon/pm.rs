@@ -35,6 +35,7 @@ use crate::sampling::Sampler;
 use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use serde_json::json;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 method_params! {
     /// Photon mapping with final gathering.
@@ -88,6 +89,9 @@ const CAUSTIC_STREAM: u64 = 2;
 /// The render pass: the built maps and the settings.
 struct Pass<'a> {
     p: &'a PmParams,
+    /// k-nearest lookups made and the thread-seconds they took (benchmarks).
+    lookups: AtomicU64,
+    lookup_nanos: AtomicU64,
     kernel: Kernel,
     global: Option<PhotonMap>,
     caustic: Option<PhotonMap>,
@@ -102,13 +106,18 @@ impl Pass<'_> {
         }
     }
     fn estimate(&self, map: &PhotonMap, x: &SurfacePoint, scratch: &mut KnnScratch) -> Rgb {
-        map.radiance_knn(
+        let t = std::time::Instant::now();
+        let l = map.radiance_knn(
             x,
             self.p.nearest as usize,
             self.max_r(),
             self.kernel,
             scratch,
-        )
+        );
+        self.lookups.fetch_add(1, Ordering::Relaxed);
+        self.lookup_nanos
+            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        l
     }
 }
 
@@ -225,11 +234,17 @@ impl Integrator for PhotonMapper {
         let specular = scene.materials.iter().any(|m| !m.bsdf.has_smooth());
         let need_global = self.p.show_global_map || self.p.gather_rays > 0;
         let need_caustic = !self.p.show_global_map && specular && self.p.caustic_photons > 0;
+        let (mut trace_secs, mut build_secs) = (0.0f64, 0.0f64);
         let mut build = |count: i64, keep, stream| {
+            let t = std::time::Instant::now();
             let b = trace_photons(scene, 0, count as u64, keep, &opts(stream));
+            trace_secs += t.elapsed().as_secs_f64();
             stats.rays += b.rays;
             stats.bad_samples += b.bad;
-            PhotonMap::new(b)
+            let t = std::time::Instant::now();
+            let m = PhotonMap::new(b);
+            build_secs += t.elapsed().as_secs_f64();
+            m
         };
         let global = need_global.then(|| build(self.p.photons, Keep::All, GLOBAL_STREAM));
         let caustic =
@@ -261,6 +276,12 @@ impl Integrator for PhotonMapper {
             .insert("photon_seconds".into(), json!(photon_secs));
         stats
             .method
+            .insert("trace_seconds".into(), json!(trace_secs));
+        stats
+            .method
+            .insert("build_seconds".into(), json!(build_secs));
+        stats
+            .method
             .insert("kernel".into(), json!(self.kernel.name()));
         ctx.send(Event::Progress {
             fraction: 0.0,
@@ -268,12 +289,22 @@ impl Integrator for PhotonMapper {
         });
         let pass = Pass {
             p: &self.p,
+            lookups: AtomicU64::new(0),
+            lookup_nanos: AtomicU64::new(0),
             kernel: self.kernel,
             global,
             caustic,
         };
         let st = run_pixels(&pass, ctx, film);
         stats.add(&st);
+        stats.method.insert(
+            "knn_lookups".into(),
+            json!(pass.lookups.load(Ordering::Relaxed)),
+        );
+        stats.method.insert(
+            "knn_thread_seconds".into(),
+            json!(pass.lookup_nanos.load(Ordering::Relaxed) as f64 * 1e-9),
+        );
         stats.passes = st.passes;
         Ok(stats)
     }

@@ -148,6 +148,8 @@ impl Progressive {
         let mut pass = 0u32;
         let mut last_secs = 0.0f64;
         let mut photon_secs = 0.0f64;
+        let (mut trace_secs, mut build_secs, mut gather_secs) = (0.0f64, 0.0f64, 0.0f64);
+        let mut lookups = 0u64;
         let mut tree_bytes = 0usize;
         let opts = TraceOptions {
             sampler: ctx.sampler,
@@ -258,7 +260,11 @@ impl Progressive {
             stats.bad_samples += batch.bad;
             emitted += batch.emitted;
             stored += batch.photons.len() as u64;
+            trace_secs += tp.elapsed().as_secs_f64();
+            let tb = std::time::Instant::now();
             let map = PhotonMap::new(batch);
+            build_secs += tb.elapsed().as_secs_f64();
+            let tg = std::time::Instant::now();
             tree_bytes = tree_bytes.max(map.bytes());
             let alpha = self.alpha;
             eyes.par_iter().zip(hits.par_iter_mut()).for_each(|(e, h)| {
@@ -275,6 +281,8 @@ impl Progressive {
                 }
             });
             drop(map);
+            gather_secs += tg.elapsed().as_secs_f64();
+            lookups += eyes.iter().filter(|e| e.vp.is_some()).count() as u64;
             photon_secs += tp.elapsed().as_secs_f64();
             // the photon estimate, as the difference to what the film shows
             let mut delta = vec![[0.0f64; 3]; pixels];
@@ -335,6 +343,16 @@ impl Progressive {
         stats
             .method
             .insert("photon_seconds".into(), json!(photon_secs));
+        stats
+            .method
+            .insert("trace_seconds".into(), json!(trace_secs));
+        stats
+            .method
+            .insert("build_seconds".into(), json!(build_secs));
+        stats
+            .method
+            .insert("gather_seconds".into(), json!(gather_secs));
+        stats.method.insert("radius_lookups".into(), json!(lookups));
         stats
             .method
             .insert("photon_map_bytes".into(), json!(tree_bytes));
