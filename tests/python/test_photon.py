@@ -98,10 +98,10 @@ def test_cornell_pm_bias(cornell, cornell_ref):
     """pm with final gathering (1 gather ray per camera sample, 128 spp: the
     gather directions are stratified over the pixel's samples), 4 seeds.
     Bias is what noise cannot explain: a block passes if |mean/ref - 1| <=
-    5 % + 3 standard errors (from the spread over seeds). Measured: mean
-    ratio 0.996; at 256 spp x 4 seeds, block |ratio - 1| max 6.6 % and at
-    most 3.8 % beyond 3 s.e. (pt at 256 spp has up to 9 % from noise
-    alone)."""
+    5 % + 3 standard errors (from the spread over seeds). Measured (default
+    precomputed irradiance): mean ratio 0.998, block |ratio - 1| max 5.0 %,
+    at most 3.2 % beyond 3 s.e. (pt at 256 spp has up to 9 % block error
+    from noise alone)."""
     mean_ref, _ = cornell_ref
     imgs = np.stack([penumbra.render(cornell, "pm", spp=128, size=(64, 64), seed=200 + s,
                                      settings={"gather_rays": 1}).image[..., :3] for s in range(4)]).astype(np.float64)

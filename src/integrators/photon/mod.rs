@@ -7,6 +7,7 @@
 //! - [`estimate`]: the photon map and its radiance estimate.
 //! - [`eye`]: camera paths to their first non-specular vertex.
 //! - [`direct`]: next-event estimation at a surface point.
+//! - [`irradiance`]: precomputed irradiance at photons (fast final gathering).
 //! - [`progressive`]: the pass loop shared by `ppm` and `sppm`.
 //!
 //! For other methods (e.g. irradiance caching's secondary estimator):
@@ -30,6 +31,7 @@
 pub mod direct;
 pub mod estimate;
 pub mod eye;
+pub mod irradiance;
 pub mod kdtree;
 pub mod kernel;
 pub mod pm;

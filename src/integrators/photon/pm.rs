@@ -13,7 +13,9 @@
 //! - the rest (L … D S* D) comes from **final gathering**: `gather_rays`
 //!   BSDF-sampled rays from x follow specular bounces to their first
 //!   non-specular point y and read the global map there — which therefore
-//!   holds y's direct photons too. Gather rays never count emission (that is
+//!   holds y's direct photons too (on Lambertian y, by default, as
+//!   irradiance precomputed at every 4th photon: [`super::irradiance`]).
+//!   Gather rays never count emission (that is
 //!   NEE's when they hit a light directly, the caustic map's when they hit it
 //!   through a specular chain).
 //!
@@ -23,10 +25,11 @@
 use super::direct::direct_light;
 use super::estimate::{PhotonMap, SurfacePoint};
 use super::eye::{DIMS_PER_BOUNCE, MAX_SPECULAR, trace_eye};
+use super::irradiance::IrradianceCache;
 use super::kdtree::KnnScratch;
 use super::kernel::Kernel;
 use super::trace::{Keep, TraceOptions, trace_photons};
-use crate::bsdf::Frame;
+use crate::bsdf::{Bsdf, Frame};
 use crate::film::{Film, PixelSample, Splat};
 use crate::integrators::pixel::{PixelIntegrator, run_pixels};
 use crate::integrators::{Context, Event, Integrator, Stats};
@@ -54,6 +57,8 @@ method_params! {
         gather_rays: i64 = 16, [Some(0.0), Some(4096.0)];
         /// Show the global map at the camera's first non-specular hit instead of NEE + caustic map + final gathering (teaching).
         show_global_map: bool = false, [None, None];
+        /// Final gathering reads irradiance precomputed at every 4th photon on Lambertian surfaces (Christensen 1999; faster, slightly blurrier); off = a full k-nearest estimate per gather ray.
+        precompute_irradiance: bool = true, [None, None];
         /// Maximum scattering events of a photon path (-1 = unbounded).
         max_depth: i64 = -1, [Some(-1.0), Some(100000.0)];
     }
@@ -95,6 +100,7 @@ struct Pass<'a> {
     kernel: Kernel,
     global: Option<PhotonMap>,
     caustic: Option<PhotonMap>,
+    irradiance: Option<IrradianceCache>,
 }
 
 impl Pass<'_> {
@@ -213,7 +219,23 @@ impl Pass<'_> {
                     wo: y.wo,
                     bsdf: &y.bsdf,
                 };
-                sum += w * y.beta * self.estimate(global, &x, scratch);
+                let l = match (&self.irradiance, y.bsdf) {
+                    (Some(ic), Bsdf::Lambert { albedo }) => {
+                        let n = if y.si.ng.dot(y.wo) >= 0.0 {
+                            y.si.ng
+                        } else {
+                            -y.si.ng
+                        };
+                        let t = std::time::Instant::now();
+                        let e = ic.lookup(y.si.p, n, scratch);
+                        self.lookups.fetch_add(1, Ordering::Relaxed);
+                        self.lookup_nanos
+                            .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+                        e.map_or(Rgb::ZERO, |e| albedo * (e * std::f32::consts::FRAC_1_PI))
+                    }
+                    _ => self.estimate(global, &x, scratch),
+                };
+                sum += w * y.beta * l;
             }
         }
         if n > 0 { sum / n as f32 } else { Rgb::ZERO }
@@ -249,6 +271,27 @@ impl Integrator for PhotonMapper {
         let global = need_global.then(|| build(self.p.photons, Keep::All, GLOBAL_STREAM));
         let caustic =
             need_caustic.then(|| build(self.p.caustic_photons, Keep::Caustic, CAUSTIC_STREAM));
+        let irradiance = match &global {
+            Some(g)
+                if self.p.precompute_irradiance
+                    && !self.p.show_global_map
+                    && self.p.gather_rays > 0 =>
+            {
+                let max_r = if self.p.max_radius > 0.0 {
+                    self.p.max_radius as f32
+                } else {
+                    f32::INFINITY
+                };
+                Some(IrradianceCache::build(
+                    g,
+                    4,
+                    self.p.nearest as usize,
+                    max_r,
+                    self.kernel,
+                ))
+            }
+            _ => None,
+        };
         let photon_secs = t0.elapsed().as_secs_f64();
         let describe = |m: &Option<PhotonMap>, why: &str| match m {
             Some(m) => json!({"emitted": m.emitted(), "stored": m.len(), "bytes": m.bytes()}),
@@ -283,6 +326,10 @@ impl Integrator for PhotonMapper {
         stats
             .method
             .insert("kernel".into(), json!(self.kernel.name()));
+        stats.method.insert(
+            "irradiance_points".into(),
+            json!(irradiance.as_ref().map_or(0, |i| i.len())),
+        );
         ctx.send(Event::Progress {
             fraction: 0.0,
             info: json!({"phase": "photons done", "seconds": photon_secs}),
@@ -294,6 +341,7 @@ impl Integrator for PhotonMapper {
             kernel: self.kernel,
             global,
             caustic,
+            irradiance,
         };
         let st = run_pixels(&pass, ctx, film);
         stats.add(&st);
