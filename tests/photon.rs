@@ -331,3 +331,102 @@ fn kdtree_speed() {
         qs.len() as f64 / s
     );
 }
+
+/// A diffuse floor, a glass ball, a point light: caustics for every map.
+fn glass_ball() -> Scene {
+    let mut s = Scene::new();
+    s.add_material("floor", &json!({"base_color": [0.7, 0.7, 0.7]}))
+        .unwrap();
+    s.add_material("glass", &json!({"type": "dielectric", "ior": 1.5}))
+        .unwrap();
+    let mut f = quad("floor", 3.0);
+    f.material_ids = vec![0; 2];
+    let id = s.add_mesh(f);
+    s.add_instance(id, DMat4::IDENTITY, "floor").unwrap();
+    let mut b = uv_sphere("ball", 0.5, 48, 24, false);
+    b.material_ids = vec![1; b.indices.len()];
+    let id = s.add_mesh(b);
+    s.add_instance(id, translate([0.0, 0.0, 0.5]), "ball")
+        .unwrap();
+    s.add_light(
+        "key",
+        &json!({"type": "point", "position": [-1.0, -0.3, 2.2], "intensity": [15.0, 15.0, 15.0]}),
+    )
+    .unwrap();
+    s.set_camera(&look_at([0.4, -2.5, 2.0], [0.0, 0.0, 0.3], 45.0))
+        .unwrap();
+    s
+}
+
+#[test]
+fn deterministic_finite_and_crop_consistent() {
+    let scene = glass_ball();
+    for (method, settings) in [
+        ("sppm", json!({"photons_per_pass": 5000})),
+        ("ppm", json!({"photons_per_pass": 5000, "eye_samples": 2})),
+        (
+            "pm",
+            json!({"photons": 20000, "caustic_photons": 20000, "gather_rays": 2}),
+        ),
+    ] {
+        let a = render(&scene, method, 24, 24, 4, 5, 1, settings.clone());
+        let b = render(&scene, method, 24, 24, 4, 5, 2, settings.clone());
+        assert_eq!(a.rgba, b.rgba, "{method}: 1 vs 2 threads");
+        assert!(a.rgba.iter().all(|v| v.is_finite()), "{method}");
+        assert_eq!(a.report["bad_samples"], 0, "{method}");
+        assert!(mean_rgb(&a.rgba)[0] > 0.01, "{method}: black");
+        // a crop is the crop of the full render
+        let opts = penumbra::render::RenderOptions {
+            method: method.into(),
+            spp: Some(4),
+            width: 24,
+            height: 24,
+            seed: 5,
+            crop: Some(penumbra::film::Rect {
+                x: 5,
+                y: 7,
+                w: 10,
+                h: 9,
+            }),
+            settings: settings.as_object().cloned().unwrap(),
+            ..Default::default()
+        };
+        let c = penumbra::render::render(&scene, &opts, &mut |_| true).unwrap();
+        for y in 0..9 {
+            for x in 0..10 {
+                let i = 4 * (y * 10 + x);
+                let j = 4 * ((y + 7) * 24 + x + 5);
+                assert_eq!(
+                    c.rgba[i..i + 4],
+                    a.rgba[j..j + 4],
+                    "{method}: crop pixel {x},{y}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn settings_are_validated() {
+    let scene = glass_ball();
+    for (method, settings, word) in [
+        ("pm", json!({"kernel": 3}), "kernel"),
+        ("sppm", json!({"alpha": 0.0}), "alpha"),
+        ("ppm", json!({"eye_samples": 0}), "eye_samples"),
+        ("pm", json!({"bogus": 1}), "bogus"),
+    ] {
+        let opts = penumbra::render::RenderOptions {
+            method: method.into(),
+            spp: Some(1),
+            width: 8,
+            height: 8,
+            settings: settings.as_object().cloned().unwrap(),
+            ..Default::default()
+        };
+        match penumbra::render::render(&scene, &opts, &mut |_| true) {
+            Err(penumbra::Error::Invalid(m)) => assert!(m.contains(word), "{m}"),
+            Err(e) => panic!("{method} {settings}: {e:?}"),
+            Ok(_) => panic!("{method} {settings}: accepted"),
+        }
+    }
+}
