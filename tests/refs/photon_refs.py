@@ -100,7 +100,7 @@ def readme_section(meta: dict, cmd: str) -> str:
 
 `{meta['scene']}` at {meta['size'][0]}x{meta['size'][1]}, rendered by Penumbra's `pt` ({meta['method']}):
 the reference of the floor caustic for `tests/python/test_photon.py` (`sppm`, `pm` on the point-light
-`pool.usda` must match the region mean within 5 %). Made by `tests/refs/pool_ref.py`.
+`pool.usda` must match the region mean within 5 %). Made by `tests/refs/photon_refs.py`.
 
 | | |
 |---|---|
