@@ -278,6 +278,12 @@ fn white_furnace() {
             json!({"photons_per_pass": 20000, "eye_samples": 1}),
             0.02,
         ),
+        // scene-relative initial radius (5 % of the bounding sphere)
+        (
+            "sppm",
+            json!({"photons_per_pass": 20000, "initial_radius": 0.05}),
+            0.02,
+        ),
         ("pm", json!({"photons": 50000, "gather_rays": 4}), 0.02),
         (
             "pm",

@@ -14,8 +14,8 @@ method_params! {
         photons_per_pass: i64 = 100000, [Some(1.0), Some(1.0e9)];
         /// Fraction of new photons kept per pass (radius reduction; Hachisuka's α).
         alpha: f64 = 0.6666666666666666, [Some(0.0), Some(1.0)];
-        /// Initial radius in metres; 0 = radius_pixels pixel footprints at each hit point.
-        initial_radius: f64 = 0.0, [Some(0.0), None];
+        /// Initial radius as a fraction of the scene's bounding-sphere radius (scene-relative); 0 = radius_pixels pixel footprints at each hit point.
+        initial_radius: f64 = 0.0, [Some(0.0), Some(10.0)];
         /// Initial radius in pixel footprints (when initial_radius = 0).
         radius_pixels: f64 = 2.0, [Some(0.001), Some(10000.0)];
         /// Fixed hit points per pixel (traced once, jittered in the pixel).

@@ -44,7 +44,7 @@ use serde_json::json;
 pub struct Progressive {
     pub photons_per_pass: u64,
     pub alpha: f64,
-    /// Metres; 0 = `radius_pixels` pixel footprints at the first hit point.
+    /// Fraction of the scene radius; 0 = `radius_pixels` pixel footprints at the first hit point.
     pub initial_radius: f64,
     pub radius_pixels: f64,
     pub max_depth: i64,
@@ -238,7 +238,7 @@ impl Progressive {
                     && let Some(vp) = &e.vp
                 {
                     h.r = if self.initial_radius > 0.0 {
-                        self.initial_radius
+                        self.initial_radius * scene.radius as f64
                     } else {
                         let ci = (slot / k) as u32;
                         let px =
