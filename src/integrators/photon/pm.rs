@@ -28,7 +28,7 @@ use super::eye::{DIMS_PER_BOUNCE, MAX_SPECULAR, trace_eye};
 use super::irradiance::IrradianceCache;
 use super::kdtree::KnnScratch;
 use super::kernel::Kernel;
-use super::trace::{Keep, TraceOptions, trace_photons};
+use super::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::bsdf::{Bsdf, Frame};
 use crate::film::{Film, PixelSample, Splat};
 use crate::integrators::pixel::{PixelIntegrator, run_pixels};
@@ -259,7 +259,7 @@ impl Integrator for PhotonMapper {
         let (mut trace_secs, mut build_secs) = (0.0f64, 0.0f64);
         let mut build = |count: i64, keep, stream| {
             let t = std::time::Instant::now();
-            let b = trace_photons(scene, 0, count as u64, keep, &opts(stream));
+            let b = trace_photons_until(scene, 0, count as u64, keep, &opts(stream), ctx.cancel);
             trace_secs += t.elapsed().as_secs_f64();
             stats.rays += b.rays;
             stats.bad_samples += b.bad;

@@ -28,7 +28,7 @@
 use super::direct::direct_light;
 use super::estimate::{PhotonMap, SurfacePoint};
 use super::eye::{DIMS_PER_BOUNCE, EyePath, MAX_SPECULAR, pixel_footprint, trace_eye};
-use super::trace::{Keep, TraceOptions, trace_photons};
+use super::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
 use crate::integrators::{Context, Event, Stats};
@@ -249,13 +249,17 @@ impl Progressive {
             }
             // photon pass
             let tp = std::time::Instant::now();
-            let batch = trace_photons(
+            let batch = trace_photons_until(
                 scene,
                 pass as u64 * self.photons_per_pass,
                 self.photons_per_pass,
                 Keep::Indirect,
                 &opts,
+                ctx.cancel,
             );
+            if ctx.cancelled() {
+                break; // a partial photon pass is dropped: the image keeps the passes done
+            }
             stats.rays += batch.rays;
             stats.bad_samples += batch.bad;
             emitted += batch.emitted;

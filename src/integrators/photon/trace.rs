@@ -17,6 +17,7 @@ use crate::sampling::Sampler;
 use crate::sampling::sampler::SamplerKind;
 use glam::Vec3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A photon stored at a non-specular surface point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,10 +105,27 @@ pub fn trace_photons(
     keep: Keep,
     opts: &TraceOptions,
 ) -> PhotonBatch {
+    trace_photons_until(scene, first, count, keep, opts, &AtomicBool::new(false))
+}
+
+/// [`trace_photons`], leaving out the chunks not started when `cancel` is
+/// set (the batch's `emitted` counts only the paths traced, so its
+/// estimates stay normalised).
+pub fn trace_photons_until(
+    scene: &RenderScene,
+    first: u64,
+    count: u64,
+    keep: Keep,
+    opts: &TraceOptions,
+    cancel: &AtomicBool,
+) -> PhotonBatch {
     let chunks = count.div_ceil(CHUNK);
     let parts: Vec<PhotonBatch> = (0..chunks)
         .into_par_iter()
         .map(|c| {
+            if cancel.load(Ordering::Relaxed) {
+                return PhotonBatch::default();
+            }
             let begin = first + c * CHUNK;
             let end = (begin + CHUNK).min(first + count);
             let mut b = PhotonBatch {
