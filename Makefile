@@ -72,10 +72,12 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) benches/methods.py
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python benches/materials_cycles.py 1024
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python benches/blender_export.py 3
+	$(PY) benches/photon.py
 
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python tests/refs/cycles_materials.py 8192
+	$(PY) tests/refs/photon_refs.py
 
 scenes: $(VENV)/.deps
 	$(PY) scenes/generate.py

@@ -205,7 +205,15 @@ renderers, image row 0 = top, front faces = (p1-p0)x(p2-p0) in both
 their analytic irradiance, camera fov/fov_axis/shift/orthographic extents, and
 scenes/furnace.usda renders 2.50 in Mitsuba too.
 """ + "\n".join(extra)
-    with open(os.path.join(args.out, "README.md"), "w") as f:
+    readme_path = os.path.join(args.out, "README.md")
+    # keep the other references' sections (cycles_materials.py, photon_refs.py): everything
+    # from the first "<!-- ... references" marker on
+    if os.path.exists(readme_path):
+        old = open(readme_path).read()
+        at = old.find("<!-- ")
+        if at >= 0:
+            readme = readme.rstrip("\n") + "\n\n" + old[at:]
+    with open(readme_path, "w") as f:
         f.write(readme)
     print(f"wrote {npz} ({os.path.getsize(npz)} bytes), {exr}; {wall:.0f} s; image mean {img_mean}; "
           f"median rel. s.e. {np.median(rel_se):.4f}", flush=True)
