@@ -17,12 +17,26 @@ pub fn choose(rs: &RenderScene) -> (&'static str, String) {
         );
     }
     if rs.caustic_paths() {
-        if delta_lights > 0 && built("sppm") {
+        let behind = rs.lights_behind_specular();
+        if behind > 0.5 && built("sppm") {
             return (
                 "sppm",
-                "specular surfaces and point-like lights: caustics, also seen through \
-                 specular surfaces (L S+ D S* E), which only photon methods render"
-                    .into(),
+                format!(
+                    "{:.0} % of the light leaves through specular surfaces (a lamp in glass): \
+                     light arrives by caustics (L S+ D), which photon methods gather best",
+                    100.0 * behind
+                ),
+            );
+        }
+        let through = rs.specular_views_rough();
+        if delta_lights > 0 && through > 0.25 && built("sppm") {
+            return (
+                "sppm",
+                format!(
+                    "point-like lights and {:.0} % of the view seen through specular surfaces: \
+                     caustics seen through them (L S+ D S+ E) only photon methods render",
+                    100.0 * through
+                ),
             );
         }
         return (

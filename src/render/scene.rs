@@ -267,6 +267,89 @@ impl<'a> RenderScene<'a> {
         !self.lights.is_empty() && specular && rough
     }
 
+    /// Share of a 16 × 16 grid of camera rays that reach a rough surface through at least one
+    /// specular (delta) bounce: where the camera sees caustics through glass or water (the
+    /// L S D S E paths that only photon methods render from point lights).
+    pub fn specular_views_rough(&self) -> f64 {
+        use crate::bsdf::Frame;
+        const N: u32 = 16;
+        let (w, h) = (self.camera.width as f32, self.camera.height as f32);
+        let mut seen = 0;
+        for j in 0..N {
+            for i in 0..N {
+                let film = glam::Vec2::new(
+                    (i as f32 + 0.5) / N as f32 * w,
+                    (j as f32 + 0.5) / N as f32 * h,
+                );
+                let (mut o, mut d) = self.camera.generate_ray(film, glam::Vec2::splat(0.5));
+                // alternate the lobe choice at glass (reflection / refraction) over the grid
+                let uc = if (i + j) % 2 == 0 { 0.05 } else { 0.95 };
+                for bounce in 0..8 {
+                    let Some(si) = self.intersect(o, d, f32::INFINITY) else {
+                        break;
+                    };
+                    let Some(bsdf) = self.bsdf(&si) else { break };
+                    if bsdf.has_smooth() {
+                        seen += (bounce > 0) as u32;
+                        break;
+                    }
+                    let frame = Frame::from_normal(si.ns);
+                    let Some(bs) = bsdf.sample(frame.to_local(-d), uc, glam::Vec2::splat(0.5))
+                    else {
+                        break;
+                    };
+                    d = frame.to_world(bs.wi).normalize();
+                    o = si.spawn(d);
+                }
+            }
+        }
+        seen as f64 / (N * N) as f64
+    }
+
+    /// Share of 256 emitted light rays (chosen by power, stratified) whose first hit is a
+    /// specular (delta) surface: lights inside glass fixtures or behind mirrors.
+    pub fn lights_behind_specular(&self) -> f64 {
+        const N: u32 = 16;
+        let (mut hits, mut specular) = (0u32, 0u32);
+        for j in 0..N {
+            for i in 0..N {
+                let u = |k: u32| ((k as f32 + 0.5) / N as f32).min(0.999_9);
+                let ul = (((j * N + i) as f32) + 0.5) / (N * N) as f32;
+                let Some((li, _)) = self.lights.choose(ul) else {
+                    return 0.0;
+                };
+                let light = &self.lights.lights[li as usize];
+                let Some(es) = light.sample_le(
+                    glam::Vec2::new(u(i), u(j)),
+                    glam::Vec2::new(u(j), u(i)),
+                    self.center,
+                ) else {
+                    continue;
+                };
+                let o = if es.n != Vec3::ZERO && !light.is_infinite() {
+                    offset_point(
+                        es.p,
+                        if es.n.dot(es.dir) >= 0.0 { es.n } else { -es.n },
+                        HIT_ERROR * es.p.abs().max_element(),
+                    )
+                } else {
+                    es.p
+                };
+                let Some(si) = self.intersect(o, es.dir, f32::INFINITY) else {
+                    continue;
+                };
+                let Some(bsdf) = self.bsdf(&si) else { continue };
+                hits += 1;
+                specular += (!bsdf.has_smooth()) as u32;
+            }
+        }
+        if hits == 0 {
+            0.0
+        } else {
+            specular as f64 / hits as f64
+        }
+    }
+
     /// What the engine did not build for this scene because nothing needs it.
     pub fn skipped(&self) -> Vec<String> {
         let mut out = Vec::new();
@@ -307,6 +390,8 @@ impl<'a> RenderScene<'a> {
             "glossy": self.materials.iter().any(|m| m.bsdf.has_smooth() && !matches!(m.bsdf, crate::bsdf::Bsdf::Lambert { .. })),
             "transmission": self.materials.iter().any(|m| matches!(m.bsdf, crate::bsdf::Bsdf::Dielectric(_))),
             "caustic_paths": self.caustic_paths(),
+            "specular_views_rough": self.specular_views_rough(),
+            "lights_behind_specular": self.lights_behind_specular(),
             "shared_instances": self.accel.shared_instances(),
             "textures": !self.scene.textures.is_empty(),
             "cutout": self.cutout,

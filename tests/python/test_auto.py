@@ -22,14 +22,19 @@ def cli(*args):
 @pytest.mark.parametrize("name, chosen, caustics", [
     ("cornell-box", "pt", False),
     ("glass-sphere", "bdpt", True),
-    ("pool", "bdpt", True),  # sppm once it is built
+    ("pool", "sppm", True),  # the floor seen through the water, lit by a point light
+    ("pool-sphere", "sppm", True),  # most light reaches the floor through the water
+    ("bathroom", "sppm", True),  # the only light inside a glass shell
 ])
 def test_auto_choice_follows_the_analysis(name, chosen, caustics):
     scene, _ = penumbra.load_usd(ROOT / "scenes" / f"{name}.usda")
     a = scene.analysis()
     assert a["analysis"]["caustic_paths"] is caustics
-    want = "sppm" if name == "pool" and any(m["id"] == "sppm" and m["built"] for m in penumbra.methods()) else chosen
-    assert a["auto"]["chosen"] == want and len(a["auto"]["why"]) > 20
+    # glass-sphere: the caustic is seen directly (few camera rays pass the sphere to the floor)
+    assert (a["analysis"]["specular_views_rough"] > 0.3) is (name.startswith("pool"))
+    assert (a["analysis"]["lights_behind_specular"] > 0.5) is (name in ("bathroom", "pool", "pool-sphere"))
+    want = chosen
+    assert a["auto"]["chosen"] == want and len(a["auto"]["why"]) > 20, a
     res = penumbra.render(scene, "auto", spp=2, size=(16, 16), seed=1)
     assert res.report["method"] == want and res.report["auto"] == a["auto"]
     assert np.isfinite(res.image).all()
@@ -57,7 +62,7 @@ def test_cli_auto_and_info(tmp_path):
     proc = cli("render", ROOT / "scenes" / "glass-sphere.usda", "-m", "auto", "--spp", 2, "--size", "16x16",
                "--report", tmp_path / "r.json")
     assert proc.returncode == 0, proc.stderr
-    assert "auto -> bdpt (" in proc.stdout + proc.stderr
+    assert "auto -> bdpt (" in proc.stdout + proc.stderr, proc.stdout + proc.stderr
     rep = json.loads((tmp_path / "r.json").read_text())
     assert rep["method"] == "bdpt" and rep["auto"]["chosen"] == "bdpt"
     info = cli("info", ROOT / "scenes" / "cornell-box.usda", "--json")
