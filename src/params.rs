@@ -72,6 +72,20 @@ impl ParamType for bool {
     }
 }
 
+impl ParamType for String {
+    /// A choice or a path; the method validates the value (and names the setting).
+    const NAME: &'static str = "string";
+    fn to_value(&self) -> Value {
+        json!(self)
+    }
+    fn from_value(v: &Value) -> Option<Self> {
+        v.as_str().map(str::to_string)
+    }
+    fn as_f64(&self) -> Option<f64> {
+        None
+    }
+}
+
 /// Check one value against its spec; used by the generated `from_settings`.
 pub fn read_param<T: ParamType>(method: &str, spec: &ParamSpec, v: &Value) -> Result<T> {
     let x = T::from_value(v).ok_or_else(|| {

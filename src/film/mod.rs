@@ -57,6 +57,9 @@ pub struct Film {
     pub splat_scale: f64,
     /// Light paths per pixel traced by a splat-only method (light tracing).
     pub splat_spp: u32,
+    /// Method-specific AOVs (name, channels, crop-sized data), written after
+    /// the standard ones (e.g. irradiance caching's debug passes).
+    pub extra_aovs: Vec<(String, usize, Vec<f32>)>,
 }
 
 impl Film {
@@ -75,6 +78,7 @@ impl Film {
             splat: Vec::new(),
             splat_scale: 0.0,
             splat_spp: 0,
+            extra_aovs: Vec::new(),
         }
     }
 

@@ -7,6 +7,7 @@
 
 pub mod ao;
 pub mod bdpt;
+pub mod ic;
 pub mod lt;
 pub mod path;
 pub mod pixel;

@@ -40,67 +40,66 @@ impl PathTracer {
     pub fn new(p: PtParams) -> Self {
         PathTracer { p }
     }
+}
 
-    /// Next-event estimation at `si`: one light chosen by power, MIS-weighted
-    /// against BSDF sampling.
-    #[allow(clippy::too_many_arguments)]
-    fn direct(
-        &self,
-        scene: &RenderScene,
-        si: &Interaction,
-        bsdf: &crate::bsdf::Bsdf,
-        frame: &Frame,
-        wo: Vec3,
-        wo_world: Vec3,
-        sampler: &mut Sampler,
-        stats: &mut Stats,
-    ) -> Rgb {
-        let ul = sampler.next_1d();
-        let u = sampler.next_2d();
-        let Some((li, pmf)) = scene.lights.choose(ul) else {
-            return Rgb::ZERO;
-        };
-        let light = &scene.lights.lights[li as usize];
-        let Some(ls) = light.sample_li(si.p, u) else {
-            return Rgb::ZERO;
-        };
-        if ls.pdf <= 0.0 || ls.li.max_element() <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let wi = frame.to_local(ls.wi);
-        // shading and geometric normals must agree on the side of wi (no light leaks)
-        if ls.wi.dot(si.ng) * wi.z <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let _ = wo_world;
-        let f = bsdf.eval(wo, wi) * wi.z.abs();
-        if f.max_element() <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let origin = si.spawn(ls.wi);
-        stats.rays += 1;
-        let blocked = if ls.infinite {
-            scene.occluded_dir(origin, ls.wi, f32::INFINITY, Some(li))
-        } else {
-            let target = if ls.n == Vec3::ZERO {
-                ls.target
-            } else {
-                let side = if ls.n.dot(ls.wi) < 0.0 { ls.n } else { -ls.n };
-                offset_ray_origin(ls.target, side)
-            };
-            scene.occluded_to(origin, target, Some(li))
-        };
-        if blocked {
-            return Rgb::ZERO;
-        }
-        let light_pdf = pmf * ls.pdf;
-        let w = if ls.delta {
-            1.0
-        } else {
-            power_heuristic(light_pdf, bsdf.pdf(wo, wi))
-        };
-        f * ls.li * (w / light_pdf)
+/// Next-event estimation at `si`: one light chosen by power, MIS-weighted
+/// against BSDF sampling when `mis` (full weight otherwise: for callers that
+/// do not sample the BSDF onward, e.g. irradiance caching's diffuse endpoints).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn direct_light(
+    scene: &RenderScene,
+    si: &Interaction,
+    bsdf: &crate::bsdf::Bsdf,
+    frame: &Frame,
+    wo: Vec3,
+    mis: bool,
+    sampler: &mut Sampler,
+    stats: &mut Stats,
+) -> Rgb {
+    let ul = sampler.next_1d();
+    let u = sampler.next_2d();
+    let Some((li, pmf)) = scene.lights.choose(ul) else {
+        return Rgb::ZERO;
+    };
+    let light = &scene.lights.lights[li as usize];
+    let Some(ls) = light.sample_li(si.p, u) else {
+        return Rgb::ZERO;
+    };
+    if ls.pdf <= 0.0 || ls.li.max_element() <= 0.0 {
+        return Rgb::ZERO;
     }
+    let wi = frame.to_local(ls.wi);
+    // shading and geometric normals must agree on the side of wi (no light leaks)
+    if ls.wi.dot(si.ng) * wi.z <= 0.0 {
+        return Rgb::ZERO;
+    }
+    let f = bsdf.eval(wo, wi) * wi.z.abs();
+    if f.max_element() <= 0.0 {
+        return Rgb::ZERO;
+    }
+    let origin = si.spawn(ls.wi);
+    stats.rays += 1;
+    let blocked = if ls.infinite {
+        scene.occluded_dir(origin, ls.wi, f32::INFINITY, Some(li))
+    } else {
+        let target = if ls.n == Vec3::ZERO {
+            ls.target
+        } else {
+            let side = if ls.n.dot(ls.wi) < 0.0 { ls.n } else { -ls.n };
+            offset_ray_origin(ls.target, side)
+        };
+        scene.occluded_to(origin, target, Some(li))
+    };
+    if blocked {
+        return Rgb::ZERO;
+    }
+    let light_pdf = pmf * ls.pdf;
+    let w = if ls.delta || !mis {
+        1.0
+    } else {
+        power_heuristic(light_pdf, bsdf.pdf(wo, wi))
+    };
+    f * ls.li * (w / light_pdf)
 }
 
 impl PixelIntegrator for PathTracer {
@@ -176,7 +175,7 @@ impl PixelIntegrator for PathTracer {
             let frame = Frame::from_normal(si.ns);
             let wo = frame.to_local(-d);
             if bsdf.has_smooth() && !lights.is_empty() {
-                l += beta * self.direct(scene, &si, bsdf, &frame, wo, -d, sampler, stats);
+                l += beta * direct_light(scene, &si, bsdf, &frame, wo, true, sampler, stats);
             }
             sampler.set_dimension(CAMERA_DIMS + DIMS_PER_BOUNCE * depth.min(1 << 20) as u32 + 3);
             let uc = sampler.next_1d();

@@ -58,8 +58,8 @@ pub const METHODS: &[MethodInfo] = &[
     MethodInfo {
         id: "ic",
         name: "irradiance caching",
-        built: false,
-        specs: none,
+        built: true,
+        specs: super::ic::IcParams::specs,
     },
     MethodInfo {
         id: "ao",
@@ -129,6 +129,9 @@ pub fn create(id: &str, settings: &Map<String, Value>) -> Result<Box<dyn Integra
         "bdpt" => Ok(Box::new(super::bdpt::Bdpt::new(
             super::bdpt::BdptParams::from_settings(id, settings)?,
         ))),
+        "ic" => Ok(Box::new(super::ic::Ic::new(
+            super::ic::IcParams::from_settings(id, settings)?,
+        )?)),
         _ => Err(Error::NotBuilt(format!(
             "method '{}' ({}) is not built yet; built methods: {}",
             m.id,

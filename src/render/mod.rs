@@ -119,11 +119,12 @@ pub fn render(
     let render_secs = t_render.elapsed().as_secs_f64();
     let cancelled = cancel.load(std::sync::atomic::Ordering::Relaxed);
     let rgba = film.rgba();
-    let aovs = vec![
+    let mut aovs = vec![
         ("albedo".to_string(), 3, film.albedo_aov()),
         ("normal".to_string(), 3, film.normal_aov()),
         ("depth".to_string(), 1, film.depth_aov()),
     ];
+    aovs.append(&mut film.extra_aovs);
     let total = t_start.elapsed().as_secs_f64();
     let mut settings = integrator.settings();
     if let Value::Object(m) = &mut settings {

@@ -1,0 +1,410 @@
+//! `ic`: irradiance caching (Ward 1988; Tabellion & Lamorlette 2004;
+//! Křivánek & Gautron), as the lecture teaches it.
+//!
+//! A camera path gathers emission, direct light by next-event estimation
+//! and the specular / glossy lobes by tracing on like `pt`; at the first
+//! diffuse (Lambert) surface it adds ρ/π · E(p), the *indirect* irradiance,
+//! from GetIrradiance(p): interpolated from the cache, or — where no record
+//! is valid — from a new record (SampleHemisphere, M×N rays whose radiance
+//! comes from the secondary estimator).
+//!
+//! The cache is filled before the image is rendered, deterministically
+//! ([`fill`]): the camera's first sample of every pixel, coarse to fine,
+//! in batches looked up in parallel against a frozen cache, the missing
+//! records computed in parallel and inserted in pixel order. The render
+//! itself (all samples, progressive, `pt`'s tiled driver) only reads the
+//! cache; a sample that still finds no record computes one for itself and
+//! drops it. Same seed, any thread count: the same image.
+//!
+//! Machinery (shared with AO caching in `ao`): [`record`], [`weight`],
+//! [`octree`], [`cache`], [`hemisphere`], [`fill`], [`query`]; `ic`'s own:
+//! [`walk`] (the path tracer with a diffuse-surface policy),
+//! [`secondary`], [`gather`], [`file`] (`cache_file`), [`debug`] (AOVs).
+
+pub mod cache;
+pub mod debug;
+pub mod file;
+pub mod fill;
+pub mod gather;
+pub mod hemisphere;
+pub mod octree;
+pub mod query;
+pub mod record;
+pub mod secondary;
+pub mod walk;
+pub mod weight;
+
+use super::pixel::{PixelIntegrator, run_pixels};
+use super::{Context, Event, Integrator, Stats};
+use crate::film::{Film, PixelSample};
+use crate::method_params;
+use crate::render::scene::RenderScene;
+use crate::sampling::Sampler;
+use crate::sampling::hash::mix64;
+use crate::{Result, invalid};
+use cache::Cache;
+use debug::DebugCounters;
+use gather::{Counters, Gatherer};
+use glam::{UVec2, Vec3};
+use hemisphere::Grid;
+use query::Query;
+use rayon::prelude::*;
+use secondary::Secondary;
+use serde_json::json;
+use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
+use walk::{AtDiffuse, Limits, trace};
+
+method_params! {
+    /// Irradiance caching.
+    pub struct IcParams {
+        /// Hemisphere rays per record, stratified M×N with N ≈ πM (the lecture's range is 500-5000).
+        rays: i64 = 1024, [Some(8.0), Some(65536.0)];
+        /// Radiance of a hemisphere ray (emission at its hit is never counted): direct (direct light only), path (path tracing), cache (a query into a second irradiance cache: multi-bounce), photon (photon-map estimate; needs the photon map, not built yet).
+        secondary: String = "path".to_string(), [None, None];
+        /// For secondary = cache: how many caches lie behind the primary one (the deepest uses direct light only).
+        cache_levels: i64 = 2, [Some(1.0), Some(8.0)];
+        /// kappa of Tabellion-Lamorlette's weight w = 1 - kappa max(d / clamp(2R, R_min, R_max), normal term): larger = denser records, less interpolation error.
+        kappa: f64 = 1.0, [Some(0.01), Some(100.0)];
+        /// R_min in pixel footprints at the record (stored per record in world units).
+        r_min: f64 = 1.5, [Some(0.001), Some(1000000.0)];
+        /// R_max in pixel footprints at the record (stored per record in world units).
+        r_max: f64 = 40.0, [Some(0.001), Some(1000000.0)];
+        /// Interpolate with the translation and rotation gradients (Ward and Heckbert).
+        gradients: bool = true, [None, None];
+        /// Neighbour clamping of the validity radii (R_i <= R_j + |p_i - p_j|).
+        neighbour_clamping: bool = true, [None, None];
+        /// Maximum path length (pt's convention, -1 unbounded) of camera paths through non-diffuse surfaces and of secondary paths.
+        max_depth: i64 = -1, [Some(-1.0), Some(100000.0)];
+        /// Path length from which Russian roulette may end paths.
+        rr_depth: i64 = 5, [Some(1.0), Some(100000.0)];
+        /// Cache file: loaded (and only read) if it exists, else written after filling. Reuse across frames of a static scene; delete it when the scene changes.
+        cache_file: String = String::new(), [None, None];
+        /// Test only: hemisphere rays count emission at their first hit (E then includes direct light from emitters; the image counts that twice).
+        count_emission: bool = false, [None, None];
+    }
+}
+
+pub struct Ic {
+    p: IcParams,
+    secondary: Secondary,
+}
+
+impl Ic {
+    pub fn new(p: IcParams) -> Result<Ic> {
+        let secondary = Secondary::parse(&p.secondary, p.cache_levels as u32)?;
+        if p.r_max < p.r_min {
+            return Err(invalid!(
+                "ic: setting 'r_max' = {} must be >= r_min = {}",
+                p.r_max,
+                p.r_min
+            ));
+        }
+        Ok(Ic { p, secondary })
+    }
+
+    pub fn params(&self) -> &IcParams {
+        &self.p
+    }
+
+    fn limits(&self) -> Limits {
+        Limits {
+            max_depth: self.p.max_depth,
+            rr_depth: self.p.rr_depth,
+        }
+    }
+
+    /// The hemisphere sampler for `scene` (also used by tests).
+    pub fn gatherer<'a>(
+        &self,
+        scene: &'a RenderScene<'a>,
+        ctx_sampler: crate::sampling::sampler::SamplerKind,
+        seed: u64,
+    ) -> Gatherer<'a> {
+        Gatherer {
+            scene,
+            grid: Grid::for_rays(self.p.rays as u32),
+            secondary: self.secondary,
+            limits: self.limits(),
+            count_emission: self.p.count_emission,
+            r_min_px: self.p.r_min as f32,
+            r_max_px: self.p.r_max as f32,
+            sampler: ctx_sampler,
+            seed,
+        }
+    }
+
+    /// Empty caches over the scene's bounds, one per level.
+    pub fn empty_caches(&self, scene: &RenderScene) -> Vec<Cache> {
+        new_caches(
+            scene,
+            self.secondary.cache_count(),
+            self.p.kappa as f32,
+            self.p.gradients,
+            self.p.neighbour_clamping,
+        )
+    }
+}
+
+/// `count` empty caches over the bounding cube of `scene`.
+pub fn new_caches(
+    scene: &RenderScene,
+    count: usize,
+    kappa: f32,
+    gradients: bool,
+    clamping: bool,
+) -> Vec<Cache> {
+    let half = (scene.radius * 1.01).max(1e-6);
+    (0..count)
+        .map(|_| Cache::new(scene.center, half, kappa, gradients, clamping))
+        .collect()
+}
+
+/// The first camera sample of every pixel of the crop, coarse to fine,
+/// mapped by `query` (in parallel, in that order).
+pub fn camera_queries(
+    ctx: &Context,
+    film: &Film,
+    query: &(dyn Fn(UVec2, u64, &mut Sampler, &mut Stats) -> Option<Query> + Sync),
+    stats: &mut Stats,
+) -> Vec<Query> {
+    let crop = film.crop;
+    let order = fill::coarse_to_fine(crop.w, crop.h);
+    let full_w = film.full_width as u64;
+    let out: Vec<(Option<Query>, Stats)> = order
+        .par_iter()
+        .map(|p| {
+            let px = UVec2::new(crop.x + p.x, crop.y + p.y);
+            let pid = px.y as u64 * full_w + px.x as u64;
+            let mut sampler = Sampler::new(ctx.sampler, pid, 0, ctx.seed);
+            let mut st = Stats::default();
+            let q = query(px, pid, &mut sampler, &mut st);
+            (q, st)
+        })
+        .collect();
+    let mut v = Vec::with_capacity(out.len());
+    for (q, st) in out {
+        stats.add(&st);
+        v.extend(q);
+    }
+    v
+}
+
+struct FinalPass<'a> {
+    ic: &'a Ic,
+    g: &'a Gatherer<'a>,
+    levels: &'a [Cache],
+    dbg: &'a DebugCounters,
+    misses_below: AtomicU64,
+    computed: AtomicU64,
+    lookup_ns: AtomicU64,
+    lookups: AtomicU64,
+}
+
+impl PixelIntegrator for FinalPass<'_> {
+    fn sample(
+        &self,
+        ctx: &Context,
+        px: UVec2,
+        sampler: &mut Sampler,
+        stats: &mut Stats,
+        _splats: &mut Vec<crate::film::Splat>,
+    ) -> PixelSample {
+        let scene = ctx.scene;
+        let fpos = px.as_vec2() + sampler.next_2d();
+        let lens = sampler.next_2d();
+        let (o, d) = scene.camera.generate_ray(fpos, lens);
+        let pid = px.y as u64 * scene.camera.width as u64 + px.x as u64;
+        let mut out = PixelSample::default();
+        let t = trace(
+            scene,
+            o,
+            d,
+            true,
+            AtDiffuse::Gather,
+            self.ic.limits(),
+            sampler,
+            4,
+            pid,
+            stats,
+            Some(&mut out),
+        );
+        let mut l = t.l;
+        match t.end {
+            Some(e) => {
+                let q = e.query;
+                let t0 = std::time::Instant::now();
+                let hit = self.levels[0].interpolate(q.si.p, q.n);
+                self.lookup_ns
+                    .fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
+                self.lookups.fetch_add(1, Ordering::Relaxed);
+                match hit {
+                    Some(v) => {
+                        l += e.weight * v.e;
+                        self.dbg.add(px, v.used, false);
+                    }
+                    None => {
+                        // a miss in the read-only pass: a record for this sample only
+                        let mut q2: Query = q;
+                        q2.id = mix64(
+                            pid ^ mix64((fpos.x.to_bits() as u64) << 32 | fpos.y.to_bits() as u64)
+                                ^ 0x7f4a_7c15,
+                        );
+                        let (rec, st, m) = self.g.compute_readonly(&self.levels[1..], 0, &q2);
+                        stats.add(&st);
+                        self.misses_below.fetch_add(m, Ordering::Relaxed);
+                        self.computed.fetch_add(1, Ordering::Relaxed);
+                        l += e.weight * rec.e;
+                        self.dbg.add(px, 0, true);
+                    }
+                }
+            }
+            None => self.dbg.add(px, 0, false),
+        }
+        out.radiance = l;
+        out
+    }
+}
+
+impl Integrator for Ic {
+    fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
+        let scene = ctx.scene;
+        let g = self.gatherer(scene, ctx.sampler, ctx.seed);
+        let mut levels = self.empty_caches(scene);
+        let mut acc = Counters {
+            fill: vec![Default::default(); levels.len()],
+            ..Default::default()
+        };
+        let t_fill = std::time::Instant::now();
+        let file = (!self.p.cache_file.is_empty()).then(|| Path::new(&self.p.cache_file));
+        let loaded = match file {
+            Some(f) if f.exists() => {
+                file::load(f, &mut levels, scene.camera.origin)?;
+                true
+            }
+            _ => false,
+        };
+        if !loaded {
+            ctx.send(Event::Progress {
+                fraction: 0.0,
+                info: json!({"phase": "ic: filling the cache"}),
+            });
+            let lim = self.limits();
+            let queries = camera_queries(
+                ctx,
+                film,
+                &|px, pid, sampler, st| {
+                    let fpos = px.as_vec2() + sampler.next_2d();
+                    let lens = sampler.next_2d();
+                    let (o, d) = scene.camera.generate_ray(fpos, lens);
+                    trace(
+                        scene,
+                        o,
+                        d,
+                        true,
+                        AtDiffuse::Gather,
+                        lim,
+                        sampler,
+                        4,
+                        pid,
+                        st,
+                        None,
+                    )
+                    .end
+                    .map(|e| e.query)
+                },
+                &mut acc.stats,
+            );
+            let (top, below) = levels.split_first_mut().expect("one cache at least");
+            let kappa = top.kappa;
+            let fs = fill::fill(top, &queries, &|q| g.spacing(q, kappa), &mut |qs| {
+                g.compute(below, 0, qs, &mut acc)
+            });
+            acc.fill[0].add(&fs);
+            if let Some(f) = file {
+                file::save(f, &levels, scene.camera.origin)?;
+            }
+        }
+        let fill_secs = t_fill.elapsed().as_secs_f64();
+        let dbg = DebugCounters::new(film.crop);
+        let pass = FinalPass {
+            ic: self,
+            g: &g,
+            levels: &levels,
+            dbg: &dbg,
+            misses_below: AtomicU64::new(0),
+            computed: AtomicU64::new(0),
+            lookup_ns: AtomicU64::new(0),
+            lookups: AtomicU64::new(0),
+        };
+        let mut stats = run_pixels(&pass, ctx, film);
+        stats.add(&acc.stats);
+        dbg.write(film, &scene.camera, &levels[0].records, "ic");
+        let lookups = pass.lookups.load(Ordering::Relaxed);
+        let mean_r = |c: &Cache| {
+            if c.is_empty() {
+                0.0
+            } else {
+                c.records.iter().map(|r| r.r as f64).sum::<f64>() / c.len() as f64
+            }
+        };
+        let fills: Vec<serde_json::Value> = acc
+            .fill
+            .iter()
+            .map(|f| json!({"queries": f.queries, "computed": f.computed, "inserted": f.inserted, "skipped": f.skipped}))
+            .collect();
+        let m = json!({
+            "secondary": self.secondary.name(),
+            "records": levels.iter().map(|c| c.len()).collect::<Vec<_>>(),
+            "mean_radius": levels.iter().map(mean_r).collect::<Vec<_>>(),
+            "octree_nodes": levels.iter().map(|c| c.octree_nodes()).collect::<Vec<_>>(),
+            "grid": [g.grid.m, g.grid.n],
+            "rays_per_record": g.grid.len(),
+            "record_rays": acc.record_rays,
+            "fill": fills,
+            "fill_seconds": fill_secs,
+            "loaded": loaded,
+            "final_pass_computed": pass.computed.load(Ordering::Relaxed),
+            "deeper_cache_misses": acc.misses_below + pass.misses_below.load(Ordering::Relaxed),
+            "lookups": lookups,
+            "lookup_seconds": pass.lookup_ns.load(Ordering::Relaxed) as f64 * 1e-9,
+            "lookup_ns_mean": if lookups > 0 { pass.lookup_ns.load(Ordering::Relaxed) as f64 / lookups as f64 } else { 0.0 },
+        });
+        if let serde_json::Value::Object(o) = m {
+            stats.method = o;
+        }
+        Ok(stats)
+    }
+
+    fn settings(&self) -> serde_json::Value {
+        self.p.to_json()
+    }
+}
+
+/// A record at (p, n) for `scene` with these settings, without a render
+/// (for tests and teaching: gradients against analytic values).
+pub fn record_at(
+    scene: &RenderScene,
+    params: &IcParams,
+    p: Vec3,
+    n: Vec3,
+    seed: u64,
+) -> Result<record::Record> {
+    let ic = Ic::new(params.clone())?;
+    let g = ic.gatherer(scene, crate::sampling::sampler::SamplerKind::Sobol, seed);
+    // a hit at p facing n (the scene's surface there is not needed)
+    let si = crate::render::scene::Interaction {
+        p,
+        t: 1.0,
+        ng: n,
+        ns: n,
+        uv: glam::Vec2::ZERO,
+        material: None,
+        light: None,
+        err: crate::geometry::HIT_ERROR * (p.abs().max_element() + 1.0),
+    };
+    let q = Query::new(si, -n, query::pixel_footprint(&scene.camera, p), seed);
+    let mut below = ic.empty_caches(scene);
+    let mut acc = Counters::default();
+    Ok(g.compute(&mut below[1..], 0, &[q], &mut acc).remove(0))
+}

@@ -1,0 +1,192 @@
+//! SampleHemisphere for the irradiance cache: the M×N rays of a record,
+//! their radiance from the secondary estimator, and the finished record.
+//! With `secondary = cache` the rays' diffuse hits become queries of the
+//! next cache level, which is filled (deterministically) before the
+//! records of this level are finished.
+
+use super::cache::Cache;
+use super::fill::{FillStats, fill};
+use super::hemisphere::{Estimate, Grid, RaySample, estimate};
+use super::query::Query;
+use super::record::Record;
+use super::secondary::Secondary;
+use super::walk::{AtDiffuse, Endpoint, Limits, trace};
+use crate::bsdf::Frame;
+use crate::integrators::Stats;
+use crate::render::scene::RenderScene;
+use crate::sampling::hash::mix64;
+use crate::sampling::{Sampler, sampler::SamplerKind};
+use rayon::prelude::*;
+
+/// Everything that decides a record, shared by all threads.
+pub struct Gatherer<'a> {
+    pub scene: &'a RenderScene<'a>,
+    pub grid: Grid,
+    pub secondary: Secondary,
+    pub limits: Limits,
+    /// Test-only: hemisphere rays count emission at their first hit.
+    pub count_emission: bool,
+    /// R_min, R_max in pixel footprints.
+    pub r_min_px: f32,
+    pub r_max_px: f32,
+    pub sampler: SamplerKind,
+    pub seed: u64,
+}
+
+/// Counters of a cache build (per level).
+#[derive(Clone, Debug, Default)]
+pub struct Counters {
+    pub stats: Stats,
+    pub fill: Vec<FillStats>,
+    /// Hemisphere rays traced for records.
+    pub record_rays: u64,
+    /// Deeper-cache lookups that found no record (contributed 0).
+    pub misses_below: u64,
+}
+
+/// The rays of one record before its deeper-cache endpoints are resolved.
+pub struct Shot {
+    pub samples: Vec<RaySample>,
+    pub ends: Vec<(u32, Endpoint)>,
+    pub stats: Stats,
+}
+
+impl Gatherer<'_> {
+    fn count(&self) -> usize {
+        self.secondary.cache_count()
+    }
+
+    /// Trace the record's rays at `level` around (q.p, q.n).
+    pub fn shoot(&self, q: &Query, level: usize) -> Shot {
+        let frame = Frame::from_normal(q.n);
+        let policy = self.secondary.policy(level, self.count());
+        let key = mix64(q.id ^ mix64(level as u64 + 0x1c));
+        let mut stats = Stats::default();
+        let mut ends = Vec::new();
+        let samples = (0..self.grid.len())
+            .map(|i| {
+                let (j, k) = self.grid.cell(i);
+                let mut sampler = Sampler::new(self.sampler, key, i as u32, self.seed);
+                let w = frame.to_world(self.grid.direction(j, k, sampler.next_2d()));
+                if w.dot(q.ng) <= 0.0 {
+                    return RaySample {
+                        l: crate::Rgb::ZERO,
+                        dist: f32::INFINITY,
+                    };
+                }
+                let t = trace(
+                    self.scene,
+                    q.si.spawn(w),
+                    w,
+                    self.count_emission,
+                    policy,
+                    self.limits,
+                    &mut sampler,
+                    2,
+                    mix64(key ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+                    &mut stats,
+                    None,
+                );
+                if let Some(e) = t.end {
+                    ends.push((i as u32, e));
+                }
+                RaySample {
+                    l: t.l,
+                    dist: t.first_dist,
+                }
+            })
+            .collect();
+        Shot {
+            samples,
+            ends,
+            stats,
+        }
+    }
+
+    /// The record from finished ray samples.
+    pub fn finish(&self, q: &Query, samples: &[RaySample]) -> Record {
+        let est: Estimate = estimate(self.grid, &Frame::from_normal(q.n), samples);
+        Record::from_estimate(
+            q.si.p,
+            q.n,
+            &est,
+            self.r_min_px * q.footprint,
+            self.r_max_px * q.footprint,
+        )
+    }
+
+    /// Records for `queries` of cache level `level`; `below` are the deeper
+    /// levels (filled here as their queries appear). Not inserted.
+    pub fn compute(
+        &self,
+        below: &mut [Cache],
+        level: usize,
+        queries: &[Query],
+        acc: &mut Counters,
+    ) -> Vec<Record> {
+        let mut shots: Vec<Shot> = queries.par_iter().map(|q| self.shoot(q, level)).collect();
+        for s in &shots {
+            acc.stats.add(&s.stats);
+        }
+        acc.record_rays += (queries.len() * self.grid.len()) as u64;
+        if let Some((next, rest)) = below.split_first_mut() {
+            let next_kappa = next.kappa;
+            let eq: Vec<Query> = shots
+                .iter()
+                .flat_map(|s| s.ends.iter().map(|(_, e)| e.query))
+                .collect();
+            let fs = fill(next, &eq, &|q| self.spacing(q, next_kappa), &mut |qs| {
+                self.compute(rest, level + 1, qs, acc)
+            });
+            if acc.fill.len() <= level + 1 {
+                acc.fill.resize(level + 2, FillStats::default());
+            }
+            acc.fill[level + 1].add(&fs);
+            let next: &Cache = next;
+            let misses: u64 = shots.par_iter_mut().map(|s| resolve(s, next)).sum();
+            acc.misses_below += misses;
+        }
+        queries
+            .par_iter()
+            .zip(shots.par_iter())
+            .map(|(q, s)| self.finish(q, &s.samples))
+            .collect()
+    }
+
+    /// One record without changing any cache (a miss in the read-only final
+    /// pass): deeper endpoints are looked up, misses contribute 0.
+    pub fn compute_readonly(
+        &self,
+        below: &[Cache],
+        level: usize,
+        q: &Query,
+    ) -> (Record, Stats, u64) {
+        let mut s = self.shoot(q, level);
+        let misses = match below.first() {
+            Some(next) => resolve(&mut s, next),
+            None => 0,
+        };
+        (self.finish(q, &s.samples), s.stats, misses)
+    }
+
+    /// Fill rounds keep queries √(R_min R_max)/κ apart (world units at q).
+    pub fn spacing(&self, q: &Query, kappa: f32) -> f32 {
+        (self.r_min_px * self.r_max_px).sqrt() * q.footprint / kappa
+    }
+
+    pub fn uses_deeper_caches(&self) -> bool {
+        matches!(self.secondary.policy(0, self.count()), AtDiffuse::Gather)
+    }
+}
+
+/// Add weight · E(endpoint) from `cache` to each ray's radiance; returns the misses.
+fn resolve(s: &mut Shot, cache: &Cache) -> u64 {
+    let mut misses = 0;
+    for (i, e) in &s.ends {
+        match cache.interpolate(e.query.si.p, e.query.n) {
+            Some(v) => s.samples[*i as usize].l += e.weight * v.e,
+            None => misses += 1,
+        }
+    }
+    misses
+}

@@ -1,0 +1,49 @@
+//! A point where the cache is asked for E, and the world size of a pixel there.
+
+use crate::camera::{Camera, Lens};
+use crate::render::scene::Interaction;
+use glam::Vec3;
+
+/// A cache lookup point: the surface hit with its normals turned toward the
+/// side the light is gathered on, the pixel footprint there, and a stable id
+/// (seeds the record's hemisphere rays).
+#[derive(Clone, Copy, Debug)]
+pub struct Query {
+    pub si: Interaction,
+    /// Unit shading normal on the gathering side.
+    pub n: Vec3,
+    /// Unit geometric normal on the same side.
+    pub ng: Vec3,
+    /// World size of one pixel at `si.p` (R_min, R_max are multiples of it).
+    pub footprint: f32,
+    pub id: u64,
+}
+
+impl Query {
+    /// `si` seen along direction `d` (the gathering side faces −d).
+    pub fn new(si: Interaction, d: Vec3, footprint: f32, id: u64) -> Query {
+        let (n, ng) = if si.ng.dot(d) > 0.0 {
+            (-si.ns, -si.ng)
+        } else {
+            (si.ns, si.ng)
+        };
+        Query {
+            si,
+            n,
+            ng,
+            footprint,
+            id,
+        }
+    }
+}
+
+/// World size of one pixel at render-space point `p` (the camera is at the
+/// origin): the pixel's angular size times the distance, or the
+/// orthographic pixel size.
+pub fn pixel_footprint(camera: &Camera, p: Vec3) -> f32 {
+    let w = camera.width.max(1) as f32;
+    match camera.lens {
+        Lens::Orthographic { half } => 2.0 * half.x / w,
+        _ => 2.0 * camera.tan_half.x / w * p.length(),
+    }
+}

@@ -1,0 +1,78 @@
+//! Secondary estimators: where the radiance L_jk of a hemisphere ray comes
+//! from (emission at the ray's first hit is never counted: it is direct
+//! light, which the surrounding integrator adds by next-event estimation).
+
+use super::walk::AtDiffuse;
+use crate::{Error, Result};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Secondary {
+    /// Direct illumination at the ray's hit only (one diffuse bounce).
+    Direct,
+    /// Path tracing from the hit (all bounces, unbiased per ray).
+    Path,
+    /// Direct light at the hit plus a query into a second irradiance cache
+    /// (itself filled with this rule, `levels` caches deep; the last one
+    /// uses `Direct`): multi-bounce.
+    Cache { levels: u32 },
+    /// A photon-map radiance estimate at the hit (needs issue #6).
+    Photon,
+}
+
+pub const CHOICES: &str = "direct, path, cache, photon";
+
+impl Secondary {
+    pub fn parse(s: &str, cache_levels: u32) -> Result<Secondary> {
+        match s {
+            "direct" => Ok(Secondary::Direct),
+            "path" => Ok(Secondary::Path),
+            "cache" => Ok(Secondary::Cache {
+                levels: cache_levels.max(1),
+            }),
+            // Wiring point for issue #6: build the global photon map once
+            // in `Ic::render` (`photon::build_global_map(scene, n, seed)`),
+            // keep it next to the caches and, in `Gatherer::shoot`, make a
+            // hemisphere ray's L_jk = direct light at its hit +
+            // `map.radiance(p, n, wo, bsdf, k)` (a new `AtDiffuse` case).
+            "photon" => Err(Error::NotBuilt(
+                "ic: setting 'secondary' = 'photon' needs the photon map (issue #6), which is not built yet; use direct, path or cache".into(),
+            )),
+            other => Err(Error::Invalid(format!(
+                "ic: setting 'secondary' = '{other}' is not one of {CHOICES}"
+            ))),
+        }
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Secondary::Direct => "direct",
+            Secondary::Path => "path",
+            Secondary::Cache { .. } => "cache",
+            Secondary::Photon => "photon",
+        }
+    }
+
+    /// Number of caches: the primary one plus the secondary chain.
+    pub fn cache_count(&self) -> usize {
+        match self {
+            Secondary::Cache { levels } => 1 + *levels as usize,
+            _ => 1,
+        }
+    }
+
+    /// What a hemisphere ray of a record at cache level `level` (0 = the
+    /// primary cache) of `count` does at the surface it hits.
+    pub fn policy(&self, level: usize, count: usize) -> AtDiffuse {
+        match self {
+            Secondary::Direct | Secondary::Photon => AtDiffuse::DirectOnly,
+            Secondary::Path => AtDiffuse::Continue,
+            Secondary::Cache { .. } => {
+                if level + 1 < count {
+                    AtDiffuse::Gather
+                } else {
+                    AtDiffuse::DirectOnly
+                }
+            }
+        }
+    }
+}

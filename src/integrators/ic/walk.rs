@@ -1,0 +1,193 @@
+//! The one path tracer of `ic`, for camera paths and hemisphere rays: what
+//! happens at a diffuse (Lambert) surface is the caller's choice; at other
+//! surfaces it traces on like `pt` (next-event estimation + BSDF sampling,
+//! MIS, Russian roulette).
+
+use super::query::{Query, pixel_footprint};
+use crate::bsdf::{Bsdf, Frame};
+use crate::integrators::Stats;
+use crate::integrators::pt::direct_light;
+use crate::render::scene::RenderScene;
+use crate::sampling::Sampler;
+use crate::sampling::warp::power_heuristic;
+use crate::{Rgb, film::PixelSample};
+use glam::Vec3;
+use std::f32::consts::FRAC_1_PI;
+
+/// Sampler dimensions per bounce: light choice (1), light point (2), lobe
+/// (1), direction (2), roulette (1) — as `pt`.
+pub const DIMS_PER_BOUNCE: u32 = 7;
+
+/// What the walk does on reaching a diffuse surface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AtDiffuse {
+    /// Direct light there, then stop and hand the point to a cache.
+    Gather,
+    /// Trace on (path tracing).
+    Continue,
+    /// Direct light at the first surface, whatever it is, then stop.
+    DirectOnly,
+}
+
+/// Path length limits (`pt`'s convention: max_depth −1 unbounded).
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    pub max_depth: i64,
+    pub rr_depth: i64,
+}
+
+/// A diffuse point whose irradiance the path still needs: it contributes
+/// `weight · E(query)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Endpoint {
+    pub query: Query,
+    pub weight: Rgb,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Traced {
+    pub l: Rgb,
+    pub end: Option<Endpoint>,
+    /// Distance to the first hit (∞ if the ray escaped).
+    pub first_dist: f32,
+}
+
+/// Trace from (o, d). `count_first` counts emission at the first hit (and
+/// from lights at infinity if the ray escapes): true for camera rays, false
+/// for hemisphere rays (emission is direct light, added by the caller's
+/// next-event estimation). `id` becomes the endpoint query's id.
+#[allow(clippy::too_many_arguments)]
+pub fn trace(
+    scene: &RenderScene,
+    mut o: Vec3,
+    mut d: Vec3,
+    count_first: bool,
+    policy: AtDiffuse,
+    lim: Limits,
+    sampler: &mut Sampler,
+    dim0: u32,
+    id: u64,
+    stats: &mut Stats,
+    mut aov: Option<&mut PixelSample>,
+) -> Traced {
+    let lights = &scene.lights;
+    let mut l = Rgb::ZERO;
+    let mut beta = Rgb::ONE;
+    let mut depth: i64 = 0;
+    let mut eta_scale = 1.0f32;
+    let mut first_dist = f32::INFINITY;
+    let mut prev: Option<(Vec3, f32, bool)> = None;
+    loop {
+        stats.rays += 1;
+        let counts = depth > 0 || count_first;
+        let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
+            if counts {
+                for &e in &lights.infinite {
+                    let light = &lights.lights[e as usize];
+                    let le = light.le(Vec3::ZERO, -d);
+                    if le.max_element() <= 0.0 {
+                        continue;
+                    }
+                    let w = match prev {
+                        None | Some((_, _, true)) => 1.0,
+                        Some((_, pdf, false)) => power_heuristic(
+                            pdf,
+                            lights.pmf(e) * light.pdf_li(o, d, Vec3::ZERO, Vec3::ZERO, 0.0),
+                        ),
+                    };
+                    l += beta * le * w;
+                }
+            }
+            break;
+        };
+        if depth == 0 {
+            first_dist = si.t;
+            if let Some(a) = aov.as_deref_mut() {
+                a.depth = Some(si.t);
+                a.normal = si.ns;
+                a.albedo = scene.bsdf(&si).map_or(Vec3::ZERO, |b| b.albedo());
+            }
+        }
+        if counts && let Some(li) = si.light {
+            let light = &lights.lights[li as usize];
+            let le = light.le(si.ng, -d);
+            if le.max_element() > 0.0 {
+                let w = match prev {
+                    None | Some((_, _, true)) => 1.0,
+                    Some((pp, pdf, false)) => power_heuristic(
+                        pdf,
+                        lights.pmf(li) * light.pdf_li(pp, d, si.p, si.ng, si.t),
+                    ),
+                };
+                l += beta * le * w;
+            }
+        }
+        let Some(bsdf) = scene.bsdf(&si) else { break };
+        if lim.max_depth >= 0 && depth + 1 >= lim.max_depth {
+            break;
+        }
+        if bsdf.is_black() {
+            break;
+        }
+        sampler.set_dimension(dim0 + DIMS_PER_BOUNCE * depth.min(1 << 20) as u32);
+        let frame = Frame::from_normal(si.ns);
+        let wo = frame.to_local(-d);
+        let diffuse = matches!(bsdf, Bsdf::Lambert { .. });
+        match policy {
+            AtDiffuse::DirectOnly => {
+                if bsdf.has_smooth() && !lights.is_empty() {
+                    l += beta * direct_light(scene, &si, &bsdf, &frame, wo, false, sampler, stats);
+                }
+                break;
+            }
+            AtDiffuse::Gather if diffuse => {
+                if !lights.is_empty() {
+                    l += beta * direct_light(scene, &si, &bsdf, &frame, wo, false, sampler, stats);
+                }
+                let fp = pixel_footprint(&scene.camera, si.p);
+                return Traced {
+                    l,
+                    end: Some(Endpoint {
+                        query: Query::new(si, d, fp, id),
+                        weight: beta * bsdf.albedo() * FRAC_1_PI,
+                    }),
+                    first_dist,
+                };
+            }
+            _ => {}
+        }
+        if bsdf.has_smooth() && !lights.is_empty() {
+            l += beta * direct_light(scene, &si, &bsdf, &frame, wo, true, sampler, stats);
+        }
+        sampler.set_dimension(dim0 + DIMS_PER_BOUNCE * depth.min(1 << 20) as u32 + 3);
+        let uc = sampler.next_1d();
+        let Some(bs) = bsdf.sample(wo, uc, sampler.next_2d()) else {
+            break;
+        };
+        let wi = frame.to_world(bs.wi);
+        if wi.dot(si.ng) * bs.wi.z <= 0.0 || bs.pdf <= 0.0 {
+            break;
+        }
+        beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        eta_scale *= bs.eta * bs.eta;
+        prev = Some((si.p, bs.pdf, bs.delta));
+        o = si.spawn(wi);
+        d = wi;
+        depth += 1;
+        if depth >= lim.rr_depth {
+            let q = (beta.max_element() * eta_scale).min(0.95);
+            if sampler.next_1d() >= q {
+                break;
+            }
+            beta /= q;
+        }
+        if beta.max_element() <= 0.0 || !beta.is_finite() {
+            break;
+        }
+    }
+    Traced {
+        l,
+        end: None,
+        first_dist,
+    }
+}
