@@ -1,6 +1,12 @@
 //! `ao`: ambient occlusion A(p) = 1/π ∫ V(p, ω) cos θ dω, estimated with
 //! cosine-weighted directions (so A is the mean visibility), on the side of
 //! the surface that faces the camera. Camera rays that escape give 0.
+//!
+//! With `cache = true`, AO caching (the lecture's last irradiance-caching
+//! slides): A is cached in records with the irradiance cache's machinery
+//! (M×N stratified hemisphere with gradients, validity radius from the
+//! occluder distances, Tabellion–Lamorlette weight, behind test, octree,
+//! deterministic fill) and interpolated at every camera sample.
 
 use super::pixel::{PixelIntegrator, run_pixels};
 use super::{Context, Integrator, Stats};
@@ -16,8 +22,20 @@ method_params! {
     pub struct AoParams {
         /// Occluders farther than this (metres) are ignored; 0 = unbounded.
         max_distance: f64 = 0.0, [Some(0.0), None];
-        /// Occlusion rays per camera sample.
+        /// Occlusion rays per camera sample (without cache).
         samples: i64 = 1, [Some(1.0), Some(4096.0)];
+        /// AO caching: interpolate A from cached records (irradiance-caching machinery).
+        cache: bool = false, [None, None];
+        /// With cache: hemisphere rays per record (M×N stratified).
+        cache_rays: i64 = 256, [Some(8.0), Some(65536.0)];
+        /// With cache: kappa of the Tabellion-Lamorlette weight (larger = denser records).
+        kappa: f64 = 1.0, [Some(0.01), Some(100.0)];
+        /// With cache: R_min in pixel footprints.
+        r_min: f64 = 1.5, [Some(0.001), Some(1000000.0)];
+        /// With cache: R_max in pixel footprints.
+        r_max: f64 = 40.0, [Some(0.001), Some(1000000.0)];
+        /// With cache: interpolate with translation and rotation gradients.
+        gradients: bool = true, [None, None];
     }
 }
 
@@ -85,9 +103,222 @@ impl PixelIntegrator for AmbientOcclusion {
 
 impl Integrator for AmbientOcclusion {
     fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
+        if self.p.cache {
+            if self.p.r_max < self.p.r_min {
+                return Err(crate::invalid!(
+                    "ao: setting 'r_max' = {} must be >= r_min = {}",
+                    self.p.r_max,
+                    self.p.r_min
+                ));
+            }
+            return Ok(cached::render(&self.p, ctx, film));
+        }
         Ok(run_pixels(self, ctx, film))
     }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
+    }
+}
+
+/// AO caching.
+mod cached {
+    use super::AoParams;
+    use crate::bsdf::Frame;
+    use crate::film::{Film, PixelSample};
+    use crate::integrators::ic::cache::Cache;
+    use crate::integrators::ic::debug::DebugCounters;
+    use crate::integrators::ic::fill::fill;
+    use crate::integrators::ic::hemisphere::{Grid, RaySample, estimate};
+    use crate::integrators::ic::query::{Query, pixel_footprint};
+    use crate::integrators::ic::record::Record;
+    use crate::integrators::ic::{camera_queries, new_caches};
+    use crate::integrators::pixel::{PixelIntegrator, run_pixels};
+    use crate::integrators::{Context, Stats};
+    use crate::render::scene::RenderScene;
+    use crate::sampling::Sampler;
+    use crate::sampling::hash::mix64;
+    use crate::sampling::sampler::SamplerKind;
+    use glam::{UVec2, Vec3};
+    use rayon::prelude::*;
+    use serde_json::json;
+    use std::f32::consts::PI;
+
+    struct Maker<'a> {
+        scene: &'a RenderScene<'a>,
+        grid: Grid,
+        tmax: f32,
+        r_min: f32,
+        r_max: f32,
+        kind: SamplerKind,
+        seed: u64,
+    }
+
+    impl Maker<'_> {
+        /// A record of A at q: visibility 1/0 per ray, distance to the occluder.
+        fn record(&self, q: &Query, stats: &mut Stats) -> Record {
+            let frame = Frame::from_normal(q.n);
+            let key = mix64(q.id ^ 0xa0);
+            let s: Vec<RaySample> = (0..self.grid.len())
+                .map(|i| {
+                    let (j, k) = self.grid.cell(i);
+                    let mut sampler = Sampler::new(self.kind, key, i as u32, self.seed);
+                    let w = frame.to_world(self.grid.direction(j, k, sampler.next_2d()));
+                    if w.dot(q.ng) <= 0.0 {
+                        // below the geometric surface: occluded by it, at no distance we know
+                        return RaySample {
+                            l: Vec3::ZERO,
+                            dist: f32::INFINITY,
+                        };
+                    }
+                    stats.rays += 1;
+                    match self.scene.intersect(q.si.spawn(w), w, self.tmax) {
+                        Some(h) => RaySample {
+                            l: Vec3::ZERO,
+                            dist: h.t,
+                        },
+                        None => RaySample {
+                            l: Vec3::ONE,
+                            dist: f32::INFINITY,
+                        },
+                    }
+                })
+                .collect();
+            let mut est = estimate(self.grid, &frame, &s);
+            // A = E / π (E of a unit-radiance sky)
+            est.e /= PI;
+            for g in est.grad_t.iter_mut().chain(est.grad_r.iter_mut()) {
+                *g /= PI;
+            }
+            Record::from_estimate(
+                q.si.p,
+                q.n,
+                &est,
+                self.r_min * q.footprint,
+                self.r_max * q.footprint,
+            )
+        }
+    }
+
+    struct Pass<'a> {
+        maker: &'a Maker<'a>,
+        cache: &'a Cache,
+        dbg: &'a DebugCounters,
+    }
+
+    impl PixelIntegrator for Pass<'_> {
+        fn sample(
+            &self,
+            ctx: &Context,
+            px: UVec2,
+            sampler: &mut Sampler,
+            stats: &mut Stats,
+            _splats: &mut Vec<crate::film::Splat>,
+        ) -> PixelSample {
+            let scene = ctx.scene;
+            let fpos = px.as_vec2() + sampler.next_2d();
+            let (o, d) = scene.camera.generate_ray(fpos, sampler.next_2d());
+            stats.rays += 1;
+            let mut out = PixelSample::default();
+            let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
+                self.dbg.add(px, 0, false);
+                return out;
+            };
+            out.depth = Some(si.t);
+            out.normal = si.ns;
+            out.albedo = scene.bsdf(&si).map_or(Vec3::ZERO, |b| b.albedo());
+            let pid = px.y as u64 * scene.camera.width as u64 + px.x as u64;
+            let q = Query::new(si, d, pixel_footprint(&scene.camera, si.p), pid);
+            out.radiance = match self.cache.interpolate(si.p, q.n) {
+                Some(v) => {
+                    self.dbg.add(px, v.used, false);
+                    v.e
+                }
+                None => {
+                    let mut q2 = q;
+                    q2.id = mix64(
+                        pid ^ mix64((fpos.x.to_bits() as u64) << 32 | fpos.y.to_bits() as u64),
+                    );
+                    self.dbg.add(px, 0, true);
+                    self.maker.record(&q2, stats).e
+                }
+            };
+            out
+        }
+    }
+
+    pub fn render(p: &AoParams, ctx: &Context, film: &mut Film) -> Stats {
+        let scene = ctx.scene;
+        let maker = Maker {
+            scene,
+            grid: Grid::for_rays(p.cache_rays as u32),
+            tmax: if p.max_distance > 0.0 {
+                p.max_distance as f32
+            } else {
+                f32::INFINITY
+            },
+            r_min: p.r_min as f32,
+            r_max: p.r_max as f32,
+            kind: ctx.sampler,
+            seed: ctx.seed,
+        };
+        let mut cache = new_caches(scene, 1, p.kappa as f32, p.gradients, true).remove(0);
+        let mut stats = Stats::default();
+        let t0 = std::time::Instant::now();
+        let queries = camera_queries(
+            ctx,
+            film,
+            &|px, pid, sampler, st| {
+                let fpos = px.as_vec2() + sampler.next_2d();
+                let (o, d) = scene.camera.generate_ray(fpos, sampler.next_2d());
+                st.rays += 1;
+                let si = scene.intersect(o, d, f32::INFINITY)?;
+                Some(Query::new(si, d, pixel_footprint(&scene.camera, si.p), pid))
+            },
+            &mut stats,
+        );
+        let spacing = (p.r_min * p.r_max).sqrt() as f32 / p.kappa as f32;
+        let mut record_stats = Stats::default();
+        let fs = fill(
+            &mut cache,
+            &queries,
+            &|q| spacing * q.footprint,
+            &mut |qs| {
+                let v: Vec<(Record, Stats)> = qs
+                    .par_iter()
+                    .map(|q| {
+                        let mut st = Stats::default();
+                        (maker.record(q, &mut st), st)
+                    })
+                    .collect();
+                v.into_iter()
+                    .map(|(r, st)| {
+                        record_stats.add(&st);
+                        r
+                    })
+                    .collect()
+            },
+        );
+        let fill_secs = t0.elapsed().as_secs_f64();
+        let dbg = DebugCounters::new(film.crop);
+        let pass = Pass {
+            maker: &maker,
+            cache: &cache,
+            dbg: &dbg,
+        };
+        let mut out = run_pixels(&pass, ctx, film);
+        out.add(&stats);
+        out.add(&record_stats);
+        dbg.write(film, &scene.camera, &cache.records, "ao");
+        let m = json!({
+            "records": cache.len(),
+            "rays_per_record": maker.grid.len(),
+            "record_rays": record_stats.rays,
+            "fill": {"queries": fs.queries, "computed": fs.computed, "inserted": fs.inserted, "skipped": fs.skipped},
+            "fill_seconds": fill_secs,
+        });
+        if let serde_json::Value::Object(o) = m {
+            out.method = o;
+        }
+        out
     }
 }
