@@ -137,7 +137,16 @@ fn explore_cornell() {
         let t = std::time::Instant::now();
         let sec = c.to_string();
         let (rays, kappa) = (0, 0);
-        let o = render(&s, "ic", 48, 48, 4, 1, 0, c);
+        let o = render(
+            &s,
+            if c.get("cache").is_some() { "ao" } else { "ic" },
+            48,
+            48,
+            8,
+            1,
+            0,
+            c,
+        );
         println!(
             "ic {sec} {rays} k{kappa}: rays {} rel_mse {:.5} mean {:?} {:?} stats {}",
             o.report["rays"]["total"],
@@ -302,6 +311,303 @@ fn octree_finds_exactly_the_records_brute_force_finds() {
         assert!(
             nonempty > 800 && total > nonempty,
             "queries must hit records: {nonempty} {total}"
+        );
+    }
+}
+
+// ------------------------------------------------------------ whole renders
+
+const W: u32 = 48;
+
+/// pt reference of the Cornell-like box, 48×48 at 512 spp (seed 99).
+fn cornell_reference() -> &'static Vec<f32> {
+    static R: OnceLock<Vec<f32>> = OnceLock::new();
+    R.get_or_init(|| render(&cornell(), "pt", W, W, 512, 99, 0, json!({})).rgba)
+}
+
+fn records(out: &penumbra::render::RenderOutput) -> u64 {
+    out.report["method_stats"]["records"][0].as_u64().unwrap()
+}
+
+#[test]
+fn gradients_lower_the_error_at_the_same_records() {
+    let s = cornell();
+    let reference = cornell_reference();
+    let base = json!({"rays": 256, "kappa": 0.7, "r_max": 12.0, "secondary": "path"});
+    let mut with = base.clone();
+    with["gradients"] = json!(true);
+    let mut without = base.clone();
+    without["gradients"] = json!(false);
+    let a = render(&s, "ic", W, W, 16, 1, 0, with);
+    let b = render(&s, "ic", W, W, 16, 1, 0, without);
+    assert_eq!(records(&a), records(&b), "the same records either way");
+    let (ea, eb) = (rel_mse(&a.rgba, reference), rel_mse(&b.rgba, reference));
+    println!(
+        "records {}: rel_mse with gradients {ea:.5}, without {eb:.5}",
+        records(&a)
+    );
+    assert!(ea < eb * 0.95, "gradients {ea} vs none {eb}");
+}
+
+/// Records (world space) of an ic render with a cache file.
+fn saved_records(scene: &Scene, eye: DVec3, settings: serde_json::Value, tag: &str) -> Vec<Record> {
+    let path = std::env::temp_dir().join(format!("penumbra-ic-{tag}-{}.cache", std::process::id()));
+    let _ = std::fs::remove_file(&path);
+    let mut st = settings.clone();
+    st["cache_file"] = json!(path.to_str().unwrap());
+    render(scene, "ic", W, W, 1, 1, 0, st.clone());
+    let kappa = settings["kappa"].as_f64().unwrap_or(1.0) as f32;
+    let mut caches = vec![Cache::new(Vec3::ZERO, 10.0, kappa, true, true)];
+    ic::file::load(&path, &mut caches, DVec3::ZERO).unwrap();
+    let _ = std::fs::remove_file(&path);
+    let _ = eye;
+    caches.remove(0).records
+}
+
+#[test]
+fn kappa_controls_density_and_records_crowd_into_corners() {
+    let s = cornell();
+    let eye = DVec3::new(0.5, -1.3, 0.5);
+    let mut last = 0;
+    for kappa in [0.5, 1.0, 2.0, 4.0] {
+        let set = json!({"rays": 64, "kappa": kappa, "secondary": "direct", "r_max": 20.0});
+        let o = render(&s, "ic", W, W, 1, 1, 0, set);
+        let n = records(&o);
+        println!("kappa {kappa}: {n} records");
+        assert!(n > last, "kappa {kappa}: {n} records, not more than {last}");
+        last = n;
+    }
+    // corners: within 5 cm of two faces of the room; open: ≥ 20 cm from every face and block
+    let recs = saved_records(
+        &s,
+        eye,
+        json!({"rays": 64, "kappa": 2.0, "secondary": "direct", "r_max": 20.0}),
+        "kappa",
+    );
+    let near = |x: f32| !(0.05..=0.95).contains(&x);
+    let (mut corner, mut open) = (Vec::new(), Vec::new());
+    for r in &recs {
+        let p = r.p;
+        let faces = near(p.x) as u32 + near(p.z) as u32 + (p.y > 0.95) as u32;
+        let in_block =
+            |lo: [f32; 3], hi: [f32; 3]| (0..3).all(|i| p[i] > lo[i] - 0.2 && p[i] < hi[i] + 0.2);
+        let free = [p.x, 1.0 - p.x, p.z, 1.0 - p.z, 1.0 - p.y]
+            .iter()
+            .all(|&d| d >= 0.2)
+            || (p.z < 0.01
+                && (0.2..0.8).contains(&p.x)
+                && !in_block([0.55, 0.15, 0.0], [0.85, 0.45, 0.3])
+                && !in_block([0.15, 0.5, 0.0], [0.45, 0.8, 0.6]));
+        if faces >= 2 {
+            corner.push(r.r);
+        } else if free {
+            open.push(r.r);
+        }
+    }
+    let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len().max(1) as f32;
+    println!(
+        "{} records: {} in corners (mean R {:.4}), {} in the open (mean R {:.4})",
+        recs.len(),
+        corner.len(),
+        mean(&corner),
+        open.len(),
+        mean(&open)
+    );
+    assert!(corner.len() >= 5 && open.len() >= 5);
+    assert!(mean(&corner) < 0.7 * mean(&open));
+}
+
+#[test]
+fn deterministic_at_any_thread_count() {
+    let s = cornell();
+    for sec in ["path", "cache"] {
+        let set = json!({"rays": 64, "kappa": 1.0, "secondary": sec});
+        let a = render(&s, "ic", 32, 32, 2, 5, 1, set.clone());
+        let b = render(&s, "ic", 32, 32, 2, 5, 2, set);
+        assert_eq!(
+            a.report["method_stats"]["records"],
+            b.report["method_stats"]["records"]
+        );
+        assert!(
+            a.rgba == b.rgba,
+            "{sec}: images differ between 1 and 2 threads"
+        );
+        assert!(a.aovs == b.aovs, "{sec}: AOVs differ");
+    }
+}
+
+#[test]
+fn cache_file_round_trip_gives_the_identical_image() {
+    let s = cornell();
+    let path = std::env::temp_dir().join(format!("penumbra-ic-rt-{}.cache", std::process::id()));
+    let _ = std::fs::remove_file(&path);
+    let set = json!({"rays": 64, "secondary": "cache", "cache_file": path.to_str().unwrap()});
+    let a = render(&s, "ic", 32, 32, 2, 5, 0, set.clone());
+    assert!(path.exists());
+    let b = render(&s, "ic", 32, 32, 2, 5, 0, set);
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(a.report["method_stats"]["loaded"], json!(false));
+    assert_eq!(b.report["method_stats"]["loaded"], json!(true));
+    assert_eq!(b.report["method_stats"]["record_rays"], json!(0));
+    assert_eq!(
+        a.report["method_stats"]["records"],
+        b.report["method_stats"]["records"]
+    );
+    assert!(
+        a.rgba == b.rgba,
+        "the loaded cache renders a different image"
+    );
+    // a file that is not a cache is refused, naming the setting
+    std::fs::write(&path, b"not a cache").unwrap();
+    let opts = penumbra::render::RenderOptions {
+        method: "ic".into(),
+        spp: Some(1),
+        width: 8,
+        height: 8,
+        settings: json!({"cache_file": path.to_str().unwrap()})
+            .as_object()
+            .unwrap()
+            .clone(),
+        ..Default::default()
+    };
+    let e = penumbra::render::render(&s, &opts, &mut |_| true)
+        .err()
+        .unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert!(
+        matches!(&e, penumbra::Error::Invalid(m) if m.contains("cache_file")),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn bad_settings_are_refused_clearly() {
+    let s = cornell();
+    let run = |set: serde_json::Value| {
+        let opts = penumbra::render::RenderOptions {
+            method: "ic".into(),
+            spp: Some(1),
+            width: 8,
+            height: 8,
+            settings: set.as_object().unwrap().clone(),
+            ..Default::default()
+        };
+        penumbra::render::render(&s, &opts, &mut |_| true)
+            .err()
+            .unwrap()
+    };
+    let e = run(json!({"secondary": "photon"}));
+    assert!(
+        matches!(&e, penumbra::Error::NotBuilt(m) if m.contains("photon map")),
+        "{e:?}"
+    );
+    let e = run(json!({"secondary": "radiosity"}));
+    assert!(
+        matches!(&e, penumbra::Error::Invalid(m) if m.contains("secondary")),
+        "{e:?}"
+    );
+    let e = run(json!({"r_min": 5.0, "r_max": 2.0}));
+    assert!(
+        matches!(&e, penumbra::Error::Invalid(m) if m.contains("r_max")),
+        "{e:?}"
+    );
+    let e = run(json!({"kappa": -1.0}));
+    assert!(
+        matches!(&e, penumbra::Error::Invalid(m) if m.contains("kappa")),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn ic_beats_pt_at_equal_error_on_the_cornell_box() {
+    let s = cornell();
+    let reference = cornell_reference();
+    // measured (48×48, seed 1): ic 0.00280 with 112k rays (66 records);
+    // pt 0.0096 at 16 spp (231k rays), 0.00195 at 64 spp (922k rays)
+    let ic = render(
+        &s,
+        "ic",
+        W,
+        W,
+        8,
+        1,
+        0,
+        json!({"rays": 128, "kappa": 1.0, "r_max": 10.0}),
+    );
+    let e_ic = rel_mse(&ic.rgba, reference);
+    let rays_ic = ic.report["rays"]["total"].as_f64().unwrap();
+    let m_ic = mean_rgb(&ic.rgba);
+    let m_ref = mean_rgb(reference);
+    for c in 0..3 {
+        let bias = m_ic[c] / m_ref[c] - 1.0;
+        assert!(bias.abs() <= 0.03, "channel {c}: mean bias {bias}");
+    }
+    // pt with 3× the rays must still be worse
+    let spp_pt = 24;
+    let pt = render(&s, "pt", W, W, spp_pt, 1, 0, json!({}));
+    let e_pt = rel_mse(&pt.rgba, reference);
+    let rays_pt = pt.report["rays"]["total"].as_f64().unwrap();
+    println!(
+        "ic rel_mse {e_ic:.5} with {rays_ic} rays ({} records); pt {e_pt:.5} with {rays_pt} rays",
+        records(&ic)
+    );
+    assert!(
+        rays_pt >= 3.0 * rays_ic,
+        "pt's budget {rays_pt} is not 3× ic's {rays_ic}"
+    );
+    assert!(
+        e_ic < e_pt,
+        "ic {e_ic} vs pt {e_pt} at {:.1}× the rays",
+        rays_pt / rays_ic
+    );
+}
+
+#[test]
+fn ao_caching_is_close_to_uncached_ao() {
+    let s = cornell();
+    let plain = render(&s, "ao", W, W, 64, 1, 0, json!({"samples": 4}));
+    // measured (48×48): kappa 3 → 180 records, rel_mse 0.0085 against
+    // uncached AO at 256 rays per pixel, mean +3.3 %; the default kappa 1 with
+    // R_max = 40 px has only 29 records on a 48-pixel image (rel_mse 0.12)
+    let cached = render(
+        &s,
+        "ao",
+        W,
+        W,
+        4,
+        1,
+        0,
+        json!({"cache": true, "cache_rays": 256, "kappa": 3.0}),
+    );
+    let e = rel_mse(&cached.rgba, &plain.rgba);
+    let (a, b) = (mean_rgb(&cached.rgba)[0], mean_rgb(&plain.rgba)[0]);
+    let n = cached.report["method_stats"]["records"].as_u64().unwrap();
+    println!("AO cache: {n} records, rel_mse {e:.5} against uncached, mean {a:.4} vs {b:.4}");
+    assert!(n > 10 && (n as u32) < W * W / 4);
+    assert!((a / b - 1.0).abs() < 0.045, "mean AO {a} vs {b}");
+    assert!(e < 0.015, "rel_mse {e}");
+    assert!(cached.aovs.iter().any(|(name, _, _)| name == "ao_records"));
+}
+
+#[test]
+#[ignore]
+fn explore_ao() {
+    let s = cornell();
+    let plain = render(&s, "ao", W, W, 64, 1, 0, json!({"samples": 4}));
+    for c in [
+        json!({"cache": true}),
+        json!({"cache": true, "gradients": false}),
+        json!({"cache": true, "kappa": 3.0}),
+        json!({"cache": true, "r_max": 10.0}),
+        json!({"cache": true, "r_max": 10.0, "gradients": false}),
+    ] {
+        let cached = render(&s, "ao", W, W, 4, 1, 0, c.clone());
+        let e = rel_mse(&cached.rgba, &plain.rgba);
+        println!(
+            "{c}: {} rel_mse {e:.5} mean {:.4} vs {:.4}",
+            cached.report["method_stats"],
+            mean_rgb(&cached.rgba)[0],
+            mean_rgb(&plain.rgba)[0]
         );
     }
 }
