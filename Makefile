@@ -20,7 +20,7 @@ $(VENV)/.deps: pyproject.toml
 	touch $@
 
 $(VENV)/.bench-deps: $(VENV)/.deps
-	$(PIP) install -q "mitsuba>=3.5" "embreex>=4" "matplotlib>=3.7"
+	$(PIP) install -q "mitsuba>=3.5" "embreex>=4" "matplotlib>=3.7" "pyradiance>=1.3"
 	@# Mitsuba's llvm_ad_rgb variant needs a libLLVM; without it that row says "unavailable"
 	-@command -v apt-get >/dev/null 2>&1 && (ls /usr/lib/x86_64-linux-gnu/libLLVM*.so* >/dev/null 2>&1 || \
 		(apt-get update -qq && apt-get install -y -qq libllvm19) >/dev/null 2>&1) || true
@@ -70,6 +70,7 @@ test-blender: $(VENV)/.built $(BPYENV)/.deps addon
 bench: $(VENV)/.built $(VENV)/.bench-deps
 	$(PY) benches/run.py
 	$(PY) benches/methods.py
+	$(PY) benches/ic.py
 
 refs: $(VENV)/.built $(VENV)/.bench-deps
 	$(PY) tests/refs/make_refs.py

@@ -20,6 +20,12 @@
 * ``glass-sphere.usda``: a glass sphere (IOR 1.5, radius 0.5 m) on a diffuse floor
   (0.8), a 200 W point light; ``glass-sphere-small-light.usda`` sublayers it with
   a sphere light of radius 5 cm, same power.
+* ``sunlit-room.usda``: a 6 x 4 x 3 m diffuse room (floor 0.6, walls 0.7, ceiling
+  0.8, boxes 0.65 and one 0.8 / 0.65 / 0.6) with a 1.5 x 1.2 m window in the +y
+  wall; a sun (DistantLight, angle 0.5 deg, 8 W/m2, 38 deg above the horizon) shines
+  through it onto the floor, and a dim constant sky (DomeLight, radiance 0.4)
+  lights the window; three boxes make tight corners against the walls beside open
+  floor (irradiance caching: record density adapts).
 * ``bathroom.usda``: a 3 x 3 x 2.5 m room, diffuse walls and floor, a mirror
   (smooth conductor, reflectance 0.95) on one wall; the only light a 10 W sphere
   light of radius 1 cm inside a glass shell (outer radius 10 cm, 5 mm thick, IOR
@@ -578,6 +584,68 @@ def write_bathroom(path: Path):
     render_settings(stage, cam, 256, 256)
     stage.GetRootLayer().Save()
 
+# --- sunlit-room ----------------------------------------------------------------------------------
+
+SUNLIT = {"size": (6.0, 4.0, 3.0), "floor": 0.6, "walls": 0.7, "ceiling": 0.8, "boxes": 0.65,
+          "window": (1.5, 1.2), "window_sill": 1.0, "sun_irradiance": 8.0, "sun_angle": 0.5,
+          "sun_elevation": 38.0, "sun_azimuth": -15.0, "sky": 0.4,
+          "box_list": [((-3.0, -0.7, 0.0), (-2.3, 0.3, 1.0)),  # against the -x wall
+                       ((0.9, 1.3, 0.0), (1.6, 2.0, 0.6)),  # against the window wall
+                       ((-1.3, -2.0, 0.0), (-0.6, -1.4, 0.5))]}  # against the -y wall
+
+
+def wall_with_window(y: float, sx: float, sz: float, wx: float, z0: float, z1: float):
+    """The +y wall (facing -y, into the room) as 4 quads around a window [-wx, wx] x [z0, z1]."""
+    x0, x1 = -sx / 2, sx / 2
+
+    def face(xa, xb, za, zb):  # CCW seen from -y
+        return quad([(xa, y, za), (xa, y, zb), (xb, y, zb), (xb, y, za)])
+
+    return [face(x0, -wx, 0, sz), face(wx, x1, 0, sz), face(-wx, wx, 0, z0), face(-wx, wx, z1, sz)]
+
+
+def write_sunlit_room(path: Path):
+    c = SUNLIT
+    sx, sy, sz = c["size"]
+    ww, wh = c["window"]
+    z0, z1 = c["window_sill"], c["window_sill"] + wh
+    el, az = math.radians(c["sun_elevation"]), math.radians(c["sun_azimuth"])
+    # direction the sunlight travels: from +y outside, down into the room
+    d = np.array([math.sin(az) * math.cos(el), -math.cos(az) * math.cos(el), -math.sin(el)])
+    doc = (f"Sunlit room: a {sx:g} x {sy:g} x {sz:g} m diffuse room (floor {c['floor']:g}, walls {c['walls']:g}, "
+           f"ceiling {c['ceiling']:g}) with a {ww:g} x {wh:g} m window; a sun ({c['sun_irradiance']:g} W/m2, "
+           f"angle {c['sun_angle']:g} deg, {c['sun_elevation']:g} deg high) shines through it onto the floor, "
+           f"a constant sky of radiance {c['sky']:g} outside; boxes make tight corners beside open floor.")
+    stage = stage_for(path, "sunlit-room", doc)
+    floor = preview_material(stage, "/World/Looks/floor", (c["floor"],) * 3, (0, 0, 0))
+    walls = preview_material(stage, "/World/Looks/walls", (c["walls"],) * 3, (0, 0, 0))
+    ceiling = preview_material(stage, "/World/Looks/ceiling", (c["ceiling"],) * 3, (0, 0, 0))
+    boxes = preview_material(stage, "/World/Looks/boxes", (c["boxes"],) * 3, (0, 0, 0))
+    warm = preview_material(stage, "/World/Looks/warm_box", (0.8, 0.65, 0.6), (0, 0, 0))
+    room = box_faces((-sx / 2, -sy / 2, 0), (sx / 2, sy / 2, sz), True)
+    # inward faces: 0 floor, 1 ceiling, 2 -y, 3 +y (replaced by the window wall), 4 -x, 5 +x
+    define_quads(stage, "/World/Geometry/floor", [room[0]], floor)
+    define_quads(stage, "/World/Geometry/ceiling", [room[1]], ceiling)
+    define_quads(stage, "/World/Geometry/walls",
+                 [room[2], room[4], room[5]] + wall_with_window(sy / 2, sx, sz, ww / 2, z0, z1), walls)
+    for i, (lo, hi) in enumerate(c["box_list"]):
+        define_quads(stage, f"/World/Geometry/box{i}", box_faces(lo, hi, False), warm if i == 1 else boxes)
+    sun = UsdLux.DistantLight.Define(stage, "/World/Sun")
+    sun.CreateIntensityAttr(c["sun_irradiance"])
+    sun.CreateAngleAttr(c["sun_angle"])
+    # the light travels along its local -Z: local +Z = -d (USD rows = images of the basis vectors)
+    zl = -d / np.linalg.norm(d)
+    xl = np.cross((0.0, 0.0, 1.0), zl)
+    xl /= np.linalg.norm(xl)
+    yl = np.cross(zl, xl)
+    m = Gf.Matrix4d(*[round(float(v), 9) for v in (*xl, 0.0, *yl, 0.0, *zl, 0.0, 0.0, 0.0, 0.0, 1.0)])
+    UsdGeom.Xformable(sun.GetPrim()).AddTransformOp().Set(m)
+    sky = UsdLux.DomeLight.Define(stage, "/World/Sky")
+    sky.CreateIntensityAttr(c["sky"])
+    cam = look_at(stage, "/World/Camera", (2.6, -1.8, 1.7), (-0.6, 0.9, 0.5), 80.0)
+    render_settings(stage, cam, 256, 256)
+    stage.GetRootLayer().Save()
+
 
 # Order matters: a sublayering variant comes after the file it sublayers.
 SCENES = {
@@ -589,6 +657,7 @@ SCENES = {
     "glass-sphere.usda": write_glass_sphere,
     "glass-sphere-small-light.usda": write_glass_sphere_small_light,
     "bathroom.usda": write_bathroom,
+    "sunlit-room.usda": write_sunlit_room,
 }
 
 

@@ -195,6 +195,8 @@ mod cached {
                 &est,
                 self.r_min * q.footprint,
                 self.r_max * q.footprint,
+                crate::integrators::ic::record::RadiusRule::Harmonic,
+                true,
             )
         }
     }

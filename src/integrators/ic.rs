@@ -70,6 +70,10 @@ method_params! {
         r_min: f64 = 1.5, [Some(0.001), Some(1000000.0)];
         /// R_max in pixel footprints at the record (stored per record in world units).
         r_max: f64 = 40.0, [Some(0.001), Some(1000000.0)];
+        /// Validity radius R from the hemisphere rays' distances: harmonic (harmonic mean) or minimum.
+        radius: String = "harmonic".to_string(), [None, None];
+        /// Limit R by the translation gradient: R <= E / |grad_t E| (luminance).
+        gradient_limit: bool = true, [None, None];
         /// Interpolate with the translation and rotation gradients (Ward and Heckbert).
         gradients: bool = true, [None, None];
         /// Neighbour clamping of the validity radii (R_i <= R_j + |p_i - p_j|).
@@ -88,6 +92,7 @@ method_params! {
 pub struct Ic {
     p: IcParams,
     secondary: Secondary,
+    radius: record::RadiusRule,
 }
 
 impl Ic {
@@ -100,7 +105,12 @@ impl Ic {
                 p.r_min
             ));
         }
-        Ok(Ic { p, secondary })
+        let radius = record::RadiusRule::parse("ic", &p.radius)?;
+        Ok(Ic {
+            p,
+            secondary,
+            radius,
+        })
     }
 
     pub fn params(&self) -> &IcParams {
@@ -129,6 +139,8 @@ impl Ic {
             count_emission: self.p.count_emission,
             r_min_px: self.p.r_min as f32,
             r_max_px: self.p.r_max as f32,
+            radius: self.radius,
+            gradient_limit: self.p.gradient_limit,
             sampler: ctx_sampler,
             seed,
         }

@@ -29,6 +29,9 @@ pub struct Gatherer<'a> {
     /// R_min, R_max in pixel footprints.
     pub r_min_px: f32,
     pub r_max_px: f32,
+    pub radius: super::record::RadiusRule,
+    /// Limit R by E / |grad_t E|.
+    pub gradient_limit: bool,
     pub sampler: SamplerKind,
     pub seed: u64,
 }
@@ -112,6 +115,8 @@ impl Gatherer<'_> {
             &est,
             self.r_min_px * q.footprint,
             self.r_max_px * q.footprint,
+            self.radius,
+            self.gradient_limit,
         )
     }
 

@@ -72,7 +72,7 @@ pub const LUMINANCE: Vec3 = Vec3::new(0.2126, 0.7152, 0.0722);
 
 impl Record {
     /// A record from a hemisphere estimate: R = the rays' harmonic-mean
-    /// distance clamped to [r_min, r_max], then limited by the gradient
+    /// (or minimum) distance clamped to [r_min, r_max], then limited by the gradient
     /// (R ≤ E/‖∇ₜE‖ in luminance, not below r_min).
     pub fn from_estimate(
         p: Vec3,
@@ -80,15 +80,21 @@ impl Record {
         est: &super::hemisphere::Estimate,
         r_min: f32,
         r_max: f32,
+        rule: RadiusRule,
+        gradient_limit: bool,
     ) -> Record {
         let r_max = r_max.max(r_min);
-        let mut r = est.harmonic.clamp(r_min, r_max);
+        let d = match rule {
+            RadiusRule::Harmonic => est.harmonic,
+            RadiusRule::Minimum => est.min_dist,
+        };
+        let mut r = d.clamp(r_min, r_max);
         let lum = est.e.dot(LUMINANCE);
         let g = (est.grad_t[0] * LUMINANCE.x
             + est.grad_t[1] * LUMINANCE.y
             + est.grad_t[2] * LUMINANCE.z)
             .length();
-        if g > 0.0 && lum > 0.0 {
+        if gradient_limit && g > 0.0 && lum > 0.0 {
             r = r.min(lum / g).max(r_min);
         }
         Record {
@@ -100,6 +106,27 @@ impl Record {
             e: est.e,
             grad_t: est.grad_t,
             grad_r: est.grad_r,
+        }
+    }
+}
+
+/// Which distance of the hemisphere rays becomes R.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RadiusRule {
+    /// MN / Σ 1/r_jk (Ward's split-sphere bound).
+    Harmonic,
+    /// min r_jk.
+    Minimum,
+}
+
+impl RadiusRule {
+    pub fn parse(method: &str, s: &str) -> crate::Result<RadiusRule> {
+        match s {
+            "harmonic" => Ok(RadiusRule::Harmonic),
+            "minimum" => Ok(RadiusRule::Minimum),
+            o => Err(crate::invalid!(
+                "{method}: setting 'radius' = '{o}' is not one of harmonic, minimum"
+            )),
         }
     }
 }

@@ -1,0 +1,112 @@
+"""Irradiance caching through the Python API and the CLI: ``ic`` beats ``pt``
+at equal error with 3x fewer rays on the Cornell box (against the committed
+Mitsuba 3 reference) and on the sunlit room (against a committed 8192-spp pt
+reference; ``python tests/python/test_ic.py --make-ref`` re-renders it), with
+mean bias <= 3 %; the debug AOVs; the photon secondary's clear refusal."""
+
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import penumbra
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCENES = os.path.join(ROOT, "scenes")
+REFS = os.path.join(ROOT, "tests", "refs")
+SIZE = (64, 64)
+
+
+def reference(name):
+    if name == "cornell-box":
+        return np.load(os.path.join(REFS, "cornell-box-64-mitsuba.npz"))["mean"].astype(np.float32)
+    return np.load(os.path.join(REFS, f"{name}-64-pt.npz"))["mean"].astype(np.float32)
+
+
+def make_sunlit_reference(spp=8192):
+    scene, _ = penumbra.load_usd(os.path.join(SCENES, "sunlit-room.usda"))
+    img = penumbra.render(scene, "pt", spp=spp, size=SIZE, seed=12345).image[..., :3]
+    np.savez_compressed(os.path.join(REFS, "sunlit-room-64-pt.npz"), mean=img, spp=spp)
+
+
+# Measured (64x64, seed 1):
+#   cornell-box: ic 606k rays rel_mse 0.00094 (96 records), mean +0.5 %; pt 0.00154 at
+#     64 spp (1.54M rays) -- pt needs ~4x the rays for ic's error.
+#   sunlit-room: ic (kappa 1.5) 705k rays rel_mse 0.0255 (98 records), mean +0.2 %; pt
+#     0.0394 at 64 spp (2.07M rays), 0.083 at 32 spp.
+CASES = {
+    "cornell-box": {"rays": 256, "r_max": 10.0},
+    "sunlit-room": {"rays": 256, "r_max": 10.0, "kappa": 1.5},
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_ic_beats_pt_with_a_third_of_the_rays(name):
+    scene, _ = penumbra.load_usd(os.path.join(SCENES, f"{name}.usda"))
+    ref = reference(name)
+    ic = penumbra.render(scene, "ic", spp=32, size=SIZE, seed=1, settings=CASES[name])
+    e_ic = penumbra.error_metrics(ic.image[..., :3], ref)
+    rays_ic = ic.report["rays"]["total"]
+    # pt's rays per sample, then pt with at least 3x ic's rays
+    probe = penumbra.render(scene, "pt", spp=4, size=SIZE, seed=1).report["rays"]["total"] / 4
+    spp = math.ceil(3 * rays_ic / probe)
+    pt = penumbra.render(scene, "pt", spp=spp, size=SIZE, seed=1)
+    e_pt = penumbra.error_metrics(pt.image[..., :3], ref)
+    print(name, "ic", rays_ic, e_ic["rel_mse"], e_ic["mean_ratio"], "pt", spp, pt.report["rays"]["total"],
+          e_pt["rel_mse"])
+    assert pt.report["rays"]["total"] >= 3 * rays_ic
+    assert e_ic["rel_mse"] < e_pt["rel_mse"]
+    assert all(abs(r - 1) <= 0.03 for r in e_ic["mean_ratio"]), e_ic["mean_ratio"]
+
+
+def test_debug_aovs_and_report():
+    scene, _ = penumbra.load_usd(os.path.join(SCENES, "sunlit-room.usda"))
+    res = penumbra.render(scene, "ic", spp=2, size=(32, 32), seed=3, settings={"rays": 64, "secondary": "direct"})
+    for k in ("ic_records", "ic_used", "ic_computed"):
+        assert res.aovs[k].shape == (32, 32, 1)
+    ms = res.report["method_stats"]
+    assert res.aovs["ic_records"].sum() > 0
+    assert res.aovs["ic_records"].sum() <= ms["records"][0]
+    assert res.aovs["ic_used"].max() >= 1
+    assert 0 <= res.aovs["ic_computed"].min() and res.aovs["ic_computed"].max() <= 1
+    assert ms["rays_per_record"] == ms["grid"][0] * ms["grid"][1]
+
+
+def test_methods_lists_ic_settings():
+    ic = next(m for m in penumbra.methods() if m["id"] == "ic")
+    assert ic["built"]
+    names = {p["name"]: p for p in ic["params"]}
+    for k in ("rays", "secondary", "kappa", "r_min", "r_max", "gradients", "cache_file"):
+        assert k in names
+    assert names["secondary"]["type"] == "string" and names["secondary"]["default"] == "path"
+
+
+def test_photon_secondary_is_refused_clearly():
+    scene, _ = penumbra.load_usd(os.path.join(SCENES, "cornell-box.usda"))
+    with pytest.raises(NotImplementedError, match="photon map"):
+        penumbra.render(scene, "ic", spp=1, size=(8, 8), settings={"secondary": "photon"})
+    with pytest.raises(ValueError, match="secondary"):
+        penumbra.render(scene, "ic", spp=1, size=(8, 8), settings={"secondary": "nope"})
+
+
+def test_cli_cache_file_and_exr(tmp_path):
+    cache = tmp_path / "room.ic"
+    out = tmp_path / "room.exr"
+    cmd = [sys.executable, "-m", "penumbra", "render", os.path.join(SCENES, "cornell-box.usda"), "-m", "ic",
+           "--spp", "2", "--size", "24x24", "--set", "rays=64", "--set", "secondary=cache",
+           "--set", f"cache_file={cache}", "-o", str(out), "--report", str(tmp_path / "r.json")]
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "python"))
+    for loaded in (False, True):
+        p = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        assert p.returncode == 0, p.stderr
+        import json
+        rep = json.load(open(tmp_path / "r.json"))
+        assert rep["method_stats"]["loaded"] is loaded
+    assert cache.exists() and out.exists()
+
+
+if __name__ == "__main__" and "--make-ref" in sys.argv:
+    make_sunlit_reference()
