@@ -1,11 +1,13 @@
 """Irradiance caching at equal time (part of `make bench`).
 
 For cornell-box (against the committed Mitsuba 3 reference) and sunlit-room
-(against the committed 8192-spp pt reference) at 64x64: `pt` and `ic` with
-each secondary estimator (direct, path, cache), with and without gradients,
-at budgets T/4, T/2, T; the table gives rel_mse at T, its ratio to pt's
-(below 1: better than pt at equal time), records, rays per record, the fill
-time and the mean lookup time. Radiance's own irradiance cache is the
+(against the committed 8192-spp pt reference) at 64x64: `pt` at budgets
+T/8 … T fixes pt's error-time curve (rel_mse ~ c / t); `ic` with each
+secondary estimator (direct, path, cache), with and without gradients,
+renders at 32 spp; the table gives its time and rel_mse, the time pt needs
+for that rel_mse and the speed-up at matched error; then ic's rel_mse at
+equal time T/8 and its ratio to pt's (below 1: better); records, rays per
+record, the fill time and the mean lookup time. Radiance's own irradiance cache is the
 anchor: the scene is converted from the USD (polygons, plastic with zero
 specularity = Lambert, `light` emitters, the sun as a 0.5 deg `source`, the
 sky as a `glow` source) and rendered by `rpict` from the `pyradiance`
@@ -154,15 +156,23 @@ def rpict(path: str, ab: int, aa: float, ad: int, ps: int = 1):
 
 # ---------------------------------------------------------------- main
 
+def pt_time_for(curve, err):
+    """Seconds pt needs for rel_mse `err`, from err ~ c / t fitted to its curve."""
+    c = float(np.exp(np.mean([np.log(e * t) for t, e, _ in curve])))
+    return c / err
+
+
 def main(argv=None):
     args = argv if argv is not None else sys.argv[1:]
     quick = "--quick" in args
-    total = 1.0 if quick else 4.0
-    budgets = [total / 4, total / 2, total]
+    total = 1.0 if quick else 8.0
+    budgets = [total / 8, total / 4, total / 2, total]
+    eq_t = total / 8  # the equal-time column
     out_dir = os.path.join(ROOT, "out")
     os.makedirs(out_dir, exist_ok=True)
-    lines = ["| scene | method | secondary | gradients | spp at T | rel_mse at T | ÷ pt | records | rays/record | fill s | lookup ns |",
-             "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [f"| scene | method | secondary | gradients | spp | seconds | rel_mse | pt needs (s) | speed-up | "
+             f"rel_mse at {eq_t:g} s | ÷ pt at {eq_t:g} s | records | rays/record | fill s | lookup ns |",
+             "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     results = {}
     for name, (ref_file, extra) in SCENES.items():
         usd = os.path.join(ROOT, "scenes", f"{name}.usda")
@@ -174,38 +184,44 @@ def main(argv=None):
             r = penumbra.render(scene, "pt", time=t, size=SIZE, seed=1)
             pts.append((r.report["seconds"]["render"], rel_mse(r.image, ref), r.report["spp"]))
         curves["pt"] = pts
-        pt_err = pts[-1][1]
-        lines.append(f"| {name} | pt | | | {pts[-1][2]} | {pt_err:.3e} | 1.000 | | | | |")
+        pt_eq = pts[0][1]
+        lines.append(f"| {name} | pt | | | {pts[-1][2]} | {pts[-1][0]:.2f} | {pts[-1][1]:.3e} | | 1 | {pt_eq:.3e} | 1.000 | | | | |")
         for sec, grad in VARIANTS:
             label = f"ic {sec}{'' if grad else ' no-grad'}"
-            pts = []
-            ms = {}
-            for t in budgets:
-                s = {"rays": 256, "secondary": sec, "gradients": grad, **extra}
-                r = penumbra.render(scene, "ic", time=t, size=SIZE, seed=1, settings=s)
-                ms = r.report["method_stats"]
-                pts.append((r.report["seconds"]["render"], rel_mse(r.image, ref), r.report["spp"]))
-            curves[label] = pts
+            s = {"rays": 256, "secondary": sec, "gradients": grad, **extra}
+            # fixed quality (32 spp): time and error -> pt's time for that error
+            r = penumbra.render(scene, "ic", spp=32, size=SIZE, seed=1, settings=s)
+            ms = r.report["method_stats"]
+            secs, err = r.report["seconds"]["render"], rel_mse(r.image, ref)
+            need = pt_time_for(curves["pt"], err)
+            # equal time
+            q = penumbra.render(scene, "ic", time=eq_t, size=SIZE, seed=1, settings=s)
+            e_eq = rel_mse(q.image, ref)
+            curves[label] = [(secs, err, 32)]
             recs = "+".join(str(x) for x in ms["records"])
-            lines.append(f"| {name} | ic | {sec} | {grad} | {pts[-1][2]} | {pts[-1][1]:.3e} | {pts[-1][1] / pt_err:.3f} | "
-                         f"{recs} | {ms['rays_per_record']} | {ms['fill_seconds']:.3f} | {ms['lookup_ns_mean']:.0f} |")
-        # Radiance: -ab 4 (bounces), -aa 1/(2 kappa) ~ ambient accuracy, -ad 256 rays per record
+            lines.append(f"| {name} | ic | {sec} | {grad} | 32 | {secs:.2f} | {err:.3e} | {need:.2f} | {need / secs:.1f} | "
+                         f"{e_eq:.3e} | {e_eq / pt_eq:.3f} | {recs} | {ms['rays_per_record']} | {ms['fill_seconds']:.3f} | "
+                         f"{ms['lookup_ns_mean']:.0f} |")
+        # Radiance: -ab 3 ambient bounces (ic's cache levels 1 + 2), -aa 0.2/kappa
+        # (ambient accuracy ~ the weight's error bound), -ad 256 rays per record as ic
         kappa = extra.get("kappa", 1.0)
-        img, secs = rpict(usd, ab=4, aa=round(0.2 / kappa, 3), ad=256)
+        aa = round(0.2 / kappa, 3)
+        img, secs = rpict(usd, ab=3, aa=aa, ad=256)
         if img is None:
-            lines.append(f"| {name} | rpict | | | | unavailable: {secs} | | | | | |")
+            lines.append(f"| {name} | rpict | | | | | unavailable: {secs} | | | | | | | | |")
         else:
             e = rel_mse(img, ref)
             ratio = penumbra.error_metrics(img, ref)["mean_ratio"]
+            need = pt_time_for(curves["pt"], e)
             curves["rpict"] = [(secs, e, 1)]
-            lines.append(f"| {name} | rpict -ab 4 -aa {0.2 / kappa:.3g} -ad 256 | Radiance | | ({secs:.2f} s) | {e:.3e} | "
-                         f"{e / pt_err:.3f} | mean ratio {ratio[1]:.3f} | 256 | | |")
+            lines.append(f"| {name} | rpict -ab 3 -aa {aa:g} -ad 256 (mean ×{ratio[1]:.3f}) | Radiance | | | {secs:.2f} | "
+                         f"{e:.3e} | {need:.2f} | {need / secs:.2f} | | | | 256 | | |")
         results[name] = curves
         try:
             import matplotlib
             matplotlib.use("Agg")
             import matplotlib.pyplot as plt
-            fig, ax = plt.subplots(figsize=(6, 4))
+            fig, ax = plt.subplots(figsize=(6.5, 4.2))
             for label, pts in curves.items():
                 xs, ys = [p[0] for p in pts], [p[1] for p in pts]
                 ax.plot(xs, ys, "o-" if len(pts) > 1 else "s", label=label)
@@ -213,7 +229,7 @@ def main(argv=None):
             ax.set_yscale("log")
             ax.set_xlabel("render seconds")
             ax.set_ylabel("rel_mse")
-            ax.set_title(f"{name} {SIZE[0]}x{SIZE[1]}")
+            ax.set_title(f"{name} {SIZE[0]}x{SIZE[1]}: pt over time, ic at 32 spp, Radiance rpict")
             ax.legend(fontsize=7)
             fig.tight_layout()
             fig.savefig(os.path.join(out_dir, f"bench-ic-{name}.png"), dpi=110)

@@ -110,55 +110,6 @@ fn rel_mse(img: &[f32], reference: &[f32]) -> f64 {
         .unwrap()
 }
 
-#[test]
-#[ignore]
-fn explore_cornell() {
-    let s = cornell();
-    let t = std::time::Instant::now();
-    let reference = render(&s, "pt", 48, 48, 1024, 99, 0, json!({}));
-    println!("ref {:?}", t.elapsed());
-    for spp in [16u32, 64, 256] {
-        let o = render(&s, "pt", 48, 48, spp, 1, 0, json!({}));
-        println!(
-            "pt spp {spp} rays {} rel_mse {:.5} mean {:?}",
-            o.report["rays"]["total"],
-            rel_mse(&o.rgba, &reference.rgba),
-            mean_rgb(&o.rgba)
-        );
-    }
-    let cfgs: Vec<serde_json::Value> = std::env::var("IC_CFGS")
-        .unwrap_or("[{}]".into())
-        .parse::<serde_json::Value>()
-        .unwrap()
-        .as_array()
-        .unwrap()
-        .clone();
-    for c in cfgs {
-        let t = std::time::Instant::now();
-        let sec = c.to_string();
-        let (rays, kappa) = (0, 0);
-        let o = render(
-            &s,
-            if c.get("cache").is_some() { "ao" } else { "ic" },
-            48,
-            48,
-            8,
-            1,
-            0,
-            c,
-        );
-        println!(
-            "ic {sec} {rays} k{kappa}: rays {} rel_mse {:.5} mean {:?} {:?} stats {}",
-            o.report["rays"]["total"],
-            rel_mse(&o.rgba, &reference.rgba),
-            mean_rgb(&o.rgba),
-            t.elapsed(),
-            o.report["method_stats"]
-        );
-    }
-    println!("ref mean {:?}", mean_rgb(&reference.rgba));
-}
-
 // ---------------------------------------------------------------- gradients
 
 /// Irradiance at p (normal n) from a uniformly emitting polygon of radiance
@@ -587,27 +538,12 @@ fn ao_caching_is_close_to_uncached_ao() {
     assert!((a / b - 1.0).abs() < 0.045, "mean AO {a} vs {b}");
     assert!(e < 0.015, "rel_mse {e}");
     assert!(cached.aovs.iter().any(|(name, _, _)| name == "ao_records"));
-}
-
-#[test]
-#[ignore]
-fn explore_ao() {
-    let s = cornell();
-    let plain = render(&s, "ao", W, W, 64, 1, 0, json!({"samples": 4}));
-    for c in [
-        json!({"cache": true}),
-        json!({"cache": true, "gradients": false}),
-        json!({"cache": true, "kappa": 3.0}),
-        json!({"cache": true, "r_max": 10.0}),
-        json!({"cache": true, "r_max": 10.0, "gradients": false}),
-    ] {
-        let cached = render(&s, "ao", W, W, 4, 1, 0, c.clone());
-        let e = rel_mse(&cached.rgba, &plain.rgba);
-        println!(
-            "{c}: {} rel_mse {e:.5} mean {:.4} vs {:.4}",
-            cached.report["method_stats"],
-            mean_rgb(&cached.rgba)[0],
-            mean_rgb(&plain.rgba)[0]
-        );
-    }
+    // deterministic too
+    let set = json!({"cache": true, "cache_rays": 64, "kappa": 2.0});
+    let a = render(&s, "ao", 32, 32, 2, 5, 1, set.clone());
+    let b = render(&s, "ao", 32, 32, 2, 5, 2, set);
+    assert!(
+        a.rgba == b.rgba && a.aovs == b.aovs,
+        "AO caching differs between 1 and 2 threads"
+    );
 }

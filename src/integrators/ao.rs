@@ -299,6 +299,7 @@ mod cached {
                     })
                     .collect()
             },
+            &|| ctx.cancelled(),
         );
         let fill_secs = t0.elapsed().as_secs_f64();
         let dbg = DebugCounters::new(film.crop);

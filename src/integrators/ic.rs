@@ -329,11 +329,17 @@ impl Integrator for Ic {
             );
             let (top, below) = levels.split_first_mut().expect("one cache at least");
             let kappa = top.kappa;
-            let fs = fill::fill(top, &queries, &|q| g.spacing(q, kappa), &mut |qs| {
-                g.compute(below, 0, qs, &mut acc)
-            });
+            let fs = fill::fill(
+                top,
+                &queries,
+                &|q| g.spacing(q, kappa),
+                &mut |qs| g.compute(below, 0, qs, &mut acc),
+                &|| ctx.cancelled(),
+            );
             acc.fill[0].add(&fs);
-            if let Some(f) = file {
+            if let Some(f) = file
+                && !ctx.cancelled()
+            {
                 file::save(f, &levels, scene.camera.origin)?;
             }
         }

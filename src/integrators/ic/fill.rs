@@ -39,7 +39,8 @@ impl FillStats {
     }
 }
 
-/// Fill `cache` so that every query is covered. `compute` returns one
+/// Fill `cache` so that every query is covered (unless `stop` says so
+/// between batches: a cancelled render). `compute` returns one
 /// record per given query, in order (it may run in parallel inside).
 /// `spacing(q)` is the distance within which a query that is near one
 /// already chosen in the same round waits for the next round (it will
@@ -50,6 +51,7 @@ pub fn fill(
     queries: &[Query],
     spacing: &dyn Fn(&Query) -> f32,
     compute: &mut dyn FnMut(&[Query]) -> Vec<Record>,
+    stop: &dyn Fn() -> bool,
 ) -> FillStats {
     let mut st = FillStats {
         queries: queries.len() as u64,
@@ -57,7 +59,7 @@ pub fn fill(
     };
     let mut start = 0usize;
     let mut batch = FIRST_BATCH;
-    while start < queries.len() {
+    while start < queries.len() && !stop() {
         let end = (start + batch).min(queries.len());
         let frozen: &Cache = cache;
         let mut pending: Vec<Query> = queries[start..end]

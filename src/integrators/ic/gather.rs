@@ -140,9 +140,13 @@ impl Gatherer<'_> {
                 .iter()
                 .flat_map(|s| s.ends.iter().map(|(_, e)| e.query))
                 .collect();
-            let fs = fill(next, &eq, &|q| self.spacing(q, next_kappa), &mut |qs| {
-                self.compute(rest, level + 1, qs, acc)
-            });
+            let fs = fill(
+                next,
+                &eq,
+                &|q| self.spacing(q, next_kappa),
+                &mut |qs| self.compute(rest, level + 1, qs, acc),
+                &|| false,
+            );
             if acc.fill.len() <= level + 1 {
                 acc.fill.resize(level + 2, FillStats::default());
             }
