@@ -62,6 +62,33 @@ def test_ic_beats_pt_with_a_third_of_the_rays(name):
     assert all(abs(r - 1) <= 0.03 for r in e_ic["mean_ratio"]), e_ic["mean_ratio"]
 
 
+def test_sunlit_room_scene():
+    from penumbra.usd import read_usd
+
+    d = read_usd(os.path.join(SCENES, "sunlit-room.usda"))
+    assert d.warnings == []
+    pts = np.concatenate([np.asarray(m.positions, dtype=np.float64).reshape(-1, 3) for m in d.meshes])
+    assert np.allclose(pts.min(0), [-3, -2, 0]) and np.allclose(pts.max(0), [3, 2, 3])
+    walls = next(m for m in d.meshes if m.name.endswith("/walls"))
+    w = np.asarray(walls.positions).reshape(-1, 3)
+    on_window_wall = w[np.isclose(w[:, 1], 2.0)]
+    # the window: 1.5 x 1.2 m, from z = 1 to 2.2, |x| <= 0.75
+    for v, axis in [(0.75, 0), (-0.75, 0), (1.0, 2), (2.2, 2)]:
+        assert np.isclose(on_window_wall[:, axis], v).any(), (v, axis)
+    assert all(0.6 <= c <= 0.8 for _, m in d.materials for c in m["base_color"])
+    ((_, sun),) = d.lights
+    assert sun["type"] == "distant" and sun["angle"] == 0.5 and sun["direction"][2] < 0 and sun["direction"][1] < 0
+    assert d.environment["color"][0] == pytest.approx(0.4)
+    assert sum(m.name.split("/")[-1].startswith("box") for m in d.meshes) == 3
+    # the sun reaches the floor through the window: the brightest pixels are floor pixels
+    scene, _ = penumbra.load_usd(os.path.join(SCENES, "sunlit-room.usda"))
+    res = penumbra.render(scene, "pt", spp=8, size=(32, 32), seed=2, settings={"max_depth": 2})
+    lum = res.image[..., :3].mean(-1)
+    normal_z = res.aovs["normal"][..., 2]
+    bright = lum > 0.5 * lum.max()
+    assert bright.sum() >= 10 and (normal_z[bright] > 0.9).mean() > 0.5
+
+
 def test_debug_aovs_and_report():
     scene, _ = penumbra.load_usd(os.path.join(SCENES, "sunlit-room.usda"))
     res = penumbra.render(scene, "ic", spp=2, size=(32, 32), seed=3, settings={"rays": 64, "secondary": "direct"})

@@ -10,7 +10,7 @@ pytest.importorskip("pxr")
 from penumbra.usd import read_usd  # noqa: E402
 
 NEW = ["light-box", "pool", "pool-sphere", "glass-sphere", "glass-sphere-small-light", "bathroom"]
-ALL = ["cornell-box", "furnace"] + NEW
+ALL = ["cornell-box", "furnace"] + NEW + ["sunlit-room"]  # sunlit-room: tests/python/test_ic.py
 TRIANGLES = {
     "light-box": {"room": 12, "lamp": 2},
     "pool": {"basin": 2 * (16 * 16 + 4 * 16 * 6), "water": 2 * 128 * 128},
