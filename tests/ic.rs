@@ -473,7 +473,7 @@ fn bad_settings_are_refused_clearly() {
 fn ic_beats_pt_at_equal_error_on_the_cornell_box() {
     let s = cornell();
     let reference = cornell_reference();
-    // measured (48×48, seed 1): ic 0.00280 with 112k rays (66 records);
+    // measured (48×48, seed 1): ic 0.00287 with 112k rays (66 records);
     // pt 0.0096 at 16 spp (231k rays), 0.00195 at 64 spp (922k rays)
     let ic = render(
         &s,

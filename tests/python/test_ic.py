@@ -32,11 +32,11 @@ def make_sunlit_reference(spp=8192):
     np.savez_compressed(os.path.join(REFS, "sunlit-room-64-pt.npz"), mean=img, spp=spp)
 
 
-# Measured (64x64, seed 1):
-#   cornell-box: ic 606k rays rel_mse 0.00094 (96 records), mean +0.5 %; pt 0.00154 at
-#     64 spp (1.54M rays) -- pt needs ~4x the rays for ic's error.
-#   sunlit-room: ic (kappa 1.5) 705k rays rel_mse 0.0255 (98 records), mean +0.2 %; pt
-#     0.0394 at 64 spp (2.07M rays), 0.083 at 32 spp.
+# Measured (64x64, seed 1; deterministic):
+#   cornell-box: ic 606k rays rel_mse 0.00094 (96 records), mean +0.5 %; pt at 3x the
+#     rays (76 spp, 1.83M) 0.00135 -- pt needs ~4x the rays for ic's error.
+#   sunlit-room: ic (kappa 1.5) 835k rays rel_mse 0.0145 (98 records), mean +0.5 %; pt at
+#     3x the rays (78 spp, 2.52M) 0.0319.
 CASES = {
     "cornell-box": {"rays": 256, "r_max": 10.0},
     "sunlit-room": {"rays": 256, "r_max": 10.0, "kappa": 1.5},

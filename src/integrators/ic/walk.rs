@@ -52,6 +52,76 @@ pub struct Traced {
     pub first_dist: f32,
 }
 
+/// Direct light at a surface where the walk stops: next-event estimation
+/// and one BSDF-sampled ray that counts only the emission it hits, combined
+/// by MIS (power heuristic) as in `pt` — light sampling alone is noisy for
+/// large dim emitters seen through small openings (a sky through a window).
+/// Only in scenes with lights at infinity; elsewhere NEE alone, full weight.
+/// Dimensions: `dim` .. `dim + 6` (`pt`'s per-bounce layout).
+#[allow(clippy::too_many_arguments)]
+pub fn direct_mis(
+    scene: &RenderScene,
+    si: &crate::render::scene::Interaction,
+    bsdf: &Bsdf,
+    frame: &Frame,
+    wo: Vec3,
+    sampler: &mut Sampler,
+    dim: u32,
+    stats: &mut Stats,
+) -> Rgb {
+    let lights = &scene.lights;
+    sampler.set_dimension(dim);
+    // Without lights at infinity light sampling alone does well (the
+    // project's rule: model only what the scene needs): no second ray.
+    let with_bsdf = !lights.infinite.is_empty();
+    let mut l = direct_light(scene, si, bsdf, frame, wo, with_bsdf, sampler, stats);
+    if !with_bsdf {
+        return l;
+    }
+    sampler.set_dimension(dim + 3);
+    let uc = sampler.next_1d();
+    let Some(bs) = bsdf.sample(wo, uc, sampler.next_2d()) else {
+        return l;
+    };
+    let wi = frame.to_world(bs.wi);
+    if wi.dot(si.ng) * bs.wi.z <= 0.0 || bs.pdf <= 0.0 {
+        return l;
+    }
+    let beta = bs.f * (bs.wi.z.abs() / bs.pdf);
+    let o = si.spawn(wi);
+    stats.rays += 1;
+    let mis = |light_pdf: f32| {
+        if bs.delta {
+            1.0
+        } else {
+            power_heuristic(bs.pdf, light_pdf)
+        }
+    };
+    match scene.intersect(o, wi, f32::INFINITY) {
+        None => {
+            for &e in &lights.infinite {
+                let light = &lights.lights[e as usize];
+                let le = light.le(Vec3::ZERO, -wi);
+                if le.max_element() > 0.0 {
+                    let w = mis(lights.pmf(e) * light.pdf_li(o, wi, Vec3::ZERO, Vec3::ZERO, 0.0));
+                    l += beta * le * w;
+                }
+            }
+        }
+        Some(h) => {
+            if let Some(li) = h.light {
+                let light = &lights.lights[li as usize];
+                let le = light.le(h.ng, -wi);
+                if le.max_element() > 0.0 {
+                    let w = mis(lights.pmf(li) * light.pdf_li(si.p, wi, h.p, h.ng, h.t));
+                    l += beta * le * w;
+                }
+            }
+        }
+    }
+    l
+}
+
 /// Trace from (o, d). `count_first` counts emission at the first hit (and
 /// from lights at infinity if the ray escapes): true for camera rays, false
 /// for hemisphere rays (emission is direct light, added by the caller's
@@ -133,16 +203,17 @@ pub fn trace(
         let frame = Frame::from_normal(si.ns);
         let wo = frame.to_local(-d);
         let diffuse = matches!(bsdf, Bsdf::Lambert { .. });
+        let dim = dim0 + DIMS_PER_BOUNCE * depth.min(1 << 20) as u32;
         match policy {
             AtDiffuse::DirectOnly => {
                 if bsdf.has_smooth() && !lights.is_empty() {
-                    l += beta * direct_light(scene, &si, &bsdf, &frame, wo, false, sampler, stats);
+                    l += beta * direct_mis(scene, &si, &bsdf, &frame, wo, sampler, dim, stats);
                 }
                 break;
             }
             AtDiffuse::Gather if diffuse => {
                 if !lights.is_empty() {
-                    l += beta * direct_light(scene, &si, &bsdf, &frame, wo, false, sampler, stats);
+                    l += beta * direct_mis(scene, &si, &bsdf, &frame, wo, sampler, dim, stats);
                 }
                 let fp = pixel_footprint(&scene.camera, si.p);
                 return Traced {
