@@ -388,6 +388,79 @@ fn deterministic_at_any_thread_count() {
 }
 
 #[test]
+fn a_crop_is_exactly_the_crop_of_the_full_render() {
+    let s = cornell();
+    let set = json!({"rays": 64, "secondary": "path"});
+    let full = render(&s, "ic", 32, 32, 2, 5, 0, set.clone());
+    let opts = penumbra::render::RenderOptions {
+        method: "ic".into(),
+        spp: Some(2),
+        width: 32,
+        height: 32,
+        seed: 5,
+        crop: Some(penumbra::film::Rect {
+            x: 8,
+            y: 4,
+            w: 12,
+            h: 20,
+        }),
+        settings: set.as_object().unwrap().clone(),
+        ..Default::default()
+    };
+    let crop = penumbra::render::render(&s, &opts, &mut |_| true).unwrap();
+    for y in 0..20 {
+        for x in 0..12 {
+            let a = &crop.rgba[(y * 12 + x) * 4..][..4];
+            let b = &full.rgba[((y + 4) * 32 + x + 8) * 4..][..4];
+            assert_eq!(a, b, "pixel ({x}, {y}) of the crop");
+        }
+    }
+}
+
+/// The behind test and neighbour clamping on hand-made records.
+#[test]
+fn behind_test_and_neighbour_clamping() {
+    use penumbra::integrators::ic::weight::{in_front, usable};
+    let rec = |p: Vec3, r: f32| Record {
+        p,
+        n: Vec3::Z,
+        r,
+        r_min: 0.01,
+        r_max: 10.0,
+        e: Vec3::ONE,
+        grad_t: [Vec3::ZERO; 3],
+        grad_r: [Vec3::ZERO; 3],
+    };
+    let a = rec(Vec3::ZERO, 1.0);
+    // 4 cm below the record's plane is within 5 % of R; 10 cm is "behind"
+    assert!(!in_front(&a, Vec3::new(0.3, 0.0, -0.04), Vec3::Z));
+    assert!(in_front(&a, Vec3::new(0.3, 0.0, -0.1), Vec3::Z));
+    assert!(usable(&a, Vec3::new(0.3, 0.0, 0.2), Vec3::Z, 1.0).is_some());
+    assert!(usable(&a, Vec3::new(0.3, 0.0, -0.1), Vec3::Z, 1.0).is_none());
+    // the same at 1000× the scale
+    let big = rec(Vec3::ZERO, 1000.0);
+    assert!(in_front(&big, Vec3::new(300.0, 0.0, -100.0), Vec3::Z));
+    assert!(!in_front(&big, Vec3::new(300.0, 0.0, -40.0), Vec3::Z));
+    // normals 15° apart: the normal term exceeds 1
+    let n15 = Vec3::new(15f32.to_radians().sin(), 0.0, 15f32.to_radians().cos());
+    assert!(usable(&a, Vec3::ZERO, n15, 1.0).is_none());
+    // neighbour clamping: a small record inside a big one's sphere shrinks it
+    let mut c = Cache::new(Vec3::ZERO, 10.0, 1.0, true, true);
+    c.insert(rec(Vec3::ZERO, 2.0));
+    c.insert(rec(Vec3::new(0.5, 0.0, 0.0), 0.1));
+    assert!(
+        (c.records[0].r - 0.6).abs() < 1e-6,
+        "R = {}",
+        c.records[0].r
+    );
+    assert_eq!(c.records[1].r, 0.1);
+    let mut c = Cache::new(Vec3::ZERO, 10.0, 1.0, true, false);
+    c.insert(rec(Vec3::ZERO, 2.0));
+    c.insert(rec(Vec3::new(0.5, 0.0, 0.0), 0.1));
+    assert_eq!(c.records[0].r, 2.0);
+}
+
+#[test]
 fn cache_file_round_trip_gives_the_identical_image() {
     let s = cornell();
     let path = std::env::temp_dir().join(format!("penumbra-ic-rt-{}.cache", std::process::id()));

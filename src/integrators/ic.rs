@@ -172,15 +172,22 @@ pub fn new_caches(
         .collect()
 }
 
-/// The first camera sample of every pixel of the crop, coarse to fine,
-/// mapped by `query` (in parallel, in that order).
+/// The first camera sample of every pixel of the full frame (not only the
+/// crop), coarse to fine, mapped by `query` (in parallel, in that order).
 pub fn camera_queries(
     ctx: &Context,
     film: &Film,
     query: &(dyn Fn(UVec2, u64, &mut Sampler, &mut Stats) -> Option<Query> + Sync),
     stats: &mut Stats,
 ) -> Vec<Query> {
-    let crop = film.crop;
+    // the whole frame, whatever the crop: a crop's cache (and so its image)
+    // is then exactly the full render's
+    let crop = crate::film::Rect {
+        x: 0,
+        y: 0,
+        w: film.full_width,
+        h: film.full_height,
+    };
     let order = fill::coarse_to_fine(crop.w, crop.h);
     let full_w = film.full_width as u64;
     let out: Vec<(Option<Query>, Stats)> = order
