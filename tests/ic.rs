@@ -546,7 +546,7 @@ fn bad_settings_are_refused_clearly() {
 fn ic_beats_pt_at_equal_error_on_the_cornell_box() {
     let s = cornell();
     let reference = cornell_reference();
-    // measured (48×48, seed 1): ic 0.00287 with 112k rays (66 records);
+    // measured (48×48, seed 1): ic 0.00300 with 101k rays (70 records);
     // pt 0.0096 at 16 spp (231k rays), 0.00195 at 64 spp (922k rays)
     let ic = render(
         &s,
@@ -590,9 +590,10 @@ fn ic_beats_pt_at_equal_error_on_the_cornell_box() {
 fn ao_caching_is_close_to_uncached_ao() {
     let s = cornell();
     let plain = render(&s, "ao", W, W, 64, 1, 0, json!({"samples": 4}));
-    // measured (48×48): kappa 3 → 180 records, rel_mse 0.0085 against
-    // uncached AO at 256 rays per pixel, mean +3.3 %; the default kappa 1 with
-    // R_max = 40 px has only 29 records on a 48-pixel image (rel_mse 0.12)
+    // measured (48×48): kappa 4 → 263 records, rel_mse 0.0065 against
+    // uncached AO at 256 rays per pixel, mean +2.2 % (sparse caches
+    // overestimate: kappa 3 gives +4.5 %); the default kappa 1 with R_max =
+    // 40 px has only ~30 records on a 48-pixel image (rel_mse 0.12)
     let cached = render(
         &s,
         "ao",
@@ -601,15 +602,15 @@ fn ao_caching_is_close_to_uncached_ao() {
         4,
         1,
         0,
-        json!({"cache": true, "cache_rays": 256, "kappa": 3.0}),
+        json!({"cache": true, "cache_rays": 256, "kappa": 4.0}),
     );
     let e = rel_mse(&cached.rgba, &plain.rgba);
     let (a, b) = (mean_rgb(&cached.rgba)[0], mean_rgb(&plain.rgba)[0]);
     let n = cached.report["method_stats"]["records"].as_u64().unwrap();
     println!("AO cache: {n} records, rel_mse {e:.5} against uncached, mean {a:.4} vs {b:.4}");
     assert!(n > 10 && (n as u32) < W * W / 4);
-    assert!((a / b - 1.0).abs() < 0.045, "mean AO {a} vs {b}");
-    assert!(e < 0.015, "rel_mse {e}");
+    assert!((a / b - 1.0).abs() < 0.035, "mean AO {a} vs {b}");
+    assert!(e < 0.012, "rel_mse {e}");
     assert!(cached.aovs.iter().any(|(name, _, _)| name == "ao_records"));
     // deterministic too
     let set = json!({"cache": true, "cache_rays": 64, "kappa": 2.0});

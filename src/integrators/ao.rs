@@ -278,7 +278,7 @@ mod cached {
             },
             &mut stats,
         );
-        let spacing = (p.r_min * p.r_max).sqrt() as f32 / p.kappa as f32;
+        let spacing = p.r_max as f32 / p.kappa as f32;
         let mut record_stats = Stats::default();
         let fs = fill(
             &mut cache,

@@ -33,10 +33,10 @@ def make_sunlit_reference(spp=8192):
 
 
 # Measured (64x64, seed 1; deterministic):
-#   cornell-box: ic 606k rays rel_mse 0.00094 (96 records), mean +0.5 %; pt at 3x the
-#     rays (76 spp, 1.83M) 0.00135 -- pt needs ~4x the rays for ic's error.
-#   sunlit-room: ic (kappa 1.5) 835k rays rel_mse 0.0145 (98 records), mean +0.5 %; pt at
-#     3x the rays (78 spp, 2.52M) 0.0319.
+#   cornell-box: ic 493k rays rel_mse 0.00103 (97 records), mean +0.6 %; pt at 3x the
+#     rays (62 spp, 1.49M) 0.00175.
+#   sunlit-room: ic (kappa 1.5) 777k rays rel_mse 0.0145 (98 records), mean +0.5 %; pt at
+#     3x the rays (73 spp, 2.36M) 0.0341.
 CASES = {
     "cornell-box": {"rays": 256, "r_max": 10.0},
     "sunlit-room": {"rays": 256, "r_max": 10.0, "kappa": 1.5},

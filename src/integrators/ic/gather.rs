@@ -178,9 +178,11 @@ impl Gatherer<'_> {
         (self.finish(q, &s.samples), s.stats, misses)
     }
 
-    /// Fill rounds keep queries √(R_min R_max)/κ apart (world units at q).
+    /// Fill rounds keep queries R_max/κ apart (world units at q): the most
+    /// a record can reach, so a round rarely computes a record that an
+    /// earlier one of the round covers.
     pub fn spacing(&self, q: &Query, kappa: f32) -> f32 {
-        (self.r_min_px * self.r_max_px).sqrt() * q.footprint / kappa
+        self.r_max_px * q.footprint / kappa
     }
 
     pub fn uses_deeper_caches(&self) -> bool {
