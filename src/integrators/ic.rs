@@ -18,13 +18,14 @@
 //!
 //! Machinery (shared with AO caching in `ao`): [`record`], [`weight`],
 //! [`octree`], [`cache`], [`hemisphere`], [`fill`], [`query`]; `ic`'s own:
-//! [`walk`] (the path tracer with a diffuse-surface policy),
-//! [`secondary`], [`gather`], [`file`] (`cache_file`), [`debug`] (AOVs).
+//! [`walk`] (the path tracer with a diffuse-surface policy), [`final_pass`],
+//! [`secondary`], [`gather`], `file` (`cache_file`), [`debug`] (AOVs).
 
 pub mod cache;
 pub mod debug;
 pub mod file;
 pub mod fill;
+pub mod final_pass;
 pub mod gather;
 pub mod hemisphere;
 pub mod octree;
@@ -34,13 +35,12 @@ pub mod secondary;
 pub mod walk;
 pub mod weight;
 
-use super::pixel::{PixelIntegrator, run_pixels};
+use super::pixel::run_pixels;
 use super::{Context, Event, Integrator, Stats};
-use crate::film::{Film, PixelSample};
+use crate::film::Film;
 use crate::method_params;
 use crate::render::scene::RenderScene;
 use crate::sampling::Sampler;
-use crate::sampling::hash::mix64;
 use crate::{Result, invalid};
 use cache::Cache;
 use debug::DebugCounters;
@@ -209,82 +209,6 @@ pub fn camera_queries(
     v
 }
 
-struct FinalPass<'a> {
-    ic: &'a Ic,
-    g: &'a Gatherer<'a>,
-    levels: &'a [Cache],
-    dbg: &'a DebugCounters,
-    misses_below: AtomicU64,
-    computed: AtomicU64,
-    lookup_ns: AtomicU64,
-    lookups: AtomicU64,
-}
-
-impl PixelIntegrator for FinalPass<'_> {
-    fn sample(
-        &self,
-        ctx: &Context,
-        px: UVec2,
-        sampler: &mut Sampler,
-        stats: &mut Stats,
-        _splats: &mut Vec<crate::film::Splat>,
-    ) -> PixelSample {
-        let scene = ctx.scene;
-        let fpos = px.as_vec2() + sampler.next_2d();
-        let lens = sampler.next_2d();
-        let (o, d) = scene.camera.generate_ray(fpos, lens);
-        let pid = px.y as u64 * scene.camera.width as u64 + px.x as u64;
-        let mut out = PixelSample::default();
-        let t = trace(
-            scene,
-            o,
-            d,
-            true,
-            AtDiffuse::Gather,
-            self.ic.limits(),
-            sampler,
-            4,
-            pid,
-            stats,
-            Some(&mut out),
-        );
-        let mut l = t.l;
-        match t.end {
-            Some(e) => {
-                let q = e.query;
-                let t0 = std::time::Instant::now();
-                let hit = self.levels[0].interpolate(q.si.p, q.n);
-                self.lookup_ns
-                    .fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
-                self.lookups.fetch_add(1, Ordering::Relaxed);
-                match hit {
-                    Some(v) => {
-                        l += e.weight * v.e;
-                        self.dbg.add(px, v.used, false);
-                    }
-                    None => {
-                        // a miss in the read-only pass: a record for this sample only
-                        let mut q2: Query = q;
-                        q2.id = mix64(
-                            pid ^ mix64((fpos.x.to_bits() as u64) << 32 | fpos.y.to_bits() as u64)
-                                ^ 0x7f4a_7c15,
-                        );
-                        let (rec, st, m) = self.g.compute_readonly(&self.levels[1..], 0, &q2);
-                        stats.add(&st);
-                        self.misses_below.fetch_add(m, Ordering::Relaxed);
-                        self.computed.fetch_add(1, Ordering::Relaxed);
-                        l += e.weight * rec.e;
-                        self.dbg.add(px, 0, true);
-                    }
-                }
-            }
-            None => self.dbg.add(px, 0, false),
-        }
-        out.radiance = l;
-        out
-    }
-}
-
 impl Integrator for Ic {
     fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
         let scene = ctx.scene;
@@ -352,7 +276,7 @@ impl Integrator for Ic {
         }
         let fill_secs = t_fill.elapsed().as_secs_f64();
         let dbg = DebugCounters::new(film.crop);
-        let pass = FinalPass {
+        let pass = final_pass::FinalPass {
             ic: self,
             g: &g,
             levels: &levels,

@@ -1,0 +1,93 @@
+//! The render pass of `ic`: every camera sample, read-only against the
+//! filled caches (`pt`'s tiled progressive driver). A sample whose diffuse
+//! endpoint finds no usable record computes one for itself and drops it.
+
+use super::Ic;
+use super::cache::Cache;
+use super::debug::DebugCounters;
+use super::gather::Gatherer;
+use super::query::Query;
+use super::walk::{AtDiffuse, trace};
+use crate::film::PixelSample;
+use crate::integrators::pixel::PixelIntegrator;
+use crate::integrators::{Context, Stats};
+use crate::sampling::Sampler;
+use crate::sampling::hash::mix64;
+use glam::UVec2;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+pub(super) struct FinalPass<'a> {
+    pub(super) ic: &'a Ic,
+    pub(super) g: &'a Gatherer<'a>,
+    pub(super) levels: &'a [Cache],
+    pub(super) dbg: &'a DebugCounters,
+    pub(super) misses_below: AtomicU64,
+    pub(super) computed: AtomicU64,
+    pub(super) lookup_ns: AtomicU64,
+    pub(super) lookups: AtomicU64,
+}
+
+impl PixelIntegrator for FinalPass<'_> {
+    fn sample(
+        &self,
+        ctx: &Context,
+        px: UVec2,
+        sampler: &mut Sampler,
+        stats: &mut Stats,
+        _splats: &mut Vec<crate::film::Splat>,
+    ) -> PixelSample {
+        let scene = ctx.scene;
+        let fpos = px.as_vec2() + sampler.next_2d();
+        let lens = sampler.next_2d();
+        let (o, d) = scene.camera.generate_ray(fpos, lens);
+        let pid = px.y as u64 * scene.camera.width as u64 + px.x as u64;
+        let mut out = PixelSample::default();
+        let t = trace(
+            scene,
+            o,
+            d,
+            true,
+            AtDiffuse::Gather,
+            self.ic.limits(),
+            sampler,
+            4,
+            pid,
+            stats,
+            Some(&mut out),
+        );
+        let mut l = t.l;
+        match t.end {
+            Some(e) => {
+                let q = e.query;
+                let t0 = std::time::Instant::now();
+                let hit = self.levels[0].interpolate(q.si.p, q.n);
+                self.lookup_ns
+                    .fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
+                self.lookups.fetch_add(1, Ordering::Relaxed);
+                match hit {
+                    Some(v) => {
+                        l += e.weight * v.e;
+                        self.dbg.add(px, v.used, false);
+                    }
+                    None => {
+                        // a miss in the read-only pass: a record for this sample only
+                        let mut q2: Query = q;
+                        q2.id = mix64(
+                            pid ^ mix64((fpos.x.to_bits() as u64) << 32 | fpos.y.to_bits() as u64)
+                                ^ 0x7f4a_7c15,
+                        );
+                        let (rec, st, m) = self.g.compute_readonly(&self.levels[1..], 0, &q2);
+                        stats.add(&st);
+                        self.misses_below.fetch_add(m, Ordering::Relaxed);
+                        self.computed.fetch_add(1, Ordering::Relaxed);
+                        l += e.weight * rec.e;
+                        self.dbg.add(px, 0, true);
+                    }
+                }
+            }
+            None => self.dbg.add(px, 0, false),
+        }
+        out.radiance = l;
+        out
+    }
+}
