@@ -58,8 +58,8 @@ pub const METHODS: &[MethodInfo] = &[
     MethodInfo {
         id: "ic",
         name: "irradiance caching",
-        built: false,
-        specs: none,
+        built: true,
+        specs: super::ic::IcParams::specs,
     },
     MethodInfo {
         id: "ao",
@@ -137,6 +137,9 @@ pub fn create(id: &str, settings: &Map<String, Value>) -> Result<Box<dyn Integra
         )?)),
         "sppm" => Ok(Box::new(super::photon::sppm::Sppm::new(
             super::photon::sppm::SppmParams::from_settings(id, settings)?,
+        )?)),
+        "ic" => Ok(Box::new(super::ic::Ic::new(
+            super::ic::IcParams::from_settings(id, settings)?,
         )?)),
         _ => Err(Error::NotBuilt(format!(
             "method '{}' ({}) is not built yet; built methods: {}",
