@@ -520,11 +520,6 @@ fn bad_settings_are_refused_clearly() {
             .err()
             .unwrap()
     };
-    let e = run(json!({"secondary": "photon"}));
-    assert!(
-        matches!(&e, penumbra::Error::NotBuilt(m) if m.contains("photon map")),
-        "{e:?}"
-    );
     let e = run(json!({"secondary": "radiosity"}));
     assert!(
         matches!(&e, penumbra::Error::Invalid(m) if m.contains("secondary")),
@@ -584,6 +579,32 @@ fn ic_beats_pt_at_equal_error_on_the_cornell_box() {
         "ic {e_ic} vs pt {e_pt} at {:.1}× the rays",
         rays_pt / rays_ic
     );
+}
+
+#[test]
+fn photon_secondary_is_close_to_path_secondary() {
+    // the hemisphere rays' indirect light from a photon map (20k photons, 64 nearest) instead
+    // of path tracing: the same records' worth of error, the same mean
+    let s = cornell();
+    let reference = cornell_reference();
+    let set = |sec: &str| json!({"rays": 128, "kappa": 1.0, "r_max": 10.0, "secondary": sec, "photons": 20000});
+    let ph = render(&s, "ic", W, W, 8, 1, 0, set("photon"));
+    let pa = render(&s, "ic", W, W, 8, 1, 0, set("path"));
+    let (e_ph, e_pa) = (rel_mse(&ph.rgba, reference), rel_mse(&pa.rgba, reference));
+    let (m_ph, m_ref) = (mean_rgb(&ph.rgba), mean_rgb(reference));
+    println!(
+        "photon secondary rel_mse {e_ph:.5} ({} rays), path {e_pa:.5} ({} rays); mean {m_ph:?} vs {m_ref:?}",
+        ph.report["rays"]["total"], pa.report["rays"]["total"]
+    );
+    for c in 0..3 {
+        let bias = m_ph[c] / m_ref[c] - 1.0;
+        assert!(bias.abs() <= 0.03, "channel {c}: mean bias {bias}");
+    }
+    // measured: photon 0.00204 with 99k rays (photon paths included), path 0.00300 with 101k
+    assert!(e_ph < e_pa, "photon {e_ph} vs path {e_pa}");
+    // deterministic: the photon map is traced in a fixed order
+    let again = render(&s, "ic", W, W, 8, 1, 2, set("photon"));
+    assert_eq!(again.rgba, ph.rgba);
 }
 
 #[test]

@@ -60,8 +60,12 @@ method_params! {
     pub struct IcParams {
         /// Hemisphere rays per record, stratified M×N with N ≈ πM (the lecture's range is 500-5000).
         rays: i64 = 1024, [Some(8.0), Some(65536.0)];
-        /// Radiance of a hemisphere ray (emission at its hit is never counted): direct (direct light only), path (path tracing), cache (a query into a second irradiance cache: multi-bounce), photon (photon-map estimate; needs the photon map, not built yet).
+        /// Radiance of a hemisphere ray (emission at its hit is never counted): direct (direct light only), path (path tracing), cache (a query into a second irradiance cache: multi-bounce), photon (direct light plus the irradiance of a photon map of indirect light at the ray's first diffuse hit).
         secondary: String = "path".to_string(), [None, None];
+        /// For secondary = photon: photon paths emitted for the map of indirect light.
+        photons: i64 = 200000, [Some(1.0), Some(1000000000.0)];
+        /// For secondary = photon: photons in each irradiance estimate (k nearest, Epanechnikov kernel).
+        photon_nearest: i64 = 64, [Some(1.0), Some(100000.0)];
         /// For secondary = cache: how many caches lie behind the primary one (the deepest uses direct light only).
         cache_levels: i64 = 2, [Some(1.0), Some(8.0)];
         /// kappa of Tabellion-Lamorlette's weight w = 1 - kappa max(d / clamp(2R, R_min, R_max), normal term): larger = denser records, less interpolation error.
@@ -143,6 +147,28 @@ impl Ic {
             gradient_limit: self.p.gradient_limit,
             sampler: ctx_sampler,
             seed,
+            photons: (self.secondary == Secondary::Photon).then(|| {
+                // indirect light only: the endpoint's direct light is next-event estimation's
+                let opts = crate::integrators::photon::TraceOptions {
+                    sampler: ctx_sampler,
+                    seed,
+                    max_bounces: self.p.max_depth,
+                    stream: 0x1c,
+                };
+                let batch = crate::integrators::photon::trace_photons(
+                    scene,
+                    0,
+                    self.p.photons as u64,
+                    crate::integrators::photon::Keep::Indirect,
+                    &opts,
+                );
+                let rays = batch.rays;
+                (
+                    std::sync::Arc::new(crate::integrators::photon::PhotonMap::new(batch)),
+                    self.p.photon_nearest as usize,
+                    rays,
+                )
+            }),
         }
     }
 
@@ -218,6 +244,9 @@ impl Integrator for Ic {
             fill: vec![Default::default(); levels.len()],
             ..Default::default()
         };
+        if let Some((_, _, rays)) = &g.photons {
+            acc.stats.rays += rays; // the photon map's rays are the render's too
+        }
         let t_fill = std::time::Instant::now();
         let file = (!self.p.cache_file.is_empty()).then(|| Path::new(&self.p.cache_file));
         let loaded = match file {

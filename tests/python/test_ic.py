@@ -2,7 +2,7 @@
 at equal error with 3x fewer rays on the Cornell box (against the committed
 Mitsuba 3 reference) and on the sunlit room (against a committed 8192-spp pt
 reference; ``python tests/python/test_ic.py --make-ref`` re-renders it), with
-mean bias <= 3 %; the debug AOVs; the photon secondary's clear refusal."""
+mean bias <= 3 %; the debug AOVs; the photon secondary."""
 
 import math
 import os
@@ -111,10 +111,11 @@ def test_methods_lists_ic_settings():
     assert names["secondary"]["type"] == "string" and names["secondary"]["default"] == "path"
 
 
-def test_photon_secondary_is_refused_clearly():
+def test_photon_secondary_renders_and_bad_secondary_is_refused():
     scene, _ = penumbra.load_usd(os.path.join(SCENES, "cornell-box.usda"))
-    with pytest.raises(NotImplementedError, match="photon map"):
-        penumbra.render(scene, "ic", spp=1, size=(8, 8), settings={"secondary": "photon"})
+    res = penumbra.render(scene, "ic", spp=1, size=(8, 8), settings={"secondary": "photon", "photons": 2000,
+                                                                        "rays": 64})
+    assert np.isfinite(res.image).all() and res.image.mean() > 0.01
     with pytest.raises(ValueError, match="secondary"):
         penumbra.render(scene, "ic", spp=1, size=(8, 8), settings={"secondary": "nope"})
 

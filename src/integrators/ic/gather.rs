@@ -11,8 +11,9 @@ use super::query::Query;
 use super::record::Record;
 use super::secondary::Secondary;
 use super::walk::{AtDiffuse, Endpoint, Limits, trace};
-use crate::bsdf::Frame;
+use crate::bsdf::{Bsdf, Frame};
 use crate::integrators::Stats;
+use crate::integrators::photon::{Kernel, KnnScratch, PhotonMap, SurfacePoint};
 use crate::render::scene::RenderScene;
 use crate::sampling::hash::mix64;
 use crate::sampling::{Sampler, sampler::SamplerKind};
@@ -34,6 +35,9 @@ pub struct Gatherer<'a> {
     pub gradient_limit: bool,
     pub sampler: SamplerKind,
     pub seed: u64,
+    /// For `secondary = photon`: the map of indirect light, its k nearest, and the rays
+    /// its photons took.
+    pub photons: Option<(std::sync::Arc<PhotonMap>, usize, u64)>,
 }
 
 /// Counters of a cache build (per level).
@@ -66,6 +70,7 @@ impl Gatherer<'_> {
         let key = mix64(q.id ^ mix64(level as u64 + 0x1c));
         let mut stats = Stats::default();
         let mut ends = Vec::new();
+        let mut scratch = KnnScratch::default();
         let samples = (0..self.grid.len())
             .map(|i| {
                 let (j, k) = self.grid.cell(i);
@@ -90,11 +95,16 @@ impl Gatherer<'_> {
                     &mut stats,
                     None,
                 );
-                if let Some(e) = t.end {
-                    ends.push((i as u32, e));
+                let mut l = t.l;
+                match (&self.photons, t.end) {
+                    (Some((map, k, _)), Some(e)) => {
+                        l += e.weight * photon_irradiance(map, *k, &e.query, &mut scratch)
+                    }
+                    (None, Some(e)) => ends.push((i as u32, e)),
+                    _ => {}
                 }
                 RaySample {
-                    l: t.l,
+                    l,
                     dist: t.first_dist,
                 }
             })
@@ -186,8 +196,24 @@ impl Gatherer<'_> {
     }
 
     pub fn uses_deeper_caches(&self) -> bool {
-        matches!(self.secondary.policy(0, self.count()), AtDiffuse::Gather)
+        self.count() > 1 && matches!(self.secondary.policy(0, self.count()), AtDiffuse::Gather)
     }
+}
+
+/// Irradiance at a query point from the photon map: the radiance a white Lambertian surface
+/// there would reflect (E/π), times π.
+fn photon_irradiance(map: &PhotonMap, k: usize, q: &Query, scratch: &mut KnnScratch) -> crate::Rgb {
+    let white = Bsdf::Lambert {
+        albedo: crate::Rgb::ONE,
+    };
+    let x = SurfacePoint {
+        p: q.si.p,
+        ng: q.ng,
+        ns: q.n,
+        wo: q.n,
+        bsdf: &white,
+    };
+    map.radiance_knn(&x, k, f32::INFINITY, Kernel::Epanechnikov, scratch) * std::f32::consts::PI
 }
 
 /// Add weight · E(endpoint) from `cache` to each ray's radiance; returns the misses.

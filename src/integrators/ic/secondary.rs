@@ -15,7 +15,10 @@ pub enum Secondary {
     /// (itself filled with this rule, `levels` caches deep; the last one
     /// uses `Direct`): multi-bounce.
     Cache { levels: u32 },
-    /// A photon-map radiance estimate at the hit (needs issue #6).
+    /// Direct light at the ray's first diffuse hit plus the irradiance there
+    /// from a photon map of indirect light (photons stored after ≥ 1 bounce,
+    /// `photons` emitted, `photon_nearest` nearest): multi-bounce, blotchy
+    /// per ray but smooth once M×N rays average it.
     Photon,
 }
 
@@ -29,14 +32,7 @@ impl Secondary {
             "cache" => Ok(Secondary::Cache {
                 levels: cache_levels.max(1),
             }),
-            // Wiring point for issue #6: build the global photon map once
-            // in `Ic::render` (`photon::build_global_map(scene, n, seed)`),
-            // keep it next to the caches and, in `Gatherer::shoot`, make a
-            // hemisphere ray's L_jk = direct light at its hit +
-            // `map.radiance(p, n, wo, bsdf, k)` (a new `AtDiffuse` case).
-            "photon" => Err(Error::NotBuilt(
-                "ic: setting 'secondary' = 'photon' needs the photon map (issue #6), which is not built yet; use direct, path or cache".into(),
-            )),
+            "photon" => Ok(Secondary::Photon),
             other => Err(Error::Invalid(format!(
                 "ic: setting 'secondary' = '{other}' is not one of {CHOICES}"
             ))),
@@ -64,7 +60,10 @@ impl Secondary {
     /// primary cache) of `count` does at the surface it hits.
     pub fn policy(&self, level: usize, count: usize) -> AtDiffuse {
         match self {
-            Secondary::Direct | Secondary::Photon => AtDiffuse::DirectOnly,
+            Secondary::Direct => AtDiffuse::DirectOnly,
+            // stop at the first diffuse surface with its direct light; the endpoint's
+            // indirect irradiance comes from the photon map (Gatherer::shoot)
+            Secondary::Photon => AtDiffuse::Gather,
             Secondary::Path => AtDiffuse::Continue,
             Secondary::Cache { .. } => {
                 if level + 1 < count {
