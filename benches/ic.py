@@ -41,6 +41,7 @@ VARIANTS = [
     ("path", True), ("path", False),
     ("direct", True), ("direct", False),
     ("cache", True), ("cache", False),
+    ("photon", True), ("photon", False),
 ]
 
 
@@ -202,6 +203,16 @@ def main(argv=None):
             lines.append(f"| {name} | ic | {sec} | {grad} | 32 | {secs:.2f} | {err:.3e} | {need:.2f} | {need / secs:.1f} | "
                          f"{e_eq:.3e} | {e_eq / pt_eq:.3f} | {recs} | {ms['rays_per_record']} | {ms['fill_seconds']:.3f} | "
                          f"{ms['lookup_ns_mean']:.0f} |")
+        # pm with plain final gathering (no irradiance precomputation) at 32 spp
+        s = {"gather_rays": 64, "precompute_irradiance": False}
+        r = penumbra.render(scene, "pm", spp=32, size=SIZE, seed=1, settings=s)
+        secs, err = r.report["seconds"]["render"], rel_mse(r.image, ref)
+        need = pt_time_for(curves["pt"], err)
+        q = penumbra.render(scene, "pm", time=eq_t, size=SIZE, seed=1, settings=s)
+        e_eq = rel_mse(q.image, ref)
+        curves["pm final gathering"] = [(secs, err, 32)]
+        lines.append(f"| {name} | pm (64 gather rays, plain) | | | 32 | {secs:.2f} | {err:.3e} | {need:.2f} | "
+                     f"{need / secs:.1f} | {e_eq:.3e} | {e_eq / pt_eq:.3f} | | | | |")
         # Radiance: -ab 3 ambient bounces (ic's cache levels 1 + 2), -aa 0.2/kappa
         # (ambient accuracy ~ the weight's error bound), -ad 256 rays per record as ic
         kappa = extra.get("kappa", 1.0)
