@@ -27,16 +27,26 @@ PASSES = [("Depth", 1, "Z", "VALUE", "depth"), ("Normal", 3, "XYZ", "VECTOR", "n
           ("Albedo", 3, "RGB", "COLOR", "albedo")]
 
 
+#: Irradiance / AO cache debug passes (Passes ▸ Cache Debug): records per pixel (where
+#: records sit), records used per lookup, share of lookups that computed a record.
+CACHE_PASSES = [("Cache Records", "records"), ("Cache Used", "used"), ("Cache Computed", "computed")]
+
+
 def wanted_passes(scene, view_layer) -> list:
     """The extra passes enabled for ``view_layer``: Depth (Z) and Normal from the view layer's own
-    toggles, Albedo from Penumbra's Passes panel."""
+    toggles, Albedo and the cache debug passes (``ic``, ``ao`` with ``cache``) from Penumbra's
+    Passes panel."""
     out = []
+    s = scene.penumbra
     for name, n, chans, kind, aov in PASSES:
         on = {"Depth": getattr(view_layer, "use_pass_z", False),
               "Normal": getattr(view_layer, "use_pass_normal", False),
-              "Albedo": getattr(scene.penumbra, "pass_albedo", False)}[name]
+              "Albedo": getattr(s, "pass_albedo", False)}[name]
         if on:
             out.append((name, n, chans, kind, aov))
+    if getattr(s, "pass_cache_debug", False) and s.method in ("ic", "ao"):
+        for name, what in CACHE_PASSES:
+            out.append((name, 1, "X", "VALUE", f"{s.method}_{what}"))
     return out
 
 
@@ -170,6 +180,8 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
     def _write_passes(self, scene, view_layer, aovs, crop, full_w, full_h):
         """Depth / Normal / Albedo for their render passes (compositor inputs); ``_commit`` writes them."""
         for name, n, _, _, aov in wanted_passes(scene, view_layer):
+            if aov not in aovs:  # e.g. ao without cache=true has no cache passes
+                continue
             a = aovs[aov]
             if aov == "depth":
                 a = planar_depth(scene, crop, full_w, full_h, a)

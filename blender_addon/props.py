@@ -102,6 +102,10 @@ def register():
         "pass_albedo": BoolProperty(
             name="Albedo", description="Albedo pass: the mean colour of the first surface each pixel sees "
             "(Depth and Normal follow the view layer's Z and Normal passes)", default=False),
+        "pass_cache_debug": BoolProperty(
+            name="Cache Debug", description="Irradiance / AO cache debug passes (ic, and ao with Cache): "
+            "Cache Records (records per pixel), Cache Used (records per lookup), Cache Computed (share of "
+            "lookups that computed a record)", default=False),
         "last_report": StringProperty(name="Last Report", description="JSON report of the last render",
                                       default=""),
     }

@@ -77,6 +77,7 @@ class PENUMBRA_PT_passes(_Base, bpy.types.Panel):
         col.prop(vl, "use_pass_z", text="Depth")
         col.prop(vl, "use_pass_normal", text="Normal")
         col.prop(context.scene.penumbra, "pass_albedo")
+        col.prop(context.scene.penumbra, "pass_cache_debug")
 
 
 class PENUMBRA_PT_sampling(_Base, bpy.types.Panel):

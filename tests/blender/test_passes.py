@@ -69,3 +69,35 @@ def test_normal_matches_cycles(passes):
     la, lb = np.linalg.norm(na[hit], axis=1), np.linalg.norm(nb[hit], axis=1)
     cos = np.sum(na[hit] * nb[hit], axis=1) / np.maximum(la * lb, 1e-12)
     assert np.median(cos) > 0.999 and np.mean(cos > 0.99) > 0.9
+
+
+def test_cache_debug_passes(addon, tmp_path):
+    """ic's record positions, records used and records computed reach Blender's passes."""
+    sc = scenes.basic_scene(spp=2, sun=False)
+    # ic caches Lambertian surfaces only (Principled ones are path traced): Diffuse BSDFs here
+    for mat in bpy.data.materials:
+        nt = mat.node_tree
+        color = nt.nodes["Principled BSDF"].inputs["Base Color"].default_value[:]
+        nt.nodes.remove(nt.nodes["Principled BSDF"])
+        d = nt.nodes.new("ShaderNodeBsdfDiffuse")
+        d.inputs["Color"].default_value = color
+        nt.links.new(d.outputs["BSDF"], nt.nodes["Material Output"].inputs["Surface"])
+    sc.penumbra.method = "ic"
+    sc.penumbra.ic.rays = 64
+    sc.penumbra.ic.r_max = 6.0
+    sc.penumbra.pass_cache_debug = True
+    im = sc.render.image_settings
+    im.media_type = "MULTI_LAYER_IMAGE"
+    im.file_format = "OPEN_EXR_MULTILAYER"
+    im.color_depth = "32"
+    sc.render.filepath = str(tmp_path / "ic.exr")
+    bpy.ops.render.render(write_still=True)
+    ch = {}
+    for part in OpenEXR.File(str(tmp_path / "ic.exr")).parts:
+        for k, c in part.channels.items():
+            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
+    for name in ("Cache Records.X", "Cache Used.X", "Cache Computed.X"):
+        assert name in ch, sorted(ch)
+    assert ch["Cache Records.X"].sum() >= 1  # some record projects into the image
+    assert ch["Cache Used.X"].max() >= 1
+    assert 0 <= ch["Cache Computed.X"].min() and ch["Cache Computed.X"].max() <= 1

@@ -16,10 +16,11 @@ Conventions matched to Penumbra (each checked by a render, see
   local +Z, +Y up and +X to the image's *left*, so the Mitsuba camera is ours
   rotated 180 degrees about local Y: ``M_mi = M @ diag(-1, 1, -1, 1)``.
   Image row 0 is the top in both.
-* Materials: ``twosided`` ``diffuse`` with ``base_color`` as reflectance;
+* Materials: ``twosided`` ``diffuse`` with ``base_color`` as reflectance; ``dielectric``
+  (smooth: ``dielectric``; rough: ``roughdielectric`` GGX, alpha = roughness²);
   ``emission`` becomes an ``area`` emitter on the mesh (both sides for
   ``emission_two_sided``: a flipped copy of the triangles a hair behind).
-  Only ``diffuse`` is translated; other material types, alpha cut-outs and
+  Only these are translated; other material types, alpha cut-outs and
   environment textures raise ``ValueError`` rather than render differently.
 * Lights: point -> ``point``; sphere -> ``sphere`` shape with an ``area``
   emitter (radiance, or intensity/(pi r^2)) and a black BSDF; rect / disk ->
@@ -215,6 +216,27 @@ def _face_normals(pos, idx):
 
 
 _MATERIAL_KEYS = {"type", "base_color", "emission", "emission_two_sided", "alpha"}
+_DIELECTRIC_KEYS = {"type", "ior", "roughness", "thin_walled", "transmission_color", "alpha"}
+#: Below this roughness the engine's dielectric is a delta lobe (README, materials).
+_DELTA_ROUGHNESS = 0.018
+
+
+def _bsdf_dict(mi, name: str, mat: dict) -> dict:
+    """The Mitsuba BSDF of a diffuse material (two-sided) or a smooth / rough dielectric
+    (GGX, alpha = roughness², as the engine; the normal's side is outside)."""
+    if mat.get("type", "diffuse") != "dielectric":
+        return {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": _rgb(mi, _material_dict(name, mat))}}
+    extra = set(mat) - _DIELECTRIC_KEYS
+    if extra:
+        raise ValueError(f"material {name!r}: keys {sorted(extra)} are not supported by the Mitsuba anchor")
+    if mat.get("thin_walled") or float(mat.get("alpha", 1.0)) != 1.0:
+        raise ValueError(f"material {name!r}: thin-walled or cut-out glass is not supported by the Mitsuba anchor")
+    d = {"int_ior": float(mat.get("ior", 1.5)), "ext_ior": 1.0,
+         "specular_transmittance": _rgb(mi, mat.get("transmission_color", [1.0, 1.0, 1.0]))}
+    r = float(mat.get("roughness", 0.0))
+    if r < _DELTA_ROUGHNESS:
+        return {"type": "dielectric", **d}
+    return {"type": "roughdielectric", "distribution": "ggx", "alpha": r * r, **d}
 
 
 def _material_dict(name: str, mat: dict):
@@ -222,7 +244,8 @@ def _material_dict(name: str, mat: dict):
     the same way raises, so that no comparison silently differs."""
     t = mat.get("type", "diffuse")
     if t != "diffuse":
-        raise ValueError(f"material {name!r}: type {t!r} is not supported by the Mitsuba anchor (diffuse only)")
+        raise ValueError(f"material {name!r}: type {t!r} is not supported by the Mitsuba anchor "
+                         "(diffuse and dielectric only)")
     extra = set(mat) - _MATERIAL_KEYS
     if extra:
         raise ValueError(f"material {name!r}: keys {sorted(extra)} are not supported by the Mitsuba anchor")
@@ -364,12 +387,7 @@ def build_mitsuba_scene(mi, sd: SceneData, size, spp, seed, max_depth=-1, rr_dep
     bsdfs = []
     emitters = []
     for name, mat in mats:
-        color = _material_dict(name, mat)
-        bsdfs.append(
-            mi.load_dict(
-                {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": _rgb(mi, color)}}
-            )
-        )
+        bsdfs.append(mi.load_dict(_bsdf_dict(mi, name, mat)))
         em = [float(x) for x in mat.get("emission", [0.0, 0.0, 0.0])]
         emitters.append((em, bool(mat.get("emission_two_sided", False))) if any(em) else None)
 
