@@ -30,6 +30,13 @@
   (smooth conductor, reflectance 0.95) on one wall; the only light a 10 W sphere
   light of radius 1 cm inside a glass shell (outer radius 10 cm, 5 mm thick, IOR
   1.5) hanging from the ceiling on a cord; the camera looks at the mirror.
+* ``materials.usda``: six spheres (radius 0.42 m) in a 3 x 2 grid — diffuse,
+  rough (0.3) and smooth (0.02) metal, rough (0.2, IOR 1.45) and smooth (IOR 1.5)
+  glass, OpenPBR defaults as Blender's Principled defaults — under a constant
+  white sky (DomeLight, radiance 1), a grey floor below them, an orthographic
+  camera 3.2 m wide, 64 x 64: the Blender scene of
+  ``tests/blender/scenes.py: materials_scene``, whose Cycles render is
+  committed (``tests/refs/materials-64-cycles.exr``).
 
 Glass, water and the mirror are OpenPBR MaterialX shaders
 (``outputs:mtlx:surface``) with a UsdPreviewSurface fallback on
@@ -648,6 +655,55 @@ def write_sunlit_room(path: Path):
 
 
 # Order matters: a sublayering variant comes after the file it sublayers.
+# --- materials -------------------------------------------------------------------------------------
+
+MATERIALS = {
+    "radius": 0.42, "view": 3.2, "size": 64, "floor_z": -0.95, "floor": 0.3,
+    # name, (x, z), OpenPBR inputs (colours as tuples), UsdPreviewSurface fallback
+    "spheres": [
+        ("diffuse", (-1.0, 0.5), None, {"diffuseColor": (0.8, 0.3, 0.2), "roughness": 1.0}),
+        ("rough_metal", (0.0, 0.5), {"base_color": (0.9, 0.6, 0.3), "base_metalness": 1.0, "specular_roughness": 0.3},
+         {"diffuseColor": (0.9, 0.6, 0.3), "metallic": 1.0, "roughness": 0.3}),
+        ("smooth_metal", (1.0, 0.5), {"base_color": (0.9, 0.9, 0.9), "base_metalness": 1.0, "specular_roughness": 0.02},
+         {"diffuseColor": (0.9, 0.9, 0.9), "metallic": 1.0, "roughness": 0.02}),
+        ("rough_glass", (-1.0, -0.5), {"base_color": (1, 1, 1), "specular_roughness": 0.2, "specular_ior": 1.45,
+                                       "transmission_weight": 1.0, "transmission_color": (1, 1, 1)},
+         {"diffuseColor": (1, 1, 1), "roughness": 0.2, "ior": 1.45, "opacity": 0.2}),
+        ("smooth_glass", (0.0, -0.5), {"base_color": (1, 1, 1), "specular_roughness": 0.0, "specular_ior": 1.5,
+                                       "transmission_weight": 1.0, "transmission_color": (1, 1, 1)},
+         {"diffuseColor": (1, 1, 1), "roughness": 0.0, "ior": 1.5, "opacity": 0.2}),
+        ("principled_default", (1.0, -0.5), {"base_color": (0.8, 0.8, 0.8), "specular_roughness": 0.5,
+                                             "specular_ior": 1.5},
+         {"diffuseColor": (0.8, 0.8, 0.8), "roughness": 0.5, "ior": 1.5}),
+    ],
+}
+
+
+def write_materials(path: Path):
+    m = MATERIALS
+    doc = ("Materials: six spheres (diffuse, rough/smooth metal, rough/smooth glass, Principled defaults) "
+           "under a constant white sky, a grey floor below, an orthographic camera; Blender's "
+           "tests/blender/scenes.py materials_scene, rendered by Cycles in tests/refs/materials-64-cycles.exr.")
+    stage = stage_for(path, "materials", doc)
+    for name, (x, z), openpbr, preview in m["spheres"]:
+        look = (openpbr_material(stage, f"/World/Looks/{name}", openpbr, preview) if openpbr
+                else preview_material(stage, f"/World/Looks/{name}", preview["diffuseColor"], (0, 0, 0)))
+        sphere_mesh(stage, f"/World/Geometry/{name}", (x, 0.0, z), m["radius"], 96, 48, look)
+    floor = preview_material(stage, "/World/Looks/floor", (m["floor"],) * 3, (0, 0, 0))
+    h, fz = 20.0, m["floor_z"]
+    define_quads(stage, "/World/Geometry/floor", [quad([(-h, -h, fz), (h, -h, fz), (h, h, fz), (-h, h, fz)])], floor)
+    sky = UsdLux.DomeLight.Define(stage, "/World/Sky")
+    sky.CreateIntensityAttr(1.0)
+    cam = UsdGeom.Camera.Define(stage, "/World/Camera")
+    cam.CreateProjectionAttr(UsdGeom.Tokens.orthographic)
+    cam.CreateHorizontalApertureAttr(m["view"] * 10.0)  # tenths of a scene unit
+    cam.CreateVerticalApertureAttr(m["view"] * 10.0)
+    cam.AddTranslateOp().Set(Gf.Vec3d(0.0, -10.0, 0.0))
+    cam.AddRotateXYZOp().Set(Gf.Vec3f(90.0, 0.0, 0.0))
+    render_settings(stage, cam, m["size"], m["size"])
+    stage.GetRootLayer().Save()
+
+
 SCENES = {
     "cornell-box.usda": write_cornell,
     "furnace.usda": write_furnace,
@@ -658,6 +714,7 @@ SCENES = {
     "glass-sphere-small-light.usda": write_glass_sphere_small_light,
     "bathroom.usda": write_bathroom,
     "sunlit-room.usda": write_sunlit_room,
+    "materials.usda": write_materials,
 }
 
 

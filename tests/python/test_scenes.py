@@ -10,7 +10,8 @@ pytest.importorskip("pxr")
 from penumbra.usd import read_usd  # noqa: E402
 
 NEW = ["light-box", "pool", "pool-sphere", "glass-sphere", "glass-sphere-small-light", "bathroom"]
-ALL = ["cornell-box", "furnace"] + NEW + ["sunlit-room"]  # sunlit-room: tests/python/test_ic.py
+# sunlit-room: tests/python/test_ic.py; materials: tests/python/test_materials_usd_cycles.py
+ALL = ["cornell-box", "furnace"] + NEW + ["sunlit-room", "materials"]
 TRIANGLES = {
     "light-box": {"room": 12, "lamp": 2},
     "pool": {"basin": 2 * (16 * 16 + 4 * 16 * 6), "water": 2 * 128 * 128},
@@ -87,7 +88,7 @@ def camera_ray(data):
 def test_loads_without_warnings(scenes, name):
     d = scenes[name]
     assert d.warnings == []
-    assert d.camera is not None and d.resolution == ((64, 64) if name == "furnace" else (256, 256))
+    assert d.camera is not None and d.resolution == ((64, 64) if name in ("furnace", "materials") else (256, 256))
 
 
 @pytest.mark.parametrize("name", NEW)
