@@ -301,43 +301,6 @@ fn white_furnace() {
     }
 }
 
-/// Lookup speed (not a test: `cargo test --test photon -- --ignored --nocapture`).
-#[test]
-#[ignore]
-fn kdtree_speed() {
-    let mut r = Lcg(3);
-    let pts: Vec<Vec3> = (0..400_000).map(|_| r.v()).collect();
-    let t = std::time::Instant::now();
-    let tree = KdTree::build(pts);
-    eprintln!("build 400k: {:.3}s", t.elapsed().as_secs_f64());
-    let qs: Vec<Vec3> = (0..100_000).map(|_| r.v()).collect();
-    let mut out = Vec::new();
-    let t = std::time::Instant::now();
-    let mut n = 0;
-    for q in &qs {
-        tree.knn(*q, 64, f32::INFINITY, &mut out);
-        n += out.len();
-    }
-    let s = t.elapsed().as_secs_f64();
-    eprintln!(
-        "knn64: {:.0} queries/s (one thread), {n}",
-        qs.len() as f64 / s
-    );
-    let t = std::time::Instant::now();
-    let mut hint = 0.0;
-    let mut m = 0;
-    for q in &qs {
-        tree.knn_hinted(*q, 64, f32::INFINITY, &mut out, &mut hint);
-        m += out.len();
-    }
-    let s = t.elapsed().as_secs_f64();
-    assert_eq!(n, m);
-    eprintln!(
-        "knn64 hinted: {:.0} queries/s (one thread)",
-        qs.len() as f64 / s
-    );
-}
-
 /// A diffuse floor, a glass ball, a point light: caustics for every map.
 fn glass_ball() -> Scene {
     let mut s = Scene::new();

@@ -25,7 +25,11 @@ def test_engine_registered(addon):
         if m["built"]:
             group = getattr(s.penumbra, m["id"])
             for p in m["params"]:
-                assert getattr(group, p["name"]) == p["default"], (m["id"], p["name"])
+                got = getattr(group, p["name"])
+                if p["type"] == "float":  # Blender's FloatProperty is single precision
+                    assert got == pytest.approx(p["default"], rel=1e-6), (m["id"], p["name"])
+                else:
+                    assert got == p["default"], (m["id"], p["name"])
                 rna = group.bl_rna.properties[p["name"]]
                 assert rna.description == p["doc"]
         else:

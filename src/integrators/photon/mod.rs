@@ -15,12 +15,27 @@
 //! [`PhotonMap::radiance_knn`] / [`PhotonMap::radiance_radius`] give the
 //! reflected radiance at a surface point:
 //!
-//! ```ignore
-//! use penumbra::integrators::photon::{build_global_map, Kernel, SurfacePoint};
-//! let map = build_global_map(&scene, 200_000, seed);
-//! let x = SurfacePoint { p, ng, ns, wo, bsdf: &bsdf };
+//! ```
+//! use penumbra::integrators::photon::{build_global_map, Kernel, KnnScratch, SurfacePoint};
+//! use penumbra::render::scene::RenderScene;
+//! use penumbra::scene::{Mesh, Scene};
+//! use serde_json::json;
+//! // a 2 m floor of albedo 0.8 under a point light of 1 W/sr, 1 m above its centre
+//! let mut s = Scene::new();
+//! s.add_material("floor", &json!({"type": "diffuse", "base_color": [0.8, 0.8, 0.8]})).unwrap();
+//! let quad = [-1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0];
+//! let m = s.add_mesh(Mesh::new("floor", &quad, &[0, 1, 2, 0, 2, 3], None, None, None).unwrap());
+//! s.add_instance(m, glam::DMat4::IDENTITY, "floor").unwrap();
+//! s.add_light("lamp", &json!({"type": "point", "position": [0, 0, 1], "intensity": [1, 1, 1]})).unwrap();
+//! let scene = RenderScene::build(&s, 8, 8);
+//! let map = build_global_map(&scene, 50_000, 1);
+//! let bsdf = scene.bsdf_at(0, glam::Vec2::ZERO);
+//! let p = (-scene.camera.origin).as_vec3(); // world origin in render space
+//! let x = SurfacePoint { p, ng: glam::Vec3::Z, ns: glam::Vec3::Z, wo: glam::Vec3::Z, bsdf: &bsdf };
 //! let mut scratch = KnnScratch::default();
 //! let l = map.radiance_knn(&x, 64, f32::INFINITY, Kernel::Epanechnikov, &mut scratch);
+//! // E = 1 W/m² there, so L = 0.8 / π
+//! assert!((l.x / (0.8 / std::f32::consts::PI) - 1.0).abs() < 0.2, "{l}");
 //! ```
 //!
 //! The global map holds every photon that reached a non-specular surface,
