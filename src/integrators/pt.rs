@@ -58,6 +58,23 @@ pub(crate) fn direct_light(
 ) -> Rgb {
     let ul = sampler.next_1d();
     let u = sampler.next_2d();
+    direct_light_with(scene, si, bsdf, frame, wo, ul, u, mis, stats)
+}
+
+/// [`direct_light`] with its light-choice (`ul`) and light-point (`u`) samples given: the one
+/// next-event estimator of every integrator (`wo` local to `frame`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn direct_light_with(
+    scene: &RenderScene,
+    si: &Interaction,
+    bsdf: &crate::bsdf::Bsdf,
+    frame: &Frame,
+    wo: Vec3,
+    ul: f32,
+    u: glam::Vec2,
+    mis: bool,
+    stats: &mut Stats,
+) -> Rgb {
     let Some((li, pmf)) = scene.lights.choose(ul) else {
         return Rgb::ZERO;
     };
@@ -65,7 +82,7 @@ pub(crate) fn direct_light(
     let Some(ls) = light.sample_li(si.p, u) else {
         return Rgb::ZERO;
     };
-    if ls.pdf <= 0.0 || ls.li.max_element() <= 0.0 {
+    if !(ls.pdf > 0.0) || !(ls.li.max_element() > 0.0) {
         return Rgb::ZERO;
     }
     let wi = frame.to_local(ls.wi);
@@ -74,7 +91,7 @@ pub(crate) fn direct_light(
         return Rgb::ZERO;
     }
     let f = bsdf.eval(wo, wi) * wi.z.abs();
-    if f.max_element() <= 0.0 {
+    if !(f.max_element() > 0.0) {
         return Rgb::ZERO;
     }
     let origin = si.spawn(ls.wi);
@@ -102,6 +119,59 @@ pub(crate) fn direct_light(
     f * ls.li * (w / light_pdf)
 }
 
+/// The previous scattering vertex of a path, for MIS on emitters it hits: (position, BSDF
+/// pdf of the direction taken, whether that was a delta lobe); None for camera rays.
+pub(crate) type PrevVertex = Option<(Vec3, f32, bool)>;
+
+/// Radiance from lights at infinity (environment, sun discs) along a ray (o, d) that escaped,
+/// MIS-weighted against next-event estimation at `prev` (power heuristic).
+pub(crate) fn escaped_radiance(scene: &RenderScene, o: Vec3, d: Vec3, prev: PrevVertex) -> Rgb {
+    let lights = &scene.lights;
+    let mut l = Rgb::ZERO;
+    for &e in &lights.infinite {
+        let light = &lights.lights[e as usize];
+        let le = light.le(Vec3::ZERO, -d);
+        if le.max_element() <= 0.0 {
+            continue;
+        }
+        let w = match prev {
+            None | Some((_, _, true)) => 1.0,
+            Some((_, pdf, false)) => power_heuristic(
+                pdf,
+                lights.pmf(e) * light.pdf_li(o, d, Vec3::ZERO, Vec3::ZERO, 0.0),
+            ),
+        };
+        l += le * w;
+    }
+    l
+}
+
+/// Radiance emitted by the light at hit `si` toward the ray's origin (direction `d`),
+/// MIS-weighted against next-event estimation at `prev`; zero if `si` is no emitter.
+pub(crate) fn emitted_radiance(
+    scene: &RenderScene,
+    si: &Interaction,
+    d: Vec3,
+    prev: PrevVertex,
+) -> Rgb {
+    let Some(li) = si.light else {
+        return Rgb::ZERO;
+    };
+    let lights = &scene.lights;
+    let light = &lights.lights[li as usize];
+    let le = light.le(si.ng, -d);
+    if le.max_element() <= 0.0 {
+        return Rgb::ZERO;
+    }
+    let w = match prev {
+        None | Some((_, _, true)) => 1.0,
+        Some((pp, pdf, false)) => {
+            power_heuristic(pdf, lights.pmf(li) * light.pdf_li(pp, d, si.p, si.ng, si.t))
+        }
+    };
+    le * w
+}
+
 impl PixelIntegrator for PathTracer {
     fn sample(
         &self,
@@ -121,27 +191,12 @@ impl PixelIntegrator for PathTracer {
         let mut depth: i64 = 0;
         let mut eta_scale = 1.0f32;
         // previous scattering vertex for MIS on emitter hits: (position, bsdf pdf, delta)
-        let mut prev: Option<(Vec3, f32, bool)> = None;
+        let mut prev: PrevVertex = None;
         let lights = &scene.lights;
         loop {
             stats.rays += 1;
             let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
-                // lights at infinity (environment, sun discs) seen by the escaping ray
-                for &e in &lights.infinite {
-                    let light = &lights.lights[e as usize];
-                    let le = light.le(Vec3::ZERO, -d);
-                    if le.max_element() <= 0.0 {
-                        continue;
-                    }
-                    let w = match prev {
-                        None | Some((_, _, true)) => 1.0,
-                        Some((_, pdf, false)) => power_heuristic(
-                            pdf,
-                            lights.pmf(e) * light.pdf_li(o, d, Vec3::ZERO, Vec3::ZERO, 0.0),
-                        ),
-                    };
-                    l += beta * le * w;
-                }
+                l += beta * escaped_radiance(scene, o, d, prev);
                 break;
             };
             if depth == 0 {
@@ -149,20 +204,7 @@ impl PixelIntegrator for PathTracer {
                 out.normal = si.ns;
                 out.albedo = scene.bsdf(&si).map_or(Vec3::ZERO, |b| b.albedo());
             }
-            if let Some(li) = si.light {
-                let light = &lights.lights[li as usize];
-                let le = light.le(si.ng, -d);
-                if le.max_element() > 0.0 {
-                    let w = match prev {
-                        None | Some((_, _, true)) => 1.0,
-                        Some((pp, pdf, false)) => power_heuristic(
-                            pdf,
-                            lights.pmf(li) * light.pdf_li(pp, d, si.p, si.ng, si.t),
-                        ),
-                    };
-                    l += beta * le * w;
-                }
-            }
+            l += beta * emitted_radiance(scene, &si, d, prev);
             let Some(bsdf) = scene.bsdf(&si) else { break };
             let bsdf = &bsdf;
             if self.p.max_depth >= 0 && depth + 1 >= self.p.max_depth {

@@ -6,7 +6,7 @@
 use super::query::{Query, pixel_footprint};
 use crate::bsdf::{Bsdf, Frame};
 use crate::integrators::Stats;
-use crate::integrators::pt::direct_light;
+use crate::integrators::pt::{PrevVertex, direct_light, emitted_radiance, escaped_radiance};
 use crate::render::scene::RenderScene;
 use crate::sampling::Sampler;
 use crate::sampling::warp::power_heuristic;
@@ -146,27 +146,13 @@ pub fn trace(
     let mut depth: i64 = 0;
     let mut eta_scale = 1.0f32;
     let mut first_dist = f32::INFINITY;
-    let mut prev: Option<(Vec3, f32, bool)> = None;
+    let mut prev: PrevVertex = None;
     loop {
         stats.rays += 1;
         let counts = depth > 0 || count_first;
         let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
             if counts {
-                for &e in &lights.infinite {
-                    let light = &lights.lights[e as usize];
-                    let le = light.le(Vec3::ZERO, -d);
-                    if le.max_element() <= 0.0 {
-                        continue;
-                    }
-                    let w = match prev {
-                        None | Some((_, _, true)) => 1.0,
-                        Some((_, pdf, false)) => power_heuristic(
-                            pdf,
-                            lights.pmf(e) * light.pdf_li(o, d, Vec3::ZERO, Vec3::ZERO, 0.0),
-                        ),
-                    };
-                    l += beta * le * w;
-                }
+                l += beta * escaped_radiance(scene, o, d, prev);
             }
             break;
         };
@@ -178,19 +164,8 @@ pub fn trace(
                 a.albedo = scene.bsdf(&si).map_or(Vec3::ZERO, |b| b.albedo());
             }
         }
-        if counts && let Some(li) = si.light {
-            let light = &lights.lights[li as usize];
-            let le = light.le(si.ng, -d);
-            if le.max_element() > 0.0 {
-                let w = match prev {
-                    None | Some((_, _, true)) => 1.0,
-                    Some((pp, pdf, false)) => power_heuristic(
-                        pdf,
-                        lights.pmf(li) * light.pdf_li(pp, d, si.p, si.ng, si.t),
-                    ),
-                };
-                l += beta * le * w;
-            }
+        if counts {
+            l += beta * emitted_radiance(scene, &si, d, prev);
         }
         let Some(bsdf) = scene.bsdf(&si) else { break };
         if lim.max_depth >= 0 && depth + 1 >= lim.max_depth {
