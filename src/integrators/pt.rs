@@ -172,6 +172,67 @@ pub(crate) fn emitted_radiance(
     le * w
 }
 
+/// A path between bounces: the ray, its throughput, the previous vertex (MIS on emitter
+/// hits) and its length — shared by `pt` and irradiance caching's walk.
+pub(crate) struct PathState {
+    pub o: Vec3,
+    pub d: Vec3,
+    pub beta: Rgb,
+    /// Product of η² over refractions (Russian roulette uses throughput · η²).
+    pub eta_scale: f32,
+    pub prev: PrevVertex,
+    pub depth: i64,
+}
+
+impl PathState {
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        PathState {
+            o,
+            d,
+            beta: Rgb::ONE,
+            eta_scale: 1.0,
+            prev: None,
+            depth: 0,
+        }
+    }
+
+    /// Continue from `si` by sampling `bsdf` (the sampler at this bounce's lobe dimension),
+    /// then Russian roulette from `rr_depth` on; false when the path ends here.
+    pub fn scatter(
+        &mut self,
+        si: &Interaction,
+        bsdf: &crate::bsdf::Bsdf,
+        frame: &Frame,
+        wo: Vec3,
+        rr_depth: i64,
+        sampler: &mut Sampler,
+    ) -> bool {
+        let uc = sampler.next_1d();
+        let Some(bs) = bsdf.sample(wo, uc, sampler.next_2d()) else {
+            return false;
+        };
+        let wi = frame.to_world(bs.wi);
+        // shading and geometric normals must agree on the side of wi
+        if wi.dot(si.ng) * bs.wi.z <= 0.0 || bs.pdf <= 0.0 {
+            return false;
+        }
+        self.beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        self.eta_scale *= bs.eta * bs.eta;
+        self.prev = Some((si.p, bs.pdf, bs.delta));
+        self.o = si.spawn(wi);
+        self.d = wi;
+        self.depth += 1;
+        if self.depth >= rr_depth {
+            let q = (self.beta.max_element() * self.eta_scale).min(0.95);
+            if sampler.next_1d() >= q {
+                return false;
+            }
+            self.beta /= q;
+        }
+        self.beta.max_element() > 0.0 && self.beta.is_finite()
+    }
+}
+
 impl PixelIntegrator for PathTracer {
     fn sample(
         &self,
@@ -184,65 +245,40 @@ impl PixelIntegrator for PathTracer {
         let scene = ctx.scene;
         let film = px.as_vec2() + sampler.next_2d();
         let lens = sampler.next_2d();
-        let (mut o, mut d) = scene.camera.generate_ray(film, lens);
+        let (o, d) = scene.camera.generate_ray(film, lens);
+        let mut path = PathState::new(o, d);
         let mut out = PixelSample::default();
         let mut l = Rgb::ZERO;
-        let mut beta = Rgb::ONE;
-        let mut depth: i64 = 0;
-        let mut eta_scale = 1.0f32;
-        // previous scattering vertex for MIS on emitter hits: (position, bsdf pdf, delta)
-        let mut prev: PrevVertex = None;
         let lights = &scene.lights;
         loop {
             stats.rays += 1;
-            let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
-                l += beta * escaped_radiance(scene, o, d, prev);
+            let Some(si) = scene.intersect(path.o, path.d, f32::INFINITY) else {
+                l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
                 break;
             };
-            if depth == 0 {
+            if path.depth == 0 {
                 out.depth = Some(si.t);
                 out.normal = si.ns;
                 out.albedo = scene.bsdf(&si).map_or(Vec3::ZERO, |b| b.albedo());
             }
-            l += beta * emitted_radiance(scene, &si, d, prev);
+            l += path.beta * emitted_radiance(scene, &si, path.d, path.prev);
             let Some(bsdf) = scene.bsdf(&si) else { break };
             let bsdf = &bsdf;
-            if self.p.max_depth >= 0 && depth + 1 >= self.p.max_depth {
+            if self.p.max_depth >= 0 && path.depth + 1 >= self.p.max_depth {
                 break;
             }
             if bsdf.is_black() {
                 break;
             }
-            sampler.set_dimension(CAMERA_DIMS + DIMS_PER_BOUNCE * depth.min(1 << 20) as u32);
+            sampler.set_dimension(CAMERA_DIMS + DIMS_PER_BOUNCE * path.depth.min(1 << 20) as u32);
             let frame = Frame::from_normal(si.ns);
-            let wo = frame.to_local(-d);
+            let wo = frame.to_local(-path.d);
             if bsdf.has_smooth() && !lights.is_empty() {
-                l += beta * direct_light(scene, &si, bsdf, &frame, wo, true, sampler, stats);
+                l += path.beta * direct_light(scene, &si, bsdf, &frame, wo, true, sampler, stats);
             }
-            sampler.set_dimension(CAMERA_DIMS + DIMS_PER_BOUNCE * depth.min(1 << 20) as u32 + 3);
-            let uc = sampler.next_1d();
-            let Some(bs) = bsdf.sample(wo, uc, sampler.next_2d()) else {
-                break;
-            };
-            let wi = frame.to_world(bs.wi);
-            // shading and geometric normals must agree on the side of wi
-            if wi.dot(si.ng) * bs.wi.z <= 0.0 || bs.pdf <= 0.0 {
-                break;
-            }
-            beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
-            eta_scale *= bs.eta * bs.eta;
-            prev = Some((si.p, bs.pdf, bs.delta));
-            o = si.spawn(wi);
-            d = wi;
-            depth += 1;
-            if depth >= self.p.rr_depth {
-                let q = (beta.max_element() * eta_scale).min(0.95);
-                if sampler.next_1d() >= q {
-                    break;
-                }
-                beta /= q;
-            }
-            if beta.max_element() <= 0.0 || !beta.is_finite() {
+            sampler
+                .set_dimension(CAMERA_DIMS + DIMS_PER_BOUNCE * path.depth.min(1 << 20) as u32 + 3);
+            if !path.scatter(&si, bsdf, &frame, wo, self.p.rr_depth, sampler) {
                 break;
             }
         }

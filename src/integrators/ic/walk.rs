@@ -6,7 +6,7 @@
 use super::query::{Query, pixel_footprint};
 use crate::bsdf::{Bsdf, Frame};
 use crate::integrators::Stats;
-use crate::integrators::pt::{PrevVertex, direct_light, emitted_radiance, escaped_radiance};
+use crate::integrators::pt::{PathState, direct_light, emitted_radiance, escaped_radiance};
 use crate::render::scene::RenderScene;
 use crate::sampling::Sampler;
 use crate::sampling::warp::power_heuristic;
@@ -129,8 +129,8 @@ pub fn direct_mis(
 #[allow(clippy::too_many_arguments)]
 pub fn trace(
     scene: &RenderScene,
-    mut o: Vec3,
-    mut d: Vec3,
+    o: Vec3,
+    d: Vec3,
     count_first: bool,
     policy: AtDiffuse,
     lim: Limits,
@@ -142,21 +142,18 @@ pub fn trace(
 ) -> Traced {
     let lights = &scene.lights;
     let mut l = Rgb::ZERO;
-    let mut beta = Rgb::ONE;
-    let mut depth: i64 = 0;
-    let mut eta_scale = 1.0f32;
+    let mut path = PathState::new(o, d);
     let mut first_dist = f32::INFINITY;
-    let mut prev: PrevVertex = None;
     loop {
         stats.rays += 1;
-        let counts = depth > 0 || count_first;
-        let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
+        let counts = path.depth > 0 || count_first;
+        let Some(si) = scene.intersect(path.o, path.d, f32::INFINITY) else {
             if counts {
-                l += beta * escaped_radiance(scene, o, d, prev);
+                l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
             }
             break;
         };
-        if depth == 0 {
+        if path.depth == 0 {
             first_dist = si.t;
             if let Some(a) = aov.as_deref_mut() {
                 a.depth = Some(si.t);
@@ -165,37 +162,37 @@ pub fn trace(
             }
         }
         if counts {
-            l += beta * emitted_radiance(scene, &si, d, prev);
+            l += path.beta * emitted_radiance(scene, &si, path.d, path.prev);
         }
         let Some(bsdf) = scene.bsdf(&si) else { break };
-        if lim.max_depth >= 0 && depth + 1 >= lim.max_depth {
+        if lim.max_depth >= 0 && path.depth + 1 >= lim.max_depth {
             break;
         }
         if bsdf.is_black() {
             break;
         }
-        sampler.set_dimension(dim0 + DIMS_PER_BOUNCE * depth.min(1 << 20) as u32);
+        sampler.set_dimension(dim0 + DIMS_PER_BOUNCE * path.depth.min(1 << 20) as u32);
         let frame = Frame::from_normal(si.ns);
-        let wo = frame.to_local(-d);
+        let wo = frame.to_local(-path.d);
         let diffuse = matches!(bsdf, Bsdf::Lambert { .. });
-        let dim = dim0 + DIMS_PER_BOUNCE * depth.min(1 << 20) as u32;
+        let dim = dim0 + DIMS_PER_BOUNCE * path.depth.min(1 << 20) as u32;
         match policy {
             AtDiffuse::DirectOnly => {
                 if bsdf.has_smooth() && !lights.is_empty() {
-                    l += beta * direct_mis(scene, &si, &bsdf, &frame, wo, sampler, dim, stats);
+                    l += path.beta * direct_mis(scene, &si, &bsdf, &frame, wo, sampler, dim, stats);
                 }
                 break;
             }
             AtDiffuse::Gather if diffuse => {
                 if !lights.is_empty() {
-                    l += beta * direct_mis(scene, &si, &bsdf, &frame, wo, sampler, dim, stats);
+                    l += path.beta * direct_mis(scene, &si, &bsdf, &frame, wo, sampler, dim, stats);
                 }
                 let fp = pixel_footprint(&scene.camera, si.p);
                 return Traced {
                     l,
                     end: Some(Endpoint {
-                        query: Query::new(si, d, fp, id),
-                        weight: beta * bsdf.albedo() * FRAC_1_PI,
+                        query: Query::new(si, path.d, fp, id),
+                        weight: path.beta * bsdf.albedo() * FRAC_1_PI,
                     }),
                     first_dist,
                 };
@@ -203,31 +200,10 @@ pub fn trace(
             _ => {}
         }
         if bsdf.has_smooth() && !lights.is_empty() {
-            l += beta * direct_light(scene, &si, &bsdf, &frame, wo, true, sampler, stats);
+            l += path.beta * direct_light(scene, &si, &bsdf, &frame, wo, true, sampler, stats);
         }
-        sampler.set_dimension(dim0 + DIMS_PER_BOUNCE * depth.min(1 << 20) as u32 + 3);
-        let uc = sampler.next_1d();
-        let Some(bs) = bsdf.sample(wo, uc, sampler.next_2d()) else {
-            break;
-        };
-        let wi = frame.to_world(bs.wi);
-        if wi.dot(si.ng) * bs.wi.z <= 0.0 || bs.pdf <= 0.0 {
-            break;
-        }
-        beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
-        eta_scale *= bs.eta * bs.eta;
-        prev = Some((si.p, bs.pdf, bs.delta));
-        o = si.spawn(wi);
-        d = wi;
-        depth += 1;
-        if depth >= lim.rr_depth {
-            let q = (beta.max_element() * eta_scale).min(0.95);
-            if sampler.next_1d() >= q {
-                break;
-            }
-            beta /= q;
-        }
-        if beta.max_element() <= 0.0 || !beta.is_finite() {
+        sampler.set_dimension(dim0 + DIMS_PER_BOUNCE * path.depth.min(1 << 20) as u32 + 3);
+        if !path.scatter(&si, &bsdf, &frame, wo, lim.rr_depth, sampler) {
             break;
         }
     }
