@@ -9,6 +9,7 @@
 
 pub mod alloc;
 pub mod bsdf;
+pub mod cache;
 pub mod camera;
 pub mod error;
 pub mod film;
@@ -17,9 +18,13 @@ pub mod integrators;
 pub mod lights;
 pub mod metrics;
 pub mod params;
+pub mod photon_map;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod subpath;
+pub mod transport;
+pub mod world;
 
 #[cfg(feature = "python")]
 mod python;

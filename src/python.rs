@@ -368,11 +368,7 @@ impl PyScene {
             .detach(|| {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     scene.validate()?;
-                    let rs = crate::render::scene::RenderScene::build(
-                        scene,
-                        width.max(1),
-                        height.max(1),
-                    );
+                    let rs = crate::world::RenderScene::build(scene, width.max(1), height.max(1));
                     let (id, why) = crate::render::auto::choose(&rs);
                     Ok::<_, crate::Error>(serde_json::json!({
                         "analysis": rs.analysis(),
@@ -512,7 +508,7 @@ fn py_render<'py>(
 /// The methods, each `{id, name, built, params: [{name, type, default, min, max, doc}]}`.
 #[pyfunction]
 fn methods(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    to_py(py, &crate::integrators::methods())
+    to_py(py, &crate::render::methods())
 }
 
 fn image_hwc(

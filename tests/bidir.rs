@@ -7,10 +7,10 @@ mod common;
 use common::*;
 use glam::{DMat4, Vec2};
 use penumbra::integrators::Stats;
-use penumbra::integrators::path::{Heuristic, Vertex, VertexKind, camera_subpath, mis_weight};
 use penumbra::render::RenderScene;
-use penumbra::sampling::sampler::{Sampler, SamplerKind};
+use penumbra::sampling::sampler::{PixelSampler, SamplerKind};
 use penumbra::scene::{Mesh, Scene};
+use penumbra::subpath::{Heuristic, Vertex, VertexKind, camera_subpath, mis_weight};
 use serde_json::json;
 
 /// A closed diffuse room with a lamp quad under the ceiling facing up and a
@@ -106,7 +106,7 @@ fn mis_weights_of_all_strategies_sum_to_one() {
     let mut stats = Stats::default();
     let mut path = Vec::new();
     for i in 0..20000u32 {
-        let mut sampler = Sampler::new(SamplerKind::Independent, 7, i, 1);
+        let mut sampler = PixelSampler::new(SamplerKind::Independent, 7, i, 1);
         camera_subpath(
             &rs,
             Vec2::new(16.0, 12.0),
@@ -144,7 +144,7 @@ fn stored_densities_agree_with_independent_evaluation() {
     let mut compared = 0;
     let mut off = 0;
     for i in 0..2000u32 {
-        let mut sampler = Sampler::new(SamplerKind::Sobol, 3, i, 2);
+        let mut sampler = PixelSampler::new(SamplerKind::Sobol, 3, i, 2);
         camera_subpath(
             &rs,
             Vec2::new(5.0 + (i % 20) as f32, 7.0),

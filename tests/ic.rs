@@ -7,7 +7,8 @@ mod common;
 
 use common::*;
 use glam::{DMat4, DVec3, Vec3};
-use penumbra::integrators::ic::{self, IcParams, cache::Cache, record::Record};
+use penumbra::cache::{Cache, Record};
+use penumbra::integrators::ic::{self, IcParams};
 use penumbra::render::RenderScene;
 use penumbra::sampling::hash::Pcg32;
 use penumbra::scene::{Mesh, Scene};
@@ -309,7 +310,7 @@ fn saved_records(scene: &Scene, eye: DVec3, settings: serde_json::Value, tag: &s
     render(scene, "ic", W, W, 1, 1, 0, st.clone());
     let kappa = settings["kappa"].as_f64().unwrap_or(1.0) as f32;
     let mut caches = vec![Cache::new(Vec3::ZERO, 10.0, kappa, true, true)];
-    ic::file::load(&path, &mut caches, DVec3::ZERO).unwrap();
+    penumbra::cache::file::load(&path, &mut caches, DVec3::ZERO).unwrap();
     let _ = std::fs::remove_file(&path);
     let _ = eye;
     caches.remove(0).records
@@ -420,7 +421,7 @@ fn a_crop_is_exactly_the_crop_of_the_full_render() {
 /// The behind test and neighbour clamping on hand-made records.
 #[test]
 fn behind_test_and_neighbour_clamping() {
-    use penumbra::integrators::ic::weight::{in_front, usable};
+    use penumbra::cache::weight::{in_front, usable};
     let rec = |p: Vec3, r: f32| Record {
         p,
         n: Vec3::Z,

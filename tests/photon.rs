@@ -6,12 +6,10 @@ mod common;
 
 use common::*;
 use glam::{DMat4, Vec3};
-use penumbra::integrators::photon::{
-    Found, KdTree, Keep, PhotonBatch, TraceOptions, trace_photons,
-};
-use penumbra::render::scene::RenderScene;
+use penumbra::photon_map::{Found, KdTree, Keep, PhotonBatch, TraceOptions, trace_photons};
 use penumbra::sampling::sampler::SamplerKind;
 use penumbra::scene::Scene;
+use penumbra::world::RenderScene;
 use serde_json::json;
 
 /// A tiny deterministic generator for the point sets.

@@ -465,7 +465,7 @@ fn far_from_origin_renders_like_at_origin() {
 
 #[test]
 fn methods_list_every_id_with_params_from_the_structs() {
-    let m = penumbra::integrators::methods();
+    let m = penumbra::render::methods();
     let ids: Vec<&str> = m
         .as_array()
         .unwrap()

@@ -8,7 +8,7 @@ use glam::{Vec2, Vec3};
 use penumbra::bsdf::{Bsdf, Frame};
 use penumbra::lights::Light;
 use penumbra::sampling::hash::Pcg32;
-use penumbra::sampling::sampler::{Sampler, SamplerKind};
+use penumbra::sampling::sampler::{PixelSampler, Sampler, SamplerKind};
 use penumbra::sampling::sobol::{sobol, sobol_reference};
 use penumbra::sampling::{Distribution1D, warp};
 
@@ -410,25 +410,25 @@ fn sobol_dimensions_are_stratified_and_samplers_deterministic() {
     for kind in [SamplerKind::Sobol, SamplerKind::Independent] {
         let mut obs = vec![0.0; 32];
         for i in 0..65536u32 {
-            let s = Sampler::new(kind, 12345, i, 7);
+            let s = PixelSampler::new(kind, 12345, i, 7);
             for dim in [0u32, 1, 5, 9, 17] {
                 let v = s.value(dim);
                 assert!((0.0..1.0).contains(&v));
-                assert_eq!(v, Sampler::new(kind, 12345, i, 7).value(dim));
+                assert_eq!(v, PixelSampler::new(kind, 12345, i, 7).value(dim));
             }
             obs[(s.value(6) * 32.0) as usize] += 1.0;
         }
         let exp = vec![65536.0 / 32.0; 32];
         assert!(chi2_pvalue(&obs, &exp) > ALPHA, "{kind:?} not uniform");
         // next_1d (cached groups) equals value(dim)
-        let mut s = Sampler::new(kind, 99, 1234, 3);
+        let mut s = PixelSampler::new(kind, 99, 1234, 3);
         for dim in 0..40u32 {
-            assert_eq!(s.next_1d(), Sampler::new(kind, 99, 1234, 3).value(dim));
+            assert_eq!(s.next_1d(), PixelSampler::new(kind, 99, 1234, 3).value(dim));
         }
         // different seeds give different values
         assert_ne!(
-            Sampler::new(kind, 1, 0, 1).value(0),
-            Sampler::new(kind, 1, 0, 2).value(0)
+            PixelSampler::new(kind, 1, 0, 1).value(0),
+            PixelSampler::new(kind, 1, 0, 2).value(0)
         );
     }
 }

@@ -30,6 +30,17 @@ pub struct Camera {
 }
 
 impl Camera {
+    /// World size of one pixel at `distance` along a camera path (render space: the camera
+    /// at the origin): the pixel's angular size times the distance, or the orthographic
+    /// pixel size. Cache radii and photon radii are given in these units.
+    pub fn pixel_footprint(&self, distance: f32) -> f32 {
+        let w = self.width.max(1) as f32;
+        match self.lens {
+            Lens::Orthographic { half } => 2.0 * half.x / w,
+            _ => 2.0 * self.tan_half.x / w * distance,
+        }
+    }
+
     pub fn new(desc: &CameraDesc, width: u32, height: u32) -> Camera {
         let m: DMat4 = desc.transform;
         let origin = m.w_axis.truncate();

@@ -15,6 +15,7 @@ use crate::bsdf::Frame;
 use crate::film::{Film, PixelSample};
 use crate::method_params;
 use crate::sampling::{Sampler, warp};
+use crate::transport::aov;
 use glam::{UVec2, Vec3};
 
 method_params! {
@@ -54,7 +55,7 @@ impl PixelIntegrator for AmbientOcclusion {
         &self,
         ctx: &Context,
         px: UVec2,
-        sampler: &mut Sampler,
+        sampler: &mut impl Sampler,
         stats: &mut Stats,
         _splats: &mut Vec<crate::film::Splat>,
     ) -> PixelSample {
@@ -67,9 +68,7 @@ impl PixelIntegrator for AmbientOcclusion {
         let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
             return out;
         };
-        out.depth = Some(si.t);
-        out.normal = si.ns;
-        out.albedo = scene.bsdf(&si).map_or(Vec3::ZERO, |b| b.albedo());
+        aov::first_hit(scene, &si, &mut out);
         // the hemisphere on the viewer's side
         let (ng, ns) = if si.ng.dot(d) > 0.0 {
             (-si.ng, -si.ns)
@@ -124,20 +123,21 @@ impl Integrator for AmbientOcclusion {
 mod cached {
     use super::AoParams;
     use crate::bsdf::Frame;
+    use crate::cache::Cache;
+    use crate::cache::debug::DebugCounters;
+    use crate::cache::fill::fill;
+    use crate::cache::hemisphere::{Grid, RaySample, estimate};
+    use crate::cache::query::Query;
+    use crate::cache::record::Record;
+    use crate::cache::{fill::camera_queries, new_caches};
     use crate::film::{Film, PixelSample};
-    use crate::integrators::ic::cache::Cache;
-    use crate::integrators::ic::debug::DebugCounters;
-    use crate::integrators::ic::fill::fill;
-    use crate::integrators::ic::hemisphere::{Grid, RaySample, estimate};
-    use crate::integrators::ic::query::{Query, pixel_footprint};
-    use crate::integrators::ic::record::Record;
-    use crate::integrators::ic::{camera_queries, new_caches};
     use crate::integrators::pixel::{PixelIntegrator, run_pixels};
     use crate::integrators::{Context, Stats};
-    use crate::render::scene::RenderScene;
-    use crate::sampling::Sampler;
     use crate::sampling::hash::mix64;
     use crate::sampling::sampler::SamplerKind;
+    use crate::sampling::{PixelSampler, Sampler};
+    use crate::transport::aov;
+    use crate::world::RenderScene;
     use glam::{UVec2, Vec3};
     use rayon::prelude::*;
     use serde_json::json;
@@ -161,7 +161,7 @@ mod cached {
             let s: Vec<RaySample> = (0..self.grid.len())
                 .map(|i| {
                     let (j, k) = self.grid.cell(i);
-                    let mut sampler = Sampler::new(self.kind, key, i as u32, self.seed);
+                    let mut sampler = PixelSampler::new(self.kind, key, i as u32, self.seed);
                     let w = frame.to_world(self.grid.direction(j, k, sampler.next_2d()));
                     if w.dot(q.ng) <= 0.0 {
                         // below the geometric surface: occluded by it, at no distance we know
@@ -195,7 +195,7 @@ mod cached {
                 &est,
                 self.r_min * q.footprint,
                 self.r_max * q.footprint,
-                crate::integrators::ic::record::RadiusRule::Harmonic,
+                crate::cache::RadiusRule::Harmonic,
                 true,
             )
         }
@@ -212,7 +212,7 @@ mod cached {
             &self,
             ctx: &Context,
             px: UVec2,
-            sampler: &mut Sampler,
+            sampler: &mut impl Sampler,
             stats: &mut Stats,
             _splats: &mut Vec<crate::film::Splat>,
         ) -> PixelSample {
@@ -225,11 +225,9 @@ mod cached {
                 self.dbg.add(px, 0, false);
                 return out;
             };
-            out.depth = Some(si.t);
-            out.normal = si.ns;
-            out.albedo = scene.bsdf(&si).map_or(Vec3::ZERO, |b| b.albedo());
+            aov::first_hit(scene, &si, &mut out);
             let pid = px.y as u64 * scene.camera.width as u64 + px.x as u64;
-            let q = Query::new(si, d, pixel_footprint(&scene.camera, si.p), pid);
+            let q = Query::new(si, d, scene.camera.pixel_footprint(si.p.length()), pid);
             out.radiance = match self.cache.interpolate(si.p, q.n) {
                 Some(v) => {
                     self.dbg.add(px, v.used, false);
@@ -267,14 +265,20 @@ mod cached {
         let mut stats = Stats::default();
         let t0 = std::time::Instant::now();
         let queries = camera_queries(
-            ctx,
-            film,
+            ctx.sampler,
+            ctx.seed,
+            (film.full_width, film.full_height),
             &|px, pid, sampler, st| {
                 let fpos = px.as_vec2() + sampler.next_2d();
                 let (o, d) = scene.camera.generate_ray(fpos, sampler.next_2d());
                 st.rays += 1;
                 let si = scene.intersect(o, d, f32::INFINITY)?;
-                Some(Query::new(si, d, pixel_footprint(&scene.camera, si.p), pid))
+                Some(Query::new(
+                    si,
+                    d,
+                    scene.camera.pixel_footprint(si.p.length()),
+                    pid,
+                ))
             },
             &mut stats,
         );

@@ -4,12 +4,12 @@
 //! light path is connected to the lens and splatted), and the general
 //! connections — weighted by MIS from the densities stored on the vertices.
 
-use super::path::{Heuristic, Strategy, Vertex, camera_subpath, connect, light_subpath};
 use super::pixel::{PixelIntegrator, run_pixels};
 use super::{Context, Integrator, Stats};
 use crate::film::{Film, PixelSample, Splat};
 use crate::method_params;
 use crate::sampling::Sampler;
+use crate::subpath::{Heuristic, Strategy, Vertex, camera_subpath, connect, light_subpath};
 use crate::{Result, Rgb};
 use glam::{UVec2, Vec3};
 use std::cell::RefCell;
@@ -74,7 +74,7 @@ impl PixelIntegrator for Bdpt {
         &self,
         ctx: &Context,
         px: UVec2,
-        sampler: &mut Sampler,
+        sampler: &mut impl Sampler,
         stats: &mut Stats,
         splats: &mut Vec<Splat>,
     ) -> PixelSample {

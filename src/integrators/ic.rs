@@ -16,39 +16,28 @@
 //! cache; a sample that still finds no record computes one for itself and
 //! drops it. Same seed, any thread count: the same image.
 //!
-//! Machinery (shared with AO caching in `ao`): [`record`], [`weight`],
-//! [`octree`], [`cache`], [`hemisphere`], [`fill`], [`query`]; `ic`'s own:
-//! [`walk`] (the path tracer with a diffuse-surface policy), [`final_pass`],
-//! [`secondary`], [`gather`], `file` (`cache_file`), [`debug`] (AOVs).
+//! The cache machinery (records, weights, octree, hemisphere, fill, file,
+//! debug passes) is the shared structure [`crate::cache`], which AO caching
+//! uses too; `ic`'s own: [`walk`] (the path tracer with a diffuse-surface
+//! policy), [`final_pass`], [`secondary`], [`gather`].
 
-pub mod cache;
-pub mod debug;
-pub mod file;
-pub mod fill;
 pub mod final_pass;
 pub mod gather;
-pub mod hemisphere;
-pub mod octree;
-pub mod query;
-pub mod record;
 pub mod secondary;
 pub mod walk;
-pub mod weight;
 
 use super::pixel::run_pixels;
 use super::{Context, Event, Integrator, Stats};
+use crate::cache::debug::DebugCounters;
+use crate::cache::hemisphere::Grid;
+use crate::cache::{Cache, Query, file, fill, new_caches, record};
 use crate::film::Film;
 use crate::method_params;
-use crate::render::scene::RenderScene;
 use crate::sampling::Sampler;
+use crate::world::RenderScene;
 use crate::{Result, invalid};
-use cache::Cache;
-use debug::DebugCounters;
 use gather::{Counters, Gatherer};
-use glam::{UVec2, Vec3};
-use hemisphere::Grid;
-use query::Query;
-use rayon::prelude::*;
+use glam::Vec3;
 use secondary::Secondary;
 use serde_json::json;
 use std::path::Path;
@@ -149,22 +138,22 @@ impl Ic {
             seed,
             photons: (self.secondary == Secondary::Photon).then(|| {
                 // indirect light only: the endpoint's direct light is next-event estimation's
-                let opts = crate::integrators::photon::TraceOptions {
+                let opts = crate::photon_map::TraceOptions {
                     sampler: ctx_sampler,
                     seed,
                     max_bounces: self.p.max_depth,
                     stream: 0x1c,
                 };
-                let batch = crate::integrators::photon::trace_photons(
+                let batch = crate::photon_map::trace_photons(
                     scene,
                     0,
                     self.p.photons as u64,
-                    crate::integrators::photon::Keep::Indirect,
+                    crate::photon_map::Keep::Indirect,
                     &opts,
                 );
                 let rays = batch.rays;
                 (
-                    std::sync::Arc::new(crate::integrators::photon::PhotonMap::new(batch)),
+                    std::sync::Arc::new(crate::photon_map::PhotonMap::new(batch)),
                     self.p.photon_nearest as usize,
                     rays,
                 )
@@ -182,57 +171,6 @@ impl Ic {
             self.p.neighbour_clamping,
         )
     }
-}
-
-/// `count` empty caches over the bounding cube of `scene`.
-pub fn new_caches(
-    scene: &RenderScene,
-    count: usize,
-    kappa: f32,
-    gradients: bool,
-    clamping: bool,
-) -> Vec<Cache> {
-    let half = (scene.radius * 1.01).max(1e-6);
-    (0..count)
-        .map(|_| Cache::new(scene.center, half, kappa, gradients, clamping))
-        .collect()
-}
-
-/// The first camera sample of every pixel of the full frame (not only the
-/// crop), coarse to fine, mapped by `query` (in parallel, in that order).
-pub fn camera_queries(
-    ctx: &Context,
-    film: &Film,
-    query: &(dyn Fn(UVec2, u64, &mut Sampler, &mut Stats) -> Option<Query> + Sync),
-    stats: &mut Stats,
-) -> Vec<Query> {
-    // the whole frame, whatever the crop: a crop's cache (and so its image)
-    // is then exactly the full render's
-    let crop = crate::film::Rect {
-        x: 0,
-        y: 0,
-        w: film.full_width,
-        h: film.full_height,
-    };
-    let order = fill::coarse_to_fine(crop.w, crop.h);
-    let full_w = film.full_width as u64;
-    let out: Vec<(Option<Query>, Stats)> = order
-        .par_iter()
-        .map(|p| {
-            let px = UVec2::new(crop.x + p.x, crop.y + p.y);
-            let pid = px.y as u64 * full_w + px.x as u64;
-            let mut sampler = Sampler::new(ctx.sampler, pid, 0, ctx.seed);
-            let mut st = Stats::default();
-            let q = query(px, pid, &mut sampler, &mut st);
-            (q, st)
-        })
-        .collect();
-    let mut v = Vec::with_capacity(out.len());
-    for (q, st) in out {
-        stats.add(&st);
-        v.extend(q);
-    }
-    v
 }
 
 impl Integrator for Ic {
@@ -262,9 +200,10 @@ impl Integrator for Ic {
                 info: json!({"phase": "ic: filling the cache"}),
             });
             let lim = self.limits();
-            let queries = camera_queries(
-                ctx,
-                film,
+            let queries = fill::camera_queries(
+                ctx.sampler,
+                ctx.seed,
+                (film.full_width, film.full_height),
                 &|px, pid, sampler, st| {
                     let fpos = px.as_vec2() + sampler.next_2d();
                     let lens = sampler.next_2d();
@@ -371,7 +310,7 @@ pub fn record_at(
     let ic = Ic::new(params.clone())?;
     let g = ic.gatherer(scene, crate::sampling::sampler::SamplerKind::Sobol, seed);
     // a hit at p facing n (the scene's surface there is not needed)
-    let si = crate::render::scene::Interaction {
+    let si = crate::world::Interaction {
         p,
         t: 1.0,
         ng: n,
@@ -381,7 +320,7 @@ pub fn record_at(
         light: None,
         err: crate::geometry::HIT_ERROR * (p.abs().max_element() + 1.0),
     };
-    let q = Query::new(si, -n, query::pixel_footprint(&scene.camera, p), seed);
+    let q = Query::new(si, -n, scene.camera.pixel_footprint(p.length()), seed);
     let mut below = ic.empty_caches(scene);
     let mut acc = Counters::default();
     Ok(g.compute(&mut below[1..], 0, &[q], &mut acc).remove(0))

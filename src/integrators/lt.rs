@@ -6,13 +6,13 @@
 //! into its own splat list, merged in chunk order: same seed, same image at
 //! any thread count.
 
-use super::path::{Strategy, Vertex, connect, light_subpath};
 use super::{Context, Event, Integrator, Stats};
 use crate::film::Film;
 use crate::film::tile::make_tiles;
+use crate::integrators::DEFAULT_SPP;
 use crate::method_params;
-use crate::render::options::DEFAULT_SPP;
-use crate::sampling::Sampler;
+use crate::sampling::{PixelSampler, Sampler};
+use crate::subpath::{Strategy, Vertex, connect, light_subpath};
 use crate::{Error, Result};
 use rayon::prelude::*;
 use serde_json::json;
@@ -102,7 +102,7 @@ impl Integrator for LightTracer {
                     let end = (begin + CHUNK).min(done_paths + paths);
                     for i in begin..end {
                         let mut sampler =
-                            Sampler::new(ctx.sampler, STREAM + (i >> 32), i as u32, ctx.seed);
+                            PixelSampler::new(ctx.sampler, STREAM + (i >> 32), i as u32, ctx.seed);
                         light_subpath(scene, &mut sampler, 0, max_light, rr, &mut path, &mut st);
                         for s in 1..=path.len() {
                             if self.p.max_depth >= 0 && s as i64 > self.p.max_depth {
@@ -178,7 +178,7 @@ fn connect_unweighted(
     ctx: &Context,
     path: &[Vertex],
     st: Strategy,
-    sampler: &mut Sampler,
+    sampler: &mut impl Sampler,
     dim: u32,
     stats: &mut Stats,
 ) -> Option<(glam::Vec2, crate::Rgb)> {

@@ -1,4 +1,7 @@
-//! Integrators: one module per method family. Every method implements
+//! Integrators: one module per method family; each calls the transport
+//! services ([`crate::transport`]) and the shared structures
+//! ([`crate::cache`], [`crate::subpath`], [`crate::photon_map`]), never a
+//! sibling method, and nothing here knows the render session. Every method implements
 //! [`Integrator`] ("render this scene into this film under this budget");
 //! per-pixel methods implement [`PixelIntegrator`] and reuse the tiled,
 //! progressive driver in [`pixel`]; splatting methods add to the film's splat
@@ -9,20 +12,21 @@ pub mod ao;
 pub mod bdpt;
 pub mod ic;
 pub mod lt;
-pub mod path;
 pub mod photon;
 pub mod pixel;
 pub mod pt;
-pub mod registry;
 
+pub use crate::transport::Stats;
 pub use pixel::PixelIntegrator;
-pub use registry::{MethodInfo, create, methods};
+
+/// Samples per pixel when a render gives neither samples nor a time budget.
+pub const DEFAULT_SPP: u32 = 64;
 
 use crate::Result;
 use crate::film::Film;
-use crate::render::scene::RenderScene;
 use crate::sampling::sampler::SamplerKind;
-use serde_json::{Map, Value};
+use crate::world::RenderScene;
+use serde_json::Value;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::Sender;
 use std::time::Instant;
@@ -67,22 +71,6 @@ impl Context<'_> {
     }
     pub fn elapsed(&self) -> f64 {
         self.start.elapsed().as_secs_f64()
-    }
-}
-
-/// Counters an integrator returns (summed in a fixed order: deterministic).
-#[derive(Clone, Debug, Default)]
-pub struct Stats {
-    pub rays: u64,
-    pub bad_samples: u64,
-    pub passes: u32,
-    pub method: Map<String, Value>,
-}
-
-impl Stats {
-    pub fn add(&mut self, o: &Stats) {
-        self.rays += o.rays;
-        self.bad_samples += o.bad_samples;
     }
 }
 

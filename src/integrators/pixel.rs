@@ -7,11 +7,11 @@
 //! while the next one is predicted to fit. Cancellation stops starting new
 //! tiles; finished tiles are kept (the film counts samples per pixel).
 
+use super::DEFAULT_SPP;
 use super::{Context, Event, Stats};
 use crate::film::tile::make_tiles;
 use crate::film::{Film, PixelSample, Splat, TileBuffer};
-use crate::render::options::DEFAULT_SPP;
-use crate::sampling::Sampler;
+use crate::sampling::{PixelSampler, Sampler};
 use glam::UVec2;
 use rayon::prelude::*;
 use serde_json::json;
@@ -19,14 +19,15 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub trait PixelIntegrator: Sync {
     /// One camera sample of full-frame pixel `px`; `sampler` is positioned at
-    /// dimension 0. Contributions to other pixels go to `splats` (the film
+    /// dimension 0 (any [`Sampler`]: the per-pixel one here, a primary-sample-space
+    /// one under Metropolis). Contributions to other pixels go to `splats` (the film
     /// normalises them by W·H / number of camera samples: one light path per
     /// camera sample).
     fn sample(
         &self,
         ctx: &Context,
         px: UVec2,
-        sampler: &mut Sampler,
+        sampler: &mut impl Sampler,
         stats: &mut Stats,
         splats: &mut Vec<Splat>,
     ) -> PixelSample;
@@ -79,7 +80,7 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
                         let px = UVec2::new(crop.x + tile.x + x, crop.y + tile.y + y);
                         let pid = px.y as u64 * full_w + px.x as u64;
                         for s in done_spp..done_spp + n {
-                            let mut sampler = Sampler::new(ctx.sampler, pid, s, ctx.seed);
+                            let mut sampler = PixelSampler::new(ctx.sampler, pid, s, ctx.seed);
                             let mut ps = integ.sample(ctx, px, &mut sampler, &mut st, &mut splats);
                             if !ps.radiance.is_finite() || ps.radiance.min_element() < 0.0 {
                                 st.bad_samples += 1;

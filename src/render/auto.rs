@@ -1,7 +1,7 @@
 //! `-m auto`: pick a built method from the scene analysis, and say why.
 
-use super::scene::RenderScene;
-use crate::integrators::registry;
+use super::registry;
+use crate::world::RenderScene;
 
 fn built(id: &str) -> bool {
     registry::info(id).is_ok_and(|m| m.built)

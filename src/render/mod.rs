@@ -1,15 +1,17 @@
 //! The render session: validate, build, run the integrator on worker threads,
 //! stream events to the caller's thread, and write the report.
 
+pub mod analysis;
 pub mod auto;
 pub mod options;
-pub mod scene;
+pub mod registry;
 
+pub use crate::world::RenderScene;
 pub use options::RenderOptions;
-pub use scene::RenderScene;
+pub use registry::{MethodInfo, create, methods};
 
 use crate::film::Film;
-use crate::integrators::{self, Context, Event};
+use crate::integrators::{Context, Event};
 use crate::sampling::sampler::SamplerKind;
 use crate::scene::Scene;
 use crate::{Error, Result, alloc};
@@ -54,7 +56,7 @@ pub fn render(
     let early = if auto {
         None
     } else {
-        Some(integrators::create(&opts.method, &method_settings)?)
+        Some(registry::create(&opts.method, &method_settings)?)
     };
     scene.validate()?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -70,7 +72,7 @@ pub fn render(
         Some(i) => (opts.method.clone(), i, Value::Null),
         None => {
             let (id, why) = auto::choose(&rs);
-            let i = integrators::create(id, &method_settings)
+            let i = registry::create(id, &method_settings)
                 .map_err(|e| Error::Invalid(format!("-m auto chose '{id}' ({why}): {e}")))?;
             (id.to_string(), i, json!({"chosen": id, "why": why}))
         }

@@ -8,7 +8,7 @@ use serde_json::{Map, Value};
 /// Largest accepted image side and pixel count (refused before allocating).
 pub const MAX_SIDE: u32 = 16384;
 pub const MAX_PIXELS: u64 = 1 << 27;
-pub const DEFAULT_SPP: u32 = 64;
+pub use crate::integrators::DEFAULT_SPP;
 
 method_params! {
     /// Settings every method accepts.

@@ -1,4 +1,7 @@
-//! The per-sample generator: a pure function of (pixel, sample index, dimension, seed).
+//! The sampler interface every method draws its numbers through, and the
+//! per-pixel generator: a pure function of (pixel, sample index, dimension,
+//! seed). A primary-sample-space sampler (Metropolis) implements [`Sampler`]
+//! too, so any method written against the trait runs under it.
 
 use super::hash::{mix32, mix64, u32_to_unit};
 use super::sobol::{owen_scramble, sobol};
@@ -14,9 +17,26 @@ pub enum SamplerKind {
     Independent,
 }
 
+/// A stream of numbers in [0, 1) addressed by dimension: methods jump to the
+/// block of dimensions a bounce owns ([`super::dims`]) and draw from it.
+pub trait Sampler {
+    /// Jump to a fixed dimension (so each bounce uses a fixed layout).
+    fn set_dimension(&mut self, dim: u32);
+    /// The dimension the next value comes from.
+    fn dimension(&self) -> u32;
+    /// The value of the current dimension; moves to the next one.
+    fn next_1d(&mut self) -> f32;
+    #[inline]
+    fn next_2d(&mut self) -> Vec2 {
+        let a = self.next_1d();
+        let b = self.next_1d();
+        Vec2::new(a, b)
+    }
+}
+
 /// Draws consecutive dimensions for one sample of one pixel (or one light path).
 #[derive(Clone, Debug)]
-pub struct Sampler {
+pub struct PixelSampler {
     kind: SamplerKind,
     /// Hash of (seed, pixel): everything per dimension derives from it.
     key: u64,
@@ -26,28 +46,19 @@ pub struct Sampler {
     group_cache: (u32, u32),
 }
 
-impl Sampler {
+impl PixelSampler {
     /// `pixel` is any stable id (pixel index in the full frame, or a light-path
     /// chunk id); `index` is the sample number within that pixel.
     pub fn new(kind: SamplerKind, pixel: u64, index: u32, seed: u64) -> Self {
         let key =
             mix64(mix64(seed ^ 0x5851_f42d_4c95_7f2d) ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        Sampler {
+        PixelSampler {
             kind,
             key,
             index,
             dim: 0,
             group_cache: (u32::MAX, 0),
         }
-    }
-
-    /// Jump to a fixed dimension (so each bounce uses a fixed layout).
-    pub fn set_dimension(&mut self, dim: u32) {
-        self.dim = dim;
-    }
-
-    pub fn dimension(&self) -> u32 {
-        self.dim
     }
 
     /// The value of dimension `dim` for this sample.
@@ -79,9 +90,21 @@ impl Sampler {
             mix32((self.key >> 32) as u32 ^ mix32(dim.wrapping_mul(0x85eb_ca6b) ^ 0x1b87_3593));
         u32_to_unit(owen_scramble(x, scramble))
     }
+}
+
+impl Sampler for PixelSampler {
+    #[inline]
+    fn set_dimension(&mut self, dim: u32) {
+        self.dim = dim;
+    }
 
     #[inline]
-    pub fn next_1d(&mut self) -> f32 {
+    fn dimension(&self) -> u32 {
+        self.dim
+    }
+
+    #[inline]
+    fn next_1d(&mut self) -> f32 {
         let dim = self.dim;
         self.dim += 1;
         match self.kind {
@@ -94,12 +117,5 @@ impl Sampler {
                 self.sobol_value(dim, self.group_cache.1)
             }
         }
-    }
-
-    #[inline]
-    pub fn next_2d(&mut self) -> Vec2 {
-        let a = self.next_1d();
-        let b = self.next_1d();
-        Vec2::new(a, b)
     }
 }

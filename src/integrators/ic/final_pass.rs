@@ -3,11 +3,11 @@
 //! endpoint finds no usable record computes one for itself and drops it.
 
 use super::Ic;
-use super::cache::Cache;
-use super::debug::DebugCounters;
 use super::gather::Gatherer;
-use super::query::Query;
 use super::walk::{AtDiffuse, trace};
+use crate::cache::debug::DebugCounters;
+use crate::cache::query::Query;
+use crate::cache::store::Cache;
 use crate::film::PixelSample;
 use crate::integrators::pixel::PixelIntegrator;
 use crate::integrators::{Context, Stats};
@@ -32,7 +32,7 @@ impl PixelIntegrator for FinalPass<'_> {
         &self,
         ctx: &Context,
         px: UVec2,
-        sampler: &mut Sampler,
+        sampler: &mut impl Sampler,
         stats: &mut Stats,
         _splats: &mut Vec<crate::film::Splat>,
     ) -> PixelSample {

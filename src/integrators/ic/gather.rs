@@ -4,19 +4,19 @@
 //! next cache level, which is filled (deterministically) before the
 //! records of this level are finished.
 
-use super::cache::Cache;
-use super::fill::{FillStats, fill};
-use super::hemisphere::{Estimate, Grid, RaySample, estimate};
-use super::query::Query;
-use super::record::Record;
 use super::secondary::Secondary;
 use super::walk::{AtDiffuse, Endpoint, Limits, trace};
 use crate::bsdf::{Bsdf, Frame};
+use crate::cache::fill::{FillStats, fill};
+use crate::cache::hemisphere::{Estimate, Grid, RaySample, estimate};
+use crate::cache::query::Query;
+use crate::cache::record::Record;
+use crate::cache::store::Cache;
 use crate::integrators::Stats;
-use crate::integrators::photon::{Kernel, KnnScratch, PhotonMap, SurfacePoint};
-use crate::render::scene::RenderScene;
+use crate::photon_map::{Kernel, KnnScratch, PhotonMap, SurfacePoint};
 use crate::sampling::hash::mix64;
-use crate::sampling::{Sampler, sampler::SamplerKind};
+use crate::sampling::{PixelSampler, Sampler, sampler::SamplerKind};
+use crate::world::RenderScene;
 use rayon::prelude::*;
 
 /// Everything that decides a record, shared by all threads.
@@ -74,7 +74,7 @@ impl Gatherer<'_> {
         let samples = (0..self.grid.len())
             .map(|i| {
                 let (j, k) = self.grid.cell(i);
-                let mut sampler = Sampler::new(self.sampler, key, i as u32, self.seed);
+                let mut sampler = PixelSampler::new(self.sampler, key, i as u32, self.seed);
                 let w = frame.to_world(self.grid.direction(j, k, sampler.next_2d()));
                 if w.dot(q.ng) <= 0.0 {
                     return RaySample {

@@ -3,20 +3,16 @@
 //! surfaces it traces on like `pt` (next-event estimation + BSDF sampling,
 //! MIS, Russian roulette).
 
-use super::query::{Query, pixel_footprint};
 use crate::bsdf::{Bsdf, Frame};
-use crate::integrators::Stats;
-use crate::integrators::pt::{PathState, direct_light, emitted_radiance, escaped_radiance};
-use crate::render::scene::RenderScene;
-use crate::sampling::Sampler;
-use crate::sampling::warp::power_heuristic;
+use crate::cache::Query;
+use crate::sampling::{Sampler, dims};
+use crate::transport::{
+    PathState, Stats, aov, direct_light, direct_light_at_end, emitted_radiance, escaped_radiance,
+};
+use crate::world::RenderScene;
 use crate::{Rgb, film::PixelSample};
 use glam::Vec3;
 use std::f32::consts::FRAC_1_PI;
-
-/// Sampler dimensions per bounce: light choice (1), light point (2), lobe
-/// (1), direction (2), roulette (1) — as `pt`.
-pub const DIMS_PER_BOUNCE: u32 = 7;
 
 /// What the walk does on reaching a diffuse surface.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,76 +48,6 @@ pub struct Traced {
     pub first_dist: f32,
 }
 
-/// Direct light at a surface where the walk stops: next-event estimation
-/// and one BSDF-sampled ray that counts only the emission it hits, combined
-/// by MIS (power heuristic) as in `pt` — light sampling alone is noisy for
-/// large dim emitters seen through small openings (a sky through a window).
-/// Only in scenes with lights at infinity; elsewhere NEE alone, full weight.
-/// Dimensions: `dim` .. `dim + 6` (`pt`'s per-bounce layout).
-#[allow(clippy::too_many_arguments)]
-pub fn direct_mis(
-    scene: &RenderScene,
-    si: &crate::render::scene::Interaction,
-    bsdf: &Bsdf,
-    frame: &Frame,
-    wo: Vec3,
-    sampler: &mut Sampler,
-    dim: u32,
-    stats: &mut Stats,
-) -> Rgb {
-    let lights = &scene.lights;
-    sampler.set_dimension(dim);
-    // Without lights at infinity light sampling alone does well (the
-    // project's rule: model only what the scene needs): no second ray.
-    let with_bsdf = !lights.infinite.is_empty();
-    let mut l = direct_light(scene, si, bsdf, frame, wo, with_bsdf, sampler, stats);
-    if !with_bsdf {
-        return l;
-    }
-    sampler.set_dimension(dim + 3);
-    let uc = sampler.next_1d();
-    let Some(bs) = bsdf.sample(wo, uc, sampler.next_2d()) else {
-        return l;
-    };
-    let wi = frame.to_world(bs.wi);
-    if wi.dot(si.ng) * bs.wi.z <= 0.0 || bs.pdf <= 0.0 {
-        return l;
-    }
-    let beta = bs.f * (bs.wi.z.abs() / bs.pdf);
-    let o = si.spawn(wi);
-    stats.rays += 1;
-    let mis = |light_pdf: f32| {
-        if bs.delta {
-            1.0
-        } else {
-            power_heuristic(bs.pdf, light_pdf)
-        }
-    };
-    match scene.intersect(o, wi, f32::INFINITY) {
-        None => {
-            for &e in &lights.infinite {
-                let light = &lights.lights[e as usize];
-                let le = light.le(Vec3::ZERO, -wi);
-                if le.max_element() > 0.0 {
-                    let w = mis(lights.pmf(e) * light.pdf_li(o, wi, Vec3::ZERO, Vec3::ZERO, 0.0));
-                    l += beta * le * w;
-                }
-            }
-        }
-        Some(h) => {
-            if let Some(li) = h.light {
-                let light = &lights.lights[li as usize];
-                let le = light.le(h.ng, -wi);
-                if le.max_element() > 0.0 {
-                    let w = mis(lights.pmf(li) * light.pdf_li(si.p, wi, h.p, h.ng, h.t));
-                    l += beta * le * w;
-                }
-            }
-        }
-    }
-    l
-}
-
 /// Trace from (o, d). `count_first` counts emission at the first hit (and
 /// from lights at infinity if the ray escapes): true for camera rays, false
 /// for hemisphere rays (emission is direct light, added by the caller's
@@ -134,7 +60,7 @@ pub fn trace(
     count_first: bool,
     policy: AtDiffuse,
     lim: Limits,
-    sampler: &mut Sampler,
+    sampler: &mut impl Sampler,
     dim0: u32,
     id: u64,
     stats: &mut Stats,
@@ -156,9 +82,7 @@ pub fn trace(
         if path.depth == 0 {
             first_dist = si.t;
             if let Some(a) = aov.as_deref_mut() {
-                a.depth = Some(si.t);
-                a.normal = si.ns;
-                a.albedo = scene.bsdf(&si).map_or(Vec3::ZERO, |b| b.albedo());
+                aov::first_hit(scene, &si, a);
             }
         }
         if counts {
@@ -171,23 +95,43 @@ pub fn trace(
         if bsdf.is_black() {
             break;
         }
-        sampler.set_dimension(dim0 + DIMS_PER_BOUNCE * path.depth.min(1 << 20) as u32);
+        let dim = dims::bounce(dim0, path.depth);
+        sampler.set_dimension(dim + dims::LIGHT_CHOICE);
         let frame = Frame::from_normal(si.ns);
         let wo = frame.to_local(-path.d);
         let diffuse = matches!(bsdf, Bsdf::Lambert { .. });
-        let dim = dim0 + DIMS_PER_BOUNCE * path.depth.min(1 << 20) as u32;
         match policy {
             AtDiffuse::DirectOnly => {
                 if bsdf.has_smooth() && !lights.is_empty() {
-                    l += path.beta * direct_mis(scene, &si, &bsdf, &frame, wo, sampler, dim, stats);
+                    l += path.beta
+                        * direct_light_at_end(
+                            scene,
+                            &si,
+                            &bsdf,
+                            &frame,
+                            path.d,
+                            wo,
+                            (&mut *sampler, dim),
+                            stats,
+                        );
                 }
                 break;
             }
             AtDiffuse::Gather if diffuse => {
                 if !lights.is_empty() {
-                    l += path.beta * direct_mis(scene, &si, &bsdf, &frame, wo, sampler, dim, stats);
+                    l += path.beta
+                        * direct_light_at_end(
+                            scene,
+                            &si,
+                            &bsdf,
+                            &frame,
+                            path.d,
+                            wo,
+                            (&mut *sampler, dim),
+                            stats,
+                        );
                 }
-                let fp = pixel_footprint(&scene.camera, si.p);
+                let fp = scene.camera.pixel_footprint(si.p.length());
                 return Traced {
                     l,
                     end: Some(Endpoint {
@@ -202,7 +146,7 @@ pub fn trace(
         if bsdf.has_smooth() && !lights.is_empty() {
             l += path.beta * direct_light(scene, &si, &bsdf, &frame, wo, true, sampler, stats);
         }
-        sampler.set_dimension(dim0 + DIMS_PER_BOUNCE * path.depth.min(1 << 20) as u32 + 3);
+        sampler.set_dimension(dim + dims::LOBE);
         if !path.scatter(&si, &bsdf, &frame, wo, lim.rr_depth, sampler) {
             break;
         }

@@ -6,17 +6,15 @@
 //! chain.
 
 use crate::Rgb;
-use crate::bsdf::{Bsdf, Frame};
+use crate::bsdf::Frame;
+use crate::bsdf::{Bsdf, Transport};
 use crate::film::PixelSample;
-use crate::integrators::Stats;
-use crate::render::scene::{Interaction, RenderScene};
 use crate::sampling::Sampler;
-use glam::{Vec2, Vec3};
-
-/// Longest specular chain followed from the camera (and by final-gather rays).
-pub const MAX_SPECULAR: usize = 32;
-/// Sampler dimensions per specular bounce: lobe (1), direction (2).
-pub const DIMS_PER_BOUNCE: u32 = 3;
+use crate::sampling::dims::{MAX_SPECULAR, SPECULAR_BOUNCE};
+use crate::transport::emission::unweighted_emission;
+use crate::transport::{Stats, aov, sample_bsdf};
+use crate::world::{Interaction, RenderScene};
+use glam::Vec3;
 
 /// The first non-specular vertex of a camera path.
 #[derive(Clone, Copy, Debug)]
@@ -48,7 +46,7 @@ pub fn trace_eye(
     scene: &RenderScene,
     mut o: Vec3,
     mut d: Vec3,
-    sampler: &mut Sampler,
+    sampler: &mut impl Sampler,
     dim0: u32,
     emission: bool,
     stats: &mut Stats,
@@ -56,25 +54,20 @@ pub fn trace_eye(
     let mut out = EyePath::default();
     let mut beta = Rgb::ONE;
     let mut distance = 0.0f32;
-    let lights = &scene.lights;
     for bounce in 0..=MAX_SPECULAR {
         stats.rays += 1;
         let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
             if emission {
-                for &e in &lights.infinite {
-                    out.le += beta * lights.lights[e as usize].le(Vec3::ZERO, -d);
-                }
+                out.le += beta * unweighted_emission(scene, None, d);
             }
             break;
         };
         distance += si.t;
         if bounce == 0 {
-            out.aov.depth = Some(si.t);
-            out.aov.normal = si.ns;
-            out.aov.albedo = scene.bsdf(&si).map_or(Vec3::ZERO, |b| b.albedo());
+            aov::first_hit(scene, &si, &mut out.aov);
         }
-        if emission && let Some(li) = si.light {
-            out.le += beta * lights.lights[li as usize].le(si.ng, -d);
+        if emission && si.light.is_some() {
+            out.le += beta * unweighted_emission(scene, Some(&si), d);
         }
         let Some(bsdf) = scene.bsdf(&si) else { break };
         if bsdf.has_smooth() {
@@ -90,35 +83,20 @@ pub fn trace_eye(
         if bounce == MAX_SPECULAR || bsdf.is_black() {
             break;
         }
-        sampler.set_dimension(dim0 + DIMS_PER_BOUNCE * bounce as u32);
+        sampler.set_dimension(dim0 + SPECULAR_BOUNCE * bounce as u32);
         let frame = Frame::from_normal(si.ns);
         let wo = frame.to_local(-d);
         let uc = sampler.next_1d();
-        let Some(bs) = bsdf.sample(wo, uc, sampler.next_2d()) else {
+        let u = sampler.next_2d();
+        let Some(s) = sample_bsdf(&si, &bsdf, &frame, d, wo, uc, u, Transport::Radiance) else {
             break;
         };
-        let wi = frame.to_world(bs.wi);
-        if wi.dot(si.ng) * bs.wi.z <= 0.0 || !(bs.pdf > 0.0) {
-            break;
-        }
-        beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        beta *= s.weight;
         if !(beta.max_element() > 0.0) || !beta.is_finite() {
             break;
         }
-        o = si.spawn(wi);
-        d = wi;
+        o = si.spawn(s.wi);
+        d = s.wi;
     }
     out
-}
-
-/// Width of a pixel's footprint at distance `t` along its camera ray
-/// (the spread between neighbouring pixels' central rays).
-pub fn pixel_footprint(scene: &RenderScene, film: Vec2, t: f32) -> f32 {
-    let c = Vec2::splat(0.5);
-    let (o0, d0) = scene.camera.generate_ray(film, c);
-    let (o1, d1) = scene.camera.generate_ray(film + Vec2::new(1.0, 0.0), c);
-    let (o2, d2) = scene.camera.generate_ray(film + Vec2::new(0.0, 1.0), c);
-    let w = (o1 - o0).length() + t * (d1 - d0).length();
-    let h = (o2 - o0).length() + t * (d2 - d0).length();
-    w.max(h)
 }

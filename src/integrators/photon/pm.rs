@@ -22,19 +22,20 @@
 //! Each light path is counted once. `show_global_map` replaces all three
 //! by the global map read at x itself (the blotchy teaching image).
 
-use super::direct::direct_light;
-use super::estimate::{PhotonMap, SurfacePoint};
-use super::eye::{DIMS_PER_BOUNCE, MAX_SPECULAR, trace_eye};
-use super::irradiance::IrradianceCache;
-use super::kdtree::KnnScratch;
-use super::kernel::Kernel;
-use super::trace::{Keep, TraceOptions, trace_photons_until};
+use super::eye::trace_eye;
+use crate::bsdf::Transport;
 use crate::bsdf::{Bsdf, Frame};
 use crate::film::{Film, PixelSample, Splat};
 use crate::integrators::pixel::{PixelIntegrator, run_pixels};
 use crate::integrators::{Context, Event, Integrator, Stats};
 use crate::method_params;
-use crate::sampling::Sampler;
+use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
+use crate::photon_map::irradiance::IrradianceCache;
+use crate::photon_map::kdtree::KnnScratch;
+use crate::photon_map::kernel::Kernel;
+use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
+use crate::sampling::{Sampler, dims};
+use crate::transport::{direct_light_unweighted, sample_bsdf};
 use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use serde_json::json;
@@ -81,12 +82,6 @@ impl PhotonMapper {
     }
 }
 
-/// Sampler dimensions of a camera sample: film (2), lens (2), the specular
-/// chain, NEE (3), then one block per gather ray.
-const EYE_DIM0: u32 = 4;
-const NEE_DIM: u32 = EYE_DIM0 + DIMS_PER_BOUNCE * (MAX_SPECULAR as u32 + 1);
-const GATHER_DIM0: u32 = NEE_DIM + 4;
-const GATHER_DIMS: u32 = 4 + DIMS_PER_BOUNCE * (MAX_SPECULAR as u32 + 1);
 /// Photon streams of the two maps (independent photon sets).
 const GLOBAL_STREAM: u64 = 1;
 const CAUSTIC_STREAM: u64 = 2;
@@ -132,7 +127,7 @@ impl PixelIntegrator for Pass<'_> {
         &self,
         ctx: &Context,
         px: UVec2,
-        sampler: &mut Sampler,
+        sampler: &mut impl Sampler,
         stats: &mut Stats,
         _splats: &mut Vec<Splat>,
     ) -> PixelSample {
@@ -140,7 +135,7 @@ impl PixelIntegrator for Pass<'_> {
         let film = px.as_vec2() + sampler.next_2d();
         let lens = sampler.next_2d();
         let (o, d) = scene.camera.generate_ray(film, lens);
-        let eye = trace_eye(scene, o, d, sampler, EYE_DIM0, true, stats);
+        let eye = trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats);
         let mut out = eye.aov;
         let mut l = eye.le;
         let mut scratch = KnnScratch::default();
@@ -157,10 +152,10 @@ impl PixelIntegrator for Pass<'_> {
                     l += vp.beta * self.estimate(g, &x, &mut scratch);
                 }
             } else {
-                sampler.set_dimension(NEE_DIM);
+                sampler.set_dimension(dims::VISIBLE_NEE);
                 let ul = sampler.next_1d();
-                let u = sampler.next_2d();
-                l += vp.beta * direct_light(scene, &vp.si, &vp.bsdf, vp.wo, ul, u, stats);
+                let u = (ul, sampler.next_2d());
+                l += vp.beta * direct_light_unweighted(scene, &vp.si, &vp.bsdf, vp.wo, u, stats);
                 if let Some(c) = &self.caustic {
                     l += vp.beta * self.estimate(c, &x, &mut scratch);
                 }
@@ -182,7 +177,7 @@ impl Pass<'_> {
         ctx: &Context,
         vp: &super::eye::VisiblePoint,
         global: &PhotonMap,
-        sampler: &mut Sampler,
+        sampler: &mut impl Sampler,
         stats: &mut Stats,
         scratch: &mut KnnScratch,
     ) -> Rgb {
@@ -191,17 +186,23 @@ impl Pass<'_> {
         let wo = frame.to_local(vp.wo);
         let mut sum = Rgb::ZERO;
         for g in 0..n {
-            let dim = GATHER_DIM0 + g * GATHER_DIMS;
+            let dim = dims::GATHER + g * dims::GATHER_RAY;
             sampler.set_dimension(dim);
             let uc = sampler.next_1d();
-            let Some(bs) = vp.bsdf.sample(wo, uc, sampler.next_2d()) else {
+            let u = sampler.next_2d();
+            let Some(s) = sample_bsdf(
+                &vp.si,
+                &vp.bsdf,
+                &frame,
+                -vp.wo,
+                wo,
+                uc,
+                u,
+                Transport::Radiance,
+            ) else {
                 continue;
             };
-            let wi = frame.to_world(bs.wi);
-            if wi.dot(vp.si.ng) * bs.wi.z <= 0.0 || !(bs.pdf > 0.0) {
-                continue;
-            }
-            let w = bs.f * (bs.wi.z.abs() / bs.pdf);
+            let (w, wi) = (s.weight, s.wi);
             let hit = trace_eye(
                 ctx.scene,
                 vp.si.spawn(wi),

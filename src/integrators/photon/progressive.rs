@@ -25,17 +25,18 @@
 //! estimate (each pass adds the difference to what it showed before), so the
 //! image after every pass is exact and deterministic.
 
-use super::direct::direct_light;
-use super::estimate::{PhotonMap, SurfacePoint};
-use super::eye::{DIMS_PER_BOUNCE, EyePath, MAX_SPECULAR, pixel_footprint, trace_eye};
-use super::trace::{Keep, TraceOptions, trace_photons_until};
+use super::eye::{EyePath, trace_eye};
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
+use crate::integrators::DEFAULT_SPP;
 use crate::integrators::{Context, Event, Stats};
-use crate::render::options::DEFAULT_SPP;
-use crate::sampling::Sampler;
+use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
+use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
+use crate::sampling::dims;
+use crate::sampling::{PixelSampler, Sampler};
+use crate::transport::direct_light_unweighted;
 use crate::{Error, Result, Rgb};
-use glam::{UVec2, Vec2};
+use glam::UVec2;
 use rayon::prelude::*;
 use serde_json::json;
 
@@ -93,23 +94,21 @@ impl HitStats {
 /// One tile's eye pass: its samples, its new hit points (slot, path), counters.
 type TileEyes = (TileBuffer, Vec<(usize, EyePath)>, Stats);
 
-const EYE_DIM0: u32 = 4;
-const NEE_DIM: u32 = EYE_DIM0 + DIMS_PER_BOUNCE * (MAX_SPECULAR as u32 + 1);
 /// Sampler "pixel" salt of ppm's fixed hit points.
 const FIXED_STREAM: u64 = 0x4650_0000_0000_0000;
 
 /// A camera path through a random point of pixel `px` (dimensions 0-3 film
 /// and lens, then the specular chain).
 fn camera_path(
-    scene: &crate::render::scene::RenderScene,
+    scene: &crate::world::RenderScene,
     px: UVec2,
-    sampler: &mut Sampler,
+    sampler: &mut impl Sampler,
     stats: &mut Stats,
 ) -> EyePath {
     let film_pos = px.as_vec2() + sampler.next_2d();
     let lens = sampler.next_2d();
     let (o, d) = scene.camera.generate_ray(film_pos, lens);
-    trace_eye(scene, o, d, sampler, EYE_DIM0, true, stats)
+    trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats)
 }
 
 /// Photon stream of the progressive passes.
@@ -182,15 +181,17 @@ impl Progressive {
                             let ci = ((tile.y + y) * crop.w + tile.x + x) as usize;
                             // the film's sample: a fresh camera path every pass
                             // (emission along it + NEE at its visible point)
-                            let mut sampler = Sampler::new(ctx.sampler, pid, pass, ctx.seed);
+                            let mut sampler = PixelSampler::new(ctx.sampler, pid, pass, ctx.seed);
                             let eye = camera_path(scene, px, &mut sampler, &mut st);
                             let mut l = eye.le;
                             if let Some(vp) = &eye.vp {
-                                sampler.set_dimension(NEE_DIM);
+                                sampler.set_dimension(dims::VISIBLE_NEE);
                                 let ul = sampler.next_1d();
-                                let u = sampler.next_2d();
+                                let u = (ul, sampler.next_2d());
                                 l += vp.beta
-                                    * direct_light(scene, &vp.si, &vp.bsdf, vp.wo, ul, u, &mut st);
+                                    * direct_light_unweighted(
+                                        scene, &vp.si, &vp.bsdf, vp.wo, u, &mut st,
+                                    );
                             }
                             if !l.is_finite() || l.min_element() < 0.0 {
                                 st.bad_samples += 1;
@@ -204,7 +205,7 @@ impl Progressive {
                                 // ppm: `k` fixed hit points, traced once
                                 Some(_) if pass == 0 => {
                                     for j in 0..k {
-                                        let mut sampler = Sampler::new(
+                                        let mut sampler = PixelSampler::new(
                                             ctx.sampler,
                                             pid ^ FIXED_STREAM,
                                             j as u32,
@@ -233,17 +234,14 @@ impl Progressive {
                 }
             }
             // initial radii where a hit point appears for the first time
-            for (slot, (e, h)) in eyes.iter().zip(hits.iter_mut()).enumerate() {
+            for (e, h) in eyes.iter().zip(hits.iter_mut()) {
                 if h.r == 0.0
                     && let Some(vp) = &e.vp
                 {
                     h.r = if self.initial_radius > 0.0 {
                         self.initial_radius * scene.radius as f64
                     } else {
-                        let ci = (slot / k) as u32;
-                        let px =
-                            Vec2::new((crop.x + ci % crop.w) as f32, (crop.y + ci / crop.w) as f32);
-                        self.radius_pixels * pixel_footprint(scene, px, vp.distance) as f64
+                        self.radius_pixels * scene.camera.pixel_footprint(vp.distance) as f64
                     };
                 }
             }

@@ -1,23 +1,13 @@
 //! Random walks that build camera and light subpaths.
 
-use super::vertex::{Vertex, VertexKind, shading_correction};
+use super::vertex::{Vertex, VertexKind};
 use crate::Rgb;
 use crate::bsdf::{Frame, Transport};
-use crate::integrators::Stats;
-use crate::render::scene::RenderScene;
-use crate::sampling::Sampler;
+use crate::sampling::{Sampler, dims};
+use crate::transport::roulette::survival_by_throughput;
+use crate::transport::{Stats, sample_bsdf, start_light_path};
+use crate::world::RenderScene;
 use glam::{Vec2, Vec3};
-
-/// Which quantity the subpath carries (matters for shading normals and
-/// refraction scaling).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
-    Radiance,
-    Importance,
-}
-
-/// Sampler dimensions per walk vertex: BSDF lobe (1), direction (2), roulette (1).
-pub const DIMS_PER_VERTEX: u32 = 4;
 
 /// Extend `path` (whose last vertex is the origin) by a random walk from
 /// (o, d) with solid-angle density `pdf_dir`, until `max_vertices` are in
@@ -31,10 +21,10 @@ pub fn random_walk(
     mut d: Vec3,
     mut beta: Rgb,
     pdf_dir: f32,
-    mode: Mode,
+    mode: Transport,
     max_vertices: usize,
     rr_depth: usize,
-    sampler: &mut Sampler,
+    sampler: &mut impl Sampler,
     dim0: u32,
     path: &mut Vec<Vertex>,
     stats: &mut Stats,
@@ -46,7 +36,7 @@ pub fn random_walk(
         stats.rays += 1;
         let prev_idx = path.len() - 1;
         let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
-            if mode == Mode::Radiance && !scene.lights.infinite.is_empty() {
+            if mode == Transport::Radiance && !scene.lights.infinite.is_empty() {
                 let mut v = Vertex::camera(o + d, false);
                 v.kind = VertexKind::Environment;
                 v.wo = -d;
@@ -82,28 +72,17 @@ pub fn random_walk(
         if bsdf.is_black() {
             break;
         }
-        sampler.set_dimension(dim0 + DIMS_PER_VERTEX * bounces as u32);
+        sampler.set_dimension(dims::walk_vertex(dim0, bounces));
         let frame = Frame::from_normal(si.ns);
         let wo = frame.to_local(-d);
         let uc = sampler.next_1d();
-        let transport = if mode == Mode::Importance {
-            Transport::Importance
-        } else {
-            Transport::Radiance
-        };
-        let Some(bs) = bsdf.sample_mode(wo, uc, sampler.next_2d(), transport) else {
+        let u = sampler.next_2d();
+        let Some(s) = sample_bsdf(&si, bsdf, &frame, d, wo, uc, u, mode) else {
             break;
         };
-        let wi = frame.to_world(bs.wi);
-        if wi.dot(si.ng) * bs.wi.z <= 0.0 || (-d).dot(si.ng) * wo.z <= 0.0 || bs.pdf <= 0.0 {
-            break;
-        }
-        let mut f = bs.f * (bs.wi.z.abs() / bs.pdf);
-        if mode == Mode::Importance {
-            f *= shading_correction(si.ng, si.ns, -d, wi);
-        }
-        beta *= f;
-        if mode == Mode::Radiance {
+        let (bs, wi) = (s.bs, s.wi);
+        beta *= s.weight;
+        if mode == Transport::Radiance {
             eta_scale *= bs.eta * bs.eta;
         }
         let (pdf_rev_dir, delta) = if bs.delta {
@@ -120,13 +99,11 @@ pub fn random_walk(
         d = wi;
         bounces += 1;
         if bounces >= rr_depth {
-            let q = (beta.max_element() * eta_scale).min(0.95);
+            let q = survival_by_throughput(beta, eta_scale);
             if sampler.next_1d() >= q {
                 break;
             }
             beta /= q;
-        } else {
-            sampler.next_1d();
         }
         if !(beta.max_element() > 0.0) || !beta.is_finite() {
             break;
@@ -134,16 +111,12 @@ pub fn random_walk(
     }
 }
 
-/// Sampler dimensions used before the walk: camera (4) / light (1 + 2 + 2).
-pub const CAMERA_DIMS: u32 = 4;
-pub const LIGHT_DIMS: u32 = 5;
-
 /// A camera subpath through full-frame film position `film` (dims from `dim0`).
 #[allow(clippy::too_many_arguments)]
 pub fn camera_subpath(
     scene: &RenderScene,
     film: Vec2,
-    sampler: &mut Sampler,
+    sampler: &mut impl Sampler,
     dim0: u32,
     max_vertices: usize,
     rr_depth: usize,
@@ -168,11 +141,11 @@ pub fn camera_subpath(
         d,
         Rgb::ONE,
         pdf_dir,
-        Mode::Radiance,
+        Transport::Radiance,
         max_vertices,
         rr_depth,
         sampler,
-        dim0 + CAMERA_DIMS,
+        dim0 + dims::CAMERA,
         path,
         stats,
     );
@@ -182,7 +155,7 @@ pub fn camera_subpath(
 #[allow(clippy::too_many_arguments)]
 pub fn light_subpath(
     scene: &RenderScene,
-    sampler: &mut Sampler,
+    sampler: &mut impl Sampler,
     dim0: u32,
     max_vertices: usize,
     rr_depth: usize,
@@ -197,18 +170,10 @@ pub fn light_subpath(
     let ul = sampler.next_1d();
     let up = sampler.next_2d();
     let ud = sampler.next_2d();
-    let Some((li, pmf)) = scene.lights.choose(ul) else {
+    let Some(start) = start_light_path(scene, ul, up, ud) else {
         return;
     };
-    let light = &scene.lights.lights[li as usize];
-    let Some(es) = light.sample_le(up, ud, scene.center) else {
-        return;
-    };
-    if es.le.max_element() <= 0.0 {
-        return;
-    }
-    let infinite = light.is_infinite();
-    let on_surface = es.n != Vec3::ZERO && !infinite;
+    let (es, pmf, infinite) = (start.es, start.pmf, start.infinite);
     let beta0 = Rgb::splat(1.0 / (pmf * es.pdf_pos));
     // for the environment, ng holds the ray direction; pdf_fwd is a direction density
     let v0_pdf = if infinite {
@@ -216,18 +181,9 @@ pub fn light_subpath(
     } else {
         pmf * es.pdf_pos
     };
-    path.push(Vertex::light(li, es.p, es.n, beta0, v0_pdf));
-    let cos = if on_surface {
-        es.n.dot(es.dir).abs()
-    } else {
-        1.0
-    };
-    let beta = es.le * beta0 * (cos / es.pdf_dir);
-    let o = if on_surface {
-        crate::geometry::offset_ray_origin(es.p, if es.n.dot(es.dir) > 0.0 { es.n } else { -es.n })
-    } else {
-        es.p
-    };
+    path.push(Vertex::light(start.light, es.p, es.n, beta0, v0_pdf));
+    let beta = es.le * beta0 * (start.cos / es.pdf_dir);
+    let o = start.origin;
     let start = path.len();
     random_walk(
         scene,
@@ -235,11 +191,11 @@ pub fn light_subpath(
         es.dir,
         beta,
         es.pdf_dir,
-        Mode::Importance,
+        Transport::Importance,
         max_vertices,
         rr_depth,
         sampler,
-        dim0 + LIGHT_DIMS,
+        dim0 + dims::LIGHT_START,
         path,
         stats,
     );

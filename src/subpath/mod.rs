@@ -1,4 +1,5 @@
-//! Shared path machinery: camera and light subpaths as vertices carrying
+//! Bidirectional subpaths (shared by `lt`, `bdpt`, and the light-path methods to come):
+//! camera and light subpaths as vertices carrying
 //! their densities in the measure they were sampled in (area, or solid angle
 //! for vertices at infinity), forward and reverse, with delta flags. Used by
 //! `lt` and `bdpt`, and by the later light-path methods (vpl, pm, mlt): the
@@ -10,7 +11,7 @@ pub mod walk;
 
 pub use connect::{Strategy, connect, mis_weight};
 pub use vertex::{Vertex, VertexKind};
-pub use walk::{Mode, camera_subpath, light_subpath, random_walk};
+pub use walk::{camera_subpath, light_subpath, random_walk};
 
 /// MIS heuristic for combining strategies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

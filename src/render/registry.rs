@@ -1,8 +1,8 @@
 //! The fixed list of method ids, what is built, and each method's parameters.
 
-use super::Integrator;
+use super::options::CommonParams;
+use crate::integrators::{self as m, Integrator};
 use crate::params::ParamSpec;
-use crate::render::options::CommonParams;
 use crate::{Error, Result};
 use serde_json::{Map, Value, json};
 
@@ -23,49 +23,49 @@ pub const METHODS: &[MethodInfo] = &[
         id: "pt",
         name: "path tracing",
         built: true,
-        specs: super::pt::PtParams::specs,
+        specs: m::pt::PtParams::specs,
     },
     MethodInfo {
         id: "lt",
         name: "light tracing",
         built: true,
-        specs: super::lt::LtParams::specs,
+        specs: m::lt::LtParams::specs,
     },
     MethodInfo {
         id: "bdpt",
         name: "bidirectional path tracing",
         built: true,
-        specs: super::bdpt::BdptParams::specs,
+        specs: m::bdpt::BdptParams::specs,
     },
     MethodInfo {
         id: "pm",
         name: "photon mapping with final gathering",
         built: true,
-        specs: super::photon::pm::PmParams::specs,
+        specs: m::photon::pm::PmParams::specs,
     },
     MethodInfo {
         id: "ppm",
         name: "progressive photon mapping",
         built: true,
-        specs: super::photon::ppm::PpmParams::specs,
+        specs: m::photon::ppm::PpmParams::specs,
     },
     MethodInfo {
         id: "sppm",
         name: "stochastic progressive photon mapping",
         built: true,
-        specs: super::photon::sppm::SppmParams::specs,
+        specs: m::photon::sppm::SppmParams::specs,
     },
     MethodInfo {
         id: "ic",
         name: "irradiance caching",
         built: true,
-        specs: super::ic::IcParams::specs,
+        specs: m::ic::IcParams::specs,
     },
     MethodInfo {
         id: "ao",
         name: "ambient occlusion",
         built: true,
-        specs: super::ao::AoParams::specs,
+        specs: m::ao::AoParams::specs,
     },
     MethodInfo {
         id: "pbgi",
@@ -117,30 +117,30 @@ pub fn methods() -> Value {
 pub fn create(id: &str, settings: &Map<String, Value>) -> Result<Box<dyn Integrator>> {
     let m = info(id)?;
     match m.id {
-        "pt" => Ok(Box::new(super::pt::PathTracer::new(
-            super::pt::PtParams::from_settings(id, settings)?,
+        "pt" => Ok(Box::new(m::pt::PathTracer::new(
+            m::pt::PtParams::from_settings(id, settings)?,
         ))),
-        "ao" => Ok(Box::new(super::ao::AmbientOcclusion::new(
-            super::ao::AoParams::from_settings(id, settings)?,
+        "ao" => Ok(Box::new(m::ao::AmbientOcclusion::new(
+            m::ao::AoParams::from_settings(id, settings)?,
         ))),
-        "lt" => Ok(Box::new(super::lt::LightTracer::new(
-            super::lt::LtParams::from_settings(id, settings)?,
+        "lt" => Ok(Box::new(m::lt::LightTracer::new(
+            m::lt::LtParams::from_settings(id, settings)?,
         ))),
-        "bdpt" => Ok(Box::new(super::bdpt::Bdpt::new(
-            super::bdpt::BdptParams::from_settings(id, settings)?,
+        "bdpt" => Ok(Box::new(m::bdpt::Bdpt::new(
+            m::bdpt::BdptParams::from_settings(id, settings)?,
         ))),
-        "pm" => Ok(Box::new(super::photon::pm::PhotonMapper::new(
-            super::photon::pm::PmParams::from_settings(id, settings)?,
+        "pm" => Ok(Box::new(m::photon::pm::PhotonMapper::new(
+            m::photon::pm::PmParams::from_settings(id, settings)?,
         )?)),
-        "ppm" => Ok(Box::new(super::photon::ppm::Ppm::new(
-            super::photon::ppm::PpmParams::from_settings(id, settings)?,
+        "ppm" => Ok(Box::new(m::photon::ppm::Ppm::new(
+            m::photon::ppm::PpmParams::from_settings(id, settings)?,
         )?)),
-        "sppm" => Ok(Box::new(super::photon::sppm::Sppm::new(
-            super::photon::sppm::SppmParams::from_settings(id, settings)?,
+        "sppm" => Ok(Box::new(m::photon::sppm::Sppm::new(
+            m::photon::sppm::SppmParams::from_settings(id, settings)?,
         )?)),
-        "ic" => Ok(Box::new(super::ic::Ic::new(
-            super::ic::IcParams::from_settings(id, settings)?,
-        )?)),
+        "ic" => Ok(Box::new(m::ic::Ic::new(m::ic::IcParams::from_settings(
+            id, settings,
+        )?)?)),
         _ => Err(Error::NotBuilt(format!(
             "method '{}' ({}) is not built yet; built methods: {}",
             m.id,

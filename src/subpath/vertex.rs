@@ -2,7 +2,8 @@
 
 use crate::Rgb;
 use crate::bsdf::{Frame, Transport};
-use crate::render::scene::RenderScene;
+use crate::transport::shading_correction;
+use crate::world::RenderScene;
 use glam::{Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -296,12 +297,4 @@ impl Vertex {
         let w = self.direction_to(scene, next);
         lights.pmf(l) * light.pdf_le(self.ng, w).0
     }
-}
-
-/// Shading-normal correction for importance transport (Veach 1997, §5.3).
-#[inline]
-pub fn shading_correction(ng: Vec3, ns: Vec3, wo: Vec3, wi: Vec3) -> f32 {
-    let num = wo.dot(ns).abs() * wi.dot(ng).abs();
-    let den = wo.dot(ng).abs() * wi.dot(ns).abs();
-    if den == 0.0 { 0.0 } else { num / den }
 }

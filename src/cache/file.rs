@@ -4,8 +4,8 @@
 //! magic, version, level count, then per level κ, gradient flag, record
 //! count and the records.
 
-use super::cache::Cache;
 use super::record::Record;
+use super::store::Cache;
 use crate::{Error, Result};
 use glam::{DVec3, Vec3};
 use std::io::{Read, Write};

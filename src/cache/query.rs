@@ -1,7 +1,6 @@
-//! A point where the cache is asked for E, and the world size of a pixel there.
+//! A point where the cache is asked for E.
 
-use crate::camera::{Camera, Lens};
-use crate::render::scene::Interaction;
+use crate::world::Interaction;
 use glam::Vec3;
 
 /// A cache lookup point: the surface hit with its normals turned toward the
@@ -34,16 +33,5 @@ impl Query {
             footprint,
             id,
         }
-    }
-}
-
-/// World size of one pixel at render-space point `p` (the camera is at the
-/// origin): the pixel's angular size times the distance, or the
-/// orthographic pixel size.
-pub fn pixel_footprint(camera: &Camera, p: Vec3) -> f32 {
-    let w = camera.width.max(1) as f32;
-    match camera.lens {
-        Lens::Orthographic { half } => 2.0 * half.x / w,
-        _ => 2.0 * camera.tan_half.x / w * p.length(),
     }
 }

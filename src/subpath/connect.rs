@@ -7,9 +7,9 @@ use super::Heuristic;
 use super::vertex::{Vertex, VertexKind};
 use crate::Rgb;
 use crate::geometry::{HIT_ERROR, offset_point};
-use crate::integrators::Stats;
-use crate::render::scene::RenderScene;
 use crate::sampling::Sampler;
+use crate::transport::Stats;
+use crate::world::RenderScene;
 use glam::{Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,7 +57,7 @@ pub fn connect(
     light: &[Vertex],
     camera: &[Vertex],
     st: Strategy,
-    sampler: &mut Sampler,
+    sampler: &mut impl Sampler,
     dim: u32,
     heuristic: Option<Heuristic>,
     stats: &mut Stats,

@@ -11,9 +11,12 @@
 //! and the uncovered ones make the next round. Nothing depends on the
 //! thread count or on timing.
 
-use super::cache::Cache;
 use super::query::Query;
 use super::record::Record;
+use super::store::Cache;
+use crate::sampling::PixelSampler;
+use crate::sampling::sampler::SamplerKind;
+use crate::transport::Stats;
 use glam::UVec2;
 use rayon::prelude::*;
 
@@ -117,5 +120,37 @@ pub fn coarse_to_fine(w: u32, h: u32) -> Vec<UVec2> {
         .flat_map(|y| (0..w).map(move |x| UVec2::new(x, y)))
         .collect();
     v.sort_by_key(|p| (u32::MAX - level(p.x, p.y), p.y, p.x));
+    v
+}
+
+/// The first camera sample of every pixel of the full frame (not only the
+/// crop), coarse to fine, mapped by `query` (in parallel, in that order).
+pub fn camera_queries(
+    kind: SamplerKind,
+    seed: u64,
+    (full_width, full_height): (u32, u32),
+    query: &(dyn Fn(UVec2, u64, &mut PixelSampler, &mut Stats) -> Option<Query> + Sync),
+    stats: &mut Stats,
+) -> Vec<Query> {
+    // the whole frame, whatever the crop: a crop's cache (and so its image)
+    // is then exactly the full render's
+    let order = coarse_to_fine(full_width, full_height);
+    let full_w = full_width as u64;
+    let out: Vec<(Option<Query>, Stats)> = order
+        .par_iter()
+        .map(|p| {
+            let px = UVec2::new(p.x, p.y);
+            let pid = px.y as u64 * full_w + px.x as u64;
+            let mut sampler = PixelSampler::new(kind, pid, 0, seed);
+            let mut st = Stats::default();
+            let q = query(px, pid, &mut sampler, &mut st);
+            (q, st)
+        })
+        .collect();
+    let mut v = Vec::with_capacity(out.len());
+    for (q, st) in out {
+        stats.add(&st);
+        v.extend(q);
+    }
     v
 }

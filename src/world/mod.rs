@@ -1,47 +1,18 @@
-//! The render-space scene: what integrators see. Built once per render from
+//! The render-space world: what every method traces against. Built once per render from
 //! the user's [`Scene`]: BVHs, instances shifted so the camera is at the
 //! origin, lights, camera, and the hit-point reconstruction.
 
 use crate::bsdf::Bsdf;
 use crate::camera::Camera;
+use crate::geometry::HIT_ERROR;
 use crate::geometry::accel::{Accel, RenderInstance};
-use crate::geometry::{HIT_ERROR, offset_point};
 use crate::lights::LightSet;
 use crate::scene::material::ROUGHNESS_LEVELS;
 use crate::scene::{Material, Scene};
 use glam::{Vec2, Vec3, Vec3A};
-use serde_json::{Value, json};
 
-/// A surface point where a ray stopped.
-#[derive(Clone, Copy, Debug)]
-pub struct Interaction {
-    pub p: Vec3,
-    pub t: f32,
-    /// Unit geometric normal (front = counter-clockwise side).
-    pub ng: Vec3,
-    /// Unit shading normal, on the same side as `ng`.
-    pub ns: Vec3,
-    pub uv: Vec2,
-    /// None for the analytic shape of a light (not a scattering surface).
-    pub material: Option<u32>,
-    /// The light this point emits as, if any.
-    pub light: Option<u32>,
-    /// Bound on the floating-point error of `p` (for ray offsets).
-    pub err: f32,
-}
-
-impl Interaction {
-    /// Ray origin for leaving toward `w` (offset to the side of `w`).
-    #[inline]
-    pub fn spawn(&self, w: Vec3) -> Vec3 {
-        let n = if self.ng.dot(w) >= 0.0 {
-            self.ng
-        } else {
-            -self.ng
-        };
-        offset_point(self.p, n, self.err)
-    }
-}
+mod interaction;
+pub use interaction::Interaction;
 
 pub struct RenderScene<'a> {
     pub scene: &'a Scene,
@@ -254,151 +225,6 @@ impl<'a> RenderScene<'a> {
             Some(t) => bsdf.with_base_color(t.eval(uv)),
             None => bsdf,
         }
-    }
-
-    /// Can light reach a diffuse surface through a specular (delta) or transmissive
-    /// surface (L S+ D paths: caustics)? Some light, some such surface and some rough one.
-    pub fn caustic_paths(&self) -> bool {
-        let specular = self
-            .materials
-            .iter()
-            .any(|m| !m.bsdf.has_smooth() || matches!(m.bsdf, crate::bsdf::Bsdf::Dielectric(_)));
-        let rough = self.materials.iter().any(|m| m.bsdf.has_smooth());
-        !self.lights.is_empty() && specular && rough
-    }
-
-    /// Share of a 16 × 16 grid of camera rays that reach a rough surface through at least one
-    /// specular (delta) bounce: where the camera sees caustics through glass or water (the
-    /// L S D S E paths that only photon methods render from point lights).
-    pub fn specular_views_rough(&self) -> f64 {
-        use crate::bsdf::Frame;
-        const N: u32 = 16;
-        let (w, h) = (self.camera.width as f32, self.camera.height as f32);
-        let mut seen = 0;
-        for j in 0..N {
-            for i in 0..N {
-                let film = glam::Vec2::new(
-                    (i as f32 + 0.5) / N as f32 * w,
-                    (j as f32 + 0.5) / N as f32 * h,
-                );
-                let (mut o, mut d) = self.camera.generate_ray(film, glam::Vec2::splat(0.5));
-                // alternate the lobe choice at glass (reflection / refraction) over the grid
-                let uc = if (i + j) % 2 == 0 { 0.05 } else { 0.95 };
-                for bounce in 0..8 {
-                    let Some(si) = self.intersect(o, d, f32::INFINITY) else {
-                        break;
-                    };
-                    let Some(bsdf) = self.bsdf(&si) else { break };
-                    if bsdf.has_smooth() {
-                        seen += (bounce > 0) as u32;
-                        break;
-                    }
-                    let frame = Frame::from_normal(si.ns);
-                    let Some(bs) = bsdf.sample(frame.to_local(-d), uc, glam::Vec2::splat(0.5))
-                    else {
-                        break;
-                    };
-                    d = frame.to_world(bs.wi).normalize();
-                    o = si.spawn(d);
-                }
-            }
-        }
-        seen as f64 / (N * N) as f64
-    }
-
-    /// Share of 256 emitted light rays (chosen by power, stratified) whose first hit is a
-    /// specular (delta) surface: lights inside glass fixtures or behind mirrors.
-    pub fn lights_behind_specular(&self) -> f64 {
-        const N: u32 = 16;
-        let (mut hits, mut specular) = (0u32, 0u32);
-        for j in 0..N {
-            for i in 0..N {
-                let u = |k: u32| ((k as f32 + 0.5) / N as f32).min(0.999_9);
-                let ul = (((j * N + i) as f32) + 0.5) / (N * N) as f32;
-                let Some((li, _)) = self.lights.choose(ul) else {
-                    return 0.0;
-                };
-                let light = &self.lights.lights[li as usize];
-                let Some(es) = light.sample_le(
-                    glam::Vec2::new(u(i), u(j)),
-                    glam::Vec2::new(u(j), u(i)),
-                    self.center,
-                ) else {
-                    continue;
-                };
-                let o = if es.n != Vec3::ZERO && !light.is_infinite() {
-                    offset_point(
-                        es.p,
-                        if es.n.dot(es.dir) >= 0.0 { es.n } else { -es.n },
-                        HIT_ERROR * es.p.abs().max_element(),
-                    )
-                } else {
-                    es.p
-                };
-                let Some(si) = self.intersect(o, es.dir, f32::INFINITY) else {
-                    continue;
-                };
-                let Some(bsdf) = self.bsdf(&si) else { continue };
-                hits += 1;
-                specular += (!bsdf.has_smooth()) as u32;
-            }
-        }
-        if hits == 0 {
-            0.0
-        } else {
-            specular as f64 / hits as f64
-        }
-    }
-
-    /// What the engine did not build for this scene because nothing needs it.
-    pub fn skipped(&self) -> Vec<String> {
-        let mut out = Vec::new();
-        if self.lights.environment.is_none() {
-            out.push("environment light (none in the scene)".to_string());
-        } else if self
-            .scene
-            .environment
-            .as_ref()
-            .is_none_or(|e| e.texture.is_none())
-        {
-            out.push("environment importance tables (constant environment)".to_string());
-        }
-        if self.lights.emissive_triangles == 0 {
-            out.push("emissive-triangle light sampling (no emissive meshes)".to_string());
-        }
-        if self.accel.shared_instances() == 0 {
-            out.push("two-level BVH traversal (no shared meshes)".to_string());
-        }
-        if !self.cutout {
-            out.push("cut-out coverage tests (no alpha < 1)".to_string());
-        }
-        out
-    }
-
-    /// What the scene contains, and so what a method needs to build.
-    pub fn analysis(&self) -> Value {
-        use crate::lights::Light;
-        let count = |f: &dyn Fn(&Light) -> bool| self.lights.lights.iter().filter(|l| f(l)).count();
-        json!({
-            "delta_lights": count(&|l| l.is_delta()),
-            "area_lights": count(&|l| matches!(l, Light::Sphere{..} | Light::Rect{..} | Light::Disk{..})),
-            "emissive_triangles": self.lights.emissive_triangles,
-            "environment": self.lights.environment.is_some(),
-            "environment_map": self.scene.environment.as_ref().is_some_and(|e| e.texture.is_some()),
-            "lights_at_infinity": self.lights.lights.iter().filter(|l| l.is_infinite()).count(),
-            "specular": self.materials.iter().any(|m| !m.bsdf.has_smooth()),
-            "glossy": self.materials.iter().any(|m| m.bsdf.has_smooth() && !matches!(m.bsdf, crate::bsdf::Bsdf::Lambert { .. })),
-            "transmission": self.materials.iter().any(|m| matches!(m.bsdf, crate::bsdf::Bsdf::Dielectric(_))),
-            "caustic_paths": self.caustic_paths(),
-            "specular_views_rough": self.specular_views_rough(),
-            "lights_behind_specular": self.lights_behind_specular(),
-            "shared_instances": self.accel.shared_instances(),
-            "textures": !self.scene.textures.is_empty(),
-            "cutout": self.cutout,
-            "degenerate_triangles": self.degenerate_triangles,
-            "bvh_bytes": self.accel.bytes(),
-            "camera": format!("{:?}", self.camera.lens).split([' ', '{']).next().unwrap_or("").to_lowercase(),
-        })
     }
 }
 

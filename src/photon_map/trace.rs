@@ -11,10 +11,11 @@
 use super::kdtree::Positioned;
 use crate::Rgb;
 use crate::bsdf::{Frame, Transport};
-use crate::integrators::path::vertex::shading_correction;
-use crate::render::scene::RenderScene;
-use crate::sampling::Sampler;
 use crate::sampling::sampler::SamplerKind;
+use crate::sampling::{PixelSampler, Sampler, dims};
+use crate::transport::roulette::survival_by_albedo;
+use crate::transport::{sample_bsdf, start_light_path};
+use crate::world::RenderScene;
 use glam::Vec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -70,10 +71,6 @@ pub struct TraceOptions {
 pub const HARD_MAX_BOUNCES: usize = 1024;
 /// Photons per parallel chunk.
 const CHUNK: u64 = 4096;
-/// Sampler dimensions: light choice (1), position (2), direction (2); then
-/// per bounce lobe (1), direction (2), roulette (1).
-const LIGHT_DIMS: u32 = 5;
-const DIMS_PER_BOUNCE: u32 = 4;
 /// The sampler "pixel" id base of photon streams.
 pub const PHOTON_STREAM: u64 = 0x5048_0000_0000_0000;
 
@@ -149,7 +146,7 @@ pub fn trace_photons_until(
 }
 
 fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: &mut PhotonBatch) {
-    let mut sampler = Sampler::new(
+    let mut sampler = PixelSampler::new(
         opts.sampler,
         PHOTON_STREAM ^ opts.stream.wrapping_mul(0x1_0000_0000) ^ (i >> 32),
         i as u32,
@@ -158,30 +155,12 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
     let ul = sampler.next_1d();
     let up = sampler.next_2d();
     let ud = sampler.next_2d();
-    let Some((li, pmf)) = scene.lights.choose(ul) else {
+    let Some(start) = start_light_path(scene, ul, up, ud) else {
         return;
     };
-    let light = &scene.lights.lights[li as usize];
-    let Some(es) = light.sample_le(up, ud, scene.center) else {
-        return;
-    };
-    if !(es.le.max_element() > 0.0) || !(es.pdf_pos > 0.0) || !(es.pdf_dir > 0.0) {
-        return;
-    }
-    let infinite = light.is_infinite();
-    let on_surface = es.n != Vec3::ZERO && !infinite;
-    let cos = if on_surface {
-        es.n.dot(es.dir).abs()
-    } else {
-        1.0
-    };
-    let mut beta = es.le * (cos / (pmf * es.pdf_pos * es.pdf_dir));
-    let mut o = if on_surface {
-        crate::geometry::offset_ray_origin(es.p, if es.n.dot(es.dir) > 0.0 { es.n } else { -es.n })
-    } else {
-        es.p
-    };
-    let mut d = es.dir;
+    let mut beta = start.beta();
+    let mut o = start.origin;
+    let mut d = start.es.dir;
     let max_bounces = if opts.max_bounces < 0 {
         HARD_MAX_BOUNCES
     } else {
@@ -225,21 +204,18 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
         if bounces >= max_bounces || bsdf.is_black() {
             return;
         }
-        sampler.set_dimension(LIGHT_DIMS + DIMS_PER_BOUNCE * bounces.min(1 << 20) as u32);
+        sampler.set_dimension(dims::walk_vertex(dims::LIGHT_START, bounces));
         let frame = Frame::from_normal(si.ns);
         let wo = frame.to_local(-d);
         let uc = sampler.next_1d();
-        let Some(bs) = bsdf.sample_mode(wo, uc, sampler.next_2d(), Transport::Importance) else {
+        let u = sampler.next_2d();
+        let Some(s) = sample_bsdf(&si, &bsdf, &frame, d, wo, uc, u, Transport::Importance) else {
             return;
         };
-        let wi = frame.to_world(bs.wi);
-        if wi.dot(si.ng) * bs.wi.z <= 0.0 || (-d).dot(si.ng) * wo.z <= 0.0 || !(bs.pdf > 0.0) {
-            return;
-        }
-        let w = bs.f * (bs.wi.z.abs() / bs.pdf) * shading_correction(si.ng, si.ns, -d, wi);
+        let (w, wi, bs) = (s.weight, s.wi, s.bs);
         // Russian roulette by the scattering albedo of this bounce: the
         // surviving photon keeps (about) its power
-        let q = w.max_element().min(1.0);
+        let q = survival_by_albedo(w);
         if !(q > 0.0) || sampler.next_1d() >= q {
             return;
         }

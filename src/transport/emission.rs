@@ -1,0 +1,75 @@
+//! Emitted radiance that a path finds by itself — lights at infinity along
+//! an escaping ray, an emitter it hits — with the MIS weight against the
+//! next-event estimation made at the previous vertex (power heuristic).
+
+use crate::Rgb;
+use crate::sampling::warp::power_heuristic;
+use crate::world::{Interaction, RenderScene};
+use glam::Vec3;
+
+/// The previous scattering vertex of a path, for MIS on emitters it hits: (position, BSDF
+/// pdf of the direction taken, whether that was a delta lobe); None for camera rays.
+pub type PrevVertex = Option<(Vec3, f32, bool)>;
+
+/// Radiance from lights at infinity (environment, sun discs) along a ray (o, d) that escaped,
+/// MIS-weighted against next-event estimation at `prev` (power heuristic).
+pub fn escaped_radiance(scene: &RenderScene, o: Vec3, d: Vec3, prev: PrevVertex) -> Rgb {
+    let lights = &scene.lights;
+    let mut l = Rgb::ZERO;
+    for &e in &lights.infinite {
+        let light = &lights.lights[e as usize];
+        let le = light.le(Vec3::ZERO, -d);
+        if le.max_element() <= 0.0 {
+            continue;
+        }
+        let w = match prev {
+            None | Some((_, _, true)) => 1.0,
+            Some((_, pdf, false)) => power_heuristic(
+                pdf,
+                lights.pmf(e) * light.pdf_li(o, d, Vec3::ZERO, Vec3::ZERO, 0.0),
+            ),
+        };
+        l += le * w;
+    }
+    l
+}
+
+/// Radiance emitted by the light at hit `si` toward the ray's origin (direction `d`),
+/// MIS-weighted against next-event estimation at `prev`; zero if `si` is no emitter.
+pub fn emitted_radiance(scene: &RenderScene, si: &Interaction, d: Vec3, prev: PrevVertex) -> Rgb {
+    let Some(li) = si.light else {
+        return Rgb::ZERO;
+    };
+    let lights = &scene.lights;
+    let light = &lights.lights[li as usize];
+    let le = light.le(si.ng, -d);
+    if le.max_element() <= 0.0 {
+        return Rgb::ZERO;
+    }
+    let w = match prev {
+        None | Some((_, _, true)) => 1.0,
+        Some((pp, pdf, false)) => {
+            power_heuristic(pdf, lights.pmf(li) * light.pdf_li(pp, d, si.p, si.ng, si.t))
+        }
+    };
+    le * w
+}
+
+/// Emission seen without MIS (a partner strategy never samples it): lights
+/// at infinity along an escaping ray (o, d) when `si` is None, else the
+/// emitter at `si`. For photon methods' camera paths through specular chains.
+pub fn unweighted_emission(scene: &RenderScene, si: Option<&Interaction>, d: Vec3) -> Rgb {
+    let lights = &scene.lights;
+    match si {
+        None => {
+            let mut l = Rgb::ZERO;
+            for &e in &lights.infinite {
+                l += lights.lights[e as usize].le(Vec3::ZERO, -d);
+            }
+            l
+        }
+        Some(si) => si
+            .light
+            .map_or(Rgb::ZERO, |li| lights.lights[li as usize].le(si.ng, -d)),
+    }
+}

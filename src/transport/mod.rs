@@ -1,0 +1,30 @@
+//! Light-transport services every method calls (as Mitsuba 3 keeps them on
+//! its Scene): a method composes these, and no piece of transport logic is
+//! written in a method.
+//!
+//! - [`nee`]: next-event estimation (MIS or full weight; at a path's end).
+//! - [`emission`]: emitted and escaped radiance with their MIS weights.
+//! - [`scatter`]: the one BSDF-continuation step and the one side test.
+//! - [`roulette`]: Russian roulette's survival rules.
+//! - [`path_state`]: a camera path between bounces (continuation + roulette).
+//! - [`aov`]: first-hit AOVs.
+//! - [`light_path`]: the start of a light path (light by power, `sample_le`, offset).
+//! - [`stats`]: the counters workers return.
+//!
+//! The pixel footprint is the camera's ([`crate::camera::Camera::pixel_footprint`]).
+
+pub mod aov;
+pub mod emission;
+pub mod light_path;
+pub mod nee;
+pub mod path_state;
+pub mod roulette;
+pub mod scatter;
+pub mod stats;
+
+pub use emission::{PrevVertex, emitted_radiance, escaped_radiance};
+pub use light_path::{LightStart, start_light_path};
+pub use nee::{direct_light, direct_light_at_end, direct_light_unweighted, direct_light_with};
+pub use path_state::PathState;
+pub use scatter::{Scattered, same_side, sample_bsdf, shading_correction};
+pub use stats::Stats;

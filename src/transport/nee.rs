@@ -1,0 +1,147 @@
+//! Next-event estimation: one light chosen by power, one point on it, one
+//! shadow ray; MIS-weighted against BSDF sampling, or at full weight for
+//! methods that never hit that light by BSDF sampling.
+
+use super::emission::{emitted_radiance, escaped_radiance};
+use super::scatter::{same_side, sample_bsdf};
+use super::stats::Stats;
+use crate::bsdf::{Bsdf, Frame, Transport};
+use crate::geometry::offset_ray_origin;
+use crate::sampling::Sampler;
+use crate::sampling::warp::power_heuristic;
+use crate::world::{Interaction, RenderScene};
+use crate::{Rgb, sampling::dims};
+use glam::{Vec2, Vec3};
+
+/// Next-event estimation at `si` with the light choice and light point drawn from `sampler`
+/// at its current dimension; MIS-weighted against BSDF sampling when `mis`.
+#[allow(clippy::too_many_arguments)]
+pub fn direct_light(
+    scene: &RenderScene,
+    si: &Interaction,
+    bsdf: &Bsdf,
+    frame: &Frame,
+    wo: Vec3,
+    mis: bool,
+    sampler: &mut impl Sampler,
+    stats: &mut Stats,
+) -> Rgb {
+    let ul = sampler.next_1d();
+    let u = sampler.next_2d();
+    direct_light_with(scene, si, bsdf, frame, wo, (ul, u), mis, stats)
+}
+
+/// [`direct_light`] with its light-choice and light-point samples `(ul, u)` given: the one
+/// next-event estimator of every method (`wo` local to `frame`).
+#[allow(clippy::too_many_arguments)]
+pub fn direct_light_with(
+    scene: &RenderScene,
+    si: &Interaction,
+    bsdf: &Bsdf,
+    frame: &Frame,
+    wo: Vec3,
+    (ul, u): (f32, Vec2),
+    mis: bool,
+    stats: &mut Stats,
+) -> Rgb {
+    let Some((li, pmf)) = scene.lights.choose(ul) else {
+        return Rgb::ZERO;
+    };
+    let light = &scene.lights.lights[li as usize];
+    let Some(ls) = light.sample_li(si.p, u) else {
+        return Rgb::ZERO;
+    };
+    if !(ls.pdf > 0.0) || !(ls.li.max_element() > 0.0) {
+        return Rgb::ZERO;
+    }
+    let wi = frame.to_local(ls.wi);
+    if !same_side(si.ng, ls.wi, wi.z) {
+        return Rgb::ZERO;
+    }
+    let f = bsdf.eval(wo, wi) * wi.z.abs();
+    if !(f.max_element() > 0.0) {
+        return Rgb::ZERO;
+    }
+    let origin = si.spawn(ls.wi);
+    stats.rays += 1;
+    let blocked = if ls.infinite {
+        scene.occluded_dir(origin, ls.wi, f32::INFINITY, Some(li))
+    } else {
+        let target = if ls.n == Vec3::ZERO {
+            ls.target
+        } else {
+            let side = if ls.n.dot(ls.wi) < 0.0 { ls.n } else { -ls.n };
+            offset_ray_origin(ls.target, side)
+        };
+        scene.occluded_to(origin, target, Some(li))
+    };
+    if blocked {
+        return Rgb::ZERO;
+    }
+    let light_pdf = pmf * ls.pdf;
+    let w = if ls.delta || !mis {
+        1.0
+    } else {
+        power_heuristic(light_pdf, bsdf.pdf(wo, wi))
+    };
+    f * ls.li * (w / light_pdf)
+}
+
+/// Direct light at full weight toward a viewer in world direction `wo_world` (light
+/// sampling only: every light type, delta lights included, and emitters met later by the
+/// path must not be counted again) — photon methods' visible points.
+pub fn direct_light_unweighted(
+    scene: &RenderScene,
+    si: &Interaction,
+    bsdf: &Bsdf,
+    wo_world: Vec3,
+    u: (f32, Vec2),
+    stats: &mut Stats,
+) -> Rgb {
+    let frame = Frame::from_normal(si.ns);
+    let wo = frame.to_local(wo_world);
+    if !same_side(si.ng, wo_world, wo.z) {
+        return Rgb::ZERO;
+    }
+    direct_light_with(scene, si, bsdf, &frame, wo, u, false, stats)
+}
+
+/// Direct light at a vertex where the path stops (irradiance caching's diffuse endpoints):
+/// next-event estimation and one BSDF-sampled ray that counts only the emission it finds,
+/// combined by MIS — light sampling alone is noisy for large dim emitters seen through small
+/// openings (a sky through a window). Only in scenes with lights at infinity; elsewhere NEE
+/// alone at full weight (model only what the scene needs). The ray arrived along `d`; the
+/// sampler block at `dim` is a camera-path bounce's ([`dims::BOUNCE`]).
+#[allow(clippy::too_many_arguments)]
+pub fn direct_light_at_end(
+    scene: &RenderScene,
+    si: &Interaction,
+    bsdf: &Bsdf,
+    frame: &Frame,
+    d: Vec3,
+    wo: Vec3,
+    (sampler, dim): (&mut impl Sampler, u32),
+    stats: &mut Stats,
+) -> Rgb {
+    sampler.set_dimension(dim + dims::LIGHT_CHOICE);
+    let with_bsdf = !scene.lights.infinite.is_empty();
+    let mut l = direct_light(scene, si, bsdf, frame, wo, with_bsdf, sampler, stats);
+    if !with_bsdf {
+        return l;
+    }
+    sampler.set_dimension(dim + dims::LOBE);
+    let uc = sampler.next_1d();
+    let u = sampler.next_2d();
+    let Some(s) = sample_bsdf(si, bsdf, frame, d, wo, uc, u, Transport::Radiance) else {
+        return l;
+    };
+    let o = si.spawn(s.wi);
+    stats.rays += 1;
+    let prev = Some((si.p, s.bs.pdf, s.bs.delta));
+    l += s.weight
+        * match scene.intersect(o, s.wi, f32::INFINITY) {
+            None => escaped_radiance(scene, o, s.wi, prev),
+            Some(h) => emitted_radiance(scene, &h, s.wi, prev),
+        };
+    l
+}

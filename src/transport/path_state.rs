@@ -1,0 +1,67 @@
+//! A camera path between bounces, and its continuation: the BSDF step with
+//! the one side test, then Russian roulette.
+
+use super::emission::PrevVertex;
+use super::roulette::survival_by_throughput;
+use super::scatter::sample_bsdf;
+use crate::Rgb;
+use crate::bsdf::{Bsdf, Frame, Transport};
+use crate::sampling::Sampler;
+use crate::world::Interaction;
+use glam::Vec3;
+
+/// The ray, its throughput, the previous vertex (MIS on emitter hits) and the path length.
+pub struct PathState {
+    pub o: Vec3,
+    pub d: Vec3,
+    pub beta: Rgb,
+    /// Product of η² over refractions (Russian roulette uses throughput · η²).
+    pub eta_scale: f32,
+    pub prev: PrevVertex,
+    pub depth: i64,
+}
+
+impl PathState {
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        PathState {
+            o,
+            d,
+            beta: Rgb::ONE,
+            eta_scale: 1.0,
+            prev: None,
+            depth: 0,
+        }
+    }
+
+    /// Continue from `si` by sampling `bsdf` (the sampler at this bounce's lobe dimension),
+    /// then Russian roulette from `rr_depth` on; false when the path ends here.
+    pub fn scatter(
+        &mut self,
+        si: &Interaction,
+        bsdf: &Bsdf,
+        frame: &Frame,
+        wo: Vec3,
+        rr_depth: i64,
+        sampler: &mut impl Sampler,
+    ) -> bool {
+        let uc = sampler.next_1d();
+        let u = sampler.next_2d();
+        let Some(s) = sample_bsdf(si, bsdf, frame, self.d, wo, uc, u, Transport::Radiance) else {
+            return false;
+        };
+        self.beta *= s.weight;
+        self.eta_scale *= s.bs.eta * s.bs.eta;
+        self.prev = Some((si.p, s.bs.pdf, s.bs.delta));
+        self.o = si.spawn(s.wi);
+        self.d = s.wi;
+        self.depth += 1;
+        if self.depth >= rr_depth {
+            let q = survival_by_throughput(self.beta, self.eta_scale);
+            if sampler.next_1d() >= q {
+                return false;
+            }
+            self.beta /= q;
+        }
+        self.beta.max_element() > 0.0 && self.beta.is_finite()
+    }
+}
