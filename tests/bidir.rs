@@ -10,7 +10,7 @@ use penumbra::integrators::Stats;
 use penumbra::render::RenderScene;
 use penumbra::sampling::sampler::{PixelSampler, SamplerKind};
 use penumbra::scene::{Mesh, Scene};
-use penumbra::subpath::{Heuristic, Vertex, VertexKind, camera_subpath, mis_weight};
+use penumbra::subpath::{Heuristic, Limits, Vertex, VertexKind, camera_subpath, mis_weight};
 use serde_json::json;
 
 /// A closed diffuse room with a lamp quad under the ceiling facing up and a
@@ -110,10 +110,11 @@ fn mis_weights_of_all_strategies_sum_to_one() {
         camera_subpath(
             &rs,
             Vec2::new(16.0, 12.0),
-            &mut sampler,
-            0,
-            9,
-            1000,
+            (&mut sampler, 0),
+            Limits {
+                max_vertices: 9,
+                rr_depth: 1000,
+            },
             &mut path,
             &mut stats,
         );
@@ -148,10 +149,11 @@ fn stored_densities_agree_with_independent_evaluation() {
         camera_subpath(
             &rs,
             Vec2::new(5.0 + (i % 20) as f32, 7.0),
-            &mut sampler,
-            0,
-            8,
-            1000,
+            (&mut sampler, 0),
+            Limits {
+                max_vertices: 8,
+                rr_depth: 1000,
+            },
             &mut path,
             &mut stats,
         );

@@ -9,7 +9,8 @@ use super::{Context, Integrator, Stats};
 use crate::film::{Film, PixelSample, Splat};
 use crate::method_params;
 use crate::sampling::Sampler;
-use crate::subpath::{Heuristic, Strategy, Vertex, camera_subpath, connect, light_subpath};
+use crate::sampling::dims;
+use crate::subpath::{Heuristic, Limits, Strategy, Vertex, camera_subpath, connect, light_subpath};
 use crate::{Result, Rgb};
 use glam::{UVec2, Vec3};
 use std::cell::RefCell;
@@ -35,11 +36,6 @@ method_params! {
 pub struct Bdpt {
     p: BdptParams,
 }
-
-/// Sampler dimension blocks: camera walk, light walk, s = 1 and t = 1 connections.
-const LIGHT_DIM0: u32 = 1 << 20;
-const S1_DIM0: u32 = 2 << 20;
-const T1_DIM0: u32 = 3 << 20;
 
 thread_local! {
     static PATHS: RefCell<(Vec<Vertex>, Vec<Vertex>)> = const { RefCell::new((Vec::new(), Vec::new())) };
@@ -83,8 +79,20 @@ impl PixelIntegrator for Bdpt {
         let rr = self.p.rr_depth as usize;
         PATHS.with(|paths| {
             let (cam, light) = &mut *paths.borrow_mut();
-            camera_subpath(scene, px.as_vec2(), sampler, 0, max_cam, rr, cam, stats);
-            light_subpath(scene, sampler, LIGHT_DIM0, max_light, rr, light, stats);
+            let lim = |max_vertices| Limits {
+                max_vertices,
+                rr_depth: rr,
+            };
+            camera_subpath(
+                scene,
+                px.as_vec2(),
+                (&mut *sampler, 0),
+                lim(max_cam),
+                cam,
+                stats,
+            );
+            let light_dims = (&mut *sampler, dims::LIGHT_SUBPATH);
+            light_subpath(scene, light_dims, lim(max_light), light, stats);
             let mut out = PixelSample::default();
             if let Some(v) = cam.get(1).filter(|v| v.is_on_surface()) {
                 out.depth = Some((v.p - cam[0].p).length());
@@ -106,9 +114,9 @@ impl PixelIntegrator for Bdpt {
                         continue;
                     }
                     let dim = if t == 1 {
-                        T1_DIM0 + 4 * s as u32
+                        dims::BDPT_T1 + dims::CONNECTION * s as u32
                     } else {
-                        S1_DIM0 + 4 * t as u32
+                        dims::BDPT_S1 + dims::CONNECTION * t as u32
                     };
                     let Some(c) = connect(
                         scene,

@@ -34,6 +34,7 @@ use crate::cache::{Cache, Query, file, fill, new_caches, record};
 use crate::film::Film;
 use crate::method_params;
 use crate::sampling::Sampler;
+use crate::sampling::dims;
 use crate::world::RenderScene;
 use crate::{Result, invalid};
 use gather::{Counters, Gatherer};
@@ -42,7 +43,7 @@ use secondary::Secondary;
 use serde_json::json;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
-use walk::{AtDiffuse, Limits, trace};
+use walk::{AtDiffuse, Limits, Walk};
 
 method_params! {
     /// Irradiance caching.
@@ -208,21 +209,15 @@ impl Integrator for Ic {
                     let fpos = px.as_vec2() + sampler.next_2d();
                     let lens = sampler.next_2d();
                     let (o, d) = scene.camera.generate_ray(fpos, lens);
-                    trace(
+                    let walk = Walk {
                         scene,
-                        o,
-                        d,
-                        true,
-                        AtDiffuse::Gather,
+                        count_first: true,
+                        policy: AtDiffuse::Gather,
                         lim,
-                        sampler,
-                        4,
-                        pid,
-                        st,
-                        None,
-                    )
-                    .end
-                    .map(|e| e.query)
+                    };
+                    walk.trace((o, d), (sampler, dims::CAMERA), pid, st, None)
+                        .end
+                        .map(|e| e.query)
                 },
                 &mut acc.stats,
             );

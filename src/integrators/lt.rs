@@ -11,8 +11,9 @@ use crate::film::Film;
 use crate::film::tile::make_tiles;
 use crate::integrators::DEFAULT_SPP;
 use crate::method_params;
+use crate::sampling::dims;
 use crate::sampling::{PixelSampler, Sampler};
-use crate::subpath::{Strategy, Vertex, connect, light_subpath};
+use crate::subpath::{Limits, Strategy, Vertex, connect, light_subpath};
 use crate::{Error, Result};
 use rayon::prelude::*;
 use serde_json::json;
@@ -103,13 +104,17 @@ impl Integrator for LightTracer {
                     for i in begin..end {
                         let mut sampler =
                             PixelSampler::new(ctx.sampler, STREAM + (i >> 32), i as u32, ctx.seed);
-                        light_subpath(scene, &mut sampler, 0, max_light, rr, &mut path, &mut st);
+                        let lim = Limits {
+                            max_vertices: max_light,
+                            rr_depth: rr,
+                        };
+                        light_subpath(scene, (&mut sampler, 0), lim, &mut path, &mut st);
                         for s in 1..=path.len() {
                             if self.p.max_depth >= 0 && s as i64 > self.p.max_depth {
                                 break;
                             }
                             let st_ = Strategy { s, t: 1 };
-                            let dim = (1 << 20) + 4 * s as u32;
+                            let dim = dims::LT_CONNECTIONS + dims::CONNECTION * s as u32;
                             // pure light tracing: every contribution comes through t = 1 (weight 1)
                             if let Some(cn) =
                                 connect_unweighted(ctx, &path, st_, &mut sampler, dim, &mut st)

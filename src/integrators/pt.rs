@@ -5,11 +5,12 @@
 
 use super::pixel::{PixelIntegrator, run_pixels};
 use super::{Context, Integrator, Stats};
-use crate::bsdf::Frame;
 use crate::film::{Film, PixelSample};
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
-use crate::transport::{PathState, aov, direct_light, emitted_radiance, escaped_radiance};
+use crate::transport::{
+    PathState, ShadingPoint, aov, direct_light, emitted_radiance, escaped_radiance,
+};
 use crate::{Result, Rgb};
 use glam::{UVec2, Vec3};
 
@@ -72,13 +73,12 @@ impl PixelIntegrator for PathTracer {
             }
             let dim = dims::bounce(dims::CAMERA, path.depth);
             sampler.set_dimension(dim + dims::LIGHT_CHOICE);
-            let frame = Frame::from_normal(si.ns);
-            let wo = frame.to_local(-path.d);
+            let x = ShadingPoint::new(&si, bsdf, path.d);
             if bsdf.has_smooth() && !lights.is_empty() {
-                l += path.beta * direct_light(scene, &si, bsdf, &frame, wo, true, sampler, stats);
+                l += path.beta * direct_light(scene, &x, true, sampler, stats);
             }
             sampler.set_dimension(dim + dims::LOBE);
-            if !path.scatter(&si, bsdf, &frame, wo, self.p.rr_depth, sampler) {
+            if !path.scatter(&x, self.p.rr_depth, sampler) {
                 break;
             }
         }

@@ -10,11 +10,11 @@
 
 use super::kdtree::Positioned;
 use crate::Rgb;
-use crate::bsdf::{Frame, Transport};
+use crate::bsdf::Transport;
 use crate::sampling::sampler::SamplerKind;
 use crate::sampling::{PixelSampler, Sampler, dims};
 use crate::transport::roulette::survival_by_albedo;
-use crate::transport::{sample_bsdf, start_light_path};
+use crate::transport::{ShadingPoint, sample_bsdf, start_light_path};
 use crate::world::RenderScene;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -205,11 +205,10 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
             return;
         }
         sampler.set_dimension(dims::walk_vertex(dims::LIGHT_START, bounces));
-        let frame = Frame::from_normal(si.ns);
-        let wo = frame.to_local(-d);
+        let x = ShadingPoint::new(&si, &bsdf, d);
         let uc = sampler.next_1d();
         let u = sampler.next_2d();
-        let Some(s) = sample_bsdf(&si, &bsdf, &frame, d, wo, uc, u, Transport::Importance) else {
+        let Some(s) = sample_bsdf(&x, uc, u, Transport::Importance) else {
             return;
         };
         let (w, wi, bs) = (s.weight, s.wi, s.bs);

@@ -25,6 +25,10 @@ pub fn bounce(dim0: u32, depth: i64) -> u32 {
     dim0 + BOUNCE * depth.min(1 << 20) as u32
 }
 
+// --- a cache record's hemisphere ray (`ic`, AO caching) ---
+/// Its direction in the stratified cell (2); its walk's bounces follow.
+pub const HEMISPHERE_RAY: u32 = 2;
+
 // --- specular chains (photon methods' eye paths and final-gather rays) ---
 /// Longest specular chain followed from the camera (and by final-gather rays).
 pub const MAX_SPECULAR: usize = 32;

@@ -11,7 +11,7 @@ pub mod walk;
 
 pub use connect::{Strategy, connect, mis_weight};
 pub use vertex::{Vertex, VertexKind};
-pub use walk::{camera_subpath, light_subpath, random_walk};
+pub use walk::{Limits, WalkStart, camera_subpath, light_subpath, random_walk};
 
 /// MIS heuristic for combining strategies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -2,33 +2,56 @@
 
 use super::vertex::{Vertex, VertexKind};
 use crate::Rgb;
-use crate::bsdf::{Frame, Transport};
+use crate::bsdf::Transport;
 use crate::sampling::{Sampler, dims};
 use crate::transport::roulette::survival_by_throughput;
-use crate::transport::{Stats, sample_bsdf, start_light_path};
+use crate::transport::{ShadingPoint, Stats, sample_bsdf, start_light_path};
 use crate::world::RenderScene;
 use glam::{Vec2, Vec3};
+
+/// A walk's first ray: origin, direction, throughput, the direction's solid-angle density,
+/// and what it carries.
+#[derive(Clone, Copy, Debug)]
+pub struct WalkStart {
+    pub o: Vec3,
+    pub d: Vec3,
+    pub beta: Rgb,
+    pub pdf_dir: f32,
+    pub mode: Transport,
+}
+
+/// A subpath's length limits: vertices (the origin included) and the bounce from which
+/// Russian roulette may end it.
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    pub max_vertices: usize,
+    pub rr_depth: usize,
+}
 
 /// Extend `path` (whose last vertex is the origin) by a random walk from
 /// (o, d) with solid-angle density `pdf_dir`, until `max_vertices` are in
 /// the path, the walk is absorbed, or Russian roulette ends it (after
 /// `rr_depth` bounces; MIS densities ignore roulette, which keeps every
 /// strategy unbiased). Dimensions start at `dim0`.
-#[allow(clippy::too_many_arguments)]
 pub fn random_walk(
     scene: &RenderScene,
-    mut o: Vec3,
-    mut d: Vec3,
-    mut beta: Rgb,
-    pdf_dir: f32,
-    mode: Transport,
-    max_vertices: usize,
-    rr_depth: usize,
-    sampler: &mut impl Sampler,
-    dim0: u32,
+    start: WalkStart,
+    lim: Limits,
+    (sampler, dim0): (&mut impl Sampler, u32),
     path: &mut Vec<Vertex>,
     stats: &mut Stats,
 ) {
+    let WalkStart {
+        mut o,
+        mut d,
+        mut beta,
+        pdf_dir,
+        mode,
+    } = start;
+    let Limits {
+        max_vertices,
+        rr_depth,
+    } = lim;
     let mut pdf_fwd = pdf_dir;
     let mut bounces = 0usize;
     let mut eta_scale = 1.0f32;
@@ -73,11 +96,11 @@ pub fn random_walk(
             break;
         }
         sampler.set_dimension(dims::walk_vertex(dim0, bounces));
-        let frame = Frame::from_normal(si.ns);
-        let wo = frame.to_local(-d);
+        let x = ShadingPoint::new(&si, bsdf, d);
+        let wo = x.wo;
         let uc = sampler.next_1d();
         let u = sampler.next_2d();
-        let Some(s) = sample_bsdf(&si, bsdf, &frame, d, wo, uc, u, mode) else {
+        let Some(s) = sample_bsdf(&x, uc, u, mode) else {
             break;
         };
         let (bs, wi) = (s.bs, s.wi);
@@ -112,14 +135,11 @@ pub fn random_walk(
 }
 
 /// A camera subpath through full-frame film position `film` (dims from `dim0`).
-#[allow(clippy::too_many_arguments)]
 pub fn camera_subpath(
     scene: &RenderScene,
     film: Vec2,
-    sampler: &mut impl Sampler,
-    dim0: u32,
-    max_vertices: usize,
-    rr_depth: usize,
+    (sampler, dim0): (&mut impl Sampler, u32),
+    lim: Limits,
     path: &mut Vec<Vertex>,
     stats: &mut Stats,
 ) {
@@ -135,35 +155,33 @@ pub fn camera_subpath(
     } else {
         pdf_dir
     };
-    random_walk(
-        scene,
+    let start = WalkStart {
         o,
         d,
-        Rgb::ONE,
+        beta: Rgb::ONE,
         pdf_dir,
-        Transport::Radiance,
-        max_vertices,
-        rr_depth,
-        sampler,
-        dim0 + dims::CAMERA,
+        mode: Transport::Radiance,
+    };
+    random_walk(
+        scene,
+        start,
+        lim,
+        (sampler, dim0 + dims::CAMERA),
         path,
         stats,
     );
 }
 
 /// A light subpath: a light chosen by power, an emitted ray, then a walk.
-#[allow(clippy::too_many_arguments)]
 pub fn light_subpath(
     scene: &RenderScene,
-    sampler: &mut impl Sampler,
-    dim0: u32,
-    max_vertices: usize,
-    rr_depth: usize,
+    (sampler, dim0): (&mut impl Sampler, u32),
+    lim: Limits,
     path: &mut Vec<Vertex>,
     stats: &mut Stats,
 ) {
     path.clear();
-    if max_vertices == 0 {
+    if lim.max_vertices == 0 {
         return;
     }
     sampler.set_dimension(dim0);
@@ -184,18 +202,19 @@ pub fn light_subpath(
     path.push(Vertex::light(start.light, es.p, es.n, beta0, v0_pdf));
     let beta = es.le * beta0 * (start.cos / es.pdf_dir);
     let o = start.origin;
+    let walk = WalkStart {
+        o,
+        d: es.dir,
+        beta,
+        pdf_dir: es.pdf_dir,
+        mode: Transport::Importance,
+    };
     let start = path.len();
     random_walk(
         scene,
-        o,
-        es.dir,
-        beta,
-        es.pdf_dir,
-        Transport::Importance,
-        max_vertices,
-        rr_depth,
-        sampler,
-        dim0 + dims::LIGHT_START,
+        walk,
+        lim,
+        (sampler, dim0 + dims::LIGHT_START),
         path,
         stats,
     );

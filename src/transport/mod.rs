@@ -7,6 +7,7 @@
 //! - [`scatter`]: the one BSDF-continuation step and the one side test.
 //! - [`roulette`]: Russian roulette's survival rules.
 //! - [`path_state`]: a camera path between bounces (continuation + roulette).
+//! - [`shading`]: the shading point (hit, BSDF, frame, arrival direction) they all take.
 //! - [`aov`]: first-hit AOVs.
 //! - [`light_path`]: the start of a light path (light by power, `sample_le`, offset).
 //! - [`stats`]: the counters workers return.
@@ -20,6 +21,7 @@ pub mod nee;
 pub mod path_state;
 pub mod roulette;
 pub mod scatter;
+pub mod shading;
 pub mod stats;
 
 pub use emission::{PrevVertex, emitted_radiance, escaped_radiance};
@@ -27,4 +29,5 @@ pub use light_path::{LightStart, start_light_path};
 pub use nee::{direct_light, direct_light_at_end, direct_light_unweighted, direct_light_with};
 pub use path_state::PathState;
 pub use scatter::{Scattered, same_side, sample_bsdf, shading_correction};
+pub use shading::ShadingPoint;
 pub use stats::Stats;

@@ -4,8 +4,9 @@
 
 use super::emission::{emitted_radiance, escaped_radiance};
 use super::scatter::{same_side, sample_bsdf};
+use super::shading::ShadingPoint;
 use super::stats::Stats;
-use crate::bsdf::{Bsdf, Frame, Transport};
+use crate::bsdf::{Bsdf, Transport};
 use crate::geometry::offset_ray_origin;
 use crate::sampling::Sampler;
 use crate::sampling::warp::power_heuristic;
@@ -13,37 +14,30 @@ use crate::world::{Interaction, RenderScene};
 use crate::{Rgb, sampling::dims};
 use glam::{Vec2, Vec3};
 
-/// Next-event estimation at `si` with the light choice and light point drawn from `sampler`
+/// Next-event estimation at `x` with the light choice and light point drawn from `sampler`
 /// at its current dimension; MIS-weighted against BSDF sampling when `mis`.
-#[allow(clippy::too_many_arguments)]
 pub fn direct_light(
     scene: &RenderScene,
-    si: &Interaction,
-    bsdf: &Bsdf,
-    frame: &Frame,
-    wo: Vec3,
+    x: &ShadingPoint,
     mis: bool,
     sampler: &mut impl Sampler,
     stats: &mut Stats,
 ) -> Rgb {
     let ul = sampler.next_1d();
     let u = sampler.next_2d();
-    direct_light_with(scene, si, bsdf, frame, wo, (ul, u), mis, stats)
+    direct_light_with(scene, x, (ul, u), mis, stats)
 }
 
 /// [`direct_light`] with its light-choice and light-point samples `(ul, u)` given: the one
-/// next-event estimator of every method (`wo` local to `frame`).
-#[allow(clippy::too_many_arguments)]
+/// next-event estimator of every method.
 pub fn direct_light_with(
     scene: &RenderScene,
-    si: &Interaction,
-    bsdf: &Bsdf,
-    frame: &Frame,
-    wo: Vec3,
+    x: &ShadingPoint,
     (ul, u): (f32, Vec2),
     mis: bool,
     stats: &mut Stats,
 ) -> Rgb {
+    let (si, bsdf, wo) = (x.si, x.bsdf, x.wo);
     let Some((li, pmf)) = scene.lights.choose(ul) else {
         return Rgb::ZERO;
     };
@@ -54,7 +48,7 @@ pub fn direct_light_with(
     if !(ls.pdf > 0.0) || !(ls.li.max_element() > 0.0) {
         return Rgb::ZERO;
     }
-    let wi = frame.to_local(ls.wi);
+    let wi = x.frame.to_local(ls.wi);
     if !same_side(si.ng, ls.wi, wi.z) {
         return Rgb::ZERO;
     }
@@ -89,7 +83,8 @@ pub fn direct_light_with(
 
 /// Direct light at full weight toward a viewer in world direction `wo_world` (light
 /// sampling only: every light type, delta lights included, and emitters met later by the
-/// path must not be counted again) — photon methods' visible points.
+/// path must not be counted again) — photon methods' visible points. Nothing when the
+/// viewer fails the side test.
 pub fn direct_light_unweighted(
     scene: &RenderScene,
     si: &Interaction,
@@ -98,41 +93,36 @@ pub fn direct_light_unweighted(
     u: (f32, Vec2),
     stats: &mut Stats,
 ) -> Rgb {
-    let frame = Frame::from_normal(si.ns);
-    let wo = frame.to_local(wo_world);
-    if !same_side(si.ng, wo_world, wo.z) {
+    let x = ShadingPoint::new(si, bsdf, -wo_world);
+    if !same_side(si.ng, wo_world, x.wo.z) {
         return Rgb::ZERO;
     }
-    direct_light_with(scene, si, bsdf, &frame, wo, u, false, stats)
+    direct_light_with(scene, &x, u, false, stats)
 }
 
 /// Direct light at a vertex where the path stops (irradiance caching's diffuse endpoints):
 /// next-event estimation and one BSDF-sampled ray that counts only the emission it finds,
 /// combined by MIS — light sampling alone is noisy for large dim emitters seen through small
 /// openings (a sky through a window). Only in scenes with lights at infinity; elsewhere NEE
-/// alone at full weight (model only what the scene needs). The ray arrived along `d`; the
-/// sampler block at `dim` is a camera-path bounce's ([`dims::BOUNCE`]).
-#[allow(clippy::too_many_arguments)]
+/// alone at full weight (model only what the scene needs). The sampler block at `dim` is a
+/// camera-path bounce's ([`dims::BOUNCE`]).
 pub fn direct_light_at_end(
     scene: &RenderScene,
-    si: &Interaction,
-    bsdf: &Bsdf,
-    frame: &Frame,
-    d: Vec3,
-    wo: Vec3,
+    x: &ShadingPoint,
     (sampler, dim): (&mut impl Sampler, u32),
     stats: &mut Stats,
 ) -> Rgb {
+    let si = x.si;
     sampler.set_dimension(dim + dims::LIGHT_CHOICE);
     let with_bsdf = !scene.lights.infinite.is_empty();
-    let mut l = direct_light(scene, si, bsdf, frame, wo, with_bsdf, sampler, stats);
+    let mut l = direct_light(scene, x, with_bsdf, sampler, stats);
     if !with_bsdf {
         return l;
     }
     sampler.set_dimension(dim + dims::LOBE);
     let uc = sampler.next_1d();
     let u = sampler.next_2d();
-    let Some(s) = sample_bsdf(si, bsdf, frame, d, wo, uc, u, Transport::Radiance) else {
+    let Some(s) = sample_bsdf(x, uc, u, Transport::Radiance) else {
         return l;
     };
     let o = si.spawn(s.wi);

@@ -4,10 +4,10 @@
 use super::emission::PrevVertex;
 use super::roulette::survival_by_throughput;
 use super::scatter::sample_bsdf;
+use super::shading::ShadingPoint;
 use crate::Rgb;
-use crate::bsdf::{Bsdf, Frame, Transport};
+use crate::bsdf::Transport;
 use crate::sampling::Sampler;
-use crate::world::Interaction;
 use glam::Vec3;
 
 /// The ray, its throughput, the previous vertex (MIS on emitter hits) and the path length.
@@ -33,20 +33,14 @@ impl PathState {
         }
     }
 
-    /// Continue from `si` by sampling `bsdf` (the sampler at this bounce's lobe dimension),
-    /// then Russian roulette from `rr_depth` on; false when the path ends here.
-    pub fn scatter(
-        &mut self,
-        si: &Interaction,
-        bsdf: &Bsdf,
-        frame: &Frame,
-        wo: Vec3,
-        rr_depth: i64,
-        sampler: &mut impl Sampler,
-    ) -> bool {
+    /// Continue from `x` (reached along this path's ray) by sampling its BSDF (the sampler
+    /// at this bounce's lobe dimension), then Russian roulette from `rr_depth` on; false
+    /// when the path ends here.
+    pub fn scatter(&mut self, x: &ShadingPoint, rr_depth: i64, sampler: &mut impl Sampler) -> bool {
+        let si = x.si;
         let uc = sampler.next_1d();
         let u = sampler.next_2d();
-        let Some(s) = sample_bsdf(si, bsdf, frame, self.d, wo, uc, u, Transport::Radiance) else {
+        let Some(s) = sample_bsdf(x, uc, u, Transport::Radiance) else {
             return false;
         };
         self.beta *= s.weight;

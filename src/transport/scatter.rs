@@ -2,9 +2,9 @@
 //! surface point, apply the one side test, and return the direction with
 //! its throughput weight f·|cos θ|/pdf (shading-corrected for importance).
 
+use super::shading::ShadingPoint;
 use crate::Rgb;
-use crate::bsdf::{Bsdf, BsdfSample, Frame, Transport};
-use crate::world::Interaction;
+use crate::bsdf::{BsdfSample, Transport};
 use glam::{Vec2, Vec3};
 
 /// The side test: the geometric normal `ng` and the shading frame agree on
@@ -35,24 +35,13 @@ pub struct Scattered {
     pub weight: Rgb,
 }
 
-/// Sample `bsdf` at `si` for the path arriving along `d` (world; `wo` is
-/// −d in `frame`), with lobe sample `uc` and direction sample `u`. None when
-/// the BSDF gives nothing, the pdf is not positive, or either direction fails
-/// the side test.
-#[allow(clippy::too_many_arguments)]
+/// Sample the BSDF at `x` with lobe sample `uc` and direction sample `u`. None when the
+/// BSDF gives nothing, the pdf is not positive, or either direction fails the side test.
 #[inline]
-pub fn sample_bsdf(
-    si: &Interaction,
-    bsdf: &Bsdf,
-    frame: &Frame,
-    d: Vec3,
-    wo: Vec3,
-    uc: f32,
-    u: Vec2,
-    mode: Transport,
-) -> Option<Scattered> {
-    let bs = bsdf.sample_mode(wo, uc, u, mode)?;
-    let wi = frame.to_world(bs.wi);
+pub fn sample_bsdf(x: &ShadingPoint, uc: f32, u: Vec2, mode: Transport) -> Option<Scattered> {
+    let (si, d, wo) = (x.si, x.d, x.wo);
+    let bs = x.bsdf.sample_mode(wo, uc, u, mode)?;
+    let wi = x.frame.to_world(bs.wi);
     if !same_side(si.ng, wi, bs.wi.z) || !same_side(si.ng, -d, wo.z) || !(bs.pdf > 0.0) {
         return None;
     }

@@ -4,7 +4,7 @@
 
 use super::Ic;
 use super::gather::Gatherer;
-use super::walk::{AtDiffuse, trace};
+use super::walk::{AtDiffuse, Walk};
 use crate::cache::debug::DebugCounters;
 use crate::cache::query::Query;
 use crate::cache::store::Cache;
@@ -12,6 +12,7 @@ use crate::film::PixelSample;
 use crate::integrators::pixel::PixelIntegrator;
 use crate::integrators::{Context, Stats};
 use crate::sampling::Sampler;
+use crate::sampling::dims;
 use crate::sampling::hash::mix64;
 use glam::UVec2;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -42,19 +43,13 @@ impl PixelIntegrator for FinalPass<'_> {
         let (o, d) = scene.camera.generate_ray(fpos, lens);
         let pid = px.y as u64 * scene.camera.width as u64 + px.x as u64;
         let mut out = PixelSample::default();
-        let t = trace(
+        let walk = Walk {
             scene,
-            o,
-            d,
-            true,
-            AtDiffuse::Gather,
-            self.ic.limits(),
-            sampler,
-            4,
-            pid,
-            stats,
-            Some(&mut out),
-        );
+            count_first: true,
+            policy: AtDiffuse::Gather,
+            lim: self.ic.limits(),
+        };
+        let t = walk.trace((o, d), (sampler, dims::CAMERA), pid, stats, Some(&mut out));
         let mut l = t.l;
         match t.end {
             Some(e) => {

@@ -5,7 +5,7 @@
 //! records of this level are finished.
 
 use super::secondary::Secondary;
-use super::walk::{AtDiffuse, Endpoint, Limits, trace};
+use super::walk::{AtDiffuse, Endpoint, Limits, Walk};
 use crate::bsdf::{Bsdf, Frame};
 use crate::cache::fill::{FillStats, fill};
 use crate::cache::hemisphere::{Estimate, Grid, RaySample, estimate};
@@ -14,6 +14,7 @@ use crate::cache::record::Record;
 use crate::cache::store::Cache;
 use crate::integrators::Stats;
 use crate::photon_map::{Kernel, KnnScratch, PhotonMap, SurfacePoint};
+use crate::sampling::dims;
 use crate::sampling::hash::mix64;
 use crate::sampling::{PixelSampler, Sampler, sampler::SamplerKind};
 use crate::world::RenderScene;
@@ -82,15 +83,15 @@ impl Gatherer<'_> {
                         dist: f32::INFINITY,
                     };
                 }
-                let t = trace(
-                    self.scene,
-                    q.si.spawn(w),
-                    w,
-                    self.count_emission,
+                let walk = Walk {
+                    scene: self.scene,
+                    count_first: self.count_emission,
                     policy,
-                    self.limits,
-                    &mut sampler,
-                    2,
+                    lim: self.limits,
+                };
+                let t = walk.trace(
+                    (q.si.spawn(w), w),
+                    (&mut sampler, dims::HEMISPHERE_RAY),
                     mix64(key ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)),
                     &mut stats,
                     None,

@@ -3,11 +3,12 @@
 //! surfaces it traces on like `pt` (next-event estimation + BSDF sampling,
 //! MIS, Russian roulette).
 
-use crate::bsdf::{Bsdf, Frame};
+use crate::bsdf::Bsdf;
 use crate::cache::Query;
 use crate::sampling::{Sampler, dims};
 use crate::transport::{
-    PathState, Stats, aov, direct_light, direct_light_at_end, emitted_radiance, escaped_radiance,
+    PathState, ShadingPoint, Stats, aov, direct_light, direct_light_at_end, emitted_radiance,
+    escaped_radiance,
 };
 use crate::world::RenderScene;
 use crate::{Rgb, film::PixelSample};
@@ -48,24 +49,47 @@ pub struct Traced {
     pub first_dist: f32,
 }
 
-/// Trace from (o, d). `count_first` counts emission at the first hit (and
-/// from lights at infinity if the ray escapes): true for camera rays, false
-/// for hemisphere rays (emission is direct light, added by the caller's
-/// next-event estimation). `id` becomes the endpoint query's id.
-#[allow(clippy::too_many_arguments)]
-pub fn trace(
-    scene: &RenderScene,
-    o: Vec3,
-    d: Vec3,
-    count_first: bool,
-    policy: AtDiffuse,
-    lim: Limits,
+/// How a walk runs: the scene, whether emission at the first hit counts (true for camera
+/// rays; false for hemisphere rays, whose emission is direct light that the caller's
+/// next-event estimation adds), what happens at diffuse surfaces, and the length limits.
+#[derive(Clone, Copy)]
+pub struct Walk<'a> {
+    pub scene: &'a RenderScene<'a>,
+    pub count_first: bool,
+    pub policy: AtDiffuse,
+    pub lim: Limits,
+}
+
+impl Walk<'_> {
+    /// Trace from `ray` = (o, d), the bounces' dimensions from `dim0`; `id` becomes the
+    /// endpoint query's id; `aov` receives the first hit's AOVs.
+    pub fn trace(
+        &self,
+        ray: (Vec3, Vec3),
+        (sampler, dim0): (&mut impl Sampler, u32),
+        id: u64,
+        stats: &mut Stats,
+        aov: Option<&mut PixelSample>,
+    ) -> Traced {
+        trace(self, ray, sampler, dim0, id, stats, aov)
+    }
+}
+
+fn trace(
+    w: &Walk,
+    (o, d): (Vec3, Vec3),
     sampler: &mut impl Sampler,
     dim0: u32,
     id: u64,
     stats: &mut Stats,
     mut aov: Option<&mut PixelSample>,
 ) -> Traced {
+    let Walk {
+        scene,
+        count_first,
+        policy,
+        lim,
+    } = *w;
     let lights = &scene.lights;
     let mut l = Rgb::ZERO;
     let mut path = PathState::new(o, d);
@@ -97,39 +121,18 @@ pub fn trace(
         }
         let dim = dims::bounce(dim0, path.depth);
         sampler.set_dimension(dim + dims::LIGHT_CHOICE);
-        let frame = Frame::from_normal(si.ns);
-        let wo = frame.to_local(-path.d);
+        let x = ShadingPoint::new(&si, &bsdf, path.d);
         let diffuse = matches!(bsdf, Bsdf::Lambert { .. });
         match policy {
             AtDiffuse::DirectOnly => {
                 if bsdf.has_smooth() && !lights.is_empty() {
-                    l += path.beta
-                        * direct_light_at_end(
-                            scene,
-                            &si,
-                            &bsdf,
-                            &frame,
-                            path.d,
-                            wo,
-                            (&mut *sampler, dim),
-                            stats,
-                        );
+                    l += path.beta * direct_light_at_end(scene, &x, (&mut *sampler, dim), stats);
                 }
                 break;
             }
             AtDiffuse::Gather if diffuse => {
                 if !lights.is_empty() {
-                    l += path.beta
-                        * direct_light_at_end(
-                            scene,
-                            &si,
-                            &bsdf,
-                            &frame,
-                            path.d,
-                            wo,
-                            (&mut *sampler, dim),
-                            stats,
-                        );
+                    l += path.beta * direct_light_at_end(scene, &x, (&mut *sampler, dim), stats);
                 }
                 let fp = scene.camera.pixel_footprint(si.p.length());
                 return Traced {
@@ -144,10 +147,10 @@ pub fn trace(
             _ => {}
         }
         if bsdf.has_smooth() && !lights.is_empty() {
-            l += path.beta * direct_light(scene, &si, &bsdf, &frame, wo, true, sampler, stats);
+            l += path.beta * direct_light(scene, &x, true, sampler, stats);
         }
         sampler.set_dimension(dim + dims::LOBE);
-        if !path.scatter(&si, &bsdf, &frame, wo, lim.rr_depth, sampler) {
+        if !path.scatter(&x, lim.rr_depth, sampler) {
             break;
         }
     }

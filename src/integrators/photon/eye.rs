@@ -6,13 +6,12 @@
 //! chain.
 
 use crate::Rgb;
-use crate::bsdf::Frame;
 use crate::bsdf::{Bsdf, Transport};
 use crate::film::PixelSample;
 use crate::sampling::Sampler;
 use crate::sampling::dims::{MAX_SPECULAR, SPECULAR_BOUNCE};
 use crate::transport::emission::unweighted_emission;
-use crate::transport::{Stats, aov, sample_bsdf};
+use crate::transport::{ShadingPoint, Stats, aov, sample_bsdf};
 use crate::world::{Interaction, RenderScene};
 use glam::Vec3;
 
@@ -84,11 +83,10 @@ pub fn trace_eye(
             break;
         }
         sampler.set_dimension(dim0 + SPECULAR_BOUNCE * bounce as u32);
-        let frame = Frame::from_normal(si.ns);
-        let wo = frame.to_local(-d);
+        let x = ShadingPoint::new(&si, &bsdf, d);
         let uc = sampler.next_1d();
         let u = sampler.next_2d();
-        let Some(s) = sample_bsdf(&si, &bsdf, &frame, d, wo, uc, u, Transport::Radiance) else {
+        let Some(s) = sample_bsdf(&x, uc, u, Transport::Radiance) else {
             break;
         };
         beta *= s.weight;

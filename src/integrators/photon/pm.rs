@@ -23,8 +23,8 @@
 //! by the global map read at x itself (the blotchy teaching image).
 
 use super::eye::trace_eye;
+use crate::bsdf::Bsdf;
 use crate::bsdf::Transport;
-use crate::bsdf::{Bsdf, Frame};
 use crate::film::{Film, PixelSample, Splat};
 use crate::integrators::pixel::{PixelIntegrator, run_pixels};
 use crate::integrators::{Context, Event, Integrator, Stats};
@@ -35,7 +35,7 @@ use crate::photon_map::kdtree::KnnScratch;
 use crate::photon_map::kernel::Kernel;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::{Sampler, dims};
-use crate::transport::{direct_light_unweighted, sample_bsdf};
+use crate::transport::{ShadingPoint, direct_light_unweighted, sample_bsdf};
 use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use serde_json::json;
@@ -182,24 +182,14 @@ impl Pass<'_> {
         scratch: &mut KnnScratch,
     ) -> Rgb {
         let n = self.p.gather_rays as u32;
-        let frame = Frame::from_normal(vp.si.ns);
-        let wo = frame.to_local(vp.wo);
+        let x = ShadingPoint::new(&vp.si, &vp.bsdf, -vp.wo);
         let mut sum = Rgb::ZERO;
         for g in 0..n {
             let dim = dims::GATHER + g * dims::GATHER_RAY;
             sampler.set_dimension(dim);
             let uc = sampler.next_1d();
             let u = sampler.next_2d();
-            let Some(s) = sample_bsdf(
-                &vp.si,
-                &vp.bsdf,
-                &frame,
-                -vp.wo,
-                wo,
-                uc,
-                u,
-                Transport::Radiance,
-            ) else {
+            let Some(s) = sample_bsdf(&x, uc, u, Transport::Radiance) else {
                 continue;
             };
             let (w, wi) = (s.weight, s.wi);
