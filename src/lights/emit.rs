@@ -1,8 +1,9 @@
 //! Sampling rays leaving the lights (light tracing, BDPT light subpaths,
 //! photons, VPLs): a point with its area density and a direction with its
 //! solid-angle density. Delta positions (point lights) have pdf_pos = 1.
+//! The per-type code lives with each light; here are the sample and the
+//! position / direction densities several types share.
 
-use super::Light;
 use crate::Rgb;
 use crate::bsdf::Frame;
 use crate::sampling::warp;
@@ -23,11 +24,72 @@ pub struct EmissionSample {
     pub pdf_dir: f32,
 }
 
+impl EmissionSample {
+    /// From a delta position `p` (point, spot).
+    pub(super) fn from_point(p: Vec3, dir: Vec3, le: Rgb, pdf_dir: f32) -> EmissionSample {
+        EmissionSample {
+            p,
+            n: Vec3::ZERO,
+            dir,
+            le,
+            pdf_pos: 1.0,
+            pdf_dir,
+        }
+    }
+
+    /// From the point `p` (normal `n`, area density `pdf_pos`) of a light
+    /// surface, cosine-weighted about `n` (on both sides when `two_sided`).
+    pub(super) fn from_surface(
+        p: Vec3,
+        n: Vec3,
+        two_sided: bool,
+        le: Rgb,
+        pdf_pos: f32,
+        u_dir: Vec2,
+    ) -> EmissionSample {
+        let (dir, pdf_dir) = cosine_dir(n, two_sided, u_dir);
+        EmissionSample {
+            p,
+            n,
+            dir,
+            le,
+            pdf_pos,
+            pdf_dir,
+        }
+    }
+
+    /// From a light at infinity (environment, sun) along `dir`: a point on the
+    /// disk of radius `r` facing `dir`, behind the scene's bounding sphere.
+    pub(super) fn from_infinity(
+        center: Vec3,
+        r: f32,
+        dir: Vec3,
+        le: Rgb,
+        pdf_dir: f32,
+        u_pos: Vec2,
+    ) -> EmissionSample {
+        EmissionSample {
+            p: disk_point(center, dir, r, u_pos),
+            n: dir,
+            dir,
+            le,
+            pdf_pos: disk_pdf(r),
+            pdf_dir,
+        }
+    }
+}
+
 /// A point on the disk of radius `r` facing `dir`, behind the scene's bounding sphere.
 fn disk_point(center: Vec3, dir: Vec3, r: f32, u: Vec2) -> Vec3 {
     let d = warp::uniform_disk(u) * r;
     let f = Frame::from_normal(dir);
     center - dir * r + f.s * d.x + f.t * d.y
+}
+
+/// Area density of `disk_point` on the disk of radius `r`.
+#[inline]
+pub(super) fn disk_pdf(r: f32) -> f32 {
+    1.0 / (PI * r * r)
 }
 
 /// Cosine-weighted direction about `n`, on both sides when `two_sided`.
@@ -45,191 +107,32 @@ fn cosine_dir(n: Vec3, two_sided: bool, u: Vec2) -> (Vec3, f32) {
     (Frame::from_normal(n).to_world(l), l.z * FRAC_1_PI * scale)
 }
 
-impl Light {
-    /// Sample an emitted ray; `u_pos` picks the point, `u_dir` the direction.
-    pub fn sample_le(
-        &self,
-        u_pos: Vec2,
-        u_dir: Vec2,
-        scene_center: Vec3,
-    ) -> Option<EmissionSample> {
-        let out = match self {
-            Light::Point { pos, intensity } => EmissionSample {
-                p: *pos,
-                n: Vec3::ZERO,
-                dir: warp::uniform_sphere(u_dir),
-                le: *intensity,
-                pdf_pos: 1.0,
-                pdf_dir: warp::UNIFORM_SPHERE_PDF,
-            },
-            Light::Sphere {
-                center,
-                radius,
-                radiance,
-            } => {
-                let n = warp::uniform_sphere(u_pos);
-                let (dir, pdf_dir) = cosine_dir(n, false, u_dir);
-                EmissionSample {
-                    p: *center + n * *radius,
-                    n,
-                    dir,
-                    le: *radiance,
-                    pdf_pos: 1.0 / (4.0 * PI * radius * radius),
-                    pdf_dir,
-                }
-            }
-            Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
-                let (p, n, area, le, two_sided) = self.area_point(u_pos)?;
-                let (dir, pdf_dir) = cosine_dir(n, two_sided, u_dir);
-                EmissionSample {
-                    p,
-                    n,
-                    dir,
-                    le,
-                    pdf_pos: 1.0 / area,
-                    pdf_dir,
-                }
-            }
-            Light::Environment {
-                radiance,
-                radius,
-                map,
-            } => {
-                // a direction into the scene, then a point on the disk of the
-                // bounding sphere's radius facing it, outside the scene
-                let (toward, pdf_dir, le) = match map {
-                    Some(e) => {
-                        let (w, pdf) = e.sample(u_dir)?;
-                        (w, pdf, *radiance * e.eval(w))
-                    }
-                    None => (
-                        warp::uniform_sphere(u_dir),
-                        warp::UNIFORM_SPHERE_PDF,
-                        *radiance,
-                    ),
-                };
-                let dir = -toward;
-                EmissionSample {
-                    p: disk_point(scene_center, dir, *radius, u_pos),
-                    n: dir,
-                    dir,
-                    le,
-                    pdf_pos: 1.0 / (PI * radius * radius),
-                    pdf_dir,
-                }
-            }
-            Light::Spot {
-                pos,
-                dir,
-                intensity,
-                cos_half,
-                smooth,
-            } => {
-                let d = super::cone_dir(*dir, u_dir, *cos_half);
-                EmissionSample {
-                    p: *pos,
-                    n: Vec3::ZERO,
-                    dir: d,
-                    le: *intensity * Light::spot_falloff(d.dot(*dir), *cos_half, *smooth),
-                    pdf_pos: 1.0,
-                    pdf_dir: warp::uniform_cone_pdf(*cos_half),
-                }
-            }
-            Light::Distant {
-                dir,
-                irradiance,
-                cos_half,
-                radius,
-            } => {
-                let (d, pdf_dir, le) = if *cos_half >= 1.0 {
-                    (*dir, 1.0, *irradiance)
-                } else {
-                    let d = super::cone_dir(*dir, u_dir, *cos_half);
-                    (
-                        d,
-                        warp::uniform_cone_pdf(*cos_half),
-                        Light::sun_radiance(*irradiance, *cos_half),
-                    )
-                };
-                EmissionSample {
-                    p: disk_point(scene_center, d, *radius, u_pos),
-                    n: d,
-                    dir: d,
-                    le,
-                    pdf_pos: 1.0 / (PI * radius * radius),
-                    pdf_dir,
-                }
-            }
-        };
-        (out.pdf_pos > 0.0 && out.pdf_dir > 0.0 && out.pdf_pos.is_finite()).then_some(out)
+/// Density of `cosine_dir` about `n` for `dir`.
+pub(super) fn cosine_pdf(n: Vec3, two_sided: bool, dir: Vec3) -> f32 {
+    let c = n.dot(dir);
+    if c > 0.0 {
+        c * FRAC_1_PI * if two_sided { 0.5 } else { 1.0 }
+    } else if two_sided && c < 0.0 {
+        -c * FRAC_1_PI * 0.5
+    } else {
+        0.0
     }
+}
 
-    /// Densities that `sample_le` emits from point `p` (normal `n`) along `dir`.
-    pub fn pdf_le(&self, n: Vec3, dir: Vec3) -> (f32, f32) {
-        let cos_pdf = |ln: Vec3, two_sided: bool| {
-            let c = ln.dot(dir);
-            if c > 0.0 {
-                c * FRAC_1_PI * if two_sided { 0.5 } else { 1.0 }
-            } else if two_sided && c < 0.0 {
-                -c * FRAC_1_PI * 0.5
-            } else {
-                0.0
-            }
-        };
-        match self {
-            Light::Point { .. } => (1.0, warp::UNIFORM_SPHERE_PDF),
-            Light::Sphere { radius, .. } => (1.0 / (4.0 * PI * radius * radius), cos_pdf(n, false)),
-            Light::Rect {
-                n: ln,
-                area,
-                two_sided,
-                ..
-            }
-            | Light::Disk {
-                n: ln,
-                area,
-                two_sided,
-                ..
-            }
-            | Light::Triangle {
-                n: ln,
-                area,
-                two_sided,
-                ..
-            } => (1.0 / area, cos_pdf(*ln, *two_sided)),
-            Light::Environment { radius, map, .. } => {
-                let pdf_dir = map
-                    .as_ref()
-                    .map_or(warp::UNIFORM_SPHERE_PDF, |e| e.pdf(-dir));
-                (1.0 / (PI * radius * radius), pdf_dir)
-            }
-            Light::Spot {
-                dir: axis,
-                cos_half,
-                ..
-            } => (
-                1.0,
-                if dir.dot(*axis) >= *cos_half {
-                    warp::uniform_cone_pdf(*cos_half)
-                } else {
-                    0.0
-                },
-            ),
-            Light::Distant {
-                dir: d,
-                cos_half,
-                radius,
-                ..
-            } => {
-                let pdf_dir = if *cos_half >= 1.0 {
-                    1.0
-                } else if dir.dot(*d) >= *cos_half {
-                    warp::uniform_cone_pdf(*cos_half)
-                } else {
-                    0.0
-                };
-                (1.0 / (PI * radius * radius), pdf_dir)
-            }
-        }
+/// A uniform direction in the cone of half-angle cos_half around unit `axis`.
+#[inline]
+pub(super) fn cone_dir(axis: Vec3, u: Vec2, cos_half: f32) -> Vec3 {
+    Frame::from_normal(axis)
+        .to_world(warp::uniform_cone(u, cos_half))
+        .normalize()
+}
+
+/// Density of `cone_dir` around `axis` for `w` (zero outside the cone).
+#[inline]
+pub(super) fn cone_pdf(w: Vec3, axis: Vec3, cos_half: f32) -> f32 {
+    if w.dot(axis) >= cos_half {
+        warp::uniform_cone_pdf(cos_half)
+    } else {
+        0.0
     }
 }

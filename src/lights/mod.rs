@@ -1,17 +1,36 @@
 //! Lights in render space: a closed enum, sampled from a shading point
-//! (solid-angle pdfs), chosen by power.
+//! (solid-angle pdfs), chosen by power. As with the BSDFs, each light type
+//! has its own file and the methods here only dispatch:
+//!
+//! - `point.rs` (point), `spot.rs` (spot), `sphere.rs` (sphere);
+//! - `rect.rs`, `disk.rs`, `triangle.rs` (the area lights' points), with the
+//!   emitting side they share in `area.rs`;
+//! - `distant.rs` (sun), `environment.rs` (constant or lat-long map, the map
+//!   itself in `envmap.rs`).
+//!
+//! `emit.rs` holds the emitted-ray sample and the position / direction
+//! densities several types share; `shapes.rs` the ray–shape intersections;
+//! `set.rs` the light set of a render.
 
+mod area;
+mod disk;
+mod distant;
 pub mod emit;
+mod environment;
 pub mod envmap;
+mod point;
+mod rect;
 pub mod set;
 mod shapes;
+mod sphere;
+mod spot;
+mod triangle;
 
 pub use set::LightSet;
 
 use crate::Rgb;
-use crate::sampling::warp;
+use emit::EmissionSample;
 use glam::{Vec2, Vec3};
-use std::f32::consts::PI;
 
 #[derive(Clone, Debug)]
 pub enum Light {
@@ -93,62 +112,84 @@ pub struct LightSample {
     pub infinite: bool,
 }
 
+impl LightSample {
+    /// From a delta light at `pos` (point, spot).
+    fn from_point(li: Rgb, wi: Vec3, pos: Vec3) -> LightSample {
+        LightSample {
+            li,
+            wi,
+            target: pos,
+            n: Vec3::ZERO,
+            pdf: 1.0,
+            delta: true,
+            infinite: false,
+        }
+    }
+
+    /// From the point `target` (normal `n`) of a light surface.
+    fn from_surface(li: Rgb, wi: Vec3, target: Vec3, n: Vec3, pdf: f32) -> LightSample {
+        LightSample {
+            li,
+            wi,
+            target,
+            n,
+            pdf,
+            delta: false,
+            infinite: false,
+        }
+    }
+
+    /// From a light at infinity (environment, sun).
+    fn from_infinity(li: Rgb, wi: Vec3, pdf: f32, delta: bool) -> LightSample {
+        LightSample {
+            li,
+            wi,
+            target: Vec3::ZERO,
+            n: Vec3::ZERO,
+            pdf,
+            delta,
+            infinite: true,
+        }
+    }
+}
+
+/// Mean of the RGB channels (scalar power for light selection).
 #[inline]
-fn emits(n: Vec3, w_out: Vec3, two_sided: bool) -> bool {
-    let c = n.dot(w_out);
-    c > 0.0 || (two_sided && c < 0.0)
+fn mean(c: Rgb) -> f32 {
+    (c.x + c.y + c.z) / 3.0
 }
 
 impl Light {
     /// Scalar power (mean of RGB), for light selection.
     pub fn power(&self) -> f32 {
-        let m = |c: Rgb| (c.x + c.y + c.z) / 3.0;
         match self {
-            Light::Point { intensity, .. } => 4.0 * PI * m(*intensity),
+            Light::Point { intensity, .. } => point::power(*intensity),
             Light::Sphere {
                 radius, radiance, ..
-            } => 4.0 * PI * PI * radius * radius * m(*radiance),
-            Light::Rect {
-                area,
-                radiance,
-                two_sided,
-                ..
+            } => sphere::power(*radius, *radiance),
+            Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
+                self.emitter().map_or(0.0, |e| e.power())
             }
-            | Light::Disk {
-                area,
-                radiance,
-                two_sided,
-                ..
-            }
-            | Light::Triangle {
-                area,
-                radiance,
-                two_sided,
-                ..
-            } => PI * area * m(*radiance) * if *two_sided { 2.0 } else { 1.0 },
             Light::Environment {
                 radiance,
                 radius,
                 map,
-            } => {
-                let mean = map.as_ref().map_or(Rgb::ONE, |e| e.mean);
-                PI * radius * radius * 4.0 * PI * m(*radiance * mean)
-            }
+            } => environment::power(*radiance, *radius, map),
             Light::Spot {
                 intensity,
                 cos_half,
                 ..
-            } => 2.0 * PI * (1.0 - cos_half) * m(*intensity),
+            } => spot::power(*intensity, *cos_half),
             Light::Distant {
                 irradiance, radius, ..
-            } => PI * radius * radius * m(*irradiance),
+            } => distant::power(*irradiance, *radius),
         }
     }
 
     pub fn is_delta(&self) -> bool {
         match self {
             Light::Point { .. } | Light::Spot { .. } => true,
-            Light::Distant { cos_half, .. } => *cos_half >= 1.0,
+            Light::Distant { cos_half, .. } => distant::is_delta(*cos_half),
             _ => false,
         }
     }
@@ -159,214 +200,90 @@ impl Light {
         matches!(self, Light::Environment { .. } | Light::Distant { .. })
     }
 
-    /// Half-angle cone factor of a spot light for cos θ to its axis.
-    #[inline]
-    pub(crate) fn spot_falloff(cos: f32, cos_half: f32, smooth: f32) -> f32 {
-        let t = cos - cos_half;
-        if t <= 0.0 {
-            return 0.0;
-        }
-        if smooth > 0.0 && t < smooth {
-            let x = t / smooth;
-            x * x * (3.0 - 2.0 * x)
-        } else {
-            1.0
-        }
-    }
-
-    /// A uniformly distributed point on an area light (rect, disk, triangle):
-    /// (point, emitting normal, area, radiance, two-sided).
-    pub(crate) fn area_point(&self, u: Vec2) -> Option<(Vec3, Vec3, f32, Rgb, bool)> {
+    /// The emitting side of an area light (rect, disk, triangle).
+    fn emitter(&self) -> Option<area::Emitter> {
         match self {
             Light::Rect {
-                center,
-                ex,
-                ey,
                 n,
                 area,
                 radiance,
                 two_sided,
-            } => {
-                let q = *center + *ex * (2.0 * u.x - 1.0) + *ey * (2.0 * u.y - 1.0);
-                Some((q, *n, *area, *radiance, *two_sided))
+                ..
             }
-            Light::Disk {
-                center,
-                ex,
-                ey,
+            | Light::Disk {
                 n,
                 area,
                 radiance,
                 two_sided,
-            } => {
-                let d = warp::uniform_disk(u);
-                Some((
-                    *center + *ex * d.x + *ey * d.y,
-                    *n,
-                    *area,
-                    *radiance,
-                    *two_sided,
-                ))
+                ..
             }
-            Light::Triangle {
-                p: v,
+            | Light::Triangle {
                 n,
                 area,
                 radiance,
                 two_sided,
-            } => {
-                let b = warp::uniform_triangle(u);
-                let q = v[0] * (1.0 - b.x - b.y) + v[1] * b.x + v[2] * b.y;
-                Some((q, *n, *area, *radiance, *two_sided))
-            }
+                ..
+            } => Some(area::Emitter::new(*n, *area, *radiance, *two_sided)),
             _ => None,
         }
     }
 
-    /// Radiance of a sun disc (irradiance spread over its cone).
-    #[inline]
-    pub(crate) fn sun_radiance(irradiance: Rgb, cos_half: f32) -> Rgb {
-        let sin2 = (1.0 - cos_half * cos_half).max(1e-12);
-        irradiance / (PI * sin2)
+    /// A uniformly distributed point on an area light (rect, disk, triangle)
+    /// and its emitting side.
+    fn area_point(&self, u: Vec2) -> Option<(Vec3, area::Emitter)> {
+        let q = match self {
+            Light::Rect { center, ex, ey, .. } => rect::point(*center, *ex, *ey, u),
+            Light::Disk { center, ex, ey, .. } => disk::point(*center, *ex, *ey, u),
+            Light::Triangle { p, .. } => triangle::point(p, u),
+            _ => return None,
+        };
+        Some((q, self.emitter()?))
     }
 
     /// Sample a direction toward the light from `p`.
     pub fn sample_li(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
         match self {
-            Light::Point { pos, intensity } => {
-                let d = *pos - p;
-                let d2 = d.length_squared();
-                if d2 <= 0.0 {
-                    return None;
-                }
-                Some(LightSample {
-                    li: *intensity / d2,
-                    wi: d / d2.sqrt(),
-                    target: *pos,
-                    n: Vec3::ZERO,
-                    pdf: 1.0,
-                    delta: true,
-                    infinite: false,
-                })
-            }
+            Light::Point { pos, intensity } => point::sample_li(*pos, *intensity, p),
             Light::Sphere {
                 center,
                 radius,
                 radiance,
-            } => shapes::sample_sphere(*center, *radius, *radiance, p, u),
+            } => sphere::sample_li(*center, *radius, *radiance, p, u),
             Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
-                let (q, n, area, radiance, two_sided) = self.area_point(u)?;
-                area_sample(p, q, n, area, radiance, two_sided)
+                let (q, e) = self.area_point(u)?;
+                e.sample_li(p, q)
             }
-            Light::Environment { radiance, map, .. } => {
-                let (wi, pdf, li) = match map {
-                    Some(e) => {
-                        let (wi, pdf) = e.sample(u)?;
-                        (wi, pdf, *radiance * e.eval(wi))
-                    }
-                    None => (warp::uniform_sphere(u), warp::UNIFORM_SPHERE_PDF, *radiance),
-                };
-                Some(LightSample {
-                    li,
-                    wi,
-                    target: Vec3::ZERO,
-                    n: Vec3::ZERO,
-                    pdf,
-                    delta: false,
-                    infinite: true,
-                })
-            }
+            Light::Environment { radiance, map, .. } => environment::sample_li(*radiance, map, u),
             Light::Spot {
                 pos,
                 dir,
                 intensity,
                 cos_half,
                 smooth,
-            } => {
-                let d = *pos - p;
-                let d2 = d.length_squared();
-                if d2 <= 0.0 {
-                    return None;
-                }
-                let wi = d / d2.sqrt();
-                let f = Self::spot_falloff((-wi).dot(*dir), *cos_half, *smooth);
-                if f <= 0.0 {
-                    return None;
-                }
-                Some(LightSample {
-                    li: *intensity * (f / d2),
-                    wi,
-                    target: *pos,
-                    n: Vec3::ZERO,
-                    pdf: 1.0,
-                    delta: true,
-                    infinite: false,
-                })
-            }
+            } => spot::sample_li(*pos, *dir, *intensity, *cos_half, *smooth, p),
             Light::Distant {
                 dir,
                 irradiance,
                 cos_half,
                 ..
-            } => {
-                if *cos_half >= 1.0 {
-                    return Some(LightSample {
-                        li: *irradiance,
-                        wi: -*dir,
-                        target: Vec3::ZERO,
-                        n: Vec3::ZERO,
-                        pdf: 1.0,
-                        delta: true,
-                        infinite: true,
-                    });
-                }
-                let local = warp::uniform_cone(u, *cos_half);
-                let wi = crate::bsdf::Frame::from_normal(-*dir)
-                    .to_world(local)
-                    .normalize();
-                Some(LightSample {
-                    li: Self::sun_radiance(*irradiance, *cos_half),
-                    wi,
-                    target: Vec3::ZERO,
-                    n: Vec3::ZERO,
-                    pdf: warp::uniform_cone_pdf(*cos_half),
-                    delta: false,
-                    infinite: true,
-                })
-            }
+            } => distant::sample_li(*dir, *irradiance, *cos_half, u),
         }
     }
 
     /// Solid-angle pdf that `sample_li` from `p` yields the point `q` (normal
     /// `nq`) at distance `dist` along unit direction `wi`.
     pub fn pdf_li(&self, p: Vec3, wi: Vec3, q: Vec3, nq: Vec3, dist: f32) -> f32 {
-        let area_pdf = |area: f32| {
-            let c = nq.dot(wi).abs();
-            if c > 0.0 && area > 0.0 {
-                dist * dist / (c * area)
-            } else {
-                0.0
-            }
-        };
         let _ = q;
         match self {
             Light::Point { .. } | Light::Spot { .. } => 0.0,
             Light::Sphere { center, radius, .. } => {
-                shapes::sphere_pdf(*center, *radius, p, nq, wi, dist)
+                sphere::pdf_li(*center, *radius, p, nq, wi, dist)
             }
             Light::Rect { area, .. } | Light::Disk { area, .. } | Light::Triangle { area, .. } => {
-                area_pdf(*area)
+                area::pdf_li(*area, nq, wi, dist)
             }
-            Light::Environment { map, .. } => {
-                map.as_ref().map_or(warp::UNIFORM_SPHERE_PDF, |e| e.pdf(wi))
-            }
-            Light::Distant { dir, cos_half, .. } => {
-                if *cos_half < 1.0 && (-wi).dot(*dir) >= *cos_half {
-                    warp::uniform_cone_pdf(*cos_half)
-                } else {
-                    0.0
-                }
-            }
+            Light::Environment { map, .. } => environment::pdf_dir(map, wi),
+            Light::Distant { dir, cos_half, .. } => distant::pdf_li(*dir, *cos_half, wi),
         }
     }
 
@@ -374,55 +291,18 @@ impl Light {
     pub fn le(&self, n: Vec3, w_out: Vec3) -> Rgb {
         match self {
             Light::Point { .. } | Light::Spot { .. } => Rgb::ZERO,
-            Light::Sphere { radiance, .. } => {
-                if n.dot(w_out) > 0.0 {
-                    *radiance
-                } else {
-                    Rgb::ZERO
-                }
-            }
-            Light::Rect {
-                n: ln,
-                radiance,
-                two_sided,
-                ..
-            }
-            | Light::Disk {
-                n: ln,
-                radiance,
-                two_sided,
-                ..
-            }
-            | Light::Triangle {
-                n: ln,
-                radiance,
-                two_sided,
-                ..
-            } => {
-                let _ = n;
-                if emits(*ln, w_out, *two_sided) {
-                    *radiance
-                } else {
-                    Rgb::ZERO
-                }
+            Light::Sphere { radiance, .. } => sphere::le(*radiance, n, w_out),
+            Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
+                self.emitter().map_or(Rgb::ZERO, |e| e.le(w_out))
             }
             // w_out is the direction light travels: look up where it comes from
-            Light::Environment { radiance, map, .. } => match map {
-                Some(e) => *radiance * e.eval(-w_out),
-                None => *radiance,
-            },
+            Light::Environment { radiance, map, .. } => environment::li(*radiance, map, -w_out),
             Light::Distant {
                 dir,
                 irradiance,
                 cos_half,
                 ..
-            } => {
-                if *cos_half < 1.0 && w_out.dot(*dir) >= *cos_half {
-                    Self::sun_radiance(*irradiance, *cos_half)
-                } else {
-                    Rgb::ZERO
-                }
-            }
+            } => distant::le(*dir, *irradiance, *cos_half, w_out),
         }
     }
 
@@ -442,45 +322,75 @@ impl Light {
             _ => None,
         }
     }
-}
 
-/// A uniform direction in the cone of half-angle cos_half around unit `axis`.
-#[inline]
-pub(crate) fn cone_dir(axis: Vec3, u: Vec2, cos_half: f32) -> Vec3 {
-    crate::bsdf::Frame::from_normal(axis)
-        .to_world(warp::uniform_cone(u, cos_half))
-        .normalize()
-}
+    /// Sample an emitted ray; `u_pos` picks the point, `u_dir` the direction.
+    pub fn sample_le(
+        &self,
+        u_pos: Vec2,
+        u_dir: Vec2,
+        scene_center: Vec3,
+    ) -> Option<EmissionSample> {
+        let out = match self {
+            Light::Point { pos, intensity } => point::sample_le(*pos, *intensity, u_dir),
+            Light::Sphere {
+                center,
+                radius,
+                radiance,
+            } => sphere::sample_le(*center, *radius, *radiance, u_pos, u_dir),
+            Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
+                let (p, e) = self.area_point(u_pos)?;
+                e.sample_le(p, u_dir)
+            }
+            Light::Environment {
+                radiance,
+                radius,
+                map,
+            } => environment::sample_le(*radiance, *radius, map, u_pos, u_dir, scene_center)?,
+            Light::Spot {
+                pos,
+                dir,
+                intensity,
+                cos_half,
+                smooth,
+            } => spot::sample_le(*pos, *dir, *intensity, *cos_half, *smooth, u_dir),
+            Light::Distant {
+                dir,
+                irradiance,
+                cos_half,
+                radius,
+            } => distant::sample_le(
+                *dir,
+                *irradiance,
+                *cos_half,
+                *radius,
+                u_pos,
+                u_dir,
+                scene_center,
+            ),
+        };
+        (out.pdf_pos > 0.0 && out.pdf_dir > 0.0 && out.pdf_pos.is_finite()).then_some(out)
+    }
 
-fn area_sample(
-    p: Vec3,
-    q: Vec3,
-    n: Vec3,
-    area: f32,
-    radiance: Rgb,
-    two_sided: bool,
-) -> Option<LightSample> {
-    let d = q - p;
-    let d2 = d.length_squared();
-    if d2 <= 0.0 || area <= 0.0 {
-        return None;
+    /// Densities that `sample_le` emits from point `p` (normal `n`) along `dir`.
+    pub fn pdf_le(&self, n: Vec3, dir: Vec3) -> (f32, f32) {
+        match self {
+            Light::Point { .. } => point::pdf_le(),
+            Light::Sphere { radius, .. } => sphere::pdf_le(*radius, n, dir),
+            Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
+                self.emitter().map_or((0.0, 0.0), |e| e.pdf_le(dir))
+            }
+            Light::Environment { radius, map, .. } => environment::pdf_le(*radius, map, dir),
+            Light::Spot {
+                dir: axis,
+                cos_half,
+                ..
+            } => spot::pdf_le(*axis, *cos_half, dir),
+            Light::Distant {
+                dir: d,
+                cos_half,
+                radius,
+                ..
+            } => distant::pdf_le(*d, *cos_half, *radius, dir),
+        }
     }
-    let dist = d2.sqrt();
-    let wi = d / dist;
-    if !emits(n, -wi, two_sided) {
-        return None;
-    }
-    let c = n.dot(wi).abs();
-    if c <= 0.0 {
-        return None;
-    }
-    Some(LightSample {
-        li: radiance,
-        wi,
-        target: q,
-        n,
-        pdf: d2 / (c * area),
-        delta: false,
-        infinite: false,
-    })
 }
