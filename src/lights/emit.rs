@@ -1,9 +1,11 @@
 //! Sampling rays leaving the lights (light tracing, BDPT light subpaths,
 //! photons, VPLs): a point with its area density and a direction with its
 //! solid-angle density. Delta positions (point lights) have pdf_pos = 1.
-//! The per-type code lives with each light; here are the sample and the
-//! position / direction densities several types share.
+//! The per-type code lives with each light; here are the sample, the
+//! dispatch of `Light::sample_le` / `pdf_le` and the position / direction
+//! densities several types share.
 
+use super::{Light, distant, environment, point, sphere, spot};
 use crate::Rgb;
 use crate::bsdf::Frame;
 use crate::sampling::warp;
@@ -75,6 +77,79 @@ impl EmissionSample {
             le,
             pdf_pos: disk_pdf(r),
             pdf_dir,
+        }
+    }
+}
+
+impl Light {
+    /// Sample an emitted ray; `u_pos` picks the point, `u_dir` the direction.
+    pub fn sample_le(
+        &self,
+        u_pos: Vec2,
+        u_dir: Vec2,
+        scene_center: Vec3,
+    ) -> Option<EmissionSample> {
+        let out = match self {
+            Light::Point { pos, intensity } => point::sample_le(*pos, *intensity, u_dir),
+            Light::Sphere {
+                center,
+                radius,
+                radiance,
+            } => sphere::sample_le(*center, *radius, *radiance, u_pos, u_dir),
+            Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
+                let (p, e) = self.area_point(u_pos)?;
+                e.sample_le(p, u_dir)
+            }
+            Light::Environment {
+                radiance,
+                radius,
+                map,
+            } => environment::sample_le(*radiance, *radius, map, u_pos, u_dir, scene_center)?,
+            Light::Spot {
+                pos,
+                dir,
+                intensity,
+                cos_half,
+                smooth,
+            } => spot::sample_le(*pos, *dir, *intensity, *cos_half, *smooth, u_dir),
+            Light::Distant {
+                dir,
+                irradiance,
+                cos_half,
+                radius,
+            } => distant::sample_le(
+                *dir,
+                *irradiance,
+                *cos_half,
+                *radius,
+                u_pos,
+                u_dir,
+                scene_center,
+            ),
+        };
+        (out.pdf_pos > 0.0 && out.pdf_dir > 0.0 && out.pdf_pos.is_finite()).then_some(out)
+    }
+
+    /// Densities that `sample_le` emits from point `p` (normal `n`) along `dir`.
+    pub fn pdf_le(&self, n: Vec3, dir: Vec3) -> (f32, f32) {
+        match self {
+            Light::Point { .. } => point::pdf_le(),
+            Light::Sphere { radius, .. } => sphere::pdf_le(*radius, n, dir),
+            Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
+                self.emitter().map_or((0.0, 0.0), |e| e.pdf_le(dir))
+            }
+            Light::Environment { radius, map, .. } => environment::pdf_le(*radius, map, dir),
+            Light::Spot {
+                dir: axis,
+                cos_half,
+                ..
+            } => spot::pdf_le(*axis, *cos_half, dir),
+            Light::Distant {
+                dir: d,
+                cos_half,
+                radius,
+                ..
+            } => distant::pdf_le(*d, *cos_half, *radius, dir),
         }
     }
 }

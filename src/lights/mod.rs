@@ -8,7 +8,8 @@
 //! - `distant.rs` (sun), `environment.rs` (constant or lat-long map, the map
 //!   itself in `envmap.rs`).
 //!
-//! `emit.rs` holds the emitted-ray sample and the position / direction
+//! `sample.rs` holds [`LightSample`]; `emit.rs` the emitted-ray sample with
+//! the dispatch of `sample_le` / `pdf_le` and the position / direction
 //! densities several types share; `shapes.rs` the ray–shape intersections;
 //! `set.rs` the light set of a render.
 
@@ -20,16 +21,17 @@ mod environment;
 pub mod envmap;
 mod point;
 mod rect;
+mod sample;
 pub mod set;
 mod shapes;
 mod sphere;
 mod spot;
 mod triangle;
 
+pub use sample::LightSample;
 pub use set::LightSet;
 
 use crate::Rgb;
-use emit::EmissionSample;
 use glam::{Vec2, Vec3};
 
 #[derive(Clone, Debug)]
@@ -93,64 +95,6 @@ pub enum Light {
         radius: f32,
         map: Option<std::sync::Arc<envmap::EnvMap>>,
     },
-}
-
-/// A sampled direction toward a light, seen from a shading point.
-#[derive(Clone, Copy, Debug)]
-pub struct LightSample {
-    /// Incident radiance along `wi` (for a point light: I / d²).
-    pub li: Rgb,
-    /// Unit direction from the shading point toward the light.
-    pub wi: Vec3,
-    /// Point on the light (for shadow rays), unless `infinite`.
-    pub target: Vec3,
-    /// Light surface normal at `target` (zero for point lights / environment).
-    pub n: Vec3,
-    /// Solid-angle pdf (1 for delta lights).
-    pub pdf: f32,
-    pub delta: bool,
-    pub infinite: bool,
-}
-
-impl LightSample {
-    /// From a delta light at `pos` (point, spot).
-    fn from_point(li: Rgb, wi: Vec3, pos: Vec3) -> LightSample {
-        LightSample {
-            li,
-            wi,
-            target: pos,
-            n: Vec3::ZERO,
-            pdf: 1.0,
-            delta: true,
-            infinite: false,
-        }
-    }
-
-    /// From the point `target` (normal `n`) of a light surface.
-    fn from_surface(li: Rgb, wi: Vec3, target: Vec3, n: Vec3, pdf: f32) -> LightSample {
-        LightSample {
-            li,
-            wi,
-            target,
-            n,
-            pdf,
-            delta: false,
-            infinite: false,
-        }
-    }
-
-    /// From a light at infinity (environment, sun).
-    fn from_infinity(li: Rgb, wi: Vec3, pdf: f32, delta: bool) -> LightSample {
-        LightSample {
-            li,
-            wi,
-            target: Vec3::ZERO,
-            n: Vec3::ZERO,
-            pdf,
-            delta,
-            infinite: true,
-        }
-    }
 }
 
 /// Mean of the RGB channels (scalar power for light selection).
@@ -320,77 +264,6 @@ impl Light {
                 center, ex, ey, n, ..
             } => shapes::intersect_parallelogram(*center, *ex, *ey, *n, o, d, tmax, true),
             _ => None,
-        }
-    }
-
-    /// Sample an emitted ray; `u_pos` picks the point, `u_dir` the direction.
-    pub fn sample_le(
-        &self,
-        u_pos: Vec2,
-        u_dir: Vec2,
-        scene_center: Vec3,
-    ) -> Option<EmissionSample> {
-        let out = match self {
-            Light::Point { pos, intensity } => point::sample_le(*pos, *intensity, u_dir),
-            Light::Sphere {
-                center,
-                radius,
-                radiance,
-            } => sphere::sample_le(*center, *radius, *radiance, u_pos, u_dir),
-            Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
-                let (p, e) = self.area_point(u_pos)?;
-                e.sample_le(p, u_dir)
-            }
-            Light::Environment {
-                radiance,
-                radius,
-                map,
-            } => environment::sample_le(*radiance, *radius, map, u_pos, u_dir, scene_center)?,
-            Light::Spot {
-                pos,
-                dir,
-                intensity,
-                cos_half,
-                smooth,
-            } => spot::sample_le(*pos, *dir, *intensity, *cos_half, *smooth, u_dir),
-            Light::Distant {
-                dir,
-                irradiance,
-                cos_half,
-                radius,
-            } => distant::sample_le(
-                *dir,
-                *irradiance,
-                *cos_half,
-                *radius,
-                u_pos,
-                u_dir,
-                scene_center,
-            ),
-        };
-        (out.pdf_pos > 0.0 && out.pdf_dir > 0.0 && out.pdf_pos.is_finite()).then_some(out)
-    }
-
-    /// Densities that `sample_le` emits from point `p` (normal `n`) along `dir`.
-    pub fn pdf_le(&self, n: Vec3, dir: Vec3) -> (f32, f32) {
-        match self {
-            Light::Point { .. } => point::pdf_le(),
-            Light::Sphere { radius, .. } => sphere::pdf_le(*radius, n, dir),
-            Light::Rect { .. } | Light::Disk { .. } | Light::Triangle { .. } => {
-                self.emitter().map_or((0.0, 0.0), |e| e.pdf_le(dir))
-            }
-            Light::Environment { radius, map, .. } => environment::pdf_le(*radius, map, dir),
-            Light::Spot {
-                dir: axis,
-                cos_half,
-                ..
-            } => spot::pdf_le(*axis, *cos_half, dir),
-            Light::Distant {
-                dir: d,
-                cos_half,
-                radius,
-                ..
-            } => distant::pdf_le(*d, *cos_half, *radius, dir),
         }
     }
 }
