@@ -156,7 +156,7 @@ fn gradients_match_central_differences_of_analytic_irradiance() {
     let rs = RenderScene::build(&scene, 64, 64);
     let params = IcParams {
         rays: 12800, // 64 × 200
-        secondary: "direct".into(),
+        secondary: ic::secondary::SecondaryKind::Direct,
         count_emission: true,
         ..Default::default()
     };
@@ -522,7 +522,14 @@ fn bad_settings_are_refused_clearly() {
     };
     let e = run(json!({"secondary": "radiosity"}));
     assert!(
-        matches!(&e, penumbra::Error::Invalid(m) if m.contains("secondary")),
+        matches!(&e, penumbra::Error::Invalid(m) if m.contains("ic: setting 'secondary' = \"radiosity\"")
+            && m.contains("direct, path, cache, photon")),
+        "{e:?}"
+    );
+    let e = run(json!({"radius": "mean"}));
+    assert!(
+        matches!(&e, penumbra::Error::Invalid(m) if m.contains("'radius' = \"mean\"")
+            && m.contains("harmonic, minimum")),
         "{e:?}"
     );
     let e = run(json!({"r_min": 5.0, "r_max": 2.0}));

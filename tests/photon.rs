@@ -399,3 +399,69 @@ fn settings_are_validated() {
         }
     }
 }
+
+/// `pm`'s `kernel` is a choice: listed by name, set by name or (backward
+/// compatibility) by its old index, anything else refused with the names.
+#[test]
+fn kernel_is_a_choice() {
+    use penumbra::integrators::photon::Kernel;
+    use penumbra::integrators::photon::pm::PmParams;
+    let methods = penumbra::integrators::methods();
+    let pm = methods
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["id"] == "pm")
+        .unwrap();
+    let spec = pm["params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "kernel")
+        .unwrap();
+    assert_eq!(spec["type"], "choice");
+    assert_eq!(spec["default"], "epanechnikov");
+    assert_eq!(spec["choices"], json!(["box", "cone", "epanechnikov"]));
+    let parse = |v: serde_json::Value| {
+        PmParams::from_settings("pm", json!({ "kernel": v }).as_object().unwrap())
+    };
+    assert_eq!(PmParams::default().kernel, Kernel::Epanechnikov);
+    assert_eq!(parse(json!("cone")).unwrap().kernel, Kernel::Cone);
+    assert_eq!(parse(json!("box")).unwrap().kernel, Kernel::Box);
+    for (i, k) in [Kernel::Box, Kernel::Cone, Kernel::Epanechnikov]
+        .into_iter()
+        .enumerate()
+    {
+        assert_eq!(parse(json!(i)).unwrap().kernel, k);
+    }
+    assert_eq!(parse(json!("cone")).unwrap().to_json()["kernel"], "cone");
+    for bad in [json!("gaussian"), json!(3), json!("Cone")] {
+        let e = parse(bad.clone()).unwrap_err().to_string();
+        assert!(
+            e.contains("pm")
+                && e.contains("'kernel'")
+                && e.contains(&bad.to_string())
+                && e.contains("box, cone, epanechnikov"),
+            "{e}"
+        );
+    }
+    // the name and the old index render the same image
+    let scene = glass_ball();
+    let render = |k: serde_json::Value| {
+        let opts = penumbra::render::RenderOptions {
+            method: "pm".into(),
+            spp: Some(1),
+            width: 8,
+            height: 8,
+            settings:
+                json!({"kernel": k, "photons": 2000, "caustic_photons": 2000, "gather_rays": 2})
+                    .as_object()
+                    .cloned()
+                    .unwrap(),
+            ..Default::default()
+        };
+        penumbra::render::render(&scene, &opts, &mut |_| true).unwrap()
+    };
+    let (a, b) = (render(json!("cone")), render(json!(1)));
+    assert_eq!(a.rgba, b.rgba);
+}

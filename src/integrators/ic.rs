@@ -49,7 +49,7 @@ use glam::{UVec2, Vec3};
 use hemisphere::Grid;
 use query::Query;
 use rayon::prelude::*;
-use secondary::Secondary;
+use secondary::{Secondary, SecondaryKind};
 use serde_json::json;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -60,8 +60,17 @@ method_params! {
     pub struct IcParams {
         /// Hemisphere rays per record, stratified M×N with N ≈ πM (the lecture's range is 500-5000).
         rays: i64 = 1024, [Some(8.0), Some(65536.0)];
-        /// Radiance of a hemisphere ray (emission at its hit is never counted): direct (direct light only), path (path tracing), cache (a query into a second irradiance cache: multi-bounce), photon (direct light plus the irradiance of a photon map of indirect light at the ray's first diffuse hit).
-        secondary: String = "path".to_string(), [None, None];
+        /// Radiance of a hemisphere ray (emission at its hit is never counted).
+        secondary: SecondaryKind = SecondaryKind::Path, {
+            /// Direct light at the ray's hit only (one diffuse bounce).
+            "direct" => SecondaryKind::Direct,
+            /// Path tracing from the hit (all bounces).
+            "path" => SecondaryKind::Path,
+            /// Direct light plus a query into a second irradiance cache (multi-bounce; cache_levels deep).
+            "cache" => SecondaryKind::Cache,
+            /// Direct light plus the irradiance of a photon map of indirect light at the ray's first diffuse hit.
+            "photon" => SecondaryKind::Photon,
+        };
         /// For secondary = photon: photon paths emitted for the map of indirect light.
         photons: i64 = 200000, [Some(1.0), Some(1000000000.0)];
         /// For secondary = photon: photons in each irradiance estimate (k nearest, Epanechnikov kernel).
@@ -74,8 +83,13 @@ method_params! {
         r_min: f64 = 1.5, [Some(0.001), Some(1000000.0)];
         /// R_max in pixel footprints at the record (stored per record in world units).
         r_max: f64 = 40.0, [Some(0.001), Some(1000000.0)];
-        /// Validity radius R from the hemisphere rays' distances: harmonic (harmonic mean) or minimum.
-        radius: String = "harmonic".to_string(), [None, None];
+        /// Validity radius R from the hemisphere rays' distances.
+        radius: record::RadiusRule = record::RadiusRule::Harmonic, {
+            /// Harmonic mean of the distances (Ward's split-sphere bound).
+            "harmonic" => record::RadiusRule::Harmonic,
+            /// Smallest distance.
+            "minimum" => record::RadiusRule::Minimum,
+        };
         /// Limit R by the translation gradient: R <= E / |grad_t E| (luminance).
         gradient_limit: bool = true, [None, None];
         /// Interpolate with the translation and rotation gradients (Ward and Heckbert).
@@ -101,7 +115,7 @@ pub struct Ic {
 
 impl Ic {
     pub fn new(p: IcParams) -> Result<Ic> {
-        let secondary = Secondary::parse(&p.secondary, p.cache_levels as u32)?;
+        let secondary = Secondary::new(p.secondary, p.cache_levels as u32);
         if p.r_max < p.r_min {
             return Err(invalid!(
                 "ic: setting 'r_max' = {} must be >= r_min = {}",
@@ -109,7 +123,7 @@ impl Ic {
                 p.r_min
             ));
         }
-        let radius = record::RadiusRule::parse("ic", &p.radius)?;
+        let radius = p.radius;
         Ok(Ic {
             p,
             secondary,

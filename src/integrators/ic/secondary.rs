@@ -3,7 +3,6 @@
 //! light, which the surrounding integrator adds by next-event estimation).
 
 use super::walk::AtDiffuse;
-use crate::{Error, Result};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Secondary {
@@ -22,20 +21,25 @@ pub enum Secondary {
     Photon,
 }
 
-pub const CHOICES: &str = "direct, path, cache, photon";
+/// The `secondary` setting: a [`Secondary`] without its parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SecondaryKind {
+    Direct,
+    Path,
+    Cache,
+    Photon,
+}
 
 impl Secondary {
-    pub fn parse(s: &str, cache_levels: u32) -> Result<Secondary> {
-        match s {
-            "direct" => Ok(Secondary::Direct),
-            "path" => Ok(Secondary::Path),
-            "cache" => Ok(Secondary::Cache {
+    /// The estimator of the setting; `cache_levels` for `Cache` (at least 1).
+    pub fn new(kind: SecondaryKind, cache_levels: u32) -> Secondary {
+        match kind {
+            SecondaryKind::Direct => Secondary::Direct,
+            SecondaryKind::Path => Secondary::Path,
+            SecondaryKind::Cache => Secondary::Cache {
                 levels: cache_levels.max(1),
-            }),
-            "photon" => Ok(Secondary::Photon),
-            other => Err(Error::Invalid(format!(
-                "ic: setting 'secondary' = '{other}' is not one of {CHOICES}"
-            ))),
+            },
+            SecondaryKind::Photon => Secondary::Photon,
         }
     }
 

@@ -35,7 +35,7 @@ use crate::integrators::pixel::{PixelIntegrator, run_pixels};
 use crate::integrators::{Context, Event, Integrator, Stats};
 use crate::method_params;
 use crate::sampling::Sampler;
-use crate::{Error, Result, Rgb};
+use crate::{Result, Rgb};
 use glam::UVec2;
 use serde_json::json;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -51,8 +51,15 @@ method_params! {
         nearest: i64 = 64, [Some(1.0), Some(100000.0)];
         /// Largest search radius in metres (0 = unbounded).
         max_radius: f64 = 0.0, [Some(0.0), None];
-        /// Density-estimation kernel: 0 = box, 1 = cone, 2 = Epanechnikov.
-        kernel: i64 = 2, [Some(0.0), Some(2.0)];
+        /// Density-estimation kernel (the old integer 0, 1, 2 is accepted too).
+        kernel: Kernel = Kernel::Epanechnikov, {
+            /// Uniform: 1/(pi r^2).
+            "box" => Kernel::Box,
+            /// Jensen's cone filter (k = 1): 3/(pi r^2) (1 - d/r).
+            "cone" => Kernel::Cone,
+            /// Epanechnikov: 2/(pi r^2) (1 - d^2/r^2).
+            "epanechnikov" => Kernel::Epanechnikov,
+        };
         /// Final-gather rays per camera sample (indirect light); 0 = none.
         gather_rays: i64 = 16, [Some(0.0), Some(4096.0)];
         /// Show the global map at the camera's first non-specular hit instead of NEE + caustic map + final gathering (teaching).
@@ -71,12 +78,7 @@ pub struct PhotonMapper {
 
 impl PhotonMapper {
     pub fn new(p: PmParams) -> Result<Self> {
-        let kernel = Kernel::from_index(p.kernel).ok_or_else(|| {
-            Error::Invalid(format!(
-                "pm: setting 'kernel' = {} is not 0, 1 or 2",
-                p.kernel
-            ))
-        })?;
+        let kernel = p.kernel;
         Ok(PhotonMapper { p, kernel })
     }
 }
