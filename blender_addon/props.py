@@ -1,10 +1,13 @@
 """Scene settings (``scene.penumbra``), generated from ``penumbra.methods()``.
 
 ``penumbra.methods()`` is the one source of truth for every method's own
-parameters (name, type, default, min, max, doc): each built method gets a
-PropertyGroup ``scene.penumbra.<method id>`` whose properties are those
-parameters (docs become tooltips). ``settings_for(scene)`` turns them back
-into the ``settings`` dict ``penumbra.render`` validates.
+parameters (name, type, default, min, max, doc, and a choice's names): each
+built method gets a PropertyGroup ``scene.penumbra.<method id>`` whose
+properties are those parameters (docs become tooltips; a ``choice`` becomes
+an EnumProperty menu whose item numbers are the choice indices, so an old
+file's integer ``kernel`` reads as the same kernel). ``settings_for(scene)``
+turns them back into the ``settings`` dict ``penumbra.render`` validates (a
+choice by its name).
 """
 
 from __future__ import annotations
@@ -30,6 +33,13 @@ def _prop_for(p: dict):
     name = p["name"].replace("_", " ").title()
     if kind == "bool":
         return BoolProperty(name=name, description=doc, default=bool(default))
+    if kind == "choice":
+        names = list(p.get("choices") or [])
+        docs = list(p.get("choice_docs") or [])
+        items = [(n, n.replace("_", " ").title(), (docs[i] if i < len(docs) else "") or n, i)
+                 for i, n in enumerate(names)]
+        return EnumProperty(name=name, description=doc, items=items,
+                            default=default if default in names else names[0])
     if kind == "int":
         kw = {}
         if lo is not None:

@@ -238,6 +238,8 @@ def parse_settings(pairs: list[str], method: dict) -> dict:
 
 def _coerce(key: str, text: str, param: dict):
     kind = str(param.get("type", "")).lower()
+    if kind == "choice":
+        return _choice(key, text, param)
     value = parse_value(text)
     if "bool" in kind:
         if text.strip().lower() not in _BOOL_WORDS:
@@ -257,6 +259,21 @@ def _coerce(key: str, text: str, param: dict):
     if (lo is not None and value < lo) or (hi is not None and value > hi):
         raise UsageError(f"--set {key}={text}: out of range [{_fmt(lo)}, {_fmt(hi)}]")
     return value
+
+
+def _choice(key: str, text: str, param: dict):
+    """A choice's name; an integer is its index (the engine accepts both: pm's kernel was 0/1/2)."""
+    names = list(param.get("choices") or [])
+    name = text.strip()
+    if name in names:
+        return name
+    try:
+        i = int(name)
+    except ValueError:
+        i = None
+    if i is not None and 0 <= i < len(names):
+        return i
+    raise UsageError(f"--set {key}={text}: not one of {', '.join(names)}")
 
 
 def _fmt(v) -> str:
@@ -611,6 +628,8 @@ def format_methods(methods: list[dict]) -> str:
             kind = str(p.get("type", ""))
             num = (lambda v: _fmt(int(v) if v is not None and kind == "int" else v))
             rng = f"[{num(p.get('min'))}, {num(p.get('max'))}]"
+            if kind == "choice":  # the names instead of a range
+                rng = "{" + "|".join(p.get("choices") or []) + "}"
             default = json.dumps(p.get("default"), default=_json_default)
             lines.append(f"    {p['name']:<14} {kind:<6} default {default:<6} {rng:<14} {p.get('doc', '')}".rstrip())
     return "\n".join(lines)

@@ -32,8 +32,36 @@ def test_engine_registered(addon):
                     assert got == p["default"], (m["id"], p["name"])
                 rna = group.bl_rna.properties[p["name"]]
                 assert rna.description == p["doc"]
+                if p["type"] == "choice":  # a menu of the names, numbered by index
+                    assert rna.type == "ENUM", (m["id"], p["name"])
+                    items = list(rna.enum_items)
+                    assert [i.identifier for i in items] == p["choices"]
+                    assert [i.value for i in items] == list(range(len(p["choices"])))
+                    assert [i.description for i in items] == [d or n for n, d in zip(p["choices"],
+                                                                                      p["choice_docs"])]
         else:
             assert not hasattr(s.penumbra, m["id"])
+
+
+def test_choice_menus_reach_the_engine_by_name(addon, tmp_path):
+    from blender_addon import props
+
+    s = scenes.basic_scene(spp=1)
+    s.penumbra.method = "ic"
+    assert props.settings_for(s)["secondary"] == "path" and props.settings_for(s)["radius"] == "harmonic"
+    s.penumbra.ic.secondary = "direct"
+    s.penumbra.ic.radius = "minimum"
+    assert props.settings_for(s)["secondary"] == "direct" and props.settings_for(s)["radius"] == "minimum"
+    with pytest.raises(TypeError):
+        s.penumbra.ic.secondary = "radiosity"
+    s.penumbra.method = "pm"
+    s.penumbra.pm.kernel = "cone"
+    s.penumbra.pm.photons = 2000
+    s.penumbra.pm.caustic_photons = 0
+    s.penumbra.pm.gather_rays = 1
+    scenes.render_png(tmp_path / "pm.png")
+    r = report()
+    assert r["method"] == "pm" and r["settings"]["kernel"] == "cone"
 
 
 def test_render_not_black(addon, tmp_path):

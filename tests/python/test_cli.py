@@ -67,6 +67,29 @@ def test_methods(methods):
 
 
 @needs_core
+def test_methods_list_choices(methods):
+    kernel = next(p for p in methods["pm"]["params"] if p["name"] == "kernel")
+    assert kernel["type"] == "choice" and kernel["choices"] == ["box", "cone", "epanechnikov"]
+    proc = run("methods")
+    assert proc.returncode == 0, proc.stderr
+    lines = [x.split() for x in proc.stdout.splitlines()]
+    for name, names in [("kernel", "{box|cone|epanechnikov}"), ("secondary", "{direct|path|cache|photon}"),
+                        ("radius", "{harmonic|minimum}")]:
+        assert any(x[:2] == [name, "choice"] and names in x for x in lines), name
+
+
+@needs_core
+def test_render_set_choice(tmp_path):
+    base = ["render", CORNELL, "-m", "pm", "--spp", 1, "--size", "8x8", "--set", "photons=2000",
+            "--set", "gather_rays=1"]
+    proc = run(*base, "--set", "kernel=cone", "--report", tmp_path / "r.json")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((tmp_path / "r.json").read_text())["settings"]["kernel"] == "cone"
+    assert_bad_input(run(*base, "--set", "kernel=gauss", "-o", tmp_path / "x.exr"),
+                     "kernel", "gauss", "box, cone, epanechnikov")
+
+
+@needs_core
 def test_python_dash_m_penumbra():
     proc = run("methods", module="penumbra")
     assert proc.returncode == 0, proc.stderr
@@ -244,6 +267,8 @@ PARAMS = {"id": "pt", "built": True, "params": [
     {"name": "rr", "type": "bool", "default": True, "min": None, "max": None, "doc": ""},
     {"name": "clamp", "type": "float", "default": 0.0, "min": 0.0, "max": None, "doc": ""},
     {"name": "mode", "type": "str", "default": "a", "min": None, "max": None, "doc": ""},
+    {"name": "kernel", "type": "choice", "default": "cone", "min": None, "max": None, "doc": "",
+     "choices": ["box", "cone", "epanechnikov"], "choice_docs": ["", "", ""]},
 ]}
 
 
@@ -258,6 +283,15 @@ def test_parse_settings(cli):
             cli.parse_settings([bad], PARAMS)
 
 
+def test_parse_choice(cli):
+    assert cli.parse_settings(["kernel=box"], PARAMS) == {"kernel": "box"}
+    assert cli.parse_settings(["kernel= epanechnikov"], PARAMS) == {"kernel": "epanechnikov"}
+    assert cli.parse_settings(["kernel=2"], PARAMS) == {"kernel": 2}  # the old index
+    for bad in ("gauss", "3", "-1", "Box", ""):
+        with pytest.raises(cli.UsageError, match="kernel.*not one of box, cone, epanechnikov"):
+            cli.parse_settings([f"kernel={bad}"], PARAMS)
+
+
 def test_parse_value(cli):
     assert [cli.parse_value(v) for v in ("true", "False", "3", "2.5", "1e3", "abc")] == [
         True, False, 3, 2.5, 1000.0, "abc"]
@@ -266,3 +300,5 @@ def test_parse_value(cli):
 def test_format_methods(cli):
     text = cli.format_methods([PARAMS, {"id": "mlt", "built": False, "params": []}])
     assert text.splitlines()[0].split() == ["pt", "built"] and "max_depth" in text and "not built" in text
+    line = next(x for x in text.splitlines() if x.split()[:1] == ["kernel"])
+    assert line.split()[:4] == ["kernel", "choice", "default", '"cone"'] and "{box|cone|epanechnikov}" in line

@@ -108,7 +108,11 @@ def test_methods_lists_ic_settings():
     names = {p["name"]: p for p in ic["params"]}
     for k in ("rays", "secondary", "kappa", "r_min", "r_max", "gradients", "cache_file"):
         assert k in names
-    assert names["secondary"]["type"] == "string" and names["secondary"]["default"] == "path"
+    assert names["secondary"]["type"] == "choice" and names["secondary"]["default"] == "path"
+    assert names["secondary"]["choices"] == ["direct", "path", "cache", "photon"]
+    assert names["radius"]["type"] == "choice" and names["radius"]["default"] == "harmonic"
+    assert names["radius"]["choices"] == ["harmonic", "minimum"]
+    assert len(names["radius"]["choice_docs"]) == 2 and all(names["radius"]["choice_docs"])
 
 
 def test_photon_secondary_renders_and_bad_secondary_is_refused():
@@ -116,7 +120,7 @@ def test_photon_secondary_renders_and_bad_secondary_is_refused():
     res = penumbra.render(scene, "ic", spp=1, size=(8, 8), settings={"secondary": "photon", "photons": 2000,
                                                                         "rays": 64})
     assert np.isfinite(res.image).all() and res.image.mean() > 0.01
-    with pytest.raises(ValueError, match="secondary"):
+    with pytest.raises(ValueError, match="ic: setting 'secondary' = \"nope\" is not one of direct, path, cache, photon"):
         penumbra.render(scene, "ic", spp=1, size=(8, 8), settings={"secondary": "nope"})
 
 

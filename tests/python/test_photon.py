@@ -209,6 +209,19 @@ def test_bad_settings(method, settings, word, cornell):
         penumbra.render(cornell, method, spp=1, size=(8, 8), settings=settings)
 
 
+def test_kernel_is_a_choice(cornell):
+    kernel = next(p for m in penumbra.methods() if m["id"] == "pm" for p in m["params"] if p["name"] == "kernel")
+    assert kernel["type"] == "choice" and kernel["default"] == "epanechnikov"
+    assert kernel["choices"] == ["box", "cone", "epanechnikov"]
+    small = {"photons": 2000, "caustic_photons": 0, "gather_rays": 2}
+    by_name = penumbra.render(cornell, "pm", spp=1, size=(8, 8), settings={**small, "kernel": "cone"})
+    assert by_name.report["settings"]["kernel"] == "cone" and by_name.report["method_stats"]["kernel"] == "cone"
+    by_index = penumbra.render(cornell, "pm", spp=1, size=(8, 8), settings={**small, "kernel": 1})  # the old 0/1/2
+    assert np.array_equal(by_name.image, by_index.image)
+    with pytest.raises(ValueError, match="pm: setting 'kernel' = \"gauss\" is not one of box, cone, epanechnikov"):
+        penumbra.render(cornell, "pm", spp=1, size=(8, 8), settings={"kernel": "gauss"})
+
+
 def test_pm_builds_only_the_maps_the_scene_needs(cornell):
     r = penumbra.render(cornell, "pm", spp=1, size=(16, 16), settings={"photons": 10000})
     st = r.report["method_stats"]
