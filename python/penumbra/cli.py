@@ -232,14 +232,14 @@ def parse_settings(pairs: list[str], method: dict) -> dict:
         if key not in params:
             valid = ", ".join(sorted(params)) or "none"
             raise UsageError(f"unknown parameter {key!r} for method {method['id']}; valid: {valid}")
-        out[key] = _coerce(key, text, params[key])
+        out[key] = _coerce(key, text, params[key], method.get("id", ""))
     return out
 
 
-def _coerce(key: str, text: str, param: dict):
+def _coerce(key: str, text: str, param: dict, method_id: str = ""):
     kind = str(param.get("type", "")).lower()
     if kind == "choice":
-        return _choice(key, text, param)
+        return _choice(key, text, param, method_id)
     value = parse_value(text)
     if "bool" in kind:
         if text.strip().lower() not in _BOOL_WORDS:
@@ -261,7 +261,7 @@ def _coerce(key: str, text: str, param: dict):
     return value
 
 
-def _choice(key: str, text: str, param: dict):
+def _choice(key: str, text: str, param: dict, method_id: str = ""):
     """A choice's name; an integer is its index (the engine accepts both: pm's kernel was 0/1/2)."""
     names = list(param.get("choices") or [])
     name = text.strip()
@@ -273,7 +273,8 @@ def _choice(key: str, text: str, param: dict):
         i = None
     if i is not None and 0 <= i < len(names):
         return i
-    raise UsageError(f"--set {key}={text}: not one of {', '.join(names)}")
+    where = f" (method {method_id})" if method_id else ""
+    raise UsageError(f"--set {key}={text}{where}: not one of {', '.join(names)}")
 
 
 def _fmt(v) -> str:
