@@ -118,15 +118,3 @@ pub enum RadiusRule {
     /// min r_jk.
     Minimum,
 }
-
-impl RadiusRule {
-    pub fn parse(method: &str, s: &str) -> crate::Result<RadiusRule> {
-        match s {
-            "harmonic" => Ok(RadiusRule::Harmonic),
-            "minimum" => Ok(RadiusRule::Minimum),
-            o => Err(crate::invalid!(
-                "{method}: setting 'radius' = '{o}' is not one of harmonic, minimum"
-            )),
-        }
-    }
-}

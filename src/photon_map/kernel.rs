@@ -14,16 +14,6 @@ pub enum Kernel {
 }
 
 impl Kernel {
-    /// From the integer setting (0 box, 1 cone, 2 Epanechnikov).
-    pub fn from_index(i: i64) -> Option<Kernel> {
-        match i {
-            0 => Some(Kernel::Box),
-            1 => Some(Kernel::Cone),
-            2 => Some(Kernel::Epanechnikov),
-            _ => None,
-        }
-    }
-
     pub fn name(&self) -> &'static str {
         match self {
             Kernel::Box => "box",

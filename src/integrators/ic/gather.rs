@@ -31,7 +31,7 @@ pub struct Gatherer<'a> {
     /// R_min, R_max in pixel footprints.
     pub r_min_px: f32,
     pub r_max_px: f32,
-    pub radius: super::record::RadiusRule,
+    pub radius: crate::cache::RadiusRule,
     /// Limit R by E / |grad_t E|.
     pub gradient_limit: bool,
     pub sampler: SamplerKind,
