@@ -15,7 +15,7 @@ use crate::bsdf::Frame;
 use crate::film::{Film, PixelSample};
 use crate::method_params;
 use crate::sampling::{Sampler, warp};
-use crate::transport::aov;
+use crate::transport::{CameraRay, aov, camera_ray};
 use glam::{UVec2, Vec3};
 
 method_params! {
@@ -60,9 +60,7 @@ impl PixelIntegrator for AmbientOcclusion {
         _splats: &mut Vec<crate::film::Splat>,
     ) -> PixelSample {
         let scene = ctx.scene;
-        let film = px.as_vec2() + sampler.next_2d();
-        let lens = sampler.next_2d();
-        let (o, d) = scene.camera.generate_ray(film, lens);
+        let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
         stats.rays += 1;
         let mut out = PixelSample::default();
         let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
@@ -136,7 +134,7 @@ mod cached {
     use crate::sampling::hash::mix64;
     use crate::sampling::sampler::SamplerKind;
     use crate::sampling::{PixelSampler, Sampler};
-    use crate::transport::aov;
+    use crate::transport::{CameraRay, aov, camera_ray};
     use crate::world::RenderScene;
     use glam::{UVec2, Vec3};
     use rayon::prelude::*;
@@ -217,8 +215,7 @@ mod cached {
             _splats: &mut Vec<crate::film::Splat>,
         ) -> PixelSample {
             let scene = ctx.scene;
-            let fpos = px.as_vec2() + sampler.next_2d();
-            let (o, d) = scene.camera.generate_ray(fpos, sampler.next_2d());
+            let CameraRay { film: fpos, o, d } = camera_ray(scene, px.as_vec2(), sampler);
             stats.rays += 1;
             let mut out = PixelSample::default();
             let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
@@ -269,8 +266,7 @@ mod cached {
             ctx.seed,
             (film.full_width, film.full_height),
             &|px, pid, sampler, st| {
-                let fpos = px.as_vec2() + sampler.next_2d();
-                let (o, d) = scene.camera.generate_ray(fpos, sampler.next_2d());
+                let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
                 st.rays += 1;
                 let si = scene.intersect(o, d, f32::INFINITY)?;
                 Some(Query::new(

@@ -33,8 +33,8 @@ use crate::cache::hemisphere::Grid;
 use crate::cache::{Cache, Query, file, fill, new_caches, record};
 use crate::film::Film;
 use crate::method_params;
-use crate::sampling::Sampler;
 use crate::sampling::dims;
+use crate::transport::{CameraRay, camera_ray};
 use crate::world::RenderScene;
 use crate::{Result, invalid};
 use gather::{Counters, Gatherer};
@@ -220,9 +220,7 @@ impl Integrator for Ic {
                 ctx.seed,
                 (film.full_width, film.full_height),
                 &|px, pid, sampler, st| {
-                    let fpos = px.as_vec2() + sampler.next_2d();
-                    let lens = sampler.next_2d();
-                    let (o, d) = scene.camera.generate_ray(fpos, lens);
+                    let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
                     let walk = Walk {
                         scene,
                         count_first: true,

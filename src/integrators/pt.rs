@@ -9,7 +9,8 @@ use crate::film::{Film, PixelSample};
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
 use crate::transport::{
-    PathState, ShadingPoint, aov, direct_light, emitted_radiance, escaped_radiance,
+    CameraRay, PathState, ShadingPoint, aov, camera_ray, direct_light, emitted_radiance,
+    escaped_radiance,
 };
 use crate::{Result, Rgb};
 use glam::{UVec2, Vec3};
@@ -46,9 +47,7 @@ impl PixelIntegrator for PathTracer {
         _splats: &mut Vec<crate::film::Splat>,
     ) -> PixelSample {
         let scene = ctx.scene;
-        let film = px.as_vec2() + sampler.next_2d();
-        let lens = sampler.next_2d();
-        let (o, d) = scene.camera.generate_ray(film, lens);
+        let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
         let mut path = PathState::new(o, d);
         let mut out = PixelSample::default();
         let mut l = Rgb::ZERO;

@@ -8,6 +8,7 @@
 //! - [`roulette`]: Russian roulette's survival rules.
 //! - [`path_state`]: a camera path between bounces (continuation + roulette).
 //! - [`shading`]: the shading point (hit, BSDF, frame, arrival direction) they all take.
+//! - [`camera_ray`]: a sample's camera ray (film jitter, lens).
 //! - [`aov`]: first-hit AOVs.
 //! - [`light_path`]: the start of a light path (light by power, `sample_le`, offset).
 //! - [`stats`]: the counters workers return.
@@ -15,6 +16,7 @@
 //! The pixel footprint is the camera's ([`crate::camera::Camera::pixel_footprint`]).
 
 pub mod aov;
+pub mod camera_ray;
 pub mod emission;
 pub mod light_path;
 pub mod nee;
@@ -24,6 +26,7 @@ pub mod scatter;
 pub mod shading;
 pub mod stats;
 
+pub use camera_ray::{CameraRay, camera_ray};
 pub use emission::{PrevVertex, emitted_radiance, escaped_radiance};
 pub use light_path::{LightStart, start_light_path};
 pub use nee::{direct_light, direct_light_at_end, direct_light_unweighted, direct_light_with};

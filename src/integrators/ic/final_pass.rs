@@ -14,6 +14,7 @@ use crate::integrators::{Context, Stats};
 use crate::sampling::Sampler;
 use crate::sampling::dims;
 use crate::sampling::hash::mix64;
+use crate::transport::{CameraRay, camera_ray};
 use glam::UVec2;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -38,9 +39,7 @@ impl PixelIntegrator for FinalPass<'_> {
         _splats: &mut Vec<crate::film::Splat>,
     ) -> PixelSample {
         let scene = ctx.scene;
-        let fpos = px.as_vec2() + sampler.next_2d();
-        let lens = sampler.next_2d();
-        let (o, d) = scene.camera.generate_ray(fpos, lens);
+        let CameraRay { film: fpos, o, d } = camera_ray(scene, px.as_vec2(), sampler);
         let pid = px.y as u64 * scene.camera.width as u64 + px.x as u64;
         let mut out = PixelSample::default();
         let walk = Walk {

@@ -35,7 +35,7 @@ use crate::photon_map::kdtree::KnnScratch;
 use crate::photon_map::kernel::Kernel;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::{Sampler, dims};
-use crate::transport::{ShadingPoint, direct_light_unweighted, sample_bsdf};
+use crate::transport::{CameraRay, ShadingPoint, camera_ray, direct_light_unweighted, sample_bsdf};
 use crate::{Result, Rgb};
 use glam::UVec2;
 use serde_json::json;
@@ -134,9 +134,7 @@ impl PixelIntegrator for Pass<'_> {
         _splats: &mut Vec<Splat>,
     ) -> PixelSample {
         let scene = ctx.scene;
-        let film = px.as_vec2() + sampler.next_2d();
-        let lens = sampler.next_2d();
-        let (o, d) = scene.camera.generate_ray(film, lens);
+        let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
         let eye = trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats);
         let mut out = eye.aov;
         let mut l = eye.le;

@@ -34,7 +34,7 @@ use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::dims;
 use crate::sampling::{PixelSampler, Sampler};
-use crate::transport::direct_light_unweighted;
+use crate::transport::{CameraRay, camera_ray, direct_light_unweighted};
 use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use rayon::prelude::*;
@@ -105,9 +105,7 @@ fn camera_path(
     sampler: &mut impl Sampler,
     stats: &mut Stats,
 ) -> EyePath {
-    let film_pos = px.as_vec2() + sampler.next_2d();
-    let lens = sampler.next_2d();
-    let (o, d) = scene.camera.generate_ray(film_pos, lens);
+    let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
     trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats)
 }
 

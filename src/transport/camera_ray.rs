@@ -1,0 +1,26 @@
+//! The camera ray of one sample: a film position jittered inside the pixel
+//! ([`dims::FILM`]) and a lens position ([`dims::LENS`]).
+
+use crate::sampling::{Sampler, dims};
+use crate::world::RenderScene;
+use glam::{Vec2, Vec3};
+
+/// A sample's camera ray and where on the film it starts.
+#[derive(Clone, Copy, Debug)]
+pub struct CameraRay {
+    /// Full-frame film position (pixels).
+    pub film: Vec2,
+    pub o: Vec3,
+    pub d: Vec3,
+}
+
+/// The camera ray through pixel corner `px` (full frame) + the sample's jitter; leaves the
+/// sampler at [`dims::CAMERA`].
+#[inline]
+pub fn camera_ray(scene: &RenderScene, px: Vec2, sampler: &mut impl Sampler) -> CameraRay {
+    sampler.set_dimension(dims::FILM);
+    let film = px + sampler.next_2d();
+    let lens = sampler.next_2d();
+    let (o, d) = scene.camera.generate_ray(film, lens);
+    CameraRay { film, o, d }
+}
