@@ -402,9 +402,9 @@ fn settings_are_validated() {
 /// compatibility) by its old index, anything else refused with the names.
 #[test]
 fn kernel_is_a_choice() {
-    use penumbra::integrators::photon::Kernel;
     use penumbra::integrators::photon::pm::PmParams;
-    let methods = penumbra::integrators::methods();
+    use penumbra::photon_map::Kernel;
+    let methods = penumbra::render::methods();
     let pm = methods
         .as_array()
         .unwrap()

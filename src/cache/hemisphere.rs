@@ -23,7 +23,8 @@
 
 use crate::Rgb;
 use crate::bsdf::Frame;
-use crate::sampling::warp;
+use crate::sampling::sampler::SamplerKind;
+use crate::sampling::{PixelSampler, Sampler, warp};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{PI, TAU};
 
@@ -59,6 +60,22 @@ impl Grid {
 
     /// The local direction of cell (j, k) with jitter ζ.
     #[inline]
+    /// Ray `i` of a record around `frame`: its sampler (sample `i` of the stream `key`,
+    /// positioned after the cell jitter) and its world direction, or None when that points
+    /// below the geometric surface `ng` (occluded by the surface itself).
+    pub fn ray(
+        &self,
+        frame: &Frame,
+        ng: Vec3,
+        i: usize,
+        (kind, key, seed): (SamplerKind, u64, u64),
+    ) -> (PixelSampler, Option<Vec3>) {
+        let (j, k) = self.cell(i);
+        let mut sampler = PixelSampler::new(kind, key, i as u32, seed);
+        let w = frame.to_world(self.direction(j, k, sampler.next_2d()));
+        (sampler, (w.dot(ng) > 0.0).then_some(w))
+    }
+
     pub fn direction(&self, j: u32, k: u32, zeta: Vec2) -> Vec3 {
         warp::stratified_cosine(j, k, self.m, self.n, zeta)
     }

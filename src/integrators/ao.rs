@@ -131,9 +131,9 @@ mod cached {
     use crate::film::{Film, PixelSample};
     use crate::integrators::pixel::{PixelIntegrator, run_pixels};
     use crate::integrators::{Context, Stats};
+    use crate::sampling::Sampler;
     use crate::sampling::hash::mix64;
     use crate::sampling::sampler::SamplerKind;
-    use crate::sampling::{PixelSampler, Sampler};
     use crate::transport::{CameraRay, aov, camera_ray};
     use crate::world::RenderScene;
     use glam::{UVec2, Vec3};
@@ -158,16 +158,14 @@ mod cached {
             let key = mix64(q.id ^ 0xa0);
             let s: Vec<RaySample> = (0..self.grid.len())
                 .map(|i| {
-                    let (j, k) = self.grid.cell(i);
-                    let mut sampler = PixelSampler::new(self.kind, key, i as u32, self.seed);
-                    let w = frame.to_world(self.grid.direction(j, k, sampler.next_2d()));
-                    if w.dot(q.ng) <= 0.0 {
+                    let stream = (self.kind, key, self.seed);
+                    let Some(w) = self.grid.ray(&frame, q.ng, i, stream).1 else {
                         // below the geometric surface: occluded by it, at no distance we know
                         return RaySample {
                             l: Vec3::ZERO,
                             dist: f32::INFINITY,
                         };
-                    }
+                    };
                     stats.rays += 1;
                     match self.scene.intersect(q.si.spawn(w), w, self.tmax) {
                         Some(h) => RaySample {

@@ -16,7 +16,7 @@ use crate::integrators::Stats;
 use crate::photon_map::{Kernel, KnnScratch, PhotonMap, SurfacePoint};
 use crate::sampling::dims;
 use crate::sampling::hash::mix64;
-use crate::sampling::{PixelSampler, Sampler, sampler::SamplerKind};
+use crate::sampling::sampler::SamplerKind;
 use crate::world::RenderScene;
 use rayon::prelude::*;
 
@@ -74,15 +74,15 @@ impl Gatherer<'_> {
         let mut scratch = KnnScratch::default();
         let samples = (0..self.grid.len())
             .map(|i| {
-                let (j, k) = self.grid.cell(i);
-                let mut sampler = PixelSampler::new(self.sampler, key, i as u32, self.seed);
-                let w = frame.to_world(self.grid.direction(j, k, sampler.next_2d()));
-                if w.dot(q.ng) <= 0.0 {
+                let (mut sampler, w) =
+                    self.grid
+                        .ray(&frame, q.ng, i, (self.sampler, key, self.seed));
+                let Some(w) = w else {
                     return RaySample {
                         l: crate::Rgb::ZERO,
                         dist: f32::INFINITY,
                     };
-                }
+                };
                 let walk = Walk {
                     scene: self.scene,
                     count_first: self.count_emission,
