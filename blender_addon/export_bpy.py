@@ -4,7 +4,7 @@ Meshes: one ``add_mesh`` per distinct evaluated mesh (instances and linked
 duplicates share it), one ``add_instance`` per object instance; arrays come
 from ``foreach_get`` (no Python loop over vertices or triangles): positions,
 corner normals [T,3,3], active UVs [T,3,2], material ids. Lights and world in
-Cycles' units (README, "Scene dictionaries"). The camera is built by
+Cycles' units (:mod:`penumbra.light_units`). The camera is built by
 :func:`camera_dict` (shared with the USD route).
 """
 
@@ -18,6 +18,7 @@ import numpy as np
 
 from .deps import penumbra
 from .materials import MaterialConverter, image_pixels
+from penumbra.light_units import blender_light
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 
@@ -87,50 +88,10 @@ def camera_dict(scene, cam_obj, width: int, height: int, unit: float, warn) -> d
 
 # --- lights ------------------------------------------------------------------------------------
 def light_dict(obj, mw: np.ndarray, unit: float, warn):
-    """Blender light (object, world matrix) -> (engine light dict) or None."""
-    light = obj.data
+    """Blender light (object, world matrix) -> (engine light dict) or None; units in
+    :func:`penumbra.light_units.blender_light`."""
     m, scale = _rigid(_scaled(mw, unit))
-    power = float(light.energy) * 2.0 ** float(getattr(light, "exposure", 0.0))
-    color = np.array(light.color, dtype=np.float64)
-    t = light.type
-    if t == "POINT":
-        intensity = (color * power / (4 * math.pi)).tolist()
-        radius = float(light.shadow_soft_size) * unit
-        pos = m[:3, 3].tolist()
-        if radius > 0:
-            return {"type": "sphere", "position": pos, "radius": radius, "intensity": intensity}
-        return {"type": "point", "position": pos, "intensity": intensity}
-    if t == "SPOT":
-        if light.shadow_soft_size > 0:
-            pass  # the engine's spot is a point source; the radius only softens shadows in Cycles
-        return {"type": "spot", "transform": m.tolist(), "intensity": (color * power / (4 * math.pi)).tolist(),
-                "cone_angle": math.degrees(float(light.spot_size) / 2.0),
-                "blend": min(max(float(light.spot_blend), 0.0), 1.0)}
-    if t == "AREA":
-        sx = float(light.size) * scale[0]
-        sy = (float(light.size_y) if light.shape in ("RECTANGLE", "ELLIPSE") else float(light.size)) * scale[1]
-        if light.shape in ("SQUARE", "RECTANGLE"):
-            area = sx * sy
-            d = {"type": "rect", "transform": m.tolist(), "width": sx, "height": sy}
-        else:
-            if abs(sx - sy) > 1e-6 * max(sx, sy):
-                warn(f"light '{obj.name}': an ellipse is rendered as a disk of the same area")
-            r = 0.5 * math.sqrt(sx * sy)
-            area = math.pi * r * r
-            d = {"type": "disk", "transform": m.tolist(), "radius": r}
-        if area <= 0:
-            warn(f"light '{obj.name}': zero area (skipped)")
-            return None
-        d["radiance"] = (color * power / (math.pi * area)).tolist()
-        d["two_sided"] = False
-        return d
-    if t == "SUN":
-        direction = -m[:3, 2]
-        return {"type": "distant", "direction": (direction / np.linalg.norm(direction)).tolist(),
-                "irradiance": (color * float(light.energy) * 2.0 ** float(getattr(light, "exposure", 0.0))).tolist(),
-                "angle": math.degrees(float(light.angle))}
-    warn(f"light '{obj.name}': type {t} not supported (skipped)")
-    return None
+    return blender_light(obj.data, m, scale, unit, warn, obj.name)
 
 
 # --- world -------------------------------------------------------------------------------------

@@ -16,13 +16,9 @@ import numpy as np
 
 from .deps import penumbra  # noqa: F401
 from penumbra.materials_usd import Surface, to_engine_dict
+from penumbra.textures import srgb_to_linear
 
 FALLBACK = {"type": "diffuse", "base_color": [0.8, 0.8, 0.8]}
-
-
-def srgb_to_linear(v):
-    v = np.asarray(v, dtype=np.float32)
-    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype(np.float32)
 
 
 def image_pixels(image, keep_alpha: bool = False) -> np.ndarray:

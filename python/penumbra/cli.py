@@ -151,30 +151,26 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _positive(kind):
+def _checked(kind, ok, need: str):
+    """An argparse type: ``kind(s)`` that must satisfy ``ok`` (``need`` says how)."""
     def parse(s):
         try:
             v = kind(s)
         except ValueError:
             raise argparse.ArgumentTypeError(f"not a {kind.__name__}: {s!r}") from None
-        if not v > 0:
-            raise argparse.ArgumentTypeError(f"must be > 0: {s!r}")
+        if not ok(v):
+            raise argparse.ArgumentTypeError(f"must be {need}: {s!r}")
         return v
 
     return parse
+
+
+def _positive(kind):
+    return _checked(kind, lambda v: v > 0, "> 0")
 
 
 def _non_negative(kind):
-    def parse(s):
-        try:
-            v = kind(s)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not a {kind.__name__}: {s!r}") from None
-        if v < 0:
-            raise argparse.ArgumentTypeError(f"must be >= 0: {s!r}")
-        return v
-
-    return parse
+    return _checked(kind, lambda v: v >= 0, ">= 0")
 
 
 def _engine():

@@ -10,8 +10,9 @@ Formats:
   16-bit / 65535; palette images are expanded to RGB(A); alpha is never colour-converted.
 * OpenEXR (``.exr``): ``penumbra.read_exr`` (the engine's exr crate). Alpha is kept only when
   it is not 1 everywhere.
-* Radiance RGBE (``.hdr``, ``.pic``): the reader below — flat and run-length-encoded
-  ("new RLE") scanlines, ``EXPOSURE`` undone, ``-Y H +X W`` / ``+Y H +X W`` orientations.
+* Radiance RGBE (``.hdr``, ``.pic``): :func:`read_hdr`, the engine's decoder (the image crate) —
+  flat and run-length-encoded scanlines, ``EXPOSURE`` undone, ``-Y H +X W`` / ``+Y H +X W``
+  orientations. :func:`write_hdr` writes them (for tests and tools).
 
 Colour spaces (UsdUVTexture ``sourceColorSpace``; MaterialX ``colorSpace`` names map to these):
 
@@ -122,7 +123,7 @@ def load_texture(path, colorspace: str = "auto", warn: Optional[Callable[[str], 
         return hit
     ext = os.path.splitext(full)[1].lower()
     if ext in FLOAT_EXTENSIONS:
-        pixels = _read_exr(full, path) if ext == ".exr" else _read_hdr_file(full, path)
+        pixels = _read_float(full, path, ext)
         if space == "sRGB" and warn:
             warn(f"{path}: sourceColorSpace sRGB on a floating-point image; used as linear")
     else:
@@ -229,21 +230,21 @@ def _icc_description(icc: bytes) -> str:
         return ""
 
 
-# -- EXR ---------------------------------------------------------------------------
+# -- EXR and Radiance HDR: the engine's decoders ---------------------------------------
 
 
-def _read_exr(full: str, shown: str) -> np.ndarray:
+def _read_float(full: str, shown: str, ext: str) -> np.ndarray:
     from . import _core
 
     try:
-        rgba = np.asarray(_core.read_exr(full), dtype=np.float32)
+        px = np.asarray(_core.read_exr(full) if ext == ".exr" else _core.read_hdr(full), dtype=np.float32)
     except FileNotFoundError:
         raise FileNotFoundError(f"texture file not found: {shown}") from None
     except Exception as e:
         raise TextureError(f"cannot decode texture {shown}: {_one_line(e)}") from None
-    if rgba.ndim != 3 or rgba.shape[2] != 4 or rgba.size == 0:
-        raise TextureError(f"cannot use texture {shown}: unexpected EXR layout {rgba.shape}")
-    return rgba if (rgba[:, :, 3] != 1.0).any() else rgba[:, :, :3]
+    if px.ndim != 3 or px.shape[2] not in (3, 4) or px.size == 0:
+        raise TextureError(f"cannot use texture {shown}: unexpected pixel layout {px.shape}")
+    return px[:, :, :3] if px.shape[2] == 4 and (px[:, :, 3] == 1.0).all() else px
 
 
 def _one_line(e: Exception) -> str:
@@ -251,120 +252,13 @@ def _one_line(e: Exception) -> str:
     return s[0] if s else type(e).__name__
 
 
-# -- Radiance RGBE -----------------------------------------------------------------
-
-
-def _read_hdr_file(full: str, shown: str) -> np.ndarray:
-    try:
-        with open(full, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise TextureError(f"cannot read texture {shown}: {e}") from None
-    try:
-        return read_hdr(data)
-    except ValueError as e:
-        raise TextureError(f"cannot decode texture {shown}: {e}") from None
-
-
 def read_hdr(data: bytes) -> np.ndarray:
-    """Decode a Radiance RGBE image (the bytes of a ``.hdr`` file) into ``float32 [H, W, 3]``,
-    top row first. Raises ``ValueError`` on malformed input."""
-    header_end, width, height, flip_y, exposure = _hdr_header(data)
-    rgbe = _hdr_scanlines(data, header_end, width, height)
-    e = rgbe[..., 3].astype(np.int32)
-    scale = np.where(e > 0, np.ldexp(np.float32(1.0), e - (128 + 8)), 0.0).astype(np.float32)
-    img = rgbe[..., :3].astype(np.float32) * scale[..., None]
-    if exposure != 1.0:
-        img /= np.float32(exposure)
-    if flip_y:
-        img = img[::-1]
-    return np.ascontiguousarray(img)
+    """Decode a Radiance RGBE image (the bytes of a ``.hdr`` file, or its path) into
+    ``float32 [H, W, 3]``, top row first, ``EXPOSURE`` undone. Raises ``ValueError`` on
+    malformed input."""
+    from . import _core
 
-
-def _hdr_header(data: bytes):
-    if not (data.startswith(b"#?RADIANCE") or data.startswith(b"#?RGBE") or data.startswith(b"#?")):
-        raise ValueError("not a Radiance HDR file (no '#?' signature)")
-    pos = 0
-    fmt = None
-    exposure = 1.0
-    while True:
-        nl = data.find(b"\n", pos)
-        if nl < 0:
-            raise ValueError("truncated header")
-        line = data[pos:nl].strip()
-        pos = nl + 1
-        if line == b"":
-            break
-        if line.startswith(b"FORMAT="):
-            fmt = line[7:].strip()
-        elif line.startswith(b"EXPOSURE="):
-            try:
-                exposure *= float(line[9:])
-            except ValueError:
-                raise ValueError(f"bad EXPOSURE line {line!r}") from None
-    if fmt is not None and fmt != b"32-bit_rle_rgbe":
-        raise ValueError(f"unsupported FORMAT {fmt.decode(errors='replace')} (only 32-bit_rle_rgbe)")
-    nl = data.find(b"\n", pos)
-    if nl < 0:
-        raise ValueError("missing resolution line")
-    res = data[pos:nl].decode("ascii", "replace").split()
-    pos = nl + 1
-    if len(res) != 4 or res[2] != "+X" or res[0] not in ("-Y", "+Y"):
-        raise ValueError(f"unsupported resolution line {' '.join(res)!r} (need -Y H +X W or +Y H +X W)")
-    try:
-        height, width = int(res[1]), int(res[3])
-    except ValueError:
-        raise ValueError(f"bad resolution line {' '.join(res)!r}") from None
-    if width <= 0 or height <= 0:
-        raise ValueError(f"bad image size {width}x{height}")
-    if not exposure > 0:
-        raise ValueError(f"bad EXPOSURE {exposure}")
-    return pos, width, height, res[0] == "+Y", exposure
-
-
-def _hdr_scanlines(data: bytes, pos: int, width: int, height: int) -> np.ndarray:
-    """RGBE bytes [H, W, 4] from the pixel data: flat or new-RLE scanlines (old RLE refused)."""
-    buf = np.frombuffer(data, dtype=np.uint8)
-    n = len(buf)
-    out = np.empty((height, width, 4), dtype=np.uint8)
-    rle_ok = 8 <= width <= 0x7FFF
-    # A flat file: the whole rest is W*H*4 bytes and the first scanline does not start with 2 2.
-    first_rle = pos + 4 <= n and buf[pos] == 2 and buf[pos + 1] == 2 and not (buf[pos + 2] & 0x80)
-    if not (rle_ok and first_rle):
-        need = width * height * 4
-        if n - pos < need:
-            raise ValueError(f"truncated pixel data ({n - pos} bytes for {width}x{height})")
-        out[:] = buf[pos:pos + need].reshape(height, width, 4)
-        return out
-    line = np.empty(width * 4, dtype=np.uint8)
-    for y in range(height):
-        if pos + 4 > n:
-            raise ValueError(f"truncated at scanline {y}")
-        if buf[pos] != 2 or buf[pos + 1] != 2 or (int(buf[pos + 2]) << 8 | int(buf[pos + 3])) != width:
-            raise ValueError(f"bad scanline header at scanline {y}")
-        pos += 4
-        for c in range(4):
-            x = 0
-            base = c * width
-            while x < width:
-                if pos >= n:
-                    raise ValueError(f"truncated at scanline {y}")
-                count = int(buf[pos])
-                pos += 1
-                if count > 128:
-                    count -= 128
-                    if x + count > width or pos >= n:
-                        raise ValueError(f"run overflows scanline {y}")
-                    line[base + x: base + x + count] = buf[pos]
-                    pos += 1
-                else:
-                    if count == 0 or x + count > width or pos + count > n:
-                        raise ValueError(f"bad literal run in scanline {y}")
-                    line[base + x: base + x + count] = buf[pos: pos + count]
-                    pos += count
-                x += count
-        out[y] = line.reshape(4, width).T
-    return out
+    return _core.read_hdr(bytes(data) if isinstance(data, (bytearray, memoryview)) else data)
 
 
 def write_hdr(path, image: np.ndarray, rle: bool = True):

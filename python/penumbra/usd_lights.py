@@ -1,21 +1,15 @@
 """UsdLux lights → engine light and environment dicts (used by :mod:`penumbra.usd`).
 
-Units (UsdLux, 1 nit read as 1 W/(m²·sr) of engine radiance, no 683 lm/W factor):
+Units: :mod:`penumbra.light_units` (UsdLux intensity · 2^exposure · color · blackbody, normalize,
+the point and spot limits, the spot's blend). Shapes:
 
-* every light: L = intensity · 2^exposure · color · (blackbody(colorTemperature) when
-  ``enableColorTemperature``), divided by the light's world-space area when ``normalize``;
-* ``RectLight`` / ``DiskLight`` → ``rect`` / ``disk`` of radiance L (one-sided, toward −Z);
-* ``SphereLight`` → ``sphere`` of radiance L (radius scaled by the world transform); with radius 0
-  or ``treatAsPoint`` a ``point`` light: normalized, its intensity is I/4 W/sr — the r → 0 limit of
-  the normalized sphere, whose intensity L·π r² = I/(4π r²)·π r² = I/4 does not depend on r —,
-  not normalized, I W/sr;
+* ``RectLight`` / ``DiskLight`` → ``rect`` / ``disk`` (one-sided, toward −Z);
+* ``SphereLight`` → ``sphere`` (radius scaled by the world transform); with radius 0 or
+  ``treatAsPoint`` a ``point`` light;
 * ``SphereLight`` + ``ShapingAPI`` (cone angle < 180°) → ``spot`` at the sphere's centre shining
-  along −Z, on-axis intensity as above (I/4 normalized; I·π r² or I for a point when not),
-  ``cone_angle`` = ``shaping:cone:angle`` (UsdLux's angle is already off the axis, a half-angle),
-  ``blend`` from ``shaping:cone:softness``: UsdLux fades with smoothstep in *angle* from
-  θ(1 − softness) to θ, the engine (as Cycles) with smoothstep in *cos θ* over blend·(1 − cos θ);
-  blend is chosen so the fade starts at the same angle, blend = (cos(θ(1 − s)) − cos θ)/(1 − cos θ).
-  The engine's spot is a point: a radius is dropped (warned);
+  along −Z, ``cone_angle`` = ``shaping:cone:angle`` (UsdLux's angle is already off the axis, a
+  half-angle), ``blend`` from ``shaping:cone:softness``. The engine's spot is a point: a radius is
+  dropped (warned);
 * ``DistantLight`` → ``distant``: irradiance = I·2^E·color W/m² at normal incidence (Cycles' sun
   strength), whether or not ``normalize`` is set; ``angle`` is UsdLux's angular *diameter*
   (degrees), as the engine's;
@@ -27,12 +21,6 @@ Units (UsdLux, 1 nit read as 1 W/(m²·sr) of engine radiance, no 683 lm/W facto
   Cycles (Z up, centre toward +X, u toward −Y), so env → world = (stage→world · dome local→world,
   unit axes) · pole offset · C, where C takes the Cycles frame to the EXR frame, (x, y, z) ↦ (y, z, x).
   A constant texture becomes a colour.
-
-Colour temperature: :func:`blackbody_rgb` — Planck's law through the CIE 1931 2° observer (the
-Wyman–Sloan–Shirley 2013 fit) to linear sRGB / Rec.709, luminance 1. UsdLux asks for 6500 K to
-be white, so its colours are divided by the 6500 K colour channel-wise; Cycles (and Blender's
-``temperature_color``, and ``UsdLux.BlackbodyTemperatureAsRgb``) keep 6500 K as the slightly
-off-white (1.04, 0.98, 1.04). Temperatures are clamped to UsdLux's 1000–10000 K.
 
 Blender's exporter (detected from the root layer's ``doc`` = "Blender v…"; measured with
 5.0.1, ``tests/python/data/make_blender_lights_fixture.py``) — each quirk is undone and named in
@@ -62,6 +50,7 @@ from typing import Optional
 import numpy as np
 
 from . import textures as _textures
+from .light_units import usd_emission, usd_point_intensity, usd_radiance, usd_spot_blend, usd_spot_intensity
 
 # Cycles (engine) lat-long frame -> UsdLux / OpenEXR lat-long frame (pole +Y, centre +Z).
 CYCLES_TO_EXR = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
@@ -71,61 +60,6 @@ ROT_X_90 = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 BLENDER_DOME = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]) @ ROT_X_90
 
 LIGHT_TYPES = ("RectLight", "DiskLight", "SphereLight", "DistantLight", "DomeLight", "DomeLight_1")
-
-# -- blackbody ---------------------------------------------------------------------
-
-_XYZ_TO_SRGB = np.array([
-    [3.2404542, -1.5371385, -0.4985314],
-    [-0.9692660, 1.8760108, 0.0415560],
-    [0.0556434, -0.2040259, 1.0572252],
-])
-_REC709_Y = np.array([0.2126, 0.7152, 0.0722])
-T_MIN, T_MAX = 1000.0, 10000.0
-
-
-def _lobe(lam, mu, s1, s2):
-    s = np.where(lam < mu, s1, s2)
-    return np.exp(-0.5 * ((lam - mu) / s) ** 2)
-
-
-def _cie1931(lam):
-    """CIE 1931 2° colour matching functions, Wyman, Sloan & Shirley (JCGT 2013) multi-lobe fit."""
-    x = 1.056 * _lobe(lam, 599.8, 37.9, 31.0) + 0.362 * _lobe(lam, 442.0, 16.0, 26.7) - 0.065 * _lobe(
-        lam, 501.1, 20.4, 26.2)
-    y = 0.821 * _lobe(lam, 568.8, 46.9, 40.5) + 0.286 * _lobe(lam, 530.9, 16.3, 31.1)
-    z = 1.217 * _lobe(lam, 437.0, 11.8, 36.0) + 0.681 * _lobe(lam, 459.0, 26.0, 13.8)
-    return np.stack([x, y, z])
-
-
-_LAM = np.arange(360.0, 831.0, 1.0)
-_CMF = _cie1931(_LAM)
-
-
-def _planck_rgb(kelvin: float) -> np.ndarray:
-    lam_m = _LAM * 1e-9
-    c2 = 1.4387769e-2  # h c / k, m·K
-    spectrum = 1.0 / (lam_m ** 5 * np.expm1(c2 / (lam_m * kelvin)))
-    xyz = _CMF @ spectrum
-    rgb = _XYZ_TO_SRGB @ (xyz / xyz[1])
-    return np.maximum(rgb, 0.0)
-
-
-def blackbody_rgb(kelvin: float, white_point: str = "usd") -> np.ndarray:
-    """The linear Rec.709 colour of a black body at ``kelvin`` (clamped to 1000–10000 K), of
-    Rec.709 luminance 1.
-
-    ``white_point="usd"``: divided channel-wise by the 6500 K colour, so 6500 K is exactly white
-    (the UsdLux rule). ``"cycles"``: not divided — 6500 K is (1.04, 0.98, 1.04), as Cycles,
-    Blender's ``temperature_color`` and ``UsdLux.BlackbodyTemperatureAsRgb`` give it.
-    """
-    t = float(min(max(kelvin, T_MIN), T_MAX))
-    rgb = _planck_rgb(t)
-    if white_point == "usd":
-        rgb = rgb / _planck_rgb(6500.0)
-    elif white_point != "cycles":
-        raise ValueError(f"white_point must be 'usd' or 'cycles', got {white_point!r}")
-    return rgb / float(_REC709_Y @ rgb)
-
 
 # -- Blender -----------------------------------------------------------------------
 
@@ -182,16 +116,7 @@ class LightConverter:
 
         api = UsdLux.LightAPI(prim)
         t = self.t
-        color = np.array(_get(api.GetColorAttr(), t, (1.0, 1.0, 1.0)), dtype=np.float64)
-        if not np.isfinite(color).all() or (color < 0).any():
-            notes.append(f"color {tuple(color)} (negative / not finite; clamped)")
-            color = np.nan_to_num(np.maximum(color, 0.0))
-        intensity = float(_get(api.GetIntensityAttr(), t, 1.0))
-        exposure = float(_get(api.GetExposureAttr(), t, 0.0))
-        scale = intensity * 2.0 ** exposure
-        if not math.isfinite(scale) or scale < 0:
-            notes.append(f"intensity {intensity:g} · 2^{exposure:g} (negative / not finite; light off)")
-            scale = 0.0
+        kelvin, white_point = None, "usd"
         if bool(_get(api.GetEnableColorTemperatureAttr(), t, False)):
             temp_attr = api.GetColorTemperatureAttr()
             kelvin = float(_get(temp_attr, t, 6500.0))
@@ -201,12 +126,11 @@ class LightConverter:
                     "every light has enableColorTemperature = 1 whatever Blender's own Temperature switch "
                     "(off by default); ignored at the default 6500 K, a written colorTemperature is applied "
                     "with Cycles' blackbody")
-                if temp_attr.HasAuthoredValue() and abs(kelvin - 6500.0) > 1e-3:
-                    color = color * blackbody_rgb(kelvin, "cycles")
-            else:
-                if not T_MIN <= kelvin <= T_MAX:
-                    notes.append(f"colorTemperature {kelvin:g} K outside 1000-10000 K (clamped)")
-                color = color * blackbody_rgb(kelvin, "usd")
+                white_point = "cycles"
+                if not (temp_attr.HasAuthoredValue() and abs(kelvin - 6500.0) > 1e-3):
+                    kelvin = None
+        emission = usd_emission(_get(api.GetColorAttr(), t, (1.0, 1.0, 1.0)), float(_get(api.GetIntensityAttr(), t, 1.0)),
+                                float(_get(api.GetExposureAttr(), t, 0.0)), kelvin, white_point, notes)
         for name, getter in (("diffuse", api.GetDiffuseAttr), ("specular", api.GetSpecularAttr)):
             v = float(_get(getter(), t, 1.0))
             if abs(v - 1.0) > 1e-6:
@@ -215,7 +139,7 @@ class LightConverter:
             notes.append("shadow:enable = 0 (shadows are always cast)")
         if api.GetFiltersRel().GetTargets():
             notes.append("light:filters")
-        return scale * color, bool(_get(api.GetNormalizeAttr(), t, False))
+        return emission, bool(_get(api.GetNormalizeAttr(), t, False))
 
     # -- entry point -----------------------------------------------------------------
 
@@ -289,20 +213,16 @@ class LightConverter:
                 self.spot(path, m, scaled, normalize, point, rw, shape, notes)
                 return
             if point:
-                # Normalized: radiance I/(4 pi r^2) on a sphere of projected area pi r^2 is I/4 W/sr
-                # whatever r, so the point (r -> 0) keeps it. Not normalized: I is read as W/sr.
-                intensity = scaled / 4.0 if normalize else scaled
                 self.r.data.lights.append((path, {"type": "point", "position": position,
-                                                  "intensity": intensity.tolist()}))
+                                                  "intensity": usd_point_intensity(scaled, normalize).tolist()}))
                 return
             area = 4.0 * math.pi * rw * rw
             light = {"type": "sphere", "position": position, "radius": rw}
-        if normalize:
-            if not area > 0.0:
-                self.warn(f"{path}: zero-area {kind}; skipped")
-                return
-            scaled = scaled / area
-        light["radiance"] = scaled.tolist()
+        radiance = usd_radiance(scaled, normalize, area)
+        if radiance is None:
+            self.warn(f"{path}: zero-area {kind}; skipped")
+            return
+        light["radiance"] = radiance.tolist()
         if light["type"] in ("rect", "disk"):
             light["two_sided"] = False
         self.r.data.lights.append((path, light))
@@ -312,10 +232,6 @@ class LightConverter:
         if not cone > 0.0:
             self.warn(f"{path}: ShapingAPI cone angle {cone:g}° emits nothing; skipped")
             return
-        if normalize:
-            intensity = scaled / 4.0  # the on-axis intensity of the normalized sphere, any radius
-        else:
-            intensity = scaled if point else scaled * math.pi * rw * rw
         if self.blender is not None:
             self.quirk(
                 "spot",
@@ -324,17 +240,15 @@ class LightConverter:
                 "radius (Blender's soft size) is dropped, the engine's spot is a point")
             blend = soft
         else:
-            th = math.radians(cone)
-            c0 = math.cos(th)
-            blend = 1.0 if soft >= 1.0 else (math.cos(th * (1.0 - soft)) - c0) / max(1.0 - c0, 1e-12)
+            blend = usd_spot_blend(cone, soft)
             if not point and rw > 0.0:
                 notes.append(f"spot radius {rw:g} m (the engine's spot is a point of the same on-axis intensity)")
         self.r.data.lights.append((path, {
             "type": "spot",
             "transform": _unit_axes(m),
-            "intensity": intensity.tolist(),
+            "intensity": usd_spot_intensity(scaled, normalize, point, rw).tolist(),
             "cone_angle": float(cone),
-            "blend": float(min(max(blend, 0.0), 1.0)),
+            "blend": float(blend),
         }))
 
     # -- distant ----------------------------------------------------------------------

@@ -10,6 +10,7 @@
 //! are the full frame's). Accumulators are f64 and summed in a fixed order,
 //! so results do not depend on the thread count.
 
+pub mod hdr;
 pub mod output;
 pub mod tile;
 

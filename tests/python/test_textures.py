@@ -143,6 +143,20 @@ def test_hdr_header_variants():
         read_hdr(body.replace(b"-Y 2 +X 1", b"+X 1 -Y 2"))
     with pytest.raises(ValueError, match="FORMAT"):
         read_hdr(body.replace(b"32-bit_rle_rgbe", b"32-bit_rle_xyze"))
+    np.testing.assert_array_equal(read_hdr(body.replace(b"#?RADIANCE", b"#?RGBE")), img)  # any "#?" signature
+    with pytest.raises(ValueError, match="signature"):
+        read_hdr(b"P6\n1 1\n255\n\0\0\0")
+
+
+def test_hdr_old_rle_and_paths(tmp_path):
+    """The engine's decoder (the image crate) also reads old-RLE scanlines: (1, 1, 1, n) repeats the last pixel n times."""
+    px = bytes([128, 64, 32, 129]) + bytes([1, 1, 1, 3]) + bytes([0, 0, 0, 0]) * 4
+    path = tmp_path / "old.hdr"
+    path.write_bytes(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 4\n" + px)
+    img = read_hdr(path)
+    assert img.shape == (2, 4, 3) and img.dtype == np.float32
+    np.testing.assert_array_equal(img[0], [[1, 0.5, 0.25]] * 4)
+    assert (img[1] == 0).all()
 
 
 def test_exr(tmp_path):

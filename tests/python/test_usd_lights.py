@@ -11,7 +11,7 @@ import pytest
 pytest.importorskip("pxr")
 from penumbra.textures import write_hdr  # noqa: E402
 from penumbra.usd import read_usd  # noqa: E402
-from penumbra.usd_lights import blackbody_rgb  # noqa: E402
+from penumbra.light_units import blackbody_rgb  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
 LIGHTS = DATA / "blender-5.0.1-lights.usda"  # see data/make_blender_lights_fixture.py
@@ -228,30 +228,6 @@ def SphereLight "hot"
     np.testing.assert_allclose(lights["/hot"]["intensity"], blackbody_rgb(10000))  # clamped to 10000 K
     (w,) = other_warnings(d)
     assert w.startswith("/hot:") and "20000 K" in w
-
-
-@pytest.mark.parametrize("kelvin", [2000, 3000, 4000, 5000, 6500, 8000, 10000])
-def test_blackbody_matches_usdlux_and_cycles(kelvin):
-    """Planck x CIE 1931 (our fit) against UsdLux's table, which is Cycles' (= Blender's temperature_color)."""
-    from pxr import UsdLux
-
-    ours = blackbody_rgb(kelvin, "cycles")
-    table = np.array(UsdLux.BlackbodyTemperatureAsRgb(kelvin))
-    np.testing.assert_allclose(ours, table, rtol=0.025, atol=0.003)
-    assert float(np.dot([0.2126, 0.7152, 0.0722], ours)) == pytest.approx(1.0)
-    usd = blackbody_rgb(kelvin)  # the UsdLux normalisation: divided by the 6500 K colour, luminance 1
-    expected = ours / blackbody_rgb(6500, "cycles")
-    np.testing.assert_allclose(usd, expected / np.dot([0.2126, 0.7152, 0.0722], expected), rtol=1e-9)
-
-
-def test_blackbody_known_values():
-    # Blender 5.0.1's Light.temperature_color (measured with bpy): 3000 K and 6500 K.
-    np.testing.assert_allclose(blackbody_rgb(3000, "cycles"), [1.77084, 0.84428, 0.27222], rtol=0.02)
-    np.testing.assert_allclose(blackbody_rgb(6500, "cycles"), [1.04255, 0.98405, 1.03527], rtol=0.005)
-    warm = blackbody_rgb(2000)
-    assert warm[0] > warm[1] > warm[2] > 0  # warm is red
-    cool = blackbody_rgb(10000)
-    assert cool[2] > cool[1] > cool[0]
 
 
 def test_dome_colour_and_unsupported_bits(usda):
@@ -540,9 +516,8 @@ def test_light_units_match_cycles(units_scene, name):
     n = p["resolution"]
     res = penumbra.render(d.build(), "pt", spp=64, size=(n, n), settings={"max_depth": 2})
     ours, ref = res.image[..., :3].astype(np.float64), np.asarray(p["image"])
-    # Warm: our Planck x CIE fit is within 1 % of Cycles' blackbody table at 3000 K.
-    rtol = 0.015 if name == "Warm" else 0.01
-    np.testing.assert_allclose(ours.reshape(-1, 3).mean(0), ref.reshape(-1, 3).mean(0), rtol=rtol)
+    # Warm (3000 K) too: the blackbody is UsdLux's table, which is Cycles' (within 0.3 % here).
+    np.testing.assert_allclose(ours.reshape(-1, 3).mean(0), ref.reshape(-1, 3).mean(0), rtol=0.01)
     if name == "Spot":
         # Inside the blend the pixels agree to 1 %; at the cone's edge Cycles' 5 cm spot radius softens it
         # (the engine's spot is a point), which moves a few per cent of the light between edge pixels.

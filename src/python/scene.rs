@@ -1,0 +1,179 @@
+//! `penumbra.Scene`: the scene being described, filled from Python.
+
+use super::convert::{check_last_dim, f32_array, mat4, to_json, to_py, u32_array};
+use super::{guarded, to_pyerr};
+use crate::scene::texture::Texture;
+use crate::scene::{Mesh, Scene};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// A scene being described: meshes (stored once), instances, materials,
+/// lights, camera and environment. Dict keys: see README.
+#[pyclass(name = "Scene", module = "penumbra._core")]
+pub struct PyScene {
+    pub(super) inner: Scene,
+}
+
+/// An optional per-triangle or per-vertex array of one of the shapes `dims`.
+fn optional_f32(
+    py: Python<'_>,
+    obj: Option<&Bound<'_, PyAny>>,
+    dims: &[&[usize]],
+    what: &str,
+) -> PyResult<Option<Vec<f32>>> {
+    match obj.filter(|n| !n.is_none()) {
+        Some(n) => {
+            let (v, s) = f32_array(py, n, what)?;
+            check_last_dim(&s, dims, what)?;
+            Ok(Some(v))
+        }
+        None => Ok(None),
+    }
+}
+
+#[pymethods]
+impl PyScene {
+    #[new]
+    fn new() -> Self {
+        PyScene {
+            inner: Scene::new(),
+        }
+    }
+
+    /// Add a mesh in its local space; returns its id (use it in `add_instance`).
+    #[pyo3(signature = (name, positions, indices, *, normals=None, uvs=None, material_ids=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_mesh(
+        &mut self,
+        py: Python<'_>,
+        name: &str,
+        positions: &Bound<'_, PyAny>,
+        indices: &Bound<'_, PyAny>,
+        normals: Option<&Bound<'_, PyAny>>,
+        uvs: Option<&Bound<'_, PyAny>>,
+        material_ids: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<usize> {
+        let what = format!("mesh \"{name}\"");
+        let (p, ps) = f32_array(py, positions, &format!("{what}: positions"))?;
+        check_last_dim(&ps, &[&[3]], &format!("{what}: positions"))?;
+        let (i, is) = u32_array(py, indices, &format!("{what}: indices"))?;
+        check_last_dim(&is, &[&[3]], &format!("{what}: indices"))?;
+        let n = optional_f32(py, normals, &[&[3], &[3, 3]], &format!("{what}: normals"))?;
+        let u = optional_f32(py, uvs, &[&[2], &[3, 2]], &format!("{what}: uvs"))?;
+        let m = match material_ids.filter(|n| !n.is_none()) {
+            Some(n) => Some(u32_array(py, n, &format!("{what}: material_ids"))?.0),
+            None => None,
+        };
+        guarded("add_mesh", || {
+            let mesh = Mesh::new(name, &p, &i, n.as_deref(), u.as_deref(), m.as_deref())
+                .map_err(to_pyerr)?;
+            Ok(self.inner.add_mesh(mesh))
+        })
+    }
+
+    /// Place mesh `mesh_id` with a 4x4 local→world transform (p' = M @ p, f64).
+    #[pyo3(signature = (mesh_id, transform, name=None))]
+    fn add_instance(
+        &mut self,
+        py: Python<'_>,
+        mesh_id: usize,
+        transform: &Bound<'_, PyAny>,
+        name: Option<&str>,
+    ) -> PyResult<usize> {
+        let name = name
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("instance{}", self.inner.instances.len()));
+        let m = mat4(py, transform, &format!("instance \"{name}\""))?;
+        guarded("add_instance", || {
+            self.inner.add_instance(mesh_id, m, &name).map_err(to_pyerr)
+        })
+    }
+
+    /// Add an image texture: linear float pixels [H, W] or [H, W, C] (C ≤ 4),
+    /// row 0 at the top; `wrap` repeat / clamp / mirror. Returns its id.
+    #[pyo3(signature = (name, pixels, *, wrap="repeat"))]
+    fn add_texture(
+        &mut self,
+        py: Python<'_>,
+        name: &str,
+        pixels: &Bound<'_, PyAny>,
+        wrap: &str,
+    ) -> PyResult<usize> {
+        let what = format!("texture \"{name}\"");
+        let (v, shape) = f32_array(py, pixels, &what)?;
+        let (h, w, c) = match shape.as_slice() {
+            [h, w] => (*h, *w, 1),
+            [h, w, c] => (*h, *w, *c),
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "{what}: pixels must be [H, W] or [H, W, C], got {shape:?}"
+                )));
+            }
+        };
+        guarded("add_texture", || {
+            let t = Texture::new(name, w, h, c, v, wrap).map_err(to_pyerr)?;
+            Ok(self.inner.add_texture(t))
+        })
+    }
+
+    fn add_material(&mut self, name: &str, params: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let v = to_json(params, &format!("material \"{name}\""))?;
+        guarded("add_material", || {
+            self.inner.add_material(name, &v).map_err(to_pyerr)
+        })
+    }
+
+    fn add_light(&mut self, name: &str, params: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let v = to_json(params, &format!("light \"{name}\""))?;
+        guarded("add_light", || {
+            self.inner.add_light(name, &v).map_err(to_pyerr)
+        })
+    }
+
+    fn set_camera(&mut self, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = to_json(params, "camera")?;
+        guarded("set_camera", || self.inner.set_camera(&v).map_err(to_pyerr))
+    }
+
+    fn set_environment(&mut self, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = to_json(params, "environment")?;
+        guarded("set_environment", || {
+            self.inner.set_environment(&v).map_err(to_pyerr)
+        })
+    }
+
+    /// Counts: meshes, triangles, instances, materials, lights, camera, environment.
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.inner.info())
+    }
+
+    /// What the engine finds in the scene (built as for a `width` x `height` render): the
+    /// report's `analysis` and `skipped`, and the method `-m auto` would choose (`auto`).
+    #[pyo3(signature = (width=64, height=64))]
+    fn analysis<'py>(
+        &self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let scene = &self.inner;
+        let v = py.detach(|| {
+            guarded("analysis", || {
+                scene.validate().map_err(to_pyerr)?;
+                let rs =
+                    crate::render::scene::RenderScene::build(scene, width.max(1), height.max(1));
+                let (id, why) = crate::render::auto::choose(&rs);
+                Ok(serde_json::json!({
+                    "analysis": rs.analysis(),
+                    "skipped": rs.skipped(),
+                    "auto": {"chosen": id, "why": why},
+                }))
+            })
+        })?;
+        to_py(py, &v)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<penumbra.Scene {}>", self.inner.info())
+    }
+}
