@@ -139,16 +139,7 @@ impl Dielectric {
     }
 
     fn eval_thin(&self, wo: Vec3, wi: Vec3) -> Rgb {
-        let (wo, wi) = if wo.z < 0.0 {
-            (flip_z(wo), flip_z(wi))
-        } else {
-            (wo, wi)
-        };
-        let (is_refl, wr) = if wi.z > 0.0 {
-            (true, wi)
-        } else {
-            (false, flip_z(wi))
-        };
+        let (wo, is_refl, wr) = thin_fold(wo, wi);
         let Some((f, c, _)) = self.ggx.reflection(wo, wr) else {
             return Rgb::ZERO;
         };
@@ -165,16 +156,7 @@ impl Dielectric {
             return 0.0;
         }
         if self.thin_walled {
-            let (wo, wi) = if wo.z < 0.0 {
-                (flip_z(wo), flip_z(wi))
-            } else {
-                (wo, wi)
-            };
-            let (is_refl, wr) = if wi.z > 0.0 {
-                (true, wi)
-            } else {
-                (false, flip_z(wi))
-            };
+            let (wo, is_refl, wr) = thin_fold(wo, wi);
             let Some((_, c, p)) = self.ggx.reflection(wo, wr) else {
                 return 0.0;
             };
@@ -288,5 +270,21 @@ impl Dielectric {
             1.0
         };
         Some((wi, self.eval(wo, wi, mode), pdf, false, eta))
+    }
+}
+
+/// A thin sheet seen from `wo`: both directions folded to wo's side (z > 0), whether `wi`
+/// is a reflection, and `wi` mirrored into the reflection hemisphere.
+#[inline]
+fn thin_fold(wo: Vec3, wi: Vec3) -> (Vec3, bool, Vec3) {
+    let (wo, wi) = if wo.z < 0.0 {
+        (flip_z(wo), flip_z(wi))
+    } else {
+        (wo, wi)
+    };
+    if wi.z > 0.0 {
+        (wo, true, wi)
+    } else {
+        (wo, false, flip_z(wi))
     }
 }

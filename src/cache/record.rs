@@ -71,6 +71,19 @@ impl Record {
 pub const LUMINANCE: Vec3 = Vec3::new(0.2126, 0.7152, 0.0722);
 
 impl Record {
+    /// The record of query `q` from its hemisphere estimate, with R_min and R_max given in
+    /// pixel footprints at the query (`r_px`).
+    pub fn for_query(
+        q: &super::Query,
+        est: &super::hemisphere::Estimate,
+        (r_min_px, r_max_px): (f32, f32),
+        rule: RadiusRule,
+        gradient_limit: bool,
+    ) -> Record {
+        let (r_min, r_max) = (r_min_px * q.footprint, r_max_px * q.footprint);
+        Record::from_estimate(q.si.p, q.n, est, r_min, r_max, rule, gradient_limit)
+    }
+
     /// A record from a hemisphere estimate: R = the rays' harmonic-mean
     /// (or minimum) distance clamped to [r_min, r_max], then limited by the gradient
     /// (R ≤ E/‖∇ₜE‖ in luminance, not below r_min).

@@ -185,15 +185,8 @@ mod cached {
             for g in est.grad_t.iter_mut().chain(est.grad_r.iter_mut()) {
                 *g /= PI;
             }
-            Record::from_estimate(
-                q.si.p,
-                q.n,
-                &est,
-                self.r_min * q.footprint,
-                self.r_max * q.footprint,
-                crate::cache::RadiusRule::Harmonic,
-                true,
-            )
+            let r_px = (self.r_min, self.r_max);
+            Record::for_query(q, &est, r_px, crate::cache::RadiusRule::Harmonic, true)
         }
     }
 

@@ -120,15 +120,8 @@ impl Gatherer<'_> {
     /// The record from finished ray samples.
     pub fn finish(&self, q: &Query, samples: &[RaySample]) -> Record {
         let est: Estimate = estimate(self.grid, &Frame::from_normal(q.n), samples);
-        Record::from_estimate(
-            q.si.p,
-            q.n,
-            &est,
-            self.r_min_px * q.footprint,
-            self.r_max_px * q.footprint,
-            self.radius,
-            self.gradient_limit,
-        )
+        let r_px = (self.r_min_px, self.r_max_px);
+        Record::for_query(q, &est, r_px, self.radius, self.gradient_limit)
     }
 
     /// Records for `queries` of cache level `level`; `below` are the deeper

@@ -8,6 +8,7 @@
 use crate::Rgb;
 use crate::bsdf::{Bsdf, Transport};
 use crate::film::PixelSample;
+use crate::photon_map::SurfacePoint;
 use crate::sampling::Sampler;
 use crate::sampling::dims::{MAX_SPECULAR, SPECULAR_BOUNCE};
 use crate::transport::emission::unweighted_emission;
@@ -26,6 +27,19 @@ pub struct VisiblePoint {
     pub beta: Rgb,
     /// Length of the path from the camera (for the pixel footprint).
     pub distance: f32,
+}
+
+impl VisiblePoint {
+    /// The point as a photon-map query.
+    pub fn surface_point(&self) -> SurfacePoint<'_> {
+        SurfacePoint {
+            p: self.si.p,
+            ng: self.si.ng,
+            ns: self.si.ns,
+            wo: self.wo,
+            bsdf: &self.bsdf,
+        }
+    }
 }
 
 /// A camera path's result.

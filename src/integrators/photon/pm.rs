@@ -140,13 +140,7 @@ impl PixelIntegrator for Pass<'_> {
         let mut l = eye.le;
         let mut scratch = KnnScratch::default();
         if let Some(vp) = &eye.vp {
-            let x = SurfacePoint {
-                p: vp.si.p,
-                ng: vp.si.ng,
-                ns: vp.si.ns,
-                wo: vp.wo,
-                bsdf: &vp.bsdf,
-            };
+            let x = vp.surface_point();
             if self.p.show_global_map {
                 if let Some(g) = &self.global {
                     l += vp.beta * self.estimate(g, &x, &mut scratch);
@@ -203,13 +197,7 @@ impl Pass<'_> {
                 stats,
             );
             if let Some(y) = &hit.vp {
-                let x = SurfacePoint {
-                    p: y.si.p,
-                    ng: y.si.ng,
-                    ns: y.si.ns,
-                    wo: y.wo,
-                    bsdf: &y.bsdf,
-                };
+                let x = y.surface_point();
                 let l = match (&self.irradiance, y.bsdf) {
                     (Some(ic), Bsdf::Lambert { albedo }) => {
                         let n = if y.si.ng.dot(y.wo) >= 0.0 {
