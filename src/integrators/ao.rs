@@ -8,7 +8,7 @@
 //! occluder distances, Tabellion–Lamorlette weight, behind test, octree,
 //! deterministic fill) and interpolated at every camera sample.
 
-use super::pixel::{PixelIntegrator, run_pixels};
+use super::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use super::{Context, Integrator, Stats};
 use crate::Result;
 use crate::bsdf::Frame;
@@ -16,7 +16,7 @@ use crate::film::{Film, PixelSample};
 use crate::method_params;
 use crate::sampling::{Sampler, warp};
 use crate::transport::{CameraRay, aov, camera_ray};
-use glam::{UVec2, Vec3};
+use glam::Vec3;
 
 method_params! {
     /// Ambient occlusion.
@@ -51,14 +51,8 @@ impl AmbientOcclusion {
 }
 
 impl PixelIntegrator for AmbientOcclusion {
-    fn sample(
-        &self,
-        ctx: &Context,
-        px: UVec2,
-        sampler: &mut impl Sampler,
-        stats: &mut Stats,
-        _splats: &mut Vec<crate::film::Splat>,
-    ) -> PixelSample {
+    fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
+        let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
         let scene = ctx.scene;
         let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
         stats.rays += 1;
@@ -129,14 +123,14 @@ mod cached {
     use crate::cache::record::Record;
     use crate::cache::{fill::camera_queries, new_caches};
     use crate::film::{Film, PixelSample};
-    use crate::integrators::pixel::{PixelIntegrator, run_pixels};
+    use crate::integrators::pixel::{PixelIntegrator, SampleJob, run_pixels};
     use crate::integrators::{Context, Stats};
     use crate::sampling::Sampler;
     use crate::sampling::hash::mix64;
     use crate::sampling::sampler::SamplerKind;
     use crate::transport::{CameraRay, aov, camera_ray};
     use crate::world::RenderScene;
-    use glam::{UVec2, Vec3};
+    use glam::Vec3;
     use rayon::prelude::*;
     use serde_json::json;
     use std::f32::consts::PI;
@@ -197,14 +191,8 @@ mod cached {
     }
 
     impl PixelIntegrator for Pass<'_> {
-        fn sample(
-            &self,
-            ctx: &Context,
-            px: UVec2,
-            sampler: &mut impl Sampler,
-            stats: &mut Stats,
-            _splats: &mut Vec<crate::film::Splat>,
-        ) -> PixelSample {
+        fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
+            let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
             let scene = ctx.scene;
             let CameraRay { film: fpos, o, d } = camera_ray(scene, px.as_vec2(), sampler);
             stats.rays += 1;

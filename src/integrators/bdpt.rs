@@ -4,7 +4,7 @@
 //! light path is connected to the lens and splatted), and the general
 //! connections — weighted by MIS from the densities stored on the vertices.
 
-use super::pixel::{PixelIntegrator, run_pixels};
+use super::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use super::{Context, Integrator, Stats};
 use crate::film::{Film, PixelSample, Splat};
 use crate::method_params;
@@ -12,7 +12,7 @@ use crate::sampling::Sampler;
 use crate::sampling::dims;
 use crate::subpath::{Heuristic, Limits, Strategy, Vertex, camera_subpath, connect, light_subpath};
 use crate::{Result, Rgb};
-use glam::{UVec2, Vec3};
+use glam::Vec3;
 use std::cell::RefCell;
 
 method_params! {
@@ -66,14 +66,9 @@ impl Bdpt {
 }
 
 impl PixelIntegrator for Bdpt {
-    fn sample(
-        &self,
-        ctx: &Context,
-        px: UVec2,
-        sampler: &mut impl Sampler,
-        stats: &mut Stats,
-        splats: &mut Vec<Splat>,
-    ) -> PixelSample {
+    fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
+        let (ctx, px, sampler, stats, splats) =
+            (job.ctx, job.px, job.sampler, job.stats, job.splats);
         let scene = ctx.scene;
         let (max_cam, max_light) = self.limits();
         let rr = self.p.rr_depth as usize;

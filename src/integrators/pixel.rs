@@ -17,20 +17,22 @@ use rayon::prelude::*;
 use serde_json::json;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// One camera sample to render: full-frame pixel `px`, its `sampler` positioned at
+/// dimension 0 (any [`Sampler`]: the per-pixel one here, a primary-sample-space one under
+/// Metropolis), the worker's counters, and `splats` for contributions to other pixels (the
+/// film normalises them by W·H / number of camera samples: one light path per camera
+/// sample).
+pub struct SampleJob<'a, S: Sampler> {
+    pub ctx: &'a Context<'a>,
+    pub px: UVec2,
+    pub sampler: &'a mut S,
+    pub stats: &'a mut Stats,
+    pub splats: &'a mut Vec<Splat>,
+}
+
 pub trait PixelIntegrator: Sync {
-    /// One camera sample of full-frame pixel `px`; `sampler` is positioned at
-    /// dimension 0 (any [`Sampler`]: the per-pixel one here, a primary-sample-space
-    /// one under Metropolis). Contributions to other pixels go to `splats` (the film
-    /// normalises them by W·H / number of camera samples: one light path per
-    /// camera sample).
-    fn sample(
-        &self,
-        ctx: &Context,
-        px: UVec2,
-        sampler: &mut impl Sampler,
-        stats: &mut Stats,
-        splats: &mut Vec<Splat>,
-    ) -> PixelSample;
+    /// The radiance (and AOVs) of one camera sample.
+    fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample;
 }
 
 /// The pass sizes: 1, 1, 2, 4, … capped at 16 samples per pass.
@@ -81,7 +83,13 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
                         let pid = px.y as u64 * full_w + px.x as u64;
                         for s in done_spp..done_spp + n {
                             let mut sampler = PixelSampler::new(ctx.sampler, pid, s, ctx.seed);
-                            let mut ps = integ.sample(ctx, px, &mut sampler, &mut st, &mut splats);
+                            let mut ps = integ.sample(SampleJob {
+                                ctx,
+                                px,
+                                sampler: &mut sampler,
+                                stats: &mut st,
+                                splats: &mut splats,
+                            });
                             if !ps.radiance.is_finite() || ps.radiance.min_element() < 0.0 {
                                 st.bad_samples += 1;
                                 ps.radiance = glam::Vec3::ZERO;

@@ -3,7 +3,7 @@
 //! Russian roulette. Path-length convention as Mitsuba 3: `max_depth` −1 is
 //! unbounded, 1 shows only directly visible emitters, 2 adds direct light.
 
-use super::pixel::{PixelIntegrator, run_pixels};
+use super::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use super::{Context, Integrator, Stats};
 use crate::film::{Film, PixelSample};
 use crate::method_params;
@@ -13,7 +13,7 @@ use crate::transport::{
     escaped_radiance,
 };
 use crate::{Result, Rgb};
-use glam::{UVec2, Vec3};
+use glam::Vec3;
 
 method_params! {
     /// Path tracing.
@@ -38,14 +38,8 @@ impl PathTracer {
 }
 
 impl PixelIntegrator for PathTracer {
-    fn sample(
-        &self,
-        ctx: &Context,
-        px: UVec2,
-        sampler: &mut impl Sampler,
-        stats: &mut Stats,
-        _splats: &mut Vec<crate::film::Splat>,
-    ) -> PixelSample {
+    fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
+        let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
         let scene = ctx.scene;
         let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
         let mut path = PathState::new(o, d);

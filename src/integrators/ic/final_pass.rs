@@ -9,13 +9,11 @@ use crate::cache::debug::DebugCounters;
 use crate::cache::query::Query;
 use crate::cache::store::Cache;
 use crate::film::PixelSample;
-use crate::integrators::pixel::PixelIntegrator;
-use crate::integrators::{Context, Stats};
+use crate::integrators::pixel::{PixelIntegrator, SampleJob};
 use crate::sampling::Sampler;
 use crate::sampling::dims;
 use crate::sampling::hash::mix64;
 use crate::transport::{CameraRay, camera_ray};
-use glam::UVec2;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 pub(super) struct FinalPass<'a> {
@@ -30,14 +28,8 @@ pub(super) struct FinalPass<'a> {
 }
 
 impl PixelIntegrator for FinalPass<'_> {
-    fn sample(
-        &self,
-        ctx: &Context,
-        px: UVec2,
-        sampler: &mut impl Sampler,
-        stats: &mut Stats,
-        _splats: &mut Vec<crate::film::Splat>,
-    ) -> PixelSample {
+    fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
+        let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
         let scene = ctx.scene;
         let CameraRay { film: fpos, o, d } = camera_ray(scene, px.as_vec2(), sampler);
         let pid = px.y as u64 * scene.camera.width as u64 + px.x as u64;

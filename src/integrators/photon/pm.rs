@@ -25,8 +25,8 @@
 use super::eye::trace_eye;
 use crate::bsdf::Bsdf;
 use crate::bsdf::Transport;
-use crate::film::{Film, PixelSample, Splat};
-use crate::integrators::pixel::{PixelIntegrator, run_pixels};
+use crate::film::{Film, PixelSample};
+use crate::integrators::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use crate::integrators::{Context, Event, Integrator, Stats};
 use crate::method_params;
 use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
@@ -37,7 +37,6 @@ use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::{Sampler, dims};
 use crate::transport::{CameraRay, ShadingPoint, camera_ray, direct_light_unweighted, sample_bsdf};
 use crate::{Result, Rgb};
-use glam::UVec2;
 use serde_json::json;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -125,14 +124,8 @@ impl Pass<'_> {
 }
 
 impl PixelIntegrator for Pass<'_> {
-    fn sample(
-        &self,
-        ctx: &Context,
-        px: UVec2,
-        sampler: &mut impl Sampler,
-        stats: &mut Stats,
-        _splats: &mut Vec<Splat>,
-    ) -> PixelSample {
+    fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
+        let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
         let scene = ctx.scene;
         let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
         let eye = trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats);
