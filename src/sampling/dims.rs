@@ -66,3 +66,16 @@ pub const BDPT_S1: u32 = 2 << 20;
 pub const BDPT_T1: u32 = 3 << 20;
 /// Dimensions of one connection block.
 pub const CONNECTION: u32 = 4;
+
+// The blocks do not overlap (checked when the crate compiles).
+const _: () = assert!(CAMERA == LENS + 2);
+const _: () = assert!(
+    LOBE + 3 < BOUNCE,
+    "lobe, direction (2) and roulette fit a bounce"
+);
+const _: () = assert!(VISIBLE_NEE >= CAMERA + SPECULAR_CHAIN);
+const _: () = assert!(GATHER >= VISIBLE_NEE + 3 && GATHER_RAY >= 3 + SPECULAR_CHAIN);
+// 4096 gather rays (the setting's maximum) stay below the bidirectional streams
+const _: () = assert!(GATHER + 4096 * GATHER_RAY < LIGHT_SUBPATH);
+const _: () = assert!(LT_CONNECTIONS >= LIGHT_START + WALK_VERTEX * 4096);
+const _: () = assert!(LIGHT_SUBPATH < BDPT_S1 && BDPT_S1 < BDPT_T1);
