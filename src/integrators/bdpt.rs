@@ -118,8 +118,7 @@ impl PixelIntegrator for Bdpt {
                         light,
                         cam,
                         Strategy { s, t },
-                        sampler,
-                        dim,
+                        (&mut *sampler, dim),
                         (!self.p.unweighted).then(|| self.heuristic()),
                         stats,
                     ) else {

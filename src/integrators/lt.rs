@@ -187,6 +187,6 @@ fn connect_unweighted(
     dim: u32,
     stats: &mut Stats,
 ) -> Option<(glam::Vec2, crate::Rgb)> {
-    let c = connect(ctx.scene, path, &[], st, sampler, dim, None, stats)?;
+    let c = connect(ctx.scene, path, &[], st, (sampler, dim), None, stats)?;
     Some((c.film?, c.value))
 }

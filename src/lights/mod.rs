@@ -259,10 +259,10 @@ impl Light {
             }
             Light::Rect {
                 center, ex, ey, n, ..
-            } => shapes::intersect_parallelogram(*center, *ex, *ey, *n, o, d, tmax, false),
+            } => shapes::intersect_parallelogram((*center, *ex, *ey, *n), (o, d, tmax), false),
             Light::Disk {
                 center, ex, ey, n, ..
-            } => shapes::intersect_parallelogram(*center, *ex, *ey, *n, o, d, tmax, true),
+            } => shapes::intersect_parallelogram((*center, *ex, *ey, *n), (o, d, tmax), true),
             _ => None,
         }
     }

@@ -34,15 +34,9 @@ pub fn intersect_sphere(c: Vec3, r: f32, o: Vec3, d: Vec3, tmax: f32) -> Option<
     Some((t, n))
 }
 
-#[allow(clippy::too_many_arguments)]
 pub fn intersect_parallelogram(
-    c: Vec3,
-    ex: Vec3,
-    ey: Vec3,
-    n: Vec3,
-    o: Vec3,
-    d: Vec3,
-    tmax: f32,
+    (c, ex, ey, n): (Vec3, Vec3, Vec3, Vec3),
+    (o, d, tmax): (Vec3, Vec3, f32),
     ellipse: bool,
 ) -> Option<(f32, Vec3)> {
     let dn = d.dot(n);

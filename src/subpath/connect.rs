@@ -51,14 +51,12 @@ fn visible(
 /// Evaluate strategy (s, t) on the given subpaths. `sampler` supplies the
 /// extra sample of s = 1 (a light point) and t = 1 (a lens point), from `dim`.
 /// `heuristic` None: no MIS (weight 1, for methods using a single strategy).
-#[allow(clippy::too_many_arguments)]
 pub fn connect(
     scene: &RenderScene,
     light: &[Vertex],
     camera: &[Vertex],
     st: Strategy,
-    sampler: &mut impl Sampler,
-    dim: u32,
+    (sampler, dim): (&mut impl Sampler, u32),
     heuristic: Option<Heuristic>,
     stats: &mut Stats,
 ) -> Option<Connection> {
