@@ -62,14 +62,14 @@ impl RenderScene<'_> {
     /// specular (delta) surface: lights inside glass fixtures or behind mirrors.
     pub fn lights_behind_specular(&self) -> f64 {
         const N: u32 = 16;
+        if self.lights.is_empty() {
+            return 0.0;
+        }
         let (mut hits, mut specular) = (0u32, 0u32);
         for j in 0..N {
             for i in 0..N {
                 let u = |k: u32| ((k as f32 + 0.5) / N as f32).min(0.999_9);
                 let ul = (((j * N + i) as f32) + 0.5) / (N * N) as f32;
-                if self.lights.is_empty() {
-                    return 0.0;
-                }
                 let (up, ud) = (Vec2::new(u(i), u(j)), Vec2::new(u(j), u(i)));
                 let Some(start) = start_light_path(self, ul, up, ud) else {
                     continue;
