@@ -58,6 +58,19 @@ pub struct Film {
     pub splat_scale: f64,
     /// Light paths per pixel traced by a splat-only method (light tracing).
     pub splat_spp: u32,
+    /// The error estimate's half buffers (see [`Film::error_estimate`]):
+    /// per-pixel samples with even index in `[0]`, odd in `[1]`.
+    half_sum: [Vec<[f64; 3]>; 2],
+    half_count: [Vec<u32>; 2],
+    /// Splats split the same way (by camera-sample or light-path index
+    /// parity); empty when the method's splats are not split (then both
+    /// halves share the whole splat buffer).
+    half_splat: [Vec<[f64; 3]>; 2],
+    /// Light paths behind each splat half (their splat scale is
+    /// `splat_scale · (N₀ + N₁) / N_h`).
+    pub half_paths: [u64; 2],
+    /// (seconds since the render started, spp, estimated rel_mse) after each pass.
+    pub error_curve: Vec<(f64, u32, Option<f64>)>,
     /// Method-specific AOVs (name, channels, crop-sized data), written after
     /// the standard ones (e.g. irradiance caching's debug passes).
     pub extra_aovs: Vec<(String, usize, Vec<f32>)>,
@@ -79,12 +92,18 @@ impl Film {
             splat: Vec::new(),
             splat_scale: 0.0,
             splat_spp: 0,
+            half_sum: [vec![[0.0; 3]; n], vec![[0.0; 3]; n]],
+            half_count: [vec![0; n], vec![0; n]],
+            half_splat: [Vec::new(), Vec::new()],
+            half_paths: [0, 0],
+            error_curve: Vec::new(),
             extra_aovs: Vec::new(),
         }
     }
 
     pub fn bytes(&self) -> usize {
-        self.sum.len() * (24 * 3 + 4 + 8 + 4) + self.splat.len() * 24
+        self.sum.len() * (24 * 5 + 4 * 3 + 8 + 4)
+            + (self.splat.len() + self.half_splat[0].len() + self.half_splat[1].len()) * 24
     }
 
     /// Add a finished tile's samples (film += tile).
@@ -99,11 +118,106 @@ impl Film {
                     self.normal[dst][c] += t.normal[src][c];
                 }
                 self.count[dst] += t.count[src];
+                for h in 0..2 {
+                    for c in 0..3 {
+                        self.half_sum[h][dst][c] += t.half_sum[h][src][c];
+                    }
+                    self.half_count[h][dst] += t.half_count[h][src];
+                }
                 self.depth[dst] += t.depth[src];
                 self.depth_count[dst] += t.depth_count[src];
             }
         }
         self.add_splat_list(&t.splats);
+        self.add_half_splats(&t.splats, |k| t.splat_half[k]);
+    }
+
+    /// Add splats to the error estimate's halves: entry `k` goes to half `half(k)` (0 or 1).
+    pub fn add_half_splats(&mut self, splats: &[(u32, [f32; 3])], half: impl Fn(usize) -> u8) {
+        if splats.is_empty() {
+            return;
+        }
+        for h in 0..2 {
+            if self.half_splat[h].is_empty() {
+                self.half_splat[h] = vec![[0.0; 3]; self.crop.area()];
+            }
+        }
+        for (k, (i, v)) in splats.iter().enumerate() {
+            let d = &mut self.half_splat[(half(k) & 1) as usize][*i as usize];
+            for c in 0..3 {
+                d[c] += v[c] as f64;
+            }
+        }
+    }
+
+    /// Per-pixel samples taken over the crop in each half.
+    pub fn half_samples(&self) -> [u64; 2] {
+        [0, 1].map(|h| self.half_count[h].iter().map(|&c| c as u64).sum())
+    }
+
+    /// The estimated rel_mse of the image, without a reference: the two halves
+    /// A, B are independent renders, so per pixel and channel
+    /// E[(I − ref)²] ≈ (A − B)² · n_A n_B / n² (= (A − B)²/4 for equal halves),
+    /// divided by I² + 0.01 and averaged over pixels and channels as in
+    /// `metrics::error_metrics`. Sees variance only, never bias. None before
+    /// both halves hold samples.
+    pub fn error_estimate(&self) -> Option<f64> {
+        let split = !self.half_splat[0].is_empty();
+        let np = self.half_paths[0] + self.half_paths[1];
+        let path_w = if split && np > 0 {
+            self.half_paths[0] as f64 * self.half_paths[1] as f64 / (np as f64 * np as f64)
+        } else {
+            0.0
+        };
+        let half_scale = |h: usize| {
+            if self.half_paths[h] > 0 {
+                self.splat_scale * np as f64 / self.half_paths[h] as f64
+            } else {
+                0.0
+            }
+        };
+        let scale = [half_scale(0), half_scale(1)];
+        let mut any = false;
+        let mut rel = 0.0f64;
+        for i in 0..self.sum.len() {
+            let (na, nb, n) = (self.half_count[0][i], self.half_count[1][i], self.count[i]);
+            let w = if n > 0 {
+                na as f64 * nb as f64 / (n as f64 * n as f64)
+            } else {
+                path_w
+            };
+            if w <= 0.0 {
+                continue;
+            }
+            any = true;
+            let full = self.pixel(i, None);
+            for c in 0..3 {
+                let mut ab = [0.0f64; 2];
+                for (h, v) in ab.iter_mut().enumerate() {
+                    let k = self.half_count[h][i];
+                    if k > 0 {
+                        *v = self.half_sum[h][i][c] / k as f64;
+                    }
+                    if split {
+                        *v += scale[h] * self.half_splat[h][i][c];
+                    }
+                    // unsplit splats are shared by both halves: they cancel in A − B
+                }
+                let d = ab[0] - ab[1];
+                let x = full[c] as f64;
+                let e = w * d * d / (x * x + 0.01);
+                if e.is_finite() {
+                    rel += e;
+                }
+            }
+        }
+        any.then(|| rel / (3 * self.sum.len()) as f64)
+    }
+
+    /// Record a point of the error curve after a pass.
+    pub fn push_error_point(&mut self, seconds: f64, spp: u32) {
+        let e = self.error_estimate();
+        self.error_curve.push((seconds, spp, e));
     }
 
     /// Add splats (crop pixel index, value) in the given order.

@@ -15,6 +15,11 @@ pub struct TileBuffer {
     pub depth_count: Vec<u32>,
     /// Splats landing in the crop: (crop pixel index, value), in sample order.
     pub splats: Vec<(u32, [f32; 3])>,
+    /// The error estimate's halves: samples with even index in `[0]`, odd in `[1]`.
+    pub half_sum: [Vec<[f64; 3]>; 2],
+    pub half_count: [Vec<u32>; 2],
+    /// Parity of the camera sample each entry of `splats` came from.
+    pub splat_half: Vec<u8>,
 }
 
 impl TileBuffer {
@@ -29,21 +34,28 @@ impl TileBuffer {
             depth: vec![0.0; n],
             depth_count: vec![0; n],
             splats: Vec::new(),
+            half_sum: [vec![[0.0; 3]; n], vec![[0.0; 3]; n]],
+            half_count: [vec![0; n], vec![0; n]],
+            splat_half: Vec::new(),
         }
     }
 
-    /// Keep a splat if it lands inside the film's crop.
-    pub fn add_splat(&mut self, film: &Film, s: Splat) {
+    /// Keep a splat of camera sample `index` if it lands inside the film's crop.
+    pub fn add_splat(&mut self, film: &Film, s: Splat, index: u32) {
         if let Some(i) = film.crop_index(s.film) {
             self.splats.push((i, s.value.to_array()));
+            self.splat_half.push((index & 1) as u8);
         }
     }
 
-    /// Add a sample at tile-relative pixel (x, y).
+    /// Add sample number `index` at tile-relative pixel (x, y).
     #[inline]
-    pub fn add(&mut self, x: u32, y: u32, s: &PixelSample) {
+    pub fn add(&mut self, x: u32, y: u32, s: &PixelSample, index: u32) {
         let i = (y * self.tile.w + x) as usize;
+        let h = (index & 1) as usize;
+        self.half_count[h][i] += 1;
         for c in 0..3 {
+            self.half_sum[h][i][c] += s.radiance[c] as f64;
             self.sum[i][c] += s.radiance[c] as f64;
             self.albedo[i][c] += s.albedo[c] as f64;
             self.normal[i][c] += s.normal[c] as f64;

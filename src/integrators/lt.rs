@@ -33,7 +33,8 @@ pub struct LightTracer {
 }
 
 /// A chunk's splats (crop pixel, value), counters and number of paths.
-type ChunkResult = (Vec<(u32, [f32; 3])>, Stats, u64);
+/// (splats, the parity of each one's light path, stats, paths traced)
+type ChunkResult = (Vec<(u32, [f32; 3])>, Vec<u8>, Stats, u64);
 
 /// Light paths per chunk (the unit of parallel work and of ordered merging).
 const CHUNK: u64 = 8192;
@@ -98,6 +99,7 @@ impl Integrator for LightTracer {
                     }
                     let mut st = Stats::default();
                     let mut out = Vec::new();
+                    let mut half: Vec<u8> = Vec::new();
                     let mut path: Vec<Vertex> = Vec::new();
                     let begin = done_paths + c * CHUNK;
                     let end = (begin + CHUNK).min(done_paths + paths);
@@ -121,7 +123,8 @@ impl Integrator for LightTracer {
                             {
                                 match film_ref.crop_index(cn.0) {
                                     Some(px) if cn.1.is_finite() && cn.1.min_element() >= 0.0 => {
-                                        out.push((px, cn.1.to_array()))
+                                        out.push((px, cn.1.to_array()));
+                                        half.push((i & 1) as u8);
                                     }
                                     Some(_) => st.bad_samples += 1,
                                     None => {}
@@ -129,12 +132,13 @@ impl Integrator for LightTracer {
                             }
                         }
                     }
-                    Some((out, st, end - begin))
+                    Some((out, half, st, end - begin))
                 })
                 .collect();
             let mut traced = 0u64;
-            for (splats, st, k) in results.iter().flatten() {
+            for (splats, half, st, k) in results.iter().flatten() {
                 film.add_splat_list(splats);
+                film.add_half_splats(splats, |j| half[j]);
                 stats.add(st);
                 traced += k;
             }
@@ -142,12 +146,15 @@ impl Integrator for LightTracer {
             if done_paths > 0 {
                 film.splat_scale = pixels as f64 / done_paths as f64;
             }
+            // light path i goes to half i & 1
+            film.half_paths = [done_paths.div_ceil(2), done_paths / 2];
             if results.iter().any(|r| r.is_none()) {
                 break;
             }
             done_spp += n;
             pass += 1;
             secs_per_spp = t0.elapsed().as_secs_f64() / n as f64;
+            film.push_error_point(ctx.elapsed(), done_spp);
             for t in &tiles {
                 let rgba = film.rgba_rect(*t, None);
                 ctx.send(Event::Tile {

@@ -101,12 +101,12 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
                             if ps.depth.is_some_and(|d| !d.is_finite()) {
                                 ps.depth = None;
                             }
-                            buf.add(x, y, &ps);
+                            buf.add(x, y, &ps, s);
                             for sp in splats.drain(..) {
                                 if !sp.value.is_finite() || sp.value.min_element() < 0.0 {
                                     st.bad_samples += 1;
                                 } else {
-                                    buf.add_splat(film_ref, sp);
+                                    buf.add_splat(film_ref, sp, s);
                                 }
                             }
                         }
@@ -135,12 +135,14 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
         if samples > 0 {
             film.splat_scale = film.full_width as f64 * film.full_height as f64 / samples as f64;
         }
+        film.half_paths = film.half_samples();
         if results.iter().any(|r| r.is_none()) {
             break;
         }
         done_spp += n;
         pass += 1;
         last_pass_secs_per_spp = t0.elapsed().as_secs_f64() / n as f64;
+        film.push_error_point(ctx.elapsed(), done_spp);
     }
     stats.passes = pass;
     stats

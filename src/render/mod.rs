@@ -40,6 +40,43 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
     }
 }
 
+/// The report's `error_estimate`: the film's two-half variance estimate of
+/// rel_mse, what it can see (`kind`), and its curve over the passes.
+fn error_estimate_report(method: &str, settings: &Value, film: &Film, render_secs: f64) -> Value {
+    let biased = match method {
+        "pm" | "ppm" | "sppm" | "ic" => true,
+        "ao" => settings.get("cache").and_then(Value::as_bool) == Some(true),
+        _ => false,
+    };
+    let kind = if biased {
+        "variance only (biased method)"
+    } else {
+        "variance"
+    };
+    let mut curve: Vec<Value> = film
+        .error_curve
+        .iter()
+        .map(|(t, spp, e)| json!([t, spp, e]))
+        .collect();
+    let rel_mse = film.error_estimate();
+    if curve.is_empty() {
+        let spp = film.min_samples().max(film.splat_spp);
+        curve.push(json!([render_secs, spp, rel_mse]));
+    }
+    let mut out = json!({"rel_mse": rel_mse, "kind": kind, "curve": curve});
+    let note = match method {
+        "ppm" | "sppm" => Some(
+            "only the camera-path part (emission and direct light at the visible point) is split into halves; \
+             the accumulated photon estimate is shared by both and not in the estimate",
+        ),
+        _ => None,
+    };
+    if let Some(n) = note {
+        out["note"] = json!(n);
+    }
+    out
+}
+
 /// Render `scene`. `sink` runs on the calling thread for every event; when it
 /// returns false the render is cancelled and returns what it has.
 pub fn render(
@@ -144,6 +181,7 @@ pub fn render(
     ];
     aovs.append(&mut film.extra_aovs);
     let total = t_start.elapsed().as_secs_f64();
+    let error_estimate = error_estimate_report(&method, &integrator.settings(), &film, render_secs);
     let mut settings = integrator.settings();
     if let Value::Object(m) = &mut settings {
         for (k, v) in common.to_json().as_object().unwrap() {
@@ -171,6 +209,7 @@ pub fn render(
         "method_stats": Value::Object(stats.method.clone()),
         "cancelled": cancelled,
         "warnings": warnings,
+        "error_estimate": error_estimate,
     });
     Ok(RenderOutput {
         width: crop.w,

@@ -215,7 +215,7 @@ impl Progressive {
                                 }
                                 Some(_) => {}
                             }
-                            buf.add(x, y, &ps);
+                            buf.add(x, y, &ps, pass);
                         }
                     }
                     Some((buf, new_eyes, st))
@@ -308,6 +308,7 @@ impl Progressive {
             film.add_splats(&delta);
             film.splat_scale = 1.0;
             pass += 1;
+            film.push_error_point(ctx.elapsed(), pass);
             last_secs = t0.elapsed().as_secs_f64();
             for t in &tiles {
                 let rgba = film.rgba_rect(*t, None);
