@@ -380,6 +380,9 @@ def _summary(method: str, size, report: dict, outputs) -> str:
     total = (report.get("seconds") or {}).get("total")
     if total is not None:
         s += f", {total:.2f} s"
+    est = report.get("error_estimate") or {}
+    if est.get("rel_mse") is not None:
+        s += f", est. relMSE {est['rel_mse']:.2g} ({est.get('kind', 'variance')})"
     err = report.get("error") or {}
     if "rel_mse" in err:
         s += f", relMSE {err['rel_mse']:.4g}"

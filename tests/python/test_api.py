@@ -215,3 +215,21 @@ def test_instances_share_meshes():
     s.set_camera({"transform": cam, "fov": 60})
     r = penumbra.render(s, "pt", spp=2, size=(32, 32))
     assert (r.image[..., 0] > 0).mean() > 0.3
+
+
+def test_every_built_method_reports_an_error_estimate():
+    s = lit_floor()
+    biased = {"pm", "ppm", "sppm", "ic"}
+    cases = [(m["id"], {}) for m in penumbra.methods() if m["built"]] + [("ao", {"cache": True})]
+    for method, settings in cases:
+        r = penumbra.render(s, method, spp=4, size=(12, 8), seed=2, settings=settings)
+        est = r.report["error_estimate"]
+        assert {"rel_mse", "kind", "curve"} <= set(est), (method, est)
+        assert isinstance(est["rel_mse"], float) and est["rel_mse"] >= 0.0, (method, est)
+        kind = "variance only (biased method)" if method in biased or settings else "variance"
+        assert est["kind"] == kind, (method, settings, est["kind"])
+        curve = est["curve"]
+        assert curve and all(len(p) == 3 for p in curve), (method, curve)
+        assert curve[-1][1] == r.report["spp"] and curve[-1][2] == est["rel_mse"], (method, curve)
+        spp = [p[1] for p in curve]
+        assert spp == sorted(set(spp)), (method, spp)

@@ -142,6 +142,10 @@ def test_render_outputs(rendered):
     assert report["method"] == "pt" and report["spp"] == 4
     assert report["seconds"]["load"] > 0
     assert "error" not in report
+    # speed against error, without a reference: one line after the render
+    est = report["error_estimate"]
+    line = proc.stdout.strip().splitlines()[-1]
+    assert line.startswith("pt: 16x16, 4 spp, ") and f", est. relMSE {est['rel_mse']:.2g} (variance)" in line, line
 
 
 @needs_core
