@@ -191,7 +191,7 @@ impl Film {
             }
             any = true;
             let full = self.pixel(i, None);
-            for c in 0..3 {
+            for (c, &x) in full.iter().take(3).enumerate() {
                 let mut ab = [0.0f64; 2];
                 for (h, v) in ab.iter_mut().enumerate() {
                     let k = self.half_count[h][i];
@@ -204,7 +204,7 @@ impl Film {
                     // unsplit splats are shared by both halves: they cancel in A − B
                 }
                 let d = ab[0] - ab[1];
-                let x = full[c] as f64;
+                let x = x as f64;
                 let e = w * d * d / (x * x + 0.01);
                 if e.is_finite() {
                     rel += e;
