@@ -157,6 +157,8 @@ fn biased_methods_say_so() {
         };
         assert_eq!(e["kind"], kind, "{m} {settings}");
         assert!(!e["curve"].as_array().unwrap().is_empty(), "{m}");
+        // what the estimate cannot see is said where the halves share a structure
+        assert_eq!(e["note"].is_string(), biased, "{m} {settings}: {e}");
         assert!(e["rel_mse"].as_f64().is_some_and(|x| x >= 0.0), "{m}: {e}");
     }
 }

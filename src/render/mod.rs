@@ -69,6 +69,15 @@ fn error_estimate_report(method: &str, settings: &Value, film: &Film, render_sec
             "only the camera-path part (emission and direct light at the visible point) is split into halves; \
              the accumulated photon estimate is shared by both and not in the estimate",
         ),
+        "pm" => Some(
+            "the photon map is shared by both halves: its noise (and the kernel's blur) is not in the estimate",
+        ),
+        "ic" => Some(
+            "the cache records are shared by both halves: their noise and interpolation error are not in the estimate",
+        ),
+        "ao" if biased => Some(
+            "the AO cache records are shared by both halves: their error is not in the estimate",
+        ),
         _ => None,
     };
     if let Some(n) = note {
