@@ -106,6 +106,11 @@ impl Integrator for AmbientOcclusion {
         }
         Ok(run_pixels(self, ctx, film))
     }
+    fn shared_by_halves(&self) -> Option<&'static str> {
+        self.p.cache.then_some(
+            "the AO cache records are shared by both halves: their error is not in the estimate",
+        )
+    }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }

@@ -278,7 +278,7 @@ impl Integrator for Ic {
             .map(|f| json!({"queries": f.queries, "computed": f.computed, "inserted": f.inserted, "skipped": f.skipped}))
             .collect();
         let m = json!({
-            "secondary": self.secondary.name(),
+            "secondary": crate::params::Choice::choice_name(&self.p.secondary),
             "records": levels.iter().map(|c| c.len()).collect::<Vec<_>>(),
             "mean_radius": levels.iter().map(mean_r).collect::<Vec<_>>(),
             "octree_nodes": levels.iter().map(|c| c.octree_nodes()).collect::<Vec<_>>(),
@@ -300,6 +300,11 @@ impl Integrator for Ic {
         Ok(stats)
     }
 
+    fn shared_by_halves(&self) -> Option<&'static str> {
+        Some(
+            "the cache records are shared by both halves: their noise and interpolation error are not in the estimate",
+        )
+    }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }

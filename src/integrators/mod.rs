@@ -78,4 +78,10 @@ pub trait Integrator: Sync {
     fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats>;
     /// The resolved parameters, for the report.
     fn settings(&self) -> Value;
+    /// What the report's error estimate (the variance between two half-buffers) cannot see:
+    /// the part of the image both halves share. None for unbiased methods, every sample of
+    /// which goes to one half; Some(what is shared) makes the estimate "variance only".
+    fn shared_by_halves(&self) -> Option<&'static str> {
+        None
+    }
 }

@@ -14,14 +14,6 @@ pub enum Kernel {
 }
 
 impl Kernel {
-    pub fn name(&self) -> &'static str {
-        match self {
-            Kernel::Box => "box",
-            Kernel::Cone => "cone",
-            Kernel::Epanechnikov => "epanechnikov",
-        }
-    }
-
     /// Weight of a photon at squared distance `d2` from the query, radius² `r2`.
     #[inline]
     pub fn weight(&self, d2: f32, r2: f32) -> f32 {

@@ -42,13 +42,8 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
 
 /// The report's `error_estimate`: the film's two-half variance estimate of
 /// rel_mse, what it can see (`kind`), and its curve over the passes.
-fn error_estimate_report(method: &str, settings: &Value, film: &Film, render_secs: f64) -> Value {
-    let biased = match method {
-        "pm" | "ppm" | "sppm" | "ic" => true,
-        "ao" => settings.get("cache").and_then(Value::as_bool) == Some(true),
-        _ => false,
-    };
-    let kind = if biased {
+fn error_estimate_report(shared: Option<&str>, film: &Film, render_secs: f64) -> Value {
+    let kind = if shared.is_some() {
         "variance only (biased method)"
     } else {
         "variance"
@@ -64,23 +59,7 @@ fn error_estimate_report(method: &str, settings: &Value, film: &Film, render_sec
         curve.push(json!([render_secs, spp, rel_mse]));
     }
     let mut out = json!({"rel_mse": rel_mse, "kind": kind, "curve": curve});
-    let note = match method {
-        "ppm" | "sppm" => Some(
-            "only the camera-path part (emission and direct light at the visible point) is split into halves; \
-             the accumulated photon estimate is shared by both and not in the estimate",
-        ),
-        "pm" => Some(
-            "the photon map is shared by both halves: its noise (and the kernel's blur) is not in the estimate",
-        ),
-        "ic" => Some(
-            "the cache records are shared by both halves: their noise and interpolation error are not in the estimate",
-        ),
-        "ao" if biased => Some(
-            "the AO cache records are shared by both halves: their error is not in the estimate",
-        ),
-        _ => None,
-    };
-    if let Some(n) = note {
+    if let Some(n) = shared {
         out["note"] = json!(n);
     }
     out
@@ -190,7 +169,7 @@ pub fn render(
     ];
     aovs.append(&mut film.extra_aovs);
     let total = t_start.elapsed().as_secs_f64();
-    let error_estimate = error_estimate_report(&method, &integrator.settings(), &film, render_secs);
+    let error_estimate = error_estimate_report(integrator.shared_by_halves(), &film, render_secs);
     let mut settings = integrator.settings();
     if let Value::Object(m) = &mut settings {
         for (k, v) in common.to_json().as_object().unwrap() {

@@ -43,15 +43,6 @@ impl Secondary {
         }
     }
 
-    pub fn name(&self) -> &'static str {
-        match self {
-            Secondary::Direct => "direct",
-            Secondary::Path => "path",
-            Secondary::Cache { .. } => "cache",
-            Secondary::Photon => "photon",
-        }
-    }
-
     /// Number of caches: the primary one plus the secondary chain.
     pub fn cache_count(&self) -> usize {
         match self {

@@ -295,9 +295,10 @@ impl Integrator for PhotonMapper {
         stats
             .method
             .insert("build_seconds".into(), json!(build_secs));
-        stats
-            .method
-            .insert("kernel".into(), json!(self.kernel.name()));
+        stats.method.insert(
+            "kernel".into(),
+            json!(crate::params::Choice::choice_name(&self.kernel)),
+        );
         stats.method.insert(
             "irradiance_points".into(),
             json!(irradiance.as_ref().map_or(0, |i| i.len())),
@@ -329,6 +330,11 @@ impl Integrator for PhotonMapper {
         Ok(stats)
     }
 
+    fn shared_by_halves(&self) -> Option<&'static str> {
+        Some(
+            "the photon map is shared by both halves: its noise (and the kernel's blur) is not in the estimate",
+        )
+    }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }

@@ -49,6 +49,12 @@ impl Integrator for Ppm {
     fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
         self.prog.run("ppm", ctx, film)
     }
+    fn shared_by_halves(&self) -> Option<&'static str> {
+        Some(
+            "only the camera-path part (emission and direct light at the visible point) is split into halves; \
+             the accumulated photon estimate is shared by both and not in the estimate",
+        )
+    }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }

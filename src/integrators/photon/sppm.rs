@@ -47,6 +47,12 @@ impl Integrator for Sppm {
     fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
         self.prog.run("sppm", ctx, film)
     }
+    fn shared_by_halves(&self) -> Option<&'static str> {
+        Some(
+            "only the camera-path part (emission and direct light at the visible point) is split into halves; \
+             the accumulated photon estimate is shared by both and not in the estimate",
+        )
+    }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }
