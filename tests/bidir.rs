@@ -110,7 +110,7 @@ fn mis_weights_of_all_strategies_sum_to_one() {
         camera_subpath(
             &rs,
             Vec2::new(16.0, 12.0),
-            (&mut sampler, 0),
+            &mut sampler,
             Limits {
                 max_vertices: 9,
                 rr_depth: 1000,
@@ -149,7 +149,7 @@ fn stored_densities_agree_with_independent_evaluation() {
         camera_subpath(
             &rs,
             Vec2::new(5.0 + (i % 20) as f32, 7.0),
-            (&mut sampler, 0),
+            &mut sampler,
             Limits {
                 max_vertices: 8,
                 rr_depth: 1000,

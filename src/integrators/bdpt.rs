@@ -78,14 +78,7 @@ impl PixelIntegrator for Bdpt {
                 max_vertices,
                 rr_depth: rr,
             };
-            camera_subpath(
-                scene,
-                px.as_vec2(),
-                (&mut *sampler, 0),
-                lim(max_cam),
-                cam,
-                stats,
-            );
+            camera_subpath(scene, px.as_vec2(), &mut *sampler, lim(max_cam), cam, stats);
             let light_dims = (&mut *sampler, dims::LIGHT_SUBPATH);
             light_subpath(scene, light_dims, lim(max_light), light, stats);
             let mut out = PixelSample::default();

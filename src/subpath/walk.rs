@@ -5,7 +5,7 @@ use crate::Rgb;
 use crate::bsdf::Transport;
 use crate::sampling::{Sampler, dims};
 use crate::transport::roulette::survival_by_throughput;
-use crate::transport::{ShadingPoint, Stats, sample_bsdf, start_light_path};
+use crate::transport::{CameraRay, ShadingPoint, Stats, camera_ray, sample_bsdf, start_light_path};
 use crate::world::RenderScene;
 use glam::{Vec2, Vec3};
 
@@ -134,20 +134,18 @@ pub fn random_walk(
     }
 }
 
-/// A camera subpath through full-frame film position `film` (dims from `dim0`).
+/// A camera subpath through pixel corner `film` (full frame) + the sample's jitter: the camera
+/// sample's dimensions, then the walk's from [`dims::CAMERA`].
 pub fn camera_subpath(
     scene: &RenderScene,
     film: Vec2,
-    (sampler, dim0): (&mut impl Sampler, u32),
+    sampler: &mut impl Sampler,
     lim: Limits,
     path: &mut Vec<Vertex>,
     stats: &mut Stats,
 ) {
     path.clear();
-    sampler.set_dimension(dim0);
-    let f = film + sampler.next_2d();
-    let lens = sampler.next_2d();
-    let (o, d) = scene.camera.generate_ray(f, lens);
+    let CameraRay { o, d, .. } = camera_ray(scene, film, sampler);
     path.push(Vertex::camera(o, scene.camera.is_delta_direction()));
     let (_, pdf_dir) = scene.camera.pdf_we(o, d);
     let pdf_dir = if scene.camera.is_delta_direction() {
@@ -162,14 +160,7 @@ pub fn camera_subpath(
         pdf_dir,
         mode: Transport::Radiance,
     };
-    random_walk(
-        scene,
-        start,
-        lim,
-        (sampler, dim0 + dims::CAMERA),
-        path,
-        stats,
-    );
+    random_walk(scene, start, lim, (sampler, dims::CAMERA), path, stats);
 }
 
 /// A light subpath: a light chosen by power, an emitted ray, then a walk.
