@@ -90,6 +90,82 @@ impl Bsdf {
         }
     }
 
+    /// The Lambertian lobe's reflectance seen from `view` (local frame; wo in
+    /// radiance mode): the diffuse part of the BSDF is this / π for wi on
+    /// `view`'s side, and [`Bsdf::without_diffuse`] is the rest, so that
+    /// `eval = diffuse_albedo(wo) / π + without_diffuse().eval` (radiance).
+    /// This is what irradiance caching and photon density estimates read.
+    pub fn diffuse_albedo(&self, view: Vec3) -> Rgb {
+        match self {
+            Bsdf::Lambert { albedo } => *albedo,
+            Bsdf::Conductor(_) | Bsdf::Dielectric(_) => Rgb::ZERO,
+            Bsdf::Principled(p) => p.diffuse_albedo(view),
+        }
+    }
+
+    /// True if the BSDF has a Lambertian lobe.
+    pub fn has_diffuse(&self) -> bool {
+        match self {
+            Bsdf::Lambert { albedo } => albedo.max_element() > 0.0,
+            Bsdf::Conductor(_) | Bsdf::Dielectric(_) => false,
+            Bsdf::Principled(p) => p.diffuse_albedo(Vec3::Z).max_element() > 0.0,
+        }
+    }
+
+    /// Every lobe but the Lambertian one (None: nothing is left).
+    pub fn without_diffuse(&self) -> Option<Bsdf> {
+        match self {
+            Bsdf::Lambert { .. } => None,
+            Bsdf::Conductor(_) | Bsdf::Dielectric(_) => Some(*self),
+            Bsdf::Principled(p) => p.without_diffuse().map(Bsdf::Principled),
+        }
+    }
+
+    /// The delta lobes only (mirrors, smooth glass; None: there are none).
+    pub fn only_delta(&self) -> Option<Bsdf> {
+        match self {
+            Bsdf::Lambert { .. } => None,
+            Bsdf::Conductor(c) => c.is_delta().then_some(*self),
+            Bsdf::Dielectric(d) => d.is_delta().then_some(*self),
+            Bsdf::Principled(p) => p.only_delta().map(Bsdf::Principled),
+        }
+    }
+
+    /// The non-delta lobes only (None: there are none).
+    pub fn only_smooth(&self) -> Option<Bsdf> {
+        match self {
+            Bsdf::Lambert { .. } => Some(*self),
+            Bsdf::Conductor(c) => (!c.is_delta()).then_some(*self),
+            Bsdf::Dielectric(d) => (!d.is_delta()).then_some(*self),
+            Bsdf::Principled(p) => p.only_smooth().map(Bsdf::Principled),
+        }
+    }
+
+    /// Probability that `sample` at `wo` returns a delta lobe (so that
+    /// `only_delta` sampled with probability q and `only_smooth` with 1 − q,
+    /// each weight divided by its probability, is the full BSDF).
+    pub fn delta_probability(&self, wo: Vec3) -> f32 {
+        match self {
+            Bsdf::Lambert { .. } => 0.0,
+            Bsdf::Conductor(c) => c.is_delta() as u8 as f32,
+            Bsdf::Dielectric(d) => d.is_delta() as u8 as f32,
+            Bsdf::Principled(p) => p.delta_probability(wo),
+        }
+    }
+
+    /// Smallest GGX roughness among the glossy (non-delta, non-Lambertian)
+    /// lobes; 1 if there are none. A path through it blurs what it sees at
+    /// least this much.
+    pub fn glossy_roughness(&self) -> f32 {
+        match self {
+            Bsdf::Lambert { .. } => 1.0,
+            Bsdf::Conductor(c) if !c.is_delta() => c.ggx.table_roughness(),
+            Bsdf::Dielectric(d) if !d.is_delta() => d.ggx.table_roughness(),
+            Bsdf::Conductor(_) | Bsdf::Dielectric(_) => 1.0,
+            Bsdf::Principled(p) => p.glossy_roughness(),
+        }
+    }
+
     /// The BSDF with its base colour replaced (image textures); types without
     /// a base colour are returned unchanged.
     pub fn with_base_color(&self, c: Rgb) -> Bsdf {

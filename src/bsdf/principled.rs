@@ -128,7 +128,13 @@ pub struct Principled {
     glass: Dielectric,
     spec: Layer,
     coat_layer: Layer,
+    /// Lobes taking part (bit i = lobe i): the full set, or a part of it
+    /// ([`Principled::without_diffuse`], [`Principled::only_delta`], …).
+    mask: u8,
 }
+
+/// Every lobe.
+const ALL: u8 = (1 << N_LOBES) - 1;
 
 #[inline]
 fn flip_to(wo: Vec3, wi: Vec3) -> (Vec3, Vec3) {
@@ -175,7 +181,74 @@ impl Principled {
             glass,
             spec,
             coat_layer,
+            mask: ALL,
         }
+    }
+
+    /// The Lambertian lobe's reflectance seen from `view` (radiance mode: wo),
+    /// after the layers above it: f_diffuse = this / π on `view`'s side.
+    pub fn diffuse_albedo(&self, view: Vec3) -> Rgb {
+        if !self.lobe_active()[DIFFUSE] {
+            return Rgb::ZERO;
+        }
+        self.base * self.weights(view)[DIFFUSE]
+    }
+
+    /// The same BSDF restricted to the lobes `keep` selects (None if none is active).
+    fn part(&self, keep: impl Fn(usize, bool) -> bool) -> Option<Principled> {
+        let d = self.lobe_delta();
+        let mut mask = 0u8;
+        for (i, &di) in d.iter().enumerate() {
+            if keep(i, di) {
+                mask |= 1 << i;
+            }
+        }
+        let p = Principled {
+            mask: self.mask & mask,
+            ..*self
+        };
+        (!p.is_black()).then_some(p)
+    }
+
+    /// Every lobe but the Lambertian one.
+    pub fn without_diffuse(&self) -> Option<Principled> {
+        self.part(|i, _| i != DIFFUSE)
+    }
+
+    /// The delta (smooth-surface) lobes only.
+    pub fn only_delta(&self) -> Option<Principled> {
+        self.part(|_, d| d)
+    }
+
+    /// The non-delta lobes only.
+    pub fn only_smooth(&self) -> Option<Principled> {
+        self.part(|_, d| !d)
+    }
+
+    /// Probability that `sample` at `wo` picks a delta lobe.
+    pub fn delta_probability(&self, wo: Vec3) -> f32 {
+        let Some(p) = self.probabilities(wo) else {
+            return 0.0;
+        };
+        let d = self.lobe_delta();
+        (0..N_LOBES).filter(|&i| d[i]).map(|i| p[i]).sum()
+    }
+
+    /// Smallest roughness among the active glossy (non-delta, non-Lambertian)
+    /// lobes; 1 if there is none.
+    pub fn glossy_roughness(&self) -> f32 {
+        let a = self.lobe_active();
+        let d = self.lobe_delta();
+        let r = [
+            self.coat_layer.ggx.table_roughness(),
+            self.metal.ggx.table_roughness(),
+            self.glass.ggx.table_roughness(),
+            self.spec.ggx.table_roughness(),
+        ];
+        (0..DIFFUSE)
+            .filter(|&i| a[i] && !d[i])
+            .map(|i| r[i])
+            .fold(1.0, f32::min)
     }
 
     /// The same lobe set with another base colour (textures).
@@ -187,7 +260,7 @@ impl Principled {
         p
     }
 
-    /// Layer weights for the view direction `view`.
+    /// Layer weights for the view direction `view` (0 for lobes outside the mask).
     fn weights(&self, view: Vec3) -> [f32; N_LOBES] {
         let below = if self.coat > 0.0 {
             1.0 - self.coat * self.coat_layer.albedo(view)
@@ -196,13 +269,20 @@ impl Principled {
         };
         let dielectric = below * (1.0 - self.metallic);
         let spec = dielectric * (1.0 - self.transmission);
-        [
+        let mut w = [
             self.coat,
             below * self.metallic,
             dielectric * self.transmission,
             spec,
             spec * (1.0 - self.spec.albedo(view)),
-        ]
+        ];
+        // a part of the lobe set keeps the layering of the whole
+        for (i, wi) in w.iter_mut().enumerate() {
+            if self.mask & (1 << i) == 0 {
+                *wi = 0.0;
+            }
+        }
+        w
     }
 
     /// Lobe-selection probabilities at wo (their estimated albedos), normalised.
@@ -215,10 +295,15 @@ impl Principled {
             self.spec.albedo(wo),
             self.base.element_sum() / 3.0,
         ];
+        let active = self.lobe_active();
         let mut p = [0.0f32; N_LOBES];
         let mut sum = 0.0;
         for i in 0..N_LOBES {
-            p[i] = (w[i] * est[i]).max(0.0);
+            p[i] = if active[i] {
+                (w[i] * est[i]).max(0.0)
+            } else {
+                0.0
+            };
             sum += p[i];
         }
         if sum <= 0.0 || !sum.is_finite() {
@@ -233,12 +318,13 @@ impl Principled {
     fn lobe_active(&self) -> [bool; N_LOBES] {
         let diel = 1.0 - self.metallic;
         let opaque = diel * (1.0 - self.transmission);
+        let on = |i: usize| self.mask & (1 << i) != 0;
         [
-            self.coat > 0.0 && self.coat_layer.s > 0.0,
-            self.metallic > 0.0,
-            diel * self.transmission > 0.0 && !self.glass.is_black(),
-            opaque > 0.0 && self.spec.s > 0.0,
-            opaque > 0.0 && self.base.max_element() > 0.0,
+            on(COAT) && self.coat > 0.0 && self.coat_layer.s > 0.0,
+            on(METAL) && self.metallic > 0.0,
+            on(GLASS) && diel * self.transmission > 0.0 && !self.glass.is_black(),
+            on(SPEC) && opaque > 0.0 && self.spec.s > 0.0,
+            on(DIFFUSE) && opaque > 0.0 && self.base.max_element() > 0.0,
         ]
     }
 
