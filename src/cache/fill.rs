@@ -124,19 +124,20 @@ pub fn coarse_to_fine(w: u32, h: u32) -> Vec<UVec2> {
 }
 
 /// The first camera sample of every pixel of the full frame (not only the
-/// crop), coarse to fine, mapped by `query` (in parallel, in that order).
-pub fn camera_queries(
+/// crop), coarse to fine, mapped by `query` to its queries (none, one or
+/// several; in parallel, in that order).
+pub fn camera_queries<Q: IntoIterator<Item = Query> + Send>(
     kind: SamplerKind,
     seed: u64,
     (full_width, full_height): (u32, u32),
-    query: &(dyn Fn(UVec2, u64, &mut PixelSampler, &mut Stats) -> Option<Query> + Sync),
+    query: &(dyn Fn(UVec2, u64, &mut PixelSampler, &mut Stats) -> Q + Sync),
     stats: &mut Stats,
 ) -> Vec<Query> {
     // the whole frame, whatever the crop: a crop's cache (and so its image)
     // is then exactly the full render's
     let order = coarse_to_fine(full_width, full_height);
     let full_w = full_width as u64;
-    let out: Vec<(Option<Query>, Stats)> = order
+    let out: Vec<(Q, Stats)> = order
         .par_iter()
         .map(|p| {
             let px = UVec2::new(p.x, p.y);

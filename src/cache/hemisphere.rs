@@ -16,6 +16,14 @@
 //! - ∇ₜE ≈ Σ_k [u_k (2π/N) Σ_{j≥1} cos²θ_{j−} sin θ_{j−} / min(r_jk, r_{j−1,k}) (L_jk − L_{j−1,k})
 //!   + v_{k−} Σ_j cos θ_j (cos θ_{j−} − cos θ_{j+}) / (sin θ_j min(r_jk, r_{j,k−1})) (L_jk − L_{j,k−1})].
 //!
+//! With `shrink`, each gradient is shrunk by its own noise (a Wiener-style factor
+//! max(0, 1 − σ²/‖∇E‖²) in luminance): σ² ≈ ‖∇E_even − ∇E_odd‖², the sums
+//! over even and odd azimuth sectors being two independent halves. A
+//! gradient estimated from noisy rays (the `path` secondary, few rays)
+//! then extrapolates less. (A clean gradient concentrated in a few sectors —
+//! a small bright source — also differs between the halves: no shrinking
+//! for the low-noise `direct` secondary.)
+//!
 //! θ_j in tan θ_j, cos θ_j and sin θ_j is the cell's centre (sin²θ_j =
 //! (j + ½)/M), not the jittered sample's: with the sample's own θ the
 //! 1/cos θ of the horizon row and the 1/sin θ of the zenith row give
@@ -102,8 +110,9 @@ pub struct Estimate {
     pub min_dist: f32,
 }
 
-/// Combine the ray samples of a grid (index j·N + k) around `frame`'s normal.
-pub fn estimate(grid: Grid, frame: &Frame, s: &[RaySample]) -> Estimate {
+/// Combine the ray samples of a grid (index j·N + k) around `frame`'s normal;
+/// `shrink`: shrink the gradients by their noise (for noisy ray radiance).
+pub fn estimate(grid: Grid, frame: &Frame, s: &[RaySample], shrink: bool) -> Estimate {
     let (m, n) = (grid.m as usize, grid.n as usize);
     assert_eq!(s.len(), m * n, "one sample per cell");
     let mf = m as f32;
@@ -129,8 +138,9 @@ pub fn estimate(grid: Grid, frame: &Frame, s: &[RaySample]) -> Estimate {
     let sin2 = |x: f32| (x / mf).clamp(0.0, 1.0);
     let cos_edge = |j: usize| (1.0 - sin2(j as f32)).sqrt(); // cos θ_{j−}
     let sin_edge = |j: usize| sin2(j as f32).sqrt();
-    let mut gr = [Vec3::ZERO; 3];
-    let mut gt = [Vec3::ZERO; 3];
+    // [even, odd] azimuth sectors
+    let mut gr = [[Vec3::ZERO; 3]; 2];
+    let mut gt = [[Vec3::ZERO; 3]; 2];
     let inv_min = |a: f32, b: f32| {
         let r = a.min(b);
         if r > 0.0 && r.is_finite() {
@@ -164,12 +174,16 @@ pub fn estimate(grid: Grid, frame: &Frame, s: &[RaySample]) -> Estimate {
                 * (cos_c * (cos_edge(j) - cos_edge(j + 1)) / sin_c * inv_min(c.dist, left.dist));
         }
         let tu = tu * (TAU / nf);
+        let h = k % 2;
         for ch in 0..3 {
-            gr[ch] += vk * rot[ch];
-            gt[ch] += uk * tu[ch] + vkm * tv[ch];
+            gr[h][ch] += vk * rot[ch];
+            gt[h][ch] += uk * tu[ch] + vkm * tv[ch];
         }
     }
-    let to_world = |g: [Vec3; 3], scale: f32| g.map(|v| frame.to_world(v * scale));
+    let to_world = |g: [[Vec3; 3]; 2], scale: f32| {
+        let s = if shrink { shrinkage(&g) } else { 1.0 };
+        [0, 1, 2].map(|ch| frame.to_world((g[0][ch] + g[1][ch]) * (scale * s)))
+    };
     Estimate {
         e,
         grad_r: to_world(gr, PI / (mf * nf)),
@@ -177,4 +191,17 @@ pub fn estimate(grid: Grid, frame: &Frame, s: &[RaySample]) -> Estimate {
         harmonic,
         min_dist,
     }
+}
+
+/// max(0, 1 − σ²/‖g‖²) for the luminance gradient g = g_even + g_odd, with
+/// σ² ≈ ‖g_even − g_odd‖² (1 when the halves agree exactly).
+fn shrinkage(g: &[[Vec3; 3]; 2]) -> f32 {
+    let lum = crate::cache::record::LUMINANCE;
+    let l = |h: usize| g[h][0] * lum.x + g[h][1] * lum.y + g[h][2] * lum.z;
+    let (a, b) = (l(0), l(1));
+    let total = (a + b).length_squared();
+    if !(total > 0.0) {
+        return 0.0;
+    }
+    (1.0 - (a - b).length_squared() / total).clamp(0.0, 1.0)
 }

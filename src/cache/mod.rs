@@ -27,6 +27,23 @@ pub use store::Cache;
 
 use crate::world::RenderScene;
 
+/// The automatic R_max (setting 0), in pixel footprints, for images at least
+/// [`R_MAX_FULL_WIDTH`] pixels wide.
+pub const R_MAX_AUTO: f32 = 40.0;
+/// Images at least this wide take [`R_MAX_AUTO`] as it is.
+pub const R_MAX_FULL_WIDTH: u32 = 256;
+
+/// R_max in pixel footprints for an image `width` pixels wide: the setting
+/// `r_max` when positive; else [`R_MAX_AUTO`] scaled down with the width
+/// below [`R_MAX_FULL_WIDTH`], so a small render (a 64² test, a preview)
+/// keeps about the records per image of a full-size one, not a handful.
+pub fn r_max_pixels(r_max: f32, r_min: f32, width: u32) -> f32 {
+    if r_max > 0.0 {
+        return r_max;
+    }
+    (R_MAX_AUTO * (width as f32 / R_MAX_FULL_WIDTH as f32).min(1.0)).max(r_min)
+}
+
 /// `count` empty caches over the bounding cube of `scene`.
 pub fn new_caches(
     scene: &RenderScene,

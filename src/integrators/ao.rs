@@ -33,10 +33,12 @@ method_params! {
         kappa: f64 = 1.0, [Some(0.01), Some(100.0)];
         /// With cache: R_min in pixel footprints.
         r_min: f64 = 1.5, [Some(0.001), Some(1000000.0)];
-        /// With cache: R_max in pixel footprints.
-        r_max: f64 = 40.0, [Some(0.001), Some(1000000.0)];
+        /// With cache: R_max in pixel footprints; 0 = automatic: 40 for images 256 pixels wide or more, scaled down with narrower ones (10 at 64 wide), so small renders keep the record density of full-size ones.
+        r_max: f64 = 0.0, [Some(0.0), Some(1000000.0)];
         /// With cache: interpolate with translation and rotation gradients.
         gradients: bool = true, [None, None];
+        /// With cache: shrink each record's gradients by their noise (even against odd azimuth sectors of its rays).
+        shrink_gradients: bool = true, [None, None];
     }
 }
 
@@ -95,7 +97,7 @@ impl PixelIntegrator for AmbientOcclusion {
 impl Integrator for AmbientOcclusion {
     fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
         if self.p.cache {
-            if self.p.r_max < self.p.r_min {
+            if self.p.r_max > 0.0 && self.p.r_max < self.p.r_min {
                 return Err(crate::invalid!(
                     "ao: setting 'r_max' = {} must be >= r_min = {}",
                     self.p.r_max,
@@ -146,6 +148,7 @@ mod cached {
         tmax: f32,
         r_min: f32,
         r_max: f32,
+        shrink_gradients: bool,
         kind: SamplerKind,
         seed: u64,
     }
@@ -178,7 +181,7 @@ mod cached {
                     }
                 })
                 .collect();
-            let mut est = estimate(self.grid, &frame, &s);
+            let mut est = estimate(self.grid, &frame, &s, self.shrink_gradients);
             // A = E / π (E of a unit-radiance sky)
             est.e /= PI;
             for g in est.grad_t.iter_mut().chain(est.grad_r.iter_mut()) {
@@ -238,9 +241,10 @@ mod cached {
                 f32::INFINITY
             },
             r_min: p.r_min as f32,
-            r_max: p.r_max as f32,
+            r_max: crate::cache::r_max_pixels(p.r_max as f32, p.r_min as f32, film.full_width),
             kind: ctx.sampler,
             seed: ctx.seed,
+            shrink_gradients: p.shrink_gradients,
         };
         let mut cache = new_caches(scene, 1, p.kappa as f32, p.gradients, true).remove(0);
         let mut stats = Stats::default();
@@ -262,7 +266,7 @@ mod cached {
             },
             &mut stats,
         );
-        let spacing = p.r_max as f32 / p.kappa as f32;
+        let spacing = maker.r_max / p.kappa as f32;
         let mut record_stats = Stats::default();
         let fs = fill(
             &mut cache,

@@ -71,8 +71,8 @@ method_params! {
         kappa: f64 = 1.0, [Some(0.01), Some(100.0)];
         /// R_min in pixel footprints at the record (stored per record in world units).
         r_min: f64 = 1.5, [Some(0.001), Some(1000000.0)];
-        /// R_max in pixel footprints at the record (stored per record in world units).
-        r_max: f64 = 40.0, [Some(0.001), Some(1000000.0)];
+        /// R_max in pixel footprints at the record (stored per record in world units); 0 = automatic: 40 for images 256 pixels wide or more, scaled down with narrower ones (10 at 64 wide), so small renders keep the record density of full-size ones.
+        r_max: f64 = 0.0, [Some(0.0), Some(1000000.0)];
         /// Validity radius R from the hemisphere rays' distances.
         radius: record::RadiusRule = record::RadiusRule::Harmonic, {
             /// Harmonic mean of the distances (Ward's split-sphere bound).
@@ -84,10 +84,14 @@ method_params! {
         gradient_limit: bool = true, [None, None];
         /// Interpolate with the translation and rotation gradients (Ward and Heckbert).
         gradients: bool = true, [None, None];
+        /// Shrink each record's gradients by their noise, estimated from its even against its odd azimuth sectors (factor max(0, 1 - noise/gradient squared)); noisy gradients (path secondary, few rays) extrapolate less. Not with secondary = direct.
+        shrink_gradients: bool = true, [None, None];
         /// Neighbour clamping of the validity radii (R_i <= R_j + |p_i - p_j|).
         neighbour_clamping: bool = true, [None, None];
         /// Maximum path length (pt's convention, -1 unbounded) of camera paths through non-diffuse surfaces and of secondary paths.
         max_depth: i64 = -1, [Some(-1.0), Some(100000.0)];
+        /// Glossy chains (rough metal, rough glass, Principled's specular layer) at least this rough (their smallest GGX roughness) read the cache at the diffuse surface they reach; smoother ones path trace there, as a sharp reflection would show the cache's interpolation.
+        cache_roughness: f64 = 0.3, [Some(0.0), Some(1.0)];
         /// Path length from which Russian roulette may end paths.
         rr_depth: i64 = 5, [Some(1.0), Some(100000.0)];
         /// Cache file: loaded (and only read) if it exists, else written after filling. Reuse across frames of a static scene; delete it when the scene changes.
@@ -106,7 +110,7 @@ pub struct Ic {
 impl Ic {
     pub fn new(p: IcParams) -> Result<Ic> {
         let secondary = Secondary::new(p.secondary, p.cache_levels as u32);
-        if p.r_max < p.r_min {
+        if p.r_max > 0.0 && p.r_max < p.r_min {
             return Err(invalid!(
                 "ic: setting 'r_max' = {} must be >= r_min = {}",
                 p.r_max,
@@ -144,11 +148,17 @@ impl Ic {
             grid: Grid::for_rays(self.p.rays as u32),
             secondary: self.secondary,
             limits: self.limits(),
+            cache_roughness: self.p.cache_roughness as f32,
             count_emission: self.p.count_emission,
             r_min_px: self.p.r_min as f32,
-            r_max_px: self.p.r_max as f32,
+            r_max_px: crate::cache::r_max_pixels(
+                self.p.r_max as f32,
+                self.p.r_min as f32,
+                scene.camera.width,
+            ),
             radius: self.radius,
             gradient_limit: self.p.gradient_limit,
+            shrink_gradients: self.p.shrink_gradients,
             sampler: ctx_sampler,
             seed,
             photons: (self.secondary == Secondary::Photon).then(|| {
@@ -226,10 +236,11 @@ impl Integrator for Ic {
                         count_first: true,
                         policy: AtDiffuse::Gather,
                         lim,
+                        cache_roughness: self.p.cache_roughness as f32,
+                        cache: None,
                     };
-                    walk.trace((o, d), (sampler, dims::CAMERA), pid, st, None)
-                        .end
-                        .map(|e| e.query)
+                    let t = walk.trace((o, d), (sampler, dims::CAMERA), pid, st, None);
+                    t.endpoints().map(|e| e.query).collect::<Vec<_>>()
                 },
                 &mut acc.stats,
             );
@@ -260,6 +271,9 @@ impl Integrator for Ic {
             computed: AtomicU64::new(0),
             lookup_ns: AtomicU64::new(0),
             lookups: AtomicU64::new(0),
+            later_lookups: AtomicU64::new(0),
+            later_misses: AtomicU64::new(0),
+            smooth_chain: AtomicU64::new(0),
         };
         let mut stats = run_pixels(&pass, ctx, film);
         stats.add(&acc.stats);
@@ -291,6 +305,10 @@ impl Integrator for Ic {
             "final_pass_computed": pass.computed.load(Ordering::Relaxed),
             "deeper_cache_misses": acc.misses_below + pass.misses_below.load(Ordering::Relaxed),
             "lookups": lookups,
+            "lookups_after_glossy": pass.later_lookups.load(Ordering::Relaxed),
+            "path_traced_after_glossy": pass.later_misses.load(Ordering::Relaxed),
+            "path_traced_smooth_chain": pass.smooth_chain.load(Ordering::Relaxed),
+            "cache_roughness": self.p.cache_roughness,
             "lookup_seconds": pass.lookup_ns.load(Ordering::Relaxed) as f64 * 1e-9,
             "lookup_ns_mean": if lookups > 0 { pass.lookup_ns.load(Ordering::Relaxed) as f64 / lookups as f64 } else { 0.0 },
         });

@@ -25,6 +25,12 @@ pub(super) struct FinalPass<'a> {
     pub(super) computed: AtomicU64,
     pub(super) lookup_ns: AtomicU64,
     pub(super) lookups: AtomicU64,
+    /// A path's second or later endpoints (after a glossy bounce) read on the way, and
+    /// those that found no record (path traced from there).
+    pub(super) later_lookups: AtomicU64,
+    pub(super) later_misses: AtomicU64,
+    /// Diffuse-lobe vertices path traced (the chain to them was too smooth).
+    pub(super) smooth_chain: AtomicU64,
 }
 
 impl PixelIntegrator for FinalPass<'_> {
@@ -39,39 +45,54 @@ impl PixelIntegrator for FinalPass<'_> {
             count_first: true,
             policy: AtDiffuse::Gather,
             lim: self.ic.limits(),
+            cache_roughness: self.ic.params().cache_roughness as f32,
+            cache: Some(&self.levels[0]),
         };
         let t = walk.trace((o, d), (sampler, dims::CAMERA), pid, stats, Some(&mut out));
         let mut l = t.l;
-        match t.end {
-            Some(e) => {
-                let q = e.query;
-                let t0 = std::time::Instant::now();
-                let hit = self.levels[0].interpolate(q.si.p, q.n);
-                self.lookup_ns
-                    .fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
-                self.lookups.fetch_add(1, Ordering::Relaxed);
-                match hit {
-                    Some(v) => {
-                        l += e.weight * v.e;
+        self.smooth_chain
+            .fetch_add(t.smooth_chain as u64, Ordering::Relaxed);
+        self.later_lookups
+            .fetch_add(t.later_hits as u64, Ordering::Relaxed);
+        self.later_misses
+            .fetch_add(t.later_misses as u64, Ordering::Relaxed);
+        let mut any = false;
+        for (k, e) in t.endpoints().enumerate() {
+            any = true;
+            let q = e.query;
+            let t0 = std::time::Instant::now();
+            let hit = self.levels[0].interpolate(q.si.p, q.n);
+            self.lookup_ns
+                .fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
+            self.lookups.fetch_add(1, Ordering::Relaxed);
+            match hit {
+                Some(v) => {
+                    l += e.weight * v.e;
+                    if k == 0 {
                         self.dbg.add(px, v.used, false);
                     }
-                    None => {
-                        // a miss in the read-only pass: a record for this sample only
-                        let mut q2: Query = q;
-                        q2.id = mix64(
-                            pid ^ mix64((fpos.x.to_bits() as u64) << 32 | fpos.y.to_bits() as u64)
-                                ^ 0x7f4a_7c15,
-                        );
-                        let (rec, st, m) = self.g.compute_readonly(&self.levels[1..], 0, &q2);
-                        stats.add(&st);
-                        self.misses_below.fetch_add(m, Ordering::Relaxed);
-                        self.computed.fetch_add(1, Ordering::Relaxed);
-                        l += e.weight * rec.e;
+                }
+                None => {
+                    // a miss in the read-only pass: a record for this sample only
+                    let mut q2: Query = q;
+                    q2.id = mix64(
+                        pid ^ mix64((fpos.x.to_bits() as u64) << 32 | fpos.y.to_bits() as u64)
+                            ^ 0x7f4a_7c15
+                            ^ k as u64,
+                    );
+                    let (rec, st, m) = self.g.compute_readonly(&self.levels[1..], 0, &q2);
+                    stats.add(&st);
+                    self.misses_below.fetch_add(m, Ordering::Relaxed);
+                    self.computed.fetch_add(1, Ordering::Relaxed);
+                    l += e.weight * rec.e;
+                    if k == 0 {
                         self.dbg.add(px, 0, true);
                     }
                 }
             }
-            None => self.dbg.add(px, 0, false),
+        }
+        if !any {
+            self.dbg.add(px, 0, false);
         }
         out.radiance = l;
         out

@@ -26,6 +26,8 @@ pub struct Gatherer<'a> {
     pub grid: Grid,
     pub secondary: Secondary,
     pub limits: Limits,
+    /// Glossy chains at least this rough read deeper caches (see [`Walk`]).
+    pub cache_roughness: f32,
     /// Test-only: hemisphere rays count emission at their first hit.
     pub count_emission: bool,
     /// R_min, R_max in pixel footprints.
@@ -34,6 +36,8 @@ pub struct Gatherer<'a> {
     pub radius: crate::cache::RadiusRule,
     /// Limit R by E / |grad_t E|.
     pub gradient_limit: bool,
+    /// Shrink the records' gradients by their noise (not with the `direct` secondary).
+    pub shrink_gradients: bool,
     pub sampler: SamplerKind,
     pub seed: u64,
     /// For `secondary = photon`: the map of indirect light, its k nearest, and the rays
@@ -88,6 +92,8 @@ impl Gatherer<'_> {
                     count_first: self.count_emission,
                     policy,
                     lim: self.limits,
+                    cache_roughness: self.cache_roughness,
+                    cache: None,
                 };
                 let t = walk.trace(
                     (q.si.spawn(w), w),
@@ -97,12 +103,13 @@ impl Gatherer<'_> {
                     None,
                 );
                 let mut l = t.l;
-                match (&self.photons, t.end) {
-                    (Some((map, k, _)), Some(e)) => {
-                        l += e.weight * photon_irradiance(map, *k, &e.query, &mut scratch)
+                for e in t.endpoints() {
+                    match &self.photons {
+                        Some((map, k, _)) => {
+                            l += e.weight * photon_irradiance(map, *k, &e.query, &mut scratch)
+                        }
+                        None => ends.push((i as u32, *e)),
                     }
-                    (None, Some(e)) => ends.push((i as u32, e)),
-                    _ => {}
                 }
                 RaySample {
                     l,
@@ -119,7 +126,8 @@ impl Gatherer<'_> {
 
     /// The record from finished ray samples.
     pub fn finish(&self, q: &Query, samples: &[RaySample]) -> Record {
-        let est: Estimate = estimate(self.grid, &Frame::from_normal(q.n), samples);
+        let shrink = self.shrink_gradients && self.secondary != Secondary::Direct;
+        let est: Estimate = estimate(self.grid, &Frame::from_normal(q.n), samples, shrink);
         let r_px = (self.r_min_px, self.r_max_px);
         Record::for_query(q, &est, r_px, self.radius, self.gradient_limit)
     }

@@ -1,10 +1,23 @@
-//! The one path tracer of `ic`, for camera paths and hemisphere rays: what
-//! happens at a diffuse (Lambert) surface is the caller's choice; at other
-//! surfaces it traces on like `pt` (next-event estimation + BSDF sampling,
-//! MIS, Russian roulette).
+//! The one path tracer of `ic`, for camera paths and hemisphere rays. At a
+//! surface with a Lambertian lobe (any material: Lambert, Principled's
+//! diffuse layer) the caller's policy decides what its *diffuse part* does —
+//! with [`AtDiffuse::Gather`] it takes direct light there and becomes an
+//! [`Endpoint`] (ρ_d(ωo)/π · E from a cache), while the rest of the BSDF
+//! (specular layer, metal, glass, coat) traces on like `pt` (next-event
+//! estimation + BSDF sampling, MIS, Russian roulette). So a path can end in
+//! several endpoints: one per diffuse-lobe vertex it passes, up to
+//! [`MAX_ENDPOINTS`].
+//!
+//! A diffuse-lobe vertex reached through a glossy chain smoother than
+//! `Walk::cache_roughness` (the smallest roughness of the glossy bounces on
+//! the way; delta bounces keep the pixel's footprint and do not count) does
+//! not read the cache: the path traces on with the whole BSDF from there, as
+//! `pt`. A sharp reflection would show the cache's interpolation; a rough one
+//! blurs it.
 
 use crate::bsdf::Bsdf;
-use crate::cache::Query;
+use crate::cache::{Cache, Query};
+use crate::sampling::hash::mix64;
 use crate::sampling::{Sampler, dims};
 use crate::transport::{
     PathState, ShadingPoint, Stats, aov, direct_light, direct_light_at_end, emitted_radiance,
@@ -33,6 +46,9 @@ pub struct Limits {
     pub rr_depth: i64,
 }
 
+/// Most endpoints of one path; later diffuse-lobe vertices path trace.
+pub const MAX_ENDPOINTS: usize = 4;
+
 /// A diffuse point whose irradiance the path still needs: it contributes
 /// `weight · E(query)`.
 #[derive(Clone, Copy, Debug)]
@@ -44,9 +60,21 @@ pub struct Endpoint {
 #[derive(Clone, Copy, Debug)]
 pub struct Traced {
     pub l: Rgb,
-    pub end: Option<Endpoint>,
+    /// The endpoints in path order (the first at most one per vertex).
+    pub ends: [Option<Endpoint>; MAX_ENDPOINTS],
     /// Distance to the first hit (∞ if the ray escaped).
     pub first_dist: f32,
+    /// Diffuse-lobe vertices path traced because the chain to them was too smooth.
+    pub smooth_chain: u32,
+    /// Later endpoints read from `Walk::cache` on the way, and those it missed (path traced).
+    pub later_hits: u32,
+    pub later_misses: u32,
+}
+
+impl Traced {
+    pub fn endpoints(&self) -> impl Iterator<Item = &Endpoint> {
+        self.ends.iter().flatten()
+    }
 }
 
 /// How a walk runs: the scene, whether emission at the first hit counts (true for camera
@@ -58,6 +86,12 @@ pub struct Walk<'a> {
     pub count_first: bool,
     pub policy: AtDiffuse,
     pub lim: Limits,
+    /// Glossy chains at least this rough read the cache at the diffuse surface they reach.
+    pub cache_roughness: f32,
+    /// A filled cache to read a path's later endpoints from on the way (the render pass):
+    /// a hit adds its value, a miss path traces on from there (a record for a point seen
+    /// only through a glossy bounce is not worth its rays). None: every endpoint is returned.
+    pub cache: Option<&'a Cache>,
 }
 
 impl Walk<'_> {
@@ -89,30 +123,44 @@ fn trace(
         count_first,
         policy,
         lim,
+        cache_roughness,
+        cache,
     } = *w;
     let lights = &scene.lights;
-    let mut l = Rgb::ZERO;
+    let mut out = Traced {
+        l: Rgb::ZERO,
+        ends: [None; MAX_ENDPOINTS],
+        first_dist: f32::INFINITY,
+        smooth_chain: 0,
+        later_hits: 0,
+        later_misses: 0,
+    };
+    let mut n_ends = 0usize;
+    // the cache is read until the path traces a diffuse lobe itself
+    let mut caching = policy == AtDiffuse::Gather;
+    let mut chain_roughness = 1.0f32;
     let mut path = PathState::new(o, d);
-    let mut first_dist = f32::INFINITY;
     loop {
         stats.rays += 1;
         let counts = path.depth > 0 || count_first;
         let Some(si) = scene.intersect(path.o, path.d, f32::INFINITY) else {
             if counts {
-                l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
+                out.l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
             }
             break;
         };
         if path.depth == 0 {
-            first_dist = si.t;
+            out.first_dist = si.t;
             if let Some(a) = aov.as_deref_mut() {
                 aov::first_hit(scene, &si, a);
             }
         }
         if counts {
-            l += path.beta * emitted_radiance(scene, &si, path.d, path.prev);
+            out.l += path.beta * emitted_radiance(scene, &si, path.d, path.prev);
         }
-        let Some(bsdf) = scene.bsdf(&si) else { break };
+        let Some(mut bsdf) = scene.bsdf(&si) else {
+            break;
+        };
         if lim.max_depth >= 0 && path.depth + 1 >= lim.max_depth {
             break;
         }
@@ -121,42 +169,79 @@ fn trace(
         }
         let dim = dims::bounce(dim0, path.depth);
         sampler.set_dimension(dim + dims::LIGHT_CHOICE);
-        let x = ShadingPoint::new(&si, &bsdf, path.d);
-        let diffuse = matches!(bsdf, Bsdf::Lambert { .. });
-        match policy {
-            AtDiffuse::DirectOnly => {
-                if bsdf.has_smooth() && !lights.is_empty() {
-                    l += path.beta * direct_light_at_end(scene, &x, (&mut *sampler, dim), stats);
-                }
-                break;
+        if policy == AtDiffuse::DirectOnly {
+            let x = ShadingPoint::new(&si, &bsdf, path.d);
+            if bsdf.has_smooth() && !lights.is_empty() {
+                out.l += path.beta * direct_light_at_end(scene, &x, (&mut *sampler, dim), stats);
             }
-            AtDiffuse::Gather if diffuse => {
-                if !lights.is_empty() {
-                    l += path.beta * direct_light_at_end(scene, &x, (&mut *sampler, dim), stats);
-                }
-                let fp = scene.camera.pixel_footprint(si.p.length());
-                return Traced {
-                    l,
-                    end: Some(Endpoint {
-                        query: Query::new(si, path.d, fp, id),
-                        weight: path.beta * bsdf.albedo() * FRAC_1_PI,
-                    }),
-                    first_dist,
-                };
-            }
-            _ => {}
+            break;
         }
+        if caching && bsdf.has_diffuse() {
+            if chain_roughness < cache_roughness || n_ends == MAX_ENDPOINTS {
+                // path trace from here on, the whole BSDF
+                caching = false;
+                out.smooth_chain += (chain_roughness < cache_roughness) as u32;
+            } else {
+                let rho = bsdf.diffuse_albedo(ShadingPoint::new(&si, &bsdf, path.d).wo);
+                let fp = scene.camera.pixel_footprint(si.p.length());
+                let qid = if n_ends == 0 {
+                    id
+                } else {
+                    mix64(id ^ n_ends as u64)
+                };
+                let end = Endpoint {
+                    query: Query::new(si, path.d, fp, qid),
+                    weight: path.beta * rho * FRAC_1_PI,
+                };
+                // a later endpoint is read here, or path traced on a miss
+                let read = match cache {
+                    Some(c) if n_ends > 0 => match c.interpolate(end.query.si.p, end.query.n) {
+                        Some(v) => {
+                            out.later_hits += 1;
+                            Some(end.weight * v.e)
+                        }
+                        None => {
+                            out.later_misses += 1;
+                            None
+                        }
+                    },
+                    _ => Some(Rgb::ZERO),
+                };
+                if let Some(v) = read {
+                    // the diffuse part: direct light, then the cache
+                    out.l += v;
+                    let lambert = Bsdf::Lambert { albedo: rho };
+                    let xd = ShadingPoint::new(&si, &lambert, path.d);
+                    if !lights.is_empty() {
+                        out.l += path.beta
+                            * direct_light_at_end(scene, &xd, (&mut *sampler, dim), stats);
+                    }
+                    if cache.is_none() || n_ends == 0 {
+                        out.ends[n_ends] = Some(end);
+                    }
+                    n_ends += 1;
+                    // the rest traces on
+                    match bsdf.without_diffuse() {
+                        Some(rest) => bsdf = rest,
+                        None => break,
+                    }
+                    sampler.set_dimension(dim + dims::LIGHT_CHOICE);
+                } else {
+                    caching = false;
+                }
+            }
+        }
+        let x = ShadingPoint::new(&si, &bsdf, path.d);
         if bsdf.has_smooth() && !lights.is_empty() {
-            l += path.beta * direct_light(scene, &x, true, sampler, stats);
+            out.l += path.beta * direct_light(scene, &x, true, sampler, stats);
         }
         sampler.set_dimension(dim + dims::LOBE);
         if !path.scatter(&x, lim.rr_depth, sampler) {
             break;
         }
+        if let Some((_, _, false)) = path.prev {
+            chain_roughness = chain_roughness.min(bsdf.glossy_roughness());
+        }
     }
-    Traced {
-        l,
-        end: None,
-        first_dist,
-    }
+    out
 }

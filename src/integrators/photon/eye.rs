@@ -4,6 +4,13 @@
 //! weight); emission met on the way (and at the visible point itself) is
 //! collected, since nothing else can count light seen through a specular
 //! chain.
+//!
+//! A BSDF with both delta and non-delta lobes (Principled with a smooth
+//! specular layer or coat over its diffuse base) is split, one branch per
+//! path: with the probability q that its sampling picks a delta lobe the path
+//! follows the delta lobes (weight / q), otherwise it stops here and the
+//! visible point keeps the non-delta lobes (weight / (1 − q)). So the mirror
+//! part of a mixed surface shows what it reflects.
 
 use crate::Rgb;
 use crate::bsdf::{Bsdf, Transport};
@@ -82,23 +89,39 @@ pub fn trace_eye(
         if emission && si.light.is_some() {
             out.le += beta * unweighted_emission(scene, Some(&si), d);
         }
-        let Some(bsdf) = scene.bsdf(&si) else { break };
-        if bsdf.has_smooth() {
-            out.vp = Some(VisiblePoint {
-                si,
-                bsdf,
-                wo: -d,
-                beta,
-                distance,
-            });
+        let Some(mut bsdf) = scene.bsdf(&si) else {
             break;
+        };
+        sampler.set_dimension(dim0 + SPECULAR_BOUNCE * bounce as u32);
+        let mut uc;
+        if bsdf.has_smooth() {
+            let q = bsdf.delta_probability(ShadingPoint::new(&si, &bsdf, d).wo);
+            uc = if q > 0.0 { sampler.next_1d() } else { 1.0 };
+            if uc >= q {
+                let smooth = if q > 0.0 { bsdf.only_smooth() } else { None };
+                out.vp = Some(VisiblePoint {
+                    si,
+                    bsdf: smooth.unwrap_or(bsdf),
+                    wo: -d,
+                    beta: beta / (1.0 - q),
+                    distance,
+                });
+                break;
+            }
+            // the delta branch: uc / q picks among the delta lobes
+            let Some(delta) = bsdf.only_delta() else {
+                break;
+            };
+            bsdf = delta;
+            beta /= q;
+            uc /= q;
+        } else {
+            uc = sampler.next_1d();
         }
         if bounce == MAX_SPECULAR || bsdf.is_black() {
             break;
         }
-        sampler.set_dimension(dim0 + SPECULAR_BOUNCE * bounce as u32);
         let x = ShadingPoint::new(&si, &bsdf, d);
-        let uc = sampler.next_1d();
         let u = sampler.next_2d();
         let Some(s) = sample_bsdf(&x, uc, u, Transport::Radiance) else {
             break;
