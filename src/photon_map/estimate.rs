@@ -2,6 +2,9 @@
 //! radiance estimate L_r(x, ωo) ≈ Σ_p f(ωo, ωp) Φp K(|x − xp|, r) / N_emitted,
 //! from the k nearest photons or a fixed radius.
 //!
+//! Each photon is weighted by |ωp·ns| / |ωp·ng| (its flux crossed the
+//! geometric surface, the BSDF integrates against the shading cosine).
+//!
 //! A photon counts at a query point when it lies on a surface facing the same
 //! way (|n_photon · n_query| ≥ 0.5, so no light bleeds round corners); the
 //! BSDF then decides whether light from the photon's side reaches ωo (for a
@@ -74,7 +77,16 @@ impl PhotonMap {
         if !same_side && !(f.max_element() > 0.0) {
             return None;
         }
-        Some(f * ph.power)
+        // the photon's flux crossed the geometric surface; the BSDF weighs by the
+        // shading normal's cosine: |ωp·ns| / |ωp·ng| (Veach's shading-normal
+        // correction on the density estimate; 1 where ns = ng)
+        let cg = ph.wi.dot(x.ng).abs();
+        let corr = if cg > 0.0 {
+            ph.wi.dot(x.ns).abs() / cg
+        } else {
+            0.0
+        };
+        Some(f * ph.power * corr)
     }
 
     /// Reflected radiance at `x` from the `k` nearest photons within

@@ -23,7 +23,6 @@
 //! by the global map read at x itself (the blotchy teaching image).
 
 use super::eye::trace_eye;
-use crate::bsdf::Bsdf;
 use crate::bsdf::Transport;
 use crate::film::{Film, PixelSample};
 use crate::integrators::pixel::{PixelIntegrator, SampleJob, run_pixels};
@@ -191,8 +190,10 @@ impl Pass<'_> {
             );
             if let Some(y) = &hit.vp {
                 let x = y.surface_point();
-                let l = match (&self.irradiance, y.bsdf) {
-                    (Some(ic), Bsdf::Lambert { albedo }) => {
+                let l = match &self.irradiance {
+                    // the diffuse lobe from the precomputed irradiance, the rest of the
+                    // BSDF (a Principled specular layer) from the full estimate
+                    Some(ic) if y.bsdf.has_diffuse() => {
                         let n = if y.si.ng.dot(y.wo) >= 0.0 {
                             y.si.ng
                         } else {
@@ -203,7 +204,24 @@ impl Pass<'_> {
                         self.lookups.fetch_add(1, Ordering::Relaxed);
                         self.lookup_nanos
                             .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
-                        e.map_or(Rgb::ZERO, |e| albedo * (e * std::f32::consts::FRAC_1_PI))
+                        match e {
+                            Some(e) => {
+                                let wo = ShadingPoint::new(&y.si, &y.bsdf, -y.wo).wo;
+                                let rho = y.bsdf.diffuse_albedo(wo);
+                                let rest = match y.bsdf.without_diffuse() {
+                                    Some(r) if r.has_smooth() => self.estimate(
+                                        global,
+                                        &SurfacePoint { bsdf: &r, ..x },
+                                        scratch,
+                                    ),
+                                    _ => Rgb::ZERO,
+                                };
+                                rho * (e * std::f32::consts::FRAC_1_PI) + rest
+                            }
+                            // no precomputed point nearby faces this way (the nearest lie
+                            // on the other side of a thin wall): the full estimate
+                            None => self.estimate(global, &x, scratch),
+                        }
                     }
                     _ => self.estimate(global, &x, scratch),
                 };
