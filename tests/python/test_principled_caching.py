@@ -1,7 +1,7 @@
 """The caching methods on Principled scenes (Blender's defaults everywhere: roughness
 0.5, IOR 1.5, specular 0.5; the sunlit room's warm box rough metal): `ic` makes and
 reads records on Principled surfaces and beats `pt` at equal rays; `ic` and
-`sppm` keep their mean within 1 % and 2.5 % of committed 16384-spp pt references
+`sppm` keep their mean within 1 % and 3.5 % of committed 16384-spp pt references
 (tests/refs/principled_refs.py, `make refs`)."""
 
 import math
@@ -53,7 +53,7 @@ def test_ic_reads_the_cache_on_principled_and_beats_pt(name):
 
 # sppm's mean moves with its photons: over seeds 1-4 at 16 passes, -1.3 % to -0.1 % on the
 # Cornell box and -2.8 % to +1.2 % on the sunlit room (its sunlight enters by a small window;
-# at 64 passes -1.8 % to -0.4 %), so 2.5 % here, not the 1 % of ic.
+# at 64 passes -1.8 % to -0.4 %), so 3.5 % here, not the 1 % of ic.
 @pytest.mark.parametrize("name", NAMES)
 def test_sppm_mean_on_principled(name):
     scene, ref = load(name)
@@ -61,7 +61,7 @@ def test_sppm_mean_on_principled(name):
     e = penumbra.error_metrics(out.image[..., :3], ref)
     print(name, "sppm", e["rel_mse"], e["mean_ratio"])
     assert np.isfinite(out.image).all()
-    assert abs(np.mean(e["mean_ratio"]) - 1) <= 0.025, e["mean_ratio"]
+    assert abs(np.mean(e["mean_ratio"]) - 1) <= 0.035, e["mean_ratio"]
 
 
 def test_smooth_chains_path_trace_and_the_setting_is_exposed():
