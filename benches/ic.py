@@ -13,7 +13,8 @@ specularity = Lambert, `light` emitters, the sun as a 0.5 deg `source`, the
 sky as a `glow` source) and rendered by `rpict` from the `pyradiance`
 package with -ab / -aa / -ad / -ar matched to ic's path depth, kappa and
 rays per record; its time and error are reported (rpict has no time budget).
-`pm` with final gathering is not built on this branch (issue #6).
+`pm` (plain final gathering and defaults) and `sppm` (defaults) are rows too; the
+Principled variants of both scenes (ic's defaults) have no Radiance row.
 Plots: out/bench-ic-<scene>.png; table: out/bench-ic.md.
 """
 
@@ -34,8 +35,11 @@ from penumbra.textures import read_hdr
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIZE = (64, 64)
 SCENES = {
-    "cornell-box": ("cornell-box-64-mitsuba.npz", {"r_max": 10.0}),
-    "sunlit-room": ("sunlit-room-64-pt.npz", {"r_max": 10.0, "kappa": 1.5}),
+    "cornell-box": ("cornell-box-64-mitsuba.npz", {"rays": 256, "r_max": 10.0}),
+    "sunlit-room": ("sunlit-room-64-pt.npz", {"rays": 256, "r_max": 10.0, "kappa": 1.5}),
+    # Principled everywhere (Blender's defaults; the room's warm box rough metal), ic's defaults
+    "cornell-box-principled": ("cornell-box-principled-64-pt.npz", {}),
+    "sunlit-room-principled": ("sunlit-room-principled-64-pt.npz", {}),
 }
 VARIANTS = [
     ("path", True), ("path", False),
@@ -189,7 +193,7 @@ def main(argv=None):
         lines.append(f"| {name} | pt | | | {pts[-1][2]} | {pts[-1][0]:.2f} | {pts[-1][1]:.3e} | | 1 | {pt_eq:.3e} | 1.000 | | | | |")
         for sec, grad in VARIANTS:
             label = f"ic {sec}{'' if grad else ' no-grad'}"
-            s = {"rays": 256, "secondary": sec, "gradients": grad, **extra}
+            s = {"secondary": sec, "gradients": grad, **extra}
             # fixed quality (32 spp): time and error -> pt's time for that error
             r = penumbra.render(scene, "ic", spp=32, size=SIZE, seed=1, settings=s)
             ms = r.report["method_stats"]
@@ -203,21 +207,26 @@ def main(argv=None):
             lines.append(f"| {name} | ic | {sec} | {grad} | 32 | {secs:.2f} | {err:.3e} | {need:.2f} | {need / secs:.1f} | "
                          f"{e_eq:.3e} | {e_eq / pt_eq:.3f} | {recs} | {ms['rays_per_record']} | {ms['fill_seconds']:.3f} | "
                          f"{ms['lookup_ns_mean']:.0f} |")
-        # pm with plain final gathering (no irradiance precomputation) at 32 spp
-        s = {"gather_rays": 64, "precompute_irradiance": False}
-        r = penumbra.render(scene, "pm", spp=32, size=SIZE, seed=1, settings=s)
-        secs, err = r.report["seconds"]["render"], rel_mse(r.image, ref)
-        need = pt_time_for(curves["pt"], err)
-        q = penumbra.render(scene, "pm", time=eq_t, size=SIZE, seed=1, settings=s)
-        e_eq = rel_mse(q.image, ref)
-        curves["pm final gathering"] = [(secs, err, 32)]
-        lines.append(f"| {name} | pm (64 gather rays, plain) | | | 32 | {secs:.2f} | {err:.3e} | {need:.2f} | "
-                     f"{need / secs:.1f} | {e_eq:.3e} | {e_eq / pt_eq:.3f} | | | | |")
+        # pm with plain final gathering (no irradiance precomputation), pm's defaults and
+        # sppm's defaults: fixed spp, then equal time
+        for label, m, spp, s in [("pm (64 gather rays, plain)", "pm", 32,
+                                  {"gather_rays": 64, "precompute_irradiance": False}),
+                                 ("pm (defaults)", "pm", 8, {}), ("sppm (defaults)", "sppm", 32, {})]:
+            r = penumbra.render(scene, m, spp=spp, size=SIZE, seed=1, settings=s)
+            secs, err = r.report["seconds"]["render"], rel_mse(r.image, ref)
+            mean = np.mean(penumbra.error_metrics(r.image[..., :3], ref)["mean_ratio"])
+            need = pt_time_for(curves["pt"], err)
+            q = penumbra.render(scene, m, time=eq_t, size=SIZE, seed=1, settings=s)
+            e_eq = rel_mse(q.image, ref)
+            curves[label] = [(secs, err, spp)]
+            lines.append(f"| {name} | {label} (mean ×{mean:.3f}) | | | {spp} | {secs:.2f} | {err:.3e} | {need:.2f} | "
+                         f"{need / secs:.1f} | {e_eq:.3e} | {e_eq / pt_eq:.3f} | | | | |")
         # Radiance: -ab 3 ambient bounces (ic's cache levels 1 + 2), -aa 0.2/kappa
         # (ambient accuracy ~ the weight's error bound), -ad 256 rays per record as ic
         kappa = extra.get("kappa", 1.0)
         aa = round(0.2 / kappa, 3)
-        img, secs = rpict(usd, ab=3, aa=aa, ad=256)
+        img, secs = (rpict(usd, ab=3, aa=aa, ad=256) if not name.endswith("-principled")
+                     else (None, "the converter knows Lambert only"))
         if img is None:
             lines.append(f"| {name} | rpict | | | | | unavailable: {secs} | | | | | | | | |")
         else:

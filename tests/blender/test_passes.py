@@ -72,19 +72,12 @@ def test_normal_matches_cycles(passes):
 
 
 def test_cache_debug_passes(addon, tmp_path):
-    """ic's record positions, records used and records computed reach Blender's passes."""
+    """ic's record positions, records used and records computed reach Blender's passes, on
+    the scene's Principled materials (the cache holds their diffuse layer's irradiance)."""
     sc = scenes.basic_scene(spp=2, sun=False)
-    # ic caches Lambertian surfaces only (Principled ones are path traced): Diffuse BSDFs here
-    for mat in bpy.data.materials:
-        nt = mat.node_tree
-        color = nt.nodes["Principled BSDF"].inputs["Base Color"].default_value[:]
-        nt.nodes.remove(nt.nodes["Principled BSDF"])
-        d = nt.nodes.new("ShaderNodeBsdfDiffuse")
-        d.inputs["Color"].default_value = color
-        nt.links.new(d.outputs["BSDF"], nt.nodes["Material Output"].inputs["Surface"])
+    assert all("Principled BSDF" in m.node_tree.nodes for m in bpy.data.materials if m.node_tree)
     sc.penumbra.method = "ic"
     sc.penumbra.ic.rays = 64
-    sc.penumbra.ic.r_max = 6.0
     sc.penumbra.pass_cache_debug = True
     im = sc.render.image_settings
     im.media_type = "MULTI_LAYER_IMAGE"
