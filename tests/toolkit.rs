@@ -187,6 +187,7 @@ fn one_side_test_for_both_directions() {
         material: Some(0),
         light: None,
         err: 1e-6,
+        holdout: false,
     };
     let bsdf = Bsdf::Lambert {
         albedo: Vec3::splat(0.5),

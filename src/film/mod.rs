@@ -10,6 +10,7 @@
 //! are the full frame's). Accumulators are f64 and summed in a fixed order,
 //! so results do not depend on the thread count.
 
+pub mod filter;
 pub mod hdr;
 pub mod output;
 pub mod tile;
@@ -42,6 +43,9 @@ pub struct PixelSample {
     pub normal: Vec3,
     /// Distance along the camera ray to the first hit (None: the ray escaped).
     pub depth: Option<f32>,
+    /// How much of the sample is see-through (alpha = 1 − mean transparency): a camera ray
+    /// that escaped on a transparent film, or that found a holdout object. 0 = opaque.
+    pub transparency: f32,
 }
 
 pub struct Film {
@@ -54,6 +58,8 @@ pub struct Film {
     normal: Vec<[f64; 3]>,
     depth: Vec<f64>,
     depth_count: Vec<u32>,
+    /// Sum of the samples' transparency (alpha).
+    transparency: Vec<f64>,
     splat: Vec<[f64; 3]>,
     pub splat_scale: f64,
     /// Light paths per pixel traced by a splat-only method (light tracing).
@@ -89,6 +95,7 @@ impl Film {
             normal: vec![[0.0; 3]; n],
             depth: vec![0.0; n],
             depth_count: vec![0; n],
+            transparency: vec![0.0; n],
             splat: Vec::new(),
             splat_scale: 0.0,
             splat_spp: 0,
@@ -102,7 +109,7 @@ impl Film {
     }
 
     pub fn bytes(&self) -> usize {
-        self.sum.len() * (24 * 5 + 4 * 3 + 8 + 4)
+        self.sum.len() * (24 * 5 + 4 * 3 + 8 + 4 + 8)
             + (self.splat.len() + self.half_splat[0].len() + self.half_splat[1].len()) * 24
     }
 
@@ -126,6 +133,7 @@ impl Film {
                 }
                 self.depth[dst] += t.depth[src];
                 self.depth_count[dst] += t.depth_count[src];
+                self.transparency[dst] += t.transparency[src];
             }
         }
         self.add_splat_list(&t.splats);
@@ -300,6 +308,9 @@ impl Film {
                 v += self.splat_scale * self.splat[i][c];
             }
             out[c] = if v.is_finite() { v as f32 } else { 0.0 };
+        }
+        if self.count[i] > 0 {
+            out[3] = (1.0 - self.transparency[i] / self.count[i] as f64).clamp(0.0, 1.0) as f32;
         }
         out
     }

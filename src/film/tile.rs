@@ -13,6 +13,7 @@ pub struct TileBuffer {
     pub normal: Vec<[f64; 3]>,
     pub depth: Vec<f64>,
     pub depth_count: Vec<u32>,
+    pub transparency: Vec<f64>,
     /// Splats landing in the crop: (crop pixel index, value), in sample order.
     pub splats: Vec<(u32, [f32; 3])>,
     /// The error estimate's halves: samples with even index in `[0]`, odd in `[1]`.
@@ -33,6 +34,7 @@ impl TileBuffer {
             normal: vec![[0.0; 3]; n],
             depth: vec![0.0; n],
             depth_count: vec![0; n],
+            transparency: vec![0.0; n],
             splats: Vec::new(),
             half_sum: [vec![[0.0; 3]; n], vec![[0.0; 3]; n]],
             half_count: [vec![0; n], vec![0; n]],
@@ -61,6 +63,7 @@ impl TileBuffer {
             self.normal[i][c] += s.normal[c] as f64;
         }
         self.count[i] += 1;
+        self.transparency[i] += s.transparency as f64;
         if let Some(d) = s.depth {
             self.depth[i] += d as f64;
             self.depth_count[i] += 1;

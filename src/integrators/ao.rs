@@ -15,6 +15,7 @@ use crate::bsdf::Frame;
 use crate::film::{Film, PixelSample};
 use crate::method_params;
 use crate::sampling::{Sampler, warp};
+use crate::scene::RayKind;
 use crate::transport::{CameraRay, aov, camera_ray};
 use glam::Vec3;
 
@@ -57,7 +58,7 @@ impl PixelIntegrator for AmbientOcclusion {
         let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
         stats.rays += 1;
         let mut out = PixelSample::default();
-        let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
+        let Some(si) = scene.intersect(o, d, f32::INFINITY, RayKind::Camera) else {
             return out;
         };
         aov::first_hit(scene, &si, &mut out);
@@ -133,6 +134,7 @@ mod cached {
     use crate::sampling::Sampler;
     use crate::sampling::hash::mix64;
     use crate::sampling::sampler::SamplerKind;
+    use crate::scene::RayKind;
     use crate::transport::{CameraRay, aov, camera_ray};
     use crate::world::RenderScene;
     use glam::Vec3;
@@ -166,7 +168,10 @@ mod cached {
                         };
                     };
                     stats.rays += 1;
-                    match self.scene.intersect(q.si.spawn(w), w, self.tmax) {
+                    match self
+                        .scene
+                        .intersect(q.si.spawn(w), w, self.tmax, RayKind::Diffuse)
+                    {
                         Some(h) => RaySample {
                             l: Vec3::ZERO,
                             dist: h.t,
@@ -202,7 +207,7 @@ mod cached {
             let CameraRay { film: fpos, o, d } = camera_ray(scene, px.as_vec2(), sampler);
             stats.rays += 1;
             let mut out = PixelSample::default();
-            let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
+            let Some(si) = scene.intersect(o, d, f32::INFINITY, RayKind::Camera) else {
                 self.dbg.add(px, 0, false);
                 return out;
             };
@@ -252,7 +257,7 @@ mod cached {
             &|px, pid, sampler, st| {
                 let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
                 st.rays += 1;
-                let si = scene.intersect(o, d, f32::INFINITY)?;
+                let si = scene.intersect(o, d, f32::INFINITY, RayKind::Camera)?;
                 Some(Query::new(
                     si,
                     d,

@@ -331,6 +331,7 @@ pub fn record_at(
         material: None,
         light: None,
         err: crate::geometry::HIT_ERROR * (p.abs().max_element() + 1.0),
+        holdout: false,
     };
     let q = Query::new(si, -n, scene.camera.pixel_footprint(p.length()), seed);
     let mut below = ic.empty_caches(scene);

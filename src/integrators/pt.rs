@@ -48,7 +48,10 @@ impl PixelIntegrator for PathTracer {
         let lights = &scene.lights;
         loop {
             stats.rays += 1;
-            let Some(si) = scene.intersect(path.o, path.d, f32::INFINITY) else {
+            let Some(si) = path.intersect(scene) else {
+                if path.depth == 0 {
+                    aov::camera_miss(scene, &mut out);
+                }
                 l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
                 break;
             };

@@ -4,12 +4,17 @@
 use super::Light;
 use crate::geometry::accel::RenderInstance;
 use crate::sampling::Distribution1D;
-use crate::scene::{LightDesc, Scene};
+use crate::scene::{LightDesc, LightOptions, RayKind, Scene};
 use glam::{DVec3, Vec3, Vec4Swizzles};
 
 pub struct LightSet {
     pub lights: Vec<Light>,
     pub names: Vec<String>,
+    /// Per light: visibility, shadows, MIS, bounces (emissive triangles: their instance's
+    /// ray visibility).
+    pub options: Vec<LightOptions>,
+    /// Some light has options other than the defaults (the services test them).
+    pub has_options: bool,
     dist: Distribution1D,
     /// Per instance: triangle → light index (`u32::MAX` if not emissive).
     tri_light: Vec<Vec<u32>>,
@@ -32,6 +37,7 @@ impl LightSet {
     ) -> LightSet {
         let mut lights = Vec::new();
         let mut names = Vec::new();
+        let mut options = Vec::new();
         let to_r = |p: DVec3| (p - origin).as_vec3();
         for (name, desc) in &scene.lights {
             let light = match desc {
@@ -130,11 +136,25 @@ impl LightSet {
             };
             lights.push(light);
             names.push(name.clone());
+            options.push(
+                scene
+                    .light_options
+                    .get(lights.len() - 1)
+                    .copied()
+                    .unwrap_or_default(),
+            );
         }
         let mut tri_light = Vec::with_capacity(instances.len());
         let mut emissive_triangles = 0;
         for (ii, inst) in instances.iter().enumerate() {
             let mesh = &scene.meshes[inst.mesh];
+            let tri_options = LightOptions {
+                rays: scene
+                    .instances
+                    .get(ii)
+                    .map_or(Default::default(), |i| i.visibility.rays),
+                ..Default::default()
+            };
             let emissive = |t: usize| {
                 scene
                     .materials
@@ -166,6 +186,7 @@ impl LightSet {
                     two_sided: mat.emission_two_sided,
                 });
                 names.push(format!("{}[{}]#{}", mesh.name, ii, t));
+                options.push(tri_options);
                 emissive_triangles += 1;
             }
             tri_light.push(map);
@@ -187,6 +208,7 @@ impl LightSet {
                 map,
             });
             names.push("environment".into());
+            options.push(LightOptions::default());
         }
         let analytic = lights
             .iter()
@@ -206,7 +228,10 @@ impl LightSet {
             .map(|(i, _)| i as u32)
             .collect();
         let powers: Vec<f32> = lights.iter().map(|l| l.power()).collect();
+        let has_options = options.iter().any(|o| *o != LightOptions::default());
         LightSet {
+            options,
+            has_options,
             dist: Distribution1D::new(&powers),
             lights,
             names,
@@ -236,11 +261,20 @@ impl LightSet {
         m.get(prim as usize).copied().filter(|&l| l != NONE)
     }
 
-    /// Closest hit with an analytic light shape: (light, t, normal).
-    pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<(u32, f32, Vec3)> {
+    /// Closest hit with an analytic light shape that a ray of `kind` sees: (light, t, normal).
+    pub fn intersect(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+        kind: RayKind,
+    ) -> Option<(u32, f32, Vec3)> {
         let mut best: Option<(u32, f32, Vec3)> = None;
         let mut tm = tmax;
         for &i in &self.analytic {
+            if !self.options[i as usize].rays.sees(kind) {
+                continue;
+            }
             if let Some((t, n)) = self.lights[i as usize].intersect(o, d, tm) {
                 tm = t;
                 best = Some((i, t, n));

@@ -170,7 +170,7 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
     let mut specular_chain = true;
     loop {
         out.rays += 1;
-        let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
+        let Some(si) = scene.intersect(o, d, f32::INFINITY, crate::scene::RayKind::Diffuse) else {
             return;
         };
         // an analytic light's shape absorbs

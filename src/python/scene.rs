@@ -71,22 +71,46 @@ impl PyScene {
         })
     }
 
-    /// Place mesh `mesh_id` with a 4x4 local→world transform (p' = M @ p, f64).
-    #[pyo3(signature = (mesh_id, transform, name=None))]
+    /// Place mesh `mesh_id` with a 4x4 local→world transform (p' = M @ p, f64);
+    /// `visibility`: a dict of `camera`, `diffuse`, `glossy`, `transmission`, `shadow`,
+    /// `holdout` booleans (missing: visible, no holdout).
+    #[pyo3(signature = (mesh_id, transform, name=None, visibility=None))]
     fn add_instance(
         &mut self,
         py: Python<'_>,
         mesh_id: usize,
         transform: &Bound<'_, PyAny>,
         name: Option<&str>,
+        visibility: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
         let name = name
             .map(str::to_string)
             .unwrap_or_else(|| format!("instance{}", self.inner.instances.len()));
-        let m = mat4(py, transform, &format!("instance \"{name}\""))?;
+        let what = format!("instance \"{name}\"");
+        let m = mat4(py, transform, &what)?;
+        let vis = match visibility.filter(|v| !v.is_none()) {
+            Some(v) => Some(to_json(v, &what)?),
+            None => None,
+        };
         guarded("add_instance", || {
-            self.inner.add_instance(mesh_id, m, &name).map_err(to_pyerr)
+            let id = self
+                .inner
+                .add_instance(mesh_id, m, &name)
+                .map_err(to_pyerr)?;
+            if let Some(v) = &vis {
+                self.inner
+                    .set_instance_visibility(id, v)
+                    .map_err(to_pyerr)?;
+            }
+            Ok(id)
         })
+    }
+
+    /// The film: `transparent` (escaped camera rays give alpha 0), `filter` ("box",
+    /// "blackman_harris"), `filter_width` (pixels).
+    fn set_film(&mut self, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = to_json(params, "film")?;
+        guarded("set_film", || self.inner.set_film(&v).map_err(to_pyerr))
     }
 
     /// Add an image texture: linear float pixels [H, W] or [H, W, C] (C ≤ 4),

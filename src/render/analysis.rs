@@ -2,6 +2,7 @@
 //! contains (specular chains, delta lights, environment, …), probe rays that tell where
 //! photon methods win, and what the build skipped because nothing needs it.
 
+use crate::scene::RayKind;
 use crate::transport::start_light_path;
 use crate::world::RenderScene;
 use glam::Vec2;
@@ -37,7 +38,12 @@ impl RenderScene<'_> {
                 // alternate the lobe choice at glass (reflection / refraction) over the grid
                 let uc = if (i + j) % 2 == 0 { 0.05 } else { 0.95 };
                 for bounce in 0..8 {
-                    let Some(si) = self.intersect(o, d, f32::INFINITY) else {
+                    let kind = if bounce == 0 {
+                        RayKind::Camera
+                    } else {
+                        RayKind::Glossy
+                    };
+                    let Some(si) = self.intersect(o, d, f32::INFINITY, kind) else {
                         break;
                     };
                     let Some(bsdf) = self.bsdf(&si) else { break };
@@ -74,7 +80,9 @@ impl RenderScene<'_> {
                 let Some(start) = start_light_path(self, ul, up, ud) else {
                     continue;
                 };
-                let Some(si) = self.intersect(start.origin, start.es.dir, f32::INFINITY) else {
+                let Some(si) =
+                    self.intersect(start.origin, start.es.dir, f32::INFINITY, RayKind::Diffuse)
+                else {
                     continue;
                 };
                 let Some(bsdf) = self.bsdf(&si) else { continue };

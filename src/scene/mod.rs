@@ -8,11 +8,13 @@ pub mod light;
 pub mod material;
 pub mod mesh;
 pub mod texture;
+pub mod visibility;
 
 pub use camera::{CameraDesc, Projection};
 pub use light::LightDesc;
 pub use material::Material;
 pub use mesh::{Attr, Mesh};
+pub use visibility::{LightOptions, ObjectVisibility, RayKind, Visibility};
 
 use crate::{Result, invalid};
 use dict::Dict;
@@ -25,7 +27,39 @@ pub struct Instance {
     pub mesh: usize,
     /// Local→world, column vectors.
     pub transform: DMat4,
+    /// Which rays see it, holdout.
+    pub visibility: ObjectVisibility,
 }
+
+/// How the film records what the camera sees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilmDesc {
+    /// Camera rays that escape leave the pixel transparent (alpha 0, no background colour).
+    pub transparent: bool,
+    /// Width of the pixel filter in pixels (a Gaussian-like Blackman–Harris of this width,
+    /// as Cycles' Filter Size; 1 with `filter` "box" is the plain pixel box).
+    pub filter_width: f32,
+    pub filter: PixelFilter,
+}
+
+/// The pixel filter camera samples are drawn from (filter importance sampling).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PixelFilter {
+    Box,
+    BlackmanHarris,
+}
+
+impl Default for FilmDesc {
+    fn default() -> Self {
+        FilmDesc {
+            transparent: false,
+            filter_width: 1.0,
+            filter: PixelFilter::Box,
+        }
+    }
+}
+
+pub const FILM_KEYS: &[&str] = &["transparent", "filter", "filter_width"];
 
 #[derive(Clone, Debug, Default)]
 pub struct Environment {
@@ -45,6 +79,9 @@ pub struct Scene {
     pub instances: Vec<Instance>,
     pub materials: Vec<Material>,
     pub lights: Vec<(String, LightDesc)>,
+    /// Per light (same index as `lights`): visibility, shadows, MIS, bounces, falloff.
+    pub light_options: Vec<LightOptions>,
+    pub film: FilmDesc,
     pub camera: Option<CameraDesc>,
     pub environment: Option<Environment>,
     pub textures: Vec<std::sync::Arc<texture::Texture>>,
@@ -77,8 +114,51 @@ impl Scene {
             name: name.to_string(),
             mesh,
             transform,
+            visibility: ObjectVisibility::default(),
         });
         Ok(self.instances.len() - 1)
+    }
+
+    /// Set instance `id`'s ray visibility and holdout from a dict (`camera`, `diffuse`,
+    /// `glossy`, `transmission`, `shadow`, `holdout`; booleans, missing = visible / no holdout).
+    pub fn set_instance_visibility(&mut self, id: usize, dict: &Value) -> Result<()> {
+        let n = self.instances.len();
+        let inst = self
+            .instances
+            .get_mut(id)
+            .ok_or_else(|| invalid!("instance id {id} does not exist ({n} instances)"))?;
+        inst.visibility =
+            ObjectVisibility::from_dict(&format!("instance \"{}\"", inst.name), dict)?;
+        Ok(())
+    }
+
+    /// The film: `transparent` (bool), `filter` ("box" or "blackman_harris"), `filter_width`
+    /// (pixels, > 0).
+    pub fn set_film(&mut self, dict: &Value) -> Result<()> {
+        let d = Dict::new("film".into(), dict, FILM_KEYS)?;
+        let filter = match d.str_or("filter", "box")?.as_str() {
+            "box" => PixelFilter::Box,
+            "blackman_harris" | "gaussian" => PixelFilter::BlackmanHarris,
+            other => {
+                return Err(d.err(
+                    "filter",
+                    &format!("'{other}' is not a filter (box, blackman_harris)"),
+                ));
+            }
+        };
+        let filter_width = d.f32_or("filter_width", 1.0)?;
+        if !(filter_width > 0.0 && filter_width <= 16.0) {
+            return Err(d.err(
+                "filter_width",
+                &format!("must be in (0, 16] pixels, got {filter_width}"),
+            ));
+        }
+        self.film = FilmDesc {
+            transparent: d.bool_or("transparent", false)?,
+            filter_width,
+            filter,
+        };
+        Ok(())
     }
 
     pub fn add_material(&mut self, name: &str, dict: &Value) -> Result<usize> {
@@ -87,8 +167,10 @@ impl Scene {
     }
 
     pub fn add_light(&mut self, name: &str, dict: &Value) -> Result<usize> {
+        let (options, shape) = LightOptions::split(name, dict)?;
         self.lights
-            .push((name.to_string(), LightDesc::from_dict(name, dict)?));
+            .push((name.to_string(), LightDesc::from_dict(name, &shape)?));
+        self.light_options.push(options);
         Ok(self.lights.len() - 1)
     }
 

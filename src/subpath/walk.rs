@@ -58,7 +58,13 @@ pub fn random_walk(
     while path.len() < max_vertices {
         stats.rays += 1;
         let prev_idx = path.len() - 1;
-        let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
+        // the camera's first segment is a camera ray; later ones are taken as diffuse
+        let kind = if mode == Transport::Radiance && bounces == 0 {
+            crate::scene::RayKind::Camera
+        } else {
+            crate::scene::RayKind::Diffuse
+        };
+        let Some(si) = scene.intersect(o, d, f32::INFINITY, kind) else {
             if mode == Transport::Radiance && !scene.lights.infinite.is_empty() {
                 let mut v = Vertex::camera(o + d, false);
                 v.kind = VertexKind::Environment;

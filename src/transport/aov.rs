@@ -4,10 +4,17 @@ use crate::film::PixelSample;
 use crate::world::{Interaction, RenderScene};
 use glam::Vec3;
 
-/// Record the camera ray's first hit `si` in `out`'s AOVs.
+/// Record the camera ray's first hit `si` in `out`'s AOVs (a holdout leaves it transparent).
 #[inline]
 pub fn first_hit(scene: &RenderScene, si: &Interaction, out: &mut PixelSample) {
+    out.transparency = if si.holdout { 1.0 } else { 0.0 };
     out.depth = Some(si.t);
     out.normal = si.ns;
     out.albedo = scene.bsdf(si).map_or(Vec3::ZERO, |b| b.albedo());
+}
+
+/// A camera ray that escaped: transparent on a transparent film (alpha from camera rays).
+#[inline]
+pub fn camera_miss(scene: &RenderScene, out: &mut PixelSample) {
+    out.transparency = if scene.film.transparent { 1.0 } else { 0.0 };
 }

@@ -1,7 +1,9 @@
-//! The camera ray of one sample: a film position jittered inside the pixel
-//! ([`dims::FILM`]) and a lens position ([`dims::LENS`]).
+//! The camera ray of one sample: a film position drawn from the pixel filter
+//! ([`dims::FILM`], the scene's film: a box of one pixel by default) and a lens position ([`dims::LENS`]).
 
+use crate::film::filter::filter_offset;
 use crate::sampling::{Sampler, dims};
+use crate::scene::PixelFilter;
 use crate::world::RenderScene;
 use glam::{Vec2, Vec3};
 
@@ -19,7 +21,13 @@ pub struct CameraRay {
 #[inline]
 pub fn camera_ray(scene: &RenderScene, px: Vec2, sampler: &mut impl Sampler) -> CameraRay {
     sampler.set_dimension(dims::FILM);
-    let film = px + sampler.next_2d();
+    let u = sampler.next_2d();
+    let f = &scene.film;
+    let film = if f.filter == PixelFilter::Box && f.filter_width == 1.0 {
+        px + u
+    } else {
+        px + Vec2::splat(0.5) + filter_offset(f.filter, f.filter_width, u)
+    };
     let lens = sampler.next_2d();
     let (o, d) = scene.camera.generate_ray(film, lens);
     CameraRay { film, o, d }

@@ -12,12 +12,19 @@ use glam::Vec3;
 pub type PrevVertex = Option<(Vec3, f32, bool)>;
 
 /// Radiance from lights at infinity (environment, sun discs) along a ray (o, d) that escaped,
-/// MIS-weighted against next-event estimation at `prev` (power heuristic).
+/// MIS-weighted against next-event estimation at `prev` (power heuristic). A camera ray
+/// (`prev` None) finds nothing on a transparent film.
 pub fn escaped_radiance(scene: &RenderScene, o: Vec3, d: Vec3, prev: PrevVertex) -> Rgb {
+    if prev.is_none() && scene.film.transparent {
+        return Rgb::ZERO;
+    }
     let lights = &scene.lights;
     let mut l = Rgb::ZERO;
     for &e in &lights.infinite {
         let light = &lights.lights[e as usize];
+        if !found_by_path(scene, e, prev) {
+            continue;
+        }
         let le = light.le(Vec3::ZERO, -d);
         if le.max_element() <= 0.0 {
             continue;
@@ -42,6 +49,9 @@ pub fn emitted_radiance(scene: &RenderScene, si: &Interaction, d: Vec3, prev: Pr
     };
     let lights = &scene.lights;
     let light = &lights.lights[li as usize];
+    if !found_by_path(scene, li, prev) {
+        return Rgb::ZERO;
+    }
     let le = light.le(si.ng, -d);
     if le.max_element() <= 0.0 {
         return Rgb::ZERO;
@@ -53,6 +63,14 @@ pub fn emitted_radiance(scene: &RenderScene, si: &Interaction, d: Vec3, prev: Pr
         }
     };
     le * w
+}
+
+/// May a path that scattered at `prev` count light `li`'s emission? Not when the light is
+/// excluded from multiple importance sampling (then next-event estimation alone reaches it);
+/// camera rays always may (what they see is filtered by the ray-visibility masks).
+#[inline]
+fn found_by_path(scene: &RenderScene, li: u32, prev: PrevVertex) -> bool {
+    prev.is_none() || scene.lights.options[li as usize].mis
 }
 
 /// Emission seen without MIS (a partner strategy never samples it): lights

@@ -11,6 +11,7 @@
 //! - [`camera_ray`]: a sample's camera ray (film jitter, lens).
 //! - [`aov`]: first-hit AOVs.
 //! - [`light_path`]: the start of a light path (light by power, `sample_le`, offset).
+//! - [`ray_kind`]: the kind of ray a scattering makes (visibility masks test it).
 //! - [`stats`]: the counters workers return.
 //!
 //! The pixel footprint is the camera's ([`crate::camera::Camera::pixel_footprint`]).
@@ -21,6 +22,7 @@ pub mod emission;
 pub mod light_path;
 pub mod nee;
 pub mod path_state;
+pub mod ray_kind;
 pub mod roulette;
 pub mod scatter;
 pub mod shading;
@@ -31,6 +33,7 @@ pub use emission::{PrevVertex, emitted_radiance, escaped_radiance};
 pub use light_path::{LightStart, start_light_path};
 pub use nee::{direct_light, direct_light_at_end, direct_light_unweighted, direct_light_with};
 pub use path_state::PathState;
+pub use ray_kind::scatter_kind;
 pub use scatter::{Scattered, same_side, sample_bsdf, shading_correction};
 pub use shading::ShadingPoint;
 pub use stats::Stats;

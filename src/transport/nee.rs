@@ -3,6 +3,7 @@
 //! methods that never hit that light by BSDF sampling.
 
 use super::emission::{emitted_radiance, escaped_radiance};
+use super::ray_kind::scatter_kind;
 use super::scatter::{same_side, sample_bsdf};
 use super::shading::ShadingPoint;
 use super::stats::Stats;
@@ -52,6 +53,10 @@ pub fn direct_light_with(
     if !same_side(si.ng, ls.wi, wi.z) {
         return Rgb::ZERO;
     }
+    let opts = &scene.lights.options[li as usize];
+    if scene.lights.has_options && !opts.lights(scatter_kind(bsdf, wo, wi, false), 0) {
+        return Rgb::ZERO;
+    }
     let f = bsdf.eval(wo, wi) * wi.z.abs();
     if !(f.max_element() > 0.0) {
         return Rgb::ZERO;
@@ -73,7 +78,7 @@ pub fn direct_light_with(
         return Rgb::ZERO;
     }
     let light_pdf = pmf * ls.pdf;
-    let w = if ls.delta || !mis {
+    let w = if ls.delta || !mis || !opts.mis {
         1.0
     } else {
         power_heuristic(light_pdf, bsdf.pdf(wo, wi))
@@ -129,7 +134,12 @@ pub fn direct_light_at_end(
     stats.rays += 1;
     let prev = Some((si.p, s.bs.pdf, s.bs.delta));
     l += s.weight
-        * match scene.intersect(o, s.wi, f32::INFINITY) {
+        * match scene.intersect(
+            o,
+            s.wi,
+            f32::INFINITY,
+            scatter_kind(x.bsdf, x.wo, s.bs.wi, s.bs.delta),
+        ) {
             None => escaped_radiance(scene, o, s.wi, prev),
             Some(h) => emitted_radiance(scene, &h, s.wi, prev),
         };

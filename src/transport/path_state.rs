@@ -2,12 +2,15 @@
 //! the one side test, then Russian roulette.
 
 use super::emission::PrevVertex;
+use super::ray_kind::scatter_kind;
 use super::roulette::survival_by_throughput;
 use super::scatter::sample_bsdf;
 use super::shading::ShadingPoint;
 use crate::Rgb;
 use crate::bsdf::Transport;
 use crate::sampling::Sampler;
+use crate::scene::RayKind;
+use crate::world::{Interaction, RenderScene};
 use glam::Vec3;
 
 /// The ray, its throughput, the previous vertex (MIS on emitter hits) and the path length.
@@ -19,6 +22,8 @@ pub struct PathState {
     pub eta_scale: f32,
     pub prev: PrevVertex,
     pub depth: i64,
+    /// What the ray is for (camera, or the kind of the last scattering): visibility masks.
+    pub kind: RayKind,
 }
 
 impl PathState {
@@ -30,7 +35,14 @@ impl PathState {
             eta_scale: 1.0,
             prev: None,
             depth: 0,
+            kind: RayKind::Camera,
         }
+    }
+
+    /// The closest surface this path's ray sees (ray visibility by its kind).
+    #[inline]
+    pub fn intersect(&self, scene: &RenderScene) -> Option<Interaction> {
+        scene.intersect(self.o, self.d, f32::INFINITY, self.kind)
     }
 
     /// Continue from `x` (reached along this path's ray) by sampling its BSDF (the sampler
@@ -46,6 +58,7 @@ impl PathState {
         self.beta *= s.weight;
         self.eta_scale *= s.bs.eta * s.bs.eta;
         self.prev = Some((si.p, s.bs.pdf, s.bs.delta));
+        self.kind = scatter_kind(x.bsdf, x.wo, s.bs.wi, s.bs.delta);
         self.o = si.spawn(s.wi);
         self.d = s.wi;
         self.depth += 1;

@@ -19,6 +19,8 @@ pub struct Interaction {
     pub light: Option<u32>,
     /// Bound on the floating-point error of `p` (for ray offsets).
     pub err: f32,
+    /// A holdout object: the ray ends here in black (a camera ray leaves the pixel transparent).
+    pub holdout: bool,
 }
 
 impl Interaction {

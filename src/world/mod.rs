@@ -8,7 +8,7 @@ use crate::geometry::HIT_ERROR;
 use crate::geometry::accel::{Accel, RenderInstance};
 use crate::lights::LightSet;
 use crate::scene::material::ROUGHNESS_LEVELS;
-use crate::scene::{Material, Scene};
+use crate::scene::{FilmDesc, Material, ObjectVisibility, RayKind, Scene};
 use glam::{Vec2, Vec3, Vec3A};
 
 mod interaction;
@@ -27,6 +27,12 @@ pub struct RenderScene<'a> {
     pub bad_normals: usize,
     /// Some material is a cut-out (alpha < 1 or an alpha texture): rays test coverage.
     pub cutout: bool,
+    /// Per instance: which rays see it, holdout.
+    visibility: Vec<ObjectVisibility>,
+    /// Some instance is invisible to some ray kind: rays test the masks.
+    masked: bool,
+    /// Transparent film, pixel filter.
+    pub film: FilmDesc,
 }
 
 impl<'a> RenderScene<'a> {
@@ -53,7 +59,13 @@ impl<'a> RenderScene<'a> {
             materials.push(Material::default_diffuse());
         }
         let cutout = materials.iter().any(|m| m.is_cutout());
+        let visibility: Vec<ObjectVisibility> =
+            scene.instances.iter().map(|i| i.visibility).collect();
+        let masked = visibility.iter().any(|v| !v.rays.is_all());
         RenderScene {
+            visibility,
+            masked,
+            film: scene.film,
             scene,
             accel,
             lights,
@@ -67,17 +79,19 @@ impl<'a> RenderScene<'a> {
         }
     }
 
-    /// Closest surface along o + t·d, t in (0, tmax); `d` is unit length.
-    pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<Interaction> {
-        let mesh_hit = if self.cutout {
-            self.accel
-                .intersect_filtered(o, d, tmax, |i, p, b1, b2| self.stops(o, d, i, p, b1, b2))
+    /// Closest surface along o + t·d, t in (0, tmax), that a ray of `kind` sees (objects
+    /// and lights invisible to it are passed through); `d` is unit length.
+    pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, kind: RayKind) -> Option<Interaction> {
+        let mesh_hit = if self.cutout || self.masked {
+            self.accel.intersect_filtered(o, d, tmax, |i, p, b1, b2| {
+                self.sees(i, kind) && self.stops(o, d, i, p, b1, b2)
+            })
         } else {
             self.accel.intersect(o, d, tmax)
         };
         let tm = mesh_hit.map_or(tmax, |h| h.t);
         if self.lights.has_analytic()
-            && let Some((li, t, n)) = self.lights.intersect(o, d, tm)
+            && let Some((li, t, n)) = self.lights.intersect(o, d, tm, kind)
         {
             return Some(Interaction {
                 p: o + d * t,
@@ -88,6 +102,7 @@ impl<'a> RenderScene<'a> {
                 material: None,
                 light: Some(li),
                 err: HIT_ERROR * ((o + d * t).abs().max_element() + o.abs().max_element() + t),
+                holdout: false,
             });
         }
         let h = mesh_hit?;
@@ -116,6 +131,7 @@ impl<'a> RenderScene<'a> {
             None => ng,
         };
         let uv = uv_at(mesh, t, h.b1, h.b2);
+        let holdout = self.visibility[h.instance as usize].holdout;
         let material = mesh.material(t).min(self.materials.len() as u32 - 1);
         Some(Interaction {
             p,
@@ -124,7 +140,12 @@ impl<'a> RenderScene<'a> {
             ns,
             uv,
             material: Some(material),
-            light: self.lights.triangle_light(h.instance, h.prim),
+            light: if holdout {
+                None
+            } else {
+                self.lights.triangle_light(h.instance, h.prim)
+            },
+            holdout,
             err: HIT_ERROR
                 * ((a.abs() + b.abs() + c.abs()).max_element() * inst.scale
                     + inst.shift
@@ -133,7 +154,11 @@ impl<'a> RenderScene<'a> {
     }
 
     /// Is the segment from `o` to `target` blocked (the target's own light excluded)?
+    /// A light that casts no shadow is never blocked.
     pub fn occluded_to(&self, o: Vec3, target: Vec3, light: Option<u32>) -> bool {
+        if !self.casts_shadow(light) {
+            return false;
+        }
         let d = target - o;
         if self.mesh_blocks(o, d, 1.0) {
             return true;
@@ -143,13 +168,26 @@ impl<'a> RenderScene<'a> {
 
     /// Is the ray o + t·d, t in (0, tmax), blocked?
     pub fn occluded_dir(&self, o: Vec3, d: Vec3, tmax: f32, light: Option<u32>) -> bool {
-        self.mesh_blocks(o, d, tmax) || self.analytic_blocks(o, d, tmax, light)
+        self.casts_shadow(light)
+            && (self.mesh_blocks(o, d, tmax) || self.analytic_blocks(o, d, tmax, light))
+    }
+
+    #[inline]
+    fn casts_shadow(&self, light: Option<u32>) -> bool {
+        light.is_none_or(|l| self.lights.options[l as usize].cast_shadow)
+    }
+
+    /// Does instance `i` stop a ray of `kind`?
+    #[inline]
+    fn sees(&self, i: u32, kind: RayKind) -> bool {
+        self.visibility[i as usize].rays.sees(kind)
     }
 
     fn mesh_blocks(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
-        if self.cutout {
-            self.accel
-                .occluded_filtered(o, d, tmax, |i, p, b1, b2| self.stops(o, d, i, p, b1, b2))
+        if self.cutout || self.masked {
+            self.accel.occluded_filtered(o, d, tmax, |i, p, b1, b2| {
+                self.sees(i, RayKind::Shadow) && self.stops(o, d, i, p, b1, b2)
+            })
         } else {
             self.accel.occluded(o, d, tmax)
         }
@@ -190,12 +228,15 @@ impl<'a> RenderScene<'a> {
         self.lights.has_analytic()
             && self
                 .lights
-                .intersect(o, d, tmax * (1.0 - 1e-4))
+                .intersect(o, d, tmax * (1.0 - 1e-4), RayKind::Shadow)
                 .is_some_and(|(l, _, _)| Some(l) != light)
     }
 
     /// The BSDF at a hit (with its textures applied).
     pub fn bsdf(&self, si: &Interaction) -> Option<Bsdf> {
+        if si.holdout {
+            return None;
+        }
         si.material.map(|m| self.bsdf_at(m, si.uv))
     }
 

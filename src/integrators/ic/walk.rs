@@ -97,7 +97,12 @@ fn trace(
     loop {
         stats.rays += 1;
         let counts = path.depth > 0 || count_first;
-        let Some(si) = scene.intersect(path.o, path.d, f32::INFINITY) else {
+        let Some(si) = path.intersect(scene) else {
+            if path.depth == 0
+                && let Some(a) = aov.as_deref_mut()
+            {
+                aov::camera_miss(scene, a);
+            }
             if counts {
                 l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
             }

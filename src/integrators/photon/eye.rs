@@ -11,6 +11,7 @@ use crate::film::PixelSample;
 use crate::photon_map::SurfacePoint;
 use crate::sampling::Sampler;
 use crate::sampling::dims::{MAX_SPECULAR, SPECULAR_BOUNCE};
+use crate::scene::RayKind;
 use crate::transport::emission::unweighted_emission;
 use crate::transport::{ShadingPoint, Stats, aov, sample_bsdf};
 use crate::world::{Interaction, RenderScene};
@@ -69,7 +70,12 @@ pub fn trace_eye(
     let mut distance = 0.0f32;
     for bounce in 0..=MAX_SPECULAR {
         stats.rays += 1;
-        let Some(si) = scene.intersect(o, d, f32::INFINITY) else {
+        let kind = if bounce == 0 {
+            RayKind::Camera
+        } else {
+            RayKind::Glossy
+        };
+        let Some(si) = scene.intersect(o, d, f32::INFINITY, kind) else {
             if emission {
                 out.le += beta * unweighted_emission(scene, None, d);
             }
