@@ -78,6 +78,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python tests/refs/cycles_materials.py 8192
+	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python tests/refs/cycles_visibility.py 8192
 	$(PY) tests/refs/photon_refs.py
 	$(PY) tests/refs/pool_mitsuba_check.py 1024 16
 

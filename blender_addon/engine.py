@@ -93,6 +93,20 @@ def test_break(engine) -> bool:
     return engine.test_break()
 
 
+def stats_line(report: dict, label: str) -> str:
+    """The render window's statistics after a render: method and frame, samples, time, and the
+    estimated error (relative MSE from the half buffers; "variance only" for biased methods)."""
+    secs = (report.get("seconds") or {}).get("total", 0.0)
+    parts = [label, f"{report.get('spp', 0)} spp", f"{secs:.2f} s"]
+    est = report.get("error_estimate") or {}
+    if isinstance(est, dict) and est.get("rel_mse") is not None:
+        kind = est.get("kind")
+        parts.append(f"est. rel. MSE {est['rel_mse']:.3g}" + (f" ({kind})" if kind else ""))
+    if report.get("cancelled"):
+        parts.append("cancelled")
+    return " | ".join(parts)
+
+
 def render_region(scene):
     """(full width, full height, crop (x, y from the top, w, h) or None) as Blender sizes the result."""
     r = scene.render
@@ -130,13 +144,15 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
         rw, rh = (crop[2], crop[3]) if crop else (full_w, full_h)
         buf = np.zeros((rh, rw, 4), dtype=np.float32)
         self._extra = {}
+        self._committed = False
         result = self.begin_result(0, 0, rw, rh)
         try:
             self._render(depsgraph, scene, s, full_w, full_h, crop, buf, result)
         except Exception as e:  # never raise with a result open
             self.report({"ERROR"}, f"Penumbra: {e}")
-            self._commit(result, buf)
         finally:
+            if not self._committed:  # an early return (Esc) or an error: pixels must go in
+                self._commit(result, buf)
             self.end_result(result)
 
     # -------------------------------------------------------------------------------------------
@@ -156,6 +172,7 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
                     parts.append(np.zeros(w * h * rp.channels, dtype=np.float32))
             rect = np.ascontiguousarray(np.concatenate(parts) if len(parts) > 1 else parts[0])
             passes.foreach_set("rect", rect)
+            self._committed = True
         except Exception as e:
             self.report({"ERROR"}, f"Penumbra: could not write pixels ({e})")
 
@@ -203,10 +220,15 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
         else:
             self.update_stats("Penumbra", "Exporting scene")
             if s.transfer == "USD":
-                from .export_usd import build_scene
+                from .export_usd import Cancelled, build_scene as usd_scene
+                try:
+                    pscene = usd_scene(depsgraph, full_w, full_h, warn, stats,
+                                       cancelled=lambda: test_break(self))
+                except Cancelled:
+                    return
             else:
                 from .export_bpy import build_scene
-            pscene = build_scene(depsgraph, full_w, full_h, warn, stats)
+                pscene = build_scene(depsgraph, full_w, full_h, warn, stats)
             # Persistent Data: keep the engine scene for the next render of this engine instance
             self._cache = ((s.transfer, full_w, full_h), pscene) if scene.render.use_persistent_data else None
         export_s = time.perf_counter() - t0
@@ -219,11 +241,16 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
         last = [time.perf_counter()]
         tiles = [0]
         label = f"{method} | frame {scene.frame_current}"
+        exposure = float(s.film_exposure)
+        target = f"{int(s.samples)} spp" if s.time_limit <= 0 else f"{s.time_limit:g} s"
+        t_render = time.perf_counter()
 
         def on_tile(x, y, w, h, rgba):
             try:
                 x0, y0 = x - cx, y - cy
                 buf[y0:y0 + h, x0:x0 + w] = rgba
+                if exposure != 1.0:
+                    buf[y0:y0 + h, x0:x0 + w, :3] *= exposure
                 tiles[0] += 1
                 now = time.perf_counter()
                 if now - last[0] >= UPDATE_INTERVAL:
@@ -236,12 +263,16 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
         def on_progress(fraction, info):
             try:
                 self.update_progress(min(max(float(fraction), 0.0), 1.0))
-                self.update_stats("Penumbra", f"{label} | {100 * fraction:.0f}%")
+                spp = (info or {}).get("spp") if isinstance(info, dict) else None
+                done = f" | {spp} of {target}" if spp is not None else ""
+                self.update_stats("Penumbra", f"{label}{done} | {time.perf_counter() - t_render:.1f} s"
+                                  f" | {100 * fraction:.0f}%")
                 return not test_break(self)
             except Exception:
                 return True
 
-        kw = dict(size=(full_w, full_h), crop=crop, seed=int(s.seed), threads=int(s.threads),
+        seed = int(s.seed) + (int(scene.frame_current) if s.use_animated_seed else 0)
+        kw = dict(size=(full_w, full_h), crop=crop, seed=max(seed, 0), threads=int(s.threads),
                   settings=settings, on_tile=on_tile, on_progress=on_progress)
         if s.time_limit > 0:
             kw["time"] = float(s.time_limit)
@@ -254,6 +285,8 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
                                f"{buf.shape[1]}x{buf.shape[0]}")
         if not (res.report.get("cancelled") and not res.report.get("spp")):
             buf[...] = img  # else: cancelled inside the first pass, keep the tiles that arrived
+            if exposure != 1.0:
+                buf[..., :3] *= exposure
             self._write_passes(scene, depsgraph.view_layer, res.aovs, crop, full_w, full_h)
         self._commit(result, buf)
         report = dict(res.report)
@@ -268,9 +301,7 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
             self.update_memory_stats(float(peak) / 2**20, float(peak) / 2**20)
         except Exception:
             pass
-        secs = report.get("seconds", {}).get("total", 0.0)
-        self.update_stats("Penumbra", f"{label} | done in {secs:.2f} s"
-                          + (" (cancelled)" if report.get("cancelled") else ""))
+        self.update_stats("Penumbra", stats_line(report, label))
         self.update_progress(1.0)
 
 

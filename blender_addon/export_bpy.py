@@ -18,6 +18,7 @@ import numpy as np
 
 from .deps import penumbra
 from .materials import MaterialConverter, image_pixels
+from .visibility import film_dict, light_options, object_visibility
 from penumbra.light_units import blender_light
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
@@ -189,12 +190,11 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict):
         if obj.type == "LIGHT":
             d = light_dict(obj, _m4(inst.matrix_world), unit, warn)
             if d is not None:
+                d.update(light_options(obj))
                 scene.add_light(obj.name, d)
                 n_lights += 1
             continue
         if obj.type not in GEOMETRY_TYPES or not inst.show_self:
-            continue
-        if not getattr(obj, "visible_camera", True):
             continue
         slots = tuple(s.material.name if s.material else "" for s in obj.material_slots)
         key = (obj.data.as_pointer() if obj.data is not None else obj.as_pointer(), slots)
@@ -219,7 +219,8 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict):
         mid = meshes[key]
         if mid is None:
             continue
-        scene.add_instance(mid, _scaled(_m4(inst.matrix_world), unit), obj.name)
+        scene.add_instance(mid, _scaled(_m4(inst.matrix_world), unit), obj.name,
+                           visibility=object_visibility(obj))
         n_inst += 1
 
     env = environment_dict(bscene.world, scene, warn)
@@ -229,6 +230,7 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict):
     if cam is None:
         raise RuntimeError("the scene has no camera")
     scene.set_camera(camera_dict(bscene, cam, width, height, unit, warn))
+    scene.set_film(film_dict(bscene))
     stats.update({"meshes": sum(1 for v in meshes.values() if v is not None), "instances": n_inst,
                   "triangles": n_tri, "lights": n_lights, "export_seconds": time.perf_counter() - t0})
     return scene

@@ -102,6 +102,12 @@ def register():
         "time_limit": FloatProperty(name="Time Limit", description="Seconds of rendering (0 = use Samples)",
                                     default=0.0, min=0.0, subtype="TIME_ABSOLUTE", unit="TIME_ABSOLUTE"),
         "seed": IntProperty(name="Seed", description="Sampling seed", default=0, min=0),
+        "use_animated_seed": BoolProperty(
+            name="Animate Seed", description="Add the frame number to the seed (a different noise pattern "
+            "every frame)", default=False),
+        "film_exposure": FloatProperty(
+            name="Exposure", description="Multiplier of the rendered image (as Cycles' Film ▸ Exposure; "
+            "colour management's exposure is applied on top by Blender)", default=1.0, min=0.0, soft_max=10.0),
         "threads": IntProperty(name="Threads", description="Render threads (0 = all cores)", default=0, min=0,
                                max=1024),
         "transfer": EnumProperty(

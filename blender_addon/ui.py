@@ -91,7 +91,54 @@ class PENUMBRA_PT_sampling(_Base, bpy.types.Panel):
         col.active = s.time_limit == 0
         col.prop(s, "samples")
         layout.prop(s, "time_limit")
-        layout.prop(s, "seed")
+        row = layout.row(align=True)
+        row.prop(s, "seed")
+        row.prop(s, "use_animated_seed", text="", icon="TIME")
+
+
+class PENUMBRA_PT_film(_Base, bpy.types.Panel):
+    """Exposure; Transparent and Filter Size come from Blender's own Film panel."""
+    bl_label = "Penumbra Film"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(context.scene.penumbra, "film_exposure")
+        layout.prop(context.scene.render, "film_transparent")
+        layout.prop(context.scene.render, "filter_size")
+
+
+class PENUMBRA_PT_object_visibility(bpy.types.Panel):
+    """Object ▸ Visibility as Cycles: ray visibility, holdout (lights: their rays)."""
+    bl_label = "Penumbra Ray Visibility"
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "object"
+
+    @classmethod
+    def poll(cls, context):
+        o = context.object
+        return context.engine == "PENUMBRA" and o is not None and o.type in (
+            "MESH", "CURVE", "SURFACE", "FONT", "META", "LIGHT")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        o = context.object
+        col = layout.column(heading="Ray Visibility", align=True)
+        for k in ("camera", "diffuse", "glossy", "transmission") + (("shadow",) if o.type != "LIGHT" else ()):
+            col.prop(o, f"visible_{k}", text=k.title())
+        if o.type != "LIGHT":
+            layout.prop(o, "is_holdout")
+        else:
+            light = o.data
+            layout.prop(light, "use_shadow", text="Cast Shadow")
+            if light.type in ("POINT", "SPOT"):
+                layout.prop(light, "use_soft_falloff")
+            cyc = getattr(light, "cycles", None)
+            if cyc is not None:
+                layout.prop(cyc, "use_multiple_importance_sampling", text="Multiple Importance")
+                layout.prop(cyc, "max_bounces")
 
 
 class PENUMBRA_PT_performance(_Base, bpy.types.Panel):
@@ -139,7 +186,7 @@ class PENUMBRA_PT_report(_Base, bpy.types.Panel):
             col.label(text=f"auto chose {r['auto'].get('chosen')}: {r['auto'].get('why')}")
 
 
-_classes = (PENUMBRA_PT_method, PENUMBRA_PT_sampling, PENUMBRA_PT_light_paths, PENUMBRA_PT_performance,
+_classes = (PENUMBRA_PT_method, PENUMBRA_PT_sampling, PENUMBRA_PT_film, PENUMBRA_PT_object_visibility, PENUMBRA_PT_light_paths, PENUMBRA_PT_performance,
             PENUMBRA_PT_report, PENUMBRA_PT_passes)
 
 

@@ -234,3 +234,49 @@ fn a_wider_filter_blurs_an_edge() {
     );
     assert!(s.set_film(&json!({"filter_width": 0.0})).is_err());
 }
+
+/// Soft Falloff: a sphere light of radius r lights like a disk of its radius facing the
+/// shading point — directly below it at distance h the irradiance is I/(h² + r²), not I/h².
+#[test]
+fn soft_falloff_lights_like_a_facing_disk() {
+    let (h, r) = (1.0f64, 0.5f64);
+    let mut vals = Vec::new();
+    for soft in [false, true] {
+        let mut s = Scene::new();
+        s.add_material(
+            "white",
+            &json!({"type": "diffuse", "base_color": [1, 1, 1]}),
+        )
+        .unwrap();
+        let f = s.add_mesh(quad("floor", 2.0));
+        s.add_instance(f, DMat4::IDENTITY, "floor").unwrap();
+        let m = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 5.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ];
+        s.set_camera(&json!({"type": "orthographic", "transform": m, "ortho_size": 0.05}))
+            .unwrap();
+        s.add_light(
+            "bulb",
+            &json!({"type": "sphere", "position": [0, 0, h], "radius": r,
+                                    "intensity": [1, 1, 1], "soft_falloff": soft,
+                                    "visibility": {"camera": false}}),
+        )
+        .unwrap();
+        vals.push(mean_rgb(&render(&s, "pt", 4, 4, 256, 1, 1, json!({"max_depth": 2})).rgba)[0]);
+    }
+    let pi = std::f64::consts::PI;
+    assert!(
+        (vals[0] / (1.0 / (h * h) / pi) - 1.0).abs() < 0.01,
+        "sphere {}",
+        vals[0]
+    );
+    let disk = 1.0 / (h * h + r * r) / pi;
+    assert!(
+        (vals[1] / disk - 1.0).abs() < 0.01,
+        "soft {} vs {disk}",
+        vals[1]
+    );
+}

@@ -6,8 +6,9 @@ irradiance W/m² on distant lights.
 Blender (Cycles' units), power P = ``energy`` · 2^``exposure`` W, colour c:
 
 * point: intensity c·P/(4π) W/sr, a ``sphere`` of that intensity when the soft size is > 0;
-* spot: the point's intensity, ``cone_angle`` = ``spot_size``/2, ``blend`` = ``spot_blend``
-  (the engine's spot is a point: Cycles' soft size only softens its shadows);
+* spot: the point's intensity, ``cone_angle`` = ``spot_size``/2, ``blend`` = ``spot_blend``,
+  ``radius`` the soft size (the engine's spot is a point: the radius only sets its Soft
+  Falloff; Cycles' soft shadows are not reproduced);
 * area: radiance c·P/(π·A) over the world-space area A, one-sided; an ellipse is a disk of its area;
 * sun: irradiance c·P W/m² (its ``energy`` is the strength), ``angle`` its angular diameter.
 
@@ -72,11 +73,14 @@ def blender_light(light, m: np.ndarray, scale, unit: float, warn: Callable[[str]
     if t in ("POINT", "SPOT"):
         intensity = (color * power / (4 * math.pi)).tolist()
         pos = m[:3, 3].tolist()
-        if t == "SPOT":
-            return {"type": "spot", "transform": m.tolist(), "intensity": intensity,
-                    "cone_angle": math.degrees(float(light.spot_size) / 2.0),
-                    "blend": min(max(float(light.spot_blend), 0.0), 1.0)}
         radius = float(light.shadow_soft_size) * unit
+        if t == "SPOT":
+            d = {"type": "spot", "transform": m.tolist(), "intensity": intensity,
+                 "cone_angle": math.degrees(float(light.spot_size) / 2.0),
+                 "blend": min(max(float(light.spot_blend), 0.0), 1.0)}
+            if radius > 0:
+                d["radius"] = radius  # only its Soft Falloff: the engine's spot is a point
+            return d
         if radius > 0:
             return {"type": "sphere", "position": pos, "radius": radius, "intensity": intensity}
         return {"type": "point", "position": pos, "intensity": intensity}

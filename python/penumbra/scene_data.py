@@ -31,6 +31,7 @@ class InstanceData:
     mesh: int  # index into SceneData.meshes
     transform: np.ndarray  # float64 [4, 4], column vectors: p' = M @ p
     name: str
+    visibility: Optional[dict] = None  # ray visibility / holdout (engine keys); None: all visible
 
 
 @dataclass
@@ -71,7 +72,7 @@ class SceneData:
                 )
             )
         for inst in self.instances:
-            scene.add_instance(mesh_ids[inst.mesh], inst.transform, inst.name)
+            scene.add_instance(mesh_ids[inst.mesh], inst.transform, inst.name, visibility=inst.visibility)
         for name, light in self.lights:
             scene.add_light(name, light)
         if self.camera is not None:

@@ -50,6 +50,7 @@ from . import textures as _textures
 from .materials_usd import TextureRef, read_material
 from .scene_data import InstanceData, MeshData, SceneData
 from .usd_lights import LIGHT_TYPES, LightConverter
+from .usd_visibility import ray_visibility
 
 DEFAULT_MATERIAL = ("default", {"type": "diffuse", "base_color": [0.8, 0.8, 0.8]})
 # UsdLux light types the engine has; others (Cylinder, Geometry, Portal, ...) warn.
@@ -155,7 +156,8 @@ class _Reader:
             elif self.is_mesh(prim):
                 k = self.mesh(prim)
                 if k is not None:
-                    self.data.instances.append(InstanceData(k, self.world_of(prim), path))
+                    self.data.instances.append(InstanceData(k, self.world_of(prim), path,
+                                                            ray_visibility(prim, self.time)))
             elif self.is_camera(prim):
                 self.cameras.append(prim)
             elif self.is_light(prim):

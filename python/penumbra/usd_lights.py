@@ -50,6 +50,7 @@ from typing import Optional
 import numpy as np
 
 from . import textures as _textures
+from .usd_visibility import light_options
 from .light_units import usd_emission, usd_point_intensity, usd_radiance, usd_spot_blend, usd_spot_intensity
 
 # Cycles (engine) lat-long frame -> UsdLux / OpenEXR lat-long frame (pole +Y, centre +Z).
@@ -135,8 +136,6 @@ class LightConverter:
             v = float(_get(getter(), t, 1.0))
             if abs(v - 1.0) > 1e-6:
                 notes.append(f"inputs:{name} {v:g} (non-physical multiplier)")
-        if prim.HasAPI(UsdLux.ShadowAPI) and not bool(_get(UsdLux.ShadowAPI(prim).GetShadowEnableAttr(), t, True)):
-            notes.append("shadow:enable = 0 (shadows are always cast)")
         if api.GetFiltersRel().GetTargets():
             notes.append("light:filters")
         return emission, bool(_get(api.GetNormalizeAttr(), t, False))
@@ -147,12 +146,16 @@ class LightConverter:
         """Append the engine dict(s) of light ``prim`` to the reader's SceneData (or warn)."""
         path, kind = str(prim.GetPath()), prim.GetTypeName()
         notes: list[str] = []
+        first = len(self.r.data.lights)
         if kind in ("DomeLight", "DomeLight_1"):
             self.dome_light(prim, path, kind, notes)
         elif kind == "DistantLight":
             self.distant(prim, path, notes)
         else:
             self.local_light(prim, path, kind, notes)
+        options = light_options(prim, self.t)
+        for _, light in self.r.data.lights[first:]:
+            light.update(options)
         if notes:
             self.warn(f"{path}: not supported, ignored: {'; '.join(notes)}")
 

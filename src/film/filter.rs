@@ -10,14 +10,16 @@ use std::sync::OnceLock;
 const N: usize = 512;
 
 /// Offset from the pixel centre (pixels) of the sample `u` ∈ [0, 1)² drawn from `filter` of
-/// full width `width` (separable: x and y drawn alike).
+/// width `width` (separable: x and y drawn alike). The box spans `width`; the
+/// Blackman–Harris window spans 2 × `width`, so that its spread matches a Gaussian of that
+/// width (as Blender's Filter Size means it: 1.5 px by default).
 #[inline]
 pub fn filter_offset(filter: PixelFilter, width: f32, u: Vec2) -> Vec2 {
     match filter {
         PixelFilter::Box => (u - Vec2::splat(0.5)) * width,
         PixelFilter::BlackmanHarris => {
             let t = blackman_harris_table();
-            Vec2::new(invert(t, u.x), invert(t, u.y)) * width
+            Vec2::new(invert(t, u.x), invert(t, u.y)) * (2.0 * width)
         }
     }
 }
@@ -65,7 +67,7 @@ mod tests {
         let mut h = vec![0usize; bins];
         for k in 0..n {
             let u = (k as f32 + 0.5) / n as f32;
-            let x = filter_offset(PixelFilter::BlackmanHarris, 1.0, Vec2::splat(u)).x + 0.5;
+            let x = filter_offset(PixelFilter::BlackmanHarris, 0.5, Vec2::splat(u)).x + 0.5;
             h[((x * bins as f32) as usize).min(bins - 1)] += 1;
         }
         let total: f64 = (0..4096)
@@ -82,7 +84,7 @@ mod tests {
             assert!((got - want).abs() < 2e-3, "bin {b}: {got} vs {want}");
         }
         let w = filter_offset(PixelFilter::BlackmanHarris, 1.5, Vec2::new(0.0, 0.999_999));
-        assert!(w.x >= -0.75 && w.y <= 0.75);
+        assert!(w.x >= -1.5 && w.y <= 1.5);
         assert_eq!(
             filter_offset(PixelFilter::Box, 1.0, Vec2::splat(0.5)),
             Vec2::ZERO

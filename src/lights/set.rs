@@ -15,6 +15,8 @@ pub struct LightSet {
     pub options: Vec<LightOptions>,
     /// Some light has options other than the defaults (the services test them).
     pub has_options: bool,
+    /// Per light: (position, r²) of a point or spot light of radius r with Soft Falloff.
+    falloff: Vec<Option<(Vec3, f32)>>,
     dist: Distribution1D,
     /// Per instance: triangle → light index (`u32::MAX` if not emissive).
     tri_light: Vec<Vec<u32>>,
@@ -99,6 +101,7 @@ impl LightSet {
                     intensity,
                     cone_angle,
                     blend,
+                    ..
                 } => {
                     let pos = to_r(transform.w_axis.xyz());
                     let dir = transform
@@ -229,7 +232,23 @@ impl LightSet {
             .collect();
         let powers: Vec<f32> = lights.iter().map(|l| l.power()).collect();
         let has_options = options.iter().any(|o| *o != LightOptions::default());
+        let mut falloff = vec![None; lights.len()];
+        for (i, (_, desc)) in scene.lights.iter().enumerate() {
+            let r = match desc {
+                LightDesc::Sphere { radius, .. } | LightDesc::Spot { radius, .. } => *radius,
+                _ => 0.0,
+            };
+            if r > 0.0 && options[i].soft_falloff {
+                let pos = match &lights[i] {
+                    Light::Sphere { center, .. } => *center,
+                    Light::Spot { pos, .. } => *pos,
+                    _ => continue,
+                };
+                falloff[i] = Some((pos, (r * r) as f32));
+            }
+        }
         LightSet {
+            falloff,
             options,
             has_options,
             dist: Distribution1D::new(&powers),
@@ -281,6 +300,20 @@ impl LightSet {
             }
         }
         best
+    }
+
+    /// Soft Falloff of light `li` seen from `p`: d²/(d² + r²) for a point or spot light of
+    /// radius r at distance d — it lights like a disk of its radius facing `p` (irradiance
+    /// I cos θ/(d² + r²) instead of I cos θ/d²), fading where surfaces come close; else 1.
+    #[inline]
+    pub fn falloff(&self, li: u32, p: Vec3) -> f32 {
+        match self.falloff.get(li as usize).copied().flatten() {
+            None => 1.0,
+            Some((c, r2)) => {
+                let d2 = (p - c).length_squared();
+                d2 / (d2 + r2)
+            }
+        }
     }
 
     pub fn has_analytic(&self) -> bool {

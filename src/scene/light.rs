@@ -48,12 +48,14 @@ pub enum LightDesc {
         two_sided: bool,
     },
     /// Spot at the transform's origin shining along local −Z; intensity (W/sr)
-    /// on the axis; `cone_angle` half-angle (radians); `blend` in [0, 1].
+    /// on the axis; `cone_angle` half-angle (radians); `blend` in [0, 1]; `radius` only
+    /// softens its falloff (Soft Falloff; it is lit as a point).
     Spot {
         transform: DMat4,
         intensity: Vec3,
         cone_angle: f64,
         blend: f64,
+        radius: f64,
     },
     /// Sun: light travels along `direction`; irradiance W/m²; `angle` = angular diameter (radians).
     Distant {
@@ -143,7 +145,10 @@ impl LightDesc {
                 })
             }
             "spot" => {
-                only(&d, &["transform", "intensity", "cone_angle", "blend"])?;
+                only(
+                    &d,
+                    &["transform", "intensity", "cone_angle", "blend", "radius"],
+                )?;
                 let cone = d.nonneg_or("cone_angle", 45.0)? as f64;
                 if !(cone > 0.0 && cone <= 180.0) {
                     return Err(d.err(
@@ -160,6 +165,7 @@ impl LightDesc {
                     intensity: d.color_or("intensity", Vec3::ONE)?,
                     cone_angle: cone.to_radians(),
                     blend,
+                    radius: d.nonneg_or("radius", 0.0)? as f64,
                 })
             }
             "distant" | "sun" => {

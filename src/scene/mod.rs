@@ -36,8 +36,9 @@ pub struct Instance {
 pub struct FilmDesc {
     /// Camera rays that escape leave the pixel transparent (alpha 0, no background colour).
     pub transparent: bool,
-    /// Width of the pixel filter in pixels (a Gaussian-like Blackman–Harris of this width,
-    /// as Cycles' Filter Size; 1 with `filter` "box" is the plain pixel box).
+    /// Width of the pixel filter in pixels (the box's width; a Blackman–Harris window
+    /// spanning twice this, as Blender's Filter Size; 1 with `filter` "box" is the plain
+    /// pixel box).
     pub filter_width: f32,
     pub filter: PixelFilter,
 }

@@ -52,7 +52,8 @@ pub fn emitted_radiance(scene: &RenderScene, si: &Interaction, d: Vec3, prev: Pr
     if !found_by_path(scene, li, prev) {
         return Rgb::ZERO;
     }
-    let le = light.le(si.ng, -d);
+    let origin = prev.map_or(si.p - d * si.t, |(pp, _, _)| pp);
+    let le = light.le(si.ng, -d) * lights.falloff(li, origin);
     if le.max_element() <= 0.0 {
         return Rgb::ZERO;
     }

@@ -78,12 +78,13 @@ pub fn direct_light_with(
         return Rgb::ZERO;
     }
     let light_pdf = pmf * ls.pdf;
+    let li_value = ls.li * scene.lights.falloff(li, si.p);
     let w = if ls.delta || !mis || !opts.mis {
         1.0
     } else {
         power_heuristic(light_pdf, bsdf.pdf(wo, wi))
     };
-    f * ls.li * (w / light_pdf)
+    f * li_value * (w / light_pdf)
 }
 
 /// Direct light at full weight toward a viewer in world direction `wo_world` (light

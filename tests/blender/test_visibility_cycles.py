@@ -1,0 +1,76 @@
+"""Ray visibility, holdout, light options and the transparent film render like Cycles: each
+variant of tests/blender/visibility_scenes.py (one Blender toggle each) against a committed
+Cycles 5.0.1 render (tests/refs/visibility-48-cycles.npz, made by `make refs`): the mean of
+every 12 x 12 region within 2 % (or 0.003 absolute where Cycles' region is nearly black),
+alpha within 0.01."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+import visibility_scenes as vs
+
+REFS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "refs")
+SPP = 256
+#: variants also rendered through the USD route
+USD_VARIANTS = ("light_camera_off", "cube_shadow_off", "cube_holdout", "light_no_shadow")
+
+
+@pytest.fixture(scope="module")
+def refs():
+    path = os.path.join(REFS, "visibility-48-cycles.npz")
+    if not os.path.exists(path):
+        pytest.skip("no Cycles references (make refs)")
+    return dict(np.load(path))
+
+
+def render(tmp_path, variant, transfer="BPY"):
+    import scenes
+
+    scene = vs.build(variant, engine="PENUMBRA", spp=SPP)
+    scene.penumbra.transfer = transfer
+    img = scenes.render_exr(tmp_path / f"{variant}-{transfer}.exr")
+    report = json.loads(scene.penumbra.last_report)
+    return img, report
+
+
+def compare(img, ref):
+    """(worst relative RGB difference over the bright regions, worst absolute RGB difference
+    over the dark ones, worst alpha difference)."""
+    a, b = vs.region_means(img), vs.region_means(ref)
+    bright = b[..., :3].mean(axis=-1) > 0.03
+    rel = np.abs(a[..., :3] / np.maximum(b[..., :3], 1e-9) - 1)
+    worst_rel = float(rel[bright].max()) if bright.any() else 0.0
+    worst_abs = float(np.abs(a[..., :3] - b[..., :3])[~bright].max()) if (~bright).any() else 0.0
+    return worst_rel, worst_abs, float(np.abs(a[..., 3] - b[..., 3]).max())
+
+
+@pytest.mark.parametrize("variant", list(vs.VARIANTS))
+def test_variant_matches_cycles(addon, refs, tmp_path, variant):
+    if variant not in refs:
+        pytest.skip(f"no reference for {variant}")
+    img, report = render(tmp_path, variant)
+    assert report["spp"] == SPP
+    rel, ab, alpha = compare(img, refs[variant])
+    print(f"{variant}: region means vs Cycles: max rel {rel:.4f}, max abs (dark) {ab:.4f}, alpha {alpha:.4f}")
+    assert rel < 0.02 and ab < 0.003 and alpha < 0.01, (variant, rel, ab, alpha)
+
+
+@pytest.mark.parametrize("variant", USD_VARIANTS)
+def test_usd_route_matches_cycles(addon, refs, tmp_path, variant):
+    pytest.importorskip("pxr")
+    img, report = render(tmp_path, variant, transfer="USD")
+    rel, ab, alpha = compare(img, refs[variant])
+    print(f"{variant} (USD): max rel {rel:.4f}, max abs (dark) {ab:.4f}, alpha {alpha:.4f}")
+    assert rel < 0.02 and ab < 0.003 and alpha < 0.01, (variant, rel, ab, alpha)
+
+
+def test_toggles_change_the_image(refs):
+    """The references themselves differ where each toggle acts (the test is not vacuous)."""
+    base = vs.region_means(refs["base"])
+    for v in ("light_camera_off", "light_no_shadow", "cube_camera_off", "cube_shadow_off", "cube_holdout",
+              "transparent", "light_diffuse_off", "cube_diffuse_off"):
+        d = np.abs(vs.region_means(refs[v]) - base).max()
+        assert d > 0.01, (v, d)
