@@ -280,3 +280,24 @@ fn soft_falloff_lights_like_a_facing_disk() {
         vals[1]
     );
 }
+
+/// Max Bounces 0: the light lights what the camera sees and nothing after a bounce.
+#[test]
+fn max_bounces_zero_keeps_direct_light_only() {
+    let mut means = Vec::new();
+    for (max_bounces, max_depth) in [(-1i64, 2i64), (0, -1), (-1, -1)] {
+        let mut s = floor_and_blocker(json!({"camera": false}));
+        s.add_light(
+            "key",
+            &json!({"type": "point", "position": [0.5, 0.0, 0.5], "intensity": [2, 2, 2],
+                                   "max_bounces": max_bounces}),
+        )
+        .unwrap();
+        means.push(
+            mean_rgb(&render(&s, "pt", 16, 16, 64, 2, 1, json!({"max_depth": max_depth})).rgba)[0],
+        );
+    }
+    // direct light only (max_depth 2) = max_bounces 0 with unbounded paths < all bounces
+    assert!((means[1] / means[0] - 1.0).abs() < 0.01, "{means:?}");
+    assert!(means[2] > means[0] * 1.05, "{means:?}");
+}

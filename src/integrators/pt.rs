@@ -8,10 +8,7 @@ use super::{Context, Integrator, Stats};
 use crate::film::{Film, PixelSample};
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
-use crate::transport::{
-    CameraRay, PathState, ShadingPoint, aov, camera_ray, direct_light, emitted_radiance,
-    escaped_radiance,
-};
+use crate::transport::{CameraRay, PathState, aov, camera_ray, direct_light, escaped_radiance};
 use crate::{Result, Rgb};
 use glam::Vec3;
 
@@ -58,7 +55,7 @@ impl PixelIntegrator for PathTracer {
             if path.depth == 0 {
                 aov::first_hit(scene, &si, &mut out);
             }
-            l += path.beta * emitted_radiance(scene, &si, path.d, path.prev);
+            l += path.beta * path.emitted(scene, &si);
             let Some(bsdf) = scene.bsdf(&si) else { break };
             let bsdf = &bsdf;
             if self.p.max_depth >= 0 && path.depth + 1 >= self.p.max_depth {
@@ -69,7 +66,7 @@ impl PixelIntegrator for PathTracer {
             }
             let dim = dims::bounce(dims::CAMERA, path.depth);
             sampler.set_dimension(dim + dims::LIGHT_CHOICE);
-            let x = ShadingPoint::new(&si, bsdf, path.d);
+            let x = path.shading_point(&si, bsdf);
             if bsdf.has_smooth() && !lights.is_empty() {
                 l += path.beta * direct_light(scene, &x, true, sampler, stats);
             }

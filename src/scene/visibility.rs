@@ -93,7 +93,7 @@ impl Visibility {
 }
 
 /// How a mesh instance takes part: the rays that see it, and holdout (a camera ray that
-/// finds it leaves the pixel transparent and black; other rays end there in black).
+/// finds it leaves the pixel transparent and black; other rays see it as it is).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ObjectVisibility {
     pub rays: Visibility,

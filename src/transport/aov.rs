@@ -7,7 +7,13 @@ use glam::Vec3;
 /// Record the camera ray's first hit `si` in `out`'s AOVs (a holdout leaves it transparent).
 #[inline]
 pub fn first_hit(scene: &RenderScene, si: &Interaction, out: &mut PixelSample) {
-    out.transparency = if si.holdout { 1.0 } else { 0.0 };
+    // a light's own shape is see-through for alpha (as Cycles' lights, which do not occlude)
+    let light_shape = si.material.is_none() && si.light.is_some();
+    out.transparency = if si.holdout || (light_shape && scene.film.transparent) {
+        1.0
+    } else {
+        0.0
+    };
     out.depth = Some(si.t);
     out.normal = si.ns;
     out.albedo = scene.bsdf(si).map_or(Vec3::ZERO, |b| b.albedo());

@@ -44,12 +44,30 @@ pub fn escaped_radiance(scene: &RenderScene, o: Vec3, d: Vec3, prev: PrevVertex)
 /// Radiance emitted by the light at hit `si` toward the ray's origin (direction `d`),
 /// MIS-weighted against next-event estimation at `prev`; zero if `si` is no emitter.
 pub fn emitted_radiance(scene: &RenderScene, si: &Interaction, d: Vec3, prev: PrevVertex) -> Rgb {
+    emitted_radiance_after(scene, si, d, prev, None)
+}
+
+/// [`emitted_radiance`] for a path that has scattered `scatterings` times (lights' Max
+/// Bounces: the last scattering was bounce `scatterings − 1`); None: not counted.
+pub fn emitted_radiance_after(
+    scene: &RenderScene,
+    si: &Interaction,
+    d: Vec3,
+    prev: PrevVertex,
+    scatterings: Option<u32>,
+) -> Rgb {
     let Some(li) = si.light else {
         return Rgb::ZERO;
     };
     let lights = &scene.lights;
     let light = &lights.lights[li as usize];
     if !found_by_path(scene, li, prev) {
+        return Rgb::ZERO;
+    }
+    if let (Some(n), Some(max)) = (scatterings, lights.options[li as usize].max_bounces)
+        && n > 0
+        && n - 1 > max
+    {
         return Rgb::ZERO;
     }
     let origin = prev.map_or(si.p - d * si.t, |(pp, _, _)| pp);

@@ -54,7 +54,7 @@ pub fn direct_light_with(
         return Rgb::ZERO;
     }
     let opts = &scene.lights.options[li as usize];
-    if scene.lights.has_options && !opts.lights(scatter_kind(bsdf, wo, wi, false), 0) {
+    if scene.lights.has_options && !opts.lights(scatter_kind(bsdf, wo, wi, false), x.bounces) {
         return Rgb::ZERO;
     }
     let f = bsdf.eval(wo, wi) * wi.z.abs();

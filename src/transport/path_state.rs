@@ -1,13 +1,13 @@
 //! A camera path between bounces, and its continuation: the BSDF step with
 //! the one side test, then Russian roulette.
 
-use super::emission::PrevVertex;
+use super::emission::{PrevVertex, emitted_radiance_after};
 use super::ray_kind::scatter_kind;
 use super::roulette::survival_by_throughput;
 use super::scatter::sample_bsdf;
 use super::shading::ShadingPoint;
 use crate::Rgb;
-use crate::bsdf::Transport;
+use crate::bsdf::{Bsdf, Transport};
 use crate::sampling::Sampler;
 use crate::scene::RayKind;
 use crate::world::{Interaction, RenderScene};
@@ -37,6 +37,18 @@ impl PathState {
             depth: 0,
             kind: RayKind::Camera,
         }
+    }
+
+    /// The shading point at `si`, the hit of this path's ray, with its bounce count.
+    #[inline]
+    pub fn shading_point<'a>(&self, si: &'a Interaction, bsdf: &'a Bsdf) -> ShadingPoint<'a> {
+        ShadingPoint::new(si, bsdf, self.d).after(self.depth as u32)
+    }
+
+    /// Emission this path finds at `si` (MIS-weighted, lights' Max Bounces applied).
+    #[inline]
+    pub fn emitted(&self, scene: &RenderScene, si: &Interaction) -> Rgb {
+        emitted_radiance_after(scene, si, self.d, self.prev, Some(self.depth as u32))
     }
 
     /// The closest surface this path's ray sees (ray visibility by its kind).

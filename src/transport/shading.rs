@@ -15,6 +15,8 @@ pub struct ShadingPoint<'a> {
     pub d: Vec3,
     /// −d in the shading frame (toward the viewer).
     pub wo: Vec3,
+    /// Scatterings before this vertex (0 at a camera ray's hit): lights' Max Bounces.
+    pub bounces: u32,
 }
 
 impl<'a> ShadingPoint<'a> {
@@ -29,6 +31,14 @@ impl<'a> ShadingPoint<'a> {
             frame,
             d,
             wo,
+            bounces: 0,
         }
+    }
+
+    /// The same point, reached after `bounces` scatterings.
+    #[inline]
+    pub fn after(mut self, bounces: u32) -> Self {
+        self.bounces = bounces;
+        self
     }
 }

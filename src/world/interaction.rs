@@ -19,7 +19,8 @@ pub struct Interaction {
     pub light: Option<u32>,
     /// Bound on the floating-point error of `p` (for ray offsets).
     pub err: f32,
-    /// A holdout object: the ray ends here in black (a camera ray leaves the pixel transparent).
+    /// A holdout object seen by a camera ray: the path ends here in black and the pixel is
+    /// transparent (other rays see the object as it is).
     pub holdout: bool,
 }
 

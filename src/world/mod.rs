@@ -131,7 +131,8 @@ impl<'a> RenderScene<'a> {
             None => ng,
         };
         let uv = uv_at(mesh, t, h.b1, h.b2);
-        let holdout = self.visibility[h.instance as usize].holdout;
+        // holdout acts on camera rays only; other rays see the object as it is
+        let holdout = kind == RayKind::Camera && self.visibility[h.instance as usize].holdout;
         let material = mesh.material(t).min(self.materials.len() as u32 - 1);
         Some(Interaction {
             p,

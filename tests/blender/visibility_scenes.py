@@ -15,17 +15,16 @@ GRID = 4
 
 
 def _diffuse(name, color):
+    """A Principled BSDF with roughness 1 and no specular layer: Lambertian in Cycles and in
+    the engine, and the same through the USD route (Blender's MaterialX for a Diffuse BSDF
+    node is not read)."""
     mat = bpy.data.materials.new(name)
     if bpy.app.version < (5, 0, 0):
         mat.use_nodes = True
-    nt = mat.node_tree
-    for n in list(nt.nodes):
-        if n.bl_idname != "ShaderNodeOutputMaterial":
-            nt.nodes.remove(n)
-    d = nt.nodes.new("ShaderNodeBsdfDiffuse")
-    d.inputs["Color"].default_value = (*color, 1.0)
-    out = next(n for n in nt.nodes if n.bl_idname == "ShaderNodeOutputMaterial")
-    nt.links.new(d.outputs[0], out.inputs["Surface"])
+    b = mat.node_tree.nodes["Principled BSDF"]
+    b.inputs["Base Color"].default_value = (*color, 1.0)
+    b.inputs["Roughness"].default_value = 1.0
+    b.inputs["Specular IOR Level"].default_value = 0.0
     return mat
 
 
@@ -111,6 +110,10 @@ def _light_no_shadow(scene):
     bpy.data.objects["lamp"].data.use_shadow = False
 
 
+def _light_max_bounces_0(scene):
+    bpy.data.objects["lamp"].data.cycles.max_bounces = 0
+
+
 def _cube_camera_off(scene):
     bpy.data.objects["cube"].visible_camera = False
 
@@ -153,9 +156,11 @@ def _spot(scene, soft):
     lamp.data.type = "SPOT"
     lamp.location = (0.6, -0.3, 0.6)
     lamp.rotation_euler = (math.radians(20), math.radians(10), 0)
-    lamp.data.spot_size = math.radians(90)
+    lamp.data.spot_size = math.radians(150)  # the cone's edge off the floor: Cycles softens it by the radius
     lamp.data.shadow_soft_size = 0.2
     lamp.data.use_soft_falloff = soft
+    # Cycles' spot of radius 0.2 casts soft shadows, the engine's spot is a point: no shadows here
+    bpy.data.objects["cube"].visible_shadow = False
 
 
 def _spot_soft_on(scene):
@@ -171,6 +176,7 @@ VARIANTS = {
     "light_camera_off": _light_camera_off,
     "light_diffuse_off": _light_diffuse_off,
     "light_no_shadow": _light_no_shadow,
+    "light_max_bounces_0": _light_max_bounces_0,
     "cube_camera_off": _cube_camera_off,
     "cube_shadow_off": _cube_shadow_off,
     "cube_diffuse_off": _cube_diffuse_off,

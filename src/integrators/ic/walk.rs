@@ -7,8 +7,7 @@ use crate::bsdf::Bsdf;
 use crate::cache::Query;
 use crate::sampling::{Sampler, dims};
 use crate::transport::{
-    PathState, ShadingPoint, Stats, aov, direct_light, direct_light_at_end, emitted_radiance,
-    escaped_radiance,
+    PathState, Stats, aov, direct_light, direct_light_at_end, escaped_radiance,
 };
 use crate::world::RenderScene;
 use crate::{Rgb, film::PixelSample};
@@ -115,7 +114,7 @@ fn trace(
             }
         }
         if counts {
-            l += path.beta * emitted_radiance(scene, &si, path.d, path.prev);
+            l += path.beta * path.emitted(scene, &si);
         }
         let Some(bsdf) = scene.bsdf(&si) else { break };
         if lim.max_depth >= 0 && path.depth + 1 >= lim.max_depth {
@@ -126,7 +125,7 @@ fn trace(
         }
         let dim = dims::bounce(dim0, path.depth);
         sampler.set_dimension(dim + dims::LIGHT_CHOICE);
-        let x = ShadingPoint::new(&si, &bsdf, path.d);
+        let x = path.shading_point(&si, &bsdf);
         let diffuse = matches!(bsdf, Bsdf::Lambert { .. });
         match policy {
             AtDiffuse::DirectOnly => {
