@@ -105,6 +105,12 @@ def register():
         "use_animated_seed": BoolProperty(
             name="Animate Seed", description="Add the frame number to the seed (a different noise pattern "
             "every frame)", default=False),
+        "pixel_filter": EnumProperty(
+            name="Pixel Filter", description="The filter camera samples are drawn from; its width is "
+            "Film ▸ Filter Size",
+            items=[("BLACKMAN_HARRIS", "Blackman-Harris", "Smooth, spanning twice the Filter Size (as Cycles)"),
+                   ("BOX", "Box", "A box of Filter Size pixels (1 = the pixel itself)")],
+            default="BLACKMAN_HARRIS"),
         "film_exposure": FloatProperty(
             name="Exposure", description="Multiplier of the rendered image (as Cycles' Film ▸ Exposure; "
             "colour management's exposure is applied on top by Blender)", default=1.0, min=0.0, soft_max=10.0),

@@ -105,6 +105,7 @@ class PENUMBRA_PT_film(_Base, bpy.types.Panel):
         layout.use_property_split = True
         layout.prop(context.scene.penumbra, "film_exposure")
         layout.prop(context.scene.render, "film_transparent")
+        layout.prop(context.scene.penumbra, "pixel_filter")
         layout.prop(context.scene.render, "filter_size")
 
 

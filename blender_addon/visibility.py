@@ -7,7 +7,8 @@ Sources (Blender 5.0 names): Object ▸ Visibility ▸ Ray Visibility ``visible_
 ``visible_diffuse``, ``visible_glossy``, ``visible_transmission``, ``visible_shadow``, and
 ``is_holdout``; Light ▸ ``use_shadow`` (Cast Shadow), ``use_soft_falloff``, and Cycles'
 ``light.cycles.use_multiple_importance_sampling`` / ``max_bounces`` (when Cycles is
-registered); Film ▸ ``render.film_transparent``, ``render.filter_size`` (Blackman–Harris).
+registered); Film ▸ ``render.film_transparent``, ``render.filter_size`` with Penumbra's
+``pixel_filter`` (Blackman–Harris or box).
 """
 
 from __future__ import annotations
@@ -49,9 +50,12 @@ def light_options(obj) -> dict:
 
 
 def film_dict(scene) -> dict:
+    """Film ▸ Transparent and Filter Size (Blender's own), Penumbra's Pixel Filter."""
     r = scene.render
-    return {"transparent": bool(r.film_transparent), "filter": "blackman_harris",
-            "filter_width": float(max(getattr(r, "filter_size", 1.5), 0.01))}
+    kind = getattr(getattr(scene, "penumbra", None), "pixel_filter", "BLACKMAN_HARRIS")
+    return {"transparent": bool(r.film_transparent),
+            "filter": "box" if kind == "BOX" else "blackman_harris",
+            "filter_width": float(min(max(getattr(r, "filter_size", 1.5), 0.01), 16.0))}
 
 
 def author_usd(path: str, warn) -> None:

@@ -188,6 +188,8 @@ def materials_scene(engine="PENUMBRA", spp=256):
     if engine == "PENUMBRA":
         scene.penumbra.method = "pt"
         scene.penumbra.samples = spp
+        scene.penumbra.pixel_filter = "BOX"
+        scene.render.filter_size = 1.0
     else:
         c = scene.cycles
         c.device = "CPU"

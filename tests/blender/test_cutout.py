@@ -56,6 +56,8 @@ def cutout_scene(engine, alpha=None, spp=64):
     if engine == "PENUMBRA":
         scene.penumbra.method = "pt"
         scene.penumbra.samples = spp
+        scene.penumbra.pixel_filter = "BOX"
+        scene.render.filter_size = 1.0
     else:
         scene.cycles.samples = spp
         scene.cycles.use_denoising = False

@@ -12,6 +12,9 @@ OpenEXR = pytest.importorskip("OpenEXR")
 
 def render_passes(path, engine, spp):
     sc = scenes.basic_scene(engine=engine, spp=spp, sun=False)
+    if engine == "PENUMBRA":
+        sc.penumbra.pixel_filter = "BOX"
+        sc.render.filter_size = 0.01  # as Cycles' below
     if engine == "CYCLES":
         sc.cycles.samples = spp
         sc.cycles.use_denoising = False
