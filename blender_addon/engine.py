@@ -19,6 +19,7 @@ import numpy as np
 from .deps import penumbra
 from . import props
 
+PREVIEW_SPP = 16  # samples per pixel of material / world / light previews
 UPDATE_INTERVAL = 0.25  # seconds between update_result calls while tiles arrive
 NO_HIT_DEPTH = 1e10  # Depth where camera rays escaped (Blender's background depth)
 
@@ -129,7 +130,7 @@ def render_region(scene):
 class PenumbraRenderEngine(bpy.types.RenderEngine):
     bl_idname = "PENUMBRA"
     bl_label = "Penumbra"
-    bl_use_preview = False
+    bl_use_preview = True  # material / world / light thumbnails (Properties ▸ Preview)
     bl_use_postprocess = True
 
     def update_render_passes(self, scene=None, renderlayer=None):
@@ -210,7 +211,8 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
         def warn(msg):
             if msg not in seen:
                 seen.append(msg)
-                self.report({"WARNING"}, msg)
+                if not self.is_preview:  # Blender's preview scene (checker floor...) is not the user's
+                    self.report({"WARNING"}, msg)
 
         stats: dict = {}
         t0 = time.perf_counter()
@@ -274,7 +276,10 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
         seed = int(s.seed) + (int(scene.frame_current) if s.use_animated_seed else 0)
         kw = dict(size=(full_w, full_h), crop=crop, seed=max(seed, 0), threads=int(s.threads),
                   settings=settings, on_tile=on_tile, on_progress=on_progress)
-        if s.time_limit > 0:
+        if self.is_preview:
+            # thumbnails: Blender's preview scene, path tracing, a fixed small budget
+            method, kw["settings"], kw["spp"] = "pt", {}, PREVIEW_SPP
+        elif s.time_limit > 0:
             kw["time"] = float(s.time_limit)
         else:
             kw["spp"] = int(s.samples)
@@ -289,6 +294,8 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
                 buf[..., :3] *= exposure
             self._write_passes(scene, depsgraph.view_layer, res.aovs, crop, full_w, full_h)
         self._commit(result, buf)
+        if self.is_preview:
+            return  # the user's last report stays the F12 render's
         report = dict(res.report)
         report["blender"] = {"transfer": s.transfer, "frame": scene.frame_current, "export_seconds": export_s,
                              "tiles": tiles[0], "warnings": seen, **stats}
