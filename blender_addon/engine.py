@@ -132,6 +132,69 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
     bl_label = "Penumbra"
     bl_use_preview = True  # material / world / light thumbnails (Properties ▸ Preview)
     bl_use_postprocess = True
+    bl_use_eevee_viewport = True  # Material Preview shading stays EEVEE; Rendered is ours
+
+    # -- viewport (Viewport Shading ▸ Rendered) -----------------------------------------------
+    def view_update(self, context, depsgraph):
+        """Bring the engine scene up to date with the depsgraph's updates (main thread), and
+        restart the viewport render when anything changed."""
+        from .viewport import SceneSync, ViewportSession
+
+        if not hasattr(self, "_sync"):
+            self._sync, self._session = SceneSync(), ViewportSession()
+        self._session.stop()  # the scene must not change under a running render
+
+        def warn(msg):
+            self._view_warning = msg
+
+        try:
+            what = self._sync.sync(depsgraph, warn)
+        except Exception as e:
+            self._view_error = f"Penumbra: {e}"
+            return
+        self._view_error = None
+        if what != "none":
+            self._session.key = None  # the next view_draw restarts
+
+    def view_draw(self, context, depsgraph):
+        """Draw the newest viewport frame; restart the render when the view changed."""
+        from .viewport import draw_image, view_camera
+
+        session = getattr(self, "_session", None)
+        sync = getattr(self, "_sync", None)
+        if session is None or sync is None or sync.scene is None:
+            return
+        region, r3d = context.region, context.region_data
+        scene = depsgraph.scene
+        s = scene.penumbra
+        unit = float(scene.unit_settings.scale_length) or 1.0
+        w, h = region.width, region.height
+        cam = view_camera(r3d, w, h, unit)
+        key = (json.dumps(cam), w, h, s.method, int(s.preview_samples), int(s.seed))
+        if key != session.key:
+            session.stop()
+            try:
+                sync.scene.set_camera(cam)
+            except Exception as e:
+                self._view_error = f"Penumbra: {e}"
+                return
+            method = s.method
+            session.restart(sync.scene, (w, h), key, method=method, spp=int(s.preview_samples),
+                            settings=props.settings_for(scene) if method in ("pt", "ao") else {},
+                            seed=int(s.seed), threads=int(s.threads))
+        img = session.image()
+        if img is not None:
+            draw_image(self, scene, img, w, h)
+        if session.running:
+            self.tag_redraw()  # keep drawing while frames arrive
+        err = session.error or getattr(self, "_view_error", None)
+        if err:
+            self.update_stats("Penumbra", err)
+
+    def __del__(self):
+        session = getattr(self, "_session", None)
+        if session is not None:
+            session.stop(1.0)
 
     def update_render_passes(self, scene=None, renderlayer=None):
         self.register_pass(scene, renderlayer, "Combined", 4, "RGBA", "COLOR")

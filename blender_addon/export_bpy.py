@@ -168,8 +168,12 @@ def mesh_arrays(obj):
         obj.to_mesh_clear()
 
 
-def build_scene(depsgraph, width: int, height: int, warn, stats: dict):
-    """The evaluated scene as a ``penumbra.Scene`` (camera included)."""
+def build_scene(depsgraph, width: int, height: int, warn, stats: dict, index: dict | None = None,
+                camera: bool = True):
+    """The evaluated scene as a ``penumbra.Scene`` (camera included unless ``camera`` is false).
+    ``index`` (a viewport's): filled with where each Blender datablock went — ``instances``
+    {object name: [(instance id, is a duplicate)]}, ``lights`` {object name: light id},
+    ``materials`` {material name: material id}, ``converter`` — for incremental updates."""
     t0 = time.perf_counter()
     bscene = depsgraph.scene_eval if hasattr(depsgraph, "scene_eval") else depsgraph.scene
     unit = float(bscene.unit_settings.scale_length) or 1.0
@@ -183,6 +187,8 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict):
             mat_ids[key] = scene.add_material(key or "default", conv.convert(mat))
         return mat_ids[key]
 
+    book = index if index is not None else {}
+    book.update(instances={}, lights={}, materials=mat_ids, converter=conv)
     meshes: dict = {}  # key -> mesh id (or None: no triangles)
     n_inst = n_tri = n_lights = 0
     for inst in depsgraph.object_instances:
@@ -191,7 +197,7 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict):
             d = light_dict(obj, _m4(inst.matrix_world), unit, warn)
             if d is not None:
                 d.update(light_options(obj))
-                scene.add_light(obj.name, d)
+                book["lights"][obj.name] = scene.add_light(obj.name, d)
                 n_lights += 1
             continue
         if obj.type not in GEOMETRY_TYPES or not inst.show_self:
@@ -219,17 +225,19 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict):
         mid = meshes[key]
         if mid is None:
             continue
-        scene.add_instance(mid, _scaled(_m4(inst.matrix_world), unit), obj.name,
-                           visibility=object_visibility(obj))
+        iid = scene.add_instance(mid, _scaled(_m4(inst.matrix_world), unit), obj.name,
+                                 visibility=object_visibility(obj))
+        book["instances"].setdefault(obj.name, []).append((iid, bool(inst.is_instance)))
         n_inst += 1
 
     env = environment_dict(bscene.world, scene, warn)
     if env is not None:
         scene.set_environment(env)
     cam = bscene.camera
-    if cam is None:
-        raise RuntimeError("the scene has no camera")
-    scene.set_camera(camera_dict(bscene, cam, width, height, unit, warn))
+    if camera:
+        if cam is None:
+            raise RuntimeError("the scene has no camera")
+        scene.set_camera(camera_dict(bscene, cam, width, height, unit, warn))
     scene.set_film(film_dict(bscene))
     stats.update({"meshes": sum(1 for v in meshes.values() if v is not None), "instances": n_inst,
                   "triangles": n_tri, "lights": n_lights, "export_seconds": time.perf_counter() - t0})

@@ -105,6 +105,9 @@ def register():
         "use_animated_seed": BoolProperty(
             name="Animate Seed", description="Add the frame number to the seed (a different noise pattern "
             "every frame)", default=False),
+        "preview_samples": IntProperty(
+            name="Viewport Samples", description="Samples per pixel of the viewport render (pt or ao; "
+            "other methods show pt there)", default=32, min=1, max=1 << 16),
         "pixel_filter": EnumProperty(
             name="Pixel Filter", description="The filter camera samples are drawn from; its width is "
             "Film ▸ Filter Size",

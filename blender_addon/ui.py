@@ -90,6 +90,7 @@ class PENUMBRA_PT_sampling(_Base, bpy.types.Panel):
         col = layout.column()
         col.active = s.time_limit == 0
         col.prop(s, "samples")
+        layout.prop(s, "preview_samples")
         layout.prop(s, "time_limit")
         row = layout.row(align=True)
         row.prop(s, "seed")

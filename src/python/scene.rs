@@ -106,6 +106,37 @@ impl PyScene {
         })
     }
 
+    /// Move instance `instance_id` (4x4 local→world, f64); its mesh is not touched.
+    fn set_instance_transform(
+        &mut self,
+        py: Python<'_>,
+        instance_id: usize,
+        transform: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let m = mat4(py, transform, &format!("instance {instance_id}"))?;
+        guarded("set_instance_transform", || {
+            self.inner
+                .set_instance_transform(instance_id, m)
+                .map_err(to_pyerr)
+        })
+    }
+
+    /// Replace light `light_id` from a light dict (as `add_light` takes).
+    fn set_light(&mut self, light_id: usize, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = to_json(params, &format!("light {light_id}"))?;
+        guarded("set_light", || {
+            self.inner.set_light(light_id, &v).map_err(to_pyerr)
+        })
+    }
+
+    /// Replace material `material_id` from a material dict (as `add_material` takes).
+    fn set_material(&mut self, material_id: usize, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = to_json(params, &format!("material {material_id}"))?;
+        guarded("set_material", || {
+            self.inner.set_material(material_id, &v).map_err(to_pyerr)
+        })
+    }
+
     /// The film: `transparent` (escaped camera rays give alpha 0), `filter` ("box",
     /// "blackman_harris"), `filter_width` (pixels).
     fn set_film(&mut self, params: &Bound<'_, PyAny>) -> PyResult<()> {

@@ -120,6 +120,47 @@ impl Scene {
         Ok(self.instances.len() - 1)
     }
 
+    /// Move instance `id` (a viewport's transform edit: the mesh stays as it is).
+    pub fn set_instance_transform(&mut self, id: usize, transform: DMat4) -> Result<()> {
+        let n = self.instances.len();
+        let inst = self
+            .instances
+            .get_mut(id)
+            .ok_or_else(|| invalid!("instance id {id} does not exist ({n} instances)"))?;
+        if !transform.is_finite() || transform.determinant().abs() < 1e-300 {
+            return Err(invalid!(
+                "instance \"{}\": transform is not finite or singular",
+                inst.name
+            ));
+        }
+        inst.transform = transform;
+        Ok(())
+    }
+
+    /// Replace light `id` (shape, power and options) from a light dict.
+    pub fn set_light(&mut self, id: usize, dict: &Value) -> Result<()> {
+        let n = self.lights.len();
+        let Some((name, _)) = self.lights.get(id) else {
+            return Err(invalid!("light id {id} does not exist ({n} lights)"));
+        };
+        let name = name.clone();
+        let (options, shape) = LightOptions::split(&name, dict)?;
+        self.lights[id].1 = LightDesc::from_dict(&name, &shape)?;
+        self.light_options[id] = options;
+        Ok(())
+    }
+
+    /// Replace material `id` from a material dict (its name kept).
+    pub fn set_material(&mut self, id: usize, dict: &Value) -> Result<()> {
+        let n = self.materials.len();
+        let Some(m) = self.materials.get(id) else {
+            return Err(invalid!("material id {id} does not exist ({n} materials)"));
+        };
+        let name = m.name.clone();
+        self.materials[id] = Material::from_dict(&name, dict)?;
+        Ok(())
+    }
+
     /// Set instance `id`'s ray visibility and holdout from a dict (`camera`, `diffuse`,
     /// `glossy`, `transmission`, `shadow`, `holdout`; booleans, missing = visible / no holdout).
     pub fn set_instance_visibility(&mut self, id: usize, dict: &Value) -> Result<()> {
