@@ -231,6 +231,9 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict, index: di
         n_inst += 1
 
     env = environment_dict(bscene.world, scene, warn)
+    vis = getattr(bscene.world, "cycles_visibility", None) if bscene.world is not None else None
+    if env is not None and vis is not None and not vis.camera:
+        env["camera_visible"] = False  # World ▸ Ray Visibility ▸ Camera
     if env is not None:
         scene.set_environment(env)
     cam = bscene.camera

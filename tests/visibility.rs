@@ -301,3 +301,29 @@ fn max_bounces_zero_keeps_direct_light_only() {
     assert!((means[1] / means[0] - 1.0).abs() < 0.01, "{means:?}");
     assert!(means[2] > means[0] * 1.05, "{means:?}");
 }
+
+/// World ▸ Ray Visibility ▸ Camera off: escaped camera rays see black, the sky still lights.
+#[test]
+fn environment_invisible_to_the_camera_still_lights() {
+    let mut s = Scene::new();
+    s.add_material("white", &json!({"type": "diffuse"}))
+        .unwrap();
+    let b = s.add_mesh(quad("card", 0.5));
+    s.add_instance(b, DMat4::IDENTITY, "card").unwrap();
+    s.set_camera(&look_at([0.0, -0.01, 3.0], [0.0, 0.0, 0.0], 40.0))
+        .unwrap();
+    s.set_environment(&json!({"color": [1, 1, 1], "camera_visible": false}))
+        .unwrap();
+    let out = render(&s, "pt", 16, 16, 4, 1, 1, json!({}));
+    assert_eq!(
+        &out.rgba[0..4],
+        &[0.0, 0.0, 0.0, 1.0],
+        "corner sees black, opaque"
+    );
+    let centre = ((8 * 16 + 8) * 4) as usize;
+    assert!(
+        (out.rgba[centre] - 0.8).abs() < 0.05,
+        "{}",
+        out.rgba[centre]
+    );
+}

@@ -211,7 +211,11 @@ impl LightSet {
                 map,
             });
             names.push("environment".into());
-            options.push(LightOptions::default());
+            let rays = crate::scene::Visibility::ALL.with(RayKind::Camera, env.camera_visible);
+            options.push(LightOptions {
+                rays,
+                ..Default::default()
+            });
         }
         let analytic = lights
             .iter()

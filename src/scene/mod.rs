@@ -62,7 +62,7 @@ impl Default for FilmDesc {
 
 pub const FILM_KEYS: &[&str] = &["transparent", "filter", "filter_width"];
 
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Environment {
     /// Radiance seen by rays that leave the scene (multiplies the texture).
     pub color: Vec3,
@@ -70,9 +70,22 @@ pub struct Environment {
     pub texture: Option<usize>,
     /// Environment → world rotation.
     pub transform: glam::DMat3,
+    /// Camera rays that escape see it (off: they see black; it still lights the scene).
+    pub camera_visible: bool,
 }
 
-pub const ENVIRONMENT_KEYS: &[&str] = &["color", "texture", "transform"];
+impl Default for Environment {
+    fn default() -> Self {
+        Environment {
+            color: Vec3::ZERO,
+            texture: None,
+            transform: glam::DMat3::IDENTITY,
+            camera_visible: true,
+        }
+    }
+}
+
+pub const ENVIRONMENT_KEYS: &[&str] = &["color", "texture", "transform", "camera_visible"];
 
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
@@ -260,6 +273,7 @@ impl Scene {
             color: d.color_or("color", default)?,
             texture,
             transform: r,
+            camera_visible: d.bool_or("camera_visible", true)?,
         });
         Ok(())
     }

@@ -4,6 +4,7 @@
 
 use crate::Rgb;
 use crate::sampling::warp::power_heuristic;
+use crate::scene::RayKind;
 use crate::world::{Interaction, RenderScene};
 use glam::Vec3;
 
@@ -22,7 +23,9 @@ pub fn escaped_radiance(scene: &RenderScene, o: Vec3, d: Vec3, prev: PrevVertex)
     let mut l = Rgb::ZERO;
     for &e in &lights.infinite {
         let light = &lights.lights[e as usize];
-        if !found_by_path(scene, e, prev) {
+        if !found_by_path(scene, e, prev)
+            || (prev.is_none() && !lights.options[e as usize].rays.sees(RayKind::Camera))
+        {
             continue;
         }
         let le = light.le(Vec3::ZERO, -d);

@@ -77,6 +77,6 @@ def test_toggles_change_the_image(refs):
     """The references themselves differ where each toggle acts (the test is not vacuous)."""
     base = vs.region_means(refs["base"])
     for v in ("light_camera_off", "light_no_shadow", "cube_camera_off", "cube_shadow_off", "cube_holdout",
-              "transparent", "light_diffuse_off", "cube_diffuse_off", "light_max_bounces_0"):
+              "transparent", "light_diffuse_off", "cube_diffuse_off", "light_max_bounces_0", "world_camera_off"):
         d = np.abs(vs.region_means(refs[v]) - base).max()
         assert d > 0.005, (v, d)

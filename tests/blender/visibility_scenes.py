@@ -130,6 +130,10 @@ def _cube_holdout(scene):
     bpy.data.objects["cube"].is_holdout = True
 
 
+def _world_camera_off(scene):
+    scene.world.cycles_visibility.camera = False
+
+
 def _transparent(scene):
     scene.render.film_transparent = True
 
@@ -182,6 +186,7 @@ VARIANTS = {
     "cube_diffuse_off": _cube_diffuse_off,
     "cube_holdout": _cube_holdout,
     "transparent": _transparent,
+    "world_camera_off": _world_camera_off,
     "soft_falloff_on": _soft_on,
     "soft_falloff_off": _soft_off,
     "spot_soft_on": _spot_soft_on,
