@@ -37,8 +37,8 @@ def light_options(obj) -> dict:
         out["visibility"] = vis
     if not getattr(light, "use_shadow", True):
         out["cast_shadow"] = False
-    if light.type in ("POINT", "SPOT") and not getattr(light, "use_soft_falloff", True):
-        out["soft_falloff"] = False
+    if light.type in ("POINT", "SPOT") and getattr(light, "use_soft_falloff", True):
+        out["soft_falloff"] = True  # Blender's default; the engine's is a plain sphere
     cyc = getattr(light, "cycles", None)
     if cyc is not None:
         if not getattr(cyc, "use_multiple_importance_sampling", True):

@@ -134,7 +134,8 @@ pub struct LightOptions {
     /// The most bounces a path may have made before it is lit by this light (None: any).
     pub max_bounces: Option<u32>,
     /// A point or spot light of non-zero radius lights like a disk facing the shading point
-    /// (intensity I/(d² + r²)), so it fades smoothly where surfaces come close; off: a sphere.
+    /// (intensity I/(d² + r²)), so it fades smoothly where surfaces come close (Blender's
+    /// Soft Falloff, on by default there); off (the default here): a sphere is a sphere.
     pub soft_falloff: bool,
 }
 
@@ -145,7 +146,7 @@ impl Default for LightOptions {
             cast_shadow: true,
             mis: true,
             max_bounces: None,
-            soft_falloff: true,
+            soft_falloff: false,
         }
     }
 }
@@ -191,7 +192,7 @@ impl LightOptions {
             cast_shadow: d.bool_or("cast_shadow", true)?,
             mis: d.bool_or("mis", true)?,
             max_bounces,
-            soft_falloff: d.bool_or("soft_falloff", true)?,
+            soft_falloff: d.bool_or("soft_falloff", false)?,
         };
         Ok((o, Value::Object(rest)))
     }
@@ -233,7 +234,7 @@ mod tests {
         let v = json!({"type": "point", "position": [0, 0, 1], "cast_shadow": false,
                        "visibility": {"camera": false, "glossy": false}, "max_bounces": 2});
         let (o, rest) = LightOptions::split("key", &v).unwrap();
-        assert!(!o.cast_shadow && o.mis && o.soft_falloff);
+        assert!(!o.cast_shadow && o.mis && !o.soft_falloff);
         assert!(!o.rays.sees(RayKind::Camera) && !o.rays.sees(RayKind::Glossy));
         assert!(o.lights(RayKind::Diffuse, 2) && !o.lights(RayKind::Diffuse, 3));
         assert!(!o.lights(RayKind::Glossy, 0));
