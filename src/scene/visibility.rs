@@ -124,7 +124,8 @@ impl ObjectVisibility {
 pub struct LightOptions {
     /// Rays that see the light: `camera` its shape seen directly; `diffuse`, `glossy`,
     /// `transmission` the surfaces it lights through that kind of scattering (next-event
-    /// estimation and BSDF rays alike). Its `shadow` bit is not used (see `cast_shadow`).
+    /// estimation and BSDF rays alike); `shadow` its shape blocking other lights' shadow rays
+    /// (its own shadows are `cast_shadow`).
     pub rays: Visibility,
     /// Shadow rays toward it test occlusion (off: it lights through everything).
     pub cast_shadow: bool,
