@@ -102,6 +102,21 @@ def register():
         "time_limit": FloatProperty(name="Time Limit", description="Seconds of rendering (0 = use Samples)",
                                     default=0.0, min=0.0, subtype="TIME_ABSOLUTE", unit="TIME_ABSOLUTE"),
         "seed": IntProperty(name="Seed", description="Sampling seed", default=0, min=0),
+        "use_animated_seed": BoolProperty(
+            name="Animate Seed", description="Add the frame number to the seed (a different noise pattern "
+            "every frame)", default=False),
+        "preview_samples": IntProperty(
+            name="Viewport Samples", description="Samples per pixel of the viewport render (pt or ao; "
+            "other methods show pt there)", default=32, min=1, max=1 << 16),
+        "pixel_filter": EnumProperty(
+            name="Pixel Filter", description="The filter camera samples are drawn from; its width is "
+            "Film ▸ Filter Size",
+            items=[("BLACKMAN_HARRIS", "Blackman-Harris", "Smooth, spanning twice the Filter Size (as Cycles)"),
+                   ("BOX", "Box", "A box of Filter Size pixels (1 = the pixel itself)")],
+            default="BLACKMAN_HARRIS"),
+        "film_exposure": FloatProperty(
+            name="Exposure", description="Multiplier of the rendered image (as Cycles' Film ▸ Exposure; "
+            "colour management's exposure is applied on top by Blender)", default=1.0, min=0.0, soft_max=10.0),
         "threads": IntProperty(name="Threads", description="Render threads (0 = all cores)", default=0, min=0,
                                max=1024),
         "transfer": EnumProperty(

@@ -4,12 +4,19 @@
 use super::Light;
 use crate::geometry::accel::RenderInstance;
 use crate::sampling::Distribution1D;
-use crate::scene::{LightDesc, Scene};
+use crate::scene::{LightDesc, LightOptions, RayKind, Scene};
 use glam::{DVec3, Vec3, Vec4Swizzles};
 
 pub struct LightSet {
     pub lights: Vec<Light>,
     pub names: Vec<String>,
+    /// Per light: visibility, shadows, MIS, bounces (emissive triangles: their instance's
+    /// ray visibility).
+    pub options: Vec<LightOptions>,
+    /// Some light has options other than the defaults (the services test them).
+    pub has_options: bool,
+    /// Per light: (position, r²) of a point or spot light of radius r with Soft Falloff.
+    falloff: Vec<Option<(Vec3, f32)>>,
     dist: Distribution1D,
     /// Per instance: triangle → light index (`u32::MAX` if not emissive).
     tri_light: Vec<Vec<u32>>,
@@ -32,6 +39,7 @@ impl LightSet {
     ) -> LightSet {
         let mut lights = Vec::new();
         let mut names = Vec::new();
+        let mut options = Vec::new();
         let to_r = |p: DVec3| (p - origin).as_vec3();
         for (name, desc) in &scene.lights {
             let light = match desc {
@@ -93,6 +101,7 @@ impl LightSet {
                     intensity,
                     cone_angle,
                     blend,
+                    ..
                 } => {
                     let pos = to_r(transform.w_axis.xyz());
                     let dir = transform
@@ -130,11 +139,25 @@ impl LightSet {
             };
             lights.push(light);
             names.push(name.clone());
+            options.push(
+                scene
+                    .light_options
+                    .get(lights.len() - 1)
+                    .copied()
+                    .unwrap_or_default(),
+            );
         }
         let mut tri_light = Vec::with_capacity(instances.len());
         let mut emissive_triangles = 0;
         for (ii, inst) in instances.iter().enumerate() {
             let mesh = &scene.meshes[inst.mesh];
+            let tri_options = LightOptions {
+                rays: scene
+                    .instances
+                    .get(ii)
+                    .map_or(Default::default(), |i| i.visibility.rays),
+                ..Default::default()
+            };
             let emissive = |t: usize| {
                 scene
                     .materials
@@ -166,6 +189,7 @@ impl LightSet {
                     two_sided: mat.emission_two_sided,
                 });
                 names.push(format!("{}[{}]#{}", mesh.name, ii, t));
+                options.push(tri_options);
                 emissive_triangles += 1;
             }
             tri_light.push(map);
@@ -187,6 +211,11 @@ impl LightSet {
                 map,
             });
             names.push("environment".into());
+            let rays = crate::scene::Visibility::ALL.with(RayKind::Camera, env.camera_visible);
+            options.push(LightOptions {
+                rays,
+                ..Default::default()
+            });
         }
         let analytic = lights
             .iter()
@@ -206,7 +235,26 @@ impl LightSet {
             .map(|(i, _)| i as u32)
             .collect();
         let powers: Vec<f32> = lights.iter().map(|l| l.power()).collect();
+        let has_options = options.iter().any(|o| *o != LightOptions::default());
+        let mut falloff = vec![None; lights.len()];
+        for (i, (_, desc)) in scene.lights.iter().enumerate() {
+            let r = match desc {
+                LightDesc::Sphere { radius, .. } | LightDesc::Spot { radius, .. } => *radius,
+                _ => 0.0,
+            };
+            if r > 0.0 && options[i].soft_falloff {
+                let pos = match &lights[i] {
+                    Light::Sphere { center, .. } => *center,
+                    Light::Spot { pos, .. } => *pos,
+                    _ => continue,
+                };
+                falloff[i] = Some((pos, (r * r) as f32));
+            }
+        }
         LightSet {
+            falloff,
+            options,
+            has_options,
             dist: Distribution1D::new(&powers),
             lights,
             names,
@@ -236,17 +284,40 @@ impl LightSet {
         m.get(prim as usize).copied().filter(|&l| l != NONE)
     }
 
-    /// Closest hit with an analytic light shape: (light, t, normal).
-    pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<(u32, f32, Vec3)> {
+    /// Closest hit with an analytic light shape that a ray of `kind` sees: (light, t, normal).
+    pub fn intersect(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+        kind: RayKind,
+    ) -> Option<(u32, f32, Vec3)> {
         let mut best: Option<(u32, f32, Vec3)> = None;
         let mut tm = tmax;
         for &i in &self.analytic {
+            if !self.options[i as usize].rays.sees(kind) {
+                continue;
+            }
             if let Some((t, n)) = self.lights[i as usize].intersect(o, d, tm) {
                 tm = t;
                 best = Some((i, t, n));
             }
         }
         best
+    }
+
+    /// Soft Falloff of light `li` seen from `p`: d²/(d² + r²) for a point or spot light of
+    /// radius r at distance d — it lights like a disk of its radius facing `p` (irradiance
+    /// I cos θ/(d² + r²) instead of I cos θ/d²), fading where surfaces come close; else 1.
+    #[inline]
+    pub fn falloff(&self, li: u32, p: Vec3) -> f32 {
+        match self.falloff.get(li as usize).copied().flatten() {
+            None => 1.0,
+            Some((c, r2)) => {
+                let d2 = (p - c).length_squared();
+                d2 / (d2 + r2)
+            }
+        }
     }
 
     pub fn has_analytic(&self) -> bool {

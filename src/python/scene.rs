@@ -71,22 +71,77 @@ impl PyScene {
         })
     }
 
-    /// Place mesh `mesh_id` with a 4x4 local→world transform (p' = M @ p, f64).
-    #[pyo3(signature = (mesh_id, transform, name=None))]
+    /// Place mesh `mesh_id` with a 4x4 local→world transform (p' = M @ p, f64);
+    /// `visibility`: a dict of `camera`, `diffuse`, `glossy`, `transmission`, `shadow`,
+    /// `holdout` booleans (missing: visible, no holdout).
+    #[pyo3(signature = (mesh_id, transform, name=None, visibility=None))]
     fn add_instance(
         &mut self,
         py: Python<'_>,
         mesh_id: usize,
         transform: &Bound<'_, PyAny>,
         name: Option<&str>,
+        visibility: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
         let name = name
             .map(str::to_string)
             .unwrap_or_else(|| format!("instance{}", self.inner.instances.len()));
-        let m = mat4(py, transform, &format!("instance \"{name}\""))?;
+        let what = format!("instance \"{name}\"");
+        let m = mat4(py, transform, &what)?;
+        let vis = match visibility.filter(|v| !v.is_none()) {
+            Some(v) => Some(to_json(v, &what)?),
+            None => None,
+        };
         guarded("add_instance", || {
-            self.inner.add_instance(mesh_id, m, &name).map_err(to_pyerr)
+            let id = self
+                .inner
+                .add_instance(mesh_id, m, &name)
+                .map_err(to_pyerr)?;
+            if let Some(v) = &vis {
+                self.inner
+                    .set_instance_visibility(id, v)
+                    .map_err(to_pyerr)?;
+            }
+            Ok(id)
         })
+    }
+
+    /// Move instance `instance_id` (4x4 local→world, f64); its mesh is not touched.
+    fn set_instance_transform(
+        &mut self,
+        py: Python<'_>,
+        instance_id: usize,
+        transform: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let m = mat4(py, transform, &format!("instance {instance_id}"))?;
+        guarded("set_instance_transform", || {
+            self.inner
+                .set_instance_transform(instance_id, m)
+                .map_err(to_pyerr)
+        })
+    }
+
+    /// Replace light `light_id` from a light dict (as `add_light` takes).
+    fn set_light(&mut self, light_id: usize, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = to_json(params, &format!("light {light_id}"))?;
+        guarded("set_light", || {
+            self.inner.set_light(light_id, &v).map_err(to_pyerr)
+        })
+    }
+
+    /// Replace material `material_id` from a material dict (as `add_material` takes).
+    fn set_material(&mut self, material_id: usize, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = to_json(params, &format!("material {material_id}"))?;
+        guarded("set_material", || {
+            self.inner.set_material(material_id, &v).map_err(to_pyerr)
+        })
+    }
+
+    /// The film: `transparent` (escaped camera rays give alpha 0), `filter` ("box",
+    /// "blackman_harris"), `filter_width` (pixels).
+    fn set_film(&mut self, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = to_json(params, "film")?;
+        guarded("set_film", || self.inner.set_film(&v).map_err(to_pyerr))
     }
 
     /// Add an image texture: linear float pixels [H, W] or [H, W, C] (C ≤ 4),

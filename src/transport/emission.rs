@@ -4,6 +4,7 @@
 
 use crate::Rgb;
 use crate::sampling::warp::power_heuristic;
+use crate::scene::RayKind;
 use crate::world::{Interaction, RenderScene};
 use glam::Vec3;
 
@@ -12,12 +13,21 @@ use glam::Vec3;
 pub type PrevVertex = Option<(Vec3, f32, bool)>;
 
 /// Radiance from lights at infinity (environment, sun discs) along a ray (o, d) that escaped,
-/// MIS-weighted against next-event estimation at `prev` (power heuristic).
+/// MIS-weighted against next-event estimation at `prev` (power heuristic). A camera ray
+/// (`prev` None) finds nothing on a transparent film.
 pub fn escaped_radiance(scene: &RenderScene, o: Vec3, d: Vec3, prev: PrevVertex) -> Rgb {
+    if prev.is_none() && scene.film.transparent {
+        return Rgb::ZERO;
+    }
     let lights = &scene.lights;
     let mut l = Rgb::ZERO;
     for &e in &lights.infinite {
         let light = &lights.lights[e as usize];
+        if !found_by_path(scene, e, prev)
+            || (prev.is_none() && !lights.options[e as usize].rays.sees(RayKind::Camera))
+        {
+            continue;
+        }
         let le = light.le(Vec3::ZERO, -d);
         if le.max_element() <= 0.0 {
             continue;
@@ -37,12 +47,34 @@ pub fn escaped_radiance(scene: &RenderScene, o: Vec3, d: Vec3, prev: PrevVertex)
 /// Radiance emitted by the light at hit `si` toward the ray's origin (direction `d`),
 /// MIS-weighted against next-event estimation at `prev`; zero if `si` is no emitter.
 pub fn emitted_radiance(scene: &RenderScene, si: &Interaction, d: Vec3, prev: PrevVertex) -> Rgb {
+    emitted_radiance_after(scene, si, d, prev, None)
+}
+
+/// [`emitted_radiance`] for a path that has scattered `scatterings` times (lights' Max
+/// Bounces: the last scattering was bounce `scatterings − 1`); None: not counted.
+pub fn emitted_radiance_after(
+    scene: &RenderScene,
+    si: &Interaction,
+    d: Vec3,
+    prev: PrevVertex,
+    scatterings: Option<u32>,
+) -> Rgb {
     let Some(li) = si.light else {
         return Rgb::ZERO;
     };
     let lights = &scene.lights;
     let light = &lights.lights[li as usize];
-    let le = light.le(si.ng, -d);
+    if !found_by_path(scene, li, prev) {
+        return Rgb::ZERO;
+    }
+    if let (Some(n), Some(max)) = (scatterings, lights.options[li as usize].max_bounces)
+        && n > 0
+        && n - 1 > max
+    {
+        return Rgb::ZERO;
+    }
+    let origin = prev.map_or(si.p - d * si.t, |(pp, _, _)| pp);
+    let le = light.le(si.ng, -d) * lights.falloff(li, origin);
     if le.max_element() <= 0.0 {
         return Rgb::ZERO;
     }
@@ -53,6 +85,14 @@ pub fn emitted_radiance(scene: &RenderScene, si: &Interaction, d: Vec3, prev: Pr
         }
     };
     le * w
+}
+
+/// May a path that scattered at `prev` count light `li`'s emission? Not when the light is
+/// excluded from multiple importance sampling (then next-event estimation alone reaches it);
+/// camera rays always may (what they see is filtered by the ray-visibility masks).
+#[inline]
+fn found_by_path(scene: &RenderScene, li: u32, prev: PrevVertex) -> bool {
+    prev.is_none() || scene.lights.options[li as usize].mis
 }
 
 /// Emission seen without MIS (a partner strategy never samples it): lights

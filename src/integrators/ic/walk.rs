@@ -20,8 +20,7 @@ use crate::cache::{Cache, Query};
 use crate::sampling::hash::mix64;
 use crate::sampling::{Sampler, dims};
 use crate::transport::{
-    PathState, ShadingPoint, Stats, aov, direct_light, direct_light_at_end, emitted_radiance,
-    escaped_radiance,
+    PathState, Stats, aov, direct_light, direct_light_at_end, escaped_radiance,
 };
 use crate::world::RenderScene;
 use crate::{Rgb, film::PixelSample};
@@ -143,7 +142,12 @@ fn trace(
     loop {
         stats.rays += 1;
         let counts = path.depth > 0 || count_first;
-        let Some(si) = scene.intersect(path.o, path.d, f32::INFINITY) else {
+        let Some(si) = path.intersect(scene) else {
+            if path.depth == 0
+                && let Some(a) = aov.as_deref_mut()
+            {
+                aov::camera_miss(scene, a);
+            }
             if counts {
                 out.l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
             }
@@ -156,7 +160,7 @@ fn trace(
             }
         }
         if counts {
-            out.l += path.beta * emitted_radiance(scene, &si, path.d, path.prev);
+            out.l += path.beta * path.emitted(scene, &si);
         }
         let Some(mut bsdf) = scene.bsdf(&si) else {
             break;
@@ -170,7 +174,7 @@ fn trace(
         let dim = dims::bounce(dim0, path.depth);
         sampler.set_dimension(dim + dims::LIGHT_CHOICE);
         if policy == AtDiffuse::DirectOnly {
-            let x = ShadingPoint::new(&si, &bsdf, path.d);
+            let x = path.shading_point(&si, &bsdf);
             if bsdf.has_smooth() && !lights.is_empty() {
                 out.l += path.beta * direct_light_at_end(scene, &x, (&mut *sampler, dim), stats);
             }
@@ -182,7 +186,7 @@ fn trace(
                 caching = false;
                 out.smooth_chain += (chain_roughness < cache_roughness) as u32;
             } else {
-                let rho = bsdf.diffuse_albedo(ShadingPoint::new(&si, &bsdf, path.d).wo);
+                let rho = bsdf.diffuse_albedo(path.shading_point(&si, &bsdf).wo);
                 let fp = scene.camera.pixel_footprint(si.p.length());
                 let qid = if n_ends == 0 {
                     id
@@ -211,7 +215,7 @@ fn trace(
                     // the diffuse part: direct light, then the cache
                     out.l += v;
                     let lambert = Bsdf::Lambert { albedo: rho };
-                    let xd = ShadingPoint::new(&si, &lambert, path.d);
+                    let xd = path.shading_point(&si, &lambert);
                     if !lights.is_empty() {
                         out.l += path.beta
                             * direct_light_at_end(scene, &xd, (&mut *sampler, dim), stats);
@@ -231,7 +235,7 @@ fn trace(
                 }
             }
         }
-        let x = ShadingPoint::new(&si, &bsdf, path.d);
+        let x = path.shading_point(&si, &bsdf);
         if bsdf.has_smooth() && !lights.is_empty() {
             out.l += path.beta * direct_light(scene, &x, true, sampler, stats);
         }
