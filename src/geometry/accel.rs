@@ -5,13 +5,14 @@
 //! from the world origin).
 
 use super::blas::{Blas, positive_zeros};
+use super::node_test::NodeRay;
+use super::traverse::{Leaves, traverse};
 use crate::scene::Mesh;
 use glam::{Affine3A, DMat4, DVec3, Mat3A, Vec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh;
-use obvhs::ray::{Ray, RayHit};
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 use std::time::Duration;
@@ -233,7 +234,7 @@ impl Accel {
             let (i, pr) = self.baked_map[p as usize];
             keep(i, pr, b1, b2)
         };
-        let mut best: Option<Hit> = self
+        let best: Option<Hit> = self
             .baked
             .closest_filtered(o, d, 0.0, tmax, baked_keep)
             .map(|h| {
@@ -250,30 +251,22 @@ impl Accel {
             return best;
         }
         let k = self.tlas_scale;
-        let ray = Ray::new(o * k, d, 0.0, best.map_or(tmax, |h| h.t) * k);
-        let mut rh = RayHit::none();
-        self.tlas.ray_traverse(ray, &mut rh, |r, slot| {
-            let ii = self.tlas_inst[slot];
-            let inst = &self.instances[ii as usize];
-            let lo = inst.to_local.transform_point3a(o);
-            let ld = inst.to_local.transform_vector3a(d);
-            match self.blas[inst.mesh]
-                .closest_filtered(lo, ld, 0.0, r.tmax / k, |p, b1, b2| keep(ii, p, b1, b2))
-            {
-                Some(h) => {
-                    best = Some(Hit {
-                        instance: ii,
-                        prim: h.prim,
-                        t: h.hit.t,
-                        b1: h.hit.b1,
-                        b2: h.hit.b2,
-                    });
-                    h.hit.t * k
-                }
-                None => f32::INFINITY,
-            }
-        });
-        best
+        let mut leaves = TlasClosest {
+            accel: self,
+            o,
+            d,
+            k,
+            keep,
+            best,
+        };
+        let tm = best.map_or(tmax, |h| h.t) * k;
+        traverse(
+            &self.tlas.nodes,
+            &NodeRay::new(o * k, d, 0.0),
+            tm,
+            &mut leaves,
+        );
+        leaves.best
     }
 
     /// Whether the segment org + t·dir, t in (0, tmax), hits anything.
@@ -301,19 +294,88 @@ impl Accel {
             return false;
         }
         let k = self.tlas_scale;
-        let ray = Ray::new(o * k, d, 0.0, tmax * k);
-        !self.tlas.ray_traverse_miss(ray, |r, slot| {
-            let ii = self.tlas_inst[slot];
-            let inst = &self.instances[ii as usize];
-            let lo = inst.to_local.transform_point3a(o);
-            let ld = inst.to_local.transform_vector3a(d);
-            if self.blas[inst.mesh]
-                .any_filtered(lo, ld, 0.0, r.tmax / k, |p, b1, b2| keep(ii, p, b1, b2))
+        let mut leaves = TlasAny {
+            accel: self,
+            o,
+            d,
+            k,
+            keep,
+        };
+        traverse(
+            &self.tlas.nodes,
+            &NodeRay::new(o * k, d, 0.0),
+            tmax * k,
+            &mut leaves,
+        )
+    }
+
+    /// The instance in TLAS slot `slot` and the ray in its mesh's space.
+    #[inline(always)]
+    fn instance_ray(&self, slot: u32, o: Vec3A, d: Vec3A) -> (u32, &Blas, Vec3A, Vec3A) {
+        let ii = self.tlas_inst[slot as usize];
+        let inst = &self.instances[ii as usize];
+        let lo = inst.to_local.transform_point3a(o);
+        let ld = inst.to_local.transform_vector3a(d);
+        (ii, &self.blas[inst.mesh], lo, ld)
+    }
+}
+
+/// TLAS leaves for closest hits: each instance's BLAS up to the current best.
+struct TlasClosest<'a, K> {
+    accel: &'a Accel,
+    o: Vec3A,
+    d: Vec3A,
+    k: f32,
+    keep: K,
+    best: Option<Hit>,
+}
+
+impl<K: Fn(u32, u32, f32, f32) -> bool> Leaves for TlasClosest<'_, K> {
+    #[inline(always)]
+    fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
+        while bits != 0 {
+            let i = bits.trailing_zeros();
+            bits &= bits - 1;
+            let (ii, blas, lo, ld) = self.accel.instance_ray(base + i, self.o, self.d);
+            let keep = &self.keep;
+            if let Some(h) =
+                blas.closest_filtered(lo, ld, 0.0, *tmax / self.k, |p, b1, b2| keep(ii, p, b1, b2))
             {
-                0.0
-            } else {
-                f32::INFINITY
+                self.best = Some(Hit {
+                    instance: ii,
+                    prim: h.prim,
+                    t: h.hit.t,
+                    b1: h.hit.b1,
+                    b2: h.hit.b2,
+                });
+                *tmax = h.hit.t * self.k;
             }
-        })
+        }
+        false
+    }
+}
+
+/// TLAS leaves for occlusion: stop at the first instance that blocks.
+struct TlasAny<'a, K> {
+    accel: &'a Accel,
+    o: Vec3A,
+    d: Vec3A,
+    k: f32,
+    keep: K,
+}
+
+impl<K: Fn(u32, u32, f32, f32) -> bool> Leaves for TlasAny<'_, K> {
+    #[inline(always)]
+    fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
+        while bits != 0 {
+            let i = bits.trailing_zeros();
+            bits &= bits - 1;
+            let (ii, blas, lo, ld) = self.accel.instance_ray(base + i, self.o, self.d);
+            let keep = &self.keep;
+            if blas.any_filtered(lo, ld, 0.0, *tmax / self.k, |p, b1, b2| keep(ii, p, b1, b2)) {
+                return true;
+            }
+        }
+        false
     }
 }

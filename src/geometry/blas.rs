@@ -1,22 +1,28 @@
 //! One BVH per mesh, in the mesh's local space (shared by all its instances).
 
-use super::triangle::{ShearedRay, TriHit, intersect};
+use super::leaf_layout::pack_leaves;
+use super::node_test::NodeRay;
+use super::packet::{PacketRay, TriPacket, intersect4};
+use super::traverse::{Leaves, traverse};
+use super::triangle::TriHit;
 use crate::scene::Mesh;
 use glam::Vec3A;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh;
-use obvhs::ray::Ray;
+use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::triangle::Triangle;
 use std::time::Duration;
 
 pub struct Blas {
-    bvh: CwBvh,
-    /// Triangle vertices in BVH order (`tris[i]` belongs to `prim[i]`).
-    tris: Vec<[Vec3A; 3]>,
-    /// Original triangle index for each BVH slot.
+    /// CwBvh nodes whose leaf bases index `packets` slots (see `leaf_layout`).
+    nodes: Vec<CwBvhNode>,
+    /// Triangle vertices in leaf order, four per packet.
+    packets: Vec<TriPacket>,
+    /// Original triangle index per slot.
     prim: Vec<u32>,
+    /// Triangles in the BVH.
+    count: usize,
     pub bounds: Aabb,
     /// Zero-area or non-finite triangles left out of the BVH.
     pub degenerate: usize,
@@ -76,12 +82,9 @@ impl Blas {
         }
         if tris.is_empty() {
             return Blas {
-                bvh: CwBvh::default(),
-                tris: vec![],
-                prim: vec![],
-                bounds,
                 degenerate,
-                scale: 1.0,
+                bounds,
+                ..Blas::empty()
             };
         }
         let scale = traversal_scale(&bounds);
@@ -104,28 +107,18 @@ impl Blas {
                 Aabb::new(b.min - Vec3A::splat(pad), b.max + Vec3A::splat(pad))
             })
             .collect();
-        let bvh = build_cwbvh(
+        let mut bvh = build_cwbvh(
             &boxes,
             BvhBuildParams::medium_build(),
             &mut Duration::default(),
         );
-        let ordered: Vec<[Vec3A; 3]> = bvh
-            .primitive_indices
-            .iter()
-            .map(|&p| {
-                let t = &tris[p as usize];
-                [t.v0, t.v1, t.v2]
-            })
-            .collect();
-        let prim = bvh
-            .primitive_indices
-            .iter()
-            .map(|&p| ids[p as usize])
-            .collect();
+        let verts: Vec<[Vec3A; 3]> = tris.iter().map(|t| [t.v0, t.v1, t.v2]).collect();
+        let layout = pack_leaves(&mut bvh, &verts, &ids);
         Blas {
-            bvh,
-            tris: ordered,
-            prim,
+            nodes: bvh.nodes,
+            packets: layout.packets,
+            prim: layout.ids,
+            count: verts.len(),
             bounds,
             degenerate,
             scale,
@@ -134,9 +127,10 @@ impl Blas {
 
     pub fn empty() -> Blas {
         Blas {
-            bvh: CwBvh::default(),
-            tris: vec![],
+            nodes: vec![],
+            packets: vec![],
             prim: vec![],
+            count: 0,
             bounds: Aabb::empty(),
             degenerate: 0,
             scale: 1.0,
@@ -144,14 +138,13 @@ impl Blas {
     }
 
     pub fn is_empty(&self) -> bool {
-        self.tris.is_empty()
+        self.count == 0
     }
 
-    /// Bytes held by the BVH and its triangle copy.
+    /// Bytes held by the BVH nodes and the leaf packets.
     pub fn bytes(&self) -> usize {
-        self.bvh.nodes.len() * std::mem::size_of::<obvhs::cwbvh::node::CwBvhNode>()
-            + self.bvh.primitive_indices.len() * 4
-            + self.tris.len() * std::mem::size_of::<[Vec3A; 3]>()
+        self.nodes.len() * std::mem::size_of::<CwBvhNode>()
+            + self.packets.len() * std::mem::size_of::<TriPacket>()
             + self.prim.len() * 4
     }
 
@@ -172,29 +165,25 @@ impl Blas {
         tmax: f32,
         keep: impl Fn(u32, f32, f32) -> bool,
     ) -> Option<BlasHit> {
-        if self.tris.is_empty() {
+        if self.count == 0 {
             return None;
         }
         let dir = positive_zeros(dir);
         let (org, k) = (org * self.scale, self.scale);
-        let sr = ShearedRay::new(org, dir);
-        let ray = Ray::new(org, dir, tmin * k, tmax * k);
-        let mut best: Option<BlasHit> = None;
-        let mut rh = obvhs::ray::RayHit::none();
-        self.bvh.ray_traverse(ray, &mut rh, |r, id| {
-            let [a, b, c] = self.tris[id];
-            match intersect(&sr, a, b, c, r.tmin, r.tmax) {
-                Some(h) if keep(self.prim[id], h.b1, h.b2) => {
-                    best = Some(BlasHit {
-                        prim: self.prim[id],
-                        hit: h,
-                    });
-                    h.t
-                }
-                _ => f32::INFINITY,
-            }
-        });
-        best.map(|mut b| {
+        let mut c = Closest {
+            blas: self,
+            ray: PacketRay::new(org, dir),
+            tmin: tmin * k,
+            keep,
+            best: None,
+        };
+        traverse(
+            &self.nodes,
+            &NodeRay::new(org, dir, tmin * k),
+            tmax * k,
+            &mut c,
+        );
+        c.best.map(|mut b| {
             b.hit.t /= k;
             b
         })
@@ -216,20 +205,90 @@ impl Blas {
         tmax: f32,
         keep: impl Fn(u32, f32, f32) -> bool,
     ) -> bool {
-        if self.tris.is_empty() {
+        if self.count == 0 {
             return false;
         }
         let dir = positive_zeros(dir);
         let (org, k) = (org * self.scale, self.scale);
-        let sr = ShearedRay::new(org, dir);
-        let ray = Ray::new(org, dir, tmin * k, tmax * k);
-        !self.bvh.ray_traverse_miss(ray, |r, id| {
-            let [a, b, c] = self.tris[id];
-            match intersect(&sr, a, b, c, r.tmin, r.tmax) {
-                Some(h) if keep(self.prim[id], h.b1, h.b2) => h.t,
-                _ => f32::INFINITY,
+        let mut a = Any {
+            blas: self,
+            ray: PacketRay::new(org, dir),
+            tmin: tmin * k,
+            keep,
+        };
+        traverse(
+            &self.nodes,
+            &NodeRay::new(org, dir, tmin * k),
+            tmax * k,
+            &mut a,
+        )
+    }
+}
+
+/// Closest-hit leaves: every packet of the node's hit leaves, the nearest
+/// accepted lane lowering tmax.
+struct Closest<'a, K> {
+    blas: &'a Blas,
+    ray: PacketRay,
+    tmin: f32,
+    keep: K,
+    best: Option<BlasHit>,
+}
+
+impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
+    #[inline(always)]
+    fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
+        while bits != 0 {
+            let j = bits.trailing_zeros() / 4;
+            let lanes = (bits >> (4 * j)) & 0xf;
+            bits &= !(0xf << (4 * j));
+            let pi = (base / 4 + j) as usize;
+            let h = intersect4(&self.ray, &self.blas.packets[pi], lanes, self.tmin, *tmax);
+            let mut m = h.mask;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let prim = self.blas.prim[pi * 4 + i];
+                if h.t[i] < *tmax && (self.keep)(prim, h.b1[i], h.b2[i]) {
+                    *tmax = h.t[i];
+                    self.best = Some(BlasHit {
+                        prim,
+                        hit: h.lane(i),
+                    });
+                }
             }
-        })
+        }
+        false
+    }
+}
+
+/// Any-hit leaves: stop at the first accepted lane.
+struct Any<'a, K> {
+    blas: &'a Blas,
+    ray: PacketRay,
+    tmin: f32,
+    keep: K,
+}
+
+impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
+    #[inline(always)]
+    fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
+        while bits != 0 {
+            let j = bits.trailing_zeros() / 4;
+            let lanes = (bits >> (4 * j)) & 0xf;
+            bits &= !(0xf << (4 * j));
+            let pi = (base / 4 + j) as usize;
+            let h = intersect4(&self.ray, &self.blas.packets[pi], lanes, self.tmin, *tmax);
+            let mut m = h.mask;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                if (self.keep)(self.blas.prim[pi * 4 + i], h.b1[i], h.b2[i]) {
+                    return true;
+                }
+            }
+        }
+        false
     }
 }
 

@@ -3,7 +3,12 @@
 
 pub mod accel;
 pub mod blas;
+mod leaf_layout;
+mod node_test;
 pub mod offset;
+mod packet;
+mod simd4;
+mod traverse;
 pub mod triangle;
 
 pub use accel::{Accel, Hit};
