@@ -3,6 +3,7 @@
 use super::leaf_layout::pack_leaves;
 use super::node_test::NodeRay;
 use super::packet::{PacketRay, TriPacket, intersect4};
+use super::simd4::prefetch_all;
 use super::traverse::{Leaves, traverse};
 use super::triangle::TriHit;
 use crate::scene::Mesh;
@@ -141,6 +142,16 @@ impl Blas {
         self.count == 0
     }
 
+    /// Fetch the packets a leaf visit will test.
+    #[inline(always)]
+    fn prefetch(&self, base: u32, mut bits: u32) {
+        while bits != 0 {
+            let j = bits.trailing_zeros() / 4;
+            bits &= !(0xf << (4 * j));
+            prefetch_all(&self.packets[(base / 4 + j) as usize]);
+        }
+    }
+
     /// Bytes held by the BVH nodes and the leaf packets.
     pub fn bytes(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<CwBvhNode>()
@@ -238,6 +249,7 @@ struct Closest<'a, K> {
 impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
+        self.blas.prefetch(base, bits);
         while bits != 0 {
             let j = bits.trailing_zeros() / 4;
             let lanes = (bits >> (4 * j)) & 0xf;
@@ -273,6 +285,8 @@ struct Any<'a, K> {
 impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
+        self.blas.prefetch(base, bits);
+        self.blas.prefetch(base, bits);
         while bits != 0 {
             let j = bits.trailing_zeros() / 4;
             let lanes = (bits >> (4 * j)) & 0xf;

@@ -12,10 +12,10 @@ use obvhs::cwbvh::node::CwBvhNode;
 
 /// A ray prepared for node tests (in the BVH's scaled space).
 pub struct NodeRay {
-    org: Vec3A,
-    inv: Vec3A,
+    pub(crate) org: Vec3A,
+    pub(crate) inv: Vec3A,
     /// Per axis: 1 if the direction is negative (the near plane is the max).
-    neg: [usize; 3],
+    pub(crate) neg: [usize; 3],
     /// Direction octant (x < 0: 4, y < 0: 2, z < 0: 1), the child order key.
     pub octant: u32,
     pub tmin: f32,
@@ -79,4 +79,40 @@ pub fn child_hits(n: &CwBvhNode, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -
     tnear[..4].copy_from_slice(&a);
     tnear[4..].copy_from_slice(&b);
     n0.le(f0).bits() | n1.le(f1).bits() << 4
+}
+
+/// [`child_hits`] with all eight children in one AVX2 step: the same
+/// operations per child, so the same result. Call it only from code compiled
+/// for AVX2 (`traverse_modern`), where it inlines.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub unsafe fn child_hits8(n: &CwBvhNode, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -> u32 {
+    use std::arch::x86_64::*;
+    // SAFETY: the caller runs on an AVX2 CPU; loads read 8-byte fields.
+    unsafe {
+        let e = n.compute_extent();
+        let s = e * r.inv;
+        let o = (Vec3A::from(n.p) - r.org) * r.inv;
+        let q = [
+            [&n.child_min_x, &n.child_max_x],
+            [&n.child_min_y, &n.child_max_y],
+            [&n.child_min_z, &n.child_max_z],
+        ];
+        let bytes = |b: &[u8; 8]| {
+            _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(
+                b.as_ptr() as *const __m128i
+            )))
+        };
+        let mut near = _mm256_set1_ps(r.tmin);
+        let mut far = _mm256_set1_ps(tmax);
+        for axis in 0..3 {
+            let (sa, oa) = (_mm256_set1_ps(s[axis]), _mm256_set1_ps(o[axis]));
+            let na = bytes(q[axis][r.neg[axis]]);
+            let fa = bytes(q[axis][1 - r.neg[axis]]);
+            near = _mm256_max_ps(_mm256_add_ps(_mm256_mul_ps(na, sa), oa), near);
+            far = _mm256_min_ps(_mm256_add_ps(_mm256_mul_ps(fa, sa), oa), far);
+        }
+        _mm256_storeu_ps(tnear.as_mut_ptr(), near);
+        _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32
+    }
 }

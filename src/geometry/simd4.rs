@@ -209,3 +209,28 @@ mod imp {
 }
 
 pub use imp::F4;
+
+/// Ask for the cache line holding `p` (no effect where unsupported).
+#[inline(always)]
+pub fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch never faults, whatever the address.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch(p as *const i8, std::arch::x86_64::_MM_HINT_T0)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
+/// Prefetch every cache line of `*p` (a loop of constant length: unrolled).
+#[inline(always)]
+pub fn prefetch_all<T>(p: &T) {
+    let a = p as *const T as *const u8;
+    let n = std::mem::size_of::<T>();
+    let mut off = 0;
+    while off < n {
+        prefetch(a.wrapping_add(off));
+        off += 64;
+    }
+    prefetch(a.wrapping_add(n - 1));
+}

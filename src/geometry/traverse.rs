@@ -5,6 +5,7 @@
 //! children handed to the caller at once as one bit set of primitive slots.
 
 use super::node_test::{NodeRay, child_hits};
+use super::simd4::prefetch_all;
 use obvhs::cwbvh::node::CwBvhNode;
 
 /// What a traversal does at the leaves.
@@ -32,10 +33,65 @@ fn by_octant(mut m: u32, octant: u32) -> u32 {
     m
 }
 
-/// Traverse `nodes` (root at 0) with the ray in (r.tmin, tmax). Returns true if
-/// the leaves ended it early.
+/// The child test: eight lanes at once where the caller is compiled for AVX2.
 #[inline(always)]
-pub fn traverse<L: Leaves>(
+fn node_hits<const AVX2: bool>(n: &CwBvhNode, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: AVX2 is true only inside `traverse_modern`.
+        return unsafe { super::node_test::child_hits8(n, r, tmax, tnear) };
+    }
+    child_hits(n, r, tmax, tnear)
+}
+
+/// Traverse `nodes` (root at 0) with the ray in (r.tmin, tmax). Returns true if
+/// the leaves ended it early. On x86_64 CPUs with AVX2 (and POPCNT, LZCNT,
+/// BMI) the same code is compiled for those instructions and chosen at run
+/// time; the arithmetic is the same IEEE operations (no fused multiply-add).
+#[inline(always)]
+pub fn traverse<L: Leaves>(nodes: &[CwBvhNode], r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if modern_x86() {
+        // SAFETY: the CPU has the features `traverse_modern` is compiled for.
+        return unsafe { traverse_modern(nodes, r, tmax, leaves) };
+    }
+    traverse_body::<L, false>(nodes, r, tmax, leaves)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
+unsafe fn traverse_modern<L: Leaves>(
+    nodes: &[CwBvhNode],
+    r: &NodeRay,
+    tmax: f32,
+    leaves: &mut L,
+) -> bool {
+    traverse_body::<L, true>(nodes, r, tmax, leaves)
+}
+
+/// Whether this CPU runs `traverse_modern` (detected once).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn modern_x86() -> bool {
+    use std::sync::atomic::{AtomicU8, Ordering};
+    static STATE: AtomicU8 = AtomicU8::new(0);
+    match STATE.load(Ordering::Relaxed) {
+        1 => true,
+        2 => false,
+        _ => {
+            let yes = std::is_x86_feature_detected!("avx2")
+                && std::is_x86_feature_detected!("bmi1")
+                && std::is_x86_feature_detected!("bmi2")
+                && std::is_x86_feature_detected!("lzcnt")
+                && std::is_x86_feature_detected!("popcnt");
+            STATE.store(if yes { 1 } else { 2 }, Ordering::Relaxed);
+            yes
+        }
+    }
+}
+
+#[inline(always)]
+fn traverse_body<L: Leaves, const AVX2: bool>(
     nodes: &[CwBvhNode],
     r: &NodeRay,
     mut tmax: f32,
@@ -44,14 +100,26 @@ pub fn traverse<L: Leaves>(
     if nodes.is_empty() {
         return false;
     }
-    let mut stack = [(0u32, 0f32); STACK];
+    let mut stack = [std::mem::MaybeUninit::<(u32, f32)>::uninit(); STACK];
     let mut sp = 0usize;
     let mut tnear = [0f32; 8];
     let mut node = 0u32;
     loop {
         let n = &nodes[node as usize];
-        let hits = child_hits(n, r, tmax, &mut tnear);
+        let hits = node_hits::<AVX2>(n, r, tmax, &mut tnear);
         let imask = n.imask as u32;
+        // inner children, far first so the nearest is popped next; their
+        // nodes are fetched while the leaves are tested
+        let mut order = by_octant(hits & imask, r.octant);
+        while order != 0 {
+            let i = 31 - order.leading_zeros();
+            order &= !(1 << i);
+            let c = i ^ r.octant;
+            let child = n.child_base_idx + (imask & ((1 << c) - 1)).count_ones();
+            prefetch_all(&nodes[child as usize]);
+            stack[sp].write((child, tnear[c as usize]));
+            sp += 1;
+        }
         let mut leaf = hits & !imask;
         if leaf != 0 {
             let mut bits = 0u32;
@@ -65,22 +133,13 @@ pub fn traverse<L: Leaves>(
                 return true;
             }
         }
-        // inner children, far first so the nearest is popped next
-        let mut order = by_octant(hits & imask, r.octant);
-        while order != 0 {
-            let i = 31 - order.leading_zeros();
-            order &= !(1 << i);
-            let c = i ^ r.octant;
-            let child = n.child_base_idx + (imask & ((1 << c) - 1)).count_ones();
-            stack[sp] = (child, tnear[c as usize]);
-            sp += 1;
-        }
         loop {
             if sp == 0 {
                 return false;
             }
             sp -= 1;
-            let (c, t) = stack[sp];
+            // SAFETY: entries below sp were written above
+            let (c, t) = unsafe { stack[sp].assume_init() };
             if t <= tmax {
                 node = c;
                 break;
