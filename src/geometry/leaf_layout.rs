@@ -14,38 +14,49 @@ pub struct LeafLayout {
     pub ids: Vec<u32>,
 }
 
-/// Rewrites `bvh.nodes[..].primitive_base_idx` to slots of the returned
-/// layout. `tris[p]` and `ids[p]` are primitive p of the build.
+/// Rewrites `bvh.nodes[..].primitive_base_idx` and the leaf children's
+/// offsets to slots of the returned layout. `tris[p]` and `ids[p]` are
+/// primitive p of the build. A node's leaf children (1–3 triangles each) are
+/// placed first-fit, largest first, into its packets so that no child
+/// straddles two packets: a hit child costs one packet test.
 pub fn pack_leaves(bvh: &mut CwBvh, tris: &[[Vec3A; 3]], ids: &[u32]) -> LeafLayout {
-    let mut packets = Vec::with_capacity(tris.len() / 3 + 1);
-    let mut slot_ids = Vec::with_capacity(tris.len() * 4 / 3 + 4);
+    let mut packets: Vec<TriPacket> = Vec::with_capacity(tris.len() / 2 + 1);
+    let mut slot_ids = Vec::with_capacity(tris.len() * 2 + 4);
     for n in bvh.nodes.iter_mut() {
-        let mut count = 0u32;
-        for c in 0..8 {
-            let m = n.child_meta[c];
-            if m != 0 && n.imask & (1 << c) == 0 {
-                count = count.max((m & 31) as u32 + (m >> 5).count_ones());
-            }
-        }
-        if count == 0 {
+        // (size, child) of the leaf children, largest first
+        let mut leaves: Vec<(u32, usize)> = (0..8)
+            .filter(|&c| n.child_meta[c] != 0 && n.imask & (1 << c) == 0)
+            .map(|c| ((n.child_meta[c] >> 5).count_ones(), c))
+            .collect();
+        if leaves.is_empty() {
             continue;
         }
+        leaves.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+        let first = packets.len();
+        let mut fill: Vec<u32> = Vec::new();
         let old = n.primitive_base_idx as usize;
-        n.primitive_base_idx = (packets.len() * 4) as u32;
-        for k in 0..count.div_ceil(4) as usize {
-            let mut pk = TriPacket::EMPTY;
-            for lane in 0..4 {
-                let i = 4 * k + lane;
-                if i < count as usize {
-                    let p = bvh.primitive_indices[old + i] as usize;
-                    pk.set(lane, tris[p]);
-                    slot_ids.push(ids[p]);
-                } else {
-                    slot_ids.push(u32::MAX);
+        for &(size, c) in &leaves {
+            let k = match fill.iter().position(|&f| f + size <= 4) {
+                Some(k) => k,
+                None => {
+                    fill.push(0);
+                    packets.push(TriPacket::EMPTY);
+                    slot_ids.extend([u32::MAX; 4]);
+                    fill.len() - 1
                 }
+            };
+            let m = n.child_meta[c];
+            let from = old + (m & 31) as usize;
+            let lane0 = fill[k] as usize;
+            for i in 0..size as usize {
+                let p = bvh.primitive_indices[from + i] as usize;
+                packets[first + k].set(lane0 + i, tris[p]);
+                slot_ids[(first + k) * 4 + lane0 + i] = ids[p];
             }
-            packets.push(pk);
+            n.child_meta[c] = (m & 0b1110_0000) | (4 * k + lane0) as u8;
+            fill[k] += size;
         }
+        n.primitive_base_idx = (first * 4) as u32;
     }
     LeafLayout {
         packets,
