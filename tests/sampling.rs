@@ -9,7 +9,9 @@ use penumbra::bsdf::{Bsdf, Frame};
 use penumbra::lights::Light;
 use penumbra::sampling::hash::Pcg32;
 use penumbra::sampling::sampler::{PixelSampler, Sampler, SamplerKind};
-use penumbra::sampling::sobol::{sobol, sobol_reference};
+use penumbra::sampling::sobol::{
+    owen_scramble, owen_scramble_reversed, sobol, sobol_reference, sobol_reversed,
+};
 use penumbra::sampling::{Distribution1D, warp};
 
 const N: usize = 400_000;
@@ -449,4 +451,25 @@ fn distribution_pmf_matches_frequencies() {
     let exp: Vec<f64> = w.iter().map(|x| *x as f64 / 10.0 * N as f64).collect();
     assert!(chi2_pvalue(&obs, &exp) > ALPHA);
     assert!(Distribution1D::new(&[0.0, 0.0]).sample(0.5).is_none());
+}
+
+#[test]
+fn bit_reversed_sobol_and_scramble_are_the_same_maps() {
+    // the sampler works in bit-reversed coordinates; these identities make
+    // its values the same bits as reversing around every step
+    let mut rng = Pcg32::new(3, 5);
+    for k in 0..200_000u32 {
+        let y = if k < 1000 { k } else { rng.next_u32() };
+        let seed = rng.next_u32();
+        for d in 0..4 {
+            assert_eq!(
+                sobol_reversed(y, d),
+                sobol(y.reverse_bits(), d).reverse_bits()
+            );
+        }
+        assert_eq!(
+            owen_scramble(y, seed),
+            owen_scramble_reversed(y.reverse_bits(), seed).reverse_bits()
+        );
+    }
 }

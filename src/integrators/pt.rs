@@ -56,8 +56,10 @@ impl PixelIntegrator for PathTracer {
                 aov::first_hit(scene, &si, &mut out);
             }
             l += path.beta * emitted_radiance(scene, &si, path.d, path.prev);
-            let Some(bsdf) = scene.bsdf(&si) else { break };
-            let bsdf = &bsdf;
+            let Some(bsdf) = scene.bsdf_ref(&si) else {
+                break;
+            };
+            let bsdf: &crate::bsdf::Bsdf = &bsdf;
             if self.p.max_depth >= 0 && path.depth + 1 >= self.p.max_depth {
                 break;
             }

@@ -4,7 +4,7 @@
 //! too, so any method written against the trait runs under it.
 
 use super::hash::{mix32, mix64, u32_to_unit};
-use super::sobol::{owen_scramble, sobol};
+use super::sobol::{owen_scramble_reversed, sobol_reversed};
 use glam::Vec2;
 
 /// Which point set the dimensions come from.
@@ -41,8 +41,10 @@ pub struct PixelSampler {
     /// Hash of (seed, pixel): everything per dimension derives from it.
     key: u64,
     index: u32,
+    /// `index.reverse_bits()`: the scrambles work in bit-reversed coordinates.
+    index_reversed: u32,
     dim: u32,
-    /// Cached shuffled index of one 4-dimension group: (group, index).
+    /// Cached shuffled index (bit-reversed) of one 4-dimension group: (group, index).
     group_cache: (u32, u32),
 }
 
@@ -56,6 +58,7 @@ impl PixelSampler {
             kind,
             key,
             index,
+            index_reversed: index.reverse_bits(),
             dim: 0,
             group_cache: (u32::MAX, 0),
         }
@@ -77,18 +80,23 @@ impl PixelSampler {
         }
     }
 
+    /// The group's Owen-scrambled sample index, bit-reversed.
     #[inline]
     fn shuffled_index(&self, group: u32) -> u32 {
         let shuffle = mix32(self.key as u32 ^ mix32(group.wrapping_mul(0x9e37_79b9) ^ 0x68e3_1da4));
-        owen_scramble(self.index, shuffle)
+        owen_scramble_reversed(self.index_reversed, shuffle)
     }
 
+    /// The scrambled Sobol value of `dim` at the (bit-reversed) shuffled index:
+    /// Owen scrambling and the index shuffle are computed in bit-reversed
+    /// coordinates, so only the final value is reversed back (the same bits
+    /// as reversing around each step).
     #[inline]
-    fn sobol_value(&self, dim: u32, shuffled: u32) -> f32 {
-        let x = sobol(shuffled, (dim % 4) as usize);
+    fn sobol_value(&self, dim: u32, shuffled_reversed: u32) -> f32 {
+        let x_reversed = sobol_reversed(shuffled_reversed, (dim % 4) as usize);
         let scramble =
             mix32((self.key >> 32) as u32 ^ mix32(dim.wrapping_mul(0x85eb_ca6b) ^ 0x1b87_3593));
-        u32_to_unit(owen_scramble(x, scramble))
+        u32_to_unit(owen_scramble_reversed(x_reversed, scramble).reverse_bits())
     }
 }
 

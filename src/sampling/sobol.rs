@@ -71,6 +71,48 @@ const fn build_tables() -> [[[u32; 256]; 4]; 4] {
 
 static TABLES: [[[u32; 256]; 4]; 4] = build_tables();
 
+/// The generator in bit-reversed coordinates on both sides, byte by byte:
+/// bit j of the reversed index selects the reversed column 31 − j.
+const fn build_reversed_tables() -> [[[u32; 256]; 4]; 4] {
+    let m = build_matrices();
+    let mut t = [[[0u32; 256]; 4]; 4];
+    let mut d = 0;
+    while d < 4 {
+        let mut b = 0;
+        while b < 4 {
+            let mut v = 0;
+            while v < 256 {
+                let mut x = 0u32;
+                let mut k = 0;
+                while k < 8 {
+                    if (v >> k) & 1 == 1 {
+                        x ^= m[d][31 - (8 * b + k)].reverse_bits();
+                    }
+                    k += 1;
+                }
+                t[d][b][v] = x;
+                v += 1;
+            }
+            b += 1;
+        }
+        d += 1;
+    }
+    t
+}
+
+static REVERSED_TABLES: [[[u32; 256]; 4]; 4] = build_reversed_tables();
+
+/// `sobol(y.reverse_bits(), dim).reverse_bits()` without the two reversals
+/// (the map is linear over GF(2), so it has tables of its own).
+#[inline]
+pub fn sobol_reversed(y: u32, dim: usize) -> u32 {
+    let t = &REVERSED_TABLES[dim];
+    t[0][(y & 0xff) as usize]
+        ^ t[1][((y >> 8) & 0xff) as usize]
+        ^ t[2][((y >> 16) & 0xff) as usize]
+        ^ t[3][(y >> 24) as usize]
+}
+
 /// The `index`-th point of Sobol dimension `dim` (< 4), as 32 fixed-point bits.
 #[inline]
 pub fn sobol(index: u32, dim: usize) -> u32 {
@@ -105,6 +147,13 @@ fn lk_permutation(mut x: u32, seed: u32) -> u32 {
     x ^= x.wrapping_mul(0xc7af_e638);
     x ^= x.wrapping_mul(0x8d22_f6e6);
     x
+}
+
+/// [`owen_scramble`] in bit-reversed coordinates:
+/// `owen_scramble(x, s) == owen_scramble_reversed(x.reverse_bits(), s).reverse_bits()`.
+#[inline]
+pub fn owen_scramble_reversed(x_reversed: u32, seed: u32) -> u32 {
+    lk_permutation(x_reversed, seed)
 }
 
 /// Nested uniform (Owen) scramble of a 32-bit fixed-point value.

@@ -9,5 +9,5 @@ use glam::Vec3;
 pub fn first_hit(scene: &RenderScene, si: &Interaction, out: &mut PixelSample) {
     out.depth = Some(si.t);
     out.normal = si.ns;
-    out.albedo = scene.bsdf(si).map_or(Vec3::ZERO, |b| b.albedo());
+    out.albedo = scene.bsdf_ref(si).map_or(Vec3::ZERO, |b| b.albedo());
 }

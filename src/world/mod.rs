@@ -10,6 +10,7 @@ use crate::lights::LightSet;
 use crate::scene::material::ROUGHNESS_LEVELS;
 use crate::scene::{Material, Scene};
 use glam::{Vec2, Vec3, Vec3A};
+use std::borrow::Cow;
 
 mod interaction;
 pub use interaction::Interaction;
@@ -197,6 +198,21 @@ impl<'a> RenderScene<'a> {
     /// The BSDF at a hit (with its textures applied).
     pub fn bsdf(&self, si: &Interaction) -> Option<Bsdf> {
         si.material.map(|m| self.bsdf_at(m, si.uv))
+    }
+
+    /// [`Self::bsdf`] borrowed from the material when no texture changes it
+    /// (the same value without copying a Principled lobe set per bounce).
+    #[inline]
+    pub fn bsdf_ref(&self, si: &Interaction) -> Option<Cow<'_, Bsdf>> {
+        let m = si.material?;
+        let mat = &self.materials[m as usize];
+        Some(
+            if mat.roughness_texture.is_none() && mat.base_color_texture.is_none() {
+                Cow::Borrowed(&mat.bsdf)
+            } else {
+                Cow::Owned(self.bsdf_at(m, si.uv))
+            },
+        )
     }
 
     /// Material `m`'s BSDF at texture coordinate `uv`.
