@@ -16,7 +16,7 @@ pub fn first_hit(scene: &RenderScene, si: &Interaction, out: &mut PixelSample) {
     };
     out.depth = Some(si.t);
     out.normal = si.ns;
-    out.albedo = scene.bsdf(si).map_or(Vec3::ZERO, |b| b.albedo());
+    out.albedo = scene.bsdf_ref(si).map_or(Vec3::ZERO, |b| b.albedo());
 }
 
 /// A camera ray that escaped: transparent on a transparent film (alpha from camera rays).
