@@ -633,8 +633,9 @@ fn ao_caching_is_close_to_uncached_ao() {
     let e = rel_mse(&cached.rgba, &plain.rgba);
     let (a, b) = (mean_rgb(&cached.rgba)[0], mean_rgb(&plain.rgba)[0]);
     let n = cached.report["method_stats"]["records"].as_u64().unwrap();
-    // measured: 100 records, rel_mse 0.0124, mean +2.9 % (sparse caches
-    // overestimate; without shrinking the gradients rel_mse 0.015, +4.3 %)
+    // measured: 100 records, rel_mse 0.0104, mean +2.4 % (sparse caches
+    // overestimate; gradient terms unlimited: 0.0124, +2.9 %; and without
+    // shrinking them: 0.015, +4.3 %)
     println!("AO cache: {n} records, rel_mse {e:.5} against uncached, mean {a:.4} vs {b:.4}");
     assert!(n > 10 && (n as u32) < W * W / 4);
     assert!((a / b - 1.0).abs() < 0.035, "mean AO {a} vs {b}");
