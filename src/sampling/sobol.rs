@@ -41,8 +41,10 @@ const fn build_matrices() -> [[u32; 32]; 4] {
 
 static MATRICES: [[u32; 32]; 4] = build_matrices();
 
-/// The generator matrix applied byte by byte: TABLES[dim][byte][value].
-const fn build_tables() -> [[[u32; 256]; 4]; 4] {
+/// The generator matrix applied byte by byte: TABLES[dim][byte][value]. With
+/// `reversed`, in bit-reversed coordinates on both sides: bit j of the
+/// reversed index selects the reversed column 31 − j.
+const fn build_tables(reversed: bool) -> [[[u32; 256]; 4]; 4] {
     let m = build_matrices();
     let mut t = [[[0u32; 256]; 4]; 4];
     let mut d = 0;
@@ -55,7 +57,11 @@ const fn build_tables() -> [[[u32; 256]; 4]; 4] {
                 let mut k = 0;
                 while k < 8 {
                     if (v >> k) & 1 == 1 {
-                        x ^= m[d][8 * b + k];
+                        x ^= if reversed {
+                            m[d][31 - (8 * b + k)].reverse_bits()
+                        } else {
+                            m[d][8 * b + k]
+                        };
                     }
                     k += 1;
                 }
@@ -69,38 +75,9 @@ const fn build_tables() -> [[[u32; 256]; 4]; 4] {
     t
 }
 
-static TABLES: [[[u32; 256]; 4]; 4] = build_tables();
+static TABLES: [[[u32; 256]; 4]; 4] = build_tables(false);
 
-/// The generator in bit-reversed coordinates on both sides, byte by byte:
-/// bit j of the reversed index selects the reversed column 31 − j.
-const fn build_reversed_tables() -> [[[u32; 256]; 4]; 4] {
-    let m = build_matrices();
-    let mut t = [[[0u32; 256]; 4]; 4];
-    let mut d = 0;
-    while d < 4 {
-        let mut b = 0;
-        while b < 4 {
-            let mut v = 0;
-            while v < 256 {
-                let mut x = 0u32;
-                let mut k = 0;
-                while k < 8 {
-                    if (v >> k) & 1 == 1 {
-                        x ^= m[d][31 - (8 * b + k)].reverse_bits();
-                    }
-                    k += 1;
-                }
-                t[d][b][v] = x;
-                v += 1;
-            }
-            b += 1;
-        }
-        d += 1;
-    }
-    t
-}
-
-static REVERSED_TABLES: [[[u32; 256]; 4]; 4] = build_reversed_tables();
+static REVERSED_TABLES: [[[u32; 256]; 4]; 4] = build_tables(true);
 
 /// `sobol(y.reverse_bits(), dim).reverse_bits()` without the two reversals
 /// (the map is linear over GF(2), so it has tables of its own).
