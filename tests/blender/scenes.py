@@ -170,21 +170,12 @@ def materials_scene(engine="PENUMBRA", spp=256):
     co.rotation_euler = (math.radians(90), 0.0, 0.0)
     scene.collection.objects.link(co)
     scene.camera = co
-    w = bpy.data.worlds.new("sky")
-    if bpy.app.version < (5, 0, 0):
-        w.use_nodes = True
-    bg = w.node_tree.nodes["Background"]
-    bg.inputs["Color"].default_value = (1, 1, 1, 1)
-    bg.inputs["Strength"].default_value = 1.0
-    scene.world = w
+    white_sky(scene, 1.0)
     r = scene.render
     r.engine = engine
     r.resolution_x = r.resolution_y = MAT_SIZE
     r.resolution_percentage = 100
-    r.image_settings.file_format = "OPEN_EXR"
-    r.image_settings.color_depth = "32"
-    r.image_settings.color_mode = "RGBA"
-    r.image_settings.exr_codec = "ZIP"
+    exr_output(r)
     if engine == "PENUMBRA":
         scene.penumbra.method = "pt"
         scene.penumbra.samples = spp
@@ -226,3 +217,22 @@ def render_exr(path) -> np.ndarray:
     scene.render.filepath = os.fspath(path)
     bpy.ops.render.render(write_still=True)
     return penumbra.read_exr(os.fspath(path))
+
+
+def white_sky(scene, strength: float):
+    """A constant white world of `strength` (Blender's Background node)."""
+    w = bpy.data.worlds.new("sky")
+    if bpy.app.version < (5, 0, 0):
+        w.use_nodes = True
+    bg = w.node_tree.nodes["Background"]
+    bg.inputs["Color"].default_value = (1, 1, 1, 1)
+    bg.inputs["Strength"].default_value = strength
+    scene.world = w
+
+
+def exr_output(r):
+    """Render settings `r` writing 32-bit RGBA OpenEXR (ZIP)."""
+    r.image_settings.file_format = "OPEN_EXR"
+    r.image_settings.color_depth = "32"
+    r.image_settings.color_mode = "RGBA"
+    r.image_settings.exr_codec = "ZIP"

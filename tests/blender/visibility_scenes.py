@@ -8,6 +8,7 @@ import math
 
 import bpy
 import numpy as np
+from scenes import exr_output, white_sky
 
 SIZE = 48
 #: region grid for the comparisons: GRID x GRID blocks of SIZE/GRID pixels
@@ -60,22 +61,13 @@ def _base(engine, spp):
     co.rotation_euler = (math.radians(55), 0.0, 0.0)
     scene.collection.objects.link(co)
     scene.camera = co
-    w = bpy.data.worlds.new("sky")
-    if bpy.app.version < (5, 0, 0):
-        w.use_nodes = True
-    bg = w.node_tree.nodes["Background"]
-    bg.inputs["Color"].default_value = (1, 1, 1, 1)
-    bg.inputs["Strength"].default_value = 0.2
-    scene.world = w
+    white_sky(scene, 0.2)
     r = scene.render
     r.engine = engine
     r.resolution_x = r.resolution_y = SIZE
     r.resolution_percentage = 100
     r.filter_size = 1.5
-    r.image_settings.file_format = "OPEN_EXR"
-    r.image_settings.color_depth = "32"
-    r.image_settings.color_mode = "RGBA"
-    r.image_settings.exr_codec = "ZIP"
+    exr_output(r)
     if engine == "PENUMBRA":
         scene.penumbra.method = "pt"
         scene.penumbra.samples = spp
