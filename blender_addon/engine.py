@@ -25,7 +25,7 @@ NO_HIT_DEPTH = 1e10  # Depth where camera rays escaped (Blender's background dep
 
 #: (Blender pass name, channels, channel ids, type, engine AOV): the compositor passes we fill.
 PASSES = [("Depth", 1, "Z", "VALUE", "depth"), ("Normal", 3, "XYZ", "VECTOR", "normal"),
-          ("Albedo", 3, "RGB", "COLOR", "albedo")]
+          ("Albedo", 3, "RGB", "COLOR", "albedo"), ("Noise", 3, "RGB", "COLOR", "variance")]
 
 
 #: Irradiance / AO cache debug passes (Passes ▸ Cache Debug): records per pixel (where
@@ -35,14 +35,15 @@ CACHE_PASSES = [("Cache Records", "records"), ("Cache Used", "used"), ("Cache Co
 
 def wanted_passes(scene, view_layer) -> list:
     """The extra passes enabled for ``view_layer``: Depth (Z) and Normal from the view layer's own
-    toggles, Albedo and the cache debug passes (``ic``, ``ao`` with ``cache``) from Penumbra's
+    toggles, Albedo, Noise (the estimated variance) and the cache debug passes (``ic``, ``ao`` with ``cache``) from Penumbra's
     Passes panel."""
     out = []
     s = scene.penumbra
     for name, n, chans, kind, aov in PASSES:
         on = {"Depth": getattr(view_layer, "use_pass_z", False),
               "Normal": getattr(view_layer, "use_pass_normal", False),
-              "Albedo": getattr(s, "pass_albedo", False)}[name]
+              "Albedo": getattr(s, "pass_albedo", False),
+              "Noise": getattr(s, "pass_noise", False)}[name]
         if on:
             out.append((name, n, chans, kind, aov))
     if getattr(s, "pass_cache_debug", False) and s.method in ("ic", "ao"):
@@ -346,6 +347,8 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
             kw["time"] = float(s.time_limit)
         else:
             kw["spp"] = int(s.samples)
+        if not self.is_preview and s.target_error > 0:
+            kw["target_error"] = float(s.target_error)
         res = penumbra.render(pscene, method, **kw)
         img = res.image
         if img.shape[:2] != buf.shape[:2]:

@@ -101,6 +101,10 @@ def register():
                                default=64, min=1, max=1 << 24),
         "time_limit": FloatProperty(name="Time Limit", description="Seconds of rendering (0 = use Samples)",
                                     default=0.0, min=0.0, subtype="TIME_ABSOLUTE", unit="TIME_ABSOLUTE"),
+        "target_error": FloatProperty(
+            name="Target Error", description="Stop once the render's estimated relative MSE (from its two "
+            "half buffers; variance only, not bias) is at most this, or at Samples / Time Limit, whichever "
+            "comes first (0 = off)", default=0.0, min=0.0, soft_max=0.1, precision=5, step=0.01),
         "seed": IntProperty(name="Seed", description="Sampling seed", default=0, min=0),
         "use_animated_seed": BoolProperty(
             name="Animate Seed", description="Add the frame number to the seed (a different noise pattern "
@@ -127,6 +131,9 @@ def register():
         "pass_albedo": BoolProperty(
             name="Albedo", description="Albedo pass: the mean colour of the first surface each pixel sees "
             "(Depth and Normal follow the view layer's Z and Normal passes)", default=False),
+        "pass_noise": BoolProperty(
+            name="Noise", description="Noise pass: each pixel's estimated variance (RGB) from the two half "
+            "buffers; bright where the image is still noisy", default=False),
         "pass_cache_debug": BoolProperty(
             name="Cache Debug", description="Irradiance / AO cache debug passes (ic, and ao with Cache): "
             "Cache Records (records per pixel), Cache Used (records per lookup), Cache Computed (share of "

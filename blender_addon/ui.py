@@ -77,6 +77,7 @@ class PENUMBRA_PT_passes(_Base, bpy.types.Panel):
         col.prop(vl, "use_pass_z", text="Depth")
         col.prop(vl, "use_pass_normal", text="Normal")
         col.prop(context.scene.penumbra, "pass_albedo")
+        col.prop(context.scene.penumbra, "pass_noise")
         col.prop(context.scene.penumbra, "pass_cache_debug")
 
 
@@ -92,6 +93,7 @@ class PENUMBRA_PT_sampling(_Base, bpy.types.Panel):
         col.prop(s, "samples")
         layout.prop(s, "preview_samples")
         layout.prop(s, "time_limit")
+        layout.prop(s, "target_error")
         row = layout.row(align=True)
         row.prop(s, "seed")
         row.prop(s, "use_animated_seed", text="", icon="TIME")

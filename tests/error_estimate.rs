@@ -23,23 +23,28 @@ fn estimate(report: &serde_json::Value) -> f64 {
 
 /// (mean estimated, mean true) rel_mse over a few seeds.
 fn furnace_pt(spp: u32, sobol: bool) -> (f64, f64) {
+    furnace_pt_with(spp, json!({"sobol": sobol}))
+}
+
+fn furnace_pt_with(spp: u32, settings: serde_json::Value) -> (f64, f64) {
     let (a, e) = (0.5f32, 0.5f32);
     let s = furnace(a, e);
     let (mut est, mut truth) = (0.0, 0.0);
     let seeds = 8;
     for seed in 0..seeds {
-        let out = render(&s, "pt", 32, 32, spp, seed, 2, json!({"sobol": sobol}));
+        let out = render(&s, "pt", 32, 32, spp, seed, 2, settings.clone());
         est += estimate(&out.report);
         truth += true_rel_mse(&out.rgba, e / (1.0 - a));
     }
     (est / seeds as f64, truth / seeds as f64)
 }
 
-/// With independent samples the two halves are independent renders: the
+/// With independent samples, and with Sobol whose halves draw their own
+/// sequences (the default), the two halves are independent renders: the
 /// estimate is within ±25 % of the true rel_mse.
 #[test]
 fn estimate_tracks_true_rel_mse_in_the_furnace() {
-    for sobol in [false] {
+    for sobol in [false, true] {
         for spp in [16, 64] {
             let (est, truth) = furnace_pt(spp, sobol);
             eprintln!(
@@ -55,13 +60,13 @@ fn estimate_tracks_true_rel_mse_in_the_furnace() {
     }
 }
 
-/// With Owen-scrambled Sobol the even and odd samples are negatively
-/// correlated (together they stratify better than either half): the estimate
-/// is conservative, never far below the truth.
+/// With one Sobol sequence over all samples (`sobol_halves` false) the even and
+/// odd samples are negatively correlated (together they stratify better than
+/// either half): the estimate is conservative, never far below the truth.
 #[test]
-fn estimate_is_conservative_with_sobol() {
+fn estimate_is_conservative_with_one_sobol_sequence() {
     for spp in [16, 64] {
-        let (est, truth) = furnace_pt(spp, true);
+        let (est, truth) = furnace_pt_with(spp, json!({"sobol": true, "sobol_halves": false}));
         eprintln!(
             "pt furnace sobol=true spp={spp}: estimated {est:.4e}, true {truth:.4e}, ratio {:.3}",
             est / truth

@@ -77,6 +77,8 @@ fn with_context<R>(scene: &RenderScene, f: impl FnOnce(&Context) -> R) -> R {
         time: None,
         seed: 3,
         sampler: SamplerKind::Sobol,
+        split_halves: true,
+        target_error: None,
         tile_size: 16,
         cancel: &cancel,
         start: std::time::Instant::now(),

@@ -51,6 +51,7 @@ def render(
     *,
     spp: Optional[int] = None,
     time: Optional[float] = None,
+    target_error: Optional[float] = None,
     size: tuple[int, int] = (256, 256),
     crop: Optional[tuple[int, int, int, int]] = None,
     seed: int = 0,
@@ -62,7 +63,10 @@ def render(
     """Render ``scene`` with ``method`` (see ``methods()``).
 
     ``spp`` samples per pixel, or ``time`` seconds (whole passes while the
-    budget lasts); neither: 64 spp. ``crop`` = (x, y from the top, w, h) of the
+    budget lasts); neither: 64 spp. ``target_error`` stops once the report's
+    estimated rel_mse (``report["error_estimate"]``) is at most it, checked
+    after every pass (with ``spp`` or ``time``, whichever comes first; alone,
+    no sample limit). ``crop`` = (x, y from the top, w, h) of the
     full ``size`` frame; the image has the crop's size. ``threads`` 0 = all
     cores; the image does not depend on it. ``on_tile(x, y, w, h, rgba)``
     (full-frame position, y from the top, rgba f32[h,w,4]) and
@@ -74,6 +78,7 @@ def render(
         method,
         spp=spp,
         time=time,
+        target_error=target_error,
         size=tuple(size),
         crop=None if crop is None else tuple(crop),
         seed=seed,

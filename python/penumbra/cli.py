@@ -87,6 +87,9 @@ def _parser() -> argparse.ArgumentParser:
     budget = r.add_mutually_exclusive_group()
     budget.add_argument("--spp", type=_positive(int), help="samples per pixel")
     budget.add_argument("--time", type=_positive(float), metavar="SECONDS", help="time budget in seconds")
+    r.add_argument("--target-error", type=_positive(float), metavar="RELMSE",
+                   help="stop once the estimated rel_mse (the report's error_estimate) is at most this, "
+                   "checked after every pass; with --spp/--time whichever comes first")
     r.add_argument("--size", metavar="WxH", help="image size (default: the file's resolution, else 256x256)")
     r.add_argument("--seed", type=_non_negative(int), default=0, help="random seed (default 0)")
     r.add_argument("--frame", type=float, metavar="T",
@@ -343,6 +346,7 @@ def cmd_render(args) -> int:
             args.method,
             spp=args.spp,
             time=args.time,
+            target_error=args.target_error,
             size=size,
             seed=args.seed,
             threads=args.threads,
@@ -385,7 +389,7 @@ def _summary(method: str, size, report: dict, outputs) -> str:
         s += f", est. relMSE {est['rel_mse']:.2g} ({est.get('kind', 'variance')})"
     err = report.get("error") or {}
     if "rel_mse" in err:
-        s += f", relMSE {err['rel_mse']:.4g}"
+        s += f", true relMSE {err['rel_mse']:.4g}"
     if report.get("cancelled"):
         s += " (cancelled)"
     return s + " -> " + ", ".join(outputs)

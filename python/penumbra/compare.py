@@ -113,6 +113,9 @@ def compare(
                 "rays": rays.get("total"),
                 "rays_per_second": rays.get("per_second"),
                 "rel_mse": float(err["rel_mse"]),
+                # the render's own estimate (no reference), beside the truth
+                "est_rel_mse": (rep.get("error_estimate") or {}).get("rel_mse"),
+                "est_kind": (rep.get("error_estimate") or {}).get("kind"),
                 "smape": float(err["smape"]),
                 "mse": float(err["mse"]),
                 "bad_samples": rep.get("bad_samples", 0),
@@ -145,6 +148,7 @@ def table_rows(result: dict) -> list[dict]:
             "seconds": p["seconds"],
             "rays_per_second": p["rays_per_second"],
             METRIC: p[METRIC],
+            "est_rel_mse": p.get("est_rel_mse"),
             "ratio": ratio,
             "slope": convergence_slope(entry["points"]),
         })
@@ -152,7 +156,7 @@ def table_rows(result: dict) -> list[dict]:
 
 
 CSV_FIELDS = ["method", "budget", "seconds", "wall_seconds", "spp", "rays", "rays_per_second",
-              "rel_mse", "smape", "mse", "bad_samples"]
+              "rel_mse", "est_rel_mse", "est_kind", "smape", "mse", "bad_samples"]
 
 
 def write_csv(result: dict, path):
@@ -177,11 +181,12 @@ def convergence_slope(points: list[dict]) -> Optional[float]:
 
 
 def format_table(result: dict) -> str:
-    """A Markdown table: method, spp, seconds, rays/s, rel_mse at the largest budget, ratio, slope."""
+    """A Markdown table: method, spp, seconds, rays/s, rel_mse at the largest budget (true, and the
+    render's own estimate without the reference), ratio, slope."""
     rows = result.get("rows") or table_rows(result)
     first = rows[0]["method"] if rows else "-"
     budget = rows[0]["budget"] if rows else 0.0
-    head = ["method", "spp", "seconds", "rays/s", f"rel_mse @ {budget:g} s", f"÷ {first}", "slope"]
+    head = ["method", "spp", "seconds", "rays/s", f"rel_mse @ {budget:g} s", "est. rel_mse", f"÷ {first}", "slope"]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join(["---"] + ["---:"] * (len(head) - 1)) + "|"]
     for r in rows:
         cells = [
@@ -190,6 +195,7 @@ def format_table(result: dict) -> str:
             f"{r['seconds']:.3f}",
             "-" if r["rays_per_second"] is None else _si(r["rays_per_second"]),
             f"{r[METRIC]:.4g}",
+            "-" if r.get("est_rel_mse") is None else f"{r['est_rel_mse']:.4g}",
             f"{r['ratio']:.3g}",
             "-" if r["slope"] is None else f"{r['slope']:.2f}",
         ]

@@ -163,13 +163,11 @@ impl Film {
         [0, 1].map(|h| self.half_count[h].iter().map(|&c| c as u64).sum())
     }
 
-    /// The estimated rel_mse of the image, without a reference: the two halves
-    /// A, B are independent renders, so per pixel and channel
-    /// E[(I − ref)²] ≈ (A − B)² · n_A n_B / n² (= (A − B)²/4 for equal halves),
-    /// divided by I² + 0.01 and averaged over pixels and channels as in
-    /// `metrics::error_metrics`. Sees variance only, never bias. None before
-    /// both halves hold samples.
-    pub fn error_estimate(&self) -> Option<f64> {
+    /// The estimated variance of each pixel's value, per channel, without a reference:
+    /// the two halves A, B are independent renders, so E[(I − ref)²] ≈ (A − B)² · n_A n_B / n²
+    /// (= (A − B)²/4 for equal halves). Sees variance only, never bias. Calls `f(pixel,
+    /// [var; 3])` for every pixel where both halves hold samples; returns whether any did.
+    fn for_each_pixel_variance(&self, mut f: impl FnMut(usize, [f64; 3])) -> bool {
         let split = !self.half_splat[0].is_empty();
         let np = self.half_paths[0] + self.half_paths[1];
         let path_w = if split && np > 0 {
@@ -186,7 +184,6 @@ impl Film {
         };
         let scale = [half_scale(0), half_scale(1)];
         let mut any = false;
-        let mut rel = 0.0f64;
         for i in 0..self.sum.len() {
             let (na, nb, n) = (self.half_count[0][i], self.half_count[1][i], self.count[i]);
             let w = if n > 0 {
@@ -198,8 +195,8 @@ impl Film {
                 continue;
             }
             any = true;
-            let full = self.pixel(i, None);
-            for (c, &x) in full.iter().take(3).enumerate() {
+            let mut var = [0.0f64; 3];
+            for (c, v) in var.iter_mut().enumerate() {
                 let mut ab = [0.0f64; 2];
                 for (h, v) in ab.iter_mut().enumerate() {
                     let k = self.half_count[h][i];
@@ -212,14 +209,88 @@ impl Film {
                     // unsplit splats are shared by both halves: they cancel in A − B
                 }
                 let d = ab[0] - ab[1];
-                let x = x as f64;
-                let e = w * d * d / (x * x + 0.01);
-                if e.is_finite() {
-                    rel += e;
+                *v = w * d * d;
+            }
+            f(i, var);
+        }
+        any
+    }
+
+    /// The estimated rel_mse of the image, without a reference: each pixel's estimated
+    /// variance v ([`Film::variance_aov`]) over ref² + 0.01, averaged over pixels and
+    /// channels as in `metrics::error_metrics`. ref² is estimated by max(I² − v, 0), which
+    /// is unbiased (E[I²] = ref² + v; for equal halves it is A·B), averaged over the pixel's
+    /// 3×3 neighbourhood in the crop so its own noise does not sit in a denominator. Dividing
+    /// by I² hides every firefly behind its own brightness (0.45–0.8× the truth at 16–64
+    /// spp on the sunlit room); by the pixel's own A·B, pixels that few light paths reach
+    /// overshoot (1.2–1.9× for light tracing); the 3×3 mean is 0.78–1.02× on the test
+    /// scenes. Sees variance only, never bias. None before both halves hold samples.
+    pub fn error_estimate(&self) -> Option<f64> {
+        let n = self.sum.len();
+        let mut var = vec![[f64::NAN; 3]; n];
+        let any = self.for_each_pixel_variance(|i, v| var[i] = v);
+        if !any {
+            return None;
+        }
+        // per pixel and channel: the unbiased estimate of ref² (I² where no variance is known)
+        let ref2: Vec<[f64; 3]> = (0..n)
+            .map(|i| {
+                let full = self.pixel(i, None);
+                [0, 1, 2].map(|c| {
+                    let x = full[c] as f64;
+                    let v = if var[i][c].is_finite() {
+                        var[i][c]
+                    } else {
+                        0.0
+                    };
+                    (x * x - v).max(0.0)
+                })
+            })
+            .collect();
+        let (w, h) = (self.crop.w as usize, self.crop.h as usize);
+        let mut rel = 0.0f64;
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                if !var[i][0].is_finite() {
+                    continue;
+                }
+                let mut den = [0.0f64; 3];
+                let mut k = 0.0;
+                for yy in y.saturating_sub(1)..(y + 2).min(h) {
+                    for xx in x.saturating_sub(1)..(x + 2).min(w) {
+                        let r = ref2[yy * w + xx];
+                        for c in 0..3 {
+                            den[c] += r[c];
+                        }
+                        k += 1.0;
+                    }
+                }
+                for c in 0..3 {
+                    let e = var[i][c] / (den[c] / k + 0.01);
+                    if e.is_finite() {
+                        rel += e;
+                    }
                 }
             }
         }
-        any.then(|| rel / (3 * self.sum.len()) as f64)
+        Some(rel / (3 * n) as f64)
+    }
+
+    /// The `variance` AOV: each pixel's estimated variance per channel (RGB, crop-sized;
+    /// 0 where a half has no sample yet). Where it is high the image is still noisy.
+    pub fn variance_aov(&self) -> Vec<f32> {
+        let mut out = vec![0.0f32; 3 * self.sum.len()];
+        self.for_each_pixel_variance(|i, var| {
+            for c in 0..3 {
+                out[3 * i + c] = if var[c].is_finite() {
+                    var[c] as f32
+                } else {
+                    0.0
+                };
+            }
+        });
+        out
     }
 
     /// Record a point of the error curve after a pass.

@@ -9,10 +9,9 @@
 use super::{Context, Event, Integrator, Stats};
 use crate::film::Film;
 use crate::film::tile::make_tiles;
-use crate::integrators::DEFAULT_SPP;
 use crate::method_params;
+use crate::sampling::Sampler;
 use crate::sampling::dims;
-use crate::sampling::{PixelSampler, Sampler};
 use crate::subpath::{Limits, Strategy, Vertex, connect, light_subpath};
 use crate::{Error, Result};
 use rayon::prelude::*;
@@ -57,11 +56,7 @@ impl Integrator for LightTracer {
             ));
         }
         let pixels = film.full_width as u64 * film.full_height as u64;
-        let target_spp = match (ctx.spp, ctx.time) {
-            (Some(s), _) => s,
-            (None, Some(_)) => u32::MAX,
-            (None, None) => DEFAULT_SPP,
-        };
+        let target_spp = ctx.target_spp();
         let max_light = if self.p.max_depth < 0 {
             usize::MAX
         } else {
@@ -81,10 +76,7 @@ impl Integrator for LightTracer {
                 (1u32 << (pass - 1)).min(16)
             }
             .min(target_spp - done_spp);
-            if let Some(b) = ctx.time
-                && pass > 0
-                && ctx.elapsed() + secs_per_spp * n as f64 > b
-            {
+            if !ctx.pass_fits(pass, secs_per_spp * n as f64) {
                 break;
             }
             let t0 = std::time::Instant::now();
@@ -104,8 +96,7 @@ impl Integrator for LightTracer {
                     let begin = done_paths + c * CHUNK;
                     let end = (begin + CHUNK).min(done_paths + paths);
                     for i in begin..end {
-                        let mut sampler =
-                            PixelSampler::new(ctx.sampler, STREAM + (i >> 32), i as u32, ctx.seed);
+                        let mut sampler = ctx.sample_sampler(STREAM + (i >> 32), i as u32);
                         let lim = Limits {
                             max_vertices: max_light,
                             rr_depth: rr,
@@ -165,14 +156,13 @@ impl Integrator for LightTracer {
                     rgba,
                 });
             }
-            let fraction = match (ctx.spp, ctx.time) {
-                (None, Some(b)) => (ctx.elapsed() / b).min(1.0),
-                _ => done_spp as f64 / target_spp as f64,
-            };
             ctx.send(Event::Progress {
-                fraction,
+                fraction: ctx.progress(done_spp as f64, target_spp, film),
                 info: json!({"pass": pass, "spp": done_spp, "light_paths": done_paths}),
             });
+            if ctx.target_reached(film) {
+                break;
+            }
         }
         stats.passes = pass;
         film.splat_spp = done_spp;

@@ -10,6 +10,7 @@
 
 pub mod ao;
 pub mod bdpt;
+mod budget;
 pub mod ic;
 pub mod lt;
 pub mod photon;
@@ -24,6 +25,7 @@ pub const DEFAULT_SPP: u32 = 64;
 
 use crate::Result;
 use crate::film::Film;
+use crate::sampling::PixelSampler;
 use crate::sampling::sampler::SamplerKind;
 use crate::world::RenderScene;
 use serde_json::Value;
@@ -55,6 +57,10 @@ pub struct Context<'a> {
     pub time: Option<f64>,
     pub seed: u64,
     pub sampler: SamplerKind,
+    /// Each error-estimate half draws its own sequence ([`PixelSampler::for_half`]).
+    pub split_halves: bool,
+    /// Stop once the estimated rel_mse is at most this (checked after every pass).
+    pub target_error: Option<f64>,
     pub tile_size: u32,
     pub cancel: &'a AtomicBool,
     pub start: Instant,
@@ -71,6 +77,11 @@ impl Context<'_> {
     }
     pub fn elapsed(&self) -> f64 {
         self.start.elapsed().as_secs_f64()
+    }
+    /// The sampler of camera sample `index` of `pixel` (or light path `index` of a stream):
+    /// its result goes to the error estimate's half `index & 1`.
+    pub fn sample_sampler(&self, pixel: u64, index: u32) -> PixelSampler {
+        PixelSampler::for_half(self.sampler, pixel, index, self.seed, self.split_halves)
     }
 }
 

@@ -7,11 +7,10 @@
 //! while the next one is predicted to fit. Cancellation stops starting new
 //! tiles; finished tiles are kept (the film counts samples per pixel).
 
-use super::DEFAULT_SPP;
 use super::{Context, Event, Stats};
 use crate::film::tile::make_tiles;
 use crate::film::{Film, PixelSample, Splat, TileBuffer};
-use crate::sampling::{PixelSampler, Sampler};
+use crate::sampling::Sampler;
 use glam::UVec2;
 use rayon::prelude::*;
 use serde_json::json;
@@ -48,22 +47,15 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
     let crop = film.crop;
     let full_w = film.full_width as u64;
     let tiles = make_tiles(crop.w, crop.h, ctx.tile_size);
-    let target = match (ctx.spp, ctx.time) {
-        (Some(s), _) => s,
-        (None, Some(_)) => u32::MAX,
-        (None, None) => DEFAULT_SPP,
-    };
+    let target = ctx.target_spp();
     let mut stats = Stats::default();
     let mut done_spp = 0u32;
     let mut pass = 0u32;
     let mut last_pass_secs_per_spp = 0.0f64;
     while done_spp < target && !ctx.cancelled() {
         let n = next_pass_size(pass).min(target - done_spp);
-        if let Some(budget) = ctx.time {
-            let elapsed = ctx.elapsed();
-            if pass > 0 && elapsed + last_pass_secs_per_spp * n as f64 > budget {
-                break;
-            }
+        if !ctx.pass_fits(pass, last_pass_secs_per_spp * n as f64) {
+            break;
         }
         let t0 = std::time::Instant::now();
         let finished = AtomicUsize::new(0);
@@ -82,7 +74,7 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
                         let px = UVec2::new(crop.x + tile.x + x, crop.y + tile.y + y);
                         let pid = px.y as u64 * full_w + px.x as u64;
                         for s in done_spp..done_spp + n {
-                            let mut sampler = PixelSampler::new(ctx.sampler, pid, s, ctx.seed);
+                            let mut sampler = ctx.sample_sampler(pid, s);
                             let mut ps = integ.sample(SampleJob {
                                 ctx,
                                 px,
@@ -115,10 +107,8 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
                 let rgba = film_ref.rgba_rect(*tile, Some(&buf));
                 ctx.send(Event::Tile { x: crop.x + tile.x, y: crop.y + tile.y, w: tile.w, h: tile.h, rgba });
                 let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                let fraction = match (ctx.spp, ctx.time) {
-                    (None, Some(b)) => (ctx.elapsed() / b).min(1.0),
-                    _ => (done_spp as f64 + n as f64 * k as f64 / tiles.len() as f64) / target as f64,
-                };
+                let done = done_spp as f64 + n as f64 * k as f64 / tiles.len() as f64;
+                let fraction = ctx.progress(done, target, film_ref);
                 ctx.send(Event::Progress {
                     fraction,
                     info: json!({"pass": pass, "spp": done_spp, "pass_spp": n, "tiles_done": k, "tiles": tiles.len()}),
@@ -143,6 +133,9 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
         pass += 1;
         last_pass_secs_per_spp = t0.elapsed().as_secs_f64() / n as f64;
         film.push_error_point(ctx.elapsed(), done_spp);
+        if ctx.target_reached(film) {
+            break;
+        }
     }
     stats.passes = pass;
     stats

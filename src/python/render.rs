@@ -43,7 +43,7 @@ fn dispatch(
 /// Render; returns (image f32[H,W,4], aovs {name: f32[H,W,C]}, report dict).
 /// Callbacks run on the calling thread; `on_progress` returning False cancels.
 #[pyfunction]
-#[pyo3(name = "render", signature = (scene, method="pt", *, spp=None, time=None, size=(256, 256), crop=None, seed=0, threads=0, settings=None, on_tile=None, on_progress=None))]
+#[pyo3(name = "render", signature = (scene, method="pt", *, spp=None, time=None, target_error=None, size=(256, 256), crop=None, seed=0, threads=0, settings=None, on_tile=None, on_progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn py_render<'py>(
     py: Python<'py>,
@@ -51,6 +51,7 @@ pub fn py_render<'py>(
     method: &str,
     spp: Option<i64>,
     time: Option<f64>,
+    target_error: Option<f64>,
     size: (i64, i64),
     crop: Option<(i64, i64, i64, i64)>,
     seed: i64,
@@ -72,6 +73,7 @@ pub fn py_render<'py>(
         method: method.to_string(),
         spp: spp.map(|s| u32_of(s, "spp")).transpose()?,
         time,
+        target_error,
         width: u32_of(size.0, "width")?,
         height: u32_of(size.1, "height")?,
         crop,

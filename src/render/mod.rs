@@ -127,6 +127,8 @@ pub fn render(
         } else {
             SamplerKind::Independent
         },
+        split_halves: common.sobol_halves,
+        target_error: opts.target_error,
         tile_size: common.tile_size as u32,
         cancel: &cancel,
         start: t_render,
@@ -166,6 +168,7 @@ pub fn render(
         ("albedo".to_string(), 3, film.albedo_aov()),
         ("normal".to_string(), 3, film.normal_aov()),
         ("depth".to_string(), 1, film.depth_aov()),
+        ("variance".to_string(), 3, film.variance_aov()),
     ];
     aovs.append(&mut film.extra_aovs);
     let total = t_start.elapsed().as_secs_f64();

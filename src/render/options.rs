@@ -17,6 +17,11 @@ method_params! {
         tile_size: i64 = 32, [Some(4.0), Some(512.0)];
         /// Use Owen-scrambled Sobol samples (true) or independent random samples (false).
         sobol: bool = true, [None, None];
+        /// Each half of the error estimate draws its own Sobol sequence, so the halves are
+        /// independent and the estimate tracks the true error (±25 %). Against one sequence
+        /// over all samples (false) this costs +5..15 % rel_mse at 64–256 spp (+30 % at 16);
+        /// with false the estimate overestimates the error up to 3×.
+        sobol_halves: bool = true, [None, None];
     }
 }
 
@@ -26,6 +31,9 @@ pub struct RenderOptions {
     pub spp: Option<u32>,
     /// Time budget in seconds (renders whole passes while the budget lasts).
     pub time: Option<f64>,
+    /// Stop once the estimated rel_mse (the report's `error_estimate`) is at most this,
+    /// checked after every pass; with `spp` or `time` whichever comes first.
+    pub target_error: Option<f64>,
     pub width: u32,
     pub height: u32,
     /// Crop window (x, y from the top, w, h) of the full frame.
@@ -42,6 +50,7 @@ impl Default for RenderOptions {
             method: "pt".into(),
             spp: None,
             time: None,
+            target_error: None,
             width: 64,
             height: 64,
             crop: None,
@@ -69,6 +78,13 @@ impl RenderOptions {
             && !(t > 0.0 && t.is_finite())
         {
             return Err(invalid!("time {t} is refused: must be > 0 seconds"));
+        }
+        if let Some(e) = self.target_error
+            && !(e > 0.0 && e.is_finite())
+        {
+            return Err(invalid!(
+                "target error {e} is refused: must be a rel_mse > 0"
+            ));
         }
         if self.threads > 1024 {
             return Err(invalid!(

@@ -34,6 +34,9 @@ pub trait Sampler {
     }
 }
 
+/// Seed offset of the error estimate's second half (see [`PixelSampler::for_half`]).
+const SECOND_HALF_SEED: u64 = 0x2545_f491_4f6c_dd1d;
+
 /// Draws consecutive dimensions for one sample of one pixel (or one light path).
 #[derive(Clone, Debug)]
 pub struct PixelSampler {
@@ -61,6 +64,26 @@ impl PixelSampler {
             index_reversed: index.reverse_bits(),
             dim: 0,
             group_cache: (u32::MAX, 0),
+        }
+    }
+
+    /// The sampler of sample `index` of a pixel (or of light path `index` of a stream) whose
+    /// result goes to the error estimate's half `index & 1`. With `split` (and Sobol) each
+    /// half draws its own Owen-scrambled sequence — sample `index >> 1` under a seed of its
+    /// own — so the halves are independent and their difference measures the image's
+    /// variance; without, one sequence runs over all samples (lower error, but the two
+    /// halves stratify each other and their difference overestimates it). Independent
+    /// samples are independent halves already and are not changed.
+    pub fn for_half(kind: SamplerKind, pixel: u64, index: u32, seed: u64, split: bool) -> Self {
+        if split && kind == SamplerKind::Sobol {
+            let seed = if index & 1 == 1 {
+                seed ^ SECOND_HALF_SEED
+            } else {
+                seed
+            };
+            Self::new(kind, pixel, index >> 1, seed)
+        } else {
+            Self::new(kind, pixel, index, seed)
         }
     }
 

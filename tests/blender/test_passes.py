@@ -1,6 +1,8 @@
 """Compositor passes: Depth (camera-axis distance, as Cycles), Normal (world space) and Albedo
 land in the render result next to Combined; Depth and Normal agree with Cycles' own passes."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -25,6 +27,7 @@ def render_passes(path, engine, spp):
     vl.use_pass_normal = True
     if engine == "PENUMBRA":
         sc.penumbra.pass_albedo = True
+        sc.penumbra.pass_noise = True
     im = sc.render.image_settings
     im.media_type = "MULTI_LAYER_IMAGE"
     im.file_format = "OPEN_EXR_MULTILAYER"
@@ -51,6 +54,26 @@ def test_passes_exist(passes):
     assert ours["Albedo"].shape == (scenes.H, scenes.W, 3)
     assert 0.0 < ours["Albedo"].max() <= 1.0 and np.isfinite(ours["Albedo"]).all()
     assert ours["Combined"][..., :3].mean() > 0.01
+
+
+def test_noise_pass_is_the_estimated_variance(passes):
+    """Noise: each pixel's variance from the two half buffers (16 spp: a few percent of the
+    squared pixel value where the image is lit)."""
+    ours, _ = passes
+    noise = ours["Noise"]
+    assert noise.shape == (scenes.H, scenes.W, 3) and np.isfinite(noise).all() and noise.min() >= 0
+    img = ours["Combined"][..., :3]
+    rel = float(np.mean(noise / (img ** 2 + 1e-2)))
+    assert 1e-5 < rel < 0.5, rel
+
+
+def test_target_error_stops_the_render(addon, tmp_path):
+    sc = scenes.basic_scene(engine="PENUMBRA", spp=4096, sun=False)
+    sc.penumbra.target_error = 0.02
+    sc.render.filepath = str(tmp_path / "t.png")
+    bpy.ops.render.render(write_still=True)
+    report = json.loads(sc.penumbra.last_report)
+    assert report["error_estimate"]["rel_mse"] <= 0.02 and report["spp"] < 4096, report["error_estimate"]
 
 
 def test_depth_matches_cycles(passes):

@@ -306,3 +306,16 @@ def test_format_methods(cli):
     assert text.splitlines()[0].split() == ["pt", "built"] and "max_depth" in text and "not built" in text
     line = next(x for x in text.splitlines() if x.split()[:1] == ["kernel"])
     assert line.split()[:4] == ["kernel", "choice", "default", '"cone"'] and "{box|cone|epanechnikov}" in line
+
+
+@needs_core
+def test_render_target_error(tmp_path):
+    """--target-error stops at the first pass whose estimate reaches it."""
+    proc = run("render", CORNELL, "-m", "pt", "--target-error", "0.02", "--size", "16x16", "--seed", 1,
+               "-o", tmp_path / "t.exr", "--report", tmp_path / "t.json")
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads((tmp_path / "t.json").read_text())
+    est = report["error_estimate"]
+    assert est["rel_mse"] <= 0.02 < est["curve"][-2][2], est
+    bad = run("render", CORNELL, "--target-error", "0", "--size", "8x8", "-o", tmp_path / "b.exr")
+    assert bad.returncode != 0 and "target-error" in bad.stderr

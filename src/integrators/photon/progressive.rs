@@ -28,7 +28,6 @@
 use super::eye::{EyePath, trace_eye};
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
-use crate::integrators::DEFAULT_SPP;
 use crate::integrators::{Context, Event, Stats};
 use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
@@ -131,11 +130,7 @@ impl Progressive {
         let tiles = make_tiles(crop.w, crop.h, ctx.tile_size);
         let k = self.fixed.unwrap_or(1).max(1) as usize;
         let pixels = crop.area();
-        let target = match (ctx.spp, ctx.time) {
-            (Some(s), _) => s,
-            (None, Some(_)) => u32::MAX,
-            (None, None) => DEFAULT_SPP,
-        };
+        let target = ctx.target_spp();
         let mut eyes: Vec<EyePath> = vec![EyePath::default(); pixels * k];
         let mut hits: Vec<HitStats> = vec![HitStats::default(); pixels * k];
         let mut shown: Vec<[f64; 3]> = vec![[0.0; 3]; pixels];
@@ -155,10 +150,7 @@ impl Progressive {
             stream: STREAM,
         };
         while pass < target && !ctx.cancelled() {
-            if let Some(b) = ctx.time
-                && pass > 0
-                && ctx.elapsed() + last_secs > b
-            {
+            if !ctx.pass_fits(pass, last_secs) {
                 break;
             }
             let t0 = std::time::Instant::now();
@@ -179,7 +171,7 @@ impl Progressive {
                             let ci = ((tile.y + y) * crop.w + tile.x + x) as usize;
                             // the film's sample: a fresh camera path every pass
                             // (emission along it + NEE at its visible point)
-                            let mut sampler = PixelSampler::new(ctx.sampler, pid, pass, ctx.seed);
+                            let mut sampler = ctx.sample_sampler(pid, pass);
                             let eye = camera_path(scene, px, &mut sampler, &mut st);
                             let mut l = eye.le;
                             if let Some(vp) = &eye.vp {
@@ -320,14 +312,13 @@ impl Progressive {
                     rgba,
                 });
             }
-            let fraction = match (ctx.spp, ctx.time) {
-                (None, Some(b)) => (ctx.elapsed() / b).min(1.0),
-                _ => pass as f64 / target as f64,
-            };
             ctx.send(Event::Progress {
-                fraction,
+                fraction: ctx.progress(pass as f64, target, film),
                 info: json!({"pass": pass, "photons": emitted}),
             });
+            if ctx.target_reached(film) {
+                break;
+            }
         }
         let radii: Vec<f64> = hits.iter().filter(|h| h.r > 0.0).map(|h| h.r).collect();
         let mean_r = if radii.is_empty() {
