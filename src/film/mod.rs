@@ -284,7 +284,7 @@ impl Film {
         self.for_each_pixel_variance(|i, var| {
             for c in 0..3 {
                 out[3 * i + c] = if var[c].is_finite() {
-                    var[c] as f32
+                    (var[c] as f32).min(f32::MAX) // finite in f32 too
                 } else {
                     0.0
                 };
