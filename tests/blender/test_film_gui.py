@@ -18,7 +18,7 @@ def _render(tmp_path, name, spp=8):
 
 @pytest.fixture
 def scene(addon):
-    s = vs.build("base", spp=8)
+    s = vs.build("base", spp=32)
     s.penumbra.seed = 5
     return s
 
@@ -49,7 +49,7 @@ def test_statistics_line(scene, tmp_path):
     _render(tmp_path, "s")
     report = json.loads(scene.penumbra.last_report)
     line = stats_line(report, "pt | frame 1")
-    assert line.startswith("pt | frame 1 | 8 spp | ")
+    assert line.startswith("pt | frame 1 | 32 spp | ")
     assert "est. rel. MSE" in line
     assert stats_line({"spp": 3, "cancelled": True}, "pt").endswith("| cancelled")
 

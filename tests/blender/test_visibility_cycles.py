@@ -14,6 +14,9 @@ import visibility_scenes as vs
 
 REFS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "refs")
 SPP = 256
+#: the spot light's soft-edged cone is the noisiest variant: at 256 spp its worst 12 x 12
+#: region is 1.5-3.4 % from Cycles' over seeds 0-2 (either sampler), so it gets 4x the samples
+SPP_OF = {"spot_soft_on": 1024, "spot_soft_off": 1024}
 #: variants also rendered through the USD route
 USD_VARIANTS = ("light_camera_off", "cube_shadow_off", "cube_holdout", "light_no_shadow")
 
@@ -29,7 +32,7 @@ def refs():
 def render(tmp_path, variant, transfer="BPY"):
     import scenes
 
-    scene = vs.build(variant, engine="PENUMBRA", spp=SPP)
+    scene = vs.build(variant, engine="PENUMBRA", spp=SPP_OF.get(variant, SPP))
     scene.penumbra.transfer = transfer
     img = scenes.render_exr(tmp_path / f"{variant}-{transfer}.exr")
     report = json.loads(scene.penumbra.last_report)
@@ -62,7 +65,7 @@ def test_variant_matches_cycles(addon, refs, tmp_path, variant):
     if variant not in refs:
         pytest.skip(f"no reference for {variant}")
     img, report = render(tmp_path, variant)
-    assert report["spp"] == SPP
+    assert report["spp"] == SPP_OF.get(variant, SPP)
     check(variant, img, refs[variant])
 
 

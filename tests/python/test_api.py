@@ -34,7 +34,7 @@ def test_render_returns_image_aovs_report():
     r = penumbra.render(s, "pt", spp=4, size=(24, 16), seed=1)
     assert r.image.shape == (16, 24, 4) and r.image.dtype == np.float32
     assert np.isfinite(r.image).all()
-    assert set(r.aovs) == {"albedo", "normal", "depth"}
+    assert set(r.aovs) == {"albedo", "normal", "depth", "variance"}
     assert r.aovs["albedo"].shape == (16, 24, 3) and r.aovs["depth"].shape == (16, 24, 1)
     assert np.allclose(r.aovs["normal"][8, 12], [0, 0, 1], atol=1e-5)
     assert abs(r.aovs["depth"][8, 12, 0] - 2.0) < 0.05

@@ -77,7 +77,7 @@ def test_rows_ratio_and_slope():
 def test_format_table():
     text = cmp.format_table(fake_result())
     lines = text.splitlines()
-    assert lines[0].startswith("| method | spp | seconds | rays/s | rel_mse @ 1 s | ÷ a | slope |")
+    assert lines[0].startswith("| method | spp | seconds | rays/s | rel_mse @ 1 s | est. rel_mse | ÷ a | slope |")
     assert lines[2].split("|")[1].strip() == "a" and lines[3].split("|")[1].strip() == "b"
     assert "1M" in lines[2] and "0.5" in lines[3]
 
