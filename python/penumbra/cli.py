@@ -1,6 +1,6 @@
 """The ``penumbra`` command line: ``render``, ``compare``, ``info`` and ``methods``.
 
-    penumbra render SCENE.usd[a|c] [-m METHOD] [--spp N | --time SECONDS] [--size WxH]
+    penumbra render SCENE.usd[a|c] [-m METHOD] [--spp N | --time SECONDS] [--target-error X] [--size WxH]
                     [--seed N] [--threads N] [-o OUT.exr] [--png OUT.png] [--report OUT.json]
                     [--reference REF.exr] [--set KEY=VALUE ...]
     penumbra compare SCENE --methods pt,lt,bdpt (--reference REF.exr | --reference-method pt
