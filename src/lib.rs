@@ -16,6 +16,7 @@ pub mod film;
 pub mod geometry;
 pub mod integrators;
 pub mod lights;
+pub mod lpe;
 pub mod metrics;
 pub mod params;
 pub mod photon_map;

@@ -79,6 +79,7 @@ fn with_context<R>(scene: &RenderScene, f: impl FnOnce(&Context) -> R) -> R {
         sampler: SamplerKind::Sobol,
         split_halves: true,
         target_error: None,
+        passes: None,
         tile_size: 16,
         cancel: &cancel,
         start: std::time::Instant::now(),
@@ -94,6 +95,7 @@ fn another_sampler_drives_pt_unchanged() {
     let pt = PathTracer::new(PtParams::default());
     with_context(&rs, |ctx| {
         let (mut stats, mut splats) = (Stats::default(), Vec::new());
+        let mut passes = penumbra::film::passes::PassSample::default();
         let mut perturbed_differ = 0;
         for i in 0..64u32 {
             let px = UVec2::new(i % 16, i / 4 % 16);
@@ -111,6 +113,7 @@ fn another_sampler_drives_pt_unchanged() {
                 sampler: &mut direct,
                 stats: st,
                 splats: sp,
+                passes: &mut passes,
             });
             let (st, sp) = (&mut stats, &mut splats);
             let b = pt.sample(SampleJob {
@@ -119,6 +122,7 @@ fn another_sampler_drives_pt_unchanged() {
                 sampler: &mut replay,
                 stats: st,
                 splats: sp,
+                passes: &mut passes,
             });
             let (a, b) = (a.radiance, b.radiance);
             assert_eq!(
@@ -140,6 +144,7 @@ fn another_sampler_drives_pt_unchanged() {
                 sampler: &mut pss,
                 stats: &mut stats,
                 splats: &mut splats,
+                passes: &mut passes,
             };
             let c = pt.sample(j).radiance;
             pss.u[5] = (pss.u[5] + 0.37) % 1.0;
@@ -150,6 +155,7 @@ fn another_sampler_drives_pt_unchanged() {
                 sampler: &mut pss,
                 stats: &mut stats,
                 splats: &mut splats,
+                passes: &mut passes,
             };
             let d = pt.sample(j).radiance;
             assert!(

@@ -57,6 +57,8 @@ def render(
     seed: int = 0,
     threads: int = 0,
     settings: Optional[dict] = None,
+    light_passes: bool = False,
+    lpes: Optional[dict] = None,
     on_tile: Optional[Callable] = None,
     on_progress: Optional[Callable] = None,
 ) -> Result:
@@ -72,6 +74,13 @@ def render(
     (full-frame position, y from the top, rgba f32[h,w,4]) and
     ``on_progress(fraction, info) -> bool`` (False cancels) run on the calling
     thread. A cancelled render returns what it has.
+
+    ``light_passes`` adds Blender's light passes to ``aovs`` (DiffDir, DiffInd,
+    DiffCol, GlossDir, GlossInd, GlossCol, TransDir, TransInd, TransCol, Emit,
+    Env; Direct/Indirect divided by their Color, as Cycles) and the lecture's
+    path classes (lpe_direct, lpe_indirect_diffuse, lpe_caustics, lpe_sds);
+    ``lpes`` = {name: expression} adds the user's own light-path expressions
+    (README, "Light passes"). Rendered by ``pt``.
     """
     image, aovs, report = _core.render(
         scene,
@@ -84,6 +93,8 @@ def render(
         seed=seed,
         threads=threads,
         settings=settings or {},
+        light_passes=light_passes,
+        lpes=list((lpes or {}).items()),
         on_tile=on_tile,
         on_progress=on_progress,
     )

@@ -90,6 +90,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--target-error", type=_positive(float), metavar="RELMSE",
                    help="stop once the estimated rel_mse (the report's error_estimate) is at most this, "
                    "checked after every pass; with --spp/--time whichever comes first")
+    r.add_argument("--light-passes", action="store_true",
+                   help="write Blender's light passes (DiffDir ... Env) and the lecture's path classes as AOVs (pt)")
+    r.add_argument("--lpe", action="append", default=[], metavar="NAME=EXPR",
+                   help="a light-path expression pass, e.g. caustics='C D S+ L' (repeatable; pt)")
     r.add_argument("--size", metavar="WxH", help="image size (default: the file's resolution, else 256x256)")
     r.add_argument("--seed", type=_non_negative(int), default=0, help="random seed (default 0)")
     r.add_argument("--frame", type=float, metavar="T",
@@ -320,6 +324,12 @@ def cmd_render(args) -> int:
     method = _find_method(penumbra, args.method)
     settings = parse_settings(args.set, method)
     size = parse_size(args.size) if args.size else None
+    lpes = {}
+    for kv in args.lpe:
+        name, eq, expr = kv.partition("=")
+        if not eq or not name.strip() or not expr.strip():
+            raise UsageError(f"--lpe {kv!r}: expected NAME=EXPRESSION, e.g. caustics='C D S+ L'")
+        lpes[name.strip()] = expr.strip()
     if not os.path.exists(args.scene):
         raise UsageError(f"scene not found: {args.scene}")
     ref = None
@@ -347,6 +357,8 @@ def cmd_render(args) -> int:
             spp=args.spp,
             time=args.time,
             target_error=args.target_error,
+            light_passes=args.light_passes,
+            lpes=lpes,
             size=size,
             seed=args.seed,
             threads=args.threads,

@@ -41,6 +41,16 @@ pub enum Transport {
     Importance,
 }
 
+/// The kind of lobe a direction was sampled from: what light-path expressions call D, G
+/// and S, and what ray visibility calls diffuse and glossy rays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lobe {
+    Diffuse,
+    Glossy,
+    /// A delta lobe (mirror, smooth glass).
+    Singular,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Bsdf {
     /// Ideal diffuse reflection, shaded from whichever side the viewer is on.
@@ -231,6 +241,20 @@ impl Bsdf {
             Bsdf::Conductor(c) => c.pdf(wo, wi),
             Bsdf::Dielectric(d) => d.pdf(wo, wi),
             Bsdf::Principled(p) => p.pdf(wo, wi),
+        }
+    }
+
+    /// The kind of lobe lobe sample `uc` picked for a sample from wo (`delta`: the sample's
+    /// own flag).
+    pub fn sampled_lobe(&self, wo: Vec3, uc: f32, delta: bool) -> Lobe {
+        if delta {
+            return Lobe::Singular;
+        }
+        match self {
+            Bsdf::Lambert { .. } => Lobe::Diffuse,
+            Bsdf::Conductor(_) | Bsdf::Dielectric(_) => Lobe::Glossy,
+            Bsdf::Principled(p) if p.picks_diffuse(wo, uc) => Lobe::Diffuse,
+            Bsdf::Principled(_) => Lobe::Glossy,
         }
     }
 

@@ -136,6 +136,21 @@ pub struct Principled {
 /// Every lobe.
 const ALL: u8 = (1 << N_LOBES) - 1;
 
+/// The lobe lobe sample `uc` picks by the probabilities `p`, and the probability mass
+/// before it (the rest of `uc` is reused inside the lobe).
+fn pick_lobe(p: &[f32; N_LOBES], uc: f32) -> Option<(usize, f32)> {
+    let mut lo = 0.0;
+    for (i, &pi) in p.iter().enumerate() {
+        if pi > 0.0 && (uc < lo + pi || i == N_LOBES - 1) {
+            return Some((i, lo));
+        }
+        lo += pi;
+    }
+    // rounding left uc past the last positive lobe
+    let lobe = (0..N_LOBES).rev().find(|&i| p[i] > 0.0)?;
+    Some((lobe, 1.0 - p[lobe]))
+}
+
 #[inline]
 fn flip_to(wo: Vec3, wi: Vec3) -> (Vec3, Vec3) {
     if wo.z < 0.0 {
@@ -416,6 +431,13 @@ impl Principled {
     }
 
     /// Returns (wi, f, pdf, delta, eta crossed).
+    /// Whether lobe sample `uc` picks the diffuse lobe (as [`Principled::sample`] does).
+    pub fn picks_diffuse(&self, wo: Vec3, uc: f32) -> bool {
+        self.probabilities(wo)
+            .and_then(|p| pick_lobe(&p, uc))
+            .is_some_and(|(lobe, _)| lobe == DIFFUSE)
+    }
+
     pub fn sample(
         &self,
         wo: Vec3,
@@ -427,21 +449,7 @@ impl Principled {
             return None;
         }
         let p = self.probabilities(wo)?;
-        // pick a lobe, reuse the rest of uc inside it
-        let mut lobe = N_LOBES;
-        let mut lo = 0.0;
-        for (i, &pi) in p.iter().enumerate() {
-            if pi > 0.0 && (uc < lo + pi || i == N_LOBES - 1) {
-                lobe = i;
-                break;
-            }
-            lo += pi;
-        }
-        if lobe == N_LOBES {
-            // rounding left uc past the last positive lobe
-            lobe = (0..N_LOBES).rev().find(|&i| p[i] > 0.0)?;
-            lo = 1.0 - p[lobe];
-        }
+        let (lobe, lo) = pick_lobe(&p, uc)?;
         let uc2 = ((uc - lo) / p[lobe]).clamp(0.0, 1.0 - f32::EPSILON / 2.0);
         let sign = wo.z.signum();
         let wo_u = Vec3::new(wo.x, wo.y, wo.z.abs());

@@ -13,6 +13,7 @@
 pub mod filter;
 pub mod hdr;
 pub mod output;
+pub mod passes;
 pub mod tile;
 
 pub use tile::{Tile, TileBuffer};
@@ -80,6 +81,9 @@ pub struct Film {
     /// Method-specific AOVs (name, channels, crop-sized data), written after
     /// the standard ones (e.g. irradiance caching's debug passes).
     pub extra_aovs: Vec<(String, usize, Vec<f32>)>,
+    /// The light passes (see [`Film::set_passes`]).
+    pub passes: passes::PassBuffer,
+    pub pass_layout: passes::PassLayout,
 }
 
 impl Film {
@@ -105,7 +109,20 @@ impl Film {
             half_paths: [0, 0],
             error_curve: Vec::new(),
             extra_aovs: Vec::new(),
+            passes: passes::PassBuffer::default(),
+            pass_layout: passes::PassLayout::default(),
         }
+    }
+
+    /// Sum light passes (names, the colour each is divided by, the colour passes' names).
+    pub fn set_passes(&mut self, layout: passes::PassLayout) {
+        self.passes = passes::PassBuffer::new(layout.names.len(), self.crop.area());
+        self.pass_layout = layout;
+    }
+
+    /// The light passes as AOVs (empty without passes).
+    pub fn pass_aovs(&self) -> Vec<(String, usize, Vec<f32>)> {
+        self.passes.aovs(&self.pass_layout, &self.count)
     }
 
     pub fn bytes(&self) -> usize {
@@ -134,6 +151,9 @@ impl Film {
                 self.depth[dst] += t.depth[src];
                 self.depth_count[dst] += t.depth_count[src];
                 self.transparency[dst] += t.transparency[src];
+                if self.passes.k > 0 && t.passes.k == self.passes.k {
+                    self.passes.merge_pixel(dst, &t.passes, src);
+                }
             }
         }
         self.add_splat_list(&t.splats);

@@ -1,5 +1,6 @@
 //! Tiles: the unit of parallel work and of streaming to the caller.
 
+use super::passes::{PassBuffer, PassSample};
 use super::{Film, PixelSample, Rect, Splat};
 
 pub type Tile = Rect;
@@ -21,10 +22,17 @@ pub struct TileBuffer {
     pub half_count: [Vec<u32>; 2],
     /// Parity of the camera sample each entry of `splats` came from.
     pub splat_half: Vec<u8>,
+    /// The light passes' sums (empty without passes).
+    pub passes: PassBuffer,
 }
 
 impl TileBuffer {
     pub fn new(tile: Tile) -> Self {
+        Self::with_passes(tile, 0)
+    }
+
+    /// A tile buffer that also sums `passes` light passes.
+    pub fn with_passes(tile: Tile, passes: usize) -> Self {
         let n = tile.area();
         TileBuffer {
             tile,
@@ -39,7 +47,15 @@ impl TileBuffer {
             half_sum: [vec![[0.0; 3]; n], vec![[0.0; 3]; n]],
             half_count: [vec![0; n], vec![0; n]],
             splat_half: Vec::new(),
+            passes: PassBuffer::new(passes, n),
         }
+    }
+
+    /// Add sample `s`'s light passes at tile-relative pixel (x, y).
+    #[inline]
+    pub fn add_passes(&mut self, x: u32, y: u32, s: &PassSample) {
+        let i = (y * self.tile.w + x) as usize;
+        self.passes.add(i, s);
     }
 
     /// Keep a splat of camera sample `index` if it lands inside the film's crop.

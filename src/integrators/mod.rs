@@ -25,6 +25,7 @@ pub const DEFAULT_SPP: u32 = 64;
 
 use crate::Result;
 use crate::film::Film;
+use crate::lpe::PassSet;
 use crate::sampling::PixelSampler;
 use crate::sampling::sampler::SamplerKind;
 use crate::world::RenderScene;
@@ -61,6 +62,8 @@ pub struct Context<'a> {
     pub split_halves: bool,
     /// Stop once the estimated rel_mse is at most this (checked after every pass).
     pub target_error: Option<f64>,
+    /// The light passes to classify camera paths into (None: no passes).
+    pub passes: Option<&'a PassSet>,
     pub tile_size: u32,
     pub cancel: &'a AtomicBool,
     pub start: Instant,
@@ -94,5 +97,9 @@ pub trait Integrator: Sync {
     /// which goes to one half; Some(what is shared) makes the estimate "variance only".
     fn shared_by_halves(&self) -> Option<&'static str> {
         None
+    }
+    /// Whether the method fills light passes (camera paths classified by expressions).
+    fn writes_passes(&self) -> bool {
+        false
     }
 }

@@ -8,6 +8,7 @@
 //! tiles; finished tiles are kept (the film counts samples per pixel).
 
 use super::{Context, Event, Stats};
+use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
 use crate::film::{Film, PixelSample, Splat, TileBuffer};
 use crate::sampling::Sampler;
@@ -27,6 +28,8 @@ pub struct SampleJob<'a, S: Sampler> {
     pub sampler: &'a mut S,
     pub stats: &'a mut Stats,
     pub splats: &'a mut Vec<Splat>,
+    /// The sample's light-pass contributions (empty without passes), cleared before it.
+    pub passes: &'a mut PassSample,
 }
 
 pub trait PixelIntegrator: Sync {
@@ -48,6 +51,7 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
     let full_w = film.full_width as u64;
     let tiles = make_tiles(crop.w, crop.h, ctx.tile_size);
     let target = ctx.target_spp();
+    let n_passes = ctx.passes.map_or(0, |p| p.len());
     let mut stats = Stats::default();
     let mut done_spp = 0u32;
     let mut pass = 0u32;
@@ -66,9 +70,10 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
                 if ctx.cancelled() {
                     return None;
                 }
-                let mut buf = TileBuffer::new(*tile);
+                let mut buf = TileBuffer::with_passes(*tile, n_passes);
                 let mut st = Stats::default();
                 let mut splats: Vec<Splat> = Vec::new();
+                let mut passes = PassSample::new(n_passes);
                 for y in 0..tile.h {
                     for x in 0..tile.w {
                         let px = UVec2::new(crop.x + tile.x + x, crop.y + tile.y + y);
@@ -81,10 +86,16 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
                                 sampler: &mut sampler,
                                 stats: &mut st,
                                 splats: &mut splats,
+                                passes: &mut passes,
                             });
                             if !ps.radiance.is_finite() || ps.radiance.min_element() < 0.0 {
                                 st.bad_samples += 1;
                                 ps.radiance = glam::Vec3::ZERO;
+                            } else if n_passes > 0 && passes.is_finite() {
+                                buf.add_passes(x, y, &passes);
+                            }
+                            if n_passes > 0 {
+                                passes.clear();
                             }
                             if !ps.albedo.is_finite() || !ps.normal.is_finite() {
                                 ps.albedo = glam::Vec3::ZERO;

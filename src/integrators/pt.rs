@@ -6,9 +6,13 @@
 use super::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use super::{Context, Integrator, Stats};
 use crate::film::{Film, PixelSample};
+use crate::lpe::path::first_surface_colors;
+use crate::lpe::{PathPasses, Symbol};
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
-use crate::transport::{CameraRay, PathState, aov, camera_ray, direct_light, escaped_radiance};
+use crate::transport::{
+    CameraRay, PathState, aov, camera_ray, direct_light, direct_light_from, escaped_radiance,
+};
 use crate::{Result, Rgb};
 use glam::Vec3;
 
@@ -43,23 +47,38 @@ impl PixelIntegrator for PathTracer {
         let mut out = PixelSample::default();
         let mut l = Rgb::ZERO;
         let lights = &scene.lights;
+        // light passes: the path's place in every pass's expression
+        let mut lp = ctx.passes.map(PathPasses::new);
+        let passes = job.passes;
         loop {
             stats.rays += 1;
             let Some(si) = path.intersect(scene) else {
                 if path.depth == 0 {
                     aov::camera_miss(scene, &mut out);
                 }
-                l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
+                let e = path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
+                l += e;
+                if let Some(p) = &lp {
+                    p.add(Symbol::Background, e, passes);
+                }
                 break;
             };
             if path.depth == 0 {
                 aov::first_hit(scene, &si, &mut out);
             }
-            l += path.beta * path.emitted(scene, &si);
+            let e = path.beta * path.emitted(scene, &si);
+            l += e;
+            if let Some(p) = &lp {
+                p.add(Symbol::Light, e, passes);
+            }
             let Some(bsdf) = scene.bsdf_ref(&si) else {
                 break;
             };
             let bsdf: &crate::bsdf::Bsdf = &bsdf;
+            let x = path.shading_point(&si, bsdf);
+            if lp.is_some() && path.depth == 0 {
+                first_surface_colors(bsdf, x.wo, passes);
+            }
             if self.p.max_depth >= 0 && path.depth + 1 >= self.p.max_depth {
                 break;
             }
@@ -68,13 +87,31 @@ impl PixelIntegrator for PathTracer {
             }
             let dim = dims::bounce(dims::CAMERA, path.depth);
             sampler.set_dimension(dim + dims::LIGHT_CHOICE);
-            let x = path.shading_point(&si, bsdf);
             if bsdf.has_smooth() && !lights.is_empty() {
-                l += path.beta * direct_light(scene, &x, true, sampler, stats);
+                match &lp {
+                    None => l += path.beta * direct_light(scene, &x, true, sampler, stats),
+                    Some(p) => {
+                        if let Some(dl) = direct_light_from(scene, &x, true, sampler, stats) {
+                            l += path.beta * dl.value;
+                            let end = if dl.infinite {
+                                Symbol::Background
+                            } else {
+                                Symbol::Light
+                            };
+                            for (lobe, crossed, v) in dl.split(&x) {
+                                let s = Symbol::scatter(lobe, crossed);
+                                p.add_through(s, end, path.beta * v, passes);
+                            }
+                        }
+                    }
+                }
             }
             sampler.set_dimension(dim + dims::LOBE);
             if !path.scatter(&x, self.p.rr_depth, sampler) {
                 break;
+            }
+            if let Some(p) = &mut lp {
+                p.scatter(path.last_symbol(&x));
             }
         }
         if self.p.clamp > 0.0 {
@@ -91,5 +128,8 @@ impl Integrator for PathTracer {
     }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
+    }
+    fn writes_passes(&self) -> bool {
+        true
     }
 }

@@ -43,7 +43,7 @@ fn dispatch(
 /// Render; returns (image f32[H,W,4], aovs {name: f32[H,W,C]}, report dict).
 /// Callbacks run on the calling thread; `on_progress` returning False cancels.
 #[pyfunction]
-#[pyo3(name = "render", signature = (scene, method="pt", *, spp=None, time=None, target_error=None, size=(256, 256), crop=None, seed=0, threads=0, settings=None, on_tile=None, on_progress=None))]
+#[pyo3(name = "render", signature = (scene, method="pt", *, spp=None, time=None, target_error=None, size=(256, 256), crop=None, seed=0, threads=0, settings=None, light_passes=false, lpes=None, on_tile=None, on_progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn py_render<'py>(
     py: Python<'py>,
@@ -57,6 +57,8 @@ pub fn py_render<'py>(
     seed: i64,
     threads: i64,
     settings: Option<&Bound<'py, PyAny>>,
+    light_passes: bool,
+    lpes: Option<Vec<(String, String)>>,
     on_tile: Option<Py<PyAny>>,
     on_progress: Option<Py<PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Bound<'py, PyAny>)> {
@@ -82,6 +84,8 @@ pub fn py_render<'py>(
         threads: usize::try_from(threads)
             .map_err(|_| PyValueError::new_err(format!("threads must be >= 0, got {threads}")))?,
         settings: json_map(settings, "settings")?,
+        light_passes,
+        lpes: lpes.unwrap_or_default(),
     };
     let mut callback_error: Option<PyErr> = None;
     let scene_ref = &scene.inner;

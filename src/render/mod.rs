@@ -11,7 +11,10 @@ pub use options::RenderOptions;
 pub use registry::{MethodInfo, create, methods};
 
 use crate::film::Film;
+use crate::film::passes::PassLayout;
 use crate::integrators::{Context, Event};
+use crate::lpe::PassSet;
+use crate::lpe::passes::COLOR_PASSES;
 use crate::sampling::sampler::SamplerKind;
 use crate::scene::Scene;
 use crate::{Error, Result, alloc};
@@ -113,9 +116,31 @@ pub fn render(
         ));
     }
 
+    let pass_set =
+        PassSet::new(opts.light_passes, opts.light_passes, &opts.lpes).map_err(Error::Invalid)?;
+    if !pass_set.is_empty() && !integrator.writes_passes() {
+        return Err(Error::Invalid(format!(
+            "light passes are rendered by pt only so far, not by '{method}'"
+        )));
+    }
     let cancel = AtomicBool::new(false);
     let (tx, rx) = mpsc::channel::<Event>();
     let mut film = Film::new(opts.width, opts.height, crop);
+    if !pass_set.is_empty() {
+        film.set_passes(PassLayout {
+            names: pass_set.names.clone(),
+            divide_by: pass_set
+                .color
+                .iter()
+                .map(|c| c.map(|c| c.index()))
+                .collect(),
+            color_names: if pass_set.colors {
+                COLOR_PASSES.iter().map(|s| s.to_string()).collect()
+            } else {
+                Vec::new()
+            },
+        });
+    }
     let t_render = Instant::now();
     let ctx = Context {
         scene: &rs,
@@ -129,6 +154,7 @@ pub fn render(
         },
         split_halves: common.sobol_halves,
         target_error: opts.target_error,
+        passes: (!pass_set.is_empty()).then_some(&pass_set),
         tile_size: common.tile_size as u32,
         cancel: &cancel,
         start: t_render,
@@ -171,6 +197,7 @@ pub fn render(
         ("variance".to_string(), 3, film.variance_aov()),
     ];
     aovs.append(&mut film.extra_aovs);
+    aovs.extend(film.pass_aovs());
     let total = t_start.elapsed().as_secs_f64();
     let error_estimate = error_estimate_report(integrator.shared_by_halves(), &film, render_secs);
     let mut settings = integrator.settings();

@@ -34,6 +34,11 @@ pub struct RenderOptions {
     /// Stop once the estimated rel_mse (the report's `error_estimate`) is at most this,
     /// checked after every pass; with `spp` or `time` whichever comes first.
     pub target_error: Option<f64>,
+    /// Write the built-in light passes: Blender's (DiffDir … Env and the colours) and the
+    /// lecture's path classes (`lpe_direct`, …).
+    pub light_passes: bool,
+    /// The user's light-path expressions: (pass name, expression).
+    pub lpes: Vec<(String, String)>,
     pub width: u32,
     pub height: u32,
     /// Crop window (x, y from the top, w, h) of the full frame.
@@ -51,6 +56,8 @@ impl Default for RenderOptions {
             spp: None,
             time: None,
             target_error: None,
+            light_passes: false,
+            lpes: Vec::new(),
             width: 64,
             height: 64,
             crop: None,

@@ -7,7 +7,7 @@ use super::ray_kind::scatter_kind;
 use super::scatter::{same_side, sample_bsdf};
 use super::shading::ShadingPoint;
 use super::stats::Stats;
-use crate::bsdf::{Bsdf, Transport};
+use crate::bsdf::{Bsdf, Lobe, Transport};
 use crate::geometry::offset_ray_origin;
 use crate::sampling::Sampler;
 use crate::sampling::warp::power_heuristic;
@@ -24,9 +24,20 @@ pub fn direct_light(
     sampler: &mut impl Sampler,
     stats: &mut Stats,
 ) -> Rgb {
+    direct_light_from(scene, x, mis, sampler, stats).map_or(Rgb::ZERO, |d| d.value)
+}
+
+/// [`direct_light`], also saying where the light came from (for light passes).
+pub fn direct_light_from(
+    scene: &RenderScene,
+    x: &ShadingPoint,
+    mis: bool,
+    sampler: &mut impl Sampler,
+    stats: &mut Stats,
+) -> Option<Direct> {
     let ul = sampler.next_1d();
     let u = sampler.next_2d();
-    direct_light_with(scene, x, (ul, u), mis, stats)
+    direct_light_sample(scene, x, (ul, u), mis, stats)
 }
 
 /// [`direct_light`] with its light-choice and light-point samples `(ul, u)` given: the one
@@ -34,32 +45,76 @@ pub fn direct_light(
 pub fn direct_light_with(
     scene: &RenderScene,
     x: &ShadingPoint,
-    (ul, u): (f32, Vec2),
+    u: (f32, Vec2),
     mis: bool,
     stats: &mut Stats,
 ) -> Rgb {
+    direct_light_sample(scene, x, u, mis, stats).map_or(Rgb::ZERO, |d| d.value)
+}
+
+/// A next-event estimate and where it came from (for light passes).
+#[derive(Clone, Copy, Debug)]
+pub struct Direct {
+    pub value: Rgb,
+    /// The direction to the light, local to the shading frame.
+    pub wi: Vec3,
+    /// The light is at infinity (the environment, the sun).
+    pub infinite: bool,
+}
+
+impl Direct {
+    /// The estimate split by the lobes that reflect it at `x` (the one it came through):
+    /// (diffuse part, the rest: glossy), each with the lobe, and whether the light is across
+    /// the surface (transmission).
+    pub fn split(&self, x: &ShadingPoint) -> [(Lobe, bool, Rgb); 2] {
+        let crossed = x.wo.z * self.wi.z < 0.0;
+        let f = x.bsdf.eval(x.wo, self.wi);
+        let fd = if crossed {
+            Rgb::ZERO
+        } else {
+            x.bsdf.diffuse_albedo(x.wo) * std::f32::consts::FRAC_1_PI
+        };
+        let share = Rgb::from_array([0, 1, 2].map(|c| {
+            if f[c] > 0.0 {
+                (fd[c] / f[c]).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        }));
+        let d = self.value * share;
+        [
+            (Lobe::Diffuse, crossed, d),
+            (Lobe::Glossy, crossed, self.value - d),
+        ]
+    }
+}
+
+/// [`direct_light_with`], also saying where the light came from; None when it gives nothing.
+pub fn direct_light_sample(
+    scene: &RenderScene,
+    x: &ShadingPoint,
+    (ul, u): (f32, Vec2),
+    mis: bool,
+    stats: &mut Stats,
+) -> Option<Direct> {
     let (si, bsdf, wo) = (x.si, x.bsdf, x.wo);
-    let Some((li, pmf)) = scene.lights.choose(ul) else {
-        return Rgb::ZERO;
-    };
+    let (li, pmf) = scene.lights.choose(ul)?;
     let light = &scene.lights.lights[li as usize];
-    let Some(ls) = light.sample_li(si.p, u) else {
-        return Rgb::ZERO;
-    };
+    let ls = light.sample_li(si.p, u)?;
     if !(ls.pdf > 0.0) || !(ls.li.max_element() > 0.0) {
-        return Rgb::ZERO;
+        return None;
     }
     let wi = x.frame.to_local(ls.wi);
     if !same_side(si.ng, ls.wi, wi.z) {
-        return Rgb::ZERO;
+        return None;
     }
     let opts = &scene.lights.options[li as usize];
     if scene.lights.has_options && !opts.lights(scatter_kind(bsdf, wo, wi, false), x.bounces) {
-        return Rgb::ZERO;
+        return None;
     }
     let f = bsdf.eval(wo, wi) * wi.z.abs();
     if !(f.max_element() > 0.0) {
-        return Rgb::ZERO;
+        return None;
     }
     let origin = si.spawn(ls.wi);
     stats.rays += 1;
@@ -75,7 +130,7 @@ pub fn direct_light_with(
         scene.occluded_to(origin, target, Some(li))
     };
     if blocked {
-        return Rgb::ZERO;
+        return None;
     }
     let light_pdf = pmf * ls.pdf;
     let li_value = ls.li * scene.lights.falloff(li, si.p);
@@ -84,7 +139,11 @@ pub fn direct_light_with(
     } else {
         power_heuristic(light_pdf, bsdf.pdf(wo, wi))
     };
-    f * li_value * (w / light_pdf)
+    Some(Direct {
+        value: f * li_value * (w / light_pdf),
+        wi,
+        infinite: ls.infinite,
+    })
 }
 
 /// Direct light at full weight toward a viewer in world direction `wo_world` (light

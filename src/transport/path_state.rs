@@ -8,6 +8,7 @@ use super::scatter::sample_bsdf;
 use super::shading::ShadingPoint;
 use crate::Rgb;
 use crate::bsdf::{Bsdf, Transport};
+use crate::lpe::Symbol;
 use crate::sampling::Sampler;
 use crate::scene::RayKind;
 use crate::world::{Interaction, RenderScene};
@@ -24,6 +25,9 @@ pub struct PathState {
     pub depth: i64,
     /// What the ray is for (camera, or the kind of the last scattering): visibility masks.
     pub kind: RayKind,
+    /// The last scattering's lobe sample, delta flag and whether it crossed the surface
+    /// (light passes classify the vertex from them, [`PathState::last_symbol`]).
+    last: (f32, bool, bool),
 }
 
 impl PathState {
@@ -36,7 +40,14 @@ impl PathState {
             prev: None,
             depth: 0,
             kind: RayKind::Camera,
+            last: (0.0, false, false),
         }
+    }
+
+    /// The light-path symbol of the vertex `x` this path last scattered at.
+    pub fn last_symbol(&self, x: &ShadingPoint) -> Symbol {
+        let (uc, delta, crossed) = self.last;
+        Symbol::scatter(x.bsdf.sampled_lobe(x.wo, uc, delta), crossed)
     }
 
     /// The shading point at `si`, the hit of this path's ray, with its bounce count.
@@ -71,6 +82,7 @@ impl PathState {
         self.eta_scale *= s.bs.eta * s.bs.eta;
         self.prev = Some((si.p, s.bs.pdf, s.bs.delta));
         self.kind = scatter_kind(x.bsdf, x.wo, s.bs.wi, s.bs.delta);
+        self.last = (uc, s.bs.delta, x.wo.z * s.bs.wi.z < 0.0);
         self.o = si.spawn(s.wi);
         self.d = s.wi;
         self.depth += 1;
