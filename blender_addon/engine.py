@@ -28,6 +28,16 @@ PASSES = [("Depth", 1, "Z", "VALUE", "depth"), ("Normal", 3, "XYZ", "VECTOR", "n
           ("Albedo", 3, "RGB", "COLOR", "albedo"), ("Noise", 3, "RGB", "COLOR", "variance")]
 
 
+#: Blender's light passes (render pass name, the view layer's toggle), as Cycles defines them
+#: (Direct / Indirect divided by Color); rendered by pt (``light_passes``).
+LIGHT_PASSES = [("DiffDir", "use_pass_diffuse_direct"), ("DiffInd", "use_pass_diffuse_indirect"),
+                ("DiffCol", "use_pass_diffuse_color"), ("GlossDir", "use_pass_glossy_direct"),
+                ("GlossInd", "use_pass_glossy_indirect"), ("GlossCol", "use_pass_glossy_color"),
+                ("TransDir", "use_pass_transmission_direct"), ("TransInd", "use_pass_transmission_indirect"),
+                ("TransCol", "use_pass_transmission_color"), ("Emit", "use_pass_emit"),
+                ("Env", "use_pass_environment")]
+
+
 #: Irradiance / AO cache debug passes (Passes ▸ Cache Debug): records per pixel (where
 #: records sit), records used per lookup, share of lookups that computed a record.
 CACHE_PASSES = [("Cache Records", "records"), ("Cache Used", "used"), ("Cache Computed", "computed")]
@@ -46,6 +56,9 @@ def wanted_passes(scene, view_layer) -> list:
               "Noise": getattr(s, "pass_noise", False)}[name]
         if on:
             out.append((name, n, chans, kind, aov))
+    for name, toggle in LIGHT_PASSES:
+        if getattr(view_layer, toggle, False):
+            out.append((name, 3, "RGB", "COLOR", name))
     if getattr(s, "pass_cache_debug", False) and s.method in ("ic", "ao"):
         for name, what in CACHE_PASSES:
             out.append((name, 1, "X", "VALUE", f"{s.method}_{what}"))
@@ -349,6 +362,13 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
             kw["spp"] = int(s.samples)
         if not self.is_preview and s.target_error > 0:
             kw["target_error"] = float(s.target_error)
+        light = {n for n, _ in LIGHT_PASSES} & {p[0] for p in wanted_passes(scene, depsgraph.view_layer)}
+        if light and not self.is_preview:
+            if method == "pt":
+                kw["light_passes"] = True
+            else:
+                warn(f"Penumbra: light passes ({', '.join(sorted(light))}) are rendered by pt only, "
+                     f"not by {method}: they stay black")
         res = penumbra.render(pscene, method, **kw)
         img = res.image
         if img.shape[:2] != buf.shape[:2]:

@@ -79,6 +79,15 @@ class PENUMBRA_PT_passes(_Base, bpy.types.Panel):
         col.prop(context.scene.penumbra, "pass_albedo")
         col.prop(context.scene.penumbra, "pass_noise")
         col.prop(context.scene.penumbra, "pass_cache_debug")
+        # Blender's light passes (pt): the view layer's own toggles, as Cycles' Light panel
+        for label, kind in (("Diffuse", "diffuse"), ("Glossy", "glossy"), ("Transmission", "transmission")):
+            row = layout.row(heading=label, align=True)
+            row.prop(vl, f"use_pass_{kind}_direct", text="Direct", toggle=True)
+            row.prop(vl, f"use_pass_{kind}_indirect", text="Indirect", toggle=True)
+            row.prop(vl, f"use_pass_{kind}_color", text="Color", toggle=True)
+        col = layout.column(heading="Other")
+        col.prop(vl, "use_pass_emit", text="Emission")
+        col.prop(vl, "use_pass_environment", text="Environment")
 
 
 class PENUMBRA_PT_sampling(_Base, bpy.types.Panel):

@@ -319,3 +319,14 @@ def test_render_target_error(tmp_path):
     assert est["rel_mse"] <= 0.02 < est["curve"][-2][2], est
     bad = run("render", CORNELL, "--target-error", "0", "--size", "8x8", "-o", tmp_path / "b.exr")
     assert bad.returncode != 0 and "target-error" in bad.stderr
+
+
+@needs_core
+def test_render_light_passes(tmp_path):
+    proc = run("render", CORNELL, "-m", "pt", "--spp", "2", "--size", "8x8", "--light-passes",
+               "--lpe", "mine=C D L", "-o", tmp_path / "l.exr")
+    assert proc.returncode == 0, proc.stderr
+    bad = run("render", CORNELL, "--spp", "1", "--size", "8x8", "--lpe", "nope", "-o", tmp_path / "b.exr")
+    assert bad.returncode != 0 and "NAME=EXPRESSION" in bad.stderr
+    bad = run("render", CORNELL, "--spp", "1", "--size", "8x8", "--lpe", "x=C Q L", "-o", tmp_path / "b.exr")
+    assert bad.returncode != 0 and "unknown symbol 'Q'" in bad.stderr

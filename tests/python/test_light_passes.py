@@ -1,0 +1,97 @@
+"""Light passes: Blender's (Cycles' definitions; Direct/Indirect divided by their Color) sum to
+the combined image, `max_depth` 2 leaves only the Direct passes, the lecture's path classes
+and user light-path expressions select what they say, and bad expressions are refused."""
+
+import os
+
+import numpy as np
+import pytest
+
+import penumbra
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SIZE = (24, 24)
+
+
+def load(name):
+    scene, _ = penumbra.load_usd(os.path.join(ROOT, "scenes", f"{name}.usda"))
+    return scene
+
+
+def recombine(a):
+    """Blender's compositor set-up: (Dir + Ind) x Col per class, plus Emit and Env."""
+    out = a["Emit"] + a["Env"]
+    for cls in ("Diff", "Gloss", "Trans"):
+        out = out + (a[f"{cls}Dir"] + a[f"{cls}Ind"]) * a[f"{cls}Col"]
+    return out
+
+
+@pytest.mark.parametrize("name", ["cornell-box-principled", "sunlit-room-principled", "pool", "glass-sphere"])
+def test_passes_sum_to_the_combined_image(name):
+    res = penumbra.render(load(name), "pt", spp=8, size=SIZE, seed=2, light_passes=True)
+    img = res.image[..., :3].astype(np.float64)
+    tot = recombine({k: v.astype(np.float64) for k, v in res.aovs.items()})
+    assert np.abs(tot - img).max() <= 1e-5 * max(1.0, img.max()), np.abs(tot - img).max()
+    for k in ("DiffDir", "DiffInd", "GlossDir", "GlossInd", "TransDir", "TransInd", "Emit", "Env",
+              "DiffCol", "GlossCol", "TransCol", "lpe_direct", "lpe_caustics", "lpe_sds"):
+        assert res.aovs[k].shape == (SIZE[1], SIZE[0], 3) and np.isfinite(res.aovs[k]).all(), k
+        assert res.aovs[k].min() >= 0, k
+
+
+def test_what_each_scene_lights():
+    cornell = penumbra.render(load("cornell-box-principled"), "pt", spp=8, size=SIZE, seed=1, light_passes=True).aovs
+    # a closed box of Principled surfaces: diffuse and glossy light, no transmission, no world
+    for k in ("DiffDir", "DiffInd", "GlossDir", "GlossInd", "Emit"):
+        assert cornell[k].mean() > 1e-3, k
+    for k in ("TransDir", "TransInd", "Env", "lpe_caustics", "lpe_sds"):
+        assert cornell[k].max() == 0, k
+    pool = penumbra.render(load("pool"), "pt", spp=8, size=SIZE, seed=1, light_passes=True).aovs
+    # the basin is seen through the water (transmission): L D S E paths, S D S among them
+    assert pool["TransInd"].mean() > 1e-3 and pool["lpe_sds"].mean() > 0
+    # the caustic under a glass sphere lit by a 5 cm sphere light: a few pixels, rare for pt
+    glass = penumbra.render(load("glass-sphere-small-light"), "pt", spp=512, size=(16, 16), seed=1,
+                            light_passes=True).aovs
+    assert (glass["lpe_caustics"].max(axis=2) > 0).sum() >= 1 and glass["DiffDir"].mean() > 0.1
+
+
+def test_max_depth_two_is_direct_light_only():
+    res = penumbra.render(load("cornell-box-principled"), "pt", spp=8, size=SIZE, seed=3, light_passes=True,
+                          settings={"max_depth": 2})
+    a = res.aovs
+    for k in ("DiffInd", "GlossInd", "TransInd", "lpe_indirect_diffuse"):
+        assert a[k].max() == 0, k
+    direct = a["Emit"] + a["Env"] + a["DiffDir"] * a["DiffCol"] + a["GlossDir"] * a["GlossCol"]
+    np.testing.assert_allclose(direct, res.image[..., :3], rtol=1e-5, atol=1e-6)
+
+
+def test_user_expressions_select_their_paths():
+    scene = load("cornell-box-principled")
+    res = penumbra.render(scene, "pt", spp=8, size=SIZE, seed=4, light_passes=True,
+                          lpes={"mine": "C D L", "all": "C .* [LB]", "gloss_then_diffuse": "C G D+ L"})
+    a = res.aovs
+    # no world in the box: C D L is Blender's diffuse direct light, undivided
+    np.testing.assert_allclose(a["mine"], a["DiffDir"] * a["DiffCol"], rtol=1e-4, atol=1e-6)
+    np.testing.assert_allclose(a["mine"], a["lpe_direct"], rtol=0, atol=0)
+    # every path: the image itself
+    np.testing.assert_allclose(a["all"], res.image[..., :3], rtol=1e-5, atol=1e-6)
+    assert 0 < a["gloss_then_diffuse"].mean() < a["GlossInd"].mean() * a["GlossCol"].mean() * 10
+
+
+def test_passes_do_not_depend_on_threads_or_change_the_image():
+    scene = load("cornell-box-principled")
+    one = penumbra.render(scene, "pt", spp=4, size=(16, 16), seed=5, threads=1, light_passes=True)
+    two = penumbra.render(scene, "pt", spp=4, size=(16, 16), seed=5, threads=2, light_passes=True)
+    plain = penumbra.render(scene, "pt", spp=4, size=(16, 16), seed=5, threads=2)
+    assert np.array_equal(one.image, two.image) and np.array_equal(one.image, plain.image)
+    for k in ("DiffDir", "GlossInd", "DiffCol"):
+        assert np.array_equal(one.aovs[k], two.aovs[k]), k
+
+
+def test_bad_requests_are_refused():
+    scene = load("cornell-box-principled")
+    with pytest.raises(ValueError, match="pt only"):
+        penumbra.render(scene, "ao", spp=1, size=(8, 8), light_passes=True)
+    with pytest.raises(ValueError, match="unknown symbol 'X'.*"):
+        penumbra.render(scene, "pt", spp=1, size=(8, 8), lpes={"bad": "C X L"})
+    with pytest.raises(ValueError, match="defined twice"):
+        penumbra.render(scene, "pt", spp=1, size=(8, 8), light_passes=True, lpes={"DiffDir": "C D L"})
