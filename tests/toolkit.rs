@@ -79,6 +79,7 @@ fn with_context<R>(scene: &RenderScene, f: impl FnOnce(&Context) -> R) -> R {
         sampler: SamplerKind::Sobol,
         split_halves: true,
         target_error: None,
+        adaptive: None,
         passes: None,
         tile_size: 16,
         cancel: &cancel,

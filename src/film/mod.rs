@@ -246,6 +246,14 @@ impl Film {
     /// overshoot (1.2–1.9× for light tracing); the 3×3 mean is 0.78–1.02× on the test
     /// scenes. Sees variance only, never bias. None before both halves hold samples.
     pub fn error_estimate(&self) -> Option<f64> {
+        let e = self.pixel_errors()?;
+        let n = e.len();
+        Some(e.into_iter().filter(|x| x.is_finite()).sum::<f64>() / n as f64)
+    }
+
+    /// Each pixel's term of [`Film::error_estimate`] (its estimated rel_mse, the mean over
+    /// channels; NaN where a half has no sample yet); None before both halves hold samples.
+    pub fn pixel_errors(&self) -> Option<Vec<f64>> {
         let n = self.sum.len();
         let mut var = vec![[f64::NAN; 3]; n];
         let any = self.for_each_pixel_variance(|i, v| var[i] = v);
@@ -268,7 +276,7 @@ impl Film {
             })
             .collect();
         let (w, h) = (self.crop.w as usize, self.crop.h as usize);
-        let mut rel = 0.0f64;
+        let mut out = vec![f64::NAN; n];
         for y in 0..h {
             for x in 0..w {
                 let i = y * w + x;
@@ -286,15 +294,17 @@ impl Film {
                         k += 1.0;
                     }
                 }
+                let mut rel = 0.0;
                 for c in 0..3 {
                     let e = var[i][c] / (den[c] / k + 0.01);
                     if e.is_finite() {
                         rel += e;
                     }
                 }
+                out[i] = rel / 3.0;
             }
         }
-        Some(rel / (3 * n) as f64)
+        Some(out)
     }
 
     /// The `variance` AOV: each pixel's estimated variance per channel (RGB, crop-sized;

@@ -8,6 +8,7 @@
 //! buffer; multi-pass methods (photon passes, cache pre-passes) run their own
 //! loop inside `render` and use the same events, budget and cancellation.
 
+mod adaptive;
 pub mod ao;
 pub mod bdpt;
 mod budget;
@@ -62,6 +63,9 @@ pub struct Context<'a> {
     pub split_halves: bool,
     /// Stop once the estimated rel_mse is at most this (checked after every pass).
     pub target_error: Option<f64>,
+    /// Per-pixel adaptive sampling: (threshold on a pixel's estimated rel_mse, samples
+    /// before a pixel may stop); None: every pixel takes every sample.
+    pub adaptive: Option<(f64, u32)>,
     /// The light passes to classify camera paths into (None: no passes).
     pub passes: Option<&'a PassSet>,
     pub tile_size: u32,

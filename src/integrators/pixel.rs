@@ -56,6 +56,10 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
     let mut done_spp = 0u32;
     let mut pass = 0u32;
     let mut last_pass_secs_per_spp = 0.0f64;
+    // adaptive sampling: the pixels still taking samples (crop index), and how many after
+    // each pass
+    let mut active = vec![true; crop.area()];
+    let mut active_counts: Vec<usize> = Vec::new();
     while done_spp < target && !ctx.cancelled() {
         let n = next_pass_size(pass).min(target - done_spp);
         if !ctx.pass_fits(pass, last_pass_secs_per_spp * n as f64) {
@@ -64,6 +68,7 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
         let t0 = std::time::Instant::now();
         let finished = AtomicUsize::new(0);
         let film_ref: &Film = film;
+        let active_ref: &[bool] = &active;
         let results: Vec<Option<(TileBuffer, Stats)>> = tiles
             .par_iter()
             .map(|tile| {
@@ -76,6 +81,9 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
                 let mut passes = PassSample::new(n_passes);
                 for y in 0..tile.h {
                     for x in 0..tile.w {
+                        if !active_ref[((tile.y + y) * crop.w + tile.x + x) as usize] {
+                            continue;
+                        }
                         let px = UVec2::new(crop.x + tile.x + x, crop.y + tile.y + y);
                         let pid = px.y as u64 * full_w + px.x as u64;
                         for s in done_spp..done_spp + n {
@@ -147,6 +155,21 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
         if ctx.target_reached(film) {
             break;
         }
+        if let Some((threshold, min_spp)) = ctx.adaptive
+            && done_spp >= min_spp
+        {
+            let still = super::adaptive::update_active(film, &mut active, threshold);
+            active_counts.push(still);
+            if still == 0 {
+                break;
+            }
+        }
+    }
+    if ctx.adaptive.is_some() {
+        stats.method.insert(
+            "adaptive".into(),
+            json!({"active_pixels_after_passes": active_counts, "samples": film.total_samples()}),
+        );
     }
     stats.passes = pass;
     stats

@@ -43,6 +43,10 @@ fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
     }
 }
 
+/// A pixel's estimated rel_mse at which adaptive sampling stops it, when neither a threshold
+/// nor a target error is given.
+const DEFAULT_ADAPTIVE_THRESHOLD: f64 = 1e-3;
+
 /// The report's `error_estimate`: the film's two-half variance estimate of
 /// rel_mse, what it can see (`kind`), and its curve over the passes.
 fn error_estimate_report(shared: Option<&str>, film: &Film, render_secs: f64) -> Value {
@@ -154,6 +158,14 @@ pub fn render(
         },
         split_halves: common.sobol_halves,
         target_error: opts.target_error,
+        adaptive: common.adaptive.then(|| {
+            let t = if common.adaptive_threshold > 0.0 {
+                common.adaptive_threshold
+            } else {
+                opts.target_error.unwrap_or(DEFAULT_ADAPTIVE_THRESHOLD)
+            };
+            (t, common.adaptive_min_spp as u32)
+        }),
         passes: (!pass_set.is_empty()).then_some(&pass_set),
         tile_size: common.tile_size as u32,
         cancel: &cancel,

@@ -22,6 +22,15 @@ method_params! {
         /// over all samples (false) this costs +5..15 % rel_mse at 64–256 spp (+30 % at 16);
         /// with false the estimate overestimates the error up to 3×.
         sobol_halves: bool = true, [None, None];
+        /// Per-pixel adaptive sampling (per-pixel methods: pt, bdpt, ao, pm, ic): after
+        /// `adaptive_min_spp` samples a pixel stops once the estimated rel_mse of it and its 8
+        /// neighbours is at most `adaptive_threshold`.
+        adaptive: bool = false, [None, None];
+        /// The per-pixel estimated rel_mse at which a pixel stops (0 = the render's target
+        /// error if it has one, else 0.001).
+        adaptive_threshold: f64 = 0.0, [Some(0.0), None];
+        /// Samples every pixel takes before adaptive sampling may stop it.
+        adaptive_min_spp: i64 = 16, [Some(2.0), Some(16777216.0)];
     }
 }
 

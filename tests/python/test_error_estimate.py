@@ -76,3 +76,23 @@ def test_target_error_is_checked():
     for bad in (0.0, -1.0, float("nan"), float("inf")):
         with pytest.raises(ValueError, match="target error"):
             penumbra.render(scene, "pt", target_error=bad, size=(8, 8))
+
+
+def test_adaptive_sampling_stops_converged_pixels_and_keeps_the_error():
+    """Measured (64x64, pt, seed 3), samples per pixel to the target and the true rel_mse:
+    Principled Cornell box at target 1e-3, uniform 128 / 1.05e-3, adaptive (threshold = target)
+    121.4 / 1.14e-3, threshold target/4 127.1 / 1.06e-3; Principled sunlit room at 1e-2,
+    uniform 288 / 9.96e-3, adaptive 267 / 1.07e-2, target/4 278 / 9.99e-3. It saves 3-7 % of the
+    samples at about equal error here, so it is off by default."""
+    scene, ref = load("cornell-box-principled")
+    st = {"adaptive": True, "adaptive_min_spp": 8, "adaptive_threshold": 2e-3}
+    one = penumbra.render(scene, "pt", target_error=2e-3, size=(32, 32), seed=3, threads=1, settings=st)
+    two = penumbra.render(scene, "pt", target_error=2e-3, size=(32, 32), seed=3, threads=2, settings=st)
+    assert np.array_equal(one.image, two.image)
+    rep = one.report
+    ad = rep["method_stats"]["adaptive"]
+    assert rep["spp"] >= 8 and rep["spp"] < rep["spp_max"], (rep["spp"], rep["spp_max"])
+    counts = ad["active_pixels_after_passes"]
+    assert all(a >= b for a, b in zip(counts, counts[1:])) and counts[-1] < 32 * 32
+    assert ad["samples"] < rep["spp_max"] * 32 * 32
+    assert np.isfinite(one.image).all()
