@@ -45,9 +45,6 @@ fn next_pass_size(pass: u32) -> u32 {
 }
 
 pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film) -> Stats {
-    let crop = film.crop;
-    let full_w = film.full_width as u64;
-    let tiles = make_tiles(crop.w, crop.h, ctx.tile_size);
     let target = match (ctx.spp, ctx.time) {
         (Some(s), _) => s,
         (None, Some(_)) => u32::MAX,
@@ -66,77 +63,15 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
             }
         }
         let t0 = std::time::Instant::now();
-        let finished = AtomicUsize::new(0);
-        let film_ref: &Film = film;
-        let results: Vec<Option<(TileBuffer, Stats)>> = tiles
-            .par_iter()
-            .map(|tile| {
-                if ctx.cancelled() {
-                    return None;
-                }
-                let mut buf = TileBuffer::new(*tile);
-                let mut st = Stats::default();
-                let mut splats: Vec<Splat> = Vec::new();
-                for y in 0..tile.h {
-                    for x in 0..tile.w {
-                        let px = UVec2::new(crop.x + tile.x + x, crop.y + tile.y + y);
-                        let pid = px.y as u64 * full_w + px.x as u64;
-                        for s in done_spp..done_spp + n {
-                            let mut sampler = PixelSampler::new(ctx.sampler, pid, s, ctx.seed);
-                            let mut ps = integ.sample(SampleJob {
-                                ctx,
-                                px,
-                                sampler: &mut sampler,
-                                stats: &mut st,
-                                splats: &mut splats,
-                            });
-                            if !ps.radiance.is_finite() || ps.radiance.min_element() < 0.0 {
-                                st.bad_samples += 1;
-                                ps.radiance = glam::Vec3::ZERO;
-                            }
-                            if !ps.albedo.is_finite() || !ps.normal.is_finite() {
-                                ps.albedo = glam::Vec3::ZERO;
-                                ps.normal = glam::Vec3::ZERO;
-                            }
-                            if ps.depth.is_some_and(|d| !d.is_finite()) {
-                                ps.depth = None;
-                            }
-                            buf.add(x, y, &ps, s);
-                            for sp in splats.drain(..) {
-                                if !sp.value.is_finite() || sp.value.min_element() < 0.0 {
-                                    st.bad_samples += 1;
-                                } else {
-                                    buf.add_splat(film_ref, sp, s);
-                                }
-                            }
-                        }
-                    }
-                }
-                let rgba = film_ref.rgba_rect(*tile, Some(&buf));
-                ctx.send(Event::Tile { x: crop.x + tile.x, y: crop.y + tile.y, w: tile.w, h: tile.h, rgba });
-                let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                let fraction = match (ctx.spp, ctx.time) {
-                    (None, Some(b)) => (ctx.elapsed() / b).min(1.0),
-                    _ => (done_spp as f64 + n as f64 * k as f64 / tiles.len() as f64) / target as f64,
-                };
-                ctx.send(Event::Progress {
-                    fraction,
-                    info: json!({"pass": pass, "spp": done_spp, "pass_spp": n, "tiles_done": k, "tiles": tiles.len()}),
-                });
-                Some((buf, st))
-            })
-            .collect();
-        for (buf, st) in results.iter().flatten() {
-            film.merge(buf);
-            stats.add(st);
-        }
-        // one light path per camera sample (methods that splat)
-        let samples = film.total_samples();
-        if samples > 0 {
-            film.splat_scale = film.full_width as f64 * film.full_height as f64 / samples as f64;
-        }
-        film.half_paths = film.half_samples();
-        if results.iter().any(|r| r.is_none()) {
+        let samples = PassSamples {
+            first: done_spp,
+            n,
+            pass,
+            target,
+        };
+        let (st, complete) = run_pixel_pass(integ, ctx, film, samples);
+        stats.add(&st);
+        if !complete {
             break;
         }
         done_spp += n;
@@ -146,4 +81,106 @@ pub fn run_pixels<P: PixelIntegrator>(integ: &P, ctx: &Context, film: &mut Film)
     }
     stats.passes = pass;
     stats
+}
+
+/// The samples one pass renders in every pixel: [first, first + n), pass number `pass`
+/// of a render aiming at `target` samples per pixel (for progress).
+#[derive(Clone, Copy, Debug)]
+pub struct PassSamples {
+    pub first: u32,
+    pub n: u32,
+    pub pass: u32,
+    pub target: u32,
+}
+
+/// One pass over every tile, merged into `film` in tile order: its counters, and whether
+/// it finished (false: cancelled; the finished tiles are kept).
+pub fn run_pixel_pass<P: PixelIntegrator>(
+    integ: &P,
+    ctx: &Context,
+    film: &mut Film,
+    samples: PassSamples,
+) -> (Stats, bool) {
+    let PassSamples {
+        first: done_spp,
+        n,
+        pass,
+        target,
+    } = samples;
+    let crop = film.crop;
+    let full_w = film.full_width as u64;
+    let tiles = make_tiles(crop.w, crop.h, ctx.tile_size);
+    let mut stats = Stats::default();
+    let finished = AtomicUsize::new(0);
+    let film_ref: &Film = film;
+    let results: Vec<Option<(TileBuffer, Stats)>> = tiles
+        .par_iter()
+        .map(|tile| {
+            if ctx.cancelled() {
+                return None;
+            }
+            let mut buf = TileBuffer::new(*tile);
+            let mut st = Stats::default();
+            let mut splats: Vec<Splat> = Vec::new();
+            for y in 0..tile.h {
+                for x in 0..tile.w {
+                    let px = UVec2::new(crop.x + tile.x + x, crop.y + tile.y + y);
+                    let pid = px.y as u64 * full_w + px.x as u64;
+                    for s in done_spp..done_spp + n {
+                        let mut sampler = PixelSampler::new(ctx.sampler, pid, s, ctx.seed);
+                        let mut ps = integ.sample(SampleJob {
+                            ctx,
+                            px,
+                            sampler: &mut sampler,
+                            stats: &mut st,
+                            splats: &mut splats,
+                        });
+                        if !ps.radiance.is_finite() || ps.radiance.min_element() < 0.0 {
+                            st.bad_samples += 1;
+                            ps.radiance = glam::Vec3::ZERO;
+                        }
+                        if !ps.albedo.is_finite() || !ps.normal.is_finite() {
+                            ps.albedo = glam::Vec3::ZERO;
+                            ps.normal = glam::Vec3::ZERO;
+                        }
+                        if ps.depth.is_some_and(|d| !d.is_finite()) {
+                            ps.depth = None;
+                        }
+                        buf.add(x, y, &ps, s);
+                        for sp in splats.drain(..) {
+                            if !sp.value.is_finite() || sp.value.min_element() < 0.0 {
+                                st.bad_samples += 1;
+                            } else {
+                                buf.add_splat(film_ref, sp, s);
+                            }
+                        }
+                    }
+                }
+            }
+            let rgba = film_ref.rgba_rect(*tile, Some(&buf));
+            ctx.send(Event::Tile { x: crop.x + tile.x, y: crop.y + tile.y, w: tile.w, h: tile.h, rgba });
+            let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
+            let fraction = match (ctx.spp, ctx.time) {
+                (None, Some(b)) => (ctx.elapsed() / b).min(1.0),
+                _ => (done_spp as f64 + n as f64 * k as f64 / tiles.len() as f64) / target as f64,
+            };
+            ctx.send(Event::Progress {
+                fraction,
+                info: json!({"pass": pass, "spp": done_spp, "pass_spp": n, "tiles_done": k, "tiles": tiles.len()}),
+            });
+            Some((buf, st))
+        })
+        .collect();
+    for (buf, st) in results.iter().flatten() {
+        film.merge(buf);
+        stats.add(st);
+    }
+    // one light path per camera sample (methods that splat)
+    let samples = film.total_samples();
+    if samples > 0 {
+        film.splat_scale = film.full_width as f64 * film.full_height as f64 / samples as f64;
+    }
+    film.half_paths = film.half_samples();
+    let complete = results.iter().all(|r| r.is_some());
+    (stats, complete)
 }
