@@ -15,6 +15,7 @@ use super::kernel::Kernel;
 use super::trace::{Photon, PhotonBatch};
 use crate::Rgb;
 use crate::bsdf::{Bsdf, Frame};
+use crate::transport::VisiblePoint;
 use glam::Vec3;
 
 /// The surface point a radiance estimate is for.
@@ -28,6 +29,19 @@ pub struct SurfacePoint<'b> {
     /// Unit direction toward the viewer.
     pub wo: Vec3,
     pub bsdf: &'b Bsdf,
+}
+
+impl<'b> SurfacePoint<'b> {
+    /// A camera path's visible point as a query.
+    pub fn visible(vp: &'b VisiblePoint) -> Self {
+        SurfacePoint {
+            p: vp.si.p,
+            ng: vp.si.ng,
+            ns: vp.si.ns,
+            wo: vp.wo,
+            bsdf: &vp.bsdf,
+        }
+    }
 }
 
 pub struct PhotonMap {

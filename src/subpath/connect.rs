@@ -6,6 +6,7 @@
 use super::Heuristic;
 use super::vertex::{Vertex, VertexKind};
 use crate::Rgb;
+use crate::bsdf::Bsdf;
 use crate::geometry::{HIT_ERROR, offset_point};
 use crate::sampling::Sampler;
 use crate::transport::Stats;
@@ -35,7 +36,37 @@ fn spawn_toward(v: &Vertex, target: Vec3) -> Vec3 {
     offset_point(v.p, n, v.err.max(HIT_ERROR * v.p.abs().max_element()))
 }
 
-fn visible(
+/// Two surface vertices joined by an edge, before its visibility: the product of both
+/// throughputs and both BSDFs (`f`, the light vertex's in importance mode), and the
+/// geometry term `g` = |cos| |cos| / d² (shading normals); the contribution is f · g.
+#[derive(Clone, Copy, Debug)]
+pub struct Join {
+    pub f: Rgb,
+    pub g: f32,
+}
+
+/// Join light vertex `qs` (BSDF `bq`) to camera vertex `pt` (BSDF `bp`): None when they
+/// coincide. Visibility is the caller's ([`visible`]).
+#[inline]
+pub fn join(
+    scene: &RenderScene,
+    (qs, bq): (&Vertex, &Bsdf),
+    (pt, bp): (&Vertex, &Bsdf),
+) -> Option<Join> {
+    let w = pt.p - qs.p;
+    let d2 = w.length_squared();
+    if !(d2 > 0.0) {
+        return None;
+    }
+    let wn = w / d2.sqrt();
+    let g = qs.abs_cos(wn) * pt.abs_cos(wn) / d2;
+    let f = qs.beta * qs.f_with(scene, bq, pt, true) * pt.f_with(scene, bp, qs, false) * pt.beta;
+    Some(Join { f, g })
+}
+
+/// Is the segment between `a` and `b` unoccluded (`light`: the light `b` lies on, which
+/// does not block)? One shadow ray.
+pub fn visible(
     scene: &RenderScene,
     a: &Vertex,
     b: &Vertex,
@@ -152,14 +183,12 @@ pub fn connect(
         if !qs.connectible(scene) || !pt.connectible(scene) {
             return None;
         }
-        let w = pt.p - qs.p;
-        let d2 = w.length_squared();
-        if d2 <= 0.0 {
-            return None;
-        }
-        let wn = w / d2.sqrt();
-        let g = qs.abs_cos(wn) * pt.abs_cos(wn) / d2;
-        let v = qs.beta * qs.f(scene, pt, true) * pt.f(scene, qs, false) * pt.beta * g;
+        let (bq, bp) = (
+            scene.bsdf_at(qs.material?, qs.uv),
+            scene.bsdf_at(pt.material?, pt.uv),
+        );
+        let j = join(scene, (qs, &bq), (pt, &bp))?;
+        let v = j.f * j.g;
         if v.max_element() <= 0.0 || !visible(scene, qs, pt, None, stats) {
             return None;
         }

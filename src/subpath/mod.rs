@@ -9,7 +9,7 @@ pub mod connect;
 pub mod vertex;
 pub mod walk;
 
-pub use connect::{Strategy, connect, mis_weight};
+pub use connect::{Join, Strategy, connect, join, mis_weight, visible};
 pub use vertex::{Vertex, VertexKind};
 pub use walk::{Limits, WalkStart, camera_subpath, light_subpath, random_walk};
 

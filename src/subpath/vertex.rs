@@ -1,7 +1,7 @@
 //! Path vertices and the densities between them.
 
 use crate::Rgb;
-use crate::bsdf::{Frame, Transport};
+use crate::bsdf::{Bsdf, Frame, Transport};
 use crate::transport::shading_correction;
 use crate::world::RenderScene;
 use glam::{Vec2, Vec3};
@@ -156,13 +156,26 @@ impl Vertex {
     /// Scattering toward `next`: the BSDF at a surface (times the shading-normal
     /// correction in importance mode), the emitted radiance at a light vertex.
     pub fn f(&self, scene: &RenderScene, next: &Vertex, importance: bool) -> Rgb {
+        match (self.kind, self.material) {
+            (VertexKind::Surface, Some(m)) => {
+                self.f_with(scene, &scene.bsdf_at(m, self.uv), next, importance)
+            }
+            (VertexKind::Surface, None) => Rgb::ZERO,
+            _ => self.f_with(
+                scene,
+                &Bsdf::Lambert { albedo: Rgb::ZERO },
+                next,
+                importance,
+            ),
+        }
+    }
+
+    /// [`Vertex::f`] with the surface's BSDF given (`bsdf` is ignored at a light vertex):
+    /// for callers that keep it (virtual point lights evaluate theirs many times).
+    pub fn f_with(&self, scene: &RenderScene, bsdf: &Bsdf, next: &Vertex, importance: bool) -> Rgb {
         let w = self.direction_to(scene, next);
         match self.kind {
             VertexKind::Surface => {
-                let Some(m) = self.material else {
-                    return Rgb::ZERO;
-                };
-                let bsdf = &scene.bsdf_at(m, self.uv);
                 let frame = Frame::from_normal(self.ns);
                 let (wo, wi) = (frame.to_local(self.wo), frame.to_local(w));
                 // geometric and shading normals must agree on both sides

@@ -11,6 +11,7 @@
 //! - [`camera_ray`]: a sample's camera ray (film jitter, lens).
 //! - [`aov`]: first-hit AOVs.
 //! - [`light_path`]: the start of a light path (light by power, `sample_le`, offset).
+//! - [`specular_chain`]: a camera path through delta bounces to its first non-specular vertex.
 //! - [`ray_kind`]: the kind of ray a scattering makes (visibility masks test it).
 //! - [`stats`]: the counters workers return.
 //!
@@ -26,6 +27,7 @@ pub mod ray_kind;
 pub mod roulette;
 pub mod scatter;
 pub mod shading;
+pub mod specular_chain;
 pub mod stats;
 
 pub use camera_ray::{CameraRay, camera_ray};
@@ -36,4 +38,5 @@ pub use path_state::PathState;
 pub use ray_kind::scatter_kind;
 pub use scatter::{Scattered, same_side, sample_bsdf, shading_correction};
 pub use shading::ShadingPoint;
+pub use specular_chain::{EyePath, VisiblePoint, trace_eye};
 pub use stats::Stats;

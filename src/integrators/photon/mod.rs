@@ -7,7 +7,6 @@
 //! - [`eye`]: camera paths to their first non-specular vertex.
 //! - [`progressive`]: the pass loop shared by `ppm` and `sppm`.
 
-pub mod eye;
 pub mod pm;
 pub mod ppm;
 pub mod progressive;

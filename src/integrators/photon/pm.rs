@@ -22,7 +22,6 @@
 //! Each light path is counted once. `show_global_map` replaces all three
 //! by the global map read at x itself (the blotchy teaching image).
 
-use super::eye::trace_eye;
 use crate::bsdf::Transport;
 use crate::film::{Film, PixelSample};
 use crate::integrators::pixel::{PixelIntegrator, SampleJob, run_pixels};
@@ -34,6 +33,7 @@ use crate::photon_map::kdtree::KnnScratch;
 use crate::photon_map::kernel::Kernel;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::{Sampler, dims};
+use crate::transport::trace_eye;
 use crate::transport::{CameraRay, ShadingPoint, camera_ray, direct_light_unweighted, sample_bsdf};
 use crate::{Result, Rgb};
 use serde_json::json;
@@ -132,7 +132,7 @@ impl PixelIntegrator for Pass<'_> {
         let mut l = eye.le;
         let mut scratch = KnnScratch::default();
         if let Some(vp) = &eye.vp {
-            let x = vp.surface_point();
+            let x = SurfacePoint::visible(vp);
             if self.p.show_global_map {
                 if let Some(g) = &self.global {
                     l += vp.beta * self.estimate(g, &x, &mut scratch);
@@ -161,7 +161,7 @@ impl Pass<'_> {
     fn final_gather(
         &self,
         ctx: &Context,
-        vp: &super::eye::VisiblePoint,
+        vp: &crate::transport::VisiblePoint,
         global: &PhotonMap,
         sampler: &mut impl Sampler,
         stats: &mut Stats,
@@ -189,7 +189,7 @@ impl Pass<'_> {
                 stats,
             );
             if let Some(y) = &hit.vp {
-                let x = y.surface_point();
+                let x = SurfacePoint::visible(y);
                 let l = match &self.irradiance {
                     // the diffuse lobe from the precomputed irradiance, the rest of the
                     // BSDF (a Principled specular layer) from the full estimate

@@ -25,7 +25,6 @@
 //! estimate (each pass adds the difference to what it showed before), so the
 //! image after every pass is exact and deterministic.
 
-use super::eye::{EyePath, trace_eye};
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
 use crate::integrators::DEFAULT_SPP;
@@ -35,6 +34,7 @@ use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::dims;
 use crate::sampling::{PixelSampler, Sampler};
 use crate::transport::{CameraRay, camera_ray, direct_light_unweighted};
+use crate::transport::{EyePath, trace_eye};
 use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use rayon::prelude::*;

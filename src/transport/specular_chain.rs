@@ -1,5 +1,5 @@
 //! Camera paths up to the first non-specular vertex (the "visible point" /
-//! "hit point" of photon mapping): delta bounces (mirrors, smooth glass) are
+//! "hit point" of photon mapping, the receiver of instant radiosity): delta bounces (mirrors, smooth glass) are
 //! followed by sampling the BSDF (one branch per path, chosen by its
 //! weight); emission met on the way (and at the visible point itself) is
 //! collected, since nothing else can count light seen through a specular
@@ -12,15 +12,14 @@
 //! visible point keeps the non-delta lobes (weight / (1 − q)). So the mirror
 //! part of a mixed surface shows what it reflects.
 
+use super::emission::unweighted_emission;
+use super::{ShadingPoint, Stats, aov, sample_bsdf};
 use crate::Rgb;
 use crate::bsdf::{Bsdf, Transport};
 use crate::film::PixelSample;
-use crate::photon_map::SurfacePoint;
 use crate::sampling::Sampler;
 use crate::sampling::dims::{MAX_SPECULAR, SPECULAR_BOUNCE};
 use crate::scene::RayKind;
-use crate::transport::emission::unweighted_emission;
-use crate::transport::{ShadingPoint, Stats, aov, sample_bsdf};
 use crate::world::{Interaction, RenderScene};
 use glam::Vec3;
 
@@ -35,19 +34,6 @@ pub struct VisiblePoint {
     pub beta: Rgb,
     /// Length of the path from the camera (for the pixel footprint).
     pub distance: f32,
-}
-
-impl VisiblePoint {
-    /// The point as a photon-map query.
-    pub fn surface_point(&self) -> SurfacePoint<'_> {
-        SurfacePoint {
-            p: self.si.p,
-            ng: self.si.ng,
-            ns: self.si.ns,
-            wo: self.wo,
-            bsdf: &self.bsdf,
-        }
-    }
 }
 
 /// A camera path's result.
