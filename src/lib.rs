@@ -15,6 +15,7 @@ pub mod error;
 pub mod film;
 pub mod geometry;
 pub mod integrators;
+pub mod light_tree;
 pub mod lights;
 pub mod metrics;
 pub mod params;

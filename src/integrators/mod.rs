@@ -15,6 +15,7 @@ pub mod lt;
 pub mod photon;
 pub mod pixel;
 pub mod pt;
+pub mod vpl;
 
 pub use crate::transport::Stats;
 pub use pixel::PixelIntegrator;

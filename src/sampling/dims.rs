@@ -42,6 +42,14 @@ pub const VISIBLE_NEE: u32 = CAMERA + SPECULAR_CHAIN;
 /// `GATHER + g · GATHER_RAY`: its lobe and direction (3, one spare), then its own chain.
 pub const GATHER: u32 = VISIBLE_NEE + 4;
 pub const GATHER_RAY: u32 = 4 + SPECULAR_CHAIN;
+/// `vpl`'s bias-compensation rays (its camera path is a specular chain, then next-event
+/// estimation at [`VISIBLE_NEE`]): compensation bounce `k` owns the [`BOUNCE`] block
+/// `bounce(VPL_COMPENSATION, k)` (next-event estimation at the receiver it reached, then the
+/// BSDF ray on, then the clamp-residual roulette). The same place as `pm`'s gather rays:
+/// no method draws both.
+pub const VPL_COMPENSATION: u32 = VISIBLE_NEE + 4;
+/// Compensation bounces followed at most from one camera sample.
+pub const VPL_MAX_COMPENSATION: i64 = 64;
 
 // --- light paths and random walks (`lt`, `bdpt`, photons) ---
 /// Start of a light path: light choice (1), position (2), direction (2).
@@ -77,5 +85,6 @@ const _: () = assert!(VISIBLE_NEE >= CAMERA + SPECULAR_CHAIN);
 const _: () = assert!(GATHER >= VISIBLE_NEE + 3 && GATHER_RAY >= 3 + SPECULAR_CHAIN);
 // 4096 gather rays (the setting's maximum) stay below the bidirectional streams
 const _: () = assert!(GATHER + 4096 * GATHER_RAY < LIGHT_SUBPATH);
+const _: () = assert!(VPL_COMPENSATION + BOUNCE * (VPL_MAX_COMPENSATION as u32 + 1) < LIGHT_SUBPATH);
 const _: () = assert!(LT_CONNECTIONS >= LIGHT_START + WALK_VERTEX * 4096);
 const _: () = assert!(LIGHT_SUBPATH < BDPT_S1 && BDPT_S1 < BDPT_T1);

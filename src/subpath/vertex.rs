@@ -3,7 +3,7 @@
 use crate::Rgb;
 use crate::bsdf::{Bsdf, Frame, Transport};
 use crate::transport::shading_correction;
-use crate::world::RenderScene;
+use crate::world::{Interaction, RenderScene};
 use glam::{Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,6 +81,26 @@ impl Vertex {
             delta: false,
             uv: Vec2::ZERO,
             err: 0.0,
+        }
+    }
+
+    /// A scattering vertex at hit `si`, seen from the unit world direction `wo` (toward the
+    /// previous vertex), with throughput `beta` (densities unset).
+    pub fn surface(si: &Interaction, wo: Vec3, beta: Rgb) -> Vertex {
+        Vertex {
+            kind: VertexKind::Surface,
+            p: si.p,
+            ng: si.ng,
+            ns: si.ns,
+            material: si.material,
+            light: si.light,
+            wo,
+            beta,
+            pdf_fwd: 0.0,
+            pdf_rev: 0.0,
+            delta: false,
+            uv: si.uv,
+            err: si.err,
         }
     }
 

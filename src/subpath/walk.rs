@@ -76,21 +76,7 @@ pub fn random_walk(
             }
             break;
         };
-        let mut v = Vertex {
-            kind: VertexKind::Surface,
-            p: si.p,
-            ng: si.ng,
-            ns: si.ns,
-            material: si.material,
-            light: si.light,
-            wo: -d,
-            beta,
-            pdf_fwd: 0.0,
-            pdf_rev: 0.0,
-            delta: false,
-            uv: si.uv,
-            err: si.err,
-        };
+        let mut v = Vertex::surface(&si, -d, beta);
         v.pdf_fwd = path[prev_idx].convert_density(scene, pdf_fwd, &v);
         path.push(v);
         if path.len() >= max_vertices {

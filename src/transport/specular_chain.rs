@@ -34,6 +34,8 @@ pub struct VisiblePoint {
     pub beta: Rgb,
     /// Length of the path from the camera (for the pixel footprint).
     pub distance: f32,
+    /// Specular scatterings before it (0: seen directly by the camera).
+    pub bounces: u32,
 }
 
 /// A camera path's result.
@@ -97,6 +99,7 @@ pub fn trace_eye(
                     wo: -d,
                     beta: beta / (1.0 - q),
                     distance,
+                    bounces: bounce as u32,
                 });
                 break;
             }

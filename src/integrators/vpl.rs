@@ -1,0 +1,218 @@
+//! `vpl`: instant radiosity (Keller 1997). Each pass traces `light_paths` light paths and
+//! makes a virtual point light of every vertex with a non-delta BSDF ([`set`]); the camera
+//! path follows delta bounces to its first non-delta vertex (emission seen on the way
+//! counts there), which takes direct light from the real lights by next-event estimation
+//! and indirect light from every VPL with a shadow ray each ([`gather`]): its full BSDF ×
+//! the VPL's BSDF × G. So direct + indirect count every path once: a light path's own
+//! light vertex is no VPL.
+//!
+//! The geometry term is clamped to G ≤ 1 / (clamp · D)² (D: the scene's bounding-box
+//! diagonal; a VPL acts as if no nearer than clamp · D), which removes the blotches near
+//! corners and edges at the price of energy there — reported as `method_stats`
+//! `clamped_fraction` and the AOV `vpl_clamped`; `compensate` re-gathers it by path
+//! tracing from the receiver (Kollig & Keller 2004), so clamp + compensation is unbiased.
+//! `lightcuts` replaces the sum over VPLs by a cut through a light tree
+//! ([`crate::light_tree`]).
+//!
+//! Limits: light that reaches a non-delta receiver through a delta vertex next to it (a
+//! diffuse wall seen in a mirror is fine — that is the camera's specular chain — but the
+//! wall lit by the room reflected in a mirror beside it, E D S … L) comes from no VPL;
+//! `pt` has it. Each pass is one sample per pixel with a fresh VPL set (spp = passes).
+
+mod aovs;
+pub mod gather;
+pub mod set;
+
+use super::pixel::{PassSamples, PixelIntegrator, SampleJob, run_pixel_pass};
+use super::{Context, DEFAULT_SPP, Integrator, Stats};
+use crate::film::{Film, PixelSample};
+use crate::light_tree::LightTree;
+use crate::method_params;
+use crate::sampling::{Sampler, dims};
+use crate::subpath::{Limits, Vertex};
+use crate::transport::{CameraRay, ShadingPoint, camera_ray, direct_light, trace_eye};
+use crate::Result;
+use aovs::Aovs;
+use gather::{Gather, Receiver};
+use serde_json::json;
+use std::time::Instant;
+
+method_params! {
+    /// Instant radiosity (virtual point lights).
+    pub struct VplParams {
+        /// Light paths per pass; every vertex of theirs with a non-delta BSDF becomes a virtual point light (a pass has about light_paths × mean path length VPLs, each costing a shadow ray per pixel).
+        light_paths: i64 = 64, [Some(1.0), Some(100000000.0)];
+        /// Geometry-term clamp as a distance relative to the scene's diagonal D: G ≤ 1 / (clamp · D)² (a VPL acts as if no nearer than clamp · D). 0 = off: unbiased, with bright blotches near corners.
+        clamp: f64 = 0.1, [Some(0.0), Some(10.0)];
+        /// Bias compensation (Kollig & Keller 2004): what the clamp removed is re-gathered by a BSDF ray from the receiver, so clamping + compensation is unbiased.
+        compensate: bool = true, [None, None];
+        /// Lightcuts (Walter et al. 2005): a cut through a light tree over the VPLs instead of the sum over all of them.
+        lightcuts: bool = false, [None, None];
+        /// Lightcuts: refine the cut while a node's error bound exceeds this fraction of the estimate.
+        error_ratio: f64 = 0.02, [Some(0.0), Some(1.0)];
+        /// Lightcuts: the largest cut (nodes evaluated, a shadow ray each) per shading point.
+        max_cut: i64 = 1000, [Some(1.0), Some(100000000.0)];
+        /// Maximum path length in segments (Mitsuba convention, as pt): -1 unbounded, 2 = direct light only, 3 = one VPL bounce.
+        max_depth: i64 = -1, [Some(-1.0), Some(100000.0)];
+        /// Light-path bounce from which Russian roulette may end a light path.
+        rr_depth: i64 = 5, [Some(1.0), Some(100000.0)];
+        /// Show only the VPL light (no emission, direct light or compensation): with clamp 0 the blotches near corners.
+        show_vpls: bool = false, [None, None];
+    }
+}
+
+pub struct Vpl {
+    p: VplParams,
+}
+
+impl Vpl {
+    pub fn new(p: VplParams) -> Self {
+        Vpl { p }
+    }
+
+    fn biased(&self) -> bool {
+        (self.p.clamp > 0.0 && !self.p.compensate) || self.p.lightcuts
+    }
+}
+
+/// One pass: its gather and the debug passes' accumulators.
+struct Pass<'a> {
+    p: &'a VplParams,
+    gather: Gather<'a>,
+    aovs: &'a Aovs,
+}
+
+impl PixelIntegrator for Pass<'_> {
+    fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
+        let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
+        let scene = ctx.scene;
+        let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
+        let eye = trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats);
+        let mut out = eye.aov;
+        let show = self.p.show_vpls;
+        let mut l = if show { crate::Rgb::ZERO } else { eye.le };
+        if let Some(vp) = &eye.vp {
+            let depth = vp.bounces + 1;
+            let r = Receiver {
+                v: Vertex::surface(&vp.si, vp.wo, vp.beta),
+                bsdf: &vp.bsdf,
+                depth,
+            };
+            let max = self.p.max_depth;
+            if !show && (max < 0 || depth as i64 + 1 <= max) {
+                sampler.set_dimension(dims::VISIBLE_NEE);
+                let x = ShadingPoint::new(&vp.si, &vp.bsdf, -vp.wo).after(vp.bounces);
+                l += vp.beta * direct_light(scene, &x, false, sampler, stats);
+            }
+            let g = self.gather.gather(&r, stats);
+            l += g.value;
+            self.aovs.add(px, g.value, g.clamped, g.evaluated);
+            if self.p.compensate && !show {
+                l += self.gather.compensate(&r, &vp.si, sampler, stats, 0);
+            }
+        }
+        out.radiance = l;
+        out
+    }
+}
+
+impl Integrator for Vpl {
+    fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
+        let scene = ctx.scene;
+        let target = match (ctx.spp, ctx.time) {
+            (Some(s), _) => s,
+            (None, Some(_)) => u32::MAX,
+            (None, None) => DEFAULT_SPP,
+        };
+        let diagonal = 2.0 * scene.radius;
+        let g_max = if self.p.clamp > 0.0 {
+            (1.0 / (self.p.clamp * diagonal as f64).powi(2)) as f32
+        } else {
+            f32::INFINITY
+        };
+        // a VPL at light-path vertex i lights paths of i + 2 segments or more
+        let lim = Limits {
+            max_vertices: if self.p.max_depth < 0 {
+                usize::MAX
+            } else {
+                (self.p.max_depth - 1).max(0) as usize
+            },
+            rr_depth: self.p.rr_depth as usize,
+        };
+        let mut aovs = Aovs::new(film);
+        let mut stats = Stats::default();
+        let (mut vpl_secs, mut tree_secs, mut tree_bytes) = (0.0f64, 0.0f64, 0usize);
+        let mut pass = 0u32;
+        let mut secs_per_pass = 0.0f64;
+        while pass < target && !ctx.cancelled() {
+            if let Some(b) = ctx.time
+                && pass > 0
+                && ctx.elapsed() + secs_per_pass > b
+            {
+                break;
+            }
+            let t0 = Instant::now();
+            let kind = (ctx.sampler, ctx.seed, pass);
+            let vpls = set::generate(scene, kind, self.p.light_paths as u64, lim, &mut stats);
+            vpl_secs += t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            let tree = self.p.lightcuts.then(|| {
+                let lights: Vec<_> = vpls.iter().map(|v| v.tree_light()).collect();
+                LightTree::build(&lights, ctx.seed ^ (pass as u64).wrapping_mul(0x9e37_79b9))
+            });
+            tree_secs += t1.elapsed().as_secs_f64();
+            tree_bytes = tree_bytes.max(tree.as_ref().map_or(0, |t| t.bytes()));
+            aovs.add_positions(&scene.camera, &vpls);
+            let integ = Pass {
+                p: &self.p,
+                gather: Gather {
+                    scene,
+                    vpls: &vpls,
+                    tree: tree.as_ref(),
+                    g_max,
+                    error_ratio: self.p.error_ratio as f32,
+                    max_cut: self.p.max_cut as usize,
+                    max_depth: self.p.max_depth,
+                },
+                aovs: &aovs,
+            };
+            let samples = PassSamples {
+                first: pass,
+                n: 1,
+                pass,
+                target,
+            };
+            let (st, complete) = run_pixel_pass(&integ, ctx, film, samples);
+            stats.add(&st);
+            if !complete {
+                break;
+            }
+            pass += 1;
+            secs_per_pass = t0.elapsed().as_secs_f64();
+            film.push_error_point(ctx.elapsed(), pass);
+        }
+        stats.passes = pass;
+        let m = &mut stats.method;
+        m.insert("light_paths_per_pass".into(), json!(self.p.light_paths));
+        m.insert("g_max".into(), json!(if g_max.is_finite() { json!(g_max) } else { json!(null) }));
+        m.insert("vpl_seconds".into(), json!(vpl_secs));
+        m.insert("tree_build_seconds".into(), json!(tree_secs));
+        m.insert("tree_bytes".into(), json!(tree_bytes));
+        aovs.write(film, pass, &mut stats.method);
+        if self.p.lightcuts {
+            let mean = stats.method["mean_evaluated"].clone();
+            stats.method.insert("mean_cut_size".into(), mean);
+        }
+        Ok(stats)
+    }
+
+    fn settings(&self) -> serde_json::Value {
+        self.p.to_json()
+    }
+
+    fn shared_by_halves(&self) -> Option<&'static str> {
+        self.biased().then_some(
+            "both halves are clamped alike (clamp without compensate: see method_stats.clamped_fraction and the vpl_clamped AOV) and lightcuts' cut error is not all variance: the estimate misses that bias",
+        )
+    }
+}
