@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use glam::{DMat4, DVec3, Vec3};
+use glam::{DVec3, Vec3};
 use penumbra::cache::{Cache, Record};
 use penumbra::integrators::ic::{self, IcParams};
 use penumbra::render::RenderScene;

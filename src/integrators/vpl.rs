@@ -25,13 +25,13 @@ pub mod set;
 
 use super::pixel::{PassSamples, PixelIntegrator, SampleJob, run_pixel_pass};
 use super::{Context, DEFAULT_SPP, Integrator, Stats};
+use crate::Result;
 use crate::film::{Film, PixelSample};
 use crate::light_tree::LightTree;
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
 use crate::subpath::{Limits, Vertex};
 use crate::transport::{CameraRay, ShadingPoint, camera_ray, direct_light, trace_eye};
-use crate::Result;
 use aovs::Aovs;
 use gather::{Gather, Receiver};
 use serde_json::json;
@@ -99,7 +99,7 @@ impl PixelIntegrator for Pass<'_> {
                 depth,
             };
             let max = self.p.max_depth;
-            if !show && (max < 0 || depth as i64 + 1 <= max) {
+            if !show && (max < 0 || (depth as i64) < max) {
                 sampler.set_dimension(dims::VISIBLE_NEE);
                 let x = ShadingPoint::new(&vp.si, &vp.bsdf, -vp.wo).after(vp.bounces);
                 l += vp.beta * direct_light(scene, &x, false, sampler, stats);
@@ -194,7 +194,14 @@ impl Integrator for Vpl {
         stats.passes = pass;
         let m = &mut stats.method;
         m.insert("light_paths_per_pass".into(), json!(self.p.light_paths));
-        m.insert("g_max".into(), json!(if g_max.is_finite() { json!(g_max) } else { json!(null) }));
+        m.insert(
+            "g_max".into(),
+            json!(if g_max.is_finite() {
+                json!(g_max)
+            } else {
+                json!(null)
+            }),
+        );
         m.insert("vpl_seconds".into(), json!(vpl_secs));
         m.insert("tree_build_seconds".into(), json!(tree_secs));
         m.insert("tree_bytes".into(), json!(tree_bytes));

@@ -3,7 +3,7 @@
 //! contribution × node intensity / representative intensity), refined largest error
 //! bound first.
 
-use super::build::LightTree;
+use super::build::{LightTree, Node};
 use crate::Rgb;
 use glam::Vec3;
 use std::cmp::Ordering;
@@ -14,9 +14,9 @@ pub trait CutEval {
     /// Light `i`'s contribution at the shading point, visibility included, and the part of
     /// it a clamp removed (both zero when it does not reach the point).
     fn light(&mut self, i: u32) -> (Rgb, Rgb);
-    /// An upper bound, per unit of intensity, of what any light inside the box [lo, hi]
-    /// can contribute (material × geometric term; visibility bounded by 1).
-    fn bound(&self, lo: Vec3, hi: Vec3) -> f32;
+    /// An upper bound, per unit of intensity, of what any light of `node` can contribute
+    /// (material × geometric term, from its box and normal cone; visibility bounded by 1).
+    fn bound(&self, node: &Node) -> f32;
 }
 
 /// A cut's estimate, the clamped part of it, and its size.
@@ -71,12 +71,31 @@ pub fn cos_bound(x: Vec3, n: Vec3, lo: Vec3, hi: Vec3) -> f32 {
     if h.z <= 0.0 {
         return 0.0;
     }
-    let min_sq = |a: f32, b: f32| if a <= 0.0 && b >= 0.0 { 0.0 } else { (a * a).min(b * b) };
+    let min_sq = |a: f32, b: f32| {
+        if a <= 0.0 && b >= 0.0 {
+            0.0
+        } else {
+            (a * a).min(b * b)
+        }
+    };
     let r2 = min_sq(l.x, h.x) + min_sq(l.y, h.y);
     if r2 <= 0.0 {
         return 1.0;
     }
     h.z / (r2 + h.z * h.z).sqrt()
+}
+
+/// The largest cosine at a light of `node` (normal cone around `axis`, n · axis ≥
+/// `cos_spread`) toward the point `x`: 1 without a cone.
+pub fn emitter_cos_bound(node: &Node, x: Vec3) -> f32 {
+    if node.cos_spread < -1.0 {
+        return 1.0;
+    }
+    // the smallest angle between the axis and a direction from the box to x
+    let c = cos_bound(x, -node.axis, node.lo, node.hi);
+    let alpha = c.clamp(-1.0, 1.0).acos();
+    let theta = node.cos_spread.clamp(-1.0, 1.0).acos();
+    (alpha - theta).max(0.0).cos()
 }
 
 /// The lightcut through `tree` at the shading point `eval`: refine while the largest error
@@ -99,7 +118,7 @@ pub fn lightcut(
         let scale = if rep > 0.0 { n.intensity / rep } else { 0.0 };
         let error = match n.children {
             None => 0.0,
-            Some(_) => n.intensity * eval.bound(n.lo, n.hi),
+            Some(_) => n.intensity * eval.bound(n),
         };
         Entry {
             error,
@@ -128,7 +147,11 @@ pub fn lightcut(
         total -= top.value;
         clamped -= top.clamped;
         let rep_i = tree.intensity[n.rep as usize];
-        let unscale = if n.intensity > 0.0 { rep_i / n.intensity } else { 0.0 };
+        let unscale = if n.intensity > 0.0 {
+            rep_i / n.intensity
+        } else {
+            0.0
+        };
         let rep_value = (top.value * unscale, top.clamped * unscale);
         for c in children {
             let cn = &nodes[c as usize];

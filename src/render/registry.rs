@@ -141,9 +141,9 @@ pub fn create(id: &str, settings: &Map<String, Value>) -> Result<Box<dyn Integra
         "ic" => Ok(Box::new(m::ic::Ic::new(m::ic::IcParams::from_settings(
             id, settings,
         )?)?)),
-        "vpl" => Ok(Box::new(m::vpl::Vpl::new(m::vpl::VplParams::from_settings(
-            id, settings,
-        )?))),
+        "vpl" => Ok(Box::new(m::vpl::Vpl::new(
+            m::vpl::VplParams::from_settings(id, settings)?,
+        ))),
         _ => Err(Error::NotBuilt(format!(
             "method '{}' ({}) is not built yet; built methods: {}",
             m.id,

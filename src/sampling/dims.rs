@@ -85,6 +85,7 @@ const _: () = assert!(VISIBLE_NEE >= CAMERA + SPECULAR_CHAIN);
 const _: () = assert!(GATHER >= VISIBLE_NEE + 3 && GATHER_RAY >= 3 + SPECULAR_CHAIN);
 // 4096 gather rays (the setting's maximum) stay below the bidirectional streams
 const _: () = assert!(GATHER + 4096 * GATHER_RAY < LIGHT_SUBPATH);
-const _: () = assert!(VPL_COMPENSATION + BOUNCE * (VPL_MAX_COMPENSATION as u32 + 1) < LIGHT_SUBPATH);
+const _: () =
+    assert!(VPL_COMPENSATION + BOUNCE * (VPL_MAX_COMPENSATION as u32 + 1) < LIGHT_SUBPATH);
 const _: () = assert!(LT_CONNECTIONS >= LIGHT_START + WALK_VERTEX * 4096);
 const _: () = assert!(LIGHT_SUBPATH < BDPT_S1 && BDPT_S1 < BDPT_T1);

@@ -121,7 +121,11 @@ impl Aovs {
         );
         stats.insert(
             "mean_evaluated".into(),
-            json!(if samples > 0.0 { evaluated / samples } else { 0.0 }),
+            json!(if samples > 0.0 {
+                evaluated / samples
+            } else {
+                0.0
+            }),
         );
         stats.insert(
             "vpls_per_pass".into(),

@@ -4,13 +4,13 @@
 //! re-gathers what the clamp removed with a BSDF ray from the receiver.
 
 use super::set::Vpl;
+use crate::Rgb;
 use crate::bsdf::{Bsdf, Transport};
-use crate::light_tree::{CutEval, LightTree, cos_bound, lightcut};
+use crate::light_tree::{CutEval, LightTree, Node, cos_bound, emitter_cos_bound, lightcut};
 use crate::sampling::{Sampler, dims};
 use crate::subpath::{Vertex, join, visible};
 use crate::transport::{ShadingPoint, Stats, direct_light, sample_bsdf, scatter_kind};
 use crate::world::{Interaction, RenderScene};
-use crate::Rgb;
 use glam::Vec3;
 
 /// How one pass gathers from its VPLs.
@@ -56,7 +56,9 @@ impl Gather<'_> {
         };
         let g = j.g.min(self.g_max);
         let v = j.f * g;
-        if !(v.max_element() > 0.0) || !v.is_finite() || !visible(self.scene, &vpl.v, &r.v, None, stats)
+        if !(v.max_element() > 0.0)
+            || !v.is_finite()
+            || !visible(self.scene, &vpl.v, &r.v, None, stats)
         {
             return (Rgb::ZERO, Rgb::ZERO);
         }
@@ -200,14 +202,15 @@ impl CutEval for CutAt<'_, '_, '_> {
 
     /// Material bound (Lambertian: exact; otherwise the BSDF toward the box's centre, at
     /// least its diffuse part: an estimate) × G bound (receiver cosine bound / the box's
-    /// nearest distance², at most the clamp; the VPL's cosine bounded by 1).
-    fn bound(&self, lo: Vec3, hi: Vec3) -> f32 {
+    /// nearest distance², at most the clamp; the VPLs' cosine bounded by their normal cone).
+    fn bound(&self, node: &Node) -> f32 {
+        let (lo, hi) = (node.lo, node.hi);
         let p = self.r.v.p;
         let d2 = (lo - p).max(p - hi).max(Vec3::ZERO).length_squared();
         let cos = match self.n {
             Some(n) => cos_bound(p, n, lo, hi),
             None => 1.0,
-        };
+        } * emitter_cos_bound(node, p);
         if cos <= 0.0 {
             return 0.0;
         }

@@ -24,9 +24,21 @@ pub struct Vpl {
 
 impl Vpl {
     /// Its intensity for the light tree: largest channel of its power × a bound of its BSDF
-    /// (albedo / π: exact for Lambertian VPLs, an estimate for glossy ones).
+    /// (albedo / π: exact for Lambertian VPLs, an estimate for glossy ones); a reflecting
+    /// VPL emits to the side its light came from (its normal cone), a transmitting one to
+    /// both.
     pub fn tree_light(&self) -> TreeLight {
+        let reflects = matches!(self.bsdf, Bsdf::Lambert { .. } | Bsdf::Conductor(_));
+        let ns = self.v.ns;
+        let n = if !reflects {
+            glam::Vec3::ZERO
+        } else if ns.dot(self.v.wo) >= 0.0 {
+            ns
+        } else {
+            -ns
+        };
         TreeLight {
+            n,
             p: self.v.p,
             intensity: self.v.beta.max_element() * self.bsdf.albedo().max_element()
                 / std::f32::consts::PI,
