@@ -32,11 +32,16 @@ PASSES = [("Depth", 1, "Z", "VALUE", "depth"), ("Normal", 3, "XYZ", "VECTOR", "n
 #: records sit), records used per lookup, share of lookups that computed a record.
 CACHE_PASSES = [("Cache Records", "records"), ("Cache Used", "used"), ("Cache Computed", "computed")]
 
+#: Instant radiosity debug passes (Passes ▸ VPL Debug): the radiance the clamp removed, VPLs (or
+#: lightcut nodes) evaluated per sample, VPL positions splatted per pass.
+VPL_PASSES = [("VPL Clamped", 3, "RGB", "COLOR", "vpl_clamped"), ("VPL Cut", 1, "X", "VALUE", "vpl_cut"),
+              ("VPL Positions", 1, "X", "VALUE", "vpl_positions")]
+
 
 def wanted_passes(scene, view_layer) -> list:
     """The extra passes enabled for ``view_layer``: Depth (Z) and Normal from the view layer's own
-    toggles, Albedo and the cache debug passes (``ic``, ``ao`` with ``cache``) from Penumbra's
-    Passes panel."""
+    toggles, Albedo, the cache debug passes (``ic``, ``ao`` with ``cache``) and the VPL debug
+    passes (``vpl``) from Penumbra's Passes panel."""
     out = []
     s = scene.penumbra
     for name, n, chans, kind, aov in PASSES:
@@ -48,6 +53,8 @@ def wanted_passes(scene, view_layer) -> list:
     if getattr(s, "pass_cache_debug", False) and s.method in ("ic", "ao"):
         for name, what in CACHE_PASSES:
             out.append((name, 1, "X", "VALUE", f"{s.method}_{what}"))
+    if getattr(s, "pass_vpl_debug", False) and s.method == "vpl":
+        out.extend(VPL_PASSES)
     return out
 
 

@@ -131,6 +131,10 @@ def register():
             name="Cache Debug", description="Irradiance / AO cache debug passes (ic, and ao with Cache): "
             "Cache Records (records per pixel), Cache Used (records per lookup), Cache Computed (share of "
             "lookups that computed a record)", default=False),
+        "pass_vpl_debug": BoolProperty(
+            name="VPL Debug", description="Instant radiosity (vpl) debug passes: VPL Clamped (radiance the "
+            "clamp removed), VPL Cut (VPLs or lightcut nodes evaluated per sample), VPL Positions (VPLs per "
+            "pixel per pass)", default=False),
         "last_report": StringProperty(name="Last Report", description="JSON report of the last render",
                                       default=""),
     }

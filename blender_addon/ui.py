@@ -78,6 +78,7 @@ class PENUMBRA_PT_passes(_Base, bpy.types.Panel):
         col.prop(vl, "use_pass_normal", text="Normal")
         col.prop(context.scene.penumbra, "pass_albedo")
         col.prop(context.scene.penumbra, "pass_cache_debug")
+        col.prop(context.scene.penumbra, "pass_vpl_debug")
 
 
 class PENUMBRA_PT_sampling(_Base, bpy.types.Panel):

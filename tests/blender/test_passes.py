@@ -97,3 +97,26 @@ def test_cache_debug_passes(addon, tmp_path):
     assert ch["Cache Records.X"].sum() >= 1  # some record projects into the image
     assert ch["Cache Used.X"].max() >= 1
     assert 0 <= ch["Cache Computed.X"].min() and ch["Cache Computed.X"].max() <= 1
+
+
+def test_vpl_debug_passes(addon, tmp_path):
+    """vpl's clamped radiance, evaluations per sample and VPL positions reach Blender's passes."""
+    sc = scenes.basic_scene(spp=2, sun=False)
+    sc.penumbra.method = "vpl"
+    sc.penumbra.vpl.light_paths = 32
+    sc.penumbra.pass_vpl_debug = True
+    im = sc.render.image_settings
+    im.media_type = "MULTI_LAYER_IMAGE"
+    im.file_format = "OPEN_EXR_MULTILAYER"
+    im.color_depth = "32"
+    sc.render.filepath = str(tmp_path / "vpl.exr")
+    bpy.ops.render.render(write_still=True)
+    ch = {}
+    for part in OpenEXR.File(str(tmp_path / "vpl.exr")).parts:
+        for k, c in part.channels.items():
+            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
+    for name in ("VPL Clamped.R", "VPL Cut.X", "VPL Positions.X"):
+        assert name in ch, sorted(ch)
+    assert ch["VPL Cut.X"].max() >= 1  # every VPL of a pass is evaluated (no lightcuts)
+    assert ch["VPL Positions.X"].sum() >= 1
+    assert ch["VPL Clamped.R"].min() >= 0

@@ -154,7 +154,7 @@ def test_methods_listing_is_the_single_source():
     ms = penumbra.methods()
     assert [m["id"] for m in ms] == list(penumbra.METHOD_IDS)
     built = {m["id"] for m in ms if m["built"]}
-    assert built == {"pt", "ao", "lt", "bdpt", "pm", "ppm", "sppm", "ic"}
+    assert built == {"pt", "ao", "lt", "bdpt", "pm", "ppm", "sppm", "ic", "vpl"}
     pt = next(m for m in ms if m["id"] == "pt")
     names = [p["name"] for p in pt["params"]]
     assert names[:3] == ["max_depth", "rr_depth", "clamp"]
