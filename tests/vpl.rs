@@ -29,52 +29,9 @@ fn clean(out: &RenderOutput) {
 
 /// The Cornell-like box with a rough gold tall block and a glossy Principled short block.
 fn glossy_box() -> Scene {
-    let mut s = Scene::new();
-    for (name, m) in [
-        ("white", json!({"base_color": [0.73, 0.71, 0.68]})),
-        ("red", json!({"base_color": [0.63, 0.065, 0.05]})),
-        ("green", json!({"base_color": [0.14, 0.45, 0.09]})),
-        (
-            "light",
-            json!({"base_color": [0.0, 0.0, 0.0], "emission": [17.0, 12.0, 4.0]}),
-        ),
-        (
-            "gold",
-            json!({"type": "conductor", "base_color": [1.0, 0.8, 0.3], "roughness": 0.35}),
-        ),
-        (
-            "plastic",
-            json!({"type": "principled", "base_color": [0.2, 0.3, 0.7], "roughness": 0.4}),
-        ),
-    ] {
-        s.add_material(name, &m).unwrap();
-    }
-    let room = box_quads([0.0, 0.0, 0.0], [1.0, 1.0, 1.0], true);
-    add(&mut s, "fcb", &[room[0], room[1], room[3]], 0);
-    add(&mut s, "left", &[room[4]], 1);
-    add(&mut s, "right", &[room[5]], 2);
-    add(
-        &mut s,
-        "short",
-        &box_quads([0.55, 0.15, 0.0], [0.85, 0.45, 0.3], false),
-        5,
-    );
-    add(
-        &mut s,
-        "tall",
-        &box_quads([0.15, 0.5, 0.0], [0.45, 0.8, 0.6], false),
-        4,
-    );
-    let l = [
-        [0.375, 0.375, 0.999],
-        [0.375, 0.625, 0.999],
-        [0.625, 0.625, 0.999],
-        [0.625, 0.375, 0.999],
-    ];
-    add(&mut s, "light", &[l], 3);
-    s.set_camera(&look_at([0.5, -1.3, 0.5], [0.5, 0.5, 0.5], 40.0))
-        .unwrap();
-    s
+    let gold = json!({"type": "conductor", "base_color": [1.0, 0.8, 0.3], "roughness": 0.35});
+    let plastic = json!({"type": "principled", "base_color": [0.2, 0.3, 0.7], "roughness": 0.4});
+    cornell_with(&[("gold", gold), ("plastic", plastic)], 5, 4)
 }
 
 /// Per-pixel mean and variance of the mean over `seeds` independent renders.

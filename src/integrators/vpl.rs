@@ -31,7 +31,7 @@ use crate::light_tree::LightTree;
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
 use crate::subpath::{Limits, Vertex};
-use crate::transport::{CameraRay, ShadingPoint, camera_ray, direct_light, trace_eye};
+use crate::transport::{ShadingPoint, camera_path, direct_light};
 use aovs::Aovs;
 use gather::{Gather, Receiver};
 use serde_json::json;
@@ -86,8 +86,7 @@ impl PixelIntegrator for Pass<'_> {
     fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
         let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
         let scene = ctx.scene;
-        let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
-        let eye = trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats);
+        let eye = camera_path(scene, px, sampler, stats);
         let mut out = eye.aov;
         let show = self.p.show_vpls;
         let mut l = if show { crate::Rgb::ZERO } else { eye.le };

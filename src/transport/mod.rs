@@ -38,5 +38,5 @@ pub use path_state::PathState;
 pub use ray_kind::scatter_kind;
 pub use scatter::{Scattered, same_side, sample_bsdf, shading_correction};
 pub use shading::ShadingPoint;
-pub use specular_chain::{EyePath, VisiblePoint, trace_eye};
+pub use specular_chain::{EyePath, VisiblePoint, camera_path, trace_eye};
 pub use stats::Stats;

@@ -130,3 +130,24 @@ pub fn trace_eye(
     }
     out
 }
+
+/// The camera path of a sample through pixel corner `px` (full frame): the camera ray
+/// (dimensions 0–3: film and lens), then its specular chain from [`dims::CAMERA`], counting
+/// the emission it meets.
+pub fn camera_path(
+    scene: &RenderScene,
+    px: glam::UVec2,
+    sampler: &mut impl Sampler,
+    stats: &mut Stats,
+) -> EyePath {
+    let super::CameraRay { o, d, .. } = super::camera_ray(scene, px.as_vec2(), sampler);
+    trace_eye(
+        scene,
+        o,
+        d,
+        sampler,
+        crate::sampling::dims::CAMERA,
+        true,
+        stats,
+    )
+}

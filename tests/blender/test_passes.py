@@ -74,6 +74,21 @@ def test_normal_matches_cycles(passes):
     assert np.median(cos) > 0.999 and np.mean(cos > 0.99) > 0.9
 
 
+def render_passes(sc, path):
+    """Render `sc` to a 32-bit multilayer EXR at `path`: its channels by pass name."""
+    im = sc.render.image_settings
+    im.media_type = "MULTI_LAYER_IMAGE"
+    im.file_format = "OPEN_EXR_MULTILAYER"
+    im.color_depth = "32"
+    sc.render.filepath = str(path)
+    bpy.ops.render.render(write_still=True)
+    ch = {}
+    for part in OpenEXR.File(str(path)).parts:
+        for k, c in part.channels.items():
+            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
+    return ch
+
+
 def test_cache_debug_passes(addon, tmp_path):
     """ic's record positions, records used and records computed reach Blender's passes, on
     the scene's Principled materials (the cache holds their diffuse layer's irradiance)."""
@@ -82,16 +97,7 @@ def test_cache_debug_passes(addon, tmp_path):
     sc.penumbra.method = "ic"
     sc.penumbra.ic.rays = 64
     sc.penumbra.pass_cache_debug = True
-    im = sc.render.image_settings
-    im.media_type = "MULTI_LAYER_IMAGE"
-    im.file_format = "OPEN_EXR_MULTILAYER"
-    im.color_depth = "32"
-    sc.render.filepath = str(tmp_path / "ic.exr")
-    bpy.ops.render.render(write_still=True)
-    ch = {}
-    for part in OpenEXR.File(str(tmp_path / "ic.exr")).parts:
-        for k, c in part.channels.items():
-            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
+    ch = render_passes(sc, tmp_path / "ic.exr")
     for name in ("Cache Records.X", "Cache Used.X", "Cache Computed.X"):
         assert name in ch, sorted(ch)
     assert ch["Cache Records.X"].sum() >= 1  # some record projects into the image
@@ -105,16 +111,7 @@ def test_vpl_debug_passes(addon, tmp_path):
     sc.penumbra.method = "vpl"
     sc.penumbra.vpl.light_paths = 32
     sc.penumbra.pass_vpl_debug = True
-    im = sc.render.image_settings
-    im.media_type = "MULTI_LAYER_IMAGE"
-    im.file_format = "OPEN_EXR_MULTILAYER"
-    im.color_depth = "32"
-    sc.render.filepath = str(tmp_path / "vpl.exr")
-    bpy.ops.render.render(write_still=True)
-    ch = {}
-    for part in OpenEXR.File(str(tmp_path / "vpl.exr")).parts:
-        for k, c in part.channels.items():
-            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
+    ch = render_passes(sc, tmp_path / "vpl.exr")
     for name in ("VPL Clamped.R", "VPL Cut.X", "VPL Positions.X"):
         assert name in ch, sorted(ch)
     assert ch["VPL Cut.X"].max() >= 1  # every VPL of a pass is evaluated (no lightcuts)

@@ -358,6 +358,12 @@ pub fn add(s: &mut Scene, name: &str, quads: &[[[f32; 3]; 4]], mat: u32) {
 /// A Cornell-like box (1 m, Z up): white, red and green walls, two blocks,
 /// a 0.25 m square emitter under the ceiling.
 pub fn cornell() -> Scene {
+    cornell_with(&[], 0, 0)
+}
+
+/// The Cornell-like box with the materials `extra` added (indices 4, 5, …) and the short and
+/// tall blocks made of materials `short` and `tall`.
+pub fn cornell_with(extra: &[(&str, serde_json::Value)], short: u32, tall: u32) -> Scene {
     let mut s = Scene::new();
     s.add_material("white", &json!({"base_color": [0.73, 0.71, 0.68]}))
         .unwrap();
@@ -370,6 +376,9 @@ pub fn cornell() -> Scene {
         &json!({"base_color": [0.0, 0.0, 0.0], "emission": [17.0, 12.0, 4.0]}),
     )
     .unwrap();
+    for (name, m) in extra {
+        s.add_material(name, m).unwrap();
+    }
     let room = box_quads([0.0, 0.0, 0.0], [1.0, 1.0, 1.0], true);
     // faces: 0 floor, 1 ceiling, 2 front (y=0, open), 3 back, 4 left (x=0), 5 right
     add(
@@ -384,13 +393,13 @@ pub fn cornell() -> Scene {
         &mut s,
         "short",
         &box_quads([0.55, 0.15, 0.0], [0.85, 0.45, 0.3], false),
-        0,
+        short,
     );
     add(
         &mut s,
         "tall",
         &box_quads([0.15, 0.5, 0.0], [0.45, 0.8, 0.6], false),
-        0,
+        tall,
     );
     let l = [
         [0.375, 0.375, 0.999],

@@ -33,8 +33,8 @@ use crate::photon_map::kdtree::KnnScratch;
 use crate::photon_map::kernel::Kernel;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::{Sampler, dims};
-use crate::transport::trace_eye;
-use crate::transport::{CameraRay, ShadingPoint, camera_ray, direct_light_unweighted, sample_bsdf};
+use crate::transport::{ShadingPoint, direct_light_unweighted, sample_bsdf};
+use crate::transport::{camera_path, trace_eye};
 use crate::{Result, Rgb};
 use serde_json::json;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -126,8 +126,7 @@ impl PixelIntegrator for Pass<'_> {
     fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
         let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
         let scene = ctx.scene;
-        let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
-        let eye = trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats);
+        let eye = camera_path(scene, px, sampler, stats);
         let mut out = eye.aov;
         let mut l = eye.le;
         let mut scratch = KnnScratch::default();

@@ -33,8 +33,8 @@ use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::dims;
 use crate::sampling::{PixelSampler, Sampler};
-use crate::transport::{CameraRay, camera_ray, direct_light_unweighted};
-use crate::transport::{EyePath, trace_eye};
+use crate::transport::direct_light_unweighted;
+use crate::transport::{EyePath, camera_path};
 use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use rayon::prelude::*;
@@ -96,18 +96,6 @@ type TileEyes = (TileBuffer, Vec<(usize, EyePath)>, Stats);
 
 /// Sampler "pixel" salt of ppm's fixed hit points.
 const FIXED_STREAM: u64 = 0x4650_0000_0000_0000;
-
-/// A camera path through a random point of pixel `px` (dimensions 0-3 film
-/// and lens, then the specular chain).
-fn camera_path(
-    scene: &crate::world::RenderScene,
-    px: UVec2,
-    sampler: &mut impl Sampler,
-    stats: &mut Stats,
-) -> EyePath {
-    let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
-    trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats)
-}
 
 /// Photon stream of the progressive passes.
 const STREAM: u64 = 3;
