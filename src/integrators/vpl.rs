@@ -40,8 +40,10 @@ use std::time::Instant;
 method_params! {
     /// Instant radiosity (virtual point lights).
     pub struct VplParams {
-        /// Light paths per pass; every vertex of theirs with a non-delta BSDF becomes a virtual point light (a pass has about light_paths × mean path length VPLs, each costing a shadow ray per pixel).
-        light_paths: i64 = 64, [Some(1.0), Some(100000000.0)];
+        /// Light paths per pass; every vertex of theirs with a non-delta BSDF becomes a virtual point light (each costs a shadow ray per pixel and pass). 0 = auto: as many as give about `vpls` VPLs per pass (measured on a probe of paths).
+        light_paths: i64 = 0, [Some(0.0), Some(100000000.0)];
+        /// With light_paths = 0: the VPLs per pass aimed at.
+        vpls: i64 = 256, [Some(1.0), Some(100000000.0)];
         /// Geometry-term clamp as a distance relative to the scene's diagonal D: G ≤ 1 / (clamp · D)² (a VPL acts as if no nearer than clamp · D). 0 = off: unbiased, with bright blotches near corners.
         clamp: f64 = 0.1, [Some(0.0), Some(10.0)];
         /// Bias compensation (Kollig & Keller 2004): what the clamp removed is re-gathered by a BSDF ray from the receiver, so clamping + compensation is unbiased.
@@ -70,10 +72,37 @@ impl Vpl {
         Vpl { p }
     }
 
+    /// Light paths per pass: the setting, or (0) as many as give about `vpls` VPLs, from
+    /// the VPLs per path of a probe of [`PROBE`] paths (its own sampler stream; at most
+    /// [`MAX_AUTO_PATHS`]).
+    fn light_paths(&self, ctx: &Context, lim: Limits) -> u64 {
+        if self.p.light_paths > 0 {
+            return self.p.light_paths as u64;
+        }
+        let mut st = Stats::default();
+        let probe = set::generate(
+            ctx.scene,
+            (ctx.sampler, ctx.seed, u32::MAX),
+            PROBE,
+            lim,
+            &mut st,
+        );
+        let per_path = probe.len() as f64 / PROBE as f64;
+        if per_path <= 0.0 {
+            return PROBE;
+        }
+        ((self.p.vpls as f64 / per_path).ceil() as u64).clamp(1, MAX_AUTO_PATHS)
+    }
+
     fn biased(&self) -> bool {
         (self.p.clamp > 0.0 && !self.p.compensate) || self.p.lightcuts
     }
 }
+
+/// Light paths of the probe that sets `light_paths` = 0 (auto).
+const PROBE: u64 = 1024;
+/// The most light paths per pass `light_paths` = 0 picks.
+const MAX_AUTO_PATHS: u64 = 1 << 16;
 
 /// One pass: its gather and the debug passes' accumulators.
 struct Pass<'a> {
@@ -138,6 +167,7 @@ impl Integrator for Vpl {
             },
             rr_depth: self.p.rr_depth as usize,
         };
+        let paths = self.light_paths(ctx, lim);
         let mut aovs = Aovs::new(film);
         let mut stats = Stats::default();
         let (mut vpl_secs, mut tree_secs, mut tree_bytes) = (0.0f64, 0.0f64, 0usize);
@@ -152,7 +182,7 @@ impl Integrator for Vpl {
             }
             let t0 = Instant::now();
             let kind = (ctx.sampler, ctx.seed, pass);
-            let vpls = set::generate(scene, kind, self.p.light_paths as u64, lim, &mut stats);
+            let vpls = set::generate(scene, kind, paths, lim, &mut stats);
             vpl_secs += t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
             let tree = self.p.lightcuts.then(|| {
@@ -192,7 +222,7 @@ impl Integrator for Vpl {
         }
         stats.passes = pass;
         let m = &mut stats.method;
-        m.insert("light_paths_per_pass".into(), json!(self.p.light_paths));
+        m.insert("light_paths_per_pass".into(), json!(paths));
         m.insert(
             "g_max".into(),
             json!(if g_max.is_finite() {

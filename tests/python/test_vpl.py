@@ -20,10 +20,13 @@ def reference(name):
     return np.load(os.path.join(REFS, f))["mean"].astype(np.float32)
 
 
-@pytest.mark.parametrize("name", ["cornell-box", "sunlit-room"])
-def test_defaults_are_within_two_percent_of_the_reference_mean(name):
+# The sunlit room's VPL light comes mostly from the few light paths (of ~1000 per pass) that
+# enter through the window and land in the sun patch: its image mean varies by ~3 % between
+# 64-pass renders (measured, seeds 1-3: +3.2, -0.5, +5.9 %), so it gets more passes.
+@pytest.mark.parametrize("name,spp,size", [("cornell-box", 16, 64), ("sunlit-room", 256, 32)])
+def test_defaults_are_within_two_percent_of_the_reference_mean(name, spp, size):
     scene, _ = penumbra.load_usd(os.path.join(SCENES, f"{name}.usda"))
-    r = penumbra.render(scene, "vpl", spp=16, size=(64, 64), seed=1)
+    r = penumbra.render(scene, "vpl", spp=spp, size=(size, size), seed=1)
     img = r.image[..., :3]
     assert np.isfinite(img).all() and r.report["bad_samples"] == 0
     bias = img.mean() / reference(name).mean() - 1
@@ -33,10 +36,10 @@ def test_defaults_are_within_two_percent_of_the_reference_mean(name):
     for k in ["vpls_per_pass", "light_paths_per_pass", "clamped_fraction", "clamped_radiance",
               "vpl_seconds", "tree_build_seconds", "mean_evaluated", "g_max"]:
         assert k in st, k
-    assert st["vpls_per_pass"] > st["light_paths_per_pass"]  # several VPLs per light path
+    assert 128 < st["vpls_per_pass"] < 512  # light_paths = 0 aims at vpls = 256 per pass
     assert r.report["error_estimate"]["kind"] == "variance"  # compensated: unbiased
     for a, ch in [("vpl_clamped", 3), ("vpl_cut", 1), ("vpl_positions", 1)]:
-        assert r.aovs[a].shape == (64, 64, ch), a
+        assert r.aovs[a].shape == (size, size, ch), a
     assert r.aovs["vpl_positions"].sum() > 0
 
 
@@ -53,6 +56,6 @@ def test_lightcuts_and_show_vpls_render_and_report():
 
 def test_bad_vpl_settings_are_refused():
     scene, _ = penumbra.load_usd(os.path.join(SCENES, "cornell-box.usda"))
-    for bad in [{"light_paths": 0}, {"clamp": -1}, {"error_ratio": 2}, {"lightcuts": "yes"}]:
+    for bad in [{"light_paths": -1}, {"vpls": 0}, {"clamp": -1}, {"error_ratio": 2}, {"lightcuts": "yes"}]:
         with pytest.raises(ValueError):
             penumbra.render(scene, "vpl", spp=1, size=(8, 8), settings=bad)

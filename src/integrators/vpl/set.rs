@@ -48,7 +48,8 @@ impl Vpl {
 
 /// Light paths per parallel chunk (merged in chunk order: the same set on any thread count).
 const CHUNK: u64 = 64;
-/// The sampler "pixel" id of pass 0's light paths (pass k uses `STREAM + k`).
+/// The sampler "pixel" id of pass 0's light paths (pass k uses `STREAM + k`; the probe of
+/// `light_paths` = 0 is pass `u32::MAX`).
 const STREAM: u64 = 0x5650_4c00_0000;
 
 /// The VPLs of pass `pass`: `paths` light subpaths of at most `max_vertices` vertices (the
