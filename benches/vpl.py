@@ -109,8 +109,8 @@ def preview(out):
     scene = load("cornell-box")
     lines = ["| preview | VPLs | seconds (render) | seconds (total) |", "|---|---:|---:|---:|"]
     for label, s in [("512x512, 1 pass, 100 light paths", {"light_paths": 100, "compensate": False}),
-                     ("512x512, 1 pass, 100 light paths, lightcuts", {"light_paths": 100, "compensate": False,
-                                                                       "lightcuts": True, "error_ratio": 0.05})]:
+                     ("512x512, 1 pass, 100 light paths, lightcuts max_cut 8", {
+                         "light_paths": 100, "compensate": False, "lightcuts": True, "error_ratio": 0.1, "max_cut": 8})]:
         r = penumbra.render(scene, "vpl", spp=1, size=(512, 512), seed=1, settings=s)
         sec = r.report["seconds"]
         n = r.report["method_stats"]["vpls_per_pass"]
