@@ -112,8 +112,8 @@ def test_vpl_debug_passes(addon, tmp_path):
     sc.penumbra.vpl.light_paths = 32
     sc.penumbra.pass_vpl_debug = True
     ch = render_passes(sc, tmp_path / "vpl.exr")
-    for name in ("VPL Clamped.R", "VPL Cut.X", "VPL Positions.X"):
+    for name in ("VPL Clamped", "VPL Cut.X", "VPL Positions.X"):
         assert name in ch, sorted(ch)
     assert ch["VPL Cut.X"].max() >= 1  # every VPL of a pass is evaluated (no lightcuts)
     assert ch["VPL Positions.X"].sum() >= 1
-    assert ch["VPL Clamped.R"].min() >= 0
+    assert ch["VPL Clamped"].min() >= 0
