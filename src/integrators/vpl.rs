@@ -43,7 +43,7 @@ method_params! {
         /// Light paths per pass; every vertex of theirs with a non-delta BSDF becomes a virtual point light (each costs a shadow ray per pixel and pass). 0 = auto: as many as give about `vpls` VPLs per pass (measured on a probe of paths).
         light_paths: i64 = 0, [Some(0.0), Some(100000000.0)];
         /// With light_paths = 0: the VPLs per pass aimed at.
-        vpls: i64 = 256, [Some(1.0), Some(100000000.0)];
+        vpls: i64 = 64, [Some(1.0), Some(100000000.0)];
         /// Geometry-term clamp as a distance relative to the scene's diagonal D: G ≤ 1 / (clamp · D)² (a VPL acts as if no nearer than clamp · D). 0 = off: unbiased, with bright blotches near corners.
         clamp: f64 = 0.1, [Some(0.0), Some(10.0)];
         /// Bias compensation (Kollig & Keller 2004): what the clamp removed is re-gathered by a BSDF ray from the receiver, so clamping + compensation is unbiased.

@@ -36,7 +36,7 @@ def test_defaults_are_within_two_percent_of_the_reference_mean(name, spp, size):
     for k in ["vpls_per_pass", "light_paths_per_pass", "clamped_fraction", "clamped_radiance",
               "vpl_seconds", "tree_build_seconds", "mean_evaluated", "g_max"]:
         assert k in st, k
-    assert 128 < st["vpls_per_pass"] < 512  # light_paths = 0 aims at vpls = 256 per pass
+    assert 32 < st["vpls_per_pass"] < 128  # light_paths = 0 aims at vpls = 64 per pass
     assert r.report["error_estimate"]["kind"] == "variance"  # compensated: unbiased
     for a, ch in [("vpl_clamped", 3), ("vpl_cut", 1), ("vpl_positions", 1)]:
         assert r.aovs[a].shape == (size, size, ch), a
