@@ -116,7 +116,7 @@ fn clamped_energy_is_zero_at_clamp_zero_and_grows_with_the_clamp() {
             4,
             3,
             0,
-            json!({"clamp": c, "compensate": false}),
+            json!({"clamp": c, "compensate": false, "light_paths": 200}),
         );
         clean(&out);
         let f = stat(&out, "clamped_fraction");
