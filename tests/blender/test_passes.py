@@ -25,18 +25,7 @@ def render_passes(path, engine, spp):
     vl.use_pass_normal = True
     if engine == "PENUMBRA":
         sc.penumbra.pass_albedo = True
-    im = sc.render.image_settings
-    im.media_type = "MULTI_LAYER_IMAGE"
-    im.file_format = "OPEN_EXR_MULTILAYER"
-    im.color_depth = "32"
-    sc.render.filepath = str(path)
-    bpy.ops.render.render(write_still=True)
-    out = {}
-    for part in OpenEXR.File(str(path)).parts:  # Blender writes one part per pass
-        for k, c in part.channels.items():
-            name = k.split(".", 1)[1] if k.count(".") else k
-            out[name] = np.asarray(c.pixels, dtype=np.float64)
-    return out
+    return render_exr(sc, path)
 
 
 @pytest.fixture(scope="module")
@@ -74,7 +63,7 @@ def test_normal_matches_cycles(passes):
     assert np.median(cos) > 0.999 and np.mean(cos > 0.99) > 0.9
 
 
-def render_passes(sc, path):
+def render_exr(sc, path):
     """Render `sc` to a 32-bit multilayer EXR at `path`: its channels by pass name."""
     im = sc.render.image_settings
     im.media_type = "MULTI_LAYER_IMAGE"
@@ -82,11 +71,12 @@ def render_passes(sc, path):
     im.color_depth = "32"
     sc.render.filepath = str(path)
     bpy.ops.render.render(write_still=True)
-    ch = {}
-    for part in OpenEXR.File(str(path)).parts:
+    out = {}
+    for part in OpenEXR.File(str(path)).parts:  # Blender writes one part per pass
         for k, c in part.channels.items():
-            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
-    return ch
+            name = k.split(".", 1)[1] if k.count(".") else k
+            out[name] = np.asarray(c.pixels, dtype=np.float64)
+    return out
 
 
 def test_cache_debug_passes(addon, tmp_path):
@@ -97,7 +87,7 @@ def test_cache_debug_passes(addon, tmp_path):
     sc.penumbra.method = "ic"
     sc.penumbra.ic.rays = 64
     sc.penumbra.pass_cache_debug = True
-    ch = render_passes(sc, tmp_path / "ic.exr")
+    ch = render_exr(sc, tmp_path / "ic.exr")
     for name in ("Cache Records.X", "Cache Used.X", "Cache Computed.X"):
         assert name in ch, sorted(ch)
     assert ch["Cache Records.X"].sum() >= 1  # some record projects into the image
@@ -111,7 +101,7 @@ def test_vpl_debug_passes(addon, tmp_path):
     sc.penumbra.method = "vpl"
     sc.penumbra.vpl.light_paths = 32
     sc.penumbra.pass_vpl_debug = True
-    ch = render_passes(sc, tmp_path / "vpl.exr")
+    ch = render_exr(sc, tmp_path / "vpl.exr")
     for name in ("VPL Clamped", "VPL Cut.X", "VPL Positions.X"):
         assert name in ch, sorted(ch)
     assert ch["VPL Cut.X"].max() >= 1  # every VPL of a pass is evaluated (no lightcuts)
