@@ -75,6 +75,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) benches/photon.py
 	$(PY) benches/ic.py
 	$(PY) benches/error_estimate.py
+	$(PY) benches/vpl.py
 
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py

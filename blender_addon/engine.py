@@ -42,11 +42,17 @@ LIGHT_PASSES = [("DiffDir", "use_pass_diffuse_direct"), ("DiffInd", "use_pass_di
 #: records sit), records used per lookup, share of lookups that computed a record.
 CACHE_PASSES = [("Cache Records", "records"), ("Cache Used", "used"), ("Cache Computed", "computed")]
 
+#: Instant radiosity debug passes (Passes ▸ VPL Debug): the radiance the clamp removed, VPLs (or
+#: lightcut nodes) evaluated per sample, VPL positions splatted per pass.
+VPL_PASSES = [("VPL Clamped", 3, "RGB", "COLOR", "vpl_clamped"), ("VPL Cut", 1, "X", "VALUE", "vpl_cut"),
+              ("VPL Positions", 1, "X", "VALUE", "vpl_positions")]
+
 
 def wanted_passes(scene, view_layer) -> list:
     """The extra passes enabled for ``view_layer``: Depth (Z) and Normal from the view layer's own
-    toggles, Albedo, Noise (the estimated variance) and the cache debug passes (``ic``, ``ao`` with ``cache``) from Penumbra's
-    Passes panel."""
+    toggles, Albedo, Noise (the estimated variance), the cache debug passes (``ic``, ``ao`` with
+    ``cache``), the VPL debug passes (``vpl``) and Blender's light passes (pt) from Penumbra's
+    Passes panel and the view layer."""
     out = []
     s = scene.penumbra
     for name, n, chans, kind, aov in PASSES:
@@ -62,6 +68,8 @@ def wanted_passes(scene, view_layer) -> list:
     if getattr(s, "pass_cache_debug", False) and s.method in ("ic", "ao"):
         for name, what in CACHE_PASSES:
             out.append((name, 1, "X", "VALUE", f"{s.method}_{what}"))
+    if getattr(s, "pass_vpl_debug", False) and s.method == "vpl":
+        out.extend(VPL_PASSES)
     return out
 
 

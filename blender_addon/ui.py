@@ -79,6 +79,7 @@ class PENUMBRA_PT_passes(_Base, bpy.types.Panel):
         col.prop(context.scene.penumbra, "pass_albedo")
         col.prop(context.scene.penumbra, "pass_noise")
         col.prop(context.scene.penumbra, "pass_cache_debug")
+        col.prop(context.scene.penumbra, "pass_vpl_debug")
         # Blender's light passes (pt): the view layer's own toggles, as Cycles' Light panel
         for label, kind in (("Diffuse", "diffuse"), ("Glossy", "glossy"), ("Transmission", "transmission")):
             row = layout.row(heading=label, align=True)

@@ -1,9 +1,9 @@
 //! Path vertices and the densities between them.
 
 use crate::Rgb;
-use crate::bsdf::{Frame, Transport};
+use crate::bsdf::{Bsdf, Frame, Transport};
 use crate::transport::shading_correction;
-use crate::world::RenderScene;
+use crate::world::{Interaction, RenderScene};
 use glam::{Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -84,6 +84,26 @@ impl Vertex {
         }
     }
 
+    /// A scattering vertex at hit `si`, seen from the unit world direction `wo` (toward the
+    /// previous vertex), with throughput `beta` (densities unset).
+    pub fn surface(si: &Interaction, wo: Vec3, beta: Rgb) -> Vertex {
+        Vertex {
+            kind: VertexKind::Surface,
+            p: si.p,
+            ng: si.ng,
+            ns: si.ns,
+            material: si.material,
+            light: si.light,
+            wo,
+            beta,
+            pdf_fwd: 0.0,
+            pdf_rev: 0.0,
+            delta: false,
+            uv: si.uv,
+            err: si.err,
+        }
+    }
+
     pub fn is_on_surface(&self) -> bool {
         self.ng != Vec3::ZERO && !self.is_infinite_any()
     }
@@ -156,13 +176,26 @@ impl Vertex {
     /// Scattering toward `next`: the BSDF at a surface (times the shading-normal
     /// correction in importance mode), the emitted radiance at a light vertex.
     pub fn f(&self, scene: &RenderScene, next: &Vertex, importance: bool) -> Rgb {
+        match (self.kind, self.material) {
+            (VertexKind::Surface, Some(m)) => {
+                self.f_with(scene, &scene.bsdf_at(m, self.uv), next, importance)
+            }
+            (VertexKind::Surface, None) => Rgb::ZERO,
+            _ => self.f_with(
+                scene,
+                &Bsdf::Lambert { albedo: Rgb::ZERO },
+                next,
+                importance,
+            ),
+        }
+    }
+
+    /// [`Vertex::f`] with the surface's BSDF given (`bsdf` is ignored at a light vertex):
+    /// for callers that keep it (virtual point lights evaluate theirs many times).
+    pub fn f_with(&self, scene: &RenderScene, bsdf: &Bsdf, next: &Vertex, importance: bool) -> Rgb {
         let w = self.direction_to(scene, next);
         match self.kind {
             VertexKind::Surface => {
-                let Some(m) = self.material else {
-                    return Rgb::ZERO;
-                };
-                let bsdf = &scene.bsdf_at(m, self.uv);
                 let frame = Frame::from_normal(self.ns);
                 let (wo, wi) = (frame.to_local(self.wo), frame.to_local(w));
                 // geometric and shading normals must agree on both sides

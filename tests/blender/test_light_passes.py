@@ -7,8 +7,7 @@ import pytest
 
 import bpy
 import scenes
-
-OpenEXR = pytest.importorskip("OpenEXR")
+from test_passes import render_exr
 
 LIGHT = ["DiffDir", "DiffInd", "DiffCol", "GlossDir", "GlossInd", "GlossCol", "TransDir", "TransInd",
          "TransCol", "Emit", "Env"]
@@ -23,18 +22,7 @@ def render(path, method="pt"):
             setattr(vl, f"use_pass_{kind}_{part}", True)
     vl.use_pass_emit = True
     vl.use_pass_environment = True
-    im = sc.render.image_settings
-    im.media_type = "MULTI_LAYER_IMAGE"
-    im.file_format = "OPEN_EXR_MULTILAYER"
-    im.color_depth = "32"
-    sc.render.filepath = str(path)
-    bpy.ops.render.render(write_still=True)
-    out = {}
-    for part in OpenEXR.File(str(path)).parts:
-        for k, c in part.channels.items():
-            name = k.split(".", 1)[1] if k.count(".") else k
-            out[name] = np.asarray(c.pixels, dtype=np.float64)
-    return out
+    return render_exr(sc, path)
 
 
 def test_light_passes_recombine_to_combined(addon, tmp_path):

@@ -22,7 +22,6 @@
 //! Each light path is counted once. `show_global_map` replaces all three
 //! by the global map read at x itself (the blotchy teaching image).
 
-use super::eye::trace_eye;
 use crate::bsdf::Transport;
 use crate::film::{Film, PixelSample};
 use crate::integrators::pixel::{PixelIntegrator, SampleJob, run_pixels};
@@ -34,7 +33,8 @@ use crate::photon_map::kdtree::KnnScratch;
 use crate::photon_map::kernel::Kernel;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::{Sampler, dims};
-use crate::transport::{CameraRay, ShadingPoint, camera_ray, direct_light_unweighted, sample_bsdf};
+use crate::transport::{ShadingPoint, direct_light_unweighted, sample_bsdf};
+use crate::transport::{camera_path, trace_eye};
 use crate::{Result, Rgb};
 use serde_json::json;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -126,13 +126,12 @@ impl PixelIntegrator for Pass<'_> {
     fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
         let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
         let scene = ctx.scene;
-        let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
-        let eye = trace_eye(scene, o, d, sampler, dims::CAMERA, true, stats);
+        let eye = camera_path(scene, px, sampler, stats);
         let mut out = eye.aov;
         let mut l = eye.le;
         let mut scratch = KnnScratch::default();
         if let Some(vp) = &eye.vp {
-            let x = vp.surface_point();
+            let x = SurfacePoint::visible(vp);
             if self.p.show_global_map {
                 if let Some(g) = &self.global {
                     l += vp.beta * self.estimate(g, &x, &mut scratch);
@@ -161,7 +160,7 @@ impl Pass<'_> {
     fn final_gather(
         &self,
         ctx: &Context,
-        vp: &super::eye::VisiblePoint,
+        vp: &crate::transport::VisiblePoint,
         global: &PhotonMap,
         sampler: &mut impl Sampler,
         stats: &mut Stats,
@@ -189,7 +188,7 @@ impl Pass<'_> {
                 stats,
             );
             if let Some(y) = &hit.vp {
-                let x = y.surface_point();
+                let x = SurfacePoint::visible(y);
                 let l = match &self.irradiance {
                     // the diffuse lobe from the precomputed irradiance, the rest of the
                     // BSDF (a Principled specular layer) from the full estimate
