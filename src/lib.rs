@@ -19,6 +19,7 @@ pub mod lights;
 pub mod metrics;
 pub mod params;
 pub mod photon_map;
+pub mod point_cloud;
 pub mod render;
 pub mod sampling;
 pub mod scene;

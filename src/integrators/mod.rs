@@ -12,6 +12,7 @@ pub mod ao;
 pub mod bdpt;
 pub mod ic;
 pub mod lt;
+pub mod pbgi;
 pub mod photon;
 pub mod pixel;
 pub mod pt;

@@ -70,8 +70,8 @@ pub const METHODS: &[MethodInfo] = &[
     MethodInfo {
         id: "pbgi",
         name: "point-based global illumination",
-        built: false,
-        specs: none,
+        built: true,
+        specs: m::pbgi::PbgiParams::specs,
     },
     MethodInfo {
         id: "vpl",
@@ -138,6 +138,9 @@ pub fn create(id: &str, settings: &Map<String, Value>) -> Result<Box<dyn Integra
         "sppm" => Ok(Box::new(m::photon::sppm::Sppm::new(
             m::photon::sppm::SppmParams::from_settings(id, settings)?,
         )?)),
+        "pbgi" => Ok(Box::new(m::pbgi::Pbgi::new(
+            m::pbgi::PbgiParams::from_settings(id, settings)?,
+        ))),
         "ic" => Ok(Box::new(m::ic::Ic::new(m::ic::IcParams::from_settings(
             id, settings,
         )?)?)),

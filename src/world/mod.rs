@@ -292,7 +292,7 @@ impl<'a> RenderScene<'a> {
 /// Texture coordinates of triangle `t` of `mesh` at barycentrics (b1, b2) (the barycentrics
 /// themselves when the mesh has no UVs).
 #[inline]
-fn uv_at(mesh: &crate::scene::Mesh, t: usize, b1: f32, b2: f32) -> Vec2 {
+pub fn uv_at(mesh: &crate::scene::Mesh, t: usize, b1: f32, b2: f32) -> Vec2 {
     let idx = mesh.indices[t];
     mesh.uvs
         .corners(t, idx)

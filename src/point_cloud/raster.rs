@@ -1,0 +1,231 @@
+//! The micro-raster of one shading point: a hemicube in the shading frame
+//! (local z = the normal), the top face `res`×`res` over z = 1 and four
+//! half side faces `res`×`res/2` over x = ±1, y = ±1 (z ≥ 0). Each pixel
+//! knows its exact solid angle and its exact cosine-weighted solid angle
+//! ∫ cos θ dω (closed forms over the rectangle on the face plane), so
+//! Σ Ω = 2π and Σ Ω cos = π; a pixel holds coverage-weighted radiance and
+//! its coverage, which is clamped at 1: fragments are composited front to
+//! back in the order they arrive (the octree is traversed nearest first).
+
+use glam::Vec3;
+
+/// The five faces of the hemicube.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Face {
+    Top,
+    PosX,
+    NegX,
+    PosY,
+    NegY,
+}
+
+pub const FACES: [Face; 5] = [Face::Top, Face::PosX, Face::NegX, Face::PosY, Face::NegY];
+
+/// Solid angle of the rectangle [u0,u1]×[v0,v1] on a plane at unit distance.
+pub fn rect_solid_angle(u0: f64, u1: f64, v0: f64, v1: f64) -> f64 {
+    let f = |u: f64, v: f64| (u * v / (1.0 + u * u + v * v).sqrt()).atan();
+    f(u1, v1) - f(u0, v1) - f(u1, v0) + f(u0, v0)
+}
+
+/// ∫ cos θ dω over the rectangle [u0,u1]×[v0,v1] of `face` (θ from local +z).
+pub fn rect_cosine(face: Face, u0: f64, u1: f64, v0: f64, v1: f64) -> f64 {
+    let f = |u: f64, v: f64| match face {
+        // ∫∫ (1+u²+v²)^−2
+        Face::Top => {
+            let (a, b) = ((1.0 + u * u).sqrt(), (1.0 + v * v).sqrt());
+            0.5 * (u / a * (v / a).atan() + v / b * (u / b).atan())
+        }
+        // ∫∫ v (1+u²+v²)^−2, v the height above the tangent plane
+        _ => {
+            let b = (1.0 + v * v).sqrt();
+            -(u / b).atan() / (2.0 * b)
+        }
+    };
+    f(u1, v1) - f(u0, v1) - f(u1, v0) + f(u0, v0)
+}
+
+/// Pixel geometry of a hemicube of resolution `res` (even).
+#[derive(Clone, Debug)]
+pub struct Layout {
+    pub res: usize,
+    /// Per pixel: unit direction of its centre (local frame), solid angle, cosine weight.
+    pub dir: Vec<Vec3>,
+    pub solid_angle: Vec<f32>,
+    pub cosine: Vec<f32>,
+}
+
+impl Layout {
+    pub fn new(res: usize) -> Layout {
+        let res = res.max(2).div_ceil(2) * 2;
+        let mut l = Layout {
+            res,
+            dir: Vec::new(),
+            solid_angle: Vec::new(),
+            cosine: Vec::new(),
+        };
+        let step = 2.0 / res as f64;
+        for face in FACES {
+            let (nu, nv, v_lo) = face_size(face, res);
+            for j in 0..nv {
+                for i in 0..nu {
+                    let (u0, v0) = (-1.0 + i as f64 * step, v_lo + j as f64 * step);
+                    let (u1, v1) = (u0 + step, v0 + step);
+                    let (uc, vc) = (0.5 * (u0 + u1) as f32, 0.5 * (v0 + v1) as f32);
+                    l.dir.push(face_dir(face, uc, vc).normalize());
+                    l.solid_angle.push(rect_solid_angle(u0, u1, v0, v1) as f32);
+                    l.cosine.push(rect_cosine(face, u0, u1, v0, v1) as f32);
+                }
+            }
+        }
+        l
+    }
+
+    pub fn len(&self) -> usize {
+        self.dir.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.dir.is_empty()
+    }
+
+    /// First pixel index of `face`.
+    pub fn face_start(&self, face: Face) -> usize {
+        let r = self.res;
+        match face {
+            Face::Top => 0,
+            Face::PosX => r * r,
+            Face::NegX => r * r + r * r / 2,
+            Face::PosY => r * r + r * r,
+            Face::NegY => r * r + 3 * r * r / 2,
+        }
+    }
+}
+
+/// (columns, rows, lowest v) of a face.
+pub fn face_size(face: Face, res: usize) -> (usize, usize, f64) {
+    match face {
+        Face::Top => (res, res, -1.0),
+        _ => (res, res / 2, 0.0),
+    }
+}
+
+/// The point (u, v) of a face's plane as a local direction (not normalised).
+fn face_dir(face: Face, u: f32, v: f32) -> Vec3 {
+    match face {
+        Face::Top => Vec3::new(u, v, 1.0),
+        Face::PosX => Vec3::new(1.0, u, v),
+        Face::NegX => Vec3::new(-1.0, u, v),
+        Face::PosY => Vec3::new(u, 1.0, v),
+        Face::NegY => Vec3::new(u, -1.0, v),
+    }
+}
+
+/// The face a local direction (z ≥ 0) falls on and its (u, v) there.
+#[inline]
+pub fn face_of(w: Vec3) -> (Face, f32, f32) {
+    let (ax, ay) = (w.x.abs(), w.y.abs());
+    if w.z >= ax && w.z >= ay {
+        (Face::Top, w.x / w.z, w.y / w.z)
+    } else if ax >= ay {
+        let f = if w.x > 0.0 { Face::PosX } else { Face::NegX };
+        (f, w.y / ax, w.z / ax)
+    } else {
+        let f = if w.y > 0.0 { Face::PosY } else { Face::NegY };
+        (f, w.x / ay, w.z / ay)
+    }
+}
+
+/// One shading point's raster: coverage-weighted radiance and coverage per pixel.
+#[derive(Clone, Debug)]
+pub struct Raster {
+    pub rgb: Vec<Vec3>,
+    pub cov: Vec<f32>,
+}
+
+impl Raster {
+    pub fn new(layout: &Layout) -> Raster {
+        Raster {
+            rgb: vec![Vec3::ZERO; layout.len()],
+            cov: vec![0.0; layout.len()],
+        }
+    }
+
+    pub fn clear(&mut self) {
+        self.rgb.fill(Vec3::ZERO);
+        self.cov.fill(0.0);
+    }
+
+    /// Composite a fragment of coverage `c` and radiance `l` behind what pixel `k` holds.
+    #[inline]
+    pub fn add(&mut self, k: usize, c: f32, l: Vec3) {
+        let take = c.min(1.0 - self.cov[k]);
+        if take > 0.0 {
+            self.rgb[k] += l * take;
+            self.cov[k] += take;
+        }
+    }
+
+    /// Splat an element of solid angle `omega` seen along local direction `w` (z > 0): a
+    /// square on the face plane of the same solid angle, its coverage spread over the
+    /// pixels it overlaps (clipped to the face).
+    pub fn splat(&mut self, layout: &Layout, w: Vec3, omega: f32, l: Vec3) {
+        let (face, u, v) = face_of(w);
+        let j = (1.0 + u * u + v * v).powf(1.5);
+        let half = 0.5 * (omega * j).sqrt();
+        let res = layout.res;
+        let (nu, nv, v_lo) = face_size(face, res);
+        let step = 2.0 / res as f32;
+        let inv_area = 1.0 / (step * step);
+        let v_lo = v_lo as f32;
+        let (u0, u1) = ((u - half).max(-1.0), (u + half).min(1.0));
+        let (v0, v1) = ((v - half).max(v_lo), (v + half).min(1.0));
+        if u0 >= u1 || v0 >= v1 {
+            return;
+        }
+        let i0 = (((u0 + 1.0) / step) as usize).min(nu - 1);
+        let i1 = (((u1 + 1.0) / step) as usize).min(nu - 1);
+        let j0 = (((v0 - v_lo) / step) as usize).min(nv - 1);
+        let j1 = (((v1 - v_lo) / step) as usize).min(nv - 1);
+        let base = layout.face_start(face);
+        for jj in j0..=j1 {
+            let pv0 = v_lo + jj as f32 * step;
+            let ov = (v1.min(pv0 + step) - v0.max(pv0)).max(0.0);
+            for ii in i0..=i1 {
+                let pu0 = -1.0 + ii as f32 * step;
+                let ou = (u1.min(pu0 + step) - u0.max(pu0)).max(0.0);
+                let c = ou * ov * inv_area;
+                if c > 0.0 {
+                    self.add(base + jj * nu + ii, c, l);
+                }
+            }
+        }
+    }
+
+    /// Draw a disk exactly: every pixel whose centre ray hits it (centre `c`, normal `n`,
+    /// radius `r`, all local, seen from the origin; `n` faces the origin) is covered.
+    pub fn disk_exact(&mut self, layout: &Layout, c: Vec3, n: Vec3, r: f32, l: Vec3) {
+        let cn = c.dot(n);
+        let r2 = r * r;
+        for (k, d) in layout.dir.iter().enumerate() {
+            let dn = d.dot(n);
+            if dn >= 0.0 {
+                continue;
+            }
+            let t = cn / dn;
+            if t > 0.0 && (*d * t - c).length_squared() < r2 {
+                self.add(k, 1.0, l);
+            }
+        }
+    }
+
+    /// Σ cos-weighted radiance (irradiance) and Σ cos-weighted coverage / π (occlusion).
+    pub fn resolve(&self, layout: &Layout) -> (Vec3, f32) {
+        let mut e = Vec3::ZERO;
+        let mut o = 0.0f32;
+        for k in 0..layout.len() {
+            e += self.rgb[k] * layout.cosine[k];
+            o += self.cov[k] * layout.cosine[k];
+        }
+        (e, (o / std::f32::consts::PI).min(1.0))
+    }
+}
