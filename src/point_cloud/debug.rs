@@ -117,12 +117,13 @@ pub fn raster_image(layout: &Layout, r: &Raster, coverage: bool) -> (usize, Vec<
             for i in 0..nu {
                 let k = base + j * nu + i;
                 // (column, row from the bottom) in the cross
+                // a side face's v = 1 edge (up) touches the top face, v = 0 (the horizon) is outside
                 let (cx, cy) = match face {
                     Face::Top => (h + i, h + j),
-                    Face::PosY => (h + i, h + res + j),
-                    Face::NegY => (h + i, h - 1 - j),
-                    Face::PosX => (h + res + j, h + i),
-                    Face::NegX => (h - 1 - j, h + i),
+                    Face::PosY => (h + i, h + res + (h - 1 - j)),
+                    Face::NegY => (h + i, j),
+                    Face::PosX => (h + res + (h - 1 - j), h + i),
+                    Face::NegX => (j, h + i),
                 };
                 let row = size - 1 - cy;
                 let v = if coverage {

@@ -9,7 +9,7 @@
 //! sphere), nodes below the tangent plane are skipped.
 
 use super::PointCloud;
-use super::raster::{Layout, Raster};
+use super::raster::{Depth, Layout, Raster};
 use super::sh;
 use crate::bsdf::Frame;
 use glam::Vec3;
@@ -85,15 +85,10 @@ pub fn gather(
         if v.dot(n) < -node.radius {
             continue;
         }
+        if node.faces_away_from(p) {
+            continue;
+        }
         if d > node.radius {
-            // every surfel faces away (normal cone + bounding sphere)
-            let toward = -v / d;
-            let beta = node.cone_axis.dot(toward).clamp(-1.0, 1.0).acos();
-            let alpha = node.cone_cos.clamp(-1.0, 1.0).acos();
-            let gamma = (node.radius / d).asin();
-            if node.cone_cos > -1.0 && beta > std::f32::consts::FRAC_PI_2 + alpha + gamma {
-                continue;
-            }
             let omega = std::f32::consts::PI * node.radius * node.radius / d2;
             if omega < opts.max_solid_angle {
                 let w = v / d;
@@ -106,7 +101,13 @@ pub fn gather(
                         } else {
                             Vec3::ZERO
                         };
-                        raster.splat(layout, local, area / d2, l);
+                        let depth = Depth {
+                            z: d,
+                            x: v,
+                            n: node.cone_axis,
+                            thickness: node.thickness.min(node.radius) + 0.1 * node.radius,
+                        };
+                        raster.splat(layout, local, area / d2, l, depth);
                         g.clusters += 1;
                         g.level_sum += node.level as u64;
                     }
@@ -123,22 +124,25 @@ pub fn gather(
                     continue;
                 }
                 let d = d2.sqrt();
-                let w = v / d;
-                let facing = -s.n.dot(w);
-                if facing <= 0.0 {
+                // the point must lie in front of the disk's plane
+                let h = -s.n.dot(v);
+                if h <= 1e-3 * s.r {
                     continue;
                 }
+                let w = v / d;
+                let facing = h / d;
                 let l = if radiance { s.radiance } else { Vec3::ZERO };
+                let depth = Depth { z: d, x: v, n: s.n, thickness: 0.5 * s.r };
                 if d < NEAR_RADII * s.r {
                     let (c, nl) = (frame.to_local(v), frame.to_local(s.n));
-                    raster.disk_exact(layout, c, nl, s.r, l);
+                    raster.disk_exact(layout, c, nl, s.r, l, depth);
                     g.exact += 1;
                 } else {
                     let local = frame.to_local(w);
                     if local.z <= 0.0 {
                         continue;
                     }
-                    raster.splat(layout, local, s.area * facing / d2, l);
+                    raster.splat(layout, local, s.area * facing / d2, l, depth);
                     g.disks += 1;
                 }
                 g.level_sum += node.level as u64;

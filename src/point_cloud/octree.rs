@@ -1,7 +1,8 @@
 //! The octree of clusters over the surfels (Christensen's point-based colour
 //! bleeding): each node has a bounding sphere, a normal cone, and the sums
 //! of its surfels' projected area and power (radiance × projected area) as
-//! order-2 spherical harmonics ([`super::sh`]). Surfels are reordered so
+//! order-2 spherical harmonics ([`super::sh`]). Below the root, one subtree
+//! per normal bin ([`normal_bin`]), then octants. Surfels are reordered so
 //! every node covers a contiguous range; children follow their parent in
 //! the node array, so power is updated bottom-up in one reverse sweep.
 
@@ -21,6 +22,8 @@ pub struct Node {
     /// Normal cone: unit axis and cos of its half angle (−1: every direction).
     pub cone_axis: Vec3,
     pub cone_cos: f32,
+    /// Largest |(x − center)·cone_axis| over its surfels (the slab they lie in).
+    pub thickness: f32,
     /// Σ A·max(0, n·ω) and Σ L·A·max(0, n·ω) projected on SH.
     pub area_sh: [f32; sh::N],
     pub power_sh: [Vec3; sh::N],
@@ -36,6 +39,28 @@ pub struct Octree {
     pub nodes: Vec<Node>,
 }
 
+impl Node {
+    /// True if `p` lies behind (or in) the plane of every surfel of the node: with the
+    /// normals within the cone and the positions within the slab and the sphere, the
+    /// height h = (p − x)·n of `p` over a surfel is at most
+    /// |p − c|·cos(max(β − α, 0)) + thickness + r·sin α (β: the angle from the cone's axis
+    /// to p − c, α the cone's half angle).
+    pub fn faces_away_from(&self, p: Vec3) -> bool {
+        if self.cone_cos <= 0.0 {
+            return false;
+        }
+        let v = p - self.center;
+        let d = v.length();
+        if d <= 0.0 {
+            return false;
+        }
+        let beta = (self.cone_axis.dot(v) / d).clamp(-1.0, 1.0).acos();
+        let alpha = self.cone_cos.clamp(-1.0, 1.0).acos();
+        let h = d * (beta - alpha).max(0.0).cos() + self.thickness + self.radius * alpha.sin();
+        h <= 1e-6 * d
+    }
+}
+
 impl Octree {
     /// Build over `surfels`, reordering them.
     pub fn build(surfels: &mut Vec<Surfel>) -> Octree {
@@ -44,8 +69,26 @@ impl Octree {
             return t;
         }
         let mut idx: Vec<u32> = (0..surfels.len() as u32).collect();
+        // the root's children: one subtree per normal bin
+        idx.sort_by_key(|&i| normal_bin(surfels[i as usize].n));
+        let mut bounds = [0usize; 7];
+        for &i in &idx {
+            bounds[normal_bin(surfels[i as usize].n) + 1] += 1;
+        }
+        for k in 0..6 {
+            bounds[k + 1] += bounds[k];
+        }
+        let bins: Vec<(usize, usize)> =
+            (0..6).filter(|&k| bounds[k + 1] > bounds[k]).map(|k| (bounds[k], bounds[k + 1])).collect();
         t.nodes.push(empty_node(0));
-        t.split(0, surfels, &mut idx, 0, 0);
+        for _ in &bins {
+            t.nodes.push(empty_node(1));
+        }
+        let root = &mut t.nodes[0];
+        (root.first, root.count, root.leaf) = (1, bins.len() as u32, false);
+        for (bi, (a, b)) in bins.into_iter().enumerate() {
+            t.split(1 + bi, surfels, &mut idx[a..b], a as u32, 1);
+        }
         let reordered: Vec<Surfel> = idx.iter().map(|&i| surfels[i as usize]).collect();
         *surfels = reordered;
         t.update_geometry(surfels);
@@ -157,7 +200,16 @@ impl Octree {
                     })
                     .fold(1.0f32, f32::min)
             };
+            let thickness = if leaf {
+                s[first..first + count].iter().map(|x| (x.p - center).dot(axis).abs()).fold(0.0f32, f32::max)
+            } else {
+                self.nodes[first..first + count]
+                    .iter()
+                    .map(|c| (c.center - center).dot(axis).abs() + c.thickness.min(c.radius))
+                    .fold(0.0f32, f32::max)
+            };
             let n = &mut self.nodes[ni];
+            n.thickness = thickness;
             n.center = center;
             n.radius = radius;
             n.cone_axis = axis;
@@ -201,12 +253,29 @@ impl Octree {
     }
 }
 
+/// Which of the six bins (±x, ±y, ±z, the normal's dominant axis) a normal falls in:
+/// clusters hold surfels facing within ~55° of one axis, so their normal cones are
+/// narrow and the two sides of a thin wall never share a cluster (its SH would ring
+/// the lit side's power through to the dark one).
+pub fn normal_bin(n: Vec3) -> usize {
+    let a = n.abs();
+    let axis = if a.x >= a.y && a.x >= a.z {
+        0
+    } else if a.y >= a.z {
+        1
+    } else {
+        2
+    };
+    2 * axis + (n[axis] < 0.0) as usize
+}
+
 fn empty_node(level: u8) -> Node {
     Node {
         center: Vec3::ZERO,
         radius: 0.0,
         cone_axis: Vec3::ZERO,
         cone_cos: -1.0,
+        thickness: f32::INFINITY,
         area_sh: [0.0; sh::N],
         power_sh: [Vec3::ZERO; sh::N],
         first: 0,

@@ -4,8 +4,7 @@
 //! knows its exact solid angle and its exact cosine-weighted solid angle
 //! ∫ cos θ dω (closed forms over the rectangle on the face plane), so
 //! Σ Ω = 2π and Σ Ω cos = π; a pixel holds coverage-weighted radiance and
-//! its coverage, which is clamped at 1: fragments are composited front to
-//! back in the order they arrive (the octree is traversed nearest first).
+//! its coverage, clamped at 1, in depth layers (see [`Raster`]).
 
 use glam::Vec3;
 
@@ -135,43 +134,106 @@ pub fn face_of(w: Vec3) -> (Face, f32, f32) {
     }
 }
 
-/// One shading point's raster: coverage-weighted radiance and coverage per pixel.
+/// Splats are drawn with this many times their solid angle (side × √2): a surface's
+/// splats then overlap and saturate the pixels they cover, and a pixel's value is the
+/// coverage-weighted mean of its nearest layer, so the overlap is not counted twice.
+pub const SPLAT_AREA: f32 = 2.0;
+
+/// Where a fragment's element lies: its distance, a point and the normal of its plane
+/// (any frame, the same for all fragments of a raster), and its thickness.
+#[derive(Clone, Copy, Debug)]
+pub struct Depth {
+    pub z: f32,
+    pub x: Vec3,
+    pub n: Vec3,
+    pub thickness: f32,
+}
+
+impl Depth {
+    /// Do `self` and `o` lie on one surface (within each other's plane ± their thicknesses,
+    /// normals within 60°)?
+    #[inline]
+    pub fn same_surface(&self, o: &Depth) -> bool {
+        let off = (o.x - self.x).dot(self.n).abs();
+        o.n.dot(self.n) > 0.5 && off <= o.thickness + self.thickness + 1e-4 * o.z
+    }
+}
+
+/// One shading point's raster. Per pixel: the nearest surface (its depth, plane and
+/// thickness, Σ coverage, Σ coverage·radiance) and the sum of everything behind it. A
+/// fragment within the surface's plane (± the thicknesses, normals within 60°) joins it,
+/// whatever its depth within the pixel (an oblique floor spans many); another nearer one
+/// pushes it behind; a farther one goes behind. Resolved, a pixel holds
+/// c₀·L₀ + (1 − c₀)·c_b·L_b, each coverage clamped at 1 and each L the coverage-weighted
+/// mean of its fragments.
 #[derive(Clone, Debug)]
 pub struct Raster {
+    pub front: Vec<Option<Depth>>,
+    pub c: Vec<f32>,
+    pub l: Vec<Vec3>,
+    pub cb: Vec<f32>,
+    pub lb: Vec<Vec3>,
+    /// Resolved coverage-weighted radiance and coverage (after [`Raster::resolve`]).
     pub rgb: Vec<Vec3>,
     pub cov: Vec<f32>,
 }
 
 impl Raster {
     pub fn new(layout: &Layout) -> Raster {
+        let n = layout.len();
         Raster {
-            rgb: vec![Vec3::ZERO; layout.len()],
-            cov: vec![0.0; layout.len()],
+            front: vec![None; n],
+            c: vec![0.0; n],
+            l: vec![Vec3::ZERO; n],
+            cb: vec![0.0; n],
+            lb: vec![Vec3::ZERO; n],
+            rgb: vec![Vec3::ZERO; n],
+            cov: vec![0.0; n],
         }
     }
 
     pub fn clear(&mut self) {
-        self.rgb.fill(Vec3::ZERO);
-        self.cov.fill(0.0);
+        self.front.fill(None);
+        self.c.fill(0.0);
+        self.l.fill(Vec3::ZERO);
+        self.cb.fill(0.0);
+        self.lb.fill(Vec3::ZERO);
     }
 
-    /// Composite a fragment of coverage `c` and radiance `l` behind what pixel `k` holds.
+    /// A fragment of coverage `c` and radiance `l` of an element at `f`, in pixel `k`.
     #[inline]
-    pub fn add(&mut self, k: usize, c: f32, l: Vec3) {
-        let take = c.min(1.0 - self.cov[k]);
-        if take > 0.0 {
-            self.rgb[k] += l * take;
-            self.cov[k] += take;
+    pub fn add(&mut self, k: usize, (c, l): (f32, Vec3), f: Depth) {
+        match self.front[k] {
+            None => {
+                self.front[k] = Some(f);
+                self.c[k] = c;
+                self.l[k] = l * c;
+            }
+            Some(s) => {
+                if s.same_surface(&f) {
+                    self.c[k] += c;
+                    self.l[k] += l * c;
+                } else if f.z < s.z {
+                    self.cb[k] += self.c[k];
+                    self.lb[k] += self.l[k];
+                    self.front[k] = Some(f);
+                    self.c[k] = c;
+                    self.l[k] = l * c;
+                } else {
+                    self.cb[k] += c;
+                    self.lb[k] += l * c;
+                }
+            }
         }
     }
 
     /// Splat an element of solid angle `omega` seen along local direction `w` (z > 0): a
     /// square on the face plane of the same solid angle, its coverage spread over the
     /// pixels it overlaps (clipped to the face).
-    pub fn splat(&mut self, layout: &Layout, w: Vec3, omega: f32, l: Vec3) {
+    pub fn splat(&mut self, layout: &Layout, w: Vec3, omega: f32, l: Vec3, depth: Depth) {
         let (face, u, v) = face_of(w);
         let j = (1.0 + u * u + v * v).powf(1.5);
-        let half = 0.5 * (omega * j).sqrt();
+        let half = 0.5 * (SPLAT_AREA * omega * j).sqrt();
         let res = layout.res;
         let (nu, nv, v_lo) = face_size(face, res);
         let step = 2.0 / res as f32;
@@ -195,7 +257,7 @@ impl Raster {
                 let ou = (u1.min(pu0 + step) - u0.max(pu0)).max(0.0);
                 let c = ou * ov * inv_area;
                 if c > 0.0 {
-                    self.add(base + jj * nu + ii, c, l);
+                    self.add(base + jj * nu + ii, (c, l), depth);
                 }
             }
         }
@@ -203,7 +265,7 @@ impl Raster {
 
     /// Draw a disk exactly: every pixel whose centre ray hits it (centre `c`, normal `n`,
     /// radius `r`, all local, seen from the origin; `n` faces the origin) is covered.
-    pub fn disk_exact(&mut self, layout: &Layout, c: Vec3, n: Vec3, r: f32, l: Vec3) {
+    pub fn disk_exact(&mut self, layout: &Layout, c: Vec3, n: Vec3, r: f32, l: Vec3, depth: Depth) {
         let cn = c.dot(n);
         let r2 = r * r;
         for (k, d) in layout.dir.iter().enumerate() {
@@ -213,18 +275,57 @@ impl Raster {
             }
             let t = cn / dn;
             if t > 0.0 && (*d * t - c).length_squared() < r2 {
-                self.add(k, 1.0, l);
+                self.add(k, (1.0, l), Depth { z: t, ..depth });
             }
         }
     }
 
-    /// Σ cos-weighted radiance (irradiance) and Σ cos-weighted coverage / π (occlusion).
-    pub fn resolve(&self, layout: &Layout) -> (Vec3, f32) {
+    /// Resolve the layers into `rgb` / `cov`; returns Σ cos-weighted radiance
+    /// (irradiance) and Σ cos-weighted coverage / π (occlusion). A hole in a surface — a
+    /// pixel whose front surface is not saturated while every neighbour on its face has the
+    /// same surface in front — is closed (its front coverage set to 1): splats never
+    /// tile exactly, and what lies behind a wall must not shine through the gaps; a
+    /// silhouette pixel has a neighbour off the surface and keeps its coverage.
+    pub fn resolve(&mut self, layout: &Layout) -> (Vec3, f32) {
         let mut e = Vec3::ZERO;
         let mut o = 0.0f32;
-        for k in 0..layout.len() {
-            e += self.rgb[k] * layout.cosine[k];
-            o += self.cov[k] * layout.cosine[k];
+        let res = layout.res;
+        for face in FACES {
+            let (nu, nv, _) = face_size(face, res);
+            let base = layout.face_start(face);
+            for j in 0..nv {
+                for i in 0..nu {
+                    let k = base + j * nu + i;
+                    let mut c0 = self.c[k].min(1.0);
+                    if c0 < 1.0
+                        && let Some(f) = self.front[k]
+                    {
+                        let nb = [
+                            (i > 0).then(|| k - 1),
+                            (i + 1 < nu).then(|| k + 1),
+                            (j > 0).then(|| k - nu),
+                            (j + 1 < nv).then(|| k + nu),
+                        ];
+                        let closed = nb
+                            .iter()
+                            .flatten()
+                            .all(|&q| self.front[q].is_some_and(|g| g.same_surface(&f)));
+                        if closed {
+                            c0 = 1.0;
+                        }
+                    }
+                    let l0 = if self.c[k] > 0.0 { self.l[k] / self.c[k] } else { Vec3::ZERO };
+                    let (cb, lb) = if self.cb[k] > 0.0 {
+                        (self.cb[k].min(1.0), self.lb[k] / self.cb[k])
+                    } else {
+                        (0.0, Vec3::ZERO)
+                    };
+                    self.cov[k] = c0 + (1.0 - c0) * cb;
+                    self.rgb[k] = l0 * c0 + lb * ((1.0 - c0) * cb);
+                    e += self.rgb[k] * layout.cosine[k];
+                    o += self.cov[k] * layout.cosine[k];
+                }
+            }
         }
         (e, (o / std::f32::consts::PI).min(1.0))
     }

@@ -49,11 +49,61 @@ pub struct Density {
 
 struct Tri {
     v: [Vec3; 3],
+    bary: [Vec2; 3],
     inst: usize,
     t: usize,
+    sub: usize,
     material: u32,
     area: f32,
     spacing: f32,
+}
+
+/// Most halvings of a triangle whose distance from the camera varies.
+const MAX_SUBDIVISION: u32 = 6;
+
+/// Split `v` into four until the spacing at its nearest and farthest corners differ by
+/// less than 2× (a large floor gets dense near the camera, sparse far away); `emit`
+/// receives (corners, sub-triangle id, spacing at the nearest point).
+fn subdivide(
+    v: [Vec3; 3],
+    depth: u32,
+    spacing: &dyn Fn(f32) -> f32,
+    emit: &mut dyn FnMut(Corners, usize, f32),
+) {
+    let b = [Vec2::ZERO, Vec2::X, Vec2::Y];
+    subdivide_id((v, b), depth, 1, spacing, emit)
+}
+
+/// A (sub-)triangle's corners: positions and their barycentrics (b1, b2) in the triangle.
+type Corners = ([Vec3; 3], [Vec2; 3]);
+
+fn subdivide_id(
+    (v, b): Corners,
+    depth: u32,
+    id: usize,
+    spacing: &dyn Fn(f32) -> f32,
+    emit: &mut dyn FnMut(Corners, usize, f32),
+) {
+    let c = (v[0] + v[1] + v[2]) / 3.0;
+    let ds = v.map(|p| p.length());
+    let d_min = ds.iter().chain([&c.length()]).fold(f32::INFINITY, |a, &b| a.min(b));
+    let d_max = ds.iter().fold(0.0f32, |a, &b| a.max(b));
+    let (s_near, s_far) = (spacing(d_min), spacing(d_max));
+    let edge = (v[1] - v[0]).length().max((v[2] - v[1]).length()).max((v[0] - v[2]).length());
+    if depth >= MAX_SUBDIVISION || s_far < 2.0 * s_near || edge < 4.0 * s_near {
+        emit((v, b), id, s_near);
+        return;
+    }
+    let mid = |i: usize, j: usize| (0.5 * (v[i] + v[j]), 0.5 * (b[i] + b[j]));
+    let (m0, m1, m2) = (mid(0, 1), mid(1, 2), mid(2, 0));
+    let c0 = (v[0], b[0]);
+    let c1 = (v[1], b[1]);
+    let c2 = (v[2], b[2]);
+    let parts = [[c0, m0, m2], [m0, c1, m1], [m2, m1, c2], [m0, m1, m2]];
+    for (k, p) in parts.into_iter().enumerate() {
+        let corners = (p.map(|x| x.0), p.map(|x| x.1));
+        subdivide_id(corners, depth + 1, id * 4 + k, spacing, emit);
+    }
 }
 
 /// Sample the surfels (radiance not yet computed) of `scene` for `seed`.
@@ -68,24 +118,16 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
                 continue;
             }
             let v = idx.map(|i| inst.to_render.transform_point3(mesh.positions[i as usize]));
-            let area = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).length();
-            if !(area > 0.0) {
-                continue;
-            }
-            let c = (v[0] + v[1] + v[2]) / 3.0;
-            let d = v
-                .iter()
-                .chain([&c])
-                .map(|p| p.length())
-                .fold(f32::INFINITY, f32::min);
-            let spacing = (density.spacing_px * scene.camera.pixel_footprint(d)).min(floor);
-            tris.push(Tri {
-                v,
-                inst: ii,
-                t,
-                material,
-                area,
-                spacing: spacing.max(1e-6),
+            let spacing = |d: f32| {
+                (density.spacing_px * scene.camera.pixel_footprint(d))
+                    .min(floor)
+                    .max(1e-6)
+            };
+            subdivide(v, 0, &spacing, &mut |(v, bary), sub, spacing| {
+                let area = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).length();
+                if area > 0.0 {
+                    tris.push(Tri { v, bary, inst: ii, t, sub, material, area, spacing });
+                }
             });
         }
     }
@@ -104,7 +146,7 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
         let c = tri.area / (s * s);
         let mut rng = Pcg32::new(
             seed ^ 0x5eed_9b1,
-            mix64((tri.inst as u64) << 32 | tri.t as u64),
+            mix64(mix64((tri.inst as u64) << 32 | tri.t as u64) ^ tri.sub as u64),
         );
         // c ≥ 1: ceil(c) points sharing the area; c < 1: one point of area s² with probability c
         let (n, area) = if c >= 1.0 {
@@ -122,7 +164,8 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
             let u = (shift + Vec2::new(0.754_877_7, 0.569_840_3) * i as f32).fract();
             let bc = uniform_triangle(u);
             let p = a * (1.0 - bc.x - bc.y) + b * bc.x + cc * bc.y;
-            let uv = uv_at(mesh, tri.t, bc.x, bc.y);
+            let tb = tri.bary[0] * (1.0 - bc.x - bc.y) + tri.bary[1] * bc.x + tri.bary[2] * bc.y;
+            let uv = uv_at(mesh, tri.t, tb.x, tb.y);
             let bsdf = scene.bsdf_at(tri.material, uv);
             let albedo = bsdf.diffuse_albedo(Vec3::Z);
             let r = (area / std::f32::consts::PI).sqrt();
