@@ -9,7 +9,7 @@
 //! sphere), nodes below the tangent plane are skipped.
 
 use super::PointCloud;
-use super::raster::{Depth, Layout, Raster};
+use super::raster::{Depth, Layout, Raster, SPLAT_AREA};
 use super::sh;
 use crate::bsdf::Frame;
 use glam::Vec3;
@@ -132,10 +132,16 @@ pub fn gather(
                 let w = v / d;
                 let facing = h / d;
                 let l = if radiance { s.radiance } else { Vec3::ZERO };
-                let depth = Depth { z: d, x: v, n: s.n, thickness: 0.5 * s.r };
+                let depth = Depth {
+                    z: d,
+                    x: v,
+                    n: s.n,
+                    thickness: 0.5 * s.r,
+                };
                 if d < NEAR_RADII * s.r {
                     let (c, nl) = (frame.to_local(v), frame.to_local(s.n));
-                    raster.disk_exact(layout, c, nl, s.r, l, depth);
+                    // grown like the splats, so that the disks' union covers their surface
+                    raster.disk_exact(layout, c, nl, s.r * SPLAT_AREA.sqrt(), l, depth);
                     g.exact += 1;
                 } else {
                     let local = frame.to_local(w);

@@ -78,8 +78,10 @@ impl Octree {
         for k in 0..6 {
             bounds[k + 1] += bounds[k];
         }
-        let bins: Vec<(usize, usize)> =
-            (0..6).filter(|&k| bounds[k + 1] > bounds[k]).map(|k| (bounds[k], bounds[k + 1])).collect();
+        let bins: Vec<(usize, usize)> = (0..6)
+            .filter(|&k| bounds[k + 1] > bounds[k])
+            .map(|k| (bounds[k], bounds[k + 1]))
+            .collect();
         t.nodes.push(empty_node(0));
         for _ in &bins {
             t.nodes.push(empty_node(1));
@@ -164,8 +166,8 @@ impl Octree {
                 for c in &self.nodes[first..first + count] {
                     lo = lo.min(c.center - Vec3::splat(c.radius));
                     hi = hi.max(c.center + Vec3::splat(c.radius));
-                    for k in 0..sh::N {
-                        area_sh[k] += c.area_sh[k];
+                    for (a, b) in area_sh.iter_mut().zip(c.area_sh) {
+                        *a += b;
                     }
                     axis += c.cone_axis * c.area_sh[0];
                     normals.push((c.cone_axis, c.cone_cos));
@@ -201,7 +203,10 @@ impl Octree {
                     .fold(1.0f32, f32::min)
             };
             let thickness = if leaf {
-                s[first..first + count].iter().map(|x| (x.p - center).dot(axis).abs()).fold(0.0f32, f32::max)
+                s[first..first + count]
+                    .iter()
+                    .map(|x| (x.p - center).dot(axis).abs())
+                    .fold(0.0f32, f32::max)
             } else {
                 self.nodes[first..first + count]
                     .iter()
@@ -235,8 +240,8 @@ impl Octree {
                 }
             } else {
                 for c in &self.nodes[first..first + count] {
-                    for k in 0..sh::N {
-                        p[k] += c.power_sh[k];
+                    for (a, b) in p.iter_mut().zip(c.power_sh) {
+                        *a += b;
                     }
                 }
             }

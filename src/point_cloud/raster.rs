@@ -159,20 +159,26 @@ impl Depth {
     }
 }
 
-/// One shading point's raster. Per pixel: the nearest surface (its depth, plane and
-/// thickness, Σ coverage, Σ coverage·radiance) and the sum of everything behind it. A
-/// fragment within the surface's plane (± the thicknesses, normals within 60°) joins it,
-/// whatever its depth within the pixel (an oblique floor spans many); another nearer one
-/// pushes it behind; a farther one goes behind. Resolved, a pixel holds
-/// c₀·L₀ + (1 − c₀)·c_b·L_b, each coverage clamped at 1 and each L the coverage-weighted
-/// mean of its fragments.
+/// Surfaces kept per pixel, nearest first; farther ones are summed into the last.
+pub const LAYERS: usize = 3;
+
+/// One surface of a pixel: where it is, Σ coverage, Σ coverage·radiance.
+#[derive(Clone, Copy, Debug)]
+pub struct Layer {
+    pub at: Depth,
+    pub c: f32,
+    pub l: Vec3,
+}
+
+/// One shading point's raster. Per pixel up to [`LAYERS`] surfaces, nearest first. A
+/// fragment within a surface's plane (± the thicknesses, normals within 60°) joins it,
+/// whatever its depth within the pixel (an oblique floor spans many); otherwise it becomes
+/// a surface of its own in depth order (past the last, it joins the last). Resolved, the
+/// surfaces are composited front to back, each coverage clamped at 1 and each radiance
+/// the coverage-weighted mean of its fragments.
 #[derive(Clone, Debug)]
 pub struct Raster {
-    pub front: Vec<Option<Depth>>,
-    pub c: Vec<f32>,
-    pub l: Vec<Vec3>,
-    pub cb: Vec<f32>,
-    pub lb: Vec<Vec3>,
+    pub layers: Vec<[Option<Layer>; LAYERS]>,
     /// Resolved coverage-weighted radiance and coverage (after [`Raster::resolve`]).
     pub rgb: Vec<Vec3>,
     pub cov: Vec<f32>,
@@ -182,49 +188,65 @@ impl Raster {
     pub fn new(layout: &Layout) -> Raster {
         let n = layout.len();
         Raster {
-            front: vec![None; n],
-            c: vec![0.0; n],
-            l: vec![Vec3::ZERO; n],
-            cb: vec![0.0; n],
-            lb: vec![Vec3::ZERO; n],
+            layers: vec![[None; LAYERS]; n],
             rgb: vec![Vec3::ZERO; n],
             cov: vec![0.0; n],
         }
     }
 
     pub fn clear(&mut self) {
-        self.front.fill(None);
-        self.c.fill(0.0);
-        self.l.fill(Vec3::ZERO);
-        self.cb.fill(0.0);
-        self.lb.fill(Vec3::ZERO);
+        self.layers.fill([None; LAYERS]);
     }
 
     /// A fragment of coverage `c` and radiance `l` of an element at `f`, in pixel `k`.
     #[inline]
     pub fn add(&mut self, k: usize, (c, l): (f32, Vec3), f: Depth) {
-        match self.front[k] {
-            None => {
-                self.front[k] = Some(f);
-                self.c[k] = c;
-                self.l[k] = l * c;
-            }
-            Some(s) => {
-                if s.same_surface(&f) {
-                    self.c[k] += c;
-                    self.l[k] += l * c;
-                } else if f.z < s.z {
-                    self.cb[k] += self.c[k];
-                    self.lb[k] += self.l[k];
-                    self.front[k] = Some(f);
-                    self.c[k] = c;
-                    self.l[k] = l * c;
-                } else {
-                    self.cb[k] += c;
-                    self.lb[k] += l * c;
+        let px = &mut self.layers[k];
+        if let Some(s) = px.iter_mut().flatten().find(|s| s.at.same_surface(&f)) {
+            s.c += c;
+            s.l += l * c;
+            return;
+        }
+        let mut slot = LAYERS - 1;
+        for (i, s) in px.iter_mut().enumerate() {
+            match s {
+                None => {
+                    *s = Some(Layer { at: f, c, l: l * c });
+                    return;
                 }
+                Some(s) if f.z < s.at.z => {
+                    slot = i;
+                    break;
+                }
+                Some(_) => {}
             }
         }
+        let new = Layer { at: f, c, l: l * c };
+        if slot == LAYERS - 1 && px[slot].is_some_and(|s| f.z >= s.at.z) {
+            // farther than every kept surface: summed into the last
+            let s = px[slot].as_mut().expect("checked");
+            s.c += c;
+            s.l += l * c;
+            return;
+        }
+        // insert at `slot`, the last two merge if full
+        if let (Some(a), Some(b)) = (px[LAYERS - 2], px[LAYERS - 1])
+            && slot < LAYERS - 1
+        {
+            px[LAYERS - 1] = Some(Layer {
+                at: a.at,
+                c: a.c + b.c,
+                l: a.l + b.l,
+            });
+            for i in (slot + 1..LAYERS - 1).rev() {
+                px[i] = px[i - 1];
+            }
+        } else {
+            for i in (slot + 1..LAYERS).rev() {
+                px[i] = px[i - 1];
+            }
+        }
+        px[slot] = Some(new);
     }
 
     /// Splat an element of solid angle `omega` seen along local direction `w` (z > 0): a
@@ -232,7 +254,8 @@ impl Raster {
     /// pixels it overlaps (clipped to the face).
     pub fn splat(&mut self, layout: &Layout, w: Vec3, omega: f32, l: Vec3, depth: Depth) {
         let (face, u, v) = face_of(w);
-        let j = (1.0 + u * u + v * v).powf(1.5);
+        let t = 1.0 + u * u + v * v;
+        let j = t * t.sqrt();
         let half = 0.5 * (SPLAT_AREA * omega * j).sqrt();
         let res = layout.res;
         let (nu, nv, v_lo) = face_size(face, res);
@@ -296,9 +319,10 @@ impl Raster {
             for j in 0..nv {
                 for i in 0..nu {
                     let k = base + j * nu + i;
-                    let mut c0 = self.c[k].min(1.0);
-                    if c0 < 1.0
-                        && let Some(f) = self.front[k]
+                    let px = self.layers[k];
+                    let mut closed = false;
+                    if let Some(f) = px[0]
+                        && f.c < 1.0
                     {
                         let nb = [
                             (i > 0).then(|| k - 1),
@@ -306,22 +330,21 @@ impl Raster {
                             (j > 0).then(|| k - nu),
                             (j + 1 < nv).then(|| k + nu),
                         ];
-                        let closed = nb
+                        closed = nb
                             .iter()
                             .flatten()
-                            .all(|&q| self.front[q].is_some_and(|g| g.same_surface(&f)));
-                        if closed {
-                            c0 = 1.0;
-                        }
+                            .all(|&q| self.layers[q][0].is_some_and(|g| g.at.same_surface(&f.at)));
                     }
-                    let l0 = if self.c[k] > 0.0 { self.l[k] / self.c[k] } else { Vec3::ZERO };
-                    let (cb, lb) = if self.cb[k] > 0.0 {
-                        (self.cb[k].min(1.0), self.lb[k] / self.cb[k])
-                    } else {
-                        (0.0, Vec3::ZERO)
-                    };
-                    self.cov[k] = c0 + (1.0 - c0) * cb;
-                    self.rgb[k] = l0 * c0 + lb * ((1.0 - c0) * cb);
+                    let (mut cov, mut rgb) = (0.0f32, Vec3::ZERO);
+                    for (li, s) in px.iter().enumerate() {
+                        let Some(s) = s else { break };
+                        let c = if li == 0 && closed { 1.0 } else { s.c.min(1.0) };
+                        let take = c * (1.0 - cov);
+                        rgb += s.l / s.c.max(1e-30) * take;
+                        cov += take;
+                    }
+                    self.cov[k] = cov;
+                    self.rgb[k] = rgb;
                     e += self.rgb[k] * layout.cosine[k];
                     o += self.cov[k] * layout.cosine[k];
                 }

@@ -86,10 +86,16 @@ fn subdivide_id(
 ) {
     let c = (v[0] + v[1] + v[2]) / 3.0;
     let ds = v.map(|p| p.length());
-    let d_min = ds.iter().chain([&c.length()]).fold(f32::INFINITY, |a, &b| a.min(b));
+    let d_min = ds
+        .iter()
+        .chain([&c.length()])
+        .fold(f32::INFINITY, |a, &b| a.min(b));
     let d_max = ds.iter().fold(0.0f32, |a, &b| a.max(b));
     let (s_near, s_far) = (spacing(d_min), spacing(d_max));
-    let edge = (v[1] - v[0]).length().max((v[2] - v[1]).length()).max((v[0] - v[2]).length());
+    let edge = (v[1] - v[0])
+        .length()
+        .max((v[2] - v[1]).length())
+        .max((v[0] - v[2]).length());
     if depth >= MAX_SUBDIVISION || s_far < 2.0 * s_near || edge < 4.0 * s_near {
         emit((v, b), id, s_near);
         return;
@@ -126,7 +132,16 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
             subdivide(v, 0, &spacing, &mut |(v, bary), sub, spacing| {
                 let area = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).length();
                 if area > 0.0 {
-                    tris.push(Tri { v, bary, inst: ii, t, sub, material, area, spacing });
+                    tris.push(Tri {
+                        v,
+                        bary,
+                        inst: ii,
+                        t,
+                        sub,
+                        material,
+                        area,
+                        spacing,
+                    });
                 }
             });
         }
@@ -145,7 +160,7 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
         let s = tri.spacing * scale;
         let c = tri.area / (s * s);
         let mut rng = Pcg32::new(
-            seed ^ 0x5eed_9b1,
+            seed ^ 0x05ee_d9b1,
             mix64(mix64((tri.inst as u64) << 32 | tri.t as u64) ^ tri.sub as u64),
         );
         // c ≥ 1: ceil(c) points sharing the area; c < 1: one point of area s² with probability c
