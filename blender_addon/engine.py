@@ -32,10 +32,15 @@ PASSES = [("Depth", 1, "Z", "VALUE", "depth"), ("Normal", 3, "XYZ", "VECTOR", "n
 #: records sit), records used per lookup, share of lookups that computed a record.
 CACHE_PASSES = [("Cache Records", "records"), ("Cache Used", "used"), ("Cache Computed", "computed")]
 
+#: Point-based GI debug passes (Passes ▸ Cache Debug with ``pbgi``): the surfels splatted
+#: (their radiance, nearest wins) and the mean octree level each pixel's gather drew.
+PBGI_PASSES = [("PBGI Points", 3, "RGB", "COLOR", "pbgi_points"), ("PBGI Level", 1, "X", "VALUE", "pbgi_level")]
+
 
 def wanted_passes(scene, view_layer) -> list:
     """The extra passes enabled for ``view_layer``: Depth (Z) and Normal from the view layer's own
-    toggles, Albedo and the cache debug passes (``ic``, ``ao`` with ``cache``) from Penumbra's
+    toggles, Albedo and the cache debug passes (``ic``, ``ao`` with ``cache``; ``pbgi``'s
+    points and octree level) from Penumbra's
     Passes panel."""
     out = []
     s = scene.penumbra
@@ -48,6 +53,8 @@ def wanted_passes(scene, view_layer) -> list:
     if getattr(s, "pass_cache_debug", False) and s.method in ("ic", "ao"):
         for name, what in CACHE_PASSES:
             out.append((name, 1, "X", "VALUE", f"{s.method}_{what}"))
+    if getattr(s, "pass_cache_debug", False) and s.method == "pbgi":
+        out.extend(PBGI_PASSES)
     return out
 
 

@@ -130,7 +130,8 @@ def register():
         "pass_cache_debug": BoolProperty(
             name="Cache Debug", description="Irradiance / AO cache debug passes (ic, and ao with Cache): "
             "Cache Records (records per pixel), Cache Used (records per lookup), Cache Computed (share of "
-            "lookups that computed a record)", default=False),
+            "lookups that computed a record); with pbgi: PBGI Points (the surfels splatted) and PBGI Level "
+            "(octree level drawn per pixel)", default=False),
         "last_report": StringProperty(name="Last Report", description="JSON report of the last render",
                                       default=""),
     }

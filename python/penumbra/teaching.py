@@ -47,3 +47,34 @@ def pyramid_sheet(images: dict) -> np.ndarray:
         for c, k in enumerate(row):
             sheet[r * h:(r + 1) * h, off + c * w:off + (c + 1) * w] = images[k]
     return sheet
+
+
+def pbgi_raster(scene, pixel, *, settings=None, coverage: bool = False, path=None, **kwargs):
+    """The micro-raster point-based GI draws at the first hit of ``pixel`` (x, y from the top).
+
+    Renders ``pbgi`` at 1 spp with ``raster_x``/``raster_y`` set and returns
+    ``(image f32[2r,2r,3], info)``: the hemicube unfolded as a cross (the top face
+    in the middle, the half side faces around it, the horizon outside), each pixel
+    its coverage-weighted radiance (or its coverage with ``coverage=True``); ``info``
+    holds the gathered irradiance, the occlusion and the element counts. With ``path``
+    (``.png``/``.exr``) the image is written there too. ``kwargs`` go to
+    ``penumbra.render`` (size, seed, ...).
+    """
+    x, y = (int(v) for v in pixel)
+    st = dict(settings or {}, raster_x=x, raster_y=y)
+    kwargs.setdefault("spp", 1)
+    res = render(scene, "pbgi", settings=st, **kwargs)
+    info = res.report["method_stats"].get("raster")
+    if not info:
+        raise ValueError(f"pixel {pixel}: the camera ray sees no surface")
+    n = info["size"]
+    if coverage:
+        img = np.repeat(np.asarray(info["coverage"], np.float32).reshape(n, n, 1), 3, axis=2)
+    else:
+        img = np.asarray(info["radiance"], np.float32).reshape(n, n, 3)
+    if path is not None:
+        from . import write_exr, write_png
+
+        rgba = np.concatenate([img, np.ones((n, n, 1), np.float32)], axis=2)
+        (write_exr if str(path).endswith(".exr") else write_png)(str(path), rgba)
+    return img, {k: v for k, v in info.items() if k not in ("radiance", "coverage")}

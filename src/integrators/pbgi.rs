@@ -14,6 +14,7 @@
 //! consistent only as spacing, `max_solid_angle` → 0 and `raster_res` → ∞.
 //! The cloud is built once and shared by both halves of the error estimate.
 
+pub mod teach;
 pub mod walk;
 
 use super::pixel::run_pixels;
@@ -24,7 +25,7 @@ use crate::method_params;
 use crate::point_cloud::bounce::{self, Bounces};
 use crate::point_cloud::debug::LevelCounters;
 use crate::point_cloud::light::light_surfels;
-use crate::point_cloud::{Density, Layout, PointCloud};
+use crate::point_cloud::{Density, GatherOptions, Gathers, Layout, PointCloud};
 use serde_json::json;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -63,6 +64,10 @@ method_params! {
         max_depth: i64 = -1, [Some(-1.0), Some(100000.0)];
         /// Path length from which Russian roulette may end paths.
         rr_depth: i64 = 5, [Some(1.0), Some(100000.0)];
+        /// Teaching: with raster_y, the full-frame pixel (x, y from the top) whose first hit's raster goes into the report (method_stats.raster; penumbra.teaching.pbgi_raster); -1 = none.
+        raster_x: i64 = -1, [Some(-1.0), Some(1000000.0)];
+        /// Teaching: the pixel's y (from the top); -1 = none.
+        raster_y: i64 = -1, [Some(-1.0), Some(1000000.0)];
     }
 }
 
@@ -174,6 +179,18 @@ impl Integrator for Pbgi {
         });
         m["render_seconds"] = json!(render_secs);
         m["mode"] = json!(crate::params::Choice::choice_name(&self.p.mode));
+        if self.p.raster_x >= 0 && self.p.raster_y >= 0 {
+            let what = match self.p.mode {
+                PbgiMode::Radiance => Gathers::Radiance,
+                PbgiMode::Ao => Gathers::Occlusion,
+            };
+            let opts = GatherOptions {
+                max_solid_angle: self.p.max_solid_angle as f32,
+                what,
+            };
+            let px = (self.p.raster_x as u32, self.p.raster_y as u32);
+            m["raster"] = teach::raster_of_pixel(ctx.scene, &cloud, &layout, px, opts);
+        }
         if let serde_json::Value::Object(o) = m {
             stats.method = o;
         }

@@ -97,3 +97,27 @@ def test_cache_debug_passes(addon, tmp_path):
     assert ch["Cache Records.X"].sum() >= 1  # some record projects into the image
     assert ch["Cache Used.X"].max() >= 1
     assert 0 <= ch["Cache Computed.X"].min() and ch["Cache Computed.X"].max() <= 1
+
+
+def test_pbgi_method_panel_and_debug_passes(addon, tmp_path):
+    """pbgi is in the method menu with its generated settings, renders through Blender, and its
+    debug passes (surfels splatted, octree level) reach the multilayer EXR."""
+    sc = scenes.basic_scene(spp=1, sun=False)
+    sc.penumbra.method = "pbgi"
+    assert sc.penumbra.pbgi.max_solid_angle == pytest.approx(0.03)
+    sc.penumbra.pbgi.bounces = 1
+    sc.penumbra.pass_cache_debug = True
+    im = sc.render.image_settings
+    im.media_type = "MULTI_LAYER_IMAGE"
+    im.file_format = "OPEN_EXR_MULTILAYER"
+    im.color_depth = "32"
+    sc.render.filepath = str(tmp_path / "pbgi.exr")
+    bpy.ops.render.render(write_still=True)
+    ch = {}
+    for part in OpenEXR.File(str(tmp_path / "pbgi.exr")).parts:
+        for k, c in part.channels.items():
+            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
+    for name in ("PBGI Points.R", "PBGI Level.X"):
+        assert name in ch, sorted(ch)
+    assert ch["PBGI Points.R"].max() > 0
+    assert ch["PBGI Level.X"].max() >= 1
