@@ -74,6 +74,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python benches/blender_export.py 3
 	$(PY) benches/photon.py
 	$(PY) benches/ic.py
+	$(PY) benches/pbgi.py
 
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py

@@ -11,95 +11,9 @@ use glam::{DMat4, Vec3};
 use penumbra::point_cloud::raster::{FACES, Face, Layout, Raster, rect_cosine, rect_solid_angle};
 use penumbra::point_cloud::{Density, GatherOptions, Gathers, PointCloud, gather, sh};
 use penumbra::render::RenderScene;
-use penumbra::scene::{Mesh, Scene};
+use penumbra::scene::Scene;
 use serde_json::json;
 use std::f64::consts::PI;
-
-fn quads_mesh(name: &str, quads: &[[[f32; 3]; 4]]) -> Mesh {
-    let mut p = Vec::new();
-    let mut idx = Vec::new();
-    for q in quads {
-        let b = (p.len() / 3) as u32;
-        for c in q {
-            p.extend_from_slice(c);
-        }
-        idx.extend_from_slice(&[b, b + 1, b + 2, b, b + 2, b + 3]);
-    }
-    Mesh::new(name, &p, &idx, None, None, None).unwrap()
-}
-
-fn box_quads(lo: [f32; 3], hi: [f32; 3], inward: bool) -> Vec<[[f32; 3]; 4]> {
-    let [x0, y0, z0] = lo;
-    let [x1, y1, z1] = hi;
-    let mut q = vec![
-        [[x0, y0, z0], [x0, y1, z0], [x1, y1, z0], [x1, y0, z0]],
-        [[x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]],
-        [[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]],
-        [[x0, y1, z0], [x0, y1, z1], [x1, y1, z1], [x1, y1, z0]],
-        [[x0, y0, z0], [x0, y0, z1], [x0, y1, z1], [x0, y1, z0]],
-        [[x1, y0, z0], [x1, y1, z0], [x1, y1, z1], [x1, y0, z1]],
-    ];
-    if inward {
-        for f in &mut q {
-            f.reverse();
-        }
-    }
-    q
-}
-
-fn add(s: &mut Scene, name: &str, quads: &[[[f32; 3]; 4]], mat: u32) {
-    let mut m = quads_mesh(name, quads);
-    m.material_ids = vec![mat; m.indices.len()];
-    let id = s.add_mesh(m);
-    s.add_instance(id, DMat4::IDENTITY, name).unwrap();
-}
-
-/// A Cornell-like box (1 m, Z up) with white/red/green walls (`principled`: the walls are
-/// Principled with a specular layer), two blocks, a 0.25 m emitter under the ceiling.
-fn cornell(principled: bool) -> Scene {
-    let mut s = Scene::new();
-    let mat = |c: [f64; 3]| {
-        if principled {
-            json!({"type": "principled", "base_color": c, "roughness": 0.5})
-        } else {
-            json!({"base_color": c})
-        }
-    };
-    s.add_material("white", &mat([0.73, 0.71, 0.68])).unwrap();
-    s.add_material("red", &mat([0.63, 0.065, 0.05])).unwrap();
-    s.add_material("green", &mat([0.14, 0.45, 0.09])).unwrap();
-    s.add_material(
-        "light",
-        &json!({"base_color": [0.0, 0.0, 0.0], "emission": [17.0, 12.0, 4.0]}),
-    )
-    .unwrap();
-    let room = box_quads([0.0, 0.0, 0.0], [1.0, 1.0, 1.0], true);
-    add(&mut s, "fcb", &[room[0], room[1], room[3]], 0);
-    add(&mut s, "left", &[room[4]], 1);
-    add(&mut s, "right", &[room[5]], 2);
-    add(
-        &mut s,
-        "short",
-        &box_quads([0.55, 0.15, 0.0], [0.85, 0.45, 0.3], false),
-        0,
-    );
-    add(
-        &mut s,
-        "tall",
-        &box_quads([0.15, 0.5, 0.0], [0.45, 0.8, 0.6], false),
-        0,
-    );
-    let l = [
-        [0.375, 0.375, 0.999],
-        [0.375, 0.625, 0.999],
-        [0.625, 0.625, 0.999],
-        [0.625, 0.375, 0.999],
-    ];
-    add(&mut s, "light", &[l], 3);
-    s.set_camera(&look_at([0.5, -1.3, 0.5], [0.5, 0.5, 0.5], 40.0))
-        .unwrap();
-    s
-}
 
 fn lum(m: [f64; 3]) -> f64 {
     0.2126 * m[0] + 0.7152 * m[1] + 0.0722 * m[2]
@@ -172,18 +86,21 @@ fn sphere_scene(inward: bool) -> Scene {
     s
 }
 
+/// The scene at 32×32 and its point cloud (radiance not lit) for `seed`.
+fn cloud_of(scene: &Scene, seed: u64) -> (RenderScene<'_>, PointCloud) {
+    let rs = RenderScene::build(scene, 32, 32);
+    let density = Density {
+        spacing_px: 2.0,
+        max_points: 200_000,
+    };
+    let cloud = PointCloud::sample(&rs, density, seed);
+    (rs, cloud)
+}
+
 #[test]
 fn inside_a_sphere_of_uniform_radiance_gathers_it() {
     let scene = sphere_scene(true);
-    let rs = RenderScene::build(&scene, 32, 32);
-    let mut cloud = PointCloud::sample(
-        &rs,
-        Density {
-            spacing_px: 2.0,
-            max_points: 200_000,
-        },
-        1,
-    );
+    let (rs, mut cloud) = cloud_of(&scene, 1);
     let b = 0.8f32;
     for s in &mut cloud.surfels {
         s.radiance = Vec3::splat(b);
@@ -233,15 +150,7 @@ fn an_open_plane_gathers_nothing_and_is_unoccluded() {
     let out = render(&scene, "pbgi", 32, 32, 4, 1, 0, json!({"bounces": 1}));
     let m = &out.report["method_stats"];
     assert!(m["surfels"].as_u64().unwrap() > 100, "{m}");
-    let rs = RenderScene::build(&scene, 32, 32);
-    let mut cloud = PointCloud::sample(
-        &rs,
-        Density {
-            spacing_px: 2.0,
-            max_points: 100_000,
-        },
-        1,
-    );
+    let (rs, mut cloud) = cloud_of(&scene, 1);
     for s in &mut cloud.surfels {
         s.radiance = Vec3::ONE;
     }
@@ -268,16 +177,8 @@ fn an_open_plane_gathers_nothing_and_is_unoccluded() {
 
 #[test]
 fn clusters_approach_brute_force_as_the_solid_angle_shrinks() {
-    let scene = cornell(false);
-    let rs = RenderScene::build(&scene, 32, 32);
-    let mut cloud = PointCloud::sample(
-        &rs,
-        Density {
-            spacing_px: 2.0,
-            max_points: 100_000,
-        },
-        3,
-    );
+    let scene = cornell_box(false);
+    let (rs, mut cloud) = cloud_of(&scene, 3);
     for (i, s) in cloud.surfels.iter_mut().enumerate() {
         // a radiance that varies over the cloud
         s.radiance = Vec3::new((i % 7) as f32 * 0.2, (i % 3) as f32 * 0.5, 1.0);
@@ -309,7 +210,7 @@ fn clusters_approach_brute_force_as_the_solid_angle_shrinks() {
 #[test]
 fn one_bounce_matches_pt_in_the_cornell_box() {
     for principled in [false, true] {
-        let scene = cornell(principled);
+        let scene = cornell_box(principled);
         let pt = render(&scene, "pt", 48, 48, 256, 1, 0, json!({"max_depth": 3}));
         let pb = render(
             &scene,
@@ -335,7 +236,7 @@ fn one_bounce_matches_pt_in_the_cornell_box() {
 
 #[test]
 fn automatic_bounces_match_pt_in_the_cornell_box() {
-    let scene = cornell(false);
+    let scene = cornell_box(false);
     let pt = render(&scene, "pt", 32, 32, 512, 1, 0, json!({}));
     let pb = render(&scene, "pbgi", 32, 32, 8, 1, 0, json!({}));
     let (a, b) = (lum(mean_rgb(&pt.rgba)), lum(mean_rgb(&pb.rgba)));
@@ -412,7 +313,7 @@ fn automatic_bounces_converge_in_a_furnace() {
 
 #[test]
 fn ao_is_comparable_with_ao() {
-    let scene = cornell(false);
+    let scene = cornell_box(false);
     let ao = render(&scene, "ao", 32, 32, 64, 1, 0, json!({}));
     let pb = render(&scene, "pbgi", 32, 32, 4, 1, 0, json!({"mode": "ao"}));
     let (a, b) = (mean_rgb(&ao.rgba)[0], mean_rgb(&pb.rgba)[0]);
@@ -422,7 +323,7 @@ fn ao_is_comparable_with_ao() {
 
 #[test]
 fn deterministic_across_thread_counts_with_debug_views() {
-    let scene = cornell(true);
+    let scene = cornell_box(true);
     let s = json!({"bounces": 2});
     let a = render(&scene, "pbgi", 24, 24, 2, 5, 1, s.clone());
     let b = render(&scene, "pbgi", 24, 24, 2, 5, 2, s);

@@ -4,7 +4,7 @@
 //! point's raster unfolded as an image (teaching).
 
 use super::PointCloud;
-use super::raster::{FACES, Face, Layout, Raster, face_size};
+use super::raster::{Face, Layout, Raster};
 use crate::cache::debug::project;
 use crate::camera::Camera;
 use crate::film::{Film, Rect};
@@ -110,31 +110,22 @@ pub fn raster_image(layout: &Layout, r: &Raster, coverage: bool) -> (usize, Vec<
     let size = 2 * res;
     let h = res / 2;
     let mut img = vec![0.0f32; 3 * size * size];
-    for face in FACES {
-        let (nu, nv, _) = face_size(face, res);
-        let base = layout.face_start(face);
-        for j in 0..nv {
-            for i in 0..nu {
-                let k = base + j * nu + i;
-                // (column, row from the bottom) in the cross
-                // a side face's v = 1 edge (up) touches the top face, v = 0 (the horizon) is outside
-                let (cx, cy) = match face {
-                    Face::Top => (h + i, h + j),
-                    Face::PosY => (h + i, h + res + (h - 1 - j)),
-                    Face::NegY => (h + i, j),
-                    Face::PosX => (h + res + (h - 1 - j), h + i),
-                    Face::NegX => (j, h + i),
-                };
-                let row = size - 1 - cy;
-                let v = if coverage {
-                    Vec3::splat(r.cov[k])
-                } else {
-                    r.rgb[k]
-                };
-                img[3 * (row * size + cx)..3 * (row * size + cx) + 3]
-                    .copy_from_slice(&v.to_array());
-            }
-        }
+    for (face, i, j, _, _, k) in layout.pixels() {
+        // a side face's v = 1 edge (up) touches the top face, v = 0 (the horizon) is outside
+        let (cx, cy) = match face {
+            Face::Top => (h + i, h + j),
+            Face::PosY => (h + i, h + res + (h - 1 - j)),
+            Face::NegY => (h + i, j),
+            Face::PosX => (h + res + (h - 1 - j), h + i),
+            Face::NegX => (j, h + i),
+        };
+        let row = size - 1 - cy;
+        let v = if coverage {
+            Vec3::splat(r.cov[k])
+        } else {
+            r.rgb[k]
+        };
+        img[3 * (row * size + cx)..3 * (row * size + cx) + 3].copy_from_slice(&v.to_array());
     }
     (size, img)
 }

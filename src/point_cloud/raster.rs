@@ -87,6 +87,15 @@ impl Layout {
         self.dir.is_empty()
     }
 
+    /// Every pixel as (face, column i, row j, the face's columns, its rows, index).
+    pub fn pixels(&self) -> impl Iterator<Item = (Face, usize, usize, usize, usize, usize)> + '_ {
+        FACES.into_iter().flat_map(move |face| {
+            let (nu, nv, _) = face_size(face, self.res);
+            let base = self.face_start(face);
+            (0..nv).flat_map(move |j| (0..nu).map(move |i| (face, i, j, nu, nv, base + j * nu + i)))
+        })
+    }
+
     /// First pixel index of `face`.
     pub fn face_start(&self, face: Face) -> usize {
         let r = self.res;
@@ -312,43 +321,35 @@ impl Raster {
     pub fn resolve(&mut self, layout: &Layout) -> (Vec3, f32) {
         let mut e = Vec3::ZERO;
         let mut o = 0.0f32;
-        let res = layout.res;
-        for face in FACES {
-            let (nu, nv, _) = face_size(face, res);
-            let base = layout.face_start(face);
-            for j in 0..nv {
-                for i in 0..nu {
-                    let k = base + j * nu + i;
-                    let px = self.layers[k];
-                    let mut closed = false;
-                    if let Some(f) = px[0]
-                        && f.c < 1.0
-                    {
-                        let nb = [
-                            (i > 0).then(|| k - 1),
-                            (i + 1 < nu).then(|| k + 1),
-                            (j > 0).then(|| k - nu),
-                            (j + 1 < nv).then(|| k + nu),
-                        ];
-                        closed = nb
-                            .iter()
-                            .flatten()
-                            .all(|&q| self.layers[q][0].is_some_and(|g| g.at.same_surface(&f.at)));
-                    }
-                    let (mut cov, mut rgb) = (0.0f32, Vec3::ZERO);
-                    for (li, s) in px.iter().enumerate() {
-                        let Some(s) = s else { break };
-                        let c = if li == 0 && closed { 1.0 } else { s.c.min(1.0) };
-                        let take = c * (1.0 - cov);
-                        rgb += s.l / s.c.max(1e-30) * take;
-                        cov += take;
-                    }
-                    self.cov[k] = cov;
-                    self.rgb[k] = rgb;
-                    e += self.rgb[k] * layout.cosine[k];
-                    o += self.cov[k] * layout.cosine[k];
-                }
+        for (_, i, j, nu, nv, k) in layout.pixels() {
+            let px = self.layers[k];
+            let mut closed = false;
+            if let Some(f) = px[0]
+                && f.c < 1.0
+            {
+                let nb = [
+                    (i > 0).then(|| k - 1),
+                    (i + 1 < nu).then(|| k + 1),
+                    (j > 0).then(|| k - nu),
+                    (j + 1 < nv).then(|| k + nu),
+                ];
+                closed = nb
+                    .iter()
+                    .flatten()
+                    .all(|&q| self.layers[q][0].is_some_and(|g| g.at.same_surface(&f.at)));
             }
+            let (mut cov, mut rgb) = (0.0f32, Vec3::ZERO);
+            for (li, s) in px.iter().enumerate() {
+                let Some(s) = s else { break };
+                let c = if li == 0 && closed { 1.0 } else { s.c.min(1.0) };
+                let take = c * (1.0 - cov);
+                rgb += s.l / s.c.max(1e-30) * take;
+                cov += take;
+            }
+            self.cov[k] = cov;
+            self.rgb[k] = rgb;
+            e += self.rgb[k] * layout.cosine[k];
+            o += self.cov[k] * layout.cosine[k];
         }
         (e, (o / std::f32::consts::PI).min(1.0))
     }

@@ -74,6 +74,22 @@ def test_normal_matches_cycles(passes):
     assert np.median(cos) > 0.999 and np.mean(cos > 0.99) > 0.9
 
 
+def render_multilayer(sc, path) -> dict:
+    """Render ``sc`` to a 32-bit multilayer EXR at ``path``; {pass.channel: f64 pixels} (the view
+    layer's name dropped)."""
+    im = sc.render.image_settings
+    im.media_type = "MULTI_LAYER_IMAGE"
+    im.file_format = "OPEN_EXR_MULTILAYER"
+    im.color_depth = "32"
+    sc.render.filepath = str(path)
+    bpy.ops.render.render(write_still=True)
+    ch = {}
+    for part in OpenEXR.File(str(path)).parts:
+        for k, c in part.channels.items():
+            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
+    return ch
+
+
 def test_cache_debug_passes(addon, tmp_path):
     """ic's record positions, records used and records computed reach Blender's passes, on
     the scene's Principled materials (the cache holds their diffuse layer's irradiance)."""
@@ -82,16 +98,7 @@ def test_cache_debug_passes(addon, tmp_path):
     sc.penumbra.method = "ic"
     sc.penumbra.ic.rays = 64
     sc.penumbra.pass_cache_debug = True
-    im = sc.render.image_settings
-    im.media_type = "MULTI_LAYER_IMAGE"
-    im.file_format = "OPEN_EXR_MULTILAYER"
-    im.color_depth = "32"
-    sc.render.filepath = str(tmp_path / "ic.exr")
-    bpy.ops.render.render(write_still=True)
-    ch = {}
-    for part in OpenEXR.File(str(tmp_path / "ic.exr")).parts:
-        for k, c in part.channels.items():
-            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
+    ch = render_multilayer(sc, tmp_path / "ic.exr")
     for name in ("Cache Records.X", "Cache Used.X", "Cache Computed.X"):
         assert name in ch, sorted(ch)
     assert ch["Cache Records.X"].sum() >= 1  # some record projects into the image
@@ -107,16 +114,7 @@ def test_pbgi_method_panel_and_debug_passes(addon, tmp_path):
     assert sc.penumbra.pbgi.max_solid_angle == pytest.approx(0.03)
     sc.penumbra.pbgi.bounces = 1
     sc.penumbra.pass_cache_debug = True
-    im = sc.render.image_settings
-    im.media_type = "MULTI_LAYER_IMAGE"
-    im.file_format = "OPEN_EXR_MULTILAYER"
-    im.color_depth = "32"
-    sc.render.filepath = str(tmp_path / "pbgi.exr")
-    bpy.ops.render.render(write_still=True)
-    ch = {}
-    for part in OpenEXR.File(str(tmp_path / "pbgi.exr")).parts:
-        for k, c in part.channels.items():
-            ch[k.split(".", 1)[1]] = np.asarray(c.pixels, dtype=np.float64)
+    ch = render_multilayer(sc, tmp_path / "pbgi.exr")
     for name in ("PBGI Points.R", "PBGI Level.X"):
         assert name in ch, sorted(ch)
     assert ch["PBGI Points.R"].max() > 0

@@ -2,7 +2,7 @@
 //! tiny scene builders.
 #![allow(dead_code, clippy::too_many_arguments, clippy::needless_range_loop)]
 
-use glam::{Vec2, Vec3};
+use glam::{DMat4, Vec2, Vec3};
 use penumbra::sampling::hash::Pcg32;
 use penumbra::scene::{Mesh, Scene};
 use serde_json::json;
@@ -312,4 +312,93 @@ pub fn mean_rgb(img: &[f32]) -> [f64; 3] {
         }
     }
     m.map(|x| x / n as f64)
+}
+
+/// Quads (4 corners each, CCW seen from the side they face) as one mesh.
+pub fn quads_mesh(name: &str, quads: &[[[f32; 3]; 4]]) -> Mesh {
+    let mut p = Vec::new();
+    let mut idx = Vec::new();
+    for q in quads {
+        let b = (p.len() / 3) as u32;
+        for c in q {
+            p.extend_from_slice(c);
+        }
+        idx.extend_from_slice(&[b, b + 1, b + 2, b, b + 2, b + 3]);
+    }
+    Mesh::new(name, &p, &idx, None, None, None).unwrap()
+}
+
+/// An axis-aligned box's quads, facing out (or in for a room).
+pub fn box_quads(lo: [f32; 3], hi: [f32; 3], inward: bool) -> Vec<[[f32; 3]; 4]> {
+    let [x0, y0, z0] = lo;
+    let [x1, y1, z1] = hi;
+    let mut q = vec![
+        [[x0, y0, z0], [x0, y1, z0], [x1, y1, z0], [x1, y0, z0]],
+        [[x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]],
+        [[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]],
+        [[x0, y1, z0], [x0, y1, z1], [x1, y1, z1], [x1, y1, z0]],
+        [[x0, y0, z0], [x0, y0, z1], [x0, y1, z1], [x0, y1, z0]],
+        [[x1, y0, z0], [x1, y1, z0], [x1, y1, z1], [x1, y0, z1]],
+    ];
+    if inward {
+        for f in &mut q {
+            f.reverse();
+        }
+    }
+    q
+}
+
+/// Add `quads` as one mesh of material `mat`, instanced once.
+pub fn add(s: &mut Scene, name: &str, quads: &[[[f32; 3]; 4]], mat: u32) {
+    let mut m = quads_mesh(name, quads);
+    m.material_ids = vec![mat; m.indices.len()];
+    let id = s.add_mesh(m);
+    s.add_instance(id, DMat4::IDENTITY, name).unwrap();
+}
+
+/// A Cornell-like box (1 m, Z up) with white/red/green walls (`principled`: the walls are
+/// Principled with a specular layer), two blocks, a 0.25 m emitter under the ceiling.
+pub fn cornell_box(principled: bool) -> Scene {
+    let mut s = Scene::new();
+    let mat = |c: [f64; 3]| {
+        if principled {
+            json!({"type": "principled", "base_color": c, "roughness": 0.5})
+        } else {
+            json!({"base_color": c})
+        }
+    };
+    s.add_material("white", &mat([0.73, 0.71, 0.68])).unwrap();
+    s.add_material("red", &mat([0.63, 0.065, 0.05])).unwrap();
+    s.add_material("green", &mat([0.14, 0.45, 0.09])).unwrap();
+    s.add_material(
+        "light",
+        &json!({"base_color": [0.0, 0.0, 0.0], "emission": [17.0, 12.0, 4.0]}),
+    )
+    .unwrap();
+    let room = box_quads([0.0, 0.0, 0.0], [1.0, 1.0, 1.0], true);
+    add(&mut s, "fcb", &[room[0], room[1], room[3]], 0);
+    add(&mut s, "left", &[room[4]], 1);
+    add(&mut s, "right", &[room[5]], 2);
+    add(
+        &mut s,
+        "short",
+        &box_quads([0.55, 0.15, 0.0], [0.85, 0.45, 0.3], false),
+        0,
+    );
+    add(
+        &mut s,
+        "tall",
+        &box_quads([0.15, 0.5, 0.0], [0.45, 0.8, 0.6], false),
+        0,
+    );
+    let l = [
+        [0.375, 0.375, 0.999],
+        [0.375, 0.625, 0.999],
+        [0.625, 0.625, 0.999],
+        [0.625, 0.375, 0.999],
+    ];
+    add(&mut s, "light", &[l], 3);
+    s.set_camera(&look_at([0.5, -1.3, 0.5], [0.5, 0.5, 0.5], 40.0))
+        .unwrap();
+    s
 }
