@@ -115,7 +115,8 @@ def test_pbgi_method_panel_and_debug_passes(addon, tmp_path):
     sc.penumbra.pbgi.bounces = 1
     sc.penumbra.pass_cache_debug = True
     ch = render_multilayer(sc, tmp_path / "pbgi.exr")
-    for name in ("PBGI Points.R", "PBGI Level.X"):
-        assert name in ch, sorted(ch)
-    assert ch["PBGI Points.R"].max() > 0
+    # (OpenEXR's Python API groups a pass's R, G, B into one channel)
+    points = ch.get("PBGI Points", ch.get("PBGI Points.R"))
+    assert points is not None and "PBGI Level.X" in ch, sorted(ch)
+    assert points.max() > 0
     assert ch["PBGI Level.X"].max() >= 1

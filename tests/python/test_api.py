@@ -154,7 +154,7 @@ def test_methods_listing_is_the_single_source():
     ms = penumbra.methods()
     assert [m["id"] for m in ms] == list(penumbra.METHOD_IDS)
     built = {m["id"] for m in ms if m["built"]}
-    assert built == {"pt", "ao", "lt", "bdpt", "pm", "ppm", "sppm", "ic"}
+    assert built == {"pt", "ao", "lt", "bdpt", "pm", "ppm", "sppm", "ic", "pbgi"}
     pt = next(m for m in ms if m["id"] == "pt")
     names = [p["name"] for p in pt["params"]]
     assert names[:3] == ["max_depth", "rr_depth", "clamp"]
@@ -219,7 +219,7 @@ def test_instances_share_meshes():
 
 def test_every_built_method_reports_an_error_estimate():
     s = lit_floor()
-    biased = {"pm", "ppm", "sppm", "ic"}
+    biased = {"pm", "ppm", "sppm", "ic", "pbgi"}
     cases = [(m["id"], {}) for m in penumbra.methods() if m["built"]] + [("ao", {"cache": True})]
     for method, settings in cases:
         r = penumbra.render(s, method, spp=4, size=(12, 8), seed=2, settings=settings)
