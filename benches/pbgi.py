@@ -7,7 +7,7 @@ bounces, and one bounce) at 4 spp gives its time, rel_mse, mean ratio (the
 bias), the time pt needs for that rel_mse and the speed-up; then `pbgi`, `ic`
 (defaults) and `pt` at equal time T/8. The cloud's figures: points, surfels,
 octree build time, bytes per surfel, gathers per second. Table:
-out/bench-pbgi.md (`--quick`: T = 1 s).
+out/bench-pbgi.md (`--quick`: T = 1 s; `--only=<scene>`: one scene).
 """
 
 from __future__ import annotations
@@ -36,7 +36,10 @@ def main(argv=None):
     lines = [f"| scene | method | spp | seconds | rel_mse | mean ratio | pt needs (s) | speed-up | rel_mse at {eq_t:g} s | "
              f"÷ pt at {eq_t:g} s | points | surfels | octree s | bytes/surfel | bounces | gathers/s |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    only = [a.split("=", 1)[1] for a in args if a.startswith("--only=")]
     for name, ref_file in SCENES.items():
+        if only and name not in only:
+            continue
         scene, _ = penumbra.load_usd(os.path.join(ROOT, "scenes", f"{name}.usda"))
         ref = np.load(os.path.join(ROOT, "tests", "refs", ref_file))["mean"].astype(np.float32)
         curve = []
