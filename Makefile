@@ -76,6 +76,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) benches/ic.py
 	$(PY) benches/error_estimate.py
 	$(PY) benches/vpl.py
+	$(PY) benches/pbgi.py
 
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py

@@ -47,12 +47,16 @@ CACHE_PASSES = [("Cache Records", "records"), ("Cache Used", "used"), ("Cache Co
 VPL_PASSES = [("VPL Clamped", 3, "RGB", "COLOR", "vpl_clamped"), ("VPL Cut", 1, "X", "VALUE", "vpl_cut"),
               ("VPL Positions", 1, "X", "VALUE", "vpl_positions")]
 
+#: Point-based GI debug passes (Passes ▸ Cache Debug with ``pbgi``): the surfels splatted
+#: (their radiance, nearest wins) and the mean octree level each pixel's gather drew.
+PBGI_PASSES = [("PBGI Points", 3, "RGB", "COLOR", "pbgi_points"), ("PBGI Level", 1, "X", "VALUE", "pbgi_level")]
+
 
 def wanted_passes(scene, view_layer) -> list:
     """The extra passes enabled for ``view_layer``: Depth (Z) and Normal from the view layer's own
     toggles, Albedo, Noise (the estimated variance), the cache debug passes (``ic``, ``ao`` with
-    ``cache``), the VPL debug passes (``vpl``) and Blender's light passes (pt) from Penumbra's
-    Passes panel and the view layer."""
+    ``cache``; ``pbgi``'s points and octree level), the VPL debug passes (``vpl``) and Blender's
+    light passes (pt) from Penumbra's Passes panel and the view layer."""
     out = []
     s = scene.penumbra
     for name, n, chans, kind, aov in PASSES:
@@ -70,6 +74,8 @@ def wanted_passes(scene, view_layer) -> list:
             out.append((name, 1, "X", "VALUE", f"{s.method}_{what}"))
     if getattr(s, "pass_vpl_debug", False) and s.method == "vpl":
         out.extend(VPL_PASSES)
+    if getattr(s, "pass_cache_debug", False) and s.method == "pbgi":
+        out.extend(PBGI_PASSES)
     return out
 
 

@@ -21,6 +21,7 @@ pub mod lpe;
 pub mod metrics;
 pub mod params;
 pub mod photon_map;
+pub mod point_cloud;
 pub mod render;
 pub mod sampling;
 pub mod scene;

@@ -130,3 +130,19 @@ def test_vpl_debug_passes(addon, tmp_path):
     assert ch["VPL Cut.X"].max() >= 1  # every VPL of a pass is evaluated (no lightcuts)
     assert ch["VPL Positions.X"].sum() >= 1
     assert ch["VPL Clamped"].min() >= 0
+
+
+def test_pbgi_method_panel_and_debug_passes(addon, tmp_path):
+    """pbgi is in the method menu with its generated settings, renders through Blender, and its
+    debug passes (surfels splatted, octree level) reach the multilayer EXR."""
+    sc = scenes.basic_scene(spp=1, sun=False)
+    sc.penumbra.method = "pbgi"
+    assert sc.penumbra.pbgi.max_solid_angle == pytest.approx(0.03)
+    sc.penumbra.pbgi.bounces = 1
+    sc.penumbra.pass_cache_debug = True
+    ch = render_exr(sc, tmp_path / "pbgi.exr")
+    # (OpenEXR's Python API groups a pass's R, G, B into one channel)
+    points = ch.get("PBGI Points", ch.get("PBGI Points.R"))
+    assert points is not None and "PBGI Level.X" in ch, sorted(ch)
+    assert points.max() > 0
+    assert ch["PBGI Level.X"].max() >= 1

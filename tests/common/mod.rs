@@ -348,6 +348,7 @@ pub fn box_quads(lo: [f32; 3], hi: [f32; 3], inward: bool) -> Vec<[[f32; 3]; 4]>
     q
 }
 
+/// Add `quads` as one mesh of material `mat`, instanced once.
 pub fn add(s: &mut Scene, name: &str, quads: &[[[f32; 3]; 4]], mat: u32) {
     let mut m = quads_mesh(name, quads);
     m.material_ids = vec![mat; m.indices.len()];
@@ -361,16 +362,35 @@ pub fn cornell() -> Scene {
     cornell_with(&[], 0, 0)
 }
 
+/// The Cornell-like box with Principled walls and blocks (roughness 0.5, a specular layer)
+/// when `principled`, else Lambertian.
+pub fn cornell_box(principled: bool) -> Scene {
+    cornell_of(principled, &[], 0, 0)
+}
+
 /// The Cornell-like box with the materials `extra` added (indices 4, 5, …) and the short and
 /// tall blocks made of materials `short` and `tall`.
 pub fn cornell_with(extra: &[(&str, serde_json::Value)], short: u32, tall: u32) -> Scene {
+    cornell_of(false, extra, short, tall)
+}
+
+fn cornell_of(
+    principled: bool,
+    extra: &[(&str, serde_json::Value)],
+    short: u32,
+    tall: u32,
+) -> Scene {
     let mut s = Scene::new();
-    s.add_material("white", &json!({"base_color": [0.73, 0.71, 0.68]}))
-        .unwrap();
-    s.add_material("red", &json!({"base_color": [0.63, 0.065, 0.05]}))
-        .unwrap();
-    s.add_material("green", &json!({"base_color": [0.14, 0.45, 0.09]}))
-        .unwrap();
+    let mat = |c: [f64; 3]| {
+        if principled {
+            json!({"type": "principled", "base_color": c, "roughness": 0.5})
+        } else {
+            json!({"base_color": c})
+        }
+    };
+    s.add_material("white", &mat([0.73, 0.71, 0.68])).unwrap();
+    s.add_material("red", &mat([0.63, 0.065, 0.05])).unwrap();
+    s.add_material("green", &mat([0.14, 0.45, 0.09])).unwrap();
     s.add_material(
         "light",
         &json!({"base_color": [0.0, 0.0, 0.0], "emission": [17.0, 12.0, 4.0]}),
