@@ -155,15 +155,18 @@ fn mean_and_error(s: &Scene, method: &str, spp: u32, seeds: u64, set: Value) -> 
     (m, (var / seeds as f64).sqrt())
 }
 
+/// 64 passes: with 16 the image mean's standard error over 6 seeds (±0.0022) was half the
+/// clamp's loss. Measured: pt 0.20016 ± 0.00027, compensated 0.20067 ± 0.00054, clamp only
+/// 0.19431 ± 0.00058 (−2.9 %).
 #[test]
 fn clamping_with_compensation_matches_pt_and_without_it_loses_energy() {
     let s = cornell();
     let (p, ep) = mean_and_error(&s, "pt", 256, 6, json!({}));
     let set = json!({"clamp": 0.3, "light_paths": 32});
-    let (c, ec) = mean_and_error(&s, "vpl", 16, 6, set.clone());
+    let (c, ec) = mean_and_error(&s, "vpl", 64, 6, set.clone());
     let mut off = set.clone();
     off["compensate"] = json!(false);
-    let (u, eu) = mean_and_error(&s, "vpl", 16, 6, off);
+    let (u, eu) = mean_and_error(&s, "vpl", 64, 6, off);
     let sigma = (ep * ep + ec * ec).sqrt();
     println!("pt {p:.5}±{ep:.5}, compensated {c:.5}±{ec:.5}, clamped only {u:.5}±{eu:.5}");
     assert!(
