@@ -94,12 +94,8 @@ impl Parser<'_> {
                     return Err(self.err("expected '>'"));
                 }
                 self.pos += 1;
-                // an event set and a scattering set: the vertices in both
-                let s = if s == ANY {
-                    ANY
-                } else {
-                    s | letter('C').unwrap() | letter('L').unwrap() | letter('B').unwrap()
-                };
+                // an event set and a scattering set: the vertices in both (C, L and B have
+                // no scattering: only `.` in the second place lets them through)
                 Ok(t & s)
             }
             '[' => {
@@ -344,6 +340,8 @@ mod tests {
             ("C .* S D S .* L", &["CSDSL"]),
             ("C <R [GS]> .* [LB]", &["CGL", "CSDSL", "CGDL"]),
             ("C <T .> L", &["CTSL"]),
+            ("C <. D> [LB]", &["CDL", "CDB"]),
+            ("<C .> <. S>* L", &["CL", "CTSL"]),
             ("C [^D]+ L", &["CGL", "CTSL"]),
             ("C (D | G) L", &["CDL", "CGL"]),
             ("C D? L", &["CL", "CDL"]),
