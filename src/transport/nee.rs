@@ -60,6 +60,8 @@ pub struct Direct {
     pub wi: Vec3,
     /// The light is at infinity (the environment, the sun).
     pub infinite: bool,
+    /// The BSDF toward the light, f(wo, wi).
+    pub f: Rgb,
 }
 
 impl Direct {
@@ -68,7 +70,7 @@ impl Direct {
     /// the surface (transmission).
     pub fn split(&self, x: &ShadingPoint) -> [(Lobe, bool, Rgb); 2] {
         let crossed = x.wo.z * self.wi.z < 0.0;
-        let f = x.bsdf.eval(x.wo, self.wi);
+        let f = self.f;
         let fd = if crossed {
             Rgb::ZERO
         } else {
@@ -112,7 +114,8 @@ pub fn direct_light_sample(
     if scene.lights.has_options && !opts.lights(scatter_kind(bsdf, wo, wi, false), x.bounces) {
         return None;
     }
-    let f = bsdf.eval(wo, wi) * wi.z.abs();
+    let f_wi = bsdf.eval(wo, wi);
+    let f = f_wi * wi.z.abs();
     if !(f.max_element() > 0.0) {
         return None;
     }
@@ -143,6 +146,7 @@ pub fn direct_light_sample(
         value: f * li_value * (w / light_pdf),
         wi,
         infinite: ls.infinite,
+        f: f_wi,
     })
 }
 
