@@ -113,6 +113,18 @@ impl Bsdf {
         }
     }
 
+    /// The share of a reflection value `f` = f(wo, wi) that the Lambertian lobe gives
+    /// (`fd` = ρ_d/π), per channel in [0, 1] (0 where `f` is 0).
+    pub fn diffuse_share(fd: Rgb, f: Rgb) -> Rgb {
+        Rgb::from_array([0, 1, 2].map(|c| {
+            if f[c] > 0.0 {
+                (fd[c] / f[c]).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        }))
+    }
+
     /// True if the BSDF has a Lambertian lobe.
     pub fn has_diffuse(&self) -> bool {
         match self {

@@ -34,8 +34,8 @@ pub use camera_ray::{CameraRay, camera_ray};
 pub use emission::{PrevVertex, emitted_radiance, escaped_radiance};
 pub use light_path::{LightStart, start_light_path};
 pub use nee::{
-    Direct, direct_light, direct_light_at_end, direct_light_from, direct_light_unweighted,
-    direct_light_with,
+    Direct, direct_light, direct_light_at_end, direct_light_from, direct_light_split,
+    direct_light_unweighted, direct_light_with, emission_by_bsdf_ray,
 };
 pub use path_state::PathState;
 pub use ray_kind::scatter_kind;

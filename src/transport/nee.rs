@@ -76,13 +76,7 @@ impl Direct {
         } else {
             x.bsdf.diffuse_albedo(x.wo) * std::f32::consts::FRAC_1_PI
         };
-        let share = Rgb::from_array([0, 1, 2].map(|c| {
-            if f[c] > 0.0 {
-                (fd[c] / f[c]).clamp(0.0, 1.0)
-            } else {
-                0.0
-            }
-        }));
+        let share = Bsdf::diffuse_share(fd, f);
         let d = self.value * share;
         [
             (Lobe::Diffuse, crossed, d),
@@ -95,11 +89,99 @@ impl Direct {
 pub fn direct_light_sample(
     scene: &RenderScene,
     x: &ShadingPoint,
-    (ul, u): (f32, Vec2),
+    u: (f32, Vec2),
     mis: bool,
     stats: &mut Stats,
 ) -> Option<Direct> {
-    let (si, bsdf, wo) = (x.si, x.bsdf, x.wo);
+    let (bsdf, wo) = (x.bsdf, x.wo);
+    let s = toward_light(scene, x, u)?;
+    if !s.lights(scene, x, bsdf) {
+        return None;
+    }
+    let wi = s.wi;
+    let f_wi = bsdf.eval(wo, wi);
+    let f = f_wi * wi.z.abs();
+    if !(f.max_element() > 0.0) || !s.unoccluded(scene, x, stats) {
+        return None;
+    }
+    let w = if s.may_mis && mis {
+        power_heuristic(s.pdf, bsdf.pdf(wo, wi))
+    } else {
+        1.0
+    };
+    Some(Direct {
+        value: f * s.li * (w / s.pdf),
+        wi,
+        infinite: s.ls.infinite,
+        f: f_wi,
+    })
+}
+
+/// Next-event estimation at `x` (its BSDF the whole one) for the two parts of that BSDF
+/// that a method estimates apart — its Lambertian part `diffuse` (MIS-weighted against
+/// sampling it when `mis_diffuse`, else at full weight) and the rest `rest` (MIS-weighted
+/// against sampling the rest) — with one light sample and one shadow ray for both:
+/// irradiance caching's diffuse vertices, whose rest traces on.
+pub fn direct_light_split(
+    scene: &RenderScene,
+    x: &ShadingPoint,
+    (diffuse, mis_diffuse): (&Bsdf, bool),
+    rest: &Bsdf,
+    sampler: &mut impl Sampler,
+    stats: &mut Stats,
+) -> Rgb {
+    let ul = sampler.next_1d();
+    let u = sampler.next_2d();
+    let wo = x.wo;
+    let Some(s) = toward_light(scene, x, (ul, u)) else {
+        return Rgb::ZERO;
+    };
+    let wi = s.wi;
+    let part = |b: &Bsdf| {
+        if s.lights(scene, x, b) {
+            b.eval(wo, wi)
+        } else {
+            Rgb::ZERO
+        }
+    };
+    let (fd, fr) = (part(diffuse), part(rest));
+    if !((fd + fr).max_element() > 0.0) || !s.unoccluded(scene, x, stats) {
+        return Rgb::ZERO;
+    }
+    let weight = |b: &Bsdf, mis: bool| {
+        if s.may_mis && mis {
+            power_heuristic(s.pdf, b.pdf(wo, wi))
+        } else {
+            1.0
+        }
+    };
+    let f = fd * weight(diffuse, mis_diffuse) + fr * weight(rest, true);
+    f * wi.z.abs() * s.li / s.pdf
+}
+
+/// A point on a light chosen for `x`, before its shadow ray.
+struct TowardLight {
+    li_index: u32,
+    ls: crate::lights::LightSample,
+    /// Direction to it in `x`'s shading frame.
+    wi: Vec3,
+    /// Probability density of choosing the light and the point (solid angle).
+    pdf: f32,
+    /// Radiance arriving from it (with the light's falloff).
+    li: Rgb,
+    /// The light may be MIS-weighted against BSDF sampling (not a delta light, and MIS on).
+    may_mis: bool,
+}
+
+/// Choose a light by power with `ul`, a point on it with `u`, for `x`; None when it cannot
+/// light `x` (no light, zero pdf or radiance, the far side of the surface, the light's
+/// ray visibility is checked apart, [`TowardLight::lights`]).
+fn toward_light(
+    scene: &RenderScene,
+    x: &ShadingPoint,
+    (ul, u): (f32, Vec2),
+) -> Option<TowardLight> {
+    let si = x.si;
     let (li, pmf) = scene.lights.choose(ul)?;
     let light = &scene.lights.lights[li as usize];
     let ls = light.sample_li(si.p, u)?;
@@ -111,43 +193,44 @@ pub fn direct_light_sample(
         return None;
     }
     let opts = &scene.lights.options[li as usize];
-    if scene.lights.has_options && !opts.lights(scatter_kind(bsdf, wo, wi, false), x.bounces) {
-        return None;
-    }
-    let f_wi = bsdf.eval(wo, wi);
-    let f = f_wi * wi.z.abs();
-    if !(f.max_element() > 0.0) {
-        return None;
-    }
-    let origin = si.spawn(ls.wi);
-    stats.rays += 1;
-    let blocked = if ls.infinite {
-        scene.occluded_dir(origin, ls.wi, f32::INFINITY, Some(li))
-    } else {
-        let target = if ls.n == Vec3::ZERO {
-            ls.target
-        } else {
-            let side = if ls.n.dot(ls.wi) < 0.0 { ls.n } else { -ls.n };
-            offset_ray_origin(ls.target, side)
-        };
-        scene.occluded_to(origin, target, Some(li))
-    };
-    if blocked {
-        return None;
-    }
-    let light_pdf = pmf * ls.pdf;
-    let li_value = ls.li * scene.lights.falloff(li, si.p);
-    let w = if ls.delta || !mis || !opts.mis {
-        1.0
-    } else {
-        power_heuristic(light_pdf, bsdf.pdf(wo, wi))
-    };
-    Some(Direct {
-        value: f * li_value * (w / light_pdf),
+    Some(TowardLight {
+        li_index: li,
+        pdf: pmf * ls.pdf,
+        li: ls.li * scene.lights.falloff(li, si.p),
+        may_mis: !ls.delta && opts.mis,
         wi,
-        infinite: ls.infinite,
-        f: f_wi,
+        ls,
     })
+}
+
+impl TowardLight {
+    /// The light's ray visibility lets it light `x` through `bsdf` (the kind of scattering
+    /// toward it, the bounces so far).
+    fn lights(&self, scene: &RenderScene, x: &ShadingPoint, bsdf: &Bsdf) -> bool {
+        !scene.lights.has_options
+            || scene.lights.options[self.li_index as usize]
+                .lights(scatter_kind(bsdf, x.wo, self.wi, false), x.bounces)
+    }
+
+    /// Trace the shadow ray from `x` (counted in `stats`): true when nothing blocks it.
+    fn unoccluded(&self, scene: &RenderScene, x: &ShadingPoint, stats: &mut Stats) -> bool {
+        let ls = &self.ls;
+        let li = Some(self.li_index);
+        let origin = x.si.spawn(ls.wi);
+        stats.rays += 1;
+        let blocked = if ls.infinite {
+            scene.occluded_dir(origin, ls.wi, f32::INFINITY, li)
+        } else {
+            let target = if ls.n == Vec3::ZERO {
+                ls.target
+            } else {
+                let side = if ls.n.dot(ls.wi) < 0.0 { ls.n } else { -ls.n };
+                offset_ray_origin(ls.target, side)
+            };
+            scene.occluded_to(origin, target, li)
+        };
+        !blocked
+    }
 }
 
 /// Direct light at full weight toward a viewer in world direction `wo_world` (light
@@ -181,23 +264,35 @@ pub fn direct_light_at_end(
     (sampler, dim): (&mut impl Sampler, u32),
     stats: &mut Stats,
 ) -> Rgb {
-    let si = x.si;
     sampler.set_dimension(dim + dims::LIGHT_CHOICE);
     let with_bsdf = !scene.lights.infinite.is_empty();
-    let mut l = direct_light(scene, x, with_bsdf, sampler, stats);
+    let l = direct_light(scene, x, with_bsdf, sampler, stats);
     if !with_bsdf {
         return l;
     }
+    l + emission_by_bsdf_ray(scene, x, (sampler, dim), stats)
+}
+
+/// The second half of [`direct_light_at_end`]: one BSDF-sampled ray (the lobe dimensions
+/// of the bounce block at `dim`) that counts only the emission it finds, MIS-weighted
+/// against next-event estimation.
+pub fn emission_by_bsdf_ray(
+    scene: &RenderScene,
+    x: &ShadingPoint,
+    (sampler, dim): (&mut impl Sampler, u32),
+    stats: &mut Stats,
+) -> Rgb {
+    let si = x.si;
     sampler.set_dimension(dim + dims::LOBE);
     let uc = sampler.next_1d();
     let u = sampler.next_2d();
     let Some(s) = sample_bsdf(x, uc, u, Transport::Radiance) else {
-        return l;
+        return Rgb::ZERO;
     };
     let o = si.spawn(s.wi);
     stats.rays += 1;
     let prev = Some((si.p, s.bs.pdf, s.bs.delta));
-    l += s.weight
+    s.weight
         * match scene.intersect(
             o,
             s.wi,
@@ -206,6 +301,5 @@ pub fn direct_light_at_end(
         ) {
             None => escaped_radiance(scene, o, s.wi, prev),
             Some(h) => emitted_radiance(scene, &h, s.wi, prev),
-        };
-    l
+        }
 }

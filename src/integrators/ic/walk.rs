@@ -20,7 +20,8 @@ use crate::cache::{Cache, Query};
 use crate::sampling::hash::mix64;
 use crate::sampling::{Sampler, dims};
 use crate::transport::{
-    PathState, Stats, aov, direct_light, direct_light_at_end, escaped_radiance,
+    PathState, Stats, aov, direct_light, direct_light_at_end, direct_light_split,
+    emission_by_bsdf_ray, escaped_radiance,
 };
 use crate::world::RenderScene;
 use crate::{Rgb, film::PixelSample};
@@ -173,6 +174,8 @@ fn trace(
         }
         let dim = dims::bounce(dim0, path.depth);
         sampler.set_dimension(dim + dims::LIGHT_CHOICE);
+        // the rest of a BSDF whose diffuse part read the cache had its direct light with it
+        let mut rest_lit = false;
         if policy == AtDiffuse::DirectOnly {
             let x = path.shading_point(&si, &bsdf);
             if bsdf.has_smooth() && !lights.is_empty() {
@@ -216,27 +219,47 @@ fn trace(
                     out.l += v;
                     let lambert = Bsdf::Lambert { albedo: rho };
                     let xd = path.shading_point(&si, &lambert);
-                    if !lights.is_empty() {
-                        out.l += path.beta
-                            * direct_light_at_end(scene, &xd, (&mut *sampler, dim), stats);
-                    }
                     if cache.is_none() || n_ends == 0 {
                         out.ends[n_ends] = Some(end);
                     }
                     n_ends += 1;
-                    // the rest traces on
-                    match bsdf.without_diffuse() {
-                        Some(rest) => bsdf = rest,
-                        None => break,
+                    let Some(rest) = bsdf.without_diffuse() else {
+                        if !lights.is_empty() {
+                            out.l += path.beta
+                                * direct_light_at_end(scene, &xd, (&mut *sampler, dim), stats);
+                        }
+                        break;
+                    };
+                    if !lights.is_empty() {
+                        // one light sample and shadow ray for both parts; the diffuse
+                        // part's BSDF ray (lights at infinity) as `direct_light_at_end`
+                        let infinite = !lights.infinite.is_empty();
+                        let x = path.shading_point(&si, &bsdf);
+                        sampler.set_dimension(dim + dims::LIGHT_CHOICE);
+                        out.l += path.beta
+                            * direct_light_split(
+                                scene,
+                                &x,
+                                (&lambert, infinite),
+                                &rest,
+                                sampler,
+                                stats,
+                            );
+                        if infinite {
+                            out.l += path.beta
+                                * emission_by_bsdf_ray(scene, &xd, (&mut *sampler, dim), stats);
+                        }
                     }
-                    sampler.set_dimension(dim + dims::LIGHT_CHOICE);
+                    // the rest traces on, its direct light counted
+                    bsdf = rest;
+                    rest_lit = true;
                 } else {
                     caching = false;
                 }
             }
         }
         let x = path.shading_point(&si, &bsdf);
-        if bsdf.has_smooth() && !lights.is_empty() {
+        if bsdf.has_smooth() && !lights.is_empty() && !rest_lit {
             out.l += path.beta * direct_light(scene, &x, true, sampler, stats);
         }
         sampler.set_dimension(dim + dims::LOBE);
