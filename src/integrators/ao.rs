@@ -22,7 +22,7 @@ use glam::Vec3;
 method_params! {
     /// Ambient occlusion.
     pub struct AoParams {
-        /// Occluders farther than this (metres) are ignored; 0 = unbounded.
+        /// Occluders farther than this (metres) are ignored; 0 = unbounded. With cache, a finite distance interpolates without translation gradients (their occluder-edge model does not hold at the distance limit).
         max_distance: f64 = 0.0, [Some(0.0), None];
         /// Occlusion rays per camera sample (without cache).
         samples: i64 = 1, [Some(1.0), Some(4096.0)];
@@ -179,9 +179,11 @@ mod cached {
                             l: Vec3::ZERO,
                             dist: h.t,
                         },
+                        // past max_distance the occlusion cannot change: the sphere of that
+                        // radius bounds the record's validity as a surface there would
                         None => RaySample {
                             l: Vec3::ONE,
-                            dist: f32::INFINITY,
+                            dist: self.tmax,
                         },
                     }
                 })
@@ -189,6 +191,15 @@ mod cached {
             let mut est = estimate(self.grid, &frame, &s, self.shrink_gradients);
             // A = E / π (E of a unit-radiance sky)
             est.e /= PI;
+            if self.tmax.is_finite() {
+                // Ward-Heckbert's translation gradient takes every edge between an occluded
+                // and an open cell for an occluder's silhouette, fixed in space. Within
+                // max_distance most open cells are occluders farther than that, whose
+                // boundary moves with p: the gradient then overestimates A near contacts
+                // (+4.8 % on sunlit-room at 1 m, +2.3 % on the Cornell box at 0.3 m; without
+                // it -1.0 % and -1.3 %).
+                est.grad_t = [Vec3::ZERO; 3];
+            }
             for g in est.grad_t.iter_mut().chain(est.grad_r.iter_mut()) {
                 *g /= PI;
             }

@@ -89,6 +89,20 @@ def test_sunlit_room_scene():
     assert bright.sum() >= 10 and (normal_z[bright] > 0.9).mean() > 0.5
 
 
+def test_ao_cache_within_a_distance_keeps_its_mean():
+    """AO caching with max_distance: translation gradients would take the distance limit for
+    occluder edges. Measured over seeds 1-8 at 64x64, sunlit-room at 1 m (AO mean 0.80):
+    -1.0 % +- 0.2 % (standard error; sd 0.7 % per seed); with translation gradients it was
+    +4.8 % (sd 0.4 %)."""
+    scene, _ = penumbra.load_usd(os.path.join(SCENES, "sunlit-room.usda"))
+    far = {"max_distance": 1.0}
+    plain = penumbra.render(scene, "ao", spp=64, size=SIZE, seed=11, settings={"samples": 4, **far})
+    cached = penumbra.render(scene, "ao", spp=4, size=SIZE, seed=2, settings={"cache": True, **far})
+    a, b = np.asarray(cached.image)[..., 0].mean(), np.asarray(plain.image)[..., 0].mean()
+    assert cached.report["method_stats"]["records"] > 20
+    assert abs(a / b - 1) < 0.025, (a, b)
+
+
 def test_debug_aovs_and_report():
     scene, _ = penumbra.load_usd(os.path.join(SCENES, "sunlit-room.usda"))
     res = penumbra.render(scene, "ic", spp=2, size=(32, 32), seed=3, settings={"rays": 64, "secondary": "direct"})
