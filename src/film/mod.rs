@@ -122,7 +122,8 @@ impl Film {
 
     /// The light passes as AOVs (empty without passes).
     pub fn pass_aovs(&self) -> Vec<(String, usize, Vec<f32>)> {
-        self.passes.aovs(&self.pass_layout, &self.count)
+        self.passes
+            .aovs(&self.pass_layout, &self.count, self.splat_scale)
     }
 
     pub fn bytes(&self) -> usize {

@@ -40,12 +40,14 @@ pub struct PassLayout {
     pub color_names: Vec<String>,
 }
 
-/// Per-pixel sums of the passes (`k` per pixel) and of the colours (3 per pixel).
+/// Per-pixel sums of the passes (`k` per pixel) and of the colours (3 per pixel), and of
+/// the passes' splats (light paths joined to the lens: `k` per pixel, empty until one comes).
 #[derive(Clone, Debug, Default)]
 pub struct PassBuffer {
     pub k: usize,
     pub sums: Vec<[f64; 3]>,
     pub colors: Vec<[f64; 3]>,
+    pub splats: Vec<[f64; 3]>,
 }
 
 impl PassBuffer {
@@ -57,6 +59,23 @@ impl PassBuffer {
             k,
             sums: vec![[0.0; 3]; k * pixels],
             colors: vec![[0.0; 3]; 3 * pixels],
+            splats: Vec::new(),
+        }
+    }
+
+    /// Add a splat's pass values (`values[j]` for pass j) to pixel `i`.
+    pub fn add_splat(&mut self, i: usize, values: &[Rgb]) {
+        if self.k == 0 {
+            return;
+        }
+        if self.splats.is_empty() {
+            self.splats = vec![[0.0; 3]; self.sums.len()];
+        }
+        for (j, v) in values.iter().enumerate().take(self.k) {
+            let d = &mut self.splats[i * self.k + j];
+            for c in 0..3 {
+                d[c] += v[c] as f64;
+            }
         }
     }
 
@@ -90,38 +109,61 @@ impl PassBuffer {
         }
     }
 
-    /// The AOVs (name, 3, crop-sized data) for pixels with `count[i]` samples. A pass with
-    /// a colour is Σ contributions / Σ colour per channel (Blender's convention: the
-    /// compositor multiplies it back), so (Dir + Ind) × Col + … = Combined exactly; where a
-    /// colour's sum is 0 but light arrived, the colour pass reads 1 and the light pass the
-    /// plain mean, so that identity still holds.
-    pub fn aovs(&self, layout: &PassLayout, count: &[u32]) -> Vec<(String, usize, Vec<f32>)> {
+    /// The AOVs (name, 3, crop-sized data) for pixels with `count[i]` samples and splats
+    /// scaled by `splat_scale` (as the film's image). A pass with a colour is its mean light
+    /// ÷ the colour's mean per channel (Blender's convention: the compositor multiplies it
+    /// back), so (Dir + Ind) × Col + … = Combined exactly; where a colour's mean is 0 but
+    /// light arrived (no camera sample saw the surface: a light tracer's pixels), the colour
+    /// pass reads 1 and the light pass the plain mean, so that identity still holds.
+    pub fn aovs(
+        &self,
+        layout: &PassLayout,
+        count: &[u32],
+        splat_scale: f64,
+    ) -> Vec<(String, usize, Vec<f32>)> {
         if self.k == 0 {
             return Vec::new();
         }
         let n = count.len();
-        // a colour counts as missing in a pixel+channel where its sum is 0 but some pass
+        let mean = |i: usize, j: usize, c: usize| {
+            let camera = if count[i] > 0 {
+                self.sums[i * self.k + j][c] / count[i] as f64
+            } else {
+                0.0
+            };
+            let splat = if self.splats.is_empty() {
+                0.0
+            } else {
+                splat_scale * self.splats[i * self.k + j][c]
+            };
+            camera + splat
+        };
+        let color = |i: usize, col: usize, c: usize| {
+            if count[i] > 0 {
+                self.colors[i * 3 + col][c] / count[i] as f64
+            } else {
+                0.0
+            }
+        };
+        // a colour counts as missing in a pixel+channel where it is 0 but some pass
         // divided by it got light
         let missing = |i: usize, col: usize, c: usize| {
-            self.colors[i * 3 + col][c] <= 0.0
-                && (0..self.k).any(|j| {
-                    layout.divide_by[j] == Some(col) && self.sums[i * self.k + j][c] != 0.0
-                })
+            color(i, col, c) <= 0.0
+                && (0..self.k).any(|j| layout.divide_by[j] == Some(col) && mean(i, j, c) != 0.0)
         };
         let mut out = Vec::new();
         for (j, name) in layout.names.iter().enumerate() {
             let mut v = vec![0.0f32; 3 * n];
             for i in 0..n {
-                if count[i] == 0 {
-                    continue;
-                }
                 for c in 0..3 {
-                    let s = self.sums[i * self.k + j][c];
+                    let m = mean(i, j, c);
                     v[3 * i + c] = match layout.divide_by[j] {
-                        Some(col) if self.colors[i * 3 + col][c] > 0.0 => {
-                            (s / self.colors[i * 3 + col][c]) as f32
+                        // camera samples only: Σ light / Σ colour
+                        Some(col) if color(i, col, c) > 0.0 && self.splats.is_empty() => {
+                            (self.sums[i * self.k + j][c] / self.colors[i * 3 + col][c]) as f32
                         }
-                        _ => (s / count[i] as f64) as f32,
+                        Some(col) if color(i, col, c) > 0.0 => (m / color(i, col, c)) as f32,
+                        _ => m as f32,
                     };
                 }
             }
@@ -130,14 +172,11 @@ impl PassBuffer {
         for (col, name) in layout.color_names.iter().enumerate() {
             let mut v = vec![0.0f32; 3 * n];
             for i in 0..n {
-                if count[i] == 0 {
-                    continue;
-                }
                 for c in 0..3 {
                     v[3 * i + c] = if missing(i, col, c) {
                         1.0
                     } else {
-                        (self.colors[i * 3 + col][c] / count[i] as f64) as f32
+                        color(i, col, c) as f32
                     };
                 }
             }

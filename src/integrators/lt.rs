@@ -8,12 +8,14 @@
 
 use super::{Context, Event, Integrator, Stats};
 use crate::film::Film;
+use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
 use crate::method_params;
 use crate::sampling::Sampler;
 use crate::sampling::dims;
+use crate::subpath::passes::joined_to_lens;
 use crate::subpath::{Limits, Strategy, Vertex, connect, light_subpath};
-use crate::{Error, Result};
+use crate::{Error, Result, Rgb};
 use rayon::prelude::*;
 use serde_json::json;
 
@@ -31,9 +33,10 @@ pub struct LightTracer {
     p: LtParams,
 }
 
-/// A chunk's splats (crop pixel, value), counters and number of paths.
-/// (splats, the parity of each one's light path, stats, paths traced)
-type ChunkResult = (Vec<(u32, [f32; 3])>, Vec<u8>, Stats, u64);
+/// A chunk's splats (crop pixel, value), the parity of each one's light path, the splats'
+/// light-pass values (one per pass, in splat order; empty without passes), counters and
+/// the number of paths traced.
+type ChunkResult = (Vec<(u32, [f32; 3])>, Vec<u8>, Vec<Rgb>, Stats, u64);
 
 /// Light paths per chunk (the unit of parallel work and of ordered merging).
 const CHUNK: u64 = 8192;
@@ -92,6 +95,8 @@ impl Integrator for LightTracer {
                     let mut st = Stats::default();
                     let mut out = Vec::new();
                     let mut half: Vec<u8> = Vec::new();
+                    let mut pass_values: Vec<Rgb> = Vec::new();
+                    let mut pass_sample = PassSample::new(ctx.passes.map_or(0, |p| p.len()));
                     let mut path: Vec<Vertex> = Vec::new();
                     let begin = done_paths + c * CHUNK;
                     let end = (begin + CHUNK).min(done_paths + paths);
@@ -109,13 +114,18 @@ impl Integrator for LightTracer {
                             let st_ = Strategy { s, t: 1 };
                             let dim = dims::LT_CONNECTIONS + dims::CONNECTION * s as u32;
                             // pure light tracing: every contribution comes through t = 1 (weight 1)
-                            if let Some(cn) =
+                            if let Some((film_pos, value, lens)) =
                                 connect_unweighted(ctx, &path, st_, &mut sampler, dim, &mut st)
                             {
-                                match film_ref.crop_index(cn.0) {
-                                    Some(px) if cn.1.is_finite() && cn.1.min_element() >= 0.0 => {
-                                        out.push((px, cn.1.to_array()));
+                                match film_ref.crop_index(film_pos) {
+                                    Some(px) if value.is_finite() && value.min_element() >= 0.0 => {
+                                        out.push((px, value.to_array()));
                                         half.push((i & 1) as u8);
+                                        if let Some(set) = ctx.passes {
+                                            let ps = &mut pass_sample;
+                                            joined_to_lens(scene, set, &path, s, lens, value, ps);
+                                            pass_values.extend_from_slice(&ps.values);
+                                        }
                                     }
                                     Some(_) => st.bad_samples += 1,
                                     None => {}
@@ -123,15 +133,22 @@ impl Integrator for LightTracer {
                             }
                         }
                     }
-                    Some((out, half, st, end - begin))
+                    Some((out, half, pass_values, st, end - begin))
                 })
                 .collect();
             let mut traced = 0u64;
-            for (splats, half, st, k) in results.iter().flatten() {
+            let k = ctx.passes.map_or(0, |p| p.len());
+            for (splats, half, values, st, paths) in results.iter().flatten() {
                 film.add_splat_list(splats);
                 film.add_half_splats(splats, |j| half[j]);
+                if k > 0 {
+                    for (j, (px, _)) in splats.iter().enumerate() {
+                        film.passes
+                            .add_splat(*px as usize, &values[j * k..(j + 1) * k]);
+                    }
+                }
                 stats.add(st);
-                traced += k;
+                traced += paths;
             }
             done_paths += traced;
             if done_paths > 0 {
@@ -173,6 +190,10 @@ impl Integrator for LightTracer {
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }
+
+    fn writes_passes(&self) -> bool {
+        true
+    }
 }
 
 /// The t = 1 connection without MIS (light tracing uses only this strategy).
@@ -183,7 +204,7 @@ fn connect_unweighted(
     sampler: &mut impl Sampler,
     dim: u32,
     stats: &mut Stats,
-) -> Option<(glam::Vec2, crate::Rgb)> {
+) -> Option<(glam::Vec2, Rgb, glam::Vec3)> {
     let c = connect(ctx.scene, path, &[], st, (sampler, dim), None, stats)?;
-    Some((c.film?, c.value))
+    Some((c.film?, c.value, c.lens?))
 }

@@ -5,6 +5,7 @@
 
 use super::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use super::{Context, Integrator, Stats};
+use crate::bsdf::Lobe;
 use crate::film::{Film, PixelSample};
 use crate::lpe::path::first_surface_colors;
 use crate::lpe::{PathPasses, Symbol};
@@ -47,8 +48,13 @@ impl PixelIntegrator for PathTracer {
         let mut out = PixelSample::default();
         let mut l = Rgb::ZERO;
         let lights = &scene.lights;
-        // light passes: the path's place in every pass's expression
-        let mut lp = ctx.passes.map(PathPasses::new);
+        // light passes: the path's place in every pass's expression, split at its first
+        // vertex between the diffuse lobe and the rest by their shares of f (as Cycles):
+        // (branch, its share of the path's light) × 2
+        let mut lp = ctx.passes.map(|set| {
+            let p = PathPasses::new(set);
+            [(p, Rgb::ONE), (p, Rgb::ZERO)]
+        });
         let passes = job.passes;
         loop {
             stats.rays += 1;
@@ -58,8 +64,8 @@ impl PixelIntegrator for PathTracer {
                 }
                 let e = path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
                 l += e;
-                if let Some(p) = &lp {
-                    p.add(Symbol::Background, e, passes);
+                for (p, w) in lp.iter().flatten() {
+                    p.add(Symbol::Background, e * *w, passes);
                 }
                 break;
             };
@@ -68,8 +74,8 @@ impl PixelIntegrator for PathTracer {
             }
             let e = path.beta * path.emitted(scene, &si);
             l += e;
-            if let Some(p) = &lp {
-                p.add(Symbol::Light, e, passes);
+            for (p, w) in lp.iter().flatten() {
+                p.add(Symbol::Light, e * *w, passes);
             }
             let Some(bsdf) = scene.bsdf_ref(&si) else {
                 break;
@@ -90,7 +96,7 @@ impl PixelIntegrator for PathTracer {
             if bsdf.has_smooth() && !lights.is_empty() {
                 match &lp {
                     None => l += path.beta * direct_light(scene, &x, true, sampler, stats),
-                    Some(p) => {
+                    Some(branches) => {
                         if let Some(dl) = direct_light_from(scene, &x, true, sampler, stats) {
                             l += path.beta * dl.value;
                             let end = if dl.infinite {
@@ -100,7 +106,9 @@ impl PixelIntegrator for PathTracer {
                             };
                             for (lobe, crossed, v) in dl.split(&x) {
                                 let s = Symbol::scatter(lobe, crossed);
-                                p.add_through(s, end, path.beta * v, passes);
+                                for (p, w) in branches {
+                                    p.add_through(s, end, path.beta * v * *w, passes);
+                                }
                             }
                         }
                     }
@@ -110,8 +118,23 @@ impl PixelIntegrator for PathTracer {
             if !path.scatter(&x, self.p.rr_depth, sampler) {
                 break;
             }
-            if let Some(p) = &mut lp {
-                p.scatter(path.last_symbol(&x));
+            if let Some([(a, wa), (b, wb)]) = &mut lp {
+                let sym = path.last_symbol(&x);
+                match path.last_diffuse_share(&x).filter(|_| path.depth == 1) {
+                    Some(share) => {
+                        a.scatter(Symbol::Reflect(Lobe::Diffuse));
+                        b.scatter(Symbol::Reflect(Lobe::Glossy));
+                        (*wa, *wb) = (share, Rgb::ONE - share);
+                    }
+                    None => {
+                        a.scatter(sym);
+                        b.scatter(sym);
+                        // one branch: the other carries nothing
+                        if path.depth == 1 {
+                            (*wa, *wb) = (Rgb::ONE, Rgb::ZERO);
+                        }
+                    }
+                }
             }
         }
         if self.p.clamp > 0.0 {

@@ -25,6 +25,8 @@ pub struct Connection {
     pub value: Rgb,
     pub weight: f32,
     pub film: Option<Vec2>,
+    /// The point on the lens a t = 1 connection joined (None for other strategies).
+    pub lens: Option<Vec3>,
 }
 
 fn spawn_toward(v: &Vertex, target: Vec3) -> Vec3 {
@@ -205,6 +207,7 @@ pub fn connect(
         value: value * weight,
         weight,
         film,
+        lens: film.and(sampled.map(|v| v.p)),
     })
 }
 

@@ -6,6 +6,7 @@
 //! random walk, the connection strategies and the MIS weights live here once.
 
 pub mod connect;
+pub mod passes;
 pub mod vertex;
 pub mod walk;
 

@@ -2,6 +2,7 @@
 
 use crate::Rgb;
 use crate::bsdf::{Bsdf, Frame, Transport};
+use crate::lpe::Symbol;
 use crate::transport::shading_correction;
 use crate::world::{Interaction, RenderScene};
 use glam::{Vec2, Vec3};
@@ -45,6 +46,9 @@ pub struct Vertex {
     pub uv: Vec2,
     /// Bound on the floating-point error of `p` (for ray offsets).
     pub err: f32,
+    /// How the subpath went on from here: the lobe its direction was sampled from and
+    /// whether it crossed the surface (light passes classify the vertex by it).
+    pub scatter: Option<Symbol>,
 }
 
 impl Vertex {
@@ -63,6 +67,7 @@ impl Vertex {
             delta: delta_direction,
             uv: Vec2::ZERO,
             err: 0.0,
+            scatter: None,
         }
     }
 
@@ -81,6 +86,7 @@ impl Vertex {
             delta: false,
             uv: Vec2::ZERO,
             err: 0.0,
+            scatter: None,
         }
     }
 
@@ -101,6 +107,7 @@ impl Vertex {
             delta: false,
             uv: si.uv,
             err: si.err,
+            scatter: None,
         }
     }
 

@@ -28,6 +28,8 @@ pub struct PathState {
     /// The last scattering's lobe sample, delta flag and whether it crossed the surface
     /// (light passes classify the vertex from them, [`PathState::last_symbol`]).
     last: (f32, bool, bool),
+    /// The last scattering's f(wo, wi) ([`PathState::last_diffuse_share`]).
+    last_f: Rgb,
 }
 
 impl PathState {
@@ -41,6 +43,7 @@ impl PathState {
             depth: 0,
             kind: RayKind::Camera,
             last: (0.0, false, false),
+            last_f: Rgb::ZERO,
         }
     }
 
@@ -48,6 +51,19 @@ impl PathState {
     pub fn last_symbol(&self, x: &ShadingPoint) -> Symbol {
         let (uc, delta, crossed) = self.last;
         Symbol::scatter(x.bsdf.sampled_lobe(x.wo, uc, delta), crossed)
+    }
+
+    /// The share of the last scattering's f(wo, wi) that the Lambertian lobe of `x` (the
+    /// vertex it left) gives, per channel; None after a delta or a transmitted sample, which
+    /// that lobe never gives. Light passes split a path by it at its first vertex, as
+    /// Cycles splits its Diffuse and Glossy passes by the closures' shares of the BSDF.
+    pub fn last_diffuse_share(&self, x: &ShadingPoint) -> Option<Rgb> {
+        let (_, delta, crossed) = self.last;
+        if delta || crossed {
+            return None;
+        }
+        let fd = x.bsdf.diffuse_albedo(x.wo) * std::f32::consts::FRAC_1_PI;
+        Some(Bsdf::diffuse_share(fd, self.last_f))
     }
 
     /// The shading point at `si`, the hit of this path's ray, with its bounce count.
@@ -83,6 +99,7 @@ impl PathState {
         self.prev = Some((si.p, s.bs.pdf, s.bs.delta));
         self.kind = scatter_kind(x.bsdf, x.wo, s.bs.wi, s.bs.delta);
         self.last = (uc, s.bs.delta, x.wo.z * s.bs.wi.z < 0.0);
+        self.last_f = s.bs.f;
         self.o = si.spawn(s.wi);
         self.d = s.wi;
         self.depth += 1;

@@ -26,9 +26,10 @@ def recombine(a):
     return out
 
 
+@pytest.mark.parametrize("method", ["pt", "lt"])
 @pytest.mark.parametrize("name", ["cornell-box-principled", "sunlit-room-principled", "pool", "glass-sphere"])
-def test_passes_sum_to_the_combined_image(name):
-    res = penumbra.render(load(name), "pt", spp=8, size=SIZE, seed=2, light_passes=True)
+def test_passes_sum_to_the_combined_image(name, method):
+    res = penumbra.render(load(name), method, spp=8, size=SIZE, seed=2, light_passes=True)
     img = res.image[..., :3].astype(np.float64)
     tot = recombine({k: v.astype(np.float64) for k, v in res.aovs.items()})
     assert np.abs(tot - img).max() <= 1e-5 * max(1.0, img.max()), np.abs(tot - img).max()
@@ -36,6 +37,24 @@ def test_passes_sum_to_the_combined_image(name):
               "DiffCol", "GlossCol", "TransCol", "lpe_direct", "lpe_caustics", "lpe_sds"):
         assert res.aovs[k].shape == (SIZE[1], SIZE[0], 3) and np.isfinite(res.aovs[k]).all(), k
         assert res.aovs[k].min() >= 0, k
+
+
+def test_light_tracing_passes_are_path_tracings():
+    """`lt` classifies its light paths joined to the lens as `pt` its camera paths: the joined
+    vertex split by its lobes' shares of f (as pt splits its first vertex, and Cycles its
+    passes). Measured over seeds 1-5 (lt 64 spp against pt 1024 spp, 24x24): DiffDir, DiffInd
+    within 1.5 %, GlossDir 2.2 %, GlossInd 3.6 %; labelling pt's first vertex by its sampled
+    lobe instead gave GlossInd -7 to -13 %."""
+    scene = load("cornell-box-principled")
+    pt = penumbra.render(scene, "pt", spp=1024, size=SIZE, seed=9, light_passes=True).aovs
+    lt = penumbra.render(scene, "lt", spp=64, size=SIZE, seed=2, light_passes=True).aovs
+
+    def light(a, k):
+        col = {"Diff": "DiffCol", "Glos": "GlossCol"}.get(k[:4])
+        return (a[k] * a[col] if col else a[k]).mean()
+
+    for k, tol in [("DiffDir", 0.03), ("DiffInd", 0.03), ("Emit", 0.01), ("GlossDir", 0.06), ("GlossInd", 0.08)]:
+        assert abs(light(lt, k) / light(pt, k) - 1) < tol, (k, light(lt, k), light(pt, k))
 
 
 def test_what_each_scene_lights():
@@ -89,7 +108,7 @@ def test_passes_do_not_depend_on_threads_or_change_the_image():
 
 def test_bad_requests_are_refused():
     scene = load("cornell-box-principled")
-    with pytest.raises(ValueError, match="pt only"):
+    with pytest.raises(ValueError, match="pt and lt so far"):
         penumbra.render(scene, "ao", spp=1, size=(8, 8), light_passes=True)
     with pytest.raises(ValueError, match="unknown symbol 'X'.*"):
         penumbra.render(scene, "pt", spp=1, size=(8, 8), lpes={"bad": "C X L"})
