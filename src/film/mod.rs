@@ -159,6 +159,13 @@ impl Film {
         }
         self.add_splat_list(&t.splats);
         self.add_half_splats(&t.splats, |k| t.splat_half[k]);
+        let k = self.passes.k;
+        if k > 0 && t.splat_passes.len() == k * t.splats.len() {
+            for (j, (i, _)) in t.splats.iter().enumerate() {
+                self.passes
+                    .add_splat(*i as usize, &t.splat_passes[j * k..(j + 1) * k]);
+            }
+        }
     }
 
     /// Add splats to the error estimate's halves: entry `k` goes to half `half(k)` (0 or 1).

@@ -10,6 +10,8 @@ use crate::Rgb;
 pub struct PassSample {
     pub values: Vec<Rgb>,
     pub colors: [Rgb; 3],
+    /// The pass values of the sample's splats (one per pass, in the order of its splats).
+    pub splat_values: Vec<Rgb>,
 }
 
 impl PassSample {
@@ -17,12 +19,14 @@ impl PassSample {
         PassSample {
             values: vec![Rgb::ZERO; passes],
             colors: [Rgb::ZERO; 3],
+            splat_values: Vec::new(),
         }
     }
 
     pub fn clear(&mut self) {
         self.values.iter_mut().for_each(|v| *v = Rgb::ZERO);
         self.colors = [Rgb::ZERO; 3];
+        self.splat_values.clear();
     }
 
     pub fn is_finite(&self) -> bool {

@@ -2,6 +2,7 @@
 
 use super::passes::{PassBuffer, PassSample};
 use super::{Film, PixelSample, Rect, Splat};
+use crate::Rgb;
 
 pub type Tile = Rect;
 
@@ -24,6 +25,8 @@ pub struct TileBuffer {
     pub splat_half: Vec<u8>,
     /// The light passes' sums (empty without passes).
     pub passes: PassBuffer,
+    /// The pass values of the entries of `splats` (one per pass each; empty without passes).
+    pub splat_passes: Vec<Rgb>,
 }
 
 impl TileBuffer {
@@ -48,6 +51,7 @@ impl TileBuffer {
             half_count: [vec![0; n], vec![0; n]],
             splat_half: Vec::new(),
             passes: PassBuffer::new(passes, n),
+            splat_passes: Vec::new(),
         }
     }
 
@@ -60,9 +64,22 @@ impl TileBuffer {
 
     /// Keep a splat of camera sample `index` if it lands inside the film's crop.
     pub fn add_splat(&mut self, film: &Film, s: Splat, index: u32) {
+        self.add_splat_with(film, s, index, &[]);
+    }
+
+    /// [`Self::add_splat`] with the splat's light-pass values (one per pass; empty without
+    /// passes).
+    pub fn add_splat_with(&mut self, film: &Film, s: Splat, index: u32, passes: &[Rgb]) {
         if let Some(i) = film.crop_index(s.film) {
             self.splats.push((i, s.value.to_array()));
             self.splat_half.push((index & 1) as u8);
+            let k = self.passes.k;
+            if k > 0 && passes.len() == k {
+                self.splat_passes.extend_from_slice(passes);
+            } else if k > 0 {
+                // no values for it (kept aligned with `splats`)
+                self.splat_passes.extend(std::iter::repeat_n(Rgb::ZERO, k));
+            }
         }
     }
 

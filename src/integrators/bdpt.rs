@@ -6,10 +6,14 @@
 
 use super::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use super::{Context, Integrator, Stats};
+use crate::bsdf::Frame;
+use crate::film::passes::PassSample;
 use crate::film::{Film, PixelSample, Splat};
+use crate::lpe::path::first_surface_colors;
 use crate::method_params;
 use crate::sampling::Sampler;
 use crate::sampling::dims;
+use crate::subpath::passes::strategy_passes;
 use crate::subpath::{Heuristic, Limits, Strategy, Vertex, camera_subpath, connect, light_subpath};
 use crate::{Result, Rgb};
 use glam::Vec3;
@@ -90,6 +94,16 @@ impl PixelIntegrator for Bdpt {
                     .map_or(Vec3::ZERO, |m| scene.bsdf_at(m, v.uv).albedo());
             }
             let mut l = Rgb::ZERO;
+            let passes = job.passes;
+            if ctx.passes.is_some() {
+                if let Some(v) = cam.get(1).filter(|v| v.is_on_surface()) {
+                    if let Some(m) = v.material {
+                        let wo = Frame::from_normal(v.ns).to_local(v.wo);
+                        first_surface_colors(&scene.bsdf_at(m, v.uv), wo, passes);
+                    }
+                }
+            }
+            let mut scratch = PassSample::new(ctx.passes.map_or(0, |p| p.len()));
             for t in 1..=cam.len() {
                 for s in 0..=light.len() {
                     if s + t < 2 || (self.p.max_depth >= 0 && (s + t - 1) as i64 > self.p.max_depth)
@@ -117,6 +131,25 @@ impl PixelIntegrator for Bdpt {
                     ) else {
                         continue;
                     };
+                    if let Some(set) = ctx.passes {
+                        // the strategy's vertices, its sampled one in place
+                        let one = c.sampled.map(|v| [v]);
+                        let (cs, ls) = match (&one, s, t) {
+                            (Some(v), _, 1) => (&v[..], &light[..s]),
+                            (Some(v), 1, _) => (&cam[..t], &v[..]),
+                            _ => (&cam[..t], &light[..s]),
+                        };
+                        let mut ps = std::mem::take(&mut scratch);
+                        strategy_passes(scene, set, cs, ls, c.value, &mut ps);
+                        if c.film.is_some() {
+                            passes.splat_values.extend_from_slice(&ps.values);
+                        } else {
+                            for (k, v) in ps.values.iter().enumerate() {
+                                passes.values[k] += *v;
+                            }
+                        }
+                        scratch = ps;
+                    }
                     match c.film {
                         Some(film) => splats.push(Splat {
                             film,
@@ -138,5 +171,8 @@ impl Integrator for Bdpt {
     }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
+    }
+    fn writes_passes(&self) -> bool {
+        true
     }
 }

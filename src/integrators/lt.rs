@@ -123,7 +123,7 @@ impl Integrator for LightTracer {
                                         half.push((i & 1) as u8);
                                         if let Some(set) = ctx.passes {
                                             let ps = &mut pass_sample;
-                                            joined_to_lens(scene, set, &path, s, lens, value, ps);
+                                            joined_to_lens(scene, set, &path, s, &lens, value, ps);
                                             pass_values.extend_from_slice(&ps.values);
                                         }
                                     }
@@ -204,7 +204,7 @@ fn connect_unweighted(
     sampler: &mut impl Sampler,
     dim: u32,
     stats: &mut Stats,
-) -> Option<(glam::Vec2, Rgb, glam::Vec3)> {
+) -> Option<(glam::Vec2, Rgb, Vertex)> {
     let c = connect(ctx.scene, path, &[], st, (sampler, dim), None, stats)?;
-    Some((c.film?, c.value, c.lens?))
+    Some((c.film?, c.value, c.sampled?))
 }

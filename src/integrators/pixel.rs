@@ -160,6 +160,8 @@ pub fn run_pixel_pass<P: PixelIntegrator>(
                             splats: &mut splats,
                             passes: &mut passes,
                         });
+                        // the splats' pass values (one set per splat, if the method gave them)
+                        let sv = std::mem::take(&mut passes.splat_values);
                         if !ps.radiance.is_finite() || ps.radiance.min_element() < 0.0 {
                             st.bad_samples += 1;
                             ps.radiance = glam::Vec3::ZERO;
@@ -177,13 +179,22 @@ pub fn run_pixel_pass<P: PixelIntegrator>(
                             ps.depth = None;
                         }
                         buf.add(x, y, &ps, s);
-                        for sp in splats.drain(..) {
+                        let per = if n_passes > 0 && sv.len() == n_passes * splats.len() {
+                            n_passes
+                        } else {
+                            0
+                        };
+                        for (j, sp) in splats.drain(..).enumerate() {
                             if !sp.value.is_finite() || sp.value.min_element() < 0.0 {
                                 st.bad_samples += 1;
                             } else {
-                                buf.add_splat(film_ref, sp, s);
+                                let pv = &sv[j * per..(j + 1) * per];
+                                let pv = if pv.iter().all(|v| v.is_finite()) { pv } else { &[] };
+                                buf.add_splat_with(film_ref, sp, s, pv);
                             }
                         }
+                        passes.splat_values = sv;
+                        passes.splat_values.clear();
                     }
                 }
             }

@@ -25,8 +25,9 @@ pub struct Connection {
     pub value: Rgb,
     pub weight: f32,
     pub film: Option<Vec2>,
-    /// The point on the lens a t = 1 connection joined (None for other strategies).
-    pub lens: Option<Vec3>,
+    /// The vertex the strategy sampled: the lens point for t = 1, the light point for
+    /// s = 1 (None for the others).
+    pub sampled: Option<Vertex>,
 }
 
 fn spawn_toward(v: &Vertex, target: Vec3) -> Vec3 {
@@ -207,7 +208,7 @@ pub fn connect(
         value: value * weight,
         weight,
         film,
-        lens: film.and(sampled.map(|v| v.p)),
+        sampled,
     })
 }
 

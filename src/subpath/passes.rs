@@ -1,8 +1,11 @@
-//! Light passes of a light subpath joined to the lens (the t = 1 strategy): the path read
-//! from the camera is C, the joined vertex, the subpath's vertices back to the light, and
-//! the light (L, or B for the environment and the sun). The joined vertex's value is split
-//! between its diffuse lobe and the rest by their shares of f toward the lens, as next-event
-//! estimation splits a camera path's last vertex.
+//! Light passes of a bidirectional strategy: `t` camera-side vertices joined to `s`
+//! light-side ones (light tracing's t = 1 among them). Read from the camera the path is C,
+//! the scattering vertices toward the light, and the emitter (L, or B for the environment
+//! and lights at infinity). A vertex is labelled by the lobe its subpath sampled there —
+//! except the one the camera sees and the two a connection joins, which were not sampled
+//! toward their neighbours: their contribution is split between the diffuse lobe and the
+//! rest by their shares of f, as `pt` splits its first vertex and its next-event estimates
+//! (Cycles' definition of its Diffuse and Glossy passes).
 
 use super::vertex::Vertex;
 use crate::Rgb;
@@ -10,57 +13,127 @@ use crate::bsdf::{Bsdf, Frame, Lobe};
 use crate::film::passes::PassSample;
 use crate::lpe::{PassSet, PathPasses, Symbol};
 use crate::world::RenderScene;
-use glam::Vec3;
 use std::f32::consts::FRAC_1_PI;
 
-/// Add `value`, the contribution of light subpath `path[..s]` joined to the lens point
-/// `lens`, to the passes of `set` it belongs to (`out.values`, cleared first).
+/// One scattering vertex of the path, read from the camera: its label, or the diffuse
+/// share of f by which it is split between `Reflect(Diffuse)` and `Reflect(Glossy)`.
+enum Step {
+    Label(Symbol),
+    Split(Rgb),
+}
+
+/// Add `value`, the contribution of `camera` (its t vertices, the lens first) joined to
+/// `light` (its s vertices, the light first; s = 0: the camera side ends on an emitter),
+/// to the passes of `set` it belongs to (`out.values`, cleared first).
+pub fn strategy_passes(
+    scene: &RenderScene,
+    set: &PassSet,
+    camera: &[Vertex],
+    light: &[Vertex],
+    value: Rgb,
+    out: &mut PassSample,
+) {
+    out.clear();
+    let (t, s) = (camera.len(), light.len());
+    // the path from the camera: camera[0..t], then light[s-1..0]
+    let at = |i: usize| {
+        if i < t {
+            &camera[i]
+        } else {
+            &light[s - 1 - (i - t)]
+        }
+    };
+    let n = t + s;
+    let emitter = at(n - 1);
+    let end = if emitter.is_infinite(scene) {
+        Symbol::Background
+    } else {
+        Symbol::Light
+    };
+    let mut steps = Vec::with_capacity(n);
+    for i in 1..n - 1 {
+        let v = at(i);
+        // walk vertices carry the label of the direction their subpath took on from them
+        let walked = if i < t { i + 1 < t } else { i > t };
+        if i > 1 && walked {
+            steps.push(Step::Label(
+                v.scatter.unwrap_or(Symbol::Reflect(Lobe::Diffuse)),
+            ));
+            continue;
+        }
+        let Some(m) = v.material else {
+            return;
+        };
+        if v.delta {
+            // the camera sees a mirror: its sampled (singular) lobe
+            steps.push(Step::Label(
+                v.scatter.unwrap_or(Symbol::Reflect(Lobe::Singular)),
+            ));
+            continue;
+        }
+        let (to_camera, to_light) = (at(i - 1), at(i + 1));
+        let toward_camera = if i < t {
+            v.wo
+        } else {
+            v.direction_to(scene, to_camera)
+        };
+        let toward_light = if i < t {
+            v.direction_to(scene, to_light)
+        } else {
+            v.wo
+        };
+        let frame = Frame::from_normal(v.ns);
+        let (wo, wi) = (frame.to_local(toward_camera), frame.to_local(toward_light));
+        if wo.z * wi.z < 0.0 {
+            steps.push(Step::Label(Symbol::Transmit(Lobe::Glossy)));
+            continue;
+        }
+        let bsdf = scene.bsdf_at(m, v.uv);
+        let fd = bsdf.diffuse_albedo(wo) * FRAC_1_PI;
+        steps.push(Step::Split(Bsdf::diffuse_share(fd, bsdf.eval(wo, wi))));
+    }
+    branch(PathPasses::new(set), value, &steps, end, out);
+}
+
+/// Every labelling of `steps` (two at each split), each with its share of `value`.
+fn branch(p: PathPasses, value: Rgb, steps: &[Step], end: Symbol, out: &mut PassSample) {
+    let Some((step, rest)) = steps.split_first() else {
+        return p.add(end, value, out);
+    };
+    match step {
+        Step::Label(sym) => {
+            let mut q = p;
+            q.scatter(*sym);
+            branch(q, value, rest, end, out);
+        }
+        Step::Split(share) => {
+            for (lobe, w) in [(Lobe::Diffuse, *share), (Lobe::Glossy, Rgb::ONE - *share)] {
+                if w != Rgb::ZERO {
+                    let mut q = p;
+                    q.scatter(Symbol::Reflect(lobe));
+                    branch(q, value * w, rest, end, out);
+                }
+            }
+        }
+    }
+}
+
+/// [`strategy_passes`] of light tracing: `path[..s]` joined to the lens vertex `lens`.
 pub fn joined_to_lens(
     scene: &RenderScene,
     set: &PassSet,
     path: &[Vertex],
     s: usize,
-    lens: Vec3,
+    lens: &Vertex,
     value: Rgb,
     out: &mut PassSample,
 ) {
-    out.clear();
-    let end = if path[0].is_infinite(scene) {
-        Symbol::Background
-    } else {
-        Symbol::Light
-    };
-    let camera = PathPasses::new(set);
-    let q = &path[s - 1];
-    let bsdf = match q.material {
-        Some(m) if s > 1 => scene.bsdf_at(m, q.uv),
-        // the light itself seen by the lens (C L)
-        _ => return camera.add(end, value, out),
-    };
-    let frame = Frame::from_normal(q.ns);
-    let (wo, wi) = (
-        frame.to_local((lens - q.p).normalize()),
-        frame.to_local(q.wo),
+    strategy_passes(
+        scene,
+        set,
+        std::slice::from_ref(lens),
+        &path[..s],
+        value,
+        out,
     );
-    let crossed = wo.z * wi.z < 0.0;
-    let fd = if crossed {
-        Rgb::ZERO
-    } else {
-        bsdf.diffuse_albedo(wo) * FRAC_1_PI
-    };
-    let share = Bsdf::diffuse_share(fd, bsdf.eval(wo, wi));
-    for (lobe, v) in [
-        (Lobe::Diffuse, value * share),
-        (Lobe::Glossy, value * (Rgb::ONE - share)),
-    ] {
-        if v == Rgb::ZERO {
-            continue;
-        }
-        let mut p = camera;
-        p.scatter(Symbol::scatter(lobe, crossed));
-        for x in path[1..s - 1].iter().rev() {
-            p.scatter(x.scatter.unwrap_or(Symbol::Reflect(Lobe::Diffuse)));
-        }
-        p.add(end, v, out);
-    }
 }

@@ -26,7 +26,7 @@ def recombine(a):
     return out
 
 
-@pytest.mark.parametrize("method", ["pt", "lt"])
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt"])
 @pytest.mark.parametrize("name", ["cornell-box-principled", "sunlit-room-principled", "pool", "glass-sphere"])
 def test_passes_sum_to_the_combined_image(name, method):
     res = penumbra.render(load(name), method, spp=8, size=SIZE, seed=2, light_passes=True)
@@ -39,22 +39,23 @@ def test_passes_sum_to_the_combined_image(name, method):
         assert res.aovs[k].min() >= 0, k
 
 
-def test_light_tracing_passes_are_path_tracings():
-    """`lt` classifies its light paths joined to the lens as `pt` its camera paths: the joined
-    vertex split by its lobes' shares of f (as pt splits its first vertex, and Cycles its
-    passes). Measured over seeds 1-5 (lt 64 spp against pt 1024 spp, 24x24): DiffDir, DiffInd
-    within 1.5 %, GlossDir 2.2 %, GlossInd 3.6 %; labelling pt's first vertex by its sampled
-    lobe instead gave GlossInd -7 to -13 %."""
+@pytest.mark.parametrize("method, spp", [("lt", 64), ("bdpt", 16)])
+def test_light_tracing_passes_are_path_tracings(method, spp):
+    """`lt` and `bdpt` classify their paths as `pt` does: a vertex the camera sees, or one a
+    connection joins, is split by its lobes' shares of f (as pt splits its first vertex, and
+    Cycles its passes). Measured over seeds 1-5 against pt at 1024 spp, 24x24 (lt 64 spp,
+    bdpt 16): lt DiffDir, DiffInd within 1.5 %, GlossDir 2.2 %, GlossInd 3.6 %; bdpt all within
+    2.2 %. Labelling pt's first vertex by its sampled lobe instead put lt's GlossInd 7-13 % low."""
     scene = load("cornell-box-principled")
     pt = penumbra.render(scene, "pt", spp=1024, size=SIZE, seed=9, light_passes=True).aovs
-    lt = penumbra.render(scene, "lt", spp=64, size=SIZE, seed=2, light_passes=True).aovs
+    other = penumbra.render(scene, method, spp=spp, size=SIZE, seed=2, light_passes=True).aovs
 
     def light(a, k):
         col = {"Diff": "DiffCol", "Glos": "GlossCol"}.get(k[:4])
         return (a[k] * a[col] if col else a[k]).mean()
 
     for k, tol in [("DiffDir", 0.03), ("DiffInd", 0.03), ("Emit", 0.01), ("GlossDir", 0.06), ("GlossInd", 0.08)]:
-        assert abs(light(lt, k) / light(pt, k) - 1) < tol, (k, light(lt, k), light(pt, k))
+        assert abs(light(other, k) / light(pt, k) - 1) < tol, (k, light(other, k), light(pt, k))
 
 
 def test_what_each_scene_lights():
@@ -96,11 +97,12 @@ def test_user_expressions_select_their_paths():
     assert 0 < a["gloss_then_diffuse"].mean() < a["GlossInd"].mean() * a["GlossCol"].mean() * 10
 
 
-def test_passes_do_not_depend_on_threads_or_change_the_image():
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt"])
+def test_passes_do_not_depend_on_threads_or_change_the_image(method):
     scene = load("cornell-box-principled")
-    one = penumbra.render(scene, "pt", spp=4, size=(16, 16), seed=5, threads=1, light_passes=True)
-    two = penumbra.render(scene, "pt", spp=4, size=(16, 16), seed=5, threads=2, light_passes=True)
-    plain = penumbra.render(scene, "pt", spp=4, size=(16, 16), seed=5, threads=2)
+    one = penumbra.render(scene, method, spp=4, size=(16, 16), seed=5, threads=1, light_passes=True)
+    two = penumbra.render(scene, method, spp=4, size=(16, 16), seed=5, threads=2, light_passes=True)
+    plain = penumbra.render(scene, method, spp=4, size=(16, 16), seed=5, threads=2)
     assert np.array_equal(one.image, two.image) and np.array_equal(one.image, plain.image)
     for k in ("DiffDir", "GlossInd", "DiffCol"):
         assert np.array_equal(one.aovs[k], two.aovs[k]), k
@@ -108,7 +110,7 @@ def test_passes_do_not_depend_on_threads_or_change_the_image():
 
 def test_bad_requests_are_refused():
     scene = load("cornell-box-principled")
-    with pytest.raises(ValueError, match="pt and lt so far"):
+    with pytest.raises(ValueError, match="pt, lt and bdpt so far"):
         penumbra.render(scene, "ao", spp=1, size=(8, 8), light_passes=True)
     with pytest.raises(ValueError, match="unknown symbol 'X'.*"):
         penumbra.render(scene, "pt", spp=1, size=(8, 8), lpes={"bad": "C X L"})
