@@ -7,7 +7,7 @@ pub mod expr;
 pub mod passes;
 pub mod path;
 
-pub use event::{Scatter, Symbol};
+pub use event::{Scatter, Symbol, Symbols};
 pub use expr::Lpe;
 pub use passes::{ColorClass, PassSet};
 pub use path::PathPasses;

@@ -163,6 +163,16 @@ impl PhotonMap {
     /// of photons M within `r` and Σ f·Φ over them (not divided by the area
     /// or the emitted count).
     pub fn gather(&self, x: &SurfacePoint, r: f32) -> (u32, Rgb) {
+        self.gather_each(x, r, |_, _| {})
+    }
+
+    /// [`Self::gather`], showing `visit` each photon that counts with its f·Φ.
+    pub fn gather_each(
+        &self,
+        x: &SurfacePoint,
+        r: f32,
+        mut visit: impl FnMut(&Photon, Rgb),
+    ) -> (u32, Rgb) {
         let frame = Frame::from_normal(x.ns);
         let wo = frame.to_local(x.wo);
         let (mut m, mut sum) = (0u32, Rgb::ZERO);
@@ -170,6 +180,7 @@ impl PhotonMap {
             if let Some(c) = self.contribution(x, &frame, wo, i) {
                 m += 1;
                 sum += c;
+                visit(&self.tree.items()[i as usize], c);
             }
         });
         (m, sum)

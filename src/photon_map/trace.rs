@@ -11,6 +11,7 @@
 use super::kdtree::Positioned;
 use crate::Rgb;
 use crate::bsdf::Transport;
+use crate::lpe::{Symbol, Symbols};
 use crate::sampling::sampler::SamplerKind;
 use crate::sampling::{PixelSampler, Sampler, dims};
 use crate::transport::roulette::survival_by_albedo;
@@ -34,6 +35,9 @@ pub struct Photon {
     pub bounces: u16,
     /// Every scattering before this point was a delta (specular) lobe.
     pub specular_chain: bool,
+    /// Its path's scattering vertices, the most recent first, and whether it left a light at
+    /// infinity (the flag): light passes classify it by them.
+    pub history: Symbols,
 }
 
 impl Positioned for Photon {
@@ -168,6 +172,7 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
     };
     let mut bounces = 0usize;
     let mut specular_chain = true;
+    let mut history = Symbols::new(start.infinite);
     loop {
         out.rays += 1;
         let Some(si) = scene.intersect(o, d, f32::INFINITY, crate::scene::RayKind::Diffuse) else {
@@ -192,6 +197,7 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
                         power: beta,
                         bounces: bounces.min(u16::MAX as usize) as u16,
                         specular_chain: bounces > 0 && specular_chain,
+                        history,
                     });
                 } else {
                     out.bad += 1;
@@ -224,6 +230,10 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
             return;
         }
         specular_chain &= bs.delta;
+        history.push_front(Symbol::scatter(
+            bsdf.sampled_lobe(x.wo, uc, bs.delta),
+            x.wo.z * bs.wi.z < 0.0,
+        ));
         o = si.spawn(wi);
         d = wi;
         bounces += 1;

@@ -35,11 +35,13 @@ pub use emission::{PrevVertex, emitted_radiance, escaped_radiance};
 pub use light_path::{LightStart, start_light_path};
 pub use nee::{
     Direct, direct_light, direct_light_at_end, direct_light_from, direct_light_split,
-    direct_light_unweighted, direct_light_with, emission_by_bsdf_ray,
+    direct_light_unweighted, direct_light_unweighted_from, direct_light_with, emission_by_bsdf_ray,
 };
 pub use path_state::PathState;
 pub use ray_kind::scatter_kind;
 pub use scatter::{Scattered, same_side, sample_bsdf, shading_correction};
 pub use shading::ShadingPoint;
-pub use specular_chain::{EyePath, VisiblePoint, camera_path, trace_eye};
+pub use specular_chain::{
+    EyePath, VisiblePoint, camera_path, camera_path_with, trace_eye, trace_eye_with,
+};
 pub use stats::Stats;

@@ -245,11 +245,23 @@ pub fn direct_light_unweighted(
     u: (f32, Vec2),
     stats: &mut Stats,
 ) -> Rgb {
+    direct_light_unweighted_from(scene, si, bsdf, wo_world, u, stats).map_or(Rgb::ZERO, |d| d.value)
+}
+
+/// [`direct_light_unweighted`], also saying where the light came from (light passes).
+pub fn direct_light_unweighted_from(
+    scene: &RenderScene,
+    si: &Interaction,
+    bsdf: &Bsdf,
+    wo_world: Vec3,
+    u: (f32, Vec2),
+    stats: &mut Stats,
+) -> Option<Direct> {
     let x = ShadingPoint::new(si, bsdf, -wo_world);
     if !same_side(si.ng, wo_world, x.wo.z) {
-        return Rgb::ZERO;
+        return None;
     }
-    direct_light_with(scene, &x, u, false, stats)
+    direct_light_sample(scene, &x, u, false, stats)
 }
 
 /// Direct light at a vertex where the path stops (irradiance caching's diffuse endpoints):

@@ -15,8 +15,9 @@
 use super::emission::unweighted_emission;
 use super::{ShadingPoint, Stats, aov, sample_bsdf};
 use crate::Rgb;
-use crate::bsdf::{Bsdf, Transport};
+use crate::bsdf::{Bsdf, Lobe, Transport};
 use crate::film::PixelSample;
+use crate::lpe::{Symbol, Symbols};
 use crate::sampling::Sampler;
 use crate::sampling::dims::{MAX_SPECULAR, SPECULAR_BOUNCE};
 use crate::scene::RayKind;
@@ -36,6 +37,8 @@ pub struct VisiblePoint {
     pub distance: f32,
     /// Specular scatterings before it (0: seen directly by the camera).
     pub bounces: u32,
+    /// Their symbols, in camera order (light passes).
+    pub chain: Symbols,
 }
 
 /// A camera path's result.
@@ -53,14 +56,37 @@ pub struct EyePath {
 /// that light is next-event estimation's or the caustic map's).
 pub fn trace_eye(
     scene: &RenderScene,
-    mut o: Vec3,
-    mut d: Vec3,
+    o: Vec3,
+    d: Vec3,
     sampler: &mut impl Sampler,
     dim0: u32,
     emission: bool,
     stats: &mut Stats,
 ) -> EyePath {
+    trace_eye_with(
+        scene,
+        (o, d),
+        sampler,
+        dim0,
+        emission,
+        stats,
+        &mut |_, _, _| {},
+    )
+}
+
+/// [`trace_eye`], telling `emitted` each emission it counts with the chain before it and
+/// the emitter's symbol (light passes).
+pub fn trace_eye_with(
+    scene: &RenderScene,
+    (mut o, mut d): (Vec3, Vec3),
+    sampler: &mut impl Sampler,
+    dim0: u32,
+    emission: bool,
+    stats: &mut Stats,
+    emitted: &mut impl FnMut(Symbols, Symbol, Rgb),
+) -> EyePath {
     let mut out = EyePath::default();
+    let mut chain = Symbols::new(false);
     let mut beta = Rgb::ONE;
     let mut distance = 0.0f32;
     for bounce in 0..=MAX_SPECULAR {
@@ -72,7 +98,9 @@ pub fn trace_eye(
         };
         let Some(si) = scene.intersect(o, d, f32::INFINITY, kind) else {
             if emission {
-                out.le += beta * unweighted_emission(scene, None, d);
+                let e = beta * unweighted_emission(scene, None, d);
+                out.le += e;
+                emitted(chain, Symbol::Background, e);
             }
             break;
         };
@@ -81,7 +109,9 @@ pub fn trace_eye(
             aov::first_hit(scene, &si, &mut out.aov);
         }
         if emission && si.light.is_some() {
-            out.le += beta * unweighted_emission(scene, Some(&si), d);
+            let e = beta * unweighted_emission(scene, Some(&si), d);
+            out.le += e;
+            emitted(chain, Symbol::Light, e);
         }
         let Some(mut bsdf) = scene.bsdf(&si) else {
             break;
@@ -100,6 +130,7 @@ pub fn trace_eye(
                     beta: beta / (1.0 - q),
                     distance,
                     bounces: bounce as u32,
+                    chain,
                 });
                 break;
             }
@@ -125,6 +156,7 @@ pub fn trace_eye(
         if !(beta.max_element() > 0.0) || !beta.is_finite() {
             break;
         }
+        chain.push_back(Symbol::scatter(Lobe::Singular, x.wo.z * s.bs.wi.z < 0.0));
         o = si.spawn(s.wi);
         d = s.wi;
     }
@@ -140,14 +172,18 @@ pub fn camera_path(
     sampler: &mut impl Sampler,
     stats: &mut Stats,
 ) -> EyePath {
+    camera_path_with(scene, px, sampler, stats, &mut |_, _, _| {})
+}
+
+/// [`camera_path`], telling `emitted` each emission it counts ([`trace_eye_with`]).
+pub fn camera_path_with(
+    scene: &RenderScene,
+    px: glam::UVec2,
+    sampler: &mut impl Sampler,
+    stats: &mut Stats,
+    emitted: &mut impl FnMut(Symbols, Symbol, Rgb),
+) -> EyePath {
     let super::CameraRay { o, d, .. } = super::camera_ray(scene, px.as_vec2(), sampler);
-    trace_eye(
-        scene,
-        o,
-        d,
-        sampler,
-        crate::sampling::dims::CAMERA,
-        true,
-        stats,
-    )
+    let dim = crate::sampling::dims::CAMERA;
+    trace_eye_with(scene, (o, d), sampler, dim, true, stats, emitted)
 }

@@ -26,7 +26,7 @@ def recombine(a):
     return out
 
 
-@pytest.mark.parametrize("method", ["pt", "lt", "bdpt"])
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "ppm", "sppm"])
 @pytest.mark.parametrize("name", ["cornell-box-principled", "sunlit-room-principled", "pool", "glass-sphere"])
 def test_passes_sum_to_the_combined_image(name, method):
     res = penumbra.render(load(name), method, spp=8, size=SIZE, seed=2, light_passes=True)
@@ -39,8 +39,14 @@ def test_passes_sum_to_the_combined_image(name, method):
         assert res.aovs[k].min() >= 0, k
 
 
-@pytest.mark.parametrize("method, spp", [("lt", 64), ("bdpt", 16)])
-def test_light_tracing_passes_are_path_tracings(method, spp):
+TOL = {"DiffDir": 0.03, "DiffInd": 0.03, "Emit": 0.01, "GlossDir": 0.06, "GlossInd": 0.08}
+# sppm at 16 passes of 20k photons is biased itself (its radius): DiffInd -8.5 %, GlossInd
+# -7.5 % over seeds 1-5, and its emission is 16 samples per pixel (Emit within 4.2 %)
+TOL_SPPM = {**TOL, "DiffInd": 0.12, "GlossInd": 0.12, "Emit": 0.06}
+
+
+@pytest.mark.parametrize("method, spp, tol", [("lt", 64, TOL), ("bdpt", 16, TOL), ("sppm", 16, TOL_SPPM)])
+def test_light_tracing_passes_are_path_tracings(method, spp, tol):
     """`lt` and `bdpt` classify their paths as `pt` does: a vertex the camera sees, or one a
     connection joins, is split by its lobes' shares of f (as pt splits its first vertex, and
     Cycles its passes). Measured over seeds 1-5 against pt at 1024 spp, 24x24 (lt 64 spp,
@@ -48,14 +54,15 @@ def test_light_tracing_passes_are_path_tracings(method, spp):
     2.2 %. Labelling pt's first vertex by its sampled lobe instead put lt's GlossInd 7-13 % low."""
     scene = load("cornell-box-principled")
     pt = penumbra.render(scene, "pt", spp=1024, size=SIZE, seed=9, light_passes=True).aovs
-    other = penumbra.render(scene, method, spp=spp, size=SIZE, seed=2, light_passes=True).aovs
+    settings = {"photons_per_pass": 20000} if method == "sppm" else {}
+    other = penumbra.render(scene, method, spp=spp, size=SIZE, seed=2, light_passes=True, settings=settings).aovs
 
     def light(a, k):
         col = {"Diff": "DiffCol", "Glos": "GlossCol"}.get(k[:4])
         return (a[k] * a[col] if col else a[k]).mean()
 
-    for k, tol in [("DiffDir", 0.03), ("DiffInd", 0.03), ("Emit", 0.01), ("GlossDir", 0.06), ("GlossInd", 0.08)]:
-        assert abs(light(other, k) / light(pt, k) - 1) < tol, (k, light(other, k), light(pt, k))
+    for k, t in tol.items():
+        assert abs(light(other, k) / light(pt, k) - 1) < t, (k, light(other, k), light(pt, k))
 
 
 def test_what_each_scene_lights():
@@ -97,7 +104,7 @@ def test_user_expressions_select_their_paths():
     assert 0 < a["gloss_then_diffuse"].mean() < a["GlossInd"].mean() * a["GlossCol"].mean() * 10
 
 
-@pytest.mark.parametrize("method", ["pt", "lt", "bdpt"])
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "ppm", "sppm"])
 def test_passes_do_not_depend_on_threads_or_change_the_image(method):
     scene = load("cornell-box-principled")
     one = penumbra.render(scene, method, spp=4, size=(16, 16), seed=5, threads=1, light_passes=True)
@@ -110,7 +117,7 @@ def test_passes_do_not_depend_on_threads_or_change_the_image(method):
 
 def test_bad_requests_are_refused():
     scene = load("cornell-box-principled")
-    with pytest.raises(ValueError, match="pt, lt and bdpt so far"):
+    with pytest.raises(ValueError, match="pt, lt, bdpt, ppm and sppm so far"):
         penumbra.render(scene, "ao", spp=1, size=(8, 8), light_passes=True)
     with pytest.raises(ValueError, match="unknown symbol 'X'.*"):
         penumbra.render(scene, "pt", spp=1, size=(8, 8), lpes={"bad": "C X L"})

@@ -55,6 +55,9 @@ impl Integrator for Ppm {
              the accumulated photon estimate is shared by both and not in the estimate",
         )
     }
+    fn writes_passes(&self) -> bool {
+        true
+    }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }

@@ -25,15 +25,20 @@
 //! estimate (each pass adds the difference to what it showed before), so the
 //! image after every pass is exact and deterministic.
 
+use crate::bsdf::{Bsdf, Lobe};
+use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
 use crate::integrators::{Context, Event, Stats};
+use crate::lpe::path::first_surface_colors;
+use crate::lpe::{PassSet, PathPasses, Symbol, Symbols};
 use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
+use crate::photon_map::trace::Photon;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::dims;
 use crate::sampling::{PixelSampler, Sampler};
-use crate::transport::direct_light_unweighted;
-use crate::transport::{EyePath, camera_path};
+use crate::transport::direct_light_unweighted_from;
+use crate::transport::{EyePath, ShadingPoint, VisiblePoint, camera_path, camera_path_with};
 use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use rayon::prelude::*;
@@ -64,10 +69,11 @@ pub struct HitStats {
 }
 
 impl HitStats {
-    /// The progressive update with M new photons of flux Φ.
-    pub fn update(&mut self, m: u32, phi: Rgb, alpha: f64) {
+    /// The progressive update with M new photons of flux Φ; the factor R'²/R² that scaled
+    /// τ + Φ (None: no update).
+    pub fn update(&mut self, m: u32, phi: Rgb, alpha: f64) -> Option<f64> {
         if m == 0 || !(self.r > 0.0) {
-            return;
+            return None;
         }
         let m = m as f64;
         let n_new = self.n + alpha * m;
@@ -78,15 +84,21 @@ impl HitStats {
         }
         self.n = n_new;
         self.r = r_new;
+        Some(s)
     }
 
     /// τ / (N_e π R²).
     pub fn radiance(&self, emitted: u64) -> [f64; 3] {
-        if emitted == 0 || !(self.r > 0.0) {
-            return [0.0; 3];
-        }
-        let k = 1.0 / (emitted as f64 * std::f64::consts::PI * self.r * self.r);
+        let k = self.radiance_scale(emitted);
         self.tau.map(|t| t * k)
+    }
+
+    /// 1 / (N_e π R²) (0 before the first photons or without a radius).
+    pub fn radiance_scale(&self, emitted: u64) -> f64 {
+        if emitted == 0 || !(self.r > 0.0) {
+            return 0.0;
+        }
+        1.0 / (emitted as f64 * std::f64::consts::PI * self.r * self.r)
     }
 }
 
@@ -122,6 +134,10 @@ impl Progressive {
         let mut eyes: Vec<EyePath> = vec![EyePath::default(); pixels * k];
         let mut hits: Vec<HitStats> = vec![HitStats::default(); pixels * k];
         let mut shown: Vec<[f64; 3]> = vec![[0.0; 3]; pixels];
+        // light passes: each hit point's flux per pass, and what the film shows per pixel
+        let n_passes = ctx.passes.map_or(0, |p| p.len());
+        let mut pass_tau: Vec<Rgb> = vec![Rgb::ZERO; hits.len() * n_passes];
+        let mut pass_shown: Vec<Rgb> = vec![Rgb::ZERO; pixels * n_passes];
         let mut stats = Stats::default();
         let mut emitted = 0u64;
         let mut stored = 0u64;
@@ -149,9 +165,10 @@ impl Progressive {
                     if ctx.cancelled() {
                         return None;
                     }
-                    let mut buf = TileBuffer::new(*tile);
+                    let mut buf = TileBuffer::with_passes(*tile, n_passes);
                     let mut st = Stats::default();
                     let mut new_eyes = Vec::new();
+                    let mut ps_passes = PassSample::new(n_passes);
                     for y in 0..tile.h {
                         for x in 0..tile.w {
                             let px = UVec2::new(crop.x + tile.x + x, crop.y + tile.y + y);
@@ -160,16 +177,47 @@ impl Progressive {
                             // the film's sample: a fresh camera path every pass
                             // (emission along it + NEE at its visible point)
                             let mut sampler = ctx.sample_sampler(pid, pass);
-                            let eye = camera_path(scene, px, &mut sampler, &mut st);
+                            let pp = &mut ps_passes;
+                            let eye = camera_path_with(
+                                scene,
+                                px,
+                                &mut sampler,
+                                &mut st,
+                                &mut |chain, end, e| {
+                                    if let Some(set) = ctx.passes {
+                                        chain_passes(set, chain).add(end, e, pp);
+                                    }
+                                },
+                            );
                             let mut l = eye.le;
                             if let Some(vp) = &eye.vp {
                                 sampler.set_dimension(dims::VISIBLE_NEE);
                                 let ul = sampler.next_1d();
                                 let u = (ul, sampler.next_2d());
-                                l += vp.beta
-                                    * direct_light_unweighted(
-                                        scene, &vp.si, &vp.bsdf, vp.wo, u, &mut st,
-                                    );
+                                let (si, bsdf) = (&vp.si, &vp.bsdf);
+                                let dl = direct_light_unweighted_from(
+                                    scene, si, bsdf, vp.wo, u, &mut st,
+                                );
+                                if let Some(dl) = dl {
+                                    l += vp.beta * dl.value;
+                                    if let Some(set) = ctx.passes {
+                                        let x = ShadingPoint::new(si, bsdf, -vp.wo);
+                                        let end = if dl.infinite {
+                                            Symbol::Background
+                                        } else {
+                                            Symbol::Light
+                                        };
+                                        let p = chain_passes(set, vp.chain);
+                                        for (lobe, crossed, v) in dl.split(&x) {
+                                            let sym = Symbol::scatter(lobe, crossed);
+                                            p.add_through(sym, end, vp.beta * v, &mut ps_passes);
+                                        }
+                                    }
+                                }
+                                if ctx.passes.is_some() && vp.chain.is_empty() {
+                                    let wo = ShadingPoint::new(si, bsdf, -vp.wo).wo;
+                                    first_surface_colors(bsdf, wo, &mut ps_passes);
+                                }
                             }
                             if !l.is_finite() || l.min_element() < 0.0 {
                                 st.bad_samples += 1;
@@ -177,6 +225,12 @@ impl Progressive {
                             }
                             let mut ps = eye.aov;
                             ps.radiance = l;
+                            if n_passes > 0 {
+                                if ps_passes.is_finite() {
+                                    buf.add_passes(x, y, &ps_passes);
+                                }
+                                ps_passes.clear();
+                            }
                             match self.fixed {
                                 // sppm: this path's visible point is the pixel's hit point
                                 None => new_eyes.push((ci, eye)),
@@ -247,19 +301,42 @@ impl Progressive {
             let tg = std::time::Instant::now();
             tree_bytes = tree_bytes.max(map.bytes());
             let alpha = self.alpha;
-            eyes.par_iter().zip(hits.par_iter_mut()).for_each(|(e, h)| {
-                if let Some(vp) = &e.vp {
-                    let x = SurfacePoint {
-                        p: vp.si.p,
-                        ng: vp.si.ng,
-                        ns: vp.si.ns,
-                        wo: vp.wo,
-                        bsdf: &vp.bsdf,
-                    };
-                    let (m, phi) = map.gather(&x, h.r as f32);
-                    h.update(m, vp.beta * phi, alpha);
-                }
-            });
+            let set = ctx.passes;
+            let chunk = n_passes.max(1);
+            let mut no_tau = vec![Rgb::ZERO; hits.len()];
+            let taus: &mut [Rgb] = if n_passes > 0 {
+                &mut pass_tau
+            } else {
+                &mut no_tau
+            };
+            eyes.par_iter()
+                .zip(hits.par_iter_mut())
+                .zip(taus.par_chunks_mut(chunk))
+                .for_each(|((e, h), tau)| {
+                    if let Some(vp) = &e.vp {
+                        let x = SurfacePoint {
+                            p: vp.si.p,
+                            ng: vp.si.ng,
+                            ns: vp.si.ns,
+                            wo: vp.wo,
+                            bsdf: &vp.bsdf,
+                        };
+                        let Some(set) = set else {
+                            let (m, phi) = map.gather(&x, h.r as f32);
+                            h.update(m, vp.beta * phi, alpha);
+                            return;
+                        };
+                        let mut phi_k = PassSample::new(set.len());
+                        let (m, phi) = map.gather_each(&x, h.r as f32, |ph, c| {
+                            photon_passes(set, vp, ph, c, &mut phi_k);
+                        });
+                        if let Some(scale) = h.update(m, vp.beta * phi, alpha) {
+                            for (t, v) in tau.iter_mut().zip(&phi_k.values) {
+                                *t = (*t + vp.beta * *v) * scale as f32;
+                            }
+                        }
+                    }
+                });
             drop(map);
             gather_secs += tg.elapsed().as_secs_f64();
             lookups += eyes.iter().filter(|e| e.vp.is_some()).count() as u64;
@@ -286,6 +363,26 @@ impl Progressive {
             }
             stats.bad_samples += bad;
             film.add_splats(&delta);
+            if n_passes > 0 {
+                // the passes' photon estimates, as differences to what the film shows
+                let mut d = vec![Rgb::ZERO; n_passes];
+                for ci in 0..pixels {
+                    for (j, dj) in d.iter_mut().enumerate() {
+                        let mut v = Rgb::ZERO;
+                        for (hi, h) in hits[ci * k..ci * k + k].iter().enumerate() {
+                            let t = pass_tau[(ci * k + hi) * n_passes + j];
+                            let scale = h.radiance_scale(emitted) / k as f64;
+                            v += t * scale as f32;
+                        }
+                        if !v.is_finite() {
+                            v = pass_shown[ci * n_passes + j];
+                        }
+                        *dj = v - pass_shown[ci * n_passes + j];
+                        pass_shown[ci * n_passes + j] = v;
+                    }
+                    film.passes.add_splat(ci, &d);
+                }
+            }
             film.splat_scale = 1.0;
             pass += 1;
             film.push_error_point(ctx.elapsed(), pass);
@@ -339,5 +436,59 @@ impl Progressive {
         stats.method.insert("hit_points".into(), json!(hits.len()));
         stats.method.insert("mean_radius".into(), json!(mean_r));
         Ok(stats)
+    }
+}
+
+/// The passes' states after the camera and a specular chain.
+fn chain_passes(set: &PassSet, chain: Symbols) -> PathPasses<'_> {
+    let mut p = PathPasses::new(set);
+    for s in chain.iter() {
+        p.scatter(s);
+    }
+    p
+}
+
+/// Add photon `ph`'s contribution `c` (f·Φ) at the visible point `vp` to the passes it belongs
+/// to: read from the camera, the chain, the visible point (split between its diffuse lobe and
+/// the rest by their shares of f toward the photon, as `pt` splits its first vertex), the
+/// photon's own vertices back to its light, and the light.
+fn photon_passes(set: &PassSet, vp: &VisiblePoint, ph: &Photon, c: Rgb, out: &mut PassSample) {
+    let x = ShadingPoint::new(&vp.si, &vp.bsdf, -vp.wo);
+    let wi = x.frame.to_local(ph.wi);
+    let end = if ph.history.flag() {
+        Symbol::Background
+    } else {
+        Symbol::Light
+    };
+    let base = chain_passes(set, vp.chain);
+    let crossed = x.wo.z * wi.z < 0.0;
+    let parts = if crossed {
+        [
+            (Symbol::Transmit(Lobe::Glossy), c),
+            (Symbol::Transmit(Lobe::Glossy), Rgb::ZERO),
+        ]
+    } else {
+        let fd = vp.bsdf.diffuse_albedo(x.wo) * std::f32::consts::FRAC_1_PI;
+        let share = Bsdf::diffuse_share(fd, vp.bsdf.eval(x.wo, wi));
+        [
+            (Symbol::Reflect(Lobe::Diffuse), c * share),
+            (Symbol::Reflect(Lobe::Glossy), c * (Rgb::ONE - share)),
+        ]
+    };
+    for (sym, v) in parts {
+        if v == Rgb::ZERO {
+            continue;
+        }
+        let mut p = base;
+        p.scatter(sym);
+        // vertices older than the history keeps count as diffuse
+        let kept = ph.history.len();
+        for s in ph.history.iter() {
+            p.scatter(s);
+        }
+        for _ in kept..ph.bounces as usize {
+            p.scatter(Symbol::Reflect(Lobe::Diffuse));
+        }
+        p.add(end, v, out);
     }
 }

@@ -53,6 +53,9 @@ impl Integrator for Sppm {
              the accumulated photon estimate is shared by both and not in the estimate",
         )
     }
+    fn writes_passes(&self) -> bool {
+        true
+    }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }
