@@ -14,6 +14,7 @@ pub mod bdpt;
 mod budget;
 pub mod ic;
 pub mod lt;
+pub mod mlt;
 pub mod pbgi;
 pub mod photon;
 pub mod pixel;

@@ -13,10 +13,6 @@ pub struct MethodInfo {
     pub specs: fn() -> Vec<ParamSpec>,
 }
 
-fn none() -> Vec<ParamSpec> {
-    Vec::new()
-}
-
 /// Method ids are fixed for the whole project.
 pub const METHODS: &[MethodInfo] = &[
     MethodInfo {
@@ -82,8 +78,8 @@ pub const METHODS: &[MethodInfo] = &[
     MethodInfo {
         id: "mlt",
         name: "Metropolis light transport",
-        built: false,
-        specs: none,
+        built: true,
+        specs: m::mlt::MltParams::specs,
     },
 ];
 
@@ -147,6 +143,9 @@ pub fn create(id: &str, settings: &Map<String, Value>) -> Result<Box<dyn Integra
         "vpl" => Ok(Box::new(m::vpl::Vpl::new(
             m::vpl::VplParams::from_settings(id, settings)?,
         ))),
+        "mlt" => Ok(Box::new(m::mlt::Mlt::new(
+            m::mlt::MltParams::from_settings(id, settings)?,
+        )?)),
         _ => Err(Error::NotBuilt(format!(
             "method '{}' ({}) is not built yet; built methods: {}",
             m.id,

@@ -75,6 +75,13 @@ pub const BDPT_T1: u32 = 3 << 20;
 /// Dimensions of one connection block.
 pub const CONNECTION: u32 = 4;
 
+// --- Metropolis (`mlt`): the chain's own choices, a stream of their own ---
+/// Strategy choice (1: which (s, t) multiplexed MLT evaluates), pixel (2), one spare.
+pub const MLT_CONTROL: u32 = 4 << 20;
+/// Streams the primary-sample-space sampler interleaves (dimension >> 20: the camera
+/// path, the light subpath, `bdpt`'s s = 1 and t = 1 connections, the chain's control).
+pub const STREAMS: u32 = 5;
+
 // The blocks do not overlap (checked when the crate compiles).
 const _: () = assert!(CAMERA == LENS + 2);
 const _: () = assert!(
@@ -88,4 +95,5 @@ const _: () = assert!(GATHER + 4096 * GATHER_RAY < LIGHT_SUBPATH);
 const _: () =
     assert!(VPL_COMPENSATION + BOUNCE * (VPL_MAX_COMPENSATION as u32 + 1) < LIGHT_SUBPATH);
 const _: () = assert!(LT_CONNECTIONS >= LIGHT_START + WALK_VERTEX * 4096);
-const _: () = assert!(LIGHT_SUBPATH < BDPT_S1 && BDPT_S1 < BDPT_T1);
+const _: () = assert!(LIGHT_SUBPATH < BDPT_S1 && BDPT_S1 < BDPT_T1 && BDPT_T1 < MLT_CONTROL);
+const _: () = assert!(MLT_CONTROL >> 20 == STREAMS - 1);

@@ -1,0 +1,262 @@
+//! `mlt`: Metropolis light transport in primary sample space. A bootstrap of independent
+//! samples gives the normalisation b and the chains' first states; `chains` Markov chains
+//! then mutate their states (large and small steps, [`pss_sampler`]) and splat expected
+//! values ([`chain`]); the image is b / (mutations per pixel) × the splats.
+//!
+//! - `mutation = mmlt` (default): multiplexed MLT over the bidirectional strategies
+//!   (Hachisuka et al. 2014; pbrt-v4's MLTIntegrator is the model): a chain per path
+//!   length, the state chooses the strategy.
+//! - `mutation = pssmlt`: Kelemen et al. 2002 over whole `bdpt` samples.
+//! - `mutation = veach`: Veach's path-space mutations — not built yet (an error says so).
+//!
+//! The mutation budget (mutations per pixel × crop pixels) is split over the chains by
+//! index alone, each chain has its own random stream, and the splats are merged in chain
+//! order: the image depends on the seed, never on the thread count. The bootstrap takes
+//! exactly `bootstrap` samples per path length whatever the image size or budget (it is
+//! never scaled down: b would then change with the budget).
+
+mod bootstrap;
+mod chain;
+mod contribution;
+pub mod pss_sampler;
+
+use super::{Context, Event, Integrator, Stats};
+use crate::film::Film;
+use crate::film::tile::make_tiles;
+use crate::method_params;
+use crate::{Error, Result};
+use bootstrap::{Bootstrap, Tuning};
+use chain::{Acceptance, Chain, Splats};
+use contribution::{Frame, StateKind};
+use rayon::prelude::*;
+use serde_json::json;
+
+/// The family of mutations the chains use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mutation {
+    Mmlt,
+    Pssmlt,
+    Veach,
+}
+
+method_params! {
+    /// Metropolis light transport.
+    pub struct MltParams {
+        /// Mutations: multiplexed MLT over the bidirectional strategies, primary-sample-space MLT over whole bdpt samples, or Veach's path mutations.
+        mutation: Mutation = Mutation::Mmlt, {
+            /// Multiplexed MLT (Hachisuka 2014): the state picks the path length's strategy (s, t).
+            "mmlt" => Mutation::Mmlt,
+            /// Primary-sample-space MLT (Kelemen 2002): the state is a whole bdpt sample, its luminance the target.
+            "pssmlt" => Mutation::Pssmlt,
+            /// Veach's bidirectional mutation and lens/caustic perturbations (not built yet).
+            "veach" => Mutation::Veach,
+        };
+        /// Maximum path length in segments (2 = direct light only); every length up to it is sampled.
+        max_depth: i64 = 8, [Some(1.0), Some(64.0)];
+        /// Probability that a mutation is a large step (a fresh independent sample).
+        large_step_probability: f64 = 0.3, [Some(0.0), Some(1.0)];
+        /// Standard deviation of a small step in primary sample space.
+        sigma: f64 = 0.01, [Some(1e-6), Some(1.0)];
+        /// Bootstrap samples per path length (pssmlt: × max_depth in all); never scaled down with the image or the budget.
+        bootstrap: i64 = 100000, [Some(1.0), Some(1e9)];
+        /// Markov chains (the mutation budget is split over them by index, not by thread).
+        chains: i64 = 1000, [Some(1.0), Some(1e7)];
+        /// Mutations per pixel when the render gives neither samples per pixel (spp, which then counts mutations per pixel) nor a time budget.
+        mutations_per_pixel: i64 = 64, [Some(1.0), Some(1e7)];
+    }
+}
+
+pub struct Mlt {
+    p: MltParams,
+}
+
+impl Mlt {
+    pub fn new(p: MltParams) -> Result<Self> {
+        if p.mutation == Mutation::Veach {
+            return Err(Error::NotBuilt(
+                "mlt: mutation 'veach' (Veach's bidirectional mutation with lens and caustic perturbations) is not built yet; use mutation 'mmlt' or 'pssmlt'".into(),
+            ));
+        }
+        Ok(Mlt { p })
+    }
+
+    fn kinds(&self) -> (Vec<StateKind>, usize) {
+        let k = self.p.max_depth as usize;
+        let n = self.p.bootstrap as usize;
+        match self.p.mutation {
+            Mutation::Pssmlt => (vec![StateKind::Bidirectional { max_depth: k }], n * k),
+            _ => (
+                (1..=k)
+                    .map(|length| StateKind::Multiplexed { length })
+                    .collect(),
+                n,
+            ),
+        }
+    }
+
+    fn target_mpp(&self, ctx: &Context) -> u32 {
+        match (ctx.spp, ctx.time, ctx.target_error) {
+            (Some(s), _, _) => s,
+            (None, None, None) => self.p.mutations_per_pixel.min(u32::MAX as i64) as u32,
+            _ => u32::MAX,
+        }
+    }
+}
+
+/// Chain `c`'s share of the first `m` mutations of `chains` chains.
+fn share(m: u64, chains: u64, c: u64) -> u64 {
+    m / chains + u64::from(c < m % chains)
+}
+
+impl Integrator for Mlt {
+    fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
+        let scene = ctx.scene;
+        let frame = Frame {
+            full: (film.full_width, film.full_height),
+            crop: film.crop,
+        };
+        let pixels = film.crop.area() as u64;
+        let tuning = Tuning {
+            sigma: self.p.sigma as f32,
+            large_step_probability: self.p.large_step_probability as f32,
+        };
+        let mut stats = Stats::default();
+        let t0 = std::time::Instant::now();
+        let (kinds, per_kind) = self.kinds();
+        ctx.send(Event::Progress {
+            fraction: 0.0,
+            info: json!({"phase": "bootstrap", "samples": per_kind * kinds.len()}),
+        });
+        let Some(boot) = Bootstrap::run(ctx, &frame, kinds, per_kind, tuning, &mut stats) else {
+            return Ok(stats);
+        };
+        let bootstrap_secs = t0.elapsed().as_secs_f64();
+        let n_chains = self.p.chains as u64;
+        let started: Vec<(Option<Chain>, Stats)> = (0..n_chains)
+            .into_par_iter()
+            .map(|c| {
+                let mut st = Stats::default();
+                let ch = Chain::start(scene, &frame, &boot, (ctx.seed, c), tuning, &mut st);
+                (ch, st)
+            })
+            .collect();
+        let mut chains = Vec::with_capacity(started.len());
+        for (ch, st) in started {
+            stats.add(&st);
+            chains.extend(ch);
+        }
+        let target = self.target_mpp(ctx);
+        let tiles = make_tiles(film.crop.w, film.crop.h, ctx.tile_size);
+        let mut acceptance = Acceptance::default();
+        let (mut done_mpp, mut pass, mut done) = (0u32, 0u32, 0u64);
+        let mut half_done = [0u64; 2];
+        let mut secs_per_mpp = 0.0f64;
+        // b = 0: nothing reaches the camera; the image stays black (no chain to run)
+        while !chains.is_empty() && done_mpp < target && !ctx.cancelled() {
+            let n = if pass == 0 {
+                1
+            } else {
+                (1u32 << (pass - 1)).min(16)
+            }
+            .min(target - done_mpp);
+            if !ctx.pass_fits(pass, secs_per_mpp * n as f64) {
+                break;
+            }
+            let tp = std::time::Instant::now();
+            let (before, after) = (done, done + n as u64 * pixels);
+            let nc = chains.len() as u64;
+            let results: Vec<Option<(Splats, Stats, u64)>> = chains
+                .par_iter_mut()
+                .enumerate()
+                .map(|(c, ch)| {
+                    if ctx.cancelled() {
+                        return None;
+                    }
+                    let c = c as u64;
+                    let k = share(after, nc, c) - share(before, nc, c);
+                    let mut out = Splats::new();
+                    let mut st = Stats::default();
+                    ch.run(k, scene, &frame, &mut out, &mut st);
+                    Some((out, st, k))
+                })
+                .collect();
+            for (c, r) in results.iter().enumerate() {
+                let Some((splats, st, k)) = r else { continue };
+                film.add_splat_list(splats);
+                film.add_half_splats(splats, |_| (c & 1) as u8);
+                stats.add(st);
+                done += k;
+                half_done[c & 1] += k;
+            }
+            if done > 0 {
+                film.splat_scale = boot.b * pixels as f64 / done as f64;
+            }
+            // chain c goes to the error estimate's half c & 1
+            film.half_paths = half_done;
+            if results.iter().any(|r| r.is_none()) {
+                break;
+            }
+            done_mpp += n;
+            pass += 1;
+            secs_per_mpp = tp.elapsed().as_secs_f64() / n as f64;
+            film.push_error_point(ctx.elapsed(), done_mpp);
+            for t in &tiles {
+                let rgba = film.rgba_rect(*t, None);
+                ctx.send(Event::Tile {
+                    x: film.crop.x + t.x,
+                    y: film.crop.y + t.y,
+                    w: t.w,
+                    h: t.h,
+                    rgba,
+                });
+            }
+            ctx.send(Event::Progress {
+                fraction: ctx.progress(done_mpp as f64, target, film),
+                info: json!({"pass": pass, "mutations_per_pixel": done_mpp, "mutations": done}),
+            });
+            if ctx.target_reached(film) {
+                break;
+            }
+        }
+        for ch in &chains {
+            acceptance.add(&ch.acceptance);
+        }
+        stats.passes = pass;
+        film.splat_spp = done_mpp;
+        let m = &mut stats.method;
+        m.insert("mutation".into(), json!(self.p.mutation_name()));
+        m.insert("b".into(), json!(boot.b));
+        m.insert("b_std_error".into(), json!(boot.std_error));
+        m.insert(
+            "bootstrap_samples".into(),
+            json!(boot.per_kind * boot.kinds.len()),
+        );
+        m.insert("bootstrap_seconds".into(), json!(bootstrap_secs));
+        m.insert("chains".into(), json!(chains.len()));
+        m.insert("mutations".into(), json!(done));
+        m.insert(
+            "mutations_per_pixel".into(),
+            json!(done as f64 / pixels.max(1) as f64),
+        );
+        m.insert(
+            "acceptance".into(),
+            json!({"large_step": acceptance.rate(0), "small_step": acceptance.rate(1),
+                   "proposed": {"large_step": acceptance.proposed[0], "small_step": acceptance.proposed[1]}}),
+        );
+        Ok(stats)
+    }
+
+    fn settings(&self) -> serde_json::Value {
+        self.p.to_json()
+    }
+
+    fn shared_by_halves(&self) -> Option<&'static str> {
+        Some("the bootstrap's normalisation b (its standard error is in the report)")
+    }
+}
+
+impl MltParams {
+    fn mutation_name(&self) -> &'static str {
+        crate::params::Choice::choice_name(&self.mutation)
+    }
+}
