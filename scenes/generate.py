@@ -728,6 +728,79 @@ def write_materials(path: Path):
     stage.GetRootLayer().Save()
 
 
+# --- door-ajar -------------------------------------------------------------------------------------
+
+DOOR_AJAR = {"near": (-4.0, 0.0), "far": (0.12, 3.6), "y": (-2.0, 2.0), "height": 2.6,
+             "wall": 0.12, "door_y": (0.3, 1.2), "door_height": 2.1, "door_thickness": 0.04,
+             "door_angle": 8.0, "walls": 0.7, "floor": 0.5, "door": 0.6, "table": 0.45,
+             "table_top": ((-2.2, -0.6, 0.72), (-1.2, 0.2, 0.77)), "leg": 0.05,
+             "glass_radius": 0.16, "ior": 1.5, "lamp": ((2.4, -1.6), (3.2, -0.8)), "lamp_radiance": 40.0}
+
+
+def _rotate_z(points, pivot, deg):
+    a = math.radians(deg)
+    c, s_ = math.cos(a), math.sin(a)
+    px, py = pivot
+    return [(px + c * (x - px) - s_ * (y - py), py + s_ * (x - px) + c * (y - py), z) for x, y, z in points]
+
+
+def write_door_ajar(path: Path):
+    d = DOOR_AJAR
+    (nx0, nx1), (fx0, fx1), (y0, y1), h = d["near"], d["far"], d["y"], d["height"]
+    dy0, dy1 = d["door_y"]
+    dh, lamp = d["door_height"], d["lamp"]
+    doc = (f"Door ajar (Veach's MLT scene, simplified): two diffuse rooms (walls {d['walls']:g}, floor "
+           f"{d['floor']:g}) side by side along x, {h:g} m high, joined by a {dy1 - dy0:g} x {dh:g} m doorway in a "
+           f"{d['wall']:g} m wall; the door (albedo {d['door']:g}) opens {d['door_angle']:g} deg into the far room, "
+           f"so light enters the near room only through the narrow gap at its free edge. The only light is a "
+           f"{lamp[1][0] - lamp[0][0]:g} m square ceiling lamp (radiance {d['lamp_radiance']:g}) in the far room, "
+           f"not visible from the near room. In the near room a table carries a glass sphere (radius "
+           f"{d['glass_radius']:g} m, IOR {d['ior']:g}); the camera looks from the near room toward the door.")
+    stage = stage_for(path, "door-ajar", doc)
+    walls = preview_material(stage, "/World/Looks/walls", (d["walls"],) * 3, (0, 0, 0))
+    floor = preview_material(stage, "/World/Looks/floor", (d["floor"],) * 3, (0, 0, 0))
+    door = preview_material(stage, "/World/Looks/door", (d["door"],) * 3, (0, 0, 0))
+    table = preview_material(stage, "/World/Looks/table", (d["table"],) * 3, (0, 0, 0))
+    lamp_m = preview_material(stage, "/World/Looks/lamp", (0, 0, 0), (d["lamp_radiance"],) * 3)
+    glass = glass_material(stage, "/World/Looks/glass", d["ior"])
+    for name, (x0, x1) in [("near", (nx0, nx1)), ("far", (fx0, fx1))]:
+        room = box_faces((x0, y0, 0.0), (x1, y1, h), True)
+        # inward faces: 0 floor, 1 ceiling, 2 -y, 3 +y, 4 -x, 5 +x; the shared wall is built below
+        define_quads(stage, f"/World/Geometry/{name}_floor", room[:1], floor)
+        shared = 5 if name == "near" else 4
+        define_quads(stage, f"/World/Geometry/{name}_walls", [f for i, f in enumerate(room[1:], 1) if i != shared],
+                     walls)
+    # the shared wall: x in [nx1, fx0], both faces and the doorway's jambs and lintel
+    wx0, wx1 = nx1, fx0
+    wall = []
+    for ya, yb, za, zb in [(y0, dy0, 0, h), (dy1, y1, 0, h), (dy0, dy1, dh, h)]:
+        blk = box_faces((wx0, ya, za), (wx1, yb, zb), False)
+        wall += [f for i, f in enumerate(blk) if not (i == 0 and za == 0)]  # no bottom on the floor
+    define_quads(stage, "/World/Geometry/door_wall", wall, walls)
+    # the door: a slab in the doorway's far-side plane, hinged at its +y edge, turned into the far room
+    t = d["door_thickness"]
+    slab = box_faces((wx1, dy0 + 0.01, 0.005), (wx1 + t, dy1 - 0.005, dh - 0.005), False)
+    slab = [quad(_rotate_z(f, (wx1, dy1), d["door_angle"])) for f in slab]
+    define_quads(stage, "/World/Geometry/door", slab, door)
+    # the lamp: a square just under the far room's ceiling, facing down
+    (lx0, ly0), (lx1, ly1) = lamp
+    lz = h - 0.01
+    define_quads(stage, "/World/Geometry/lamp", [quad([(lx0, ly0, lz), (lx0, ly1, lz), (lx1, ly1, lz), (lx1, ly0, lz)])],
+                 lamp_m)
+    # the table and the glass sphere on it
+    (tx0, ty0, tz0), (tx1, ty1, tz1) = d["table_top"]
+    parts = box_faces((tx0, ty0, tz0), (tx1, ty1, tz1), False)
+    lg = d["leg"]
+    for lx, ly in [(tx0, ty0), (tx1 - lg, ty0), (tx0, ty1 - lg), (tx1 - lg, ty1 - lg)]:
+        parts += box_faces((lx, ly, 0.0), (lx + lg, ly + lg, tz0), False)[1:]
+    define_quads(stage, "/World/Geometry/table", parts, table)
+    r = d["glass_radius"]
+    sphere_mesh(stage, "/World/Geometry/glass", ((tx0 + tx1) / 2, (ty0 + ty1) / 2, tz1 + r), r, 64, 32, glass)
+    cam = look_at(stage, "/World/Camera", (-3.7, -1.7, 1.55), (-0.4, 0.45, 0.9), 62.0)
+    render_settings(stage, cam, 256, 256)
+    stage.GetRootLayer().Save()
+
+
 SCENES = {
     "cornell-box.usda": write_cornell,
     "furnace.usda": write_furnace,
@@ -741,6 +814,7 @@ SCENES = {
     "cornell-box-principled.usda": lambda p: write_cornell(p, principled=True),
     "sunlit-room-principled.usda": lambda p: write_sunlit_room(p, principled=True),
     "materials.usda": write_materials,
+    "door-ajar.usda": write_door_ajar,
 }
 
 

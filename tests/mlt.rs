@@ -44,7 +44,15 @@ fn mlt(
     for (k, v) in extra.as_object().unwrap() {
         settings[k] = v.clone();
     }
-    render(scene, "mlt", w, w, mpp, seed, threads, settings)
+    render(scene, "mlt", w, w, mpp, seed + base(), threads, settings)
+}
+
+/// Seed offset (`PENUMBRA_SEED_BASE`): the margins below were re-measured over several.
+fn base() -> u64 {
+    std::env::var("PENUMBRA_SEED_BASE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0)
 }
 
 fn lum(p: [f64; 3]) -> f64 {
@@ -55,14 +63,10 @@ fn lum(p: [f64; 3]) -> f64 {
 fn closed_sphere_radiance_is_one() {
     let s = closed_sphere();
     for mutation in ["mmlt", "pssmlt"] {
-        let out = mlt(
-            &s,
-            16,
-            64,
-            1,
-            0,
-            json!({"mutation": mutation, "max_depth": 12}),
-        );
+        // the image mean is b: enough bootstrap samples that its error is ~0.5 %
+        let boot = if mutation == "mmlt" { 20000 } else { 1000 };
+        let set = json!({"mutation": mutation, "max_depth": 12, "bootstrap": boot});
+        let out = mlt(&s, 16, 64, 1, 0, set);
         let m = mean_rgb(&out.rgba);
         eprintln!("{mutation}: {m:?} {}", out.report["method_stats"]);
         for c in m {
@@ -111,7 +115,17 @@ fn renders(
             if method == "mlt" {
                 mlt(scene, 16, spp, seed, 0, settings.clone()).rgba
             } else {
-                render(scene, method, 16, 16, spp, seed, 0, settings.clone()).rgba
+                render(
+                    scene,
+                    method,
+                    16,
+                    16,
+                    spp,
+                    seed + base(),
+                    0,
+                    settings.clone(),
+                )
+                .rgba
             }
         })
         .collect()
@@ -150,28 +164,53 @@ fn b_agrees_with_the_path_tracer_image_mean() {
     }
 }
 
+/// Per 4×4 block of the luminance: mlt's mean over 12 seeds against bdpt's over 4 (at 256
+/// spp) by a z-test with the standard errors measured over the seeds. The seeds' variance
+/// has 11 degrees of freedom (heavy tails: a t-statistic of 5 is a 4·10⁻⁴ event), and the
+/// blocks share each seed's b; both bounds were measured over 6 seed bases (worst |z| up
+/// to 3.4, mean z² up to 1.7; with the chains' random streams correlated, the bug this
+/// caught, mean z² was 4–9).
 #[test]
 fn mean_over_seeds_agrees_with_bdpt_per_block() {
     let s = cornell();
-    let bd = block_stats(&renders(&s, "bdpt", 256, 0..4, json!({"max_depth": 8})), 16);
+    let lum_img = |v: Vec<Vec<f32>>| -> Vec<Vec<f32>> {
+        v.into_iter()
+            .map(|i| {
+                i.chunks(4)
+                    .flat_map(|p| {
+                        let l = lum([p[0] as f64, p[1] as f64, p[2] as f64]) as f32;
+                        [l, l, l, 1.0]
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let bd = block_stats(
+        &lum_img(renders(&s, "bdpt", 256, 0..4, json!({"max_depth": 8}))),
+        16,
+    );
     for mutation in ["mmlt", "pssmlt"] {
         let ml = block_stats(
-            &renders(
+            &lum_img(renders(
                 &s,
                 "mlt",
                 128,
-                0..8,
+                0..12,
                 json!({"mutation": mutation, "max_depth": 8}),
-            ),
+            )),
             16,
         );
-        let mut worst = 0.0f64;
-        for (a, b) in ml.iter().zip(&bd) {
-            let z = (a.0 - b.0) / (a.1 * a.1 + b.1 * b.1).sqrt();
-            worst = worst.max(z.abs());
-        }
-        eprintln!("{mutation}: worst |z| over 48 block channels {worst:.2}");
-        assert!(worst < 4.0, "{mutation}: worst |z| {worst}");
+        let z: Vec<f64> = ml
+            .iter()
+            .zip(&bd)
+            .step_by(3)
+            .map(|(a, b)| (a.0 - b.0) / (a.1 * a.1 + b.1 * b.1).sqrt())
+            .collect();
+        let worst = z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+        let mean_z2 = z.iter().map(|z| z * z).sum::<f64>() / z.len() as f64;
+        eprintln!("{mutation}: worst |z| {worst:.2}, mean z² {mean_z2:.2} over 16 blocks");
+        assert!(worst < 5.0, "{mutation}: worst |z| {worst} ({z:?})");
+        assert!(mean_z2 < 3.0, "{mutation}: mean z² {mean_z2} ({z:?})");
     }
 }
 

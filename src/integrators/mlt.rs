@@ -14,6 +14,10 @@
 //! order: the image depends on the seed, never on the thread count. The bootstrap takes
 //! exactly `bootstrap` samples per path length whatever the image size or budget (it is
 //! never scaled down: b would then change with the budget).
+//!
+//! Error estimate: chain c's splats go to half c & 1; the halves are independent renders
+//! but for the shared normalisation b, whose relative error (b_std_error / b in the
+//! report) is a global scale the estimate does not see.
 
 mod bootstrap;
 mod chain;
@@ -248,10 +252,6 @@ impl Integrator for Mlt {
 
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
-    }
-
-    fn shared_by_halves(&self) -> Option<&'static str> {
-        Some("the bootstrap's normalisation b (its standard error is in the report)")
     }
 }
 

@@ -136,7 +136,7 @@ def test_bad_render_arguments():
     with pytest.raises(ValueError, match="unknown method"):
         penumbra.render(s, "xyz", size=(8, 8))
     with pytest.raises(NotImplementedError, match="not built yet"):
-        penumbra.render(s, "mlt", size=(8, 8))
+        penumbra.render(s, "mlt", size=(8, 8), settings={"mutation": "veach"})
     with pytest.raises(ValueError, match="unknown setting"):
         penumbra.render(s, "pt", size=(8, 8), settings={"bogus": 1})
     with pytest.raises(ValueError, match="crop"):
@@ -154,7 +154,7 @@ def test_methods_listing_is_the_single_source():
     ms = penumbra.methods()
     assert [m["id"] for m in ms] == list(penumbra.METHOD_IDS)
     built = {m["id"] for m in ms if m["built"]}
-    assert built == {"pt", "ao", "lt", "bdpt", "pm", "ppm", "sppm", "ic", "vpl", "pbgi"}
+    assert built == {"pt", "ao", "lt", "bdpt", "pm", "ppm", "sppm", "ic", "vpl", "pbgi", "mlt"}
     pt = next(m for m in ms if m["id"] == "pt")
     names = [p["name"] for p in pt["params"]]
     assert names[:3] == ["max_depth", "rr_depth", "clamp"]

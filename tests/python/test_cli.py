@@ -53,7 +53,7 @@ def methods():
 @needs_core
 def test_methods(methods):
     assert set(methods) >= ALL_METHODS
-    assert methods["pt"]["built"] and methods["ao"]["built"] and not methods["mlt"]["built"]
+    assert methods["pt"]["built"] and methods["ao"]["built"] and methods["mlt"]["built"]
     for m in methods.values():
         for p in m["params"]:
             assert {"name", "type", "default", "min", "max", "doc"} <= set(p)
@@ -211,10 +211,11 @@ def test_malformed_scene(tmp_path):
     assert_bad_input(run("info", nan), "/m")
 
 
-@pytest.mark.parametrize("method, fragment", [("nope", "unknown method"), ("mlt", "not built")])
+@pytest.mark.parametrize("method, extra, fragment", [("nope", [], "unknown method"),
+                                                    ("mlt", ["--set", "mutation=veach"], "not built")])
 @needs_core
-def test_bad_method(tmp_path, method, fragment):
-    assert_bad_input(run("render", CORNELL, "-m", method, "--spp", 1, "--size", "8x8",
+def test_bad_method(tmp_path, method, extra, fragment):
+    assert_bad_input(run("render", CORNELL, "-m", method, *extra, "--spp", 1, "--size", "8x8",
                          "-o", tmp_path / "x.exr"), fragment, method)
 
 

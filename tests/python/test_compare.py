@@ -210,9 +210,7 @@ def _have_matplotlib() -> bool:
 @needs_core
 @pytest.mark.parametrize("args, fragments", [
     (["--methods", "pt", "--time", "1", "--reference-spp", "4", "--reference-time", "2"], ["not both"]),
-    (["--methods", "pt", "--time", "1", "--reference-method", "mlt"], ["not built", "mlt"]),
     (["--methods", "pt,nope", "--time", "1", "--reference-method", "pt", "--reference-spp", "4"], ["unknown method"]),
-    (["--methods", "pt,mlt", "--time", "1", "--reference-method", "pt", "--reference-spp", "4"], ["not built", "mlt"]),
     (["--methods", "pt,pt", "--time", "1", "--reference-method", "pt", "--reference-spp", "4"], ["more than once"]),
     (["--methods", "", "--time", "1", "--reference-method", "pt", "--reference-spp", "4"], ["empty"]),
     (["--methods", "pt", "--time", "1", "--reference", "none.exr"], ["none.exr"]),

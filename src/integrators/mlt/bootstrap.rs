@@ -32,9 +32,16 @@ pub struct Bootstrap {
     dist: Distribution1D,
 }
 
+/// A generator for item `i` of a family `key`: the state is a hash of both (PCG streams
+/// that share a state and differ only in the increment start almost alike: the first
+/// numbers of neighbouring streams would be nearly equal).
+pub fn rng_for(key: u64, i: u64) -> Pcg32 {
+    Pcg32::new(mix64(key ^ mix64(i.wrapping_add(0x9e37_79b9_7f4a_7c15))), i)
+}
+
 /// The random stream of bootstrap sample `i`.
 pub fn sample_rng(seed: u64, i: u64) -> Pcg32 {
-    Pcg32::new(mix64(seed ^ 0x6d6c_745f_626f_6f74), i)
+    rng_for(mix64(seed ^ 0x6d6c_745f_626f_6f74), i)
 }
 
 /// The sampler holding bootstrap sample `i` (once evaluated).

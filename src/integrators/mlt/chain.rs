@@ -5,7 +5,7 @@
 //! state's scalar f. Nothing is clamped. A chain owns its random stream, so its path
 //! does not depend on which thread runs it or when.
 
-use super::bootstrap::{Bootstrap, Tuning, sample_sampler};
+use super::bootstrap::{Bootstrap, Tuning, rng_for, sample_sampler};
 use super::contribution::{Contribution, Frame, StateKind, evaluate};
 use super::pss_sampler::{PssSampler, Step};
 use crate::sampling::hash::{Pcg32, mix64};
@@ -48,7 +48,7 @@ pub struct Chain {
 
 /// The random stream of chain `c`'s start choice and mutations.
 fn chain_rng(seed: u64, c: u64, what: u64) -> Pcg32 {
-    Pcg32::new(mix64(seed ^ 0x6d6c_745f_6368_6e00 ^ what), c)
+    rng_for(mix64(seed ^ 0x6d6c_745f_6368_6e00 ^ what), c)
 }
 
 impl Chain {

@@ -113,6 +113,9 @@ impl PssSampler {
             self.x.resize(i + 1, Primary::default());
         }
         let p = &mut self.x[i];
+        if p.modified == self.iteration && self.iteration > 0 {
+            return; // read before in this iteration: already mutated, backup kept
+        }
         // a large step since it was last read replaced it (lazily: now)
         if p.modified < self.last_large {
             p.value = self.rng.next_f32();
