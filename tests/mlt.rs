@@ -168,7 +168,7 @@ fn b_agrees_with_the_path_tracer_image_mean() {
 /// spp) by a z-test with the standard errors measured over the seeds. The seeds' variance
 /// has 11 degrees of freedom (heavy tails: a t-statistic of 5 is a 4·10⁻⁴ event), and the
 /// blocks share each seed's b; both bounds were measured over 6 seed bases (worst |z| up
-/// to 3.4, mean z² up to 1.7; with the chains' random streams correlated, the bug this
+/// to 4.2, mean z² up to 1.8; with the chains' random streams correlated, the bug this
 /// caught, mean z² was 4–9).
 #[test]
 fn mean_over_seeds_agrees_with_bdpt_per_block() {

@@ -1,0 +1,115 @@
+"""Metropolis light transport (``mlt``) at equal time against ``pt`` and ``bdpt`` (part of
+``make bench``).
+
+For door-ajar (the only light in the far room, light enters through the gap of a door ajar)
+and the glass sphere, at 64x64: a reference from a long ``pt`` render (made here, cached in
+out/refs/; its own estimated rel_mse is printed: the floor of every number below); then
+``pt``, ``bdpt``, ``mlt mutation=mmlt`` and ``mlt mutation=pssmlt`` (defaults otherwise,
+max_depth 8 for all) at budgets T/4, T/2, T. Each method's curve is fitted by rel_mse = c / t;
+the table gives rel_mse at T, and the time each method needs to reach the better of pt's and
+bdpt's rel_mse at T (the issue's goal: mlt in ≤ T/2 on door-ajar).
+Table: out/bench-mlt.md; numbers: out/bench-mlt.json. ``--quick``: T = 4 s, a shorter reference.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+import penumbra
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SIZE = (64, 64)
+SCENES = ["door-ajar", "glass-sphere"]
+DEPTH = 8
+ROWS = [
+    ("pt", "pt", {"max_depth": DEPTH}),
+    ("bdpt", "bdpt", {"max_depth": DEPTH}),
+    ("mlt mmlt", "mlt", {"max_depth": DEPTH}),
+    ("mlt pssmlt", "mlt", {"max_depth": DEPTH, "mutation": "pssmlt"}),
+]
+
+
+def load(name):
+    scene, _ = penumbra.load_usd(os.path.join(ROOT, "scenes", f"{name}.usda"))
+    return scene
+
+
+def rel_mse(img, ref):
+    return penumbra.error_metrics(img[..., :3], ref)["rel_mse"]
+
+
+def reference(name, scene, secs):
+    """A long pt render (seed 12345, independent of the benchmark's seeds), cached."""
+    d = os.path.join(ROOT, "out", "refs")
+    os.makedirs(d, exist_ok=True)
+    f = os.path.join(d, f"{name}-{SIZE[0]}-pt-{int(secs)}s.npz")
+    if os.path.exists(f):
+        z = np.load(f)
+        return z["mean"].astype(np.float32), float(z["rel_mse"])
+    r = penumbra.render(scene, "pt", time=secs, size=SIZE, seed=12345, settings={"max_depth": DEPTH})
+    img = r.image[..., :3].astype(np.float32)
+    est = float(r.report["error_estimate"]["rel_mse"])
+    np.savez_compressed(f, mean=img, rel_mse=est, spp=r.report["spp"])
+    return img, est
+
+
+def fit(curve):
+    """c of rel_mse = c / t over the curve's (seconds, rel_mse) points (least squares in log)."""
+    return float(np.exp(np.mean([np.log(e * t) for t, e in curve])))
+
+
+def run(total, ref_secs, out):
+    budgets = [total / 4, total / 2, total]
+    lines = [f"| scene | method | rel_mse at {total:g} s | spp / mutations per pixel | mean ÷ ref | "
+             f"time to the better of pt, bdpt at {total:g} s (s) | ÷ {total:g} s |",
+             "|---|---|---:|---:|---:|---:|---:|"]
+    for name in SCENES:
+        scene = load(name)
+        t0 = time.time()
+        ref, ref_err = reference(name, scene, ref_secs)
+        print(f"{name}: reference rel_mse (its own estimate) {ref_err:.2e}, {time.time() - t0:.0f} s", flush=True)
+        res = out.setdefault(name, {"reference_rel_mse": ref_err})
+        for label, m, s in ROWS:
+            curve, last = [], None
+            for t in budgets:
+                r = penumbra.render(scene, m, time=t, size=SIZE, seed=1, settings=s)
+                secs = r.report["seconds"]["render"]
+                curve.append((secs, rel_mse(r.image, ref)))
+                last = r
+            res[label] = {"curve": curve, "c": fit(curve), "spp": last.report["spp"],
+                          "mean_ratio": float(last.image[..., :3].mean() / ref.mean()),
+                          "method_stats": last.report["method_stats"]}
+            print(f"  {label}: {curve}", flush=True)
+        best = min(res["pt"]["curve"][-1][1], res["bdpt"]["curve"][-1][1])
+        for label, _, _ in ROWS:
+            e = res[label]
+            need = e["c"] / best
+            e["time_to_best"] = need
+            lines.append(f"| {name} | {label} | {e['curve'][-1][1]:.3e} | {e['spp']} | {e['mean_ratio']:.3f} | "
+                         f"{need:.2f} | {need / total:.2f} |")
+        lines.append(f"| {name} | (reference floor) | {ref_err:.1e} | | | | |")
+    return lines
+
+
+def main(argv=None):
+    args = argv if argv is not None else sys.argv[1:]
+    quick = "--quick" in args
+    out_dir = os.path.join(ROOT, "out")
+    os.makedirs(out_dir, exist_ok=True)
+    res = {}
+    lines = run(4.0 if quick else 20.0, 60.0 if quick else 600.0, res)
+    table = "\n".join(lines)
+    print(table)
+    with open(os.path.join(out_dir, "bench-mlt.md"), "w") as f:
+        f.write(table + "\n")
+    with open(os.path.join(out_dir, "bench-mlt.json"), "w") as f:
+        json.dump(res, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
