@@ -77,6 +77,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) benches/error_estimate.py
 	$(PY) benches/vpl.py
 	$(PY) benches/pbgi.py
+	$(PY) benches/mlt.py
 
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py

@@ -5,10 +5,13 @@ For door-ajar (the only light in the far room, light enters through the gap of a
 and the glass sphere, at 64x64: a reference from a long ``pt`` render (made here, cached in
 out/refs/; its own estimated rel_mse is printed: the floor of every number below); then
 ``pt``, ``bdpt``, ``mlt mutation=mmlt`` and ``mlt mutation=pssmlt`` (defaults otherwise,
-max_depth 8 for all) at budgets T/4, T/2, T. Each method's curve is fitted by rel_mse = c / t;
-the table gives rel_mse at T, and the time each method needs to reach the better of pt's and
-bdpt's rel_mse at T (the issue's goal: mlt in ≤ T/2 on door-ajar).
-Table: out/bench-mlt.md; numbers: out/bench-mlt.json. ``--quick``: T = 4 s, a shorter reference.
+max_depth 8 for all) at budgets T/4, T/2, T. Each method's curve, less the reference's own error, is
+fitted by rel_mse = c / t; the table gives rel_mse at T (raw) and the time each method needs to
+reach the better of pt's and bdpt's (fitted) rel_mse at T (the issue's goal: mlt in ≤ T/2 on
+door-ajar). The reference is pt on door-ajar and bdpt on the glass sphere (pt cannot sample its
+point-light caustic).
+Table: out/bench-mlt.md; numbers: out/bench-mlt.json. ``--quick``: T = 4 s, a 60 s reference;
+``--time T``, ``--ref-time R``, ``--scenes a,b`` set them.
 """
 
 from __future__ import annotations
@@ -24,7 +27,9 @@ import penumbra
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIZE = (64, 64)
-SCENES = ["door-ajar", "glass-sphere"]
+# the reference's method: pt on door-ajar; bdpt on the glass sphere, whose floor caustic from a
+# point light through glass (L S S D E) pt cannot sample
+SCENES = {"door-ajar": "pt", "glass-sphere": "bdpt"}
 DEPTH = 8
 ROWS = [
     ("pt", "pt", {"max_depth": DEPTH}),
@@ -44,31 +49,33 @@ def rel_mse(img, ref):
 
 
 def reference(name, scene, secs):
-    """A long pt render (seed 12345, independent of the benchmark's seeds), cached."""
+    """A long render (seed 12345, independent of the benchmark's seeds), cached."""
     d = os.path.join(ROOT, "out", "refs")
     os.makedirs(d, exist_ok=True)
-    f = os.path.join(d, f"{name}-{SIZE[0]}-pt-{int(secs)}s.npz")
+    m = SCENES[name]
+    f = os.path.join(d, f"{name}-{SIZE[0]}-{m}-{int(secs)}s.npz")
     if os.path.exists(f):
         z = np.load(f)
         return z["mean"].astype(np.float32), float(z["rel_mse"])
-    r = penumbra.render(scene, "pt", time=secs, size=SIZE, seed=12345, settings={"max_depth": DEPTH})
+    r = penumbra.render(scene, m, time=secs, size=SIZE, seed=12345, settings={"max_depth": DEPTH})
     img = r.image[..., :3].astype(np.float32)
     est = float(r.report["error_estimate"]["rel_mse"])
     np.savez_compressed(f, mean=img, rel_mse=est, spp=r.report["spp"])
     return img, est
 
 
-def fit(curve):
-    """c of rel_mse = c / t over the curve's (seconds, rel_mse) points (least squares in log)."""
-    return float(np.exp(np.mean([np.log(e * t) for t, e in curve])))
+def fit(curve, floor):
+    """c of rel_mse = c / t over the curve's (seconds, rel_mse) points (least squares in log),
+    the reference's own error `floor` taken off (E[rel_mse against ref] ≈ rel_mse + floor)."""
+    return float(np.exp(np.mean([np.log(max(e - floor, 1e-3 * e) * t) for t, e in curve])))
 
 
-def run(total, ref_secs, out):
+def run(total, ref_secs, out, scenes):
     budgets = [total / 4, total / 2, total]
     lines = [f"| scene | method | rel_mse at {total:g} s | spp / mutations per pixel | mean ÷ ref | "
              f"time to the better of pt, bdpt at {total:g} s (s) | ÷ {total:g} s |",
              "|---|---|---:|---:|---:|---:|---:|"]
-    for name in SCENES:
+    for name in scenes:
         scene = load(name)
         t0 = time.time()
         ref, ref_err = reference(name, scene, ref_secs)
@@ -81,11 +88,11 @@ def run(total, ref_secs, out):
                 secs = r.report["seconds"]["render"]
                 curve.append((secs, rel_mse(r.image, ref)))
                 last = r
-            res[label] = {"curve": curve, "c": fit(curve), "spp": last.report["spp"],
+            res[label] = {"curve": curve, "c": fit(curve, ref_err), "spp": last.report["spp"],
                           "mean_ratio": float(last.image[..., :3].mean() / ref.mean()),
                           "method_stats": last.report["method_stats"]}
             print(f"  {label}: {curve}", flush=True)
-        best = min(res["pt"]["curve"][-1][1], res["bdpt"]["curve"][-1][1])
+        best = min(res["pt"]["c"], res["bdpt"]["c"]) / total  # the fitted error at T, floor off
         for label, _, _ in ROWS:
             e = res[label]
             need = e["c"] / best
@@ -99,10 +106,16 @@ def run(total, ref_secs, out):
 def main(argv=None):
     args = argv if argv is not None else sys.argv[1:]
     quick = "--quick" in args
+
+    def opt(name, default):
+        return args[args.index(name) + 1] if name in args else default
+    total = float(opt("--time", 4.0 if quick else 20.0))
+    ref_secs = float(opt("--ref-time", 60.0 if quick else 300.0))
+    scenes = opt("--scenes", ",".join(SCENES)).split(",")
     out_dir = os.path.join(ROOT, "out")
     os.makedirs(out_dir, exist_ok=True)
     res = {}
-    lines = run(4.0 if quick else 20.0, 60.0 if quick else 600.0, res)
+    lines = run(total, ref_secs, res, scenes)
     table = "\n".join(lines)
     print(table)
     with open(os.path.join(out_dir, "bench-mlt.md"), "w") as f:

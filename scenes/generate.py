@@ -732,9 +732,9 @@ def write_materials(path: Path):
 
 DOOR_AJAR = {"near": (-4.0, 0.0), "far": (0.12, 3.6), "y": (-2.0, 2.0), "height": 2.6,
              "wall": 0.12, "door_y": (0.3, 1.2), "door_height": 2.1, "door_thickness": 0.04,
-             "door_angle": 8.0, "walls": 0.7, "floor": 0.5, "door": 0.6, "table": 0.45,
+             "door_angle": 3.0, "walls": 0.7, "floor": 0.5, "door": 0.6, "table": 0.45,
              "table_top": ((-2.2, -0.6, 0.72), (-1.2, 0.2, 0.77)), "leg": 0.05,
-             "glass_radius": 0.16, "ior": 1.5, "lamp": ((2.4, -1.6), (3.2, -0.8)), "lamp_radiance": 40.0}
+             "glass_radius": 0.16, "ior": 1.5, "lamp": ((2.8, -1.8), (3.4, -1.2)), "lamp_radiance": 8000.0}
 
 
 def _rotate_z(points, pivot, deg):

@@ -61,7 +61,7 @@ method_params! {
         large_step_probability: f64 = 0.3, [Some(0.0), Some(1.0)];
         /// Standard deviation of a small step in primary sample space.
         sigma: f64 = 0.01, [Some(1e-6), Some(1.0)];
-        /// Bootstrap samples per path length (pssmlt: × max_depth in all); never scaled down with the image or the budget.
+        /// Bootstrap samples per path length (pssmlt: whole bdpt samples, each holding every length); never scaled down with the image or the budget.
         bootstrap: i64 = 100000, [Some(1.0), Some(1e9)];
         /// Markov chains (the mutation budget is split over them by index, not by thread).
         chains: i64 = 1000, [Some(1.0), Some(1e7)];
@@ -88,7 +88,9 @@ impl Mlt {
         let k = self.p.max_depth as usize;
         let n = self.p.bootstrap as usize;
         match self.p.mutation {
-            Mutation::Pssmlt => (vec![StateKind::Bidirectional { max_depth: k }], n * k),
+            // one bdpt sample holds a path of every length: `bootstrap` of them is as many
+            // per length as multiplexed MLT takes
+            Mutation::Pssmlt => (vec![StateKind::Bidirectional { max_depth: k }], n),
             _ => (
                 (1..=k)
                     .map(|length| StateKind::Multiplexed { length })

@@ -7,6 +7,13 @@ use crate::film::Film;
 use crate::integrators::{Context, Integrator, Stats};
 use crate::{Result, method_params};
 
+/// How photon paths are proposed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhotonSampler {
+    Uniform,
+    Metropolis,
+}
+
 method_params! {
     /// Stochastic progressive photon mapping.
     pub struct SppmParams {
@@ -20,6 +27,13 @@ method_params! {
         radius_pixels: f64 = 2.0, [Some(0.001), Some(10000.0)];
         /// Maximum scattering events of a photon path (-1 = unbounded).
         max_depth: i64 = -1, [Some(-1.0), Some(100000.0)];
+        /// How photon paths are proposed.
+        photon_sampler: PhotonSampler = PhotonSampler::Uniform, {
+            /// Independent photon paths from the lights (chosen by power).
+            "uniform" => PhotonSampler::Uniform,
+            /// Metropolis photon tracing (Hachisuka & Jensen 2011; not built yet).
+            "metropolis" => PhotonSampler::Metropolis,
+        };
     }
 }
 
@@ -30,6 +44,11 @@ pub struct Sppm {
 
 impl Sppm {
     pub fn new(p: SppmParams) -> Result<Self> {
+        if p.photon_sampler == PhotonSampler::Metropolis {
+            return Err(crate::Error::NotBuilt(
+                "sppm: photon_sampler 'metropolis' (Metropolis photon tracing, Hachisuka & Jensen 2011) is not built yet; use photon_sampler 'uniform'".into(),
+            ));
+        }
         let prog = Progressive {
             photons_per_pass: p.photons_per_pass as u64,
             alpha: p.alpha,
