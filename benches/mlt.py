@@ -2,14 +2,14 @@
 ``make bench``).
 
 For door-ajar (the only light in the far room, light enters through the gap of a door ajar)
-and the glass sphere, at 64x64: a reference from a long ``pt`` render (made here, cached in
+and the glass sphere, at 64x64: a reference from a long ``bdpt`` render (made here, cached in
 out/refs/; its own estimated rel_mse is printed: the floor of every number below); then
 ``pt``, ``bdpt``, ``mlt mutation=mmlt`` and ``mlt mutation=pssmlt`` (defaults otherwise,
-max_depth 8 for all) at budgets T/4, T/2, T. Each method's curve, less the reference's own error, is
-fitted by rel_mse = c / t; the table gives rel_mse at T (raw) and the time each method needs to
-reach the better of pt's and bdpt's (fitted) rel_mse at T (the issue's goal: mlt in ≤ T/2 on
-door-ajar). The reference is pt on door-ajar and bdpt on the glass sphere (pt cannot sample its
-point-light caustic).
+max_depth 8 for all) at budgets T/4, T/2, T. The table gives rel_mse at T, raw and less the reference's own
+estimated error, and the time each method needs to reach the better of pt's and bdpt's
+(corrected) rel_mse at T, from the power law through its last two budgets (the issue's goal:
+mlt in ≤ T/2 on door-ajar). The reference is a long bdpt render (on door-ajar bdpt has 5× less
+error than pt at equal time; pt cannot sample the glass sphere's point-light caustic).
 Table: out/bench-mlt.md; numbers: out/bench-mlt.json. ``--quick``: T = 4 s, a 60 s reference;
 ``--time T``, ``--ref-time R``, ``--scenes a,b`` set them.
 """
@@ -27,9 +27,9 @@ import penumbra
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIZE = (64, 64)
-# the reference's method: pt on door-ajar; bdpt on the glass sphere, whose floor caustic from a
-# point light through glass (L S S D E) pt cannot sample
-SCENES = {"door-ajar": "pt", "glass-sphere": "bdpt"}
+# the reference: bdpt (on door-ajar 5x less error than pt at equal time; on the glass sphere
+# pt cannot sample the point-light caustic through glass, L S S D E)
+SCENES = {"door-ajar": "bdpt", "glass-sphere": "bdpt"}
 DEPTH = 8
 ROWS = [
     ("pt", "pt", {"max_depth": DEPTH}),
@@ -64,17 +64,27 @@ def reference(name, scene, secs):
     return img, est
 
 
-def fit(curve, floor):
-    """c of rel_mse = c / t over the curve's (seconds, rel_mse) points (least squares in log),
-    the reference's own error `floor` taken off (E[rel_mse against ref] ≈ rel_mse + floor)."""
-    return float(np.exp(np.mean([np.log(max(e - floor, 1e-3 * e) * t) for t, e in curve])))
+def corrected(e, floor):
+    """rel_mse with the reference's own error taken off (E[rel_mse against ref] ≈ rel_mse + floor)."""
+    return max(e - floor, 1e-3 * e)
+
+
+def time_to(curve, floor, target):
+    """Seconds for the method's (floor-corrected) rel_mse to reach `target`: the power law
+    e = a·t^-p through its last two budgets (MLT's curve is steeper than 1/t early on: its
+    bootstrap and chain starts), extrapolated or interpolated in log-log."""
+    (t1, e1), (t2, e2) = [(t, corrected(e, floor)) for t, e in curve[-2:]]
+    p = np.log(e1 / e2) / np.log(t2 / t1)
+    if not np.isfinite(p) or p <= 0:
+        p = 1.0
+    return float(t2 * (e2 / target) ** (1.0 / p))
 
 
 def run(total, ref_secs, out, scenes):
     budgets = [total / 4, total / 2, total]
-    lines = [f"| scene | method | rel_mse at {total:g} s | spp / mutations per pixel | mean ÷ ref | "
-             f"time to the better of pt, bdpt at {total:g} s (s) | ÷ {total:g} s |",
-             "|---|---|---:|---:|---:|---:|---:|"]
+    lines = [f"| scene | method | rel_mse at {total:g} s | less the reference's | spp / mutations per pixel | "
+             f"mean ÷ ref | time to the better of pt, bdpt at {total:g} s (s) | ÷ {total:g} s |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
     for name in scenes:
         scene = load(name)
         t0 = time.time()
@@ -88,18 +98,19 @@ def run(total, ref_secs, out, scenes):
                 secs = r.report["seconds"]["render"]
                 curve.append((secs, rel_mse(r.image, ref)))
                 last = r
-            res[label] = {"curve": curve, "c": fit(curve, ref_err), "spp": last.report["spp"],
+            res[label] = {"curve": curve, "spp": last.report["spp"],
                           "mean_ratio": float(last.image[..., :3].mean() / ref.mean()),
                           "method_stats": last.report["method_stats"]}
             print(f"  {label}: {curve}", flush=True)
-        best = min(res["pt"]["c"], res["bdpt"]["c"]) / total  # the fitted error at T, floor off
+        best = min(corrected(res[m]["curve"][-1][1], ref_err) for m in ("pt", "bdpt"))
         for label, _, _ in ROWS:
             e = res[label]
-            need = e["c"] / best
+            need = time_to(e["curve"], ref_err, best)
             e["time_to_best"] = need
-            lines.append(f"| {name} | {label} | {e['curve'][-1][1]:.3e} | {e['spp']} | {e['mean_ratio']:.3f} | "
-                         f"{need:.2f} | {need / total:.2f} |")
-        lines.append(f"| {name} | (reference floor) | {ref_err:.1e} | | | | |")
+            last = e["curve"][-1][1]
+            lines.append(f"| {name} | {label} | {last:.3e} | {corrected(last, ref_err):.3e} | {e['spp']} | "
+                         f"{e['mean_ratio']:.3f} | {need:.2f} | {need / total:.2f} |")
+        lines.append(f"| {name} | (reference, its own estimate) | {ref_err:.1e} | | | | | |")
     return lines
 
 

@@ -1,7 +1,10 @@
 //! `mlt`: Metropolis light transport in primary sample space. A bootstrap of independent
 //! samples gives the normalisation b and the chains' first states; `chains` Markov chains
 //! then mutate their states (large and small steps, [`pss_sampler`]) and splat expected
-//! values ([`chain`]); the image is b / (mutations per pixel) × the splats.
+//! values ([`chain`]); the image is b / (mutations per pixel) × the splats. b is refined after
+//! every pass by the large steps' proposals, which are independent uniform samples of their
+//! chain's kind (Kelemen et al. 2002): its error falls with the render instead of staying
+//! the bootstrap's (consistent; the correlation with the splats is O(1 / samples)).
 //!
 //! - `mutation = mmlt` (default): multiplexed MLT over the bidirectional strategies
 //!   (Hachisuka et al. 2014; pbrt-v4's MLTIntegrator is the model): a chain per path
@@ -29,7 +32,7 @@ use crate::film::Film;
 use crate::film::tile::make_tiles;
 use crate::method_params;
 use crate::{Error, Result};
-use bootstrap::{Bootstrap, Tuning};
+use bootstrap::{Bootstrap, Tuning, normalisation};
 use chain::{Acceptance, Chain, Splats};
 use contribution::{Frame, StateKind};
 use rayon::prelude::*;
@@ -157,6 +160,7 @@ impl Integrator for Mlt {
         let (mut done_mpp, mut pass, mut done) = (0u32, 0u32, 0u64);
         let mut half_done = [0u64; 2];
         let mut secs_per_mpp = 0.0f64;
+        let (mut b, mut b_se) = (boot.b, boot.std_error);
         // b = 0: nothing reaches the camera; the image stays black (no chain to run)
         while !chains.is_empty() && done_mpp < target && !ctx.cancelled() {
             let n = if pass == 0 {
@@ -194,8 +198,14 @@ impl Integrator for Mlt {
                 done += k;
                 half_done[c & 1] += k;
             }
+            // b from the bootstrap and every large step so far (independent uniform samples)
+            let mut moments = boot.moments.clone();
+            for ch in &chains {
+                moments[ch.kind_index].add(&ch.large);
+            }
+            (b, b_se) = normalisation(&moments);
             if done > 0 {
-                film.splat_scale = boot.b * pixels as f64 / done as f64;
+                film.splat_scale = b * pixels as f64 / done as f64;
             }
             // chain c goes to the error estimate's half c & 1
             film.half_paths = half_done;
@@ -231,8 +241,10 @@ impl Integrator for Mlt {
         film.splat_spp = done_mpp;
         let m = &mut stats.method;
         m.insert("mutation".into(), json!(self.p.mutation_name()));
-        m.insert("b".into(), json!(boot.b));
-        m.insert("b_std_error".into(), json!(boot.std_error));
+        m.insert("b".into(), json!(b));
+        m.insert("b_std_error".into(), json!(b_se));
+        m.insert("b_bootstrap".into(), json!(boot.b));
+        m.insert("b_bootstrap_std_error".into(), json!(boot.std_error));
         m.insert(
             "bootstrap_samples".into(),
             json!(boot.per_kind * boot.kinds.len()),

@@ -23,13 +23,54 @@ pub struct Tuning {
     pub large_step_probability: f32,
 }
 
+/// Count, sum and sum of squares of independent uniform samples' scalar f.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Moments {
+    pub n: u64,
+    pub sum: f64,
+    pub sum_sq: f64,
+}
+
+impl Moments {
+    pub fn push(&mut self, f: f64) {
+        self.n += 1;
+        self.sum += f;
+        self.sum_sq += f * f;
+    }
+    pub fn add(&mut self, o: &Moments) {
+        self.n += o.n;
+        self.sum += o.sum;
+        self.sum_sq += o.sum_sq;
+    }
+}
+
 pub struct Bootstrap {
     /// Samples per state kind.
     pub per_kind: usize,
     pub kinds: Vec<StateKind>,
+    /// Each kind's bootstrap samples.
+    pub moments: Vec<Moments>,
     pub b: f64,
     pub std_error: f64,
     dist: Distribution1D,
+}
+
+/// b = Σ_k mean_k and its standard error √(Σ_k var_k / n_k) from each kind's samples.
+pub fn normalisation(per_kind: &[Moments]) -> (f64, f64) {
+    let (mut b, mut var) = (0.0f64, 0.0f64);
+    for m in per_kind {
+        if m.n == 0 {
+            continue;
+        }
+        let n = m.n as f64;
+        let mean = m.sum / n;
+        b += mean;
+        if m.n > 1 {
+            let v = ((m.sum_sq - n * mean * mean) / (n - 1.0)).max(0.0);
+            var += v / n;
+        }
+    }
+    (b, var.sqrt())
 }
 
 /// A generator for item `i` of a family `key`: the state is a hash of both (PCG streams
@@ -97,30 +138,32 @@ impl Bootstrap {
             weights.extend_from_slice(w);
             stats.add(st);
         }
-        // b = Σ_k mean_k; var(b) = Σ_k var_k / n (the kinds are sampled independently)
-        let (mut b, mut var) = (0.0f64, 0.0f64);
-        for k in weights.chunks(per_kind.max(1)) {
-            let n = k.len() as f64;
-            let mean = k.iter().map(|&w| w as f64).sum::<f64>() / n;
-            let m2 = k.iter().map(|&w| (w as f64 - mean).powi(2)).sum::<f64>();
-            b += mean;
-            if n > 1.0 {
-                var += m2 / (n - 1.0) / n;
-            }
-        }
+        // the kinds are sampled independently: b = Σ_k mean_k, var(b) = Σ_k var_k / n
+        let moments: Vec<Moments> = weights
+            .chunks(per_kind.max(1))
+            .map(|k| {
+                let mut m = Moments::default();
+                for &w in k {
+                    m.push(w as f64);
+                }
+                m
+            })
+            .collect();
+        let (b, std_error) = normalisation(&moments);
         Some(Bootstrap {
             per_kind,
             kinds,
+            moments,
             b,
-            std_error: var.sqrt(),
+            std_error,
             dist: Distribution1D::new(&weights),
         })
     }
 
-    /// The bootstrap sample a chain starts from, for the chain's uniform `u` (None when
+    /// The bootstrap sample a chain starts from and its kind's index, for the chain's uniform `u` (None when
     /// every sample was 0: the image is black).
-    pub fn pick(&self, u: f32) -> Option<(u64, StateKind)> {
+    pub fn pick(&self, u: f32) -> Option<(u64, usize)> {
         let (i, _) = self.dist.sample(u)?;
-        Some((i as u64, self.kinds[i / self.per_kind]))
+        Some((i as u64, i / self.per_kind))
     }
 }

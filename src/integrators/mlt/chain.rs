@@ -5,7 +5,7 @@
 //! state's scalar f. Nothing is clamped. A chain owns its random stream, so its path
 //! does not depend on which thread runs it or when.
 
-use super::bootstrap::{Bootstrap, Tuning, rng_for, sample_sampler};
+use super::bootstrap::{Bootstrap, Moments, Tuning, rng_for, sample_sampler};
 use super::contribution::{Contribution, Frame, StateKind, evaluate};
 use super::pss_sampler::{PssSampler, Step};
 use crate::sampling::hash::{Pcg32, mix64};
@@ -39,6 +39,11 @@ pub type Splats = Vec<(u32, [f32; 3])>;
 pub struct Chain {
     sampler: PssSampler,
     kind: StateKind,
+    /// Index of the kind in the bootstrap's list.
+    pub kind_index: usize,
+    /// The large steps' proposals: independent uniform samples of the kind, which refine
+    /// its share of b (Kelemen et al. 2002).
+    pub large: Moments,
     current: Contribution,
     proposal: Contribution,
     /// The current state's expected-value weight not yet splatted.
@@ -64,7 +69,8 @@ impl Chain {
         stats: &mut Stats,
     ) -> Option<Chain> {
         let u = chain_rng(seed, c, 1).next_f32();
-        let (i, kind) = boot.pick(u)?;
+        let (i, kind_index) = boot.pick(u)?;
+        let kind = boot.kinds[kind_index];
         let mut sampler = sample_sampler(seed, i, tuning);
         let mut current = Contribution::default();
         evaluate(scene, frame, kind, &mut sampler, &mut current, stats);
@@ -72,6 +78,8 @@ impl Chain {
         Some(Chain {
             sampler,
             kind,
+            kind_index,
+            large: Moments::default(),
             current,
             proposal: Contribution::default(),
             pending: 0.0,
@@ -112,7 +120,10 @@ impl Chain {
                 splat(&self.proposal, a as f64, out);
             }
             let k = match step {
-                Step::Large => 0,
+                Step::Large => {
+                    self.large.push(fy as f64);
+                    0
+                }
                 Step::Small => 1,
             };
             self.acceptance.proposed[k] += 1;
