@@ -29,7 +29,7 @@ def reference():
 
 
 # Image mean ÷ reference mean over seeds 1-6 at 32 mutations per pixel (64², max_depth 16):
-# mmlt within ±1.2 %, pssmlt within ±0.6 % (b's standard error ~0.5 % and ~0.2 %).
+# mmlt 0.993-1.004, pssmlt 0.998-1.002 (b's relative standard error 0.6 % and 0.17 %).
 @pytest.mark.parametrize("mutation", ["mmlt", "pssmlt"])
 def test_mean_matches_the_reference_and_report(mutation):
     r = penumbra.render(cornell(), "mlt", spp=32, size=(64, 64), seed=1,
