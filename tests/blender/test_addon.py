@@ -244,3 +244,17 @@ def test_persistent_data_reuses_the_scene(addon, tmp_path):
     assert (imgs[0] == imgs[1]).all() and (imgs[2] == imgs[3]).all()
     assert abs(imgs[2] - imgs[1]).mean() > 1e-3 and abs(imgs[4] - imgs[3]).mean() > 1e-3
     s.render.use_persistent_data = False
+
+
+def test_mlt_renders_from_its_panel_settings(addon, tmp_path):
+    """mlt (menu `mutation`, ints, floats from the generated panel) renders through F12."""
+    s = scenes.basic_scene(spp=4)
+    s.penumbra.method = "mlt"
+    s.penumbra.mlt.mutation = "pssmlt"
+    s.penumbra.mlt.bootstrap = 2000
+    s.penumbra.mlt.chains = 50
+    img = scenes.render_png(tmp_path / "mlt.png")
+    assert img[..., :3].mean() > 0.02
+    r = report()
+    assert r["method"] == "mlt" and r["settings"]["mutation"] == "pssmlt" and r["settings"]["chains"] == 50
+    assert r["method_stats"]["b"] > 0 and r["method_stats"]["mutations_per_pixel"] == 4
