@@ -29,7 +29,7 @@ PASSES = [("Depth", 1, "Z", "VALUE", "depth"), ("Normal", 3, "XYZ", "VECTOR", "n
 
 
 #: Blender's light passes (render pass name, the view layer's toggle), as Cycles defines them
-#: (Direct / Indirect divided by Color); rendered by pt, lt, bdpt, ppm and sppm (``light_passes``).
+#: (Direct / Indirect divided by Color); rendered by pt, lt, bdpt, mlt, ppm and sppm (``light_passes``).
 LIGHT_PASSES = [("DiffDir", "use_pass_diffuse_direct"), ("DiffInd", "use_pass_diffuse_indirect"),
                 ("DiffCol", "use_pass_diffuse_color"), ("GlossDir", "use_pass_glossy_direct"),
                 ("GlossInd", "use_pass_glossy_indirect"), ("GlossCol", "use_pass_glossy_color"),
@@ -37,7 +37,7 @@ LIGHT_PASSES = [("DiffDir", "use_pass_diffuse_direct"), ("DiffInd", "use_pass_di
                 ("TransCol", "use_pass_transmission_color"), ("Emit", "use_pass_emit"),
                 ("Env", "use_pass_environment")]
 #: The methods that write them (the engine refuses light passes for the others).
-LIGHT_PASS_METHODS = ("pt", "lt", "bdpt", "ppm", "sppm")
+LIGHT_PASS_METHODS = ("pt", "lt", "bdpt", "mlt", "ppm", "sppm")
 
 
 #: Irradiance / AO cache debug passes (Passes ▸ Cache Debug): records per pixel (where

@@ -123,7 +123,9 @@ impl Integrator for Mlt {
         let frame = Frame {
             full: (film.full_width, film.full_height),
             crop: film.crop,
+            passes: ctx.passes,
         };
+        let n_passes = ctx.passes.map_or(0, |p| p.len());
         let pixels = film.crop.area() as u64;
         let tuning = Tuning {
             sigma: self.p.sigma as f32,
@@ -184,7 +186,7 @@ impl Integrator for Mlt {
                     }
                     let c = c as u64;
                     let k = share(after, nc, c) - share(before, nc, c);
-                    let mut out = Splats::new();
+                    let mut out = Splats::default();
                     let mut st = Stats::default();
                     ch.run(k, scene, &frame, &mut out, &mut st);
                     Some((out, st, k))
@@ -192,8 +194,14 @@ impl Integrator for Mlt {
                 .collect();
             for (c, r) in results.iter().enumerate() {
                 let Some((splats, st, k)) = r else { continue };
-                film.add_splat_list(splats);
-                film.add_half_splats(splats, |_| (c & 1) as u8);
+                film.add_splat_list(&splats.items);
+                film.add_half_splats(&splats.items, |_| (c & 1) as u8);
+                if n_passes > 0 && splats.passes.len() == n_passes * splats.items.len() {
+                    for (j, (i, _)) in splats.items.iter().enumerate() {
+                        let v = &splats.passes[j * n_passes..(j + 1) * n_passes];
+                        film.passes.add_splat(*i as usize, v);
+                    }
+                }
                 stats.add(st);
                 done += k;
                 half_done[c & 1] += k;
@@ -264,6 +272,9 @@ impl Integrator for Mlt {
         Ok(stats)
     }
 
+    fn writes_passes(&self) -> bool {
+        true
+    }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }

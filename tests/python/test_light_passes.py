@@ -26,7 +26,7 @@ def recombine(a):
     return out
 
 
-@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "ppm", "sppm"])
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "ppm", "sppm"])
 @pytest.mark.parametrize("name", ["cornell-box-principled", "sunlit-room-principled", "pool", "glass-sphere"])
 def test_passes_sum_to_the_combined_image(name, method):
     res = penumbra.render(load(name), method, spp=8, size=SIZE, seed=2, light_passes=True)
@@ -104,7 +104,7 @@ def test_user_expressions_select_their_paths():
     assert 0 < a["gloss_then_diffuse"].mean() < a["GlossInd"].mean() * a["GlossCol"].mean() * 10
 
 
-@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "ppm", "sppm"])
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "ppm", "sppm"])
 def test_passes_do_not_depend_on_threads_or_change_the_image(method):
     scene = load("cornell-box-principled")
     one = penumbra.render(scene, method, spp=4, size=(16, 16), seed=5, threads=1, light_passes=True)
@@ -117,7 +117,7 @@ def test_passes_do_not_depend_on_threads_or_change_the_image(method):
 
 def test_bad_requests_are_refused():
     scene = load("cornell-box-principled")
-    with pytest.raises(ValueError, match="pt, lt, bdpt, ppm and sppm so far"):
+    with pytest.raises(ValueError, match="pt, lt, bdpt, mlt, ppm and sppm so far"):
         penumbra.render(scene, "ao", spp=1, size=(8, 8), light_passes=True)
     with pytest.raises(ValueError, match="unknown symbol 'X'.*"):
         penumbra.render(scene, "pt", spp=1, size=(8, 8), lpes={"bad": "C X L"})

@@ -33,8 +33,13 @@ impl Acceptance {
     }
 }
 
-/// Splats of one chain: (crop pixel, value), in the order made.
-pub type Splats = Vec<(u32, [f32; 3])>;
+/// Splats of one chain: (crop pixel, value), in the order made, and their light-pass
+/// values (one per pass each; empty without passes).
+#[derive(Clone, Debug, Default)]
+pub struct Splats {
+    pub items: Vec<(u32, [f32; 3])>,
+    pub passes: Vec<crate::Rgb>,
+}
 
 pub struct Chain {
     sampler: PssSampler,
@@ -155,6 +160,7 @@ fn splat(c: &Contribution, w: f64, out: &mut Splats) {
     }
     let k = (w / c.f as f64) as f32;
     for (i, v) in &c.items {
-        out.push((*i, (*v * k).to_array()));
+        out.items.push((*i, (*v * k).to_array()));
     }
+    out.passes.extend(c.passes.iter().map(|v| *v * k));
 }

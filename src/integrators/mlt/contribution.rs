@@ -16,7 +16,11 @@
 use crate::Rgb;
 use crate::cache::record::LUMINANCE;
 use crate::film::Rect;
+use crate::film::passes::PassSample;
+use crate::lpe::PassSet;
 use crate::sampling::{Sampler, dims};
+use crate::subpath::connect::Connection;
+use crate::subpath::passes::strategy_passes;
 use crate::subpath::{Heuristic, Limits, Strategy, Vertex, camera_subpath, connect, light_subpath};
 use crate::transport::Stats;
 use crate::world::RenderScene;
@@ -37,23 +41,67 @@ pub enum StateKind {
 pub struct Contribution {
     pub items: Vec<(u32, Rgb)>,
     pub f: f32,
+    /// The items' light-pass values (one per pass each, in item order; empty without
+    /// passes).
+    pub passes: Vec<Rgb>,
 }
 
 impl Contribution {
     fn clear(&mut self) {
         self.items.clear();
         self.f = 0.0;
+        self.passes.clear();
+    }
+
+    /// Add item (pixel, value) and, with passes, the passes of strategy `camera` × `light`
+    /// that made it, scaled like the value by `k`.
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        scene: &RenderScene,
+        frame: &Frame,
+        item: (u32, Rgb),
+        (camera, light): (&[Vertex], &[Vertex]),
+        c: &Connection,
+        k: f32,
+        scratch: &mut PassSample,
+    ) {
+        self.items.push(item);
+        if let Some(set) = frame.passes {
+            strategy_for(scene, set, (camera, light), c, scratch);
+            self.passes.extend(scratch.values.iter().map(|v| *v * k));
+        }
     }
 }
 
-/// Where the chains' images go: the crop and the splat unit conversion.
-#[derive(Clone, Copy, Debug)]
-pub struct Frame {
-    pub full: (u32, u32),
-    pub crop: Rect,
+/// [`strategy_passes`] of connection `c` of `camera` (its t vertices) and `light` (its s),
+/// the vertex the strategy sampled in place.
+fn strategy_for(
+    scene: &RenderScene,
+    set: &PassSet,
+    (camera, light): (&[Vertex], &[Vertex]),
+    c: &Connection,
+    out: &mut PassSample,
+) {
+    let one = c.sampled.map(|v| [v]);
+    let (cs, ls) = match (&one, light.len(), camera.len()) {
+        (Some(v), _, 1) => (&v[..], light),
+        (Some(v), 1, _) => (camera, &v[..]),
+        _ => (camera, light),
+    };
+    strategy_passes(scene, set, cs, ls, c.value, out);
 }
 
-impl Frame {
+/// Where the chains' images go: the crop and the splat unit conversion, and the light
+/// passes the contributions are classified into (None: none).
+#[derive(Clone, Copy, Debug)]
+pub struct Frame<'a> {
+    pub full: (u32, u32),
+    pub crop: Rect,
+    pub passes: Option<&'a PassSet>,
+}
+
+impl Frame<'_> {
     fn crop_index(&self, film: Vec2) -> Option<u32> {
         if !(film.x >= 0.0 && film.y >= 0.0) {
             return None;
@@ -163,13 +211,16 @@ fn multiplexed(
         return;
     };
     let n = strategies as f32;
+    let mut scratch = PassSample::new(frame.passes.map_or(0, |p| p.len()));
+    let sub = (&cam[..], &light[..]);
     match c.film {
         Some(film) => {
             if let Some(i) = frame.crop_index(film) {
-                out.items.push((i, c.value * (n * frame.splat_factor())));
+                let k = n * frame.splat_factor();
+                out.push(scene, frame, (i, c.value * k), sub, &c, k, &mut scratch);
             }
         }
-        None => out.items.push((pixel, c.value * n)),
+        None => out.push(scene, frame, (pixel, c.value * n), sub, &c, n, &mut scratch),
     }
 }
 
@@ -205,6 +256,10 @@ fn bidirectional(
         stats,
     );
     let mut l = Rgb::ZERO;
+    let k = frame.passes.map_or(0, |p| p.len());
+    let mut scratch = PassSample::new(k);
+    // the camera pixel's passes, summed over its strategies
+    let mut at_pixel = vec![Rgb::ZERO; k];
     for t in 1..=cam.len() {
         for s in 0..=light.len() {
             if s + t < 2 || s + t - 1 > max_depth {
@@ -221,17 +276,28 @@ fn bidirectional(
             ) else {
                 continue;
             };
+            let sub = (&cam[..t], &light[..s]);
             match c.film {
                 Some(film) => {
                     if let Some(i) = frame.crop_index(film) {
-                        out.items.push((i, c.value * frame.splat_factor()));
+                        let f = frame.splat_factor();
+                        out.push(scene, frame, (i, c.value * f), sub, &c, f, &mut scratch);
                     }
                 }
-                None => l += c.value,
+                None => {
+                    l += c.value;
+                    if let Some(set) = frame.passes {
+                        strategy_for(scene, set, sub, &c, &mut scratch);
+                        for (a, v) in at_pixel.iter_mut().zip(&scratch.values) {
+                            *a += *v;
+                        }
+                    }
+                }
             }
         }
     }
     if l.max_element() > 0.0 || !l.is_finite() {
         out.items.push((pixel, l));
+        out.passes.extend_from_slice(&at_pixel);
     }
 }
