@@ -25,6 +25,7 @@ pub mod point_cloud;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod shader;
 pub mod subpath;
 pub mod transport;
 pub mod world;

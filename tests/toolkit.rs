@@ -197,6 +197,7 @@ fn one_side_test_for_both_directions() {
         light: None,
         err: 1e-6,
         holdout: false,
+        hit: penumbra::world::HitRef::NONE,
     };
     let bsdf = Bsdf::Lambert {
         albedo: Vec3::splat(0.5),

@@ -87,7 +87,7 @@ impl PixelIntegrator for Bdpt {
                 out.normal = v.ns;
                 out.albedo = v
                     .material
-                    .map_or(Vec3::ZERO, |m| scene.bsdf_at(m, v.uv).albedo());
+                    .map_or(Vec3::ZERO, |m| scene.bsdf_at(m, v.uv, v.hit).albedo());
             }
             let mut l = Rgb::ZERO;
             for t in 1..=cam.len() {

@@ -350,6 +350,7 @@ pub fn record_at(
         light: None,
         err: crate::geometry::HIT_ERROR * (p.abs().max_element() + 1.0),
         holdout: false,
+        hit: crate::world::HitRef::NONE,
     };
     let q = Query::new(si, -n, scene.camera.pixel_footprint(p.length()), seed);
     let mut below = ic.empty_caches(scene);

@@ -26,7 +26,7 @@
 //! s.add_light("lamp", &json!({"type": "point", "position": [0, 0, 1], "intensity": [1, 1, 1]})).unwrap();
 //! let scene = RenderScene::build(&s, 8, 8);
 //! let map = build_global_map(&scene, 50_000, 1);
-//! let bsdf = scene.bsdf_at(0, glam::Vec2::ZERO);
+//! let bsdf = scene.bsdf_at(0, glam::Vec2::ZERO, penumbra::world::HitRef::NONE);
 //! let p = (-scene.camera.origin).as_vec3(); // world origin in render space
 //! let x = SurfacePoint { p, ng: glam::Vec3::Z, ns: glam::Vec3::Z, wo: glam::Vec3::Z, bsdf: &bsdf };
 //! let mut scratch = KnnScratch::default();

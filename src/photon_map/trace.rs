@@ -175,7 +175,7 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
         };
         // an analytic light's shape absorbs
         let Some(m) = si.material else { return };
-        let bsdf = scene.bsdf_at(m, si.uv);
+        let bsdf = scene.bsdf_at(m, si.uv, si.hit);
         if bsdf.has_smooth() {
             let store = match keep {
                 Keep::All => true,

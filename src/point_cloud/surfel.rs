@@ -15,7 +15,7 @@ use crate::bsdf::Bsdf;
 use crate::geometry::HIT_ERROR;
 use crate::sampling::hash::{Pcg32, mix64};
 use crate::sampling::warp::uniform_triangle;
-use crate::world::{Interaction, RenderScene, uv_at};
+use crate::world::{HitRef, Interaction, RenderScene, uv_at};
 use glam::{Vec2, Vec3};
 
 /// Largest spacing: the scene radius over this (the floor of the density).
@@ -38,6 +38,7 @@ pub struct Surfel {
     /// The material and texture coordinates it was sampled at.
     pub material: u32,
     pub uv: Vec2,
+    pub hit: HitRef,
 }
 
 /// How densely to sample.
@@ -181,7 +182,13 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
             let p = a * (1.0 - bc.x - bc.y) + b * bc.x + cc * bc.y;
             let tb = tri.bary[0] * (1.0 - bc.x - bc.y) + tri.bary[1] * bc.x + tri.bary[2] * bc.y;
             let uv = uv_at(mesh, tri.t, tb.x, tb.y);
-            let bsdf = scene.bsdf_at(tri.material, uv);
+            let hit = HitRef {
+                instance: tri.inst as u32,
+                prim: tri.t as u32,
+                b1: tb.x,
+                b2: tb.y,
+            };
+            let bsdf = scene.bsdf_at(tri.material, uv, hit);
             let albedo = bsdf.diffuse_albedo(Vec3::Z);
             let r = (area / std::f32::consts::PI).sqrt();
             for n in [ng, -ng] {
@@ -195,6 +202,7 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
                     radiance: Rgb::ZERO,
                     material: tri.material,
                     uv,
+                    hit,
                 });
             }
         }
@@ -214,6 +222,7 @@ pub fn interaction(s: &Surfel) -> Interaction {
         light: None,
         err: HIT_ERROR * (4.0 * s.p.abs().max_element() + 1e-3),
         holdout: false,
+        hit: s.hit,
     }
 }
 

@@ -25,14 +25,18 @@
 //! | `specular_ior_level` | principled | in [0, 1]; scales F0 by 2·level (0.5 neutral) | `0.5` |
 //! | `transmission` | principled | in [0, 1]; glass lobe, tinted by √base_color per crossing | `0` |
 //! | `coat`, `coat_roughness`, `coat_ior` | principled | clear-coat weight in [0, 1], roughness in [0, 1], IOR > 0 | `0`, `0.03`, `1.5` |
+//! | `nodes` | all | a node program (see [`crate::shader`]): a list of node dicts | — |
+//! | `inputs` | all | which program outputs drive `base_color` (diffuse, conductor, principled), `roughness` (conductor, dielectric, principled; at least 0.02), `metallic` (principled), `alpha` (all): `{"base_color": [node, "output"], …}`; replaces the key and its texture | — |
 
 use super::dict::Dict;
 use crate::bsdf::{
     Bsdf, Conductor, ConductorFresnel, Dielectric, Ggx, Principled, PrincipledParams,
 };
+use crate::shader::{Program, ShadePoint, Slot};
 use crate::{Result, invalid};
 use glam::Vec3;
 use serde_json::Value;
+use std::sync::Arc;
 
 /// Keys of a material dict, any type (README, "Scene dictionaries").
 pub const MATERIAL_KEYS: &[&str] = &[
@@ -58,6 +62,8 @@ pub const MATERIAL_KEYS: &[&str] = &[
     "coat",
     "coat_roughness",
     "coat_ior",
+    "nodes",
+    "inputs",
 ];
 
 const DIFFUSE_KEYS: &[&str] = &[
@@ -68,6 +74,8 @@ const DIFFUSE_KEYS: &[&str] = &[
     "alpha_texture",
     "base_color",
     "base_color_texture",
+    "nodes",
+    "inputs",
 ];
 
 const CONDUCTOR_KEYS: &[&str] = &[
@@ -84,6 +92,8 @@ const CONDUCTOR_KEYS: &[&str] = &[
     "eta",
     "k",
     "multiple_scattering",
+    "nodes",
+    "inputs",
 ];
 
 const DIELECTRIC_KEYS: &[&str] = &[
@@ -98,6 +108,8 @@ const DIELECTRIC_KEYS: &[&str] = &[
     "anisotropic",
     "thin_walled",
     "transmission_color",
+    "nodes",
+    "inputs",
 ];
 
 const PRINCIPLED_KEYS: &[&str] = &[
@@ -118,6 +130,8 @@ const PRINCIPLED_KEYS: &[&str] = &[
     "coat_roughness",
     "coat_ior",
     "anisotropic",
+    "nodes",
+    "inputs",
 ];
 
 /// The material types and their keys.
@@ -145,6 +159,154 @@ pub struct Material {
     /// Image texture (id) replacing the roughness, and the BSDF at roughness
     /// `max(k / ROUGHNESS_LEVELS, MIN_TEXTURED_ROUGHNESS)` for k = 0..=ROUGHNESS_LEVELS.
     pub roughness_texture: Option<(usize, std::sync::Arc<Vec<Bsdf>>)>,
+    /// A node program driving some BSDF inputs per hit, and how to rebuild the BSDF.
+    pub program: Option<Arc<MaterialProgram>>,
+}
+
+/// A material's node program and the constant parameters its BSDF is rebuilt from.
+#[derive(Clone, Debug)]
+pub struct MaterialProgram {
+    pub program: Program,
+    pub template: Template,
+}
+
+/// The constant part of a material's BSDF, rebuilt per hit with the program's values.
+#[derive(Clone, Copy, Debug)]
+pub enum Template {
+    Diffuse,
+    Conductor {
+        roughness: f32,
+        anisotropic: f32,
+        fresnel: ConductorFresnel,
+        multiple_scattering: bool,
+    },
+    Dielectric {
+        ior: f32,
+        roughness: f32,
+        anisotropic: f32,
+        thin_walled: bool,
+        tint: Vec3,
+    },
+    Principled(PrincipledParams),
+}
+
+/// Program inputs of each material type.
+fn slots_of(ty: &str) -> &'static [Slot] {
+    match ty {
+        "diffuse" => &[Slot::BaseColor, Slot::Alpha],
+        "conductor" => &[Slot::BaseColor, Slot::Roughness, Slot::Alpha],
+        "dielectric" => &[Slot::Roughness, Slot::Alpha],
+        _ => &[
+            Slot::BaseColor,
+            Slot::Roughness,
+            Slot::Metallic,
+            Slot::Alpha,
+        ],
+    }
+}
+
+impl MaterialProgram {
+    /// The BSDF at a hit: `base` (the static BSDF) with the program's inputs applied.
+    pub fn bsdf(
+        &self,
+        base: &Bsdf,
+        sp: &ShadePoint,
+        textures: &[std::sync::Arc<crate::scene::texture::Texture>],
+    ) -> Bsdf {
+        let v = self.program.eval(sp, textures);
+        let p = &self.program;
+        let color = |c: Vec3| {
+            if c.is_finite() {
+                c.clamp(Vec3::ZERO, Vec3::ONE)
+            } else {
+                Vec3::ZERO
+            }
+        };
+        let unit = |x: f32, d: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { d };
+        let rough = |d: f32| unit(v[Slot::Roughness as usize].x, d).max(MIN_TEXTURED_ROUGHNESS);
+        match self.template {
+            Template::Diffuse => match p.has(Slot::BaseColor) {
+                true => Bsdf::Lambert {
+                    albedo: color(v[Slot::BaseColor as usize]),
+                },
+                false => *base,
+            },
+            Template::Conductor {
+                roughness,
+                anisotropic,
+                fresnel,
+                multiple_scattering,
+            } => {
+                let fresnel = match fresnel {
+                    ConductorFresnel::Schlick { .. } if p.has(Slot::BaseColor) => {
+                        ConductorFresnel::Schlick {
+                            f0: color(v[Slot::BaseColor as usize]),
+                        }
+                    }
+                    f => f,
+                };
+                let r = if p.has(Slot::Roughness) {
+                    rough(roughness)
+                } else {
+                    roughness
+                };
+                Bsdf::Conductor(Conductor::new(
+                    Ggx::from_roughness(r, anisotropic),
+                    fresnel,
+                    multiple_scattering,
+                ))
+            }
+            Template::Dielectric {
+                ior,
+                roughness,
+                anisotropic,
+                thin_walled,
+                tint,
+            } => {
+                if !p.has(Slot::Roughness) {
+                    return *base;
+                }
+                Bsdf::Dielectric(Dielectric::new(
+                    ior,
+                    Ggx::from_roughness(rough(roughness), anisotropic),
+                    thin_walled,
+                    tint,
+                ))
+            }
+            Template::Principled(mut q) => {
+                if p.has(Slot::BaseColor) {
+                    q.base_color = color(v[Slot::BaseColor as usize]);
+                }
+                if p.has(Slot::Roughness) {
+                    q.roughness = rough(q.roughness);
+                }
+                if p.has(Slot::Metallic) {
+                    q.metallic = unit(v[Slot::Metallic as usize].x, q.metallic);
+                }
+                if !p.has(Slot::Roughness) && !p.has(Slot::Metallic) {
+                    return base.with_base_color(q.base_color);
+                }
+                Bsdf::Principled(Principled::new(&q))
+            }
+        }
+    }
+
+    /// Coverage from the program (1 when it does not drive alpha).
+    pub fn alpha(
+        &self,
+        sp: &ShadePoint,
+        textures: &[std::sync::Arc<crate::scene::texture::Texture>],
+    ) -> f32 {
+        if !self.program.has(Slot::Alpha) {
+            return 1.0;
+        }
+        let a = self.program.eval(sp, textures)[Slot::Alpha as usize].x;
+        if a.is_finite() {
+            a.clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    }
 }
 
 /// Roughness textures pick one of this many + 1 prebuilt BSDFs.
@@ -204,6 +366,7 @@ impl Material {
             base_color_texture: None,
             alpha_texture: None,
             roughness_texture: None,
+            program: None,
         }
     }
 
@@ -237,7 +400,8 @@ impl Material {
                 }
             }
         }
-        let d = Dict::new(what, v, keys)?;
+        let d = Dict::new(what.clone(), v, keys)?;
+        let mut template = Template::Diffuse;
         let bsdf = match ty.as_str() {
             "diffuse" => Bsdf::Lambert {
                 albedo: reflectance_or(&d, "base_color", Vec3::splat(0.8))?,
@@ -265,21 +429,37 @@ impl Material {
                     (true, false) => return Err(d.err("k", "is required with 'eta'")),
                     (false, true) => return Err(d.err("eta", "is required with 'k'")),
                 };
+                let multiple_scattering = d.bool_or("multiple_scattering", true)?;
+                template = Template::Conductor {
+                    roughness,
+                    anisotropic,
+                    fresnel,
+                    multiple_scattering,
+                };
                 Bsdf::Conductor(Conductor::new(
                     Ggx::from_roughness(roughness, anisotropic),
                     fresnel,
-                    d.bool_or("multiple_scattering", true)?,
+                    multiple_scattering,
                 ))
             }
             "dielectric" => {
                 let ior = positive_or(&d, "ior", 1.5)?;
                 let roughness = unit_or(&d, "roughness", 0.0)?;
                 let anisotropic = unit_or(&d, "anisotropic", 0.0)?;
+                let thin_walled = d.bool_or("thin_walled", false)?;
+                let tint = reflectance_or(&d, "transmission_color", Vec3::ONE)?;
+                template = Template::Dielectric {
+                    ior,
+                    roughness,
+                    anisotropic,
+                    thin_walled,
+                    tint,
+                };
                 Bsdf::Dielectric(Dielectric::new(
                     ior,
                     Ggx::from_roughness(roughness, anisotropic),
-                    d.bool_or("thin_walled", false)?,
-                    reflectance_or(&d, "transmission_color", Vec3::ONE)?,
+                    thin_walled,
+                    tint,
                 ))
             }
             _ => {
@@ -296,7 +476,30 @@ impl Material {
                     coat_ior: positive_or(&d, "coat_ior", def.coat_ior)?,
                     anisotropic: unit_or(&d, "anisotropic", def.anisotropic)?,
                 };
+                template = Template::Principled(p);
                 Bsdf::Principled(Principled::new(&p))
+            }
+        };
+        let program = match (v.get("nodes"), v.get("inputs")) {
+            (None, None) => None,
+            (nodes, inputs) => {
+                let empty = Value::Array(vec![]);
+                let program = Program::compile(
+                    &what,
+                    nodes.unwrap_or(&empty),
+                    inputs.unwrap_or(&Value::Null),
+                    slots_of(&ty),
+                    usize::MAX,
+                )?;
+                for key in ["base_color_texture", "roughness_texture", "alpha_texture"] {
+                    if d.has(key) {
+                        return Err(d.err(
+                            key,
+                            "cannot be given with a node program (use a tex_image node)",
+                        ));
+                    }
+                }
+                Some(Arc::new(MaterialProgram { program, template }))
             }
         };
         Material {
@@ -308,6 +511,7 @@ impl Material {
             base_color_texture: texture_id(&d, v, "base_color_texture")?,
             alpha_texture: texture_id(&d, v, "alpha_texture")?,
             roughness_texture: None,
+            program,
         }
         .with_roughness_texture(name, v, texture_id(&d, v, "roughness_texture")?)
     }
@@ -341,6 +545,12 @@ impl Material {
     /// Whether rays may pass through this material (a cut-out). Emissive materials stay
     /// opaque: their light sampling knows nothing of coverage.
     pub fn is_cutout(&self) -> bool {
-        !self.is_emissive() && (self.alpha < 1.0 || self.alpha_texture.is_some())
+        !self.is_emissive()
+            && (self.alpha < 1.0
+                || self.alpha_texture.is_some()
+                || self
+                    .program
+                    .as_ref()
+                    .is_some_and(|p| p.program.has(Slot::Alpha)))
     }
 }

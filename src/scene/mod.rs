@@ -300,6 +300,19 @@ impl Scene {
                 }
             }
         }
+        for m in &self.materials {
+            if let Some(t) = m
+                .program
+                .as_ref()
+                .and_then(|p| p.program.textures().find(|&t| t >= self.textures.len()))
+            {
+                return Err(invalid!(
+                    "material \"{}\": node program texture {t} does not exist ({} textures)",
+                    m.name,
+                    self.textures.len()
+                ));
+            }
+        }
         let nm = self.materials.len().max(1);
         for m in &self.meshes {
             if let Some((t, &id)) = m

@@ -3,7 +3,7 @@
 use crate::Rgb;
 use crate::bsdf::{Bsdf, Frame, Transport};
 use crate::transport::shading_correction;
-use crate::world::{Interaction, RenderScene};
+use crate::world::{HitRef, Interaction, RenderScene};
 use glam::{Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,6 +43,8 @@ pub struct Vertex {
     pub delta: bool,
     /// Texture coordinate (for textured BSDFs).
     pub uv: Vec2,
+    /// The triangle and barycentrics (for node programs).
+    pub hit: HitRef,
     /// Bound on the floating-point error of `p` (for ray offsets).
     pub err: f32,
 }
@@ -62,6 +64,7 @@ impl Vertex {
             pdf_rev: 0.0,
             delta: delta_direction,
             uv: Vec2::ZERO,
+            hit: HitRef::NONE,
             err: 0.0,
         }
     }
@@ -80,6 +83,7 @@ impl Vertex {
             pdf_rev: 0.0,
             delta: false,
             uv: Vec2::ZERO,
+            hit: HitRef::NONE,
             err: 0.0,
         }
     }
@@ -100,6 +104,7 @@ impl Vertex {
             pdf_rev: 0.0,
             delta: false,
             uv: si.uv,
+            hit: si.hit,
             err: si.err,
         }
     }
@@ -177,9 +182,12 @@ impl Vertex {
     /// correction in importance mode), the emitted radiance at a light vertex.
     pub fn f(&self, scene: &RenderScene, next: &Vertex, importance: bool) -> Rgb {
         match (self.kind, self.material) {
-            (VertexKind::Surface, Some(m)) => {
-                self.f_with(scene, &scene.bsdf_at(m, self.uv), next, importance)
-            }
+            (VertexKind::Surface, Some(m)) => self.f_with(
+                scene,
+                &scene.bsdf_at(m, self.uv, self.hit),
+                next,
+                importance,
+            ),
             (VertexKind::Surface, None) => Rgb::ZERO,
             _ => self.f_with(
                 scene,
@@ -281,7 +289,7 @@ impl Vertex {
                 let frame = Frame::from_normal(self.ns);
                 let wo = frame.to_local(self.direction_to(scene, prev));
                 let wi = frame.to_local(self.direction_to(scene, next));
-                let pdf = scene.bsdf_at(m, self.uv).pdf(wo, wi);
+                let pdf = scene.bsdf_at(m, self.uv, self.hit).pdf(wo, wi);
                 self.convert_density(scene, pdf, next)
             }
             VertexKind::Environment => 0.0,

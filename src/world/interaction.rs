@@ -3,6 +3,26 @@
 use crate::geometry::offset_point;
 use glam::{Vec2, Vec3};
 
+/// Which triangle of which instance a point lies on, and where (for node programs that
+/// read object-space positions, generated coordinates, normals).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HitRef {
+    pub instance: u32,
+    pub prim: u32,
+    pub b1: f32,
+    pub b2: f32,
+}
+
+impl HitRef {
+    /// Not on a mesh (analytic light shapes, synthetic points).
+    pub const NONE: HitRef = HitRef {
+        instance: u32::MAX,
+        prim: 0,
+        b1: 0.0,
+        b2: 0.0,
+    };
+}
+
 /// A surface point where a ray stopped.
 #[derive(Clone, Copy, Debug)]
 pub struct Interaction {
@@ -22,6 +42,8 @@ pub struct Interaction {
     /// A holdout object seen by a camera ray: the path ends here in black and the pixel is
     /// transparent (other rays see the object as it is).
     pub holdout: bool,
+    /// The triangle and barycentrics of the point.
+    pub hit: HitRef,
 }
 
 impl Interaction {

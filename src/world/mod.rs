@@ -13,7 +13,7 @@ use glam::{Vec2, Vec3, Vec3A};
 use std::borrow::Cow;
 
 mod interaction;
-pub use interaction::Interaction;
+pub use interaction::{HitRef, Interaction};
 
 pub struct RenderScene<'a> {
     pub scene: &'a Scene,
@@ -34,6 +34,8 @@ pub struct RenderScene<'a> {
     masked: bool,
     /// Transparent film, pixel filter.
     pub film: FilmDesc,
+    /// Per mesh: the local bounding box's minimum and 1 / extent (generated coordinates).
+    mesh_bounds: Vec<(Vec3, Vec3)>,
 }
 
 impl<'a> RenderScene<'a> {
@@ -63,7 +65,13 @@ impl<'a> RenderScene<'a> {
         let visibility: Vec<ObjectVisibility> =
             scene.instances.iter().map(|i| i.visibility).collect();
         let masked = visibility.iter().any(|v| !v.rays.is_all());
+        let mesh_bounds = if materials.iter().any(|m| m.program.is_some()) {
+            scene.meshes.iter().map(generated_bounds).collect()
+        } else {
+            Vec::new()
+        };
         RenderScene {
+            mesh_bounds,
             visibility,
             masked,
             film: scene.film,
@@ -104,6 +112,7 @@ impl<'a> RenderScene<'a> {
                 light: Some(li),
                 err: HIT_ERROR * ((o + d * t).abs().max_element() + o.abs().max_element() + t),
                 holdout: false,
+                hit: HitRef::NONE,
             });
         }
         let h = mesh_hit?;
@@ -148,6 +157,12 @@ impl<'a> RenderScene<'a> {
                 self.lights.triangle_light(h.instance, h.prim)
             },
             holdout,
+            hit: HitRef {
+                instance: h.instance,
+                prim: h.prim,
+                b1: h.b1,
+                b2: h.b2,
+            },
             err: HIT_ERROR
                 * ((a.abs() + b.abs() + c.abs()).max_element() * inst.scale
                     + inst.shift
@@ -204,6 +219,16 @@ impl<'a> RenderScene<'a> {
         if !m.is_cutout() {
             return 1.0;
         }
+        if let Some(p) = &m.program {
+            let hit = HitRef {
+                instance,
+                prim,
+                b1,
+                b2,
+            };
+            let sp = self.shade_point(uv_at(mesh, t, b1, b2), hit);
+            return (m.alpha * p.alpha(&sp, &self.scene.textures)).clamp(0.0, 1.0);
+        }
         let tex = m
             .alpha_texture
             .and_then(|id| self.scene.textures.get(id))
@@ -239,7 +264,7 @@ impl<'a> RenderScene<'a> {
         if si.holdout {
             return None;
         }
-        si.material.map(|m| self.bsdf_at(m, si.uv))
+        si.material.map(|m| self.bsdf_at(m, si.uv, si.hit))
     }
 
     /// [`Self::bsdf`] borrowed from the material when no texture changes it
@@ -252,18 +277,25 @@ impl<'a> RenderScene<'a> {
         let m = si.material?;
         let mat = &self.materials[m as usize];
         Some(
-            if mat.roughness_texture.is_none() && mat.base_color_texture.is_none() {
+            if mat.roughness_texture.is_none()
+                && mat.base_color_texture.is_none()
+                && mat.program.is_none()
+            {
                 Cow::Borrowed(&mat.bsdf)
             } else {
-                Cow::Owned(self.bsdf_at(m, si.uv))
+                Cow::Owned(self.bsdf_at(m, si.uv, si.hit))
             },
         )
     }
 
-    /// Material `m`'s BSDF at texture coordinate `uv`.
+    /// Material `m`'s BSDF at texture coordinate `uv` of the point `hit` (which node
+    /// programs read; static materials use neither).
     #[inline]
-    pub fn bsdf_at(&self, m: u32, uv: Vec2) -> Bsdf {
+    pub fn bsdf_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Bsdf {
         let mat = &self.materials[m as usize];
+        if let Some(p) = &mat.program {
+            return p.bsdf(&mat.bsdf, &self.shade_point(uv, hit), &self.scene.textures);
+        }
         let bsdf = match &mat.roughness_texture {
             Some((t, levels)) => match self.scene.textures.get(*t) {
                 Some(t) => {
@@ -286,6 +318,48 @@ impl<'a> RenderScene<'a> {
             Some(t) => bsdf.with_base_color(t.eval(uv)),
             None => bsdf,
         }
+    }
+}
+
+/// A mesh's local bounding box: minimum and 1 / extent (0 on flat axes).
+fn generated_bounds(mesh: &crate::scene::Mesh) -> (Vec3, Vec3) {
+    let lo = mesh.positions.iter().fold(Vec3::MAX, |a, p| a.min(*p));
+    let hi = mesh.positions.iter().fold(Vec3::MIN, |a, p| a.max(*p));
+    let e = hi - lo;
+    let inv = Vec3::new(
+        if e.x > 0.0 { 1.0 / e.x } else { 0.0 },
+        if e.y > 0.0 { 1.0 / e.y } else { 0.0 },
+        if e.z > 0.0 { 1.0 / e.z } else { 0.0 },
+    );
+    (lo, inv)
+}
+
+impl RenderScene<'_> {
+    /// What a node program reads at a point: UV, object-space position, generated
+    /// coordinates and the world-space shading normal.
+    pub fn shade_point(&self, uv: Vec2, hit: HitRef) -> crate::shader::ShadePoint {
+        let mut sp = crate::shader::ShadePoint {
+            uv,
+            ..Default::default()
+        };
+        let Some(inst) = self.accel.instances.get(hit.instance as usize) else {
+            return sp;
+        };
+        let mesh = &self.scene.meshes[inst.mesh];
+        let t = hit.prim as usize;
+        let idx = mesh.indices[t];
+        let b0 = 1.0 - hit.b1 - hit.b2;
+        let [a, b, c] = idx.map(|i| mesh.positions[i as usize]);
+        sp.object = a * b0 + b * hit.b1 + c * hit.b2;
+        if let Some(&(lo, inv)) = self.mesh_bounds.get(inst.mesh) {
+            sp.generated = (sp.object - lo) * inv;
+        }
+        let n = match mesh.normals.corners(t, idx) {
+            Some([na, nb, nc]) => na * b0 + nb * hit.b1 + nc * hit.b2,
+            None => (b - a).cross(c - a),
+        };
+        sp.normal = Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero();
+        sp
     }
 }
 

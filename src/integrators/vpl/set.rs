@@ -79,7 +79,7 @@ pub fn generate(
                         continue;
                     }
                     let Some(m) = v.material else { continue };
-                    let bsdf = scene.bsdf_at(m, v.uv);
+                    let bsdf = scene.bsdf_at(m, v.uv, v.hit);
                     if !bsdf.has_smooth() || bsdf.is_black() {
                         continue;
                     }

@@ -1,0 +1,45 @@
+//! Materials as node programs. A material's node list (Blender's shader nodes, or a USD /
+//! MaterialX network mapped onto them) compiles into a [`Program`]: a flat list of ops over
+//! a register file, as Cycles' SVM, evaluated per hit to give the BSDF its inputs.
+//!
+//! JSON form (the material dict's `nodes` and `inputs` keys):
+//! ```json
+//! "nodes": [
+//!   {"type": "tex_coord"},
+//!   {"type": "tex_noise", "inputs": {"vector": [0, "object"], "scale": 4.0}},
+//!   {"type": "color_ramp", "elements": [[0.3, [0.1, 0.1, 0.1]], [0.7, [0.9, 0.5, 0.2]]],
+//!    "inputs": {"fac": [1, "fac"]}}
+//! ],
+//! "inputs": {"base_color": [2, "color"], "roughness": [1, "fac"]}
+//! ```
+//! An input is a constant (number, or `[x, y, z]`) or a link `[node index, "output"]` to
+//! an earlier node. Floats, vectors and colours convert as in Blender (a colour read as a
+//! float is its Rec. 709 luminance, a vector its component mean).
+
+pub mod nodes;
+mod program;
+
+pub use program::{Program, Slot};
+
+use glam::{Vec2, Vec3};
+
+/// The type of a socket.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ty {
+    Float,
+    Vector,
+    Color,
+}
+
+/// What a program reads from a hit.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShadePoint {
+    pub uv: Vec2,
+    /// Object-space position normalised to the mesh's bounding box (Blender's Generated
+    /// for an object without a texture space of its own).
+    pub generated: Vec3,
+    /// Object-space position.
+    pub object: Vec3,
+    /// World-space shading normal.
+    pub normal: Vec3,
+}

@@ -1,0 +1,405 @@
+//! Compiling a node list into a flat program, and running it.
+
+use super::nodes::{Default, NODE_COMMON_KEYS, Node, Params};
+use super::{ShadePoint, Ty};
+use crate::scene::texture::Texture;
+use crate::{Result, invalid};
+use glam::Vec3;
+use serde_json::Value;
+use std::sync::Arc;
+
+/// The BSDF inputs a program can drive.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Slot {
+    BaseColor,
+    Roughness,
+    Metallic,
+    Alpha,
+}
+
+impl Slot {
+    pub const ALL: [Slot; 4] = [
+        Slot::BaseColor,
+        Slot::Roughness,
+        Slot::Metallic,
+        Slot::Alpha,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            Slot::BaseColor => "base_color",
+            Slot::Roughness => "roughness",
+            Slot::Metallic => "metallic",
+            Slot::Alpha => "alpha",
+        }
+    }
+    pub fn ty(self) -> Ty {
+        match self {
+            Slot::BaseColor => Ty::Color,
+            _ => Ty::Float,
+        }
+    }
+}
+
+/// Where an op reads an input.
+#[derive(Clone, Copy, Debug)]
+enum Operand {
+    Const(Vec3),
+    Reg(u16),
+    /// A colour register read as a float (luminance).
+    Gray(u16),
+    /// A vector register read as a float (mean).
+    Mean(u16),
+    Generated,
+    Uv,
+    Normal,
+}
+
+#[derive(Clone, Debug)]
+struct Op {
+    node: Node,
+    /// First operand in `Program::operands`, and count.
+    first: u32,
+    count: u8,
+    /// First output register.
+    out: u16,
+    /// Outputs read later (bit mask).
+    used: u32,
+}
+
+/// A compiled material program.
+#[derive(Clone, Debug)]
+pub struct Program {
+    ops: Vec<Op>,
+    operands: Vec<Operand>,
+    registers: usize,
+    slots: [Option<Operand>; Slot::ALL.len()],
+}
+
+/// Register-file size for the stack-allocated fast path.
+const SMALL: usize = 32;
+/// Most registers a program may use.
+const MAX_REGISTERS: usize = 1024;
+/// Most inputs of a node.
+const MAX_INPUTS: usize = 8;
+
+/// A link `[node, "output"]`, if `v` is one.
+fn as_link(v: &Value) -> Option<(usize, &str)> {
+    let a = v.as_array()?;
+    if a.len() != 2 {
+        return None;
+    }
+    Some((a[0].as_u64()? as usize, a[1].as_str()?))
+}
+
+fn constant(what: &str, key: &str, v: &Value) -> Result<Vec3> {
+    let bad = || {
+        invalid!("{what}: input '{key}' must be a number, [x, y, z] or a link [node, \"output\"]")
+    };
+    let c = match v {
+        Value::Number(n) => Vec3::splat(n.as_f64().ok_or_else(bad)? as f32),
+        Value::Bool(b) => Vec3::splat(*b as u8 as f32),
+        Value::Array(a) if a.len() == 3 || a.len() == 4 => {
+            let x: Vec<f32> = a
+                .iter()
+                .map(|x| x.as_f64().map(|x| x as f32))
+                .collect::<Option<_>>()
+                .ok_or_else(bad)?;
+            Vec3::new(x[0], x[1], x[2])
+        }
+        _ => return Err(bad()),
+    };
+    if !c.is_finite() {
+        return Err(invalid!("{what}: input '{key}' is not finite"));
+    }
+    Ok(c)
+}
+
+/// A parsed node before register allocation: a constant (Value / RGB) or an op.
+enum Parsed {
+    Const(Vec3),
+    Op(Node, Vec<Option<Value>>),
+}
+
+impl Program {
+    /// Compile `nodes` (a list of node dicts) and `inputs` (slot name → constant or link)
+    /// of the material `what` (for errors); `slots` are the inputs this material type has.
+    pub fn compile(
+        what: &str,
+        nodes: &Value,
+        inputs: &Value,
+        slots: &[Slot],
+        n_textures: usize,
+    ) -> Result<Program> {
+        let list = nodes
+            .as_array()
+            .ok_or_else(|| invalid!("{what}: 'nodes' must be a list of node dicts"))?;
+        let mut parsed = Vec::with_capacity(list.len());
+        for (k, n) in list.iter().enumerate() {
+            let obj = n
+                .as_object()
+                .ok_or_else(|| invalid!("{what}: node {k} must be a dict"))?;
+            let ty = obj
+                .get("type")
+                .and_then(Value::as_str)
+                .ok_or_else(|| invalid!("{what}: node {k} needs a 'type' (a string)"))?;
+            let label = match obj.get("name").and_then(Value::as_str) {
+                Some(name) => format!("{what}: node {k} ({ty} \"{name}\")"),
+                None => format!("{what}: node {k} ({ty})"),
+            };
+            let p = Params { what: &label, v: n };
+            let (node, keys): (Option<Node>, &[&str]) = match ty {
+                "value" | "rgb" => (None, &["value"]),
+                _ => {
+                    let (node, keys) = Node::parse(ty, &p, n_textures)?;
+                    (Some(node), keys)
+                }
+            };
+            for key in obj.keys() {
+                if !NODE_COMMON_KEYS.contains(&key.as_str()) && !keys.contains(&key.as_str()) {
+                    return Err(invalid!("{label}: unknown key '{key}'"));
+                }
+            }
+            let ins = obj.get("inputs").unwrap_or(&Value::Null);
+            let ins_map = match ins {
+                Value::Null => serde_json::Map::new(),
+                Value::Object(m) => m.clone(),
+                _ => return Err(invalid!("{label}: 'inputs' must be a dict")),
+            };
+            parsed.push(match node {
+                None => {
+                    if !ins_map.is_empty() {
+                        return Err(invalid!("{label}: has no inputs"));
+                    }
+                    let v = obj
+                        .get("value")
+                        .ok_or_else(|| invalid!("{label}: needs 'value'"))?;
+                    Parsed::Const(constant(&label, "value", v)?)
+                }
+                Some(node) => {
+                    let spec = node.inputs();
+                    for key in ins_map.keys() {
+                        if !spec.iter().any(|s| s.name == key) {
+                            let names: Vec<&str> = spec.iter().map(|s| s.name).collect();
+                            return Err(invalid!(
+                                "{label}: '{key}' is not an input (inputs: {})",
+                                names.join(", ")
+                            ));
+                        }
+                    }
+                    let vals = spec.iter().map(|s| ins_map.get(s.name).cloned()).collect();
+                    Parsed::Op(node, vals)
+                }
+            });
+        }
+        // which outputs are read: from the slots backwards through the links
+        let out_index = |k: usize, name: &str, label: &str| -> Result<(usize, Ty)> {
+            match parsed.get(k) {
+                None => Err(invalid!("{label}: links to node {k}, which does not exist")),
+                Some(Parsed::Const(_)) => Ok((0, Ty::Color)),
+                Some(Parsed::Op(node, _)) => node
+                    .outputs()
+                    .iter()
+                    .position(|(n, _)| n.split('|').any(|a| a == name))
+                    .map(|i| (i, node.outputs()[i].1))
+                    .ok_or_else(|| {
+                        let names: Vec<&str> = node.outputs().iter().map(|o| o.0).collect();
+                        invalid!(
+                            "{label}: node {k} has no output '{name}' (outputs: {})",
+                            names.join(", ")
+                        )
+                    }),
+            }
+        };
+        let slot_map = match inputs {
+            Value::Object(m) => m.clone(),
+            Value::Null => serde_json::Map::new(),
+            _ => return Err(invalid!("{what}: 'inputs' must be a dict")),
+        };
+        for key in slot_map.keys() {
+            if !slots.iter().any(|s| s.name() == key) {
+                let names: Vec<&str> = slots.iter().map(|s| s.name()).collect();
+                return Err(invalid!(
+                    "{what}: 'inputs' key '{key}' is not a program input of this material (one of: {})",
+                    names.join(", ")
+                ));
+            }
+        }
+        let mut used = vec![0u32; parsed.len()];
+        for v in slot_map.values() {
+            if let Some((k, name)) = as_link(v) {
+                let (o, _) = out_index(k, name, what)?;
+                used[k] |= 1 << o;
+            }
+        }
+        for k in (0..parsed.len()).rev() {
+            if used[k] == 0 {
+                continue;
+            }
+            if let Parsed::Op(_, vals) = &parsed[k] {
+                for v in vals.iter().flatten() {
+                    if let Some((j, name)) = as_link(v) {
+                        if j >= k {
+                            return Err(invalid!(
+                                "{what}: node {k} links to node {j}: a link must point to an earlier node"
+                            ));
+                        }
+                        let (o, _) = out_index(j, name, what)?;
+                        used[j] |= 1 << o;
+                    }
+                }
+            }
+        }
+        // registers for the outputs of live ops; emit in order
+        let mut base = vec![0u16; parsed.len()];
+        let mut registers = 0usize;
+        let mut ops = Vec::new();
+        let mut operands = Vec::new();
+        let resolve =
+            |v: &Value, want: Ty, label: &str, key: &str, base: &[u16]| -> Result<Operand> {
+                match as_link(v) {
+                    Some((j, name)) => {
+                        let (o, ty) = out_index(j, name, label)?;
+                        Ok(match &parsed[j] {
+                            Parsed::Const(c) => Operand::Const(match want {
+                                Ty::Float => Vec3::splat(c.x),
+                                _ => *c,
+                            }),
+                            Parsed::Op(..) => {
+                                let r = base[j] + o as u16;
+                                match (ty, want) {
+                                    (Ty::Color, Ty::Float) => Operand::Gray(r),
+                                    (Ty::Vector, Ty::Float) => Operand::Mean(r),
+                                    _ => Operand::Reg(r),
+                                }
+                            }
+                        })
+                    }
+                    None => {
+                        let c = constant(label, key, v)?;
+                        Ok(Operand::Const(match want {
+                            Ty::Float => Vec3::splat(c.x),
+                            _ => c,
+                        }))
+                    }
+                }
+            };
+        for k in 0..parsed.len() {
+            let Parsed::Op(node, vals) = &parsed[k] else {
+                continue;
+            };
+            if used[k] == 0 {
+                continue;
+            }
+            base[k] = registers as u16;
+            registers += node.outputs().len();
+            if registers > MAX_REGISTERS {
+                return Err(invalid!("{what}: the node program is too large"));
+            }
+            let label = format!("{what}: node {k}");
+            let first = operands.len() as u32;
+            let spec = node.inputs();
+            debug_assert!(spec.len() <= MAX_INPUTS);
+            for (s, v) in spec.iter().zip(vals) {
+                operands.push(match v {
+                    Some(v) => resolve(v, s.ty, &label, s.name, &base)?,
+                    None => match s.default {
+                        Default::Const(c) => Operand::Const(c),
+                        Default::Generated => Operand::Generated,
+                        Default::Uv => Operand::Uv,
+                        Default::Normal => Operand::Normal,
+                    },
+                });
+            }
+            ops.push(Op {
+                node: node.clone(),
+                first,
+                count: spec.len() as u8,
+                out: base[k],
+                used: used[k],
+            });
+        }
+        let mut slots_out = [None; Slot::ALL.len()];
+        for (i, s) in Slot::ALL.iter().enumerate() {
+            if let Some(v) = slot_map.get(s.name()) {
+                slots_out[i] = Some(resolve(v, s.ty(), what, s.name(), &base)?);
+            }
+        }
+        Ok(Program {
+            ops,
+            operands,
+            registers,
+            slots: slots_out,
+        })
+    }
+
+    /// The texture ids its image nodes read.
+    pub fn textures(&self) -> impl Iterator<Item = usize> + '_ {
+        self.ops.iter().filter_map(|o| match o.node {
+            Node::Image { texture } => Some(texture),
+            _ => None,
+        })
+    }
+
+    /// Whether the program drives `slot`.
+    pub fn has(&self, slot: Slot) -> bool {
+        self.slots[slot as usize].is_some()
+    }
+
+    /// Number of ops (after dead-node removal).
+    pub fn len(&self) -> usize {
+        self.ops.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ops.is_empty()
+    }
+
+    /// Run the program at `sp`: the value of every slot (unset slots are zero; floats in `.x`).
+    pub fn eval(&self, sp: &ShadePoint, textures: &[Arc<Texture>]) -> [Vec3; Slot::ALL.len()] {
+        if self.registers <= SMALL {
+            let mut regs = [Vec3::ZERO; SMALL];
+            self.run(sp, textures, &mut regs)
+        } else {
+            let mut regs = vec![Vec3::ZERO; self.registers];
+            self.run(sp, textures, &mut regs)
+        }
+    }
+
+    #[inline]
+    fn load(op: Operand, regs: &[Vec3], sp: &ShadePoint) -> Vec3 {
+        match op {
+            Operand::Const(c) => c,
+            Operand::Reg(r) => regs[r as usize],
+            Operand::Gray(r) => {
+                let c = regs[r as usize];
+                Vec3::splat(0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z)
+            }
+            Operand::Mean(r) => Vec3::splat(regs[r as usize].element_sum() / 3.0),
+            Operand::Generated => sp.generated,
+            Operand::Uv => sp.uv.extend(0.0),
+            Operand::Normal => sp.normal,
+        }
+    }
+
+    fn run(
+        &self,
+        sp: &ShadePoint,
+        textures: &[Arc<Texture>],
+        regs: &mut [Vec3],
+    ) -> [Vec3; Slot::ALL.len()] {
+        let mut x = [Vec3::ZERO; MAX_INPUTS];
+        for op in &self.ops {
+            let ins = &self.operands[op.first as usize..op.first as usize + op.count as usize];
+            for (xi, o) in x.iter_mut().zip(ins) {
+                *xi = Self::load(*o, regs, sp);
+            }
+            let n = op.node.outputs().len();
+            let out = op.out as usize;
+            let (_, rest) = regs.split_at_mut(out);
+            op.node
+                .eval(&x[..ins.len()], sp, textures, op.used, &mut rest[..n]);
+        }
+        self.slots
+            .map(|s| s.map_or(Vec3::ZERO, |o| Self::load(o, regs, sp)))
+    }
+}
