@@ -3,13 +3,14 @@
 //! becomes a `RuntimeError` with the message.
 //!
 //! convert: values across the boundary; scene: `Scene`; render: `render`,
-//! `methods`; io: image files and metrics; bench: `RayBench`.
+//! `methods`; io: image files and metrics; bench: `RayBench`; shader: `eval_nodes`.
 
 mod bench;
 mod convert;
 mod io;
 mod render;
 mod scene;
+mod shader;
 
 use crate::Error;
 use pyo3::exceptions::{PyNotImplementedError, PyRuntimeError, PyValueError};
@@ -60,6 +61,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(io::write_png, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_exr, m)?)?;
     m.add_function(wrap_pyfunction!(io::read_hdr, m)?)?;
+    m.add_function(wrap_pyfunction!(shader::eval_nodes, m)?)?;
     m.add_function(wrap_pyfunction!(_test_panic, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -492,10 +492,9 @@ impl Material {
                     usize::MAX,
                 )?;
                 for key in ["base_color_texture", "roughness_texture", "alpha_texture"] {
-                    if d.has(key) {
-                        return Err(d.err(
-                            key,
-                            "cannot be given with a node program (use a tex_image node)",
+                    if v.get(key).is_some_and(|x| !x.is_null()) {
+                        return Err(invalid!(
+                            "{what}: '{key}' cannot be given with a node program (use a tex_image node)"
                         ));
                     }
                 }

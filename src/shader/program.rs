@@ -261,7 +261,10 @@ impl Program {
                         let (o, ty) = out_index(j, name, label)?;
                         Ok(match &parsed[j] {
                             Parsed::Const(c) => Operand::Const(match want {
-                                Ty::Float => Vec3::splat(c.x),
+                                Ty::Float if c.x == c.y && c.y == c.z => Vec3::splat(c.x),
+                                Ty::Float => {
+                                    Vec3::splat(0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z)
+                                }
                                 _ => *c,
                             }),
                             Parsed::Op(..) => {

@@ -1,0 +1,85 @@
+//! `eval_nodes`: a material's node program evaluated at given points (what the Blender
+//! tests compare against Cycles' own evaluation of the same nodes).
+
+use super::convert::{check_last_dim, f32_array, to_json};
+use super::{guarded, to_pyerr};
+use crate::scene::Material;
+use crate::shader::{ShadePoint, Slot};
+use glam::{Vec2, Vec3};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Evaluate the node program of `material` (a material dict with `nodes` and `inputs`) at
+/// N points given by `uv` [N, 2] and optional `generated`, `object`, `normal` [N, 3]
+/// (zero when absent); returns {slot: float32 [N, 3]} for every slot the program drives
+/// (raw values: not clamped to the BSDF's ranges; floats repeated over the 3 columns).
+#[pyfunction]
+#[pyo3(signature = (material, uv, generated=None, object=None, normal=None))]
+pub fn eval_nodes<'py>(
+    py: Python<'py>,
+    material: &Bound<'py, PyAny>,
+    uv: &Bound<'py, PyAny>,
+    generated: Option<&Bound<'py, PyAny>>,
+    object: Option<&Bound<'py, PyAny>>,
+    normal: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let v = to_json(material, "material")?;
+    let (uv, shape) = f32_array(py, uv, "uv")?;
+    check_last_dim(&shape, &[&[2]], "uv")?;
+    let n = uv.len() / 2;
+    let vec3 = |a: Option<&Bound<'py, PyAny>>, what: &str| -> PyResult<Vec<f32>> {
+        match a {
+            None => Ok(vec![0.0; 3 * n]),
+            Some(a) => {
+                let (x, s) = f32_array(py, a, what)?;
+                check_last_dim(&s, &[&[3]], what)?;
+                if x.len() != 3 * n {
+                    return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                        "{what}: {} points, uv has {n}",
+                        x.len() / 3
+                    )));
+                }
+                Ok(x)
+            }
+        }
+    };
+    let (g, o, nn) = (
+        vec3(generated, "generated")?,
+        vec3(object, "object")?,
+        vec3(normal, "normal")?,
+    );
+    let out = guarded("eval_nodes", || {
+        let m = Material::from_dict("eval_nodes", &v).map_err(to_pyerr)?;
+        let Some(p) = m.program else {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "material: has no node program ('nodes' and 'inputs')",
+            ));
+        };
+        let at = |x: &[f32], i: usize| Vec3::new(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+        let mut cols: Vec<(Slot, Vec<f32>)> = Slot::ALL
+            .iter()
+            .filter(|s| p.program.has(**s))
+            .map(|s| (*s, Vec::with_capacity(3 * n)))
+            .collect();
+        for i in 0..n {
+            let sp = ShadePoint {
+                uv: Vec2::new(uv[2 * i], uv[2 * i + 1]),
+                generated: at(&g, i),
+                object: at(&o, i),
+                normal: at(&nn, i),
+            };
+            let r = p.program.eval(&sp, &[]);
+            for (s, c) in cols.iter_mut() {
+                c.extend_from_slice(&r[*s as usize].to_array());
+            }
+        }
+        Ok(cols)
+    })?;
+    let d = PyDict::new(py);
+    for (s, c) in out {
+        let a = PyArray1::from_vec(py, c).reshape([n, 3])?;
+        d.set_item(s.name(), a)?;
+    }
+    Ok(d)
+}
