@@ -159,7 +159,7 @@ fn noise_is_bounded_smooth_and_deterministic() {
         assert_eq!(v[Slot::BaseColor as usize].x, fac);
         assert!(fac.is_finite() && (-0.1..=1.1).contains(&fac));
         if let Some(q) = prev {
-            assert!((fac - q as f32).abs() < 0.05, "jump at {i}");
+            assert!((fac - q).abs() < 0.05, "jump at {i}");
         }
         prev = Some(fac);
         (lo, hi) = (lo.min(fac), hi.max(fac));
