@@ -150,7 +150,7 @@ fn noise_is_bounded_smooth_and_deterministic() {
         nodes,
         json!({"base_color": [0, "color"], "roughness": [0, "fac"]}),
     );
-    let mut prev = None;
+    let mut prev: Option<f32> = None;
     let (mut lo, mut hi) = (f32::MAX, f32::MIN);
     for i in 0..2000 {
         let g = [i as f32 * 1e-3, 0.37, 0.81];
