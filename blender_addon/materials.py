@@ -1,5 +1,9 @@
 """Blender shader node trees -> engine material dicts (README, "Scene dictionaries").
 
+BSDF inputs fed by texture / math / colour nodes become a node program evaluated per hit
+(``penumbra.node_program``, shared with other front ends); a plain Image Texture keeps the
+texture keys.
+
 Principled BSDF, Diffuse, Glossy/Anisotropic, Metallic, Glass, Emission and Mix
 Shader (the heavier input, with a warning). The Principled parameters go
 through ``penumbra.materials_usd.to_engine_dict`` — the very rule the USD
@@ -16,6 +20,7 @@ import numpy as np
 
 from .deps import penumbra  # noqa: F401
 from penumbra.materials_usd import Surface, to_engine_dict
+from penumbra.node_program import ProgramBuilder, program_input
 from penumbra.textures import srgb_to_linear
 
 FALLBACK = {"type": "diffuse", "base_color": [0.8, 0.8, 0.8]}
@@ -59,7 +64,7 @@ class MaterialConverter:
         key = (image.name if channel == "color" else f"{image.name}:{channel}") + ("" if wrap == "repeat" else f":{wrap}")
         if key not in self.textures:
             try:
-                px = image_pixels(image, keep_alpha=channel == "alpha")
+                px = image_pixels(image, keep_alpha=channel in ("alpha", "rgba"))
                 if channel == "alpha":
                     px = px[..., 3:4] if px.shape[2] == 4 else np.ones_like(px[..., :1])
                 elif channel == "grey":
@@ -113,17 +118,20 @@ class MaterialConverter:
                 return {"type": "diffuse", "base_color": [0.0, 0.0, 0.0]}
             return self._shader(pick, mat, notes)
         if t == "ShaderNodeBsdfPrincipled":
-            return self._principled(node, notes)
+            return self._principled(node, mat, notes)
         if t == "ShaderNodeBsdfDiffuse":
             d = {"type": "diffuse", "base_color": _clamp01(_color(node.inputs["Color"]))}
-            self._texture_on(node.inputs["Color"], d, notes)
+            if not self._program(mat, d, {"base_color": node.inputs["Color"]}):
+                self._texture_on(node.inputs["Color"], d, notes)
             return d
         if t in ("ShaderNodeBsdfGlossy", "ShaderNodeBsdfAnisotropic"):
             d = {"type": "conductor", "base_color": _clamp01(_color(node.inputs["Color"])),
                  "roughness": _unit(_float(node.inputs["Roughness"]))}
             if "Anisotropy" in node.inputs and _float(node.inputs["Anisotropy"]) > 0:
                 d["anisotropic"] = _unit(_float(node.inputs["Anisotropy"]))
-            self._texture_on(node.inputs["Color"], d, notes)
+            if not self._program(mat, d, {"base_color": node.inputs["Color"],
+                                          "roughness": node.inputs["Roughness"]}):
+                self._texture_on(node.inputs["Color"], d, notes)
             return d
         if t == "ShaderNodeBsdfMetallic":
             d = {"type": "conductor", "roughness": _unit(_float(node.inputs["Roughness"]))}
@@ -146,8 +154,35 @@ class MaterialConverter:
         notes.append(f"unsupported shader '{node.name if node else '?'}' ({t}); grey diffuse used")
         return dict(FALLBACK)
 
-    def _principled(self, node, notes) -> dict:
+    def _program(self, mat, d, sockets) -> bool:
+        """Route the linked BSDF inputs `sockets` (slot -> socket) through a node program
+        when any of them is fed by more than a plain Image Texture (which the texture keys
+        carry); returns whether a program was made (it then carries every linked input)."""
+        def plain_image(sock):
+            src = _source(sock)
+            return (src is not None and src.bl_idname == "ShaderNodeTexImage"
+                    and not src.inputs["Vector"].is_linked)
+
+        linked = {k: s for k, s in sockets.items() if s is not None and s.is_linked}
+        if not linked or all(plain_image(s) for s in linked.values()):
+            return False
+        b = ProgramBuilder(f"material '{mat.name}'", self.warn, image_texture=lambda n: self.texture_id(
+            n.image, f"node '{n.name}'", channel="rgba", extension=n.extension))
+        inputs = {}
+        for slot, sock in linked.items():
+            v = program_input(b, sock)
+            if v is not None:
+                inputs[slot] = v
+        if not inputs:
+            return False
+        d["nodes"] = b.nodes
+        d["inputs"] = inputs
+        return True
+
+    def _principled(self, node, mat, notes) -> dict:
         i = node.inputs
+        slots = {"base_color": i["Base Color"], "roughness": i["Roughness"],
+                 "metallic": i["Metallic"], "alpha": i["Alpha"]}
         s = Surface()
         s.base_color = _color(i["Base Color"])
         s.metallic = _float(i["Metallic"])
@@ -164,19 +199,23 @@ class MaterialConverter:
         if "Emission Color" in i:
             strength = _float(i["Emission Strength"])
             s.emission = [max(0.0, x * strength) for x in _color(i["Emission Color"])]
+        d = to_engine_dict(s, node.name, notes)
+        programmed = self._program(mat, d, slots)
         for name in ("Metallic", "IOR", "Transmission Weight", "Coat Weight",
                      "Emission Color", "Emission Strength", "Normal"):
+            if programmed and name == "Metallic":
+                continue
             if name in i and i[name].is_linked:
                 notes.append(f"'{name}' is linked (its default value is used)")
         for name, default in (("Subsurface Weight", 0.0), ("Sheen Weight", 0.0), ("Thin Film Thickness", 0.0)):
             if name in i and _float(i[name]) > default:
                 notes.append(f"{name} {_float(i[name]):g} not supported")
-        d = to_engine_dict(s, node.name, notes)
         if any(x > 0 for x in d.get("emission", [0.0])):
             d["emission_two_sided"] = True  # Cycles' mesh emission is two-sided
-        self._texture_on(i["Base Color"], d, notes)
-        self._alpha_texture(i["Alpha"], d, notes)
-        self._roughness_texture(i["Roughness"], d, notes)
+        if not programmed:
+            self._texture_on(i["Base Color"], d, notes)
+            self._alpha_texture(i["Alpha"], d, notes)
+            self._roughness_texture(i["Roughness"], d, notes)
         return d
 
     def _alpha_texture(self, sock, d, notes):

@@ -15,7 +15,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from . import _core
-from ._core import Scene, RayBench, error_metrics, methods, read_exr, write_exr, write_png
+from ._core import Scene, RayBench, error_metrics, eval_nodes, methods, read_exr, write_exr, write_png
 
 __all__ = [
     "Scene",
@@ -27,6 +27,7 @@ __all__ = [
     "write_exr",
     "write_png",
     "read_exr",
+    "eval_nodes",
     "load_usd",
     "METHOD_IDS",
 ]

@@ -321,17 +321,15 @@ impl<'a> RenderScene<'a> {
     }
 }
 
-/// A mesh's local bounding box: minimum and 1 / extent (0 on flat axes).
+/// A mesh's texture space as Blender computes it: the local bounding box, an axis of zero
+/// extent widened to 2 about its centre; returned as (minimum, 1 / size).
 fn generated_bounds(mesh: &crate::scene::Mesh) -> (Vec3, Vec3) {
     let lo = mesh.positions.iter().fold(Vec3::MAX, |a, p| a.min(*p));
     let hi = mesh.positions.iter().fold(Vec3::MIN, |a, p| a.max(*p));
-    let e = hi - lo;
-    let inv = Vec3::new(
-        if e.x > 0.0 { 1.0 / e.x } else { 0.0 },
-        if e.y > 0.0 { 1.0 / e.y } else { 0.0 },
-        if e.z > 0.0 { 1.0 / e.z } else { 0.0 },
-    );
-    (lo, inv)
+    let c = (lo + hi) * 0.5;
+    let h = ((hi - lo) * 0.5).to_array().map(|h| if h > 0.0 { h } else { 1.0 });
+    let h = Vec3::from(h);
+    (c - h, 1.0 / (2.0 * h))
 }
 
 impl RenderScene<'_> {

@@ -1,0 +1,257 @@
+"""Shader node graphs -> the engine's node program (a material dict's ``nodes`` / ``inputs``).
+
+One converter for every source: it walks duck-typed nodes (Blender's ``bpy`` nodes, or any
+object with ``bl_idname``, ``inputs`` / ``outputs`` sockets carrying ``name``, ``enabled``,
+``is_linked``, ``links``, ``default_value``), so the Blender add-on and other front ends
+produce the same program. No bpy import here.
+
+A node the engine does not evaluate is reported once (``warn``) and the input it feeds
+keeps its own default value, as if unlinked.
+"""
+
+from __future__ import annotations
+
+#: Blender node -> engine node type
+NODE_TYPES = {
+    "ShaderNodeValue": "value",
+    "ShaderNodeRGB": "rgb",
+    "ShaderNodeTexCoord": "tex_coord",
+    "ShaderNodeMapping": "mapping",
+    "ShaderNodeTexImage": "tex_image",
+    "ShaderNodeMath": "math",
+    "ShaderNodeVectorMath": "vector_math",
+    "ShaderNodeMix": "mix",
+    "ShaderNodeMixRGB": "mix",
+    "ShaderNodeMapRange": "map_range",
+    "ShaderNodeClamp": "clamp",
+    "ShaderNodeValToRGB": "color_ramp",
+    "ShaderNodeInvert": "invert",
+    "ShaderNodeGamma": "gamma",
+    "ShaderNodeBrightContrast": "bright_contrast",
+    "ShaderNodeHueSaturation": "hue_saturation",
+    "ShaderNodeSeparateXYZ": "separate_xyz",
+    "ShaderNodeCombineXYZ": "combine_xyz",
+    "ShaderNodeSeparateColor": "separate_color",
+    "ShaderNodeCombineColor": "combine_color",
+    "ShaderNodeTexChecker": "tex_checker",
+    "ShaderNodeTexGradient": "tex_gradient",
+    "ShaderNodeTexNoise": "tex_noise",
+    "ShaderNodeTexVoronoi": "tex_voronoi",
+    "ShaderNodeTexWhiteNoise": "tex_white_noise",
+}
+
+#: engine parameter -> node attribute (enum identifiers are lower-cased)
+PARAMS = {
+    "mapping": {"vector_type": "vector_type"},
+    "math": {"operation": "operation", "use_clamp": "use_clamp"},
+    "vector_math": {"operation": "operation"},
+    "mix": {"data_type": "data_type", "blend_type": "blend_type", "clamp_factor": "clamp_factor",
+            "clamp_result": "clamp_result", "factor_mode": "factor_mode"},
+    "map_range": {"interpolation_type": "interpolation_type", "clamp": "clamp"},
+    "clamp": {"clamp_type": "clamp_type"},
+    "separate_color": {"mode": "mode"},
+    "combine_color": {"mode": "mode"},
+    "tex_gradient": {"gradient_type": "gradient_type"},
+    "tex_noise": {"dimensions": "noise_dimensions", "normalize": "normalize", "noise_type": "noise_type"},
+    "tex_voronoi": {"dimensions": "voronoi_dimensions", "feature": "feature", "distance": "distance",
+                    "normalize": "normalize"},
+    "tex_white_noise": {"dimensions": "noise_dimensions"},
+}
+
+#: the inputs the engine's nodes read (src/shader/nodes/mod.rs); others are reported
+INPUTS = {
+    "tex_coord": (),
+    "mapping": ("vector", "location", "rotation", "scale"),
+    "tex_image": ("vector",),
+    "math": ("value", "value_001", "value_002"),
+    "vector_math": ("vector", "vector_001", "vector_002", "scale"),
+    "mix": ("factor", "a", "b"),
+    "map_range": ("value", "from_min", "from_max", "to_min", "to_max", "steps"),
+    "clamp": ("value", "min", "max"),
+    "color_ramp": ("fac",),
+    "invert": ("fac", "color"),
+    "gamma": ("color", "gamma"),
+    "bright_contrast": ("color", "bright", "contrast"),
+    "hue_saturation": ("hue", "saturation", "value", "fac", "color"),
+    "separate_xyz": ("vector",),
+    "combine_xyz": ("x", "y", "z"),
+    "separate_color": ("color",),
+    "combine_color": ("red", "green", "blue"),
+    "tex_checker": ("vector", "color1", "color2", "scale"),
+    "tex_gradient": ("vector",),
+    "tex_noise": ("vector", "w", "scale", "detail", "roughness", "lacunarity", "distortion"),
+    "tex_voronoi": ("vector", "scale", "detail", "roughness", "lacunarity", "randomness"),
+    "tex_white_noise": ("vector", "w"),
+}
+
+#: outputs per engine node (aliases: Separate Color in HSV/HSL mode)
+OUTPUTS = {
+    "tex_coord": ("generated", "normal", "uv", "object"),
+    "mapping": ("vector",), "tex_image": ("color", "alpha"), "math": ("value",),
+    "vector_math": ("vector", "value"), "mix": ("result",), "map_range": ("result",),
+    "clamp": ("result",), "color_ramp": ("color", "alpha"), "invert": ("color",),
+    "gamma": ("color",), "bright_contrast": ("color",), "hue_saturation": ("color",),
+    "separate_xyz": ("x", "y", "z"), "combine_xyz": ("vector",),
+    "separate_color": ("red", "green", "blue", "hue", "saturation", "value", "lightness"),
+    "combine_color": ("color",), "tex_checker": ("color", "fac"), "tex_gradient": ("color", "fac"),
+    "tex_noise": ("fac", "color"), "tex_voronoi": ("distance", "color", "position"),
+    "tex_white_noise": ("value", "color"),
+}
+
+
+def socket_keys(sockets) -> list:
+    """(socket, key) for the enabled sockets: the name lower-cased, spaces as '_', repeats
+    numbered as Blender's identifiers (value, value_001, …)."""
+    out, seen = [], {}
+    for s in sockets:
+        if not getattr(s, "enabled", True):
+            continue
+        k = s.name.lower().replace(" ", "_")
+        n = seen.get(k, 0)
+        seen[k] = n + 1
+        out.append((s, k if n == 0 else f"{k}_{n:03d}"))
+    return out
+
+
+def _rename(key, known):
+    """Blender 5 calls some Fac sockets Factor."""
+    if key == "factor" and "factor" not in known and "fac" in known:
+        return "fac"
+    return key
+
+
+def _value(v):
+    try:
+        vals = [float(x) for x in v]
+    except TypeError:
+        return float(v)
+    return vals[:4] if len(vals) >= 3 else vals[0]
+
+
+def _enum(v):
+    return v.lower() if isinstance(v, str) else v
+
+
+class ProgramBuilder:
+    """Builds one material's program; ``image_texture(node) -> id | None`` adds images."""
+
+    def __init__(self, what: str, warn, image_texture=None):
+        self.what = what
+        self.warn = warn
+        self.image_texture = image_texture
+        self.nodes: list = []
+        self.index: dict = {}  # id(node) -> index
+        self.reported: set = set()
+
+    def _report(self, node, why):
+        key = (node.name, why)
+        if key not in self.reported:
+            self.reported.add(key)
+            self.warn(f"{self.what}: node '{node.name}' ({node.bl_idname}) {why}; "
+                      "the input it feeds keeps its default value")
+
+    def input_value(self, sock):
+        """A link [node, "output"] for a linked socket fed by a supported node, else the
+        socket's own default value (None when it has none, e.g. a texture's hidden vector)."""
+        link = self._follow(sock)
+        if link is not None:
+            node, out_sock = link
+            k = self.add(node)
+            if k is not None:
+                ty = self.nodes[k]["type"]
+                out = _rename(dict((s.identifier, key) for s, key in socket_keys(node.outputs))
+                              .get(out_sock.identifier), OUTPUTS.get(ty, ()))
+                if ty in ("value", "rgb"):
+                    return [k, "color"]
+                if out in OUTPUTS.get(ty, ()):
+                    return [k, out]
+                self._report(node, f"output '{out_sock.name}' is not supported")
+        if getattr(sock, "hide_value", False) or not hasattr(sock, "default_value"):
+            return None
+        return _value(sock.default_value)
+
+    @staticmethod
+    def _follow(sock):
+        while sock.is_linked:
+            link = sock.links[0]
+            node = link.from_node
+            if node.bl_idname == "NodeReroute":
+                sock = node.inputs[0]
+                continue
+            if getattr(node, "mute", False):
+                return None
+            return node, link.from_socket
+        return None
+
+    def add(self, node):
+        """The index of `node` in the program (adding it and what it reads), or None."""
+        if id(node) in self.index:
+            return self.index[id(node)]
+        ty = NODE_TYPES.get(node.bl_idname)
+        if ty is None:
+            self._report(node, "is not supported")
+            return None
+        d = {"type": ty, "name": node.name}
+        if ty == "value":
+            d["value"] = float(node.outputs[0].default_value)
+        elif ty == "rgb":
+            d["value"] = _value(node.outputs[0].default_value)[:3]
+        else:
+            for key, attr in PARAMS.get(ty, {}).items():
+                if hasattr(node, attr):
+                    d[key] = _enum(getattr(node, attr))
+            if node.bl_idname == "ShaderNodeMixRGB":
+                d.update(data_type="rgba", blend_type=_enum(node.blend_type), clamp_factor=True,
+                         clamp_result=bool(node.use_clamp))
+            if ty == "color_ramp":
+                r = node.color_ramp
+                interp = r.interpolation.lower()
+                if interp not in ("linear", "constant", "ease"):
+                    self.warn(f"{self.what}: Color Ramp '{node.name}' interpolation {r.interpolation} "
+                              "approximated by linear")
+                    interp = "linear"
+                d["interpolation"] = interp
+                d["elements"] = [[float(e.position), [float(x) for x in e.color]] for e in r.elements]
+            if ty == "tex_image":
+                tid = self.image_texture(node) if (self.image_texture and node.image is not None) else None
+                if tid is None:
+                    self._report(node, "has no usable image")
+                    return None
+                d["texture"] = tid
+            if ty == "tex_noise" and d.get("noise_type", "fbm") != "fbm":
+                self._report(node, f"type {node.noise_type} is not supported")
+                return None
+            if ty == "tex_voronoi" and (d.get("feature") not in ("f1", "f2")
+                                        or d.get("distance") not in ("euclidean", "manhattan", "chebychev")
+                                        or d.get("dimensions") not in ("2d", "3d")):
+                self._report(node, "feature / distance / dimensions not supported")
+                return None
+        inputs = {}
+        if ty not in ("value", "rgb"):
+            keys = socket_keys(node.inputs)
+            if node.bl_idname == "ShaderNodeMixRGB":
+                keys = [(s, {"fac": "factor", "color1": "a", "color2": "b"}.get(k, k)) for s, k in keys]
+            for sock, key in keys:
+                key = _rename(key, INPUTS[ty])
+                if key not in INPUTS[ty]:
+                    if sock.is_linked:
+                        self._report(node, f"input '{sock.name}' is not supported")
+                    continue
+                v = self.input_value(sock)
+                if v is not None:
+                    inputs[key] = v
+        if inputs:
+            d["inputs"] = inputs
+        k = len(self.nodes)
+        self.nodes.append(d)
+        self.index[id(node)] = k
+        return k
+
+
+def program_input(builder: ProgramBuilder, sock):
+    """The program value for a BSDF input socket: a link, or None when the socket is not
+    linked to anything the engine evaluates."""
+    if not sock.is_linked:
+        return None
+    v = builder.input_value(sock)
+    return v if isinstance(v, list) and len(v) == 2 and isinstance(v[1], str) else None

@@ -1,0 +1,201 @@
+"""Procedural nodes evaluate like Cycles: each case feeds a node graph into an Emission
+shader on a camera-filling plane (orthographic camera, 1 sample, a 0.01-pixel filter, so
+each pixel is the graph at the pixel centre), renders it with Cycles, and compares every
+pixel with penumbra's evaluation of the program the add-on's converter makes of the same
+graph (``penumbra.eval_nodes`` at the same coordinates).
+
+Pixels on a discontinuity (checker / Voronoi cell borders) may fall on either side in the
+two renderers; the bound allows 2 % of them. White Noise hashes the coordinates' float
+bits, so it is compared for determinism only in tests/shader.rs, not here."""
+
+import math
+
+import numpy as np
+import pytest
+
+bpy = pytest.importorskip("bpy")
+
+import scenes  # noqa: E402
+
+N = 40
+
+
+def _graph(build):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    bpy.ops.mesh.primitive_plane_add(size=2, location=(0, 0, 0))
+    plane = bpy.context.active_object
+    mat = bpy.data.materials.new("graph")
+    if bpy.app.version < (5, 0, 0):
+        mat.use_nodes = True
+    tree = mat.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    em = tree.nodes.new("ShaderNodeEmission")
+    em.inputs["Strength"].default_value = 1.0
+    tc = tree.nodes.new("ShaderNodeTexCoord")
+    tree.links.new(build(tree, tc), em.inputs["Color"])
+    tree.links.new(em.outputs[0], out.inputs["Surface"])
+    plane.data.materials.append(mat)
+    cd = bpy.data.cameras.new("cam")
+    cd.type = "ORTHO"
+    cd.ortho_scale = 2.0
+    co = bpy.data.objects.new("cam", cd)
+    co.location = (0, 0, 5)
+    scene.collection.objects.link(co)
+    scene.camera = co
+    r = scene.render
+    r.engine = "CYCLES"
+    r.resolution_x = r.resolution_y = N
+    r.resolution_percentage = 100
+    scenes.exr_output(r)
+    scene.cycles.samples = 1
+    scene.cycles.filter_width = 0.01
+    scene.cycles.max_bounces = 0
+    scene.cycles.use_denoising = False
+    scene.cycles.device = "CPU"
+    scene.view_settings.view_transform = "Standard"
+    return em
+
+
+def _ours(em, warnings):
+    import penumbra
+    from penumbra.node_program import ProgramBuilder, program_input
+
+    b = ProgramBuilder("graph", warnings.append)
+    link = program_input(b, em.inputs["Color"])
+    assert link is not None, warnings
+    mat = {"type": "diffuse", "nodes": b.nodes, "inputs": {"base_color": link}}
+    c = (np.arange(N) + 0.5) / N * 2 - 1
+    x, y = np.meshgrid(c, -c)  # row 0 on top
+    obj = np.stack([x, y, np.zeros_like(x)], -1).reshape(-1, 3)
+    gen = np.stack([(x + 1) / 2, (y + 1) / 2, np.full_like(x, 0.5)], -1).reshape(-1, 3)
+    uv = gen[:, :2].copy()
+    nrm = np.tile([0.0, 0.0, 1.0], (N * N, 1))
+    r = penumbra.eval_nodes(mat, uv, generated=gen, object=obj, normal=nrm)
+    return np.asarray(r["base_color"]).reshape(N, N, 3)
+
+
+def _noise(dims="3D", coord="Generated", out="Fac", **inputs):
+    def build(tree, tc):
+        n = tree.nodes.new("ShaderNodeTexNoise")
+        n.noise_dimensions = dims
+        for k, v in inputs.items():
+            n.inputs[k].default_value = v
+        tree.links.new(tc.outputs[coord], n.inputs["Vector"])
+        return n.outputs[out]
+    return build
+
+
+def _voronoi(dims="3D", feature="F1", distance="EUCLIDEAN", out="Distance", **inputs):
+    def build(tree, tc):
+        n = tree.nodes.new("ShaderNodeTexVoronoi")
+        n.voronoi_dimensions = dims
+        n.feature = feature
+        n.distance = distance
+        for k, v in inputs.items():
+            n.inputs[k].default_value = v
+        tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
+        return n.outputs[out]
+    return build
+
+
+def _checker(tree, tc):
+    m = tree.nodes.new("ShaderNodeMapping")
+    m.vector_type = "TEXTURE"
+    m.inputs["Rotation"].default_value = (0, 0, math.radians(30))
+    m.inputs["Location"].default_value = (0.1, 0.2, 0)
+    tree.links.new(tc.outputs["UV"], m.inputs["Vector"])
+    n = tree.nodes.new("ShaderNodeTexChecker")
+    n.inputs["Scale"].default_value = 3.0
+    n.inputs["Color1"].default_value = (0.9, 0.5, 0.1, 1)
+    tree.links.new(m.outputs[0], n.inputs["Vector"])
+    return n.outputs["Color"]
+
+
+def _gradient(kind):
+    def build(tree, tc):
+        n = tree.nodes.new("ShaderNodeTexGradient")
+        n.gradient_type = kind
+        tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
+        return n.outputs["Color"]
+    return build
+
+
+def _chain(tree, tc):
+    """noise → power → map range → color ramp → hue/saturation → mix (multiply) with a
+    checker → gamma → bright/contrast, and a separate/combine round trip."""
+    n = tree.nodes.new("ShaderNodeTexNoise")
+    n.inputs["Scale"].default_value = 4.0
+    tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
+    p = tree.nodes.new("ShaderNodeMath")
+    p.operation = "POWER"
+    p.inputs[1].default_value = 2.0
+    tree.links.new(n.outputs["Fac"], p.inputs[0])
+    mr = tree.nodes.new("ShaderNodeMapRange")
+    mr.inputs["From Min"].default_value = 0.1
+    mr.inputs["From Max"].default_value = 0.6
+    tree.links.new(p.outputs[0], mr.inputs["Value"])
+    cr = tree.nodes.new("ShaderNodeValToRGB")
+    cr.color_ramp.elements[0].color = (0.1, 0.2, 0.6, 1)
+    cr.color_ramp.elements[1].color = (0.9, 0.8, 0.2, 1)
+    e = cr.color_ramp.elements.new(0.5)
+    e.color = (0.7, 0.1, 0.1, 1)
+    tree.links.new(mr.outputs[0], cr.inputs["Fac"])
+    hs = tree.nodes.new("ShaderNodeHueSaturation")
+    hs.inputs["Hue"].default_value = 0.6
+    hs.inputs["Saturation"].default_value = 0.8
+    tree.links.new(cr.outputs["Color"], hs.inputs["Color"])
+    ck = tree.nodes.new("ShaderNodeTexChecker")
+    tree.links.new(tc.outputs["Generated"], ck.inputs["Vector"])
+    mx = tree.nodes.new("ShaderNodeMix")
+    mx.data_type = "RGBA"
+    mx.blend_type = "MULTIPLY"
+    mx.inputs["Factor"].default_value = 0.7
+    tree.links.new(hs.outputs[0], mx.inputs[6])
+    tree.links.new(ck.outputs["Color"], mx.inputs[7])
+    g = tree.nodes.new("ShaderNodeGamma")
+    g.inputs["Gamma"].default_value = 1.4
+    tree.links.new(mx.outputs[2], g.inputs["Color"])
+    bc = tree.nodes.new("ShaderNodeBrightContrast")
+    bc.inputs["Contrast"].default_value = 0.2
+    tree.links.new(g.outputs[0], bc.inputs["Color"])
+    sep = tree.nodes.new("ShaderNodeSeparateColor")
+    sep.mode = "HSV"
+    tree.links.new(bc.outputs[0], sep.inputs[0])
+    comb = tree.nodes.new("ShaderNodeCombineColor")
+    comb.mode = "HSV"
+    for k in range(3):
+        tree.links.new(sep.outputs[k], comb.inputs[k])
+    return comb.outputs[0]
+
+
+CASES = {
+    "noise_fac": _noise(),
+    "noise_color": _noise(out="Color"),
+    "noise_object_distorted": _noise(coord="Object", Scale=3.0, Detail=4.3, Roughness=0.6, Distortion=0.5),
+    "noise_2d": _noise(dims="2D", Scale=7.0),
+    "noise_4d": _noise(dims="4D", W=0.3, Detail=1.0),
+    "voronoi_f1": _voronoi(Scale=4.0),
+    "voronoi_f1_color": _voronoi(Scale=4.0, out="Color"),
+    "voronoi_2d_f2_manhattan": _voronoi(dims="2D", feature="F2", distance="MANHATTAN", Scale=3.0),
+    "checker_mapping": _checker,
+    "gradient_radial": _gradient("RADIAL"),
+    "gradient_spherical": _gradient("SPHERICAL"),
+    "chain": _chain,
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_node_matches_cycles(name, tmp_path):
+    em = _graph(CASES[name])
+    cyc = scenes.render_exr(tmp_path / f"{name}.exr")[..., :3]
+    warnings = []
+    ours = _ours(em, warnings)
+    assert not warnings, warnings
+    err = np.abs(ours - cyc).max(axis=-1)
+    bad = (err > 2e-3).mean()
+    print(f"{name}: max {err.max():.2e}, median {np.median(err):.2e}, >2e-3 {bad:.1%}")
+    assert np.isfinite(ours).all()
+    assert np.median(err) < 2e-4, f"{name}: median error {np.median(err):.2e}"
+    assert bad <= 0.02, f"{name}: {bad:.1%} of pixels differ by more than 2e-3 (max {err.max():.3f})"
