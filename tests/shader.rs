@@ -24,6 +24,7 @@ fn at(uv: [f32; 2], generated: [f32; 3]) -> ShadePoint {
         generated: glam::Vec3::from(generated),
         object: glam::Vec3::from(generated),
         normal: glam::Vec3::Z,
+        ..Default::default()
     }
 }
 

@@ -68,6 +68,7 @@ pub fn eval_nodes<'py>(
                 generated: at(&g, i),
                 object: at(&o, i),
                 normal: at(&nn, i),
+                ..Default::default()
             };
             let r = p.program.eval(&sp, &[]);
             for (s, c) in cols.iter_mut() {

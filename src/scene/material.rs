@@ -193,14 +193,15 @@ pub enum Template {
 /// Program inputs of each material type.
 fn slots_of(ty: &str) -> &'static [Slot] {
     match ty {
-        "diffuse" => &[Slot::BaseColor, Slot::Alpha],
-        "conductor" => &[Slot::BaseColor, Slot::Roughness, Slot::Alpha],
-        "dielectric" => &[Slot::Roughness, Slot::Alpha],
+        "diffuse" => &[Slot::BaseColor, Slot::Alpha, Slot::Normal],
+        "conductor" => &[Slot::BaseColor, Slot::Roughness, Slot::Alpha, Slot::Normal],
+        "dielectric" => &[Slot::Roughness, Slot::Alpha, Slot::Normal],
         _ => &[
             Slot::BaseColor,
             Slot::Roughness,
             Slot::Metallic,
             Slot::Alpha,
+            Slot::Normal,
         ],
     }
 }
@@ -289,6 +290,19 @@ impl MaterialProgram {
                 Bsdf::Principled(Principled::new(&q))
             }
         }
+    }
+
+    /// The program's shading normal at `sp` (world space), if it drives one.
+    pub fn normal(
+        &self,
+        sp: &ShadePoint,
+        textures: &[std::sync::Arc<crate::scene::texture::Texture>],
+    ) -> Option<Vec3> {
+        if !self.program.has(Slot::Normal) {
+            return None;
+        }
+        let n = self.program.eval(sp, textures)[Slot::Normal as usize];
+        n.try_normalize().filter(|n| n.is_finite())
     }
 
     /// Coverage from the program (1 when it does not drive alpha).

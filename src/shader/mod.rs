@@ -18,8 +18,10 @@
 
 pub mod nodes;
 mod program;
+mod valid_normal;
 
 pub use program::{Program, Slot};
+pub use valid_normal::valid_normal;
 
 use glam::{Vec2, Vec3};
 
@@ -42,4 +44,25 @@ pub struct ShadePoint {
     pub object: Vec3,
     /// World-space shading normal.
     pub normal: Vec3,
+    /// World-space surface derivatives ∂p/∂u, ∂p/∂v (tangent frame of normal maps and bump).
+    pub dpdu: Vec3,
+    pub dpdv: Vec3,
+    /// The same derivatives in object space, and ∂generated/∂object (1 / texture-space size):
+    /// how a bump node shifts the point it evaluates its height at.
+    pub dodu: Vec3,
+    pub dodv: Vec3,
+    pub generated_scale: Vec3,
+}
+
+impl ShadePoint {
+    /// The point moved by (du, dv) in UV along the surface.
+    pub fn shifted(&self, du: f32, dv: f32) -> ShadePoint {
+        let d = self.dodu * du + self.dodv * dv;
+        ShadePoint {
+            uv: self.uv + Vec2::new(du, dv),
+            object: self.object + d,
+            generated: self.generated + d * self.generated_scale,
+            ..*self
+        }
+    }
 }

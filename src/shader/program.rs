@@ -15,14 +15,17 @@ pub enum Slot {
     Roughness,
     Metallic,
     Alpha,
+    /// The shading normal (world space).
+    Normal,
 }
 
 impl Slot {
-    pub const ALL: [Slot; 4] = [
+    pub const ALL: [Slot; 5] = [
         Slot::BaseColor,
         Slot::Roughness,
         Slot::Metallic,
         Slot::Alpha,
+        Slot::Normal,
     ];
     pub fn name(self) -> &'static str {
         match self {
@@ -30,11 +33,13 @@ impl Slot {
             Slot::Roughness => "roughness",
             Slot::Metallic => "metallic",
             Slot::Alpha => "alpha",
+            Slot::Normal => "normal",
         }
     }
     pub fn ty(self) -> Ty {
         match self {
             Slot::BaseColor => Ty::Color,
+            Slot::Normal => Ty::Vector,
             _ => Ty::Float,
         }
     }
@@ -79,6 +84,8 @@ pub struct Program {
 const SMALL: usize = 32;
 /// Most registers a program may use.
 const MAX_REGISTERS: usize = 1024;
+/// The UV step of a Bump node's central differences.
+const BUMP_DELTA: f32 = 1e-3;
 /// Most inputs of a node.
 const MAX_INPUTS: usize = 8;
 
@@ -390,8 +397,54 @@ impl Program {
         textures: &[Arc<Texture>],
         regs: &mut [Vec3],
     ) -> [Vec3; Slot::ALL.len()] {
+        self.run_ops(self.ops.len(), sp, textures, regs);
+        self.slots
+            .map(|s| s.map_or(Vec3::ZERO, |o| Self::load(o, regs, sp)))
+    }
+
+    /// The height a Bump op (op `k`, height operand `h`) reads at `sp` shifted by (du, dv):
+    /// the ops before it run again at the shifted point.
+    fn height_at(
+        &self,
+        k: usize,
+        h: Operand,
+        sp: &ShadePoint,
+        du: f32,
+        dv: f32,
+        textures: &[Arc<Texture>],
+    ) -> f32 {
+        let q = sp.shifted(du, dv);
+        let mut regs = vec![Vec3::ZERO; self.registers];
+        self.run_ops(k, &q, textures, &mut regs);
+        Self::load(h, &regs, &q).x
+    }
+
+    /// Run ops[..end] at `sp`.
+    fn run_ops(&self, end: usize, sp: &ShadePoint, textures: &[Arc<Texture>], regs: &mut [Vec3]) {
         let mut x = [Vec3::ZERO; MAX_INPUTS];
-        for op in &self.ops {
+        for (k, op) in self.ops[..end].iter().enumerate() {
+            if let Node::Bump { invert } = op.node {
+                let ins = &self.operands[op.first as usize..op.first as usize + op.count as usize];
+                for (xi, o) in x.iter_mut().zip(ins) {
+                    *xi = Self::load(*o, regs, sp);
+                }
+                let h = ins[2];
+                let linked = !matches!(h, Operand::Const(_));
+                let n = if linked {
+                    let d = BUMP_DELTA;
+                    let dhdu = (self.height_at(k, h, sp, d, 0.0, textures)
+                        - self.height_at(k, h, sp, -d, 0.0, textures))
+                        / (2.0 * d);
+                    let dhdv = (self.height_at(k, h, sp, 0.0, d, textures)
+                        - self.height_at(k, h, sp, 0.0, -d, textures))
+                        / (2.0 * d);
+                    super::nodes::normal::bump(x[0].x, x[1].x, invert, dhdu, dhdv, x[3], sp)
+                } else {
+                    x[3]
+                };
+                regs[op.out as usize] = n;
+                continue;
+            }
             let ins = &self.operands[op.first as usize..op.first as usize + op.count as usize];
             for (xi, o) in x.iter_mut().zip(ins) {
                 *xi = Self::load(*o, regs, sp);
@@ -402,7 +455,5 @@ impl Program {
             op.node
                 .eval(&x[..ins.len()], sp, textures, op.used, &mut rest[..n]);
         }
-        self.slots
-            .map(|s| s.map_or(Vec3::ZERO, |o| Self::load(o, regs, sp)))
     }
 }

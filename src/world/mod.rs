@@ -141,9 +141,26 @@ impl<'a> RenderScene<'a> {
             None => ng,
         };
         let uv = uv_at(mesh, t, h.b1, h.b2);
+        let material = mesh.material(t).min(self.materials.len() as u32 - 1);
+        let hit = HitRef {
+            instance: h.instance,
+            prim: h.prim,
+            b1: h.b1,
+            b2: h.b2,
+        };
+        // a node program's normal map / bump, kept valid for this view
+        let ns = match &self.materials[material as usize].program {
+            Some(p) => match p.normal(&self.shade_point(uv, hit), &self.scene.textures) {
+                Some(n) => {
+                    let n = crate::shader::valid_normal(ng, -d, n);
+                    if n.dot(ng) < 0.0 { -n } else { n }
+                }
+                None => ns,
+            },
+            None => ns,
+        };
         // holdout acts on camera rays only; other rays see the object as it is
         let holdout = kind == RayKind::Camera && self.visibility[h.instance as usize].holdout;
-        let material = mesh.material(t).min(self.materials.len() as u32 - 1);
         Some(Interaction {
             p,
             t: h.t,
@@ -157,12 +174,7 @@ impl<'a> RenderScene<'a> {
                 self.lights.triangle_light(h.instance, h.prim)
             },
             holdout,
-            hit: HitRef {
-                instance: h.instance,
-                prim: h.prim,
-                b1: h.b1,
-                b2: h.b2,
-            },
+            hit,
             err: HIT_ERROR
                 * ((a.abs() + b.abs() + c.abs()).max_element() * inst.scale
                     + inst.shift
@@ -327,7 +339,9 @@ fn generated_bounds(mesh: &crate::scene::Mesh) -> (Vec3, Vec3) {
     let lo = mesh.positions.iter().fold(Vec3::MAX, |a, p| a.min(*p));
     let hi = mesh.positions.iter().fold(Vec3::MIN, |a, p| a.max(*p));
     let c = (lo + hi) * 0.5;
-    let h = ((hi - lo) * 0.5).to_array().map(|h| if h > 0.0 { h } else { 1.0 });
+    let h = ((hi - lo) * 0.5)
+        .to_array()
+        .map(|h| if h > 0.0 { h } else { 1.0 });
     let h = Vec3::from(h);
     (c - h, 1.0 / (2.0 * h))
 }
@@ -357,6 +371,23 @@ impl RenderScene<'_> {
             None => (b - a).cross(c - a),
         };
         sp.normal = Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero();
+        // ∂p/∂u, ∂p/∂v from the triangle's UVs (its barycentric axes without UVs)
+        let [ua, ub, uc] = mesh
+            .uvs
+            .corners(t, idx)
+            .unwrap_or([Vec2::ZERO, Vec2::X, Vec2::Y]);
+        let (d1, d2) = (ub - ua, uc - ua);
+        let det = d1.x * d2.y - d1.y * d2.x;
+        if det != 0.0 && det.is_finite() {
+            let (e1, e2) = (b - a, c - a);
+            sp.dodu = (e1 * d2.y - e2 * d1.y) / det;
+            sp.dodv = (e2 * d1.x - e1 * d2.x) / det;
+            sp.dpdu = inst.to_render.transform_vector3(sp.dodu);
+            sp.dpdv = inst.to_render.transform_vector3(sp.dodv);
+        }
+        if let Some(&(_, inv)) = self.mesh_bounds.get(inst.mesh) {
+            sp.generated_scale = inv;
+        }
         sp
     }
 }

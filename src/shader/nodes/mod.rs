@@ -9,6 +9,7 @@ pub mod hash;
 pub mod mapping;
 pub mod math;
 pub mod noise;
+pub mod normal;
 pub mod perlin;
 pub mod ramp;
 pub mod voronoi;
@@ -120,6 +121,13 @@ pub enum Node {
     WhiteNoise {
         dims: u8,
     },
+    NormalMap {
+        world: bool,
+    },
+    /// Evaluated by the program (it re-runs the height's ops at shifted points).
+    Bump {
+        invert: bool,
+    },
 }
 
 /// Node types by their JSON name (Blender's node, snake case).
@@ -148,6 +156,8 @@ pub const NODE_TYPES: &[&str] = &[
     "tex_noise",
     "tex_voronoi",
     "tex_white_noise",
+    "normal_map",
+    "bump",
 ];
 
 /// A parameter of a node dict, by key.
@@ -392,6 +402,25 @@ impl Node {
                 },
                 &["dimensions"],
             ),
+            "normal_map" => {
+                let space = p.str_or("space", "tangent")?.to_ascii_lowercase();
+                let world = match space.as_str() {
+                    "tangent" => false,
+                    "world" => true,
+                    o => {
+                        return Err(crate::invalid!(
+                            "{what}: 'space' '{o}' is not supported (tangent, world)"
+                        ));
+                    }
+                };
+                (Node::NormalMap { world }, &["space", "uv_map"])
+            }
+            "bump" => (
+                Node::Bump {
+                    invert: p.bool_or("invert", false)?,
+                },
+                &["invert"],
+            ),
             o => {
                 return Err(crate::invalid!(
                     "{what}: '{o}' is not a node type (one of: {})",
@@ -497,6 +526,15 @@ impl Node {
                 i("randomness", F, f(1.0)),
             ],
             Node::WhiteNoise { .. } => vec![i("vector", V, Default::Generated), i("w", F, f(0.0))],
+            Node::NormalMap { .. } => {
+                vec![i("strength", F, f(1.0)), i("color", C, c(0.5, 0.5, 1.0))]
+            }
+            Node::Bump { .. } => vec![
+                i("strength", F, f(1.0)),
+                i("distance", F, f(1.0)),
+                i("height", F, f(1.0)),
+                i("normal", V, Default::Normal),
+            ],
         }
     }
 
@@ -529,6 +567,7 @@ impl Node {
             Node::Noise { .. } => &[("fac", F), ("color", C)],
             Node::Voronoi { .. } => &[("distance", F), ("color", C), ("position", V)],
             Node::WhiteNoise { .. } => &[("value", F), ("color", C)],
+            Node::NormalMap { .. } | Node::Bump { .. } => &[("normal", V)],
         }
     }
 
@@ -675,6 +714,9 @@ impl Node {
                 let (v, col) = white_noise::white_noise(*dims, x[0], x[1].x);
                 (o[0], o[1]) = (s(v), col);
             }
+            Node::NormalMap { world } => o[0] = normal::normal_map(*world, x[0].x, x[1], sp),
+            // the program evaluates Bump itself (it needs the height at shifted points)
+            Node::Bump { .. } => o[0] = x[3],
         }
     }
 }
