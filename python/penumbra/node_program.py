@@ -113,6 +113,12 @@ def socket_keys(sockets) -> list:
     return out
 
 
+def _node_key(node):
+    """A stable identity (bpy wraps the same node in new Python objects on each access)."""
+    p = getattr(node, "as_pointer", None)
+    return p() if p is not None else (getattr(node, "name", None) or id(node))
+
+
 def _rename(key, known):
     """Blender 5 calls some Fac sockets Factor."""
     if key == "factor" and "factor" not in known and "fac" in known:
@@ -140,7 +146,7 @@ class ProgramBuilder:
         self.warn = warn
         self.image_texture = image_texture
         self.nodes: list = []
-        self.index: dict = {}  # id(node) -> index
+        self.index: dict = {}  # node key -> index
         self.reported: set = set()
 
     def _report(self, node, why):
@@ -185,8 +191,9 @@ class ProgramBuilder:
 
     def add(self, node):
         """The index of `node` in the program (adding it and what it reads), or None."""
-        if id(node) in self.index:
-            return self.index[id(node)]
+        key = _node_key(node)
+        if key in self.index:
+            return self.index[key]
         ty = NODE_TYPES.get(node.bl_idname)
         if ty is None:
             self._report(node, "is not supported")
@@ -244,7 +251,7 @@ class ProgramBuilder:
             d["inputs"] = inputs
         k = len(self.nodes)
         self.nodes.append(d)
-        self.index[id(node)] = k
+        self.index[key] = k
         return k
 
 

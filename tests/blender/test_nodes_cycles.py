@@ -4,8 +4,10 @@ each pixel is the graph at the pixel centre), renders it with Cycles, and compar
 pixel with penumbra's evaluation of the program the add-on's converter makes of the same
 graph (``penumbra.eval_nodes`` at the same coordinates).
 
-Pixels on a discontinuity (checker / Voronoi cell borders) may fall on either side in the
-two renderers; the bound allows 2 % of them. White Noise hashes the coordinates' float
+Measured (bpy 5.0.1): every case within 8e-6 of Cycles per pixel (noise, Voronoi, checker,
+gradients, math and vector math), the 12-node chain within 6e-4 (Color Ramp's table). Pixels on a discontinuity (checker / Voronoi cell borders, the
+jumps of modulo / snap / compare) can fall on either side in the two renderers: the bound
+allows 1 % of them (5 % for the jumping math ops). Errors are relative above 1. White Noise hashes the coordinates' float
 bits, so it is compared for determinism only in tests/shader.rs, not here."""
 
 import math
@@ -170,6 +172,64 @@ def _chain(tree, tc):
     return comb.outputs[0]
 
 
+def _math(op, vector=False):
+    """|op(3x, 3y − 1, 0.7)| on the object coordinates (Separate XYZ → Math → Absolute), or
+    the Vector Math op on (object, (0.3, −0.5, 0.8)) through Map Range / Clamp / Invert."""
+    def build(tree, tc):
+        if vector:
+            vm = tree.nodes.new("ShaderNodeVectorMath")
+            vm.operation = op
+            tree.links.new(tc.outputs["Object"], vm.inputs[0])
+            vm.inputs[1].default_value = (0.3, -0.5, 0.8)
+            vm.inputs[2].default_value = (0.2, 0.1, -0.4)
+            vm.inputs[3].default_value = 1.3
+            out = vm.outputs["Value"] if op in ("DOT_PRODUCT", "DISTANCE", "LENGTH") else vm.outputs[0]
+            mr = tree.nodes.new("ShaderNodeMapRange")
+            mr.interpolation_type = "SMOOTHSTEP"
+            mr.inputs["From Min"].default_value = -1.0
+            tree.links.new(out, mr.inputs["Value"])
+            cl = tree.nodes.new("ShaderNodeClamp")
+            cl.inputs["Min"].default_value = 0.1
+            cl.inputs["Max"].default_value = 0.8
+            tree.links.new(mr.outputs[0], cl.inputs["Value"])
+            inv = tree.nodes.new("ShaderNodeInvert")
+            inv.inputs["Fac"].default_value = 0.7
+            tree.links.new(cl.outputs[0], inv.inputs["Color"])
+            return inv.outputs[0]
+        sep = tree.nodes.new("ShaderNodeSeparateXYZ")
+        tree.links.new(tc.outputs["Object"], sep.inputs[0])
+        ax = tree.nodes.new("ShaderNodeMath")
+        ax.operation = "MULTIPLY"
+        ax.inputs[1].default_value = 3.0
+        tree.links.new(sep.outputs[0], ax.inputs[0])
+        ay = tree.nodes.new("ShaderNodeMath")
+        ay.operation = "MULTIPLY_ADD"
+        ay.inputs[1].default_value = 3.0
+        ay.inputs[2].default_value = -1.0
+        tree.links.new(sep.outputs[1], ay.inputs[0])
+        m = tree.nodes.new("ShaderNodeMath")
+        m.operation = op
+        tree.links.new(ax.outputs[0], m.inputs[0])
+        tree.links.new(ay.outputs[0], m.inputs[1])
+        m.inputs[2].default_value = 0.7
+        a = tree.nodes.new("ShaderNodeMath")
+        a.operation = "ABSOLUTE"
+        tree.links.new(m.outputs[0], a.inputs[0])
+        return a.outputs[0]
+    return build
+
+
+MATH_OPS = ["POWER", "LOGARITHM", "SQRT", "EXPONENT", "SMOOTH_MIN", "SMOOTH_MAX", "COMPARE",
+            "FLOORED_MODULO", "MODULO", "WRAP", "SNAP", "PINGPONG", "ARCTAN2", "SINE", "TANH",
+            "INVERSE_SQRT", "ROUND", "FRACT", "DIVIDE"]
+VECTOR_OPS = ["CROSS_PRODUCT", "PROJECT", "REFLECT", "REFRACT", "FACEFORWARD", "DOT_PRODUCT",
+              "DISTANCE", "LENGTH", "NORMALIZE", "WRAP", "SNAP", "MODULO", "SCALE"]
+
+#: ops whose result jumps (a/b, a mod b where b = 3y − 1 crosses 0; |a − b| ≤ c; steps): a
+#: pixel on a jump can fall on either side (one or two per row, and the row where b ≈ 0)
+DISCONTINUOUS = {f"math_{op}" for op in ("power", "compare", "floored_modulo", "modulo", "wrap",
+                                          "snap", "divide", "pingpong", "round", "fract")}
+
 CASES = {
     "noise_fac": _noise(),
     "noise_color": _noise(out="Color"),
@@ -183,6 +243,8 @@ CASES = {
     "gradient_radial": _gradient("RADIAL"),
     "gradient_spherical": _gradient("SPHERICAL"),
     "chain": _chain,
+    **{f"math_{op.lower()}": _math(op) for op in MATH_OPS},
+    **{f"vector_{op.lower()}": _math(op, vector=True) for op in VECTOR_OPS},
 }
 
 
@@ -193,9 +255,11 @@ def test_node_matches_cycles(name, tmp_path):
     warnings = []
     ours = _ours(em, warnings)
     assert not warnings, warnings
-    err = np.abs(ours - cyc).max(axis=-1)
+    err = (np.abs(ours - cyc) / np.maximum(1.0, np.abs(cyc))).max(axis=-1)
     bad = (err > 2e-3).mean()
     print(f"{name}: max {err.max():.2e}, median {np.median(err):.2e}, >2e-3 {bad:.1%}")
     assert np.isfinite(ours).all()
-    assert np.median(err) < 2e-4, f"{name}: median error {np.median(err):.2e}"
-    assert bad <= 0.02, f"{name}: {bad:.1%} of pixels differ by more than 2e-3 (max {err.max():.3f})"
+    assert np.median(err) < 1e-5, f"{name}: median error {np.median(err):.2e}"
+    assert np.quantile(err, 0.9) < 1e-4, f"{name}: 90th percentile error {np.quantile(err, 0.9):.2e}"
+    allowed = 0.05 if name in DISCONTINUOUS else 0.01
+    assert bad <= allowed, f"{name}: {bad:.1%} of pixels differ by more than 2e-3 (max {err.max():.3f})"
