@@ -1,0 +1,137 @@
+"""A node-textured scene renders like Cycles: two planes under a white sky, seen from above
+by an orthographic camera — a Diffuse plane whose colour mixes a checker with a colour ramp
+of noise, and a Principled plane whose base colour is a ramp of noise and whose roughness is
+a checker mapped to [0.2, 0.7] through Math nodes. Penumbra (the add-on's export, path
+tracing) against Cycles at the same settings: the mean of each plane's inner region within
+2 % per channel."""
+
+import numpy as np
+import pytest
+
+bpy = pytest.importorskip("bpy")
+
+import scenes  # noqa: E402
+
+N = 48
+SPP = 64
+
+
+def _noise_ramp(tree, tc):
+    n = tree.nodes.new("ShaderNodeTexNoise")
+    n.inputs["Scale"].default_value = 6.0
+    tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
+    cr = tree.nodes.new("ShaderNodeValToRGB")
+    cr.color_ramp.elements[0].position = 0.35
+    cr.color_ramp.elements[0].color = (0.05, 0.15, 0.5, 1)
+    cr.color_ramp.elements[1].position = 0.65
+    cr.color_ramp.elements[1].color = (0.9, 0.6, 0.1, 1)
+    tree.links.new(n.outputs[0], cr.inputs[0])
+    return cr.outputs["Color"]
+
+
+def _plane(name, x, shader):
+    bpy.ops.mesh.primitive_plane_add(size=1.0, location=(x, 0, 0))
+    obj = bpy.context.active_object
+    mat = bpy.data.materials.new(name)
+    if bpy.app.version < (5, 0, 0):
+        mat.use_nodes = True
+    tree = mat.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    tc = tree.nodes.new("ShaderNodeTexCoord")
+    tree.links.new(shader(tree, tc), out.inputs["Surface"])
+    obj.data.materials.append(mat)
+
+
+def _diffuse(tree, tc):
+    ck = tree.nodes.new("ShaderNodeTexChecker")
+    ck.inputs["Scale"].default_value = 4.0
+    ck.inputs["Color1"].default_value = (0.8, 0.8, 0.8, 1)
+    ck.inputs["Color2"].default_value = (0.1, 0.3, 0.1, 1)
+    tree.links.new(tc.outputs["UV"], ck.inputs["Vector"])
+    mx = tree.nodes.new("ShaderNodeMix")
+    mx.data_type = "RGBA"
+    mx.inputs["Factor"].default_value = 0.5
+    tree.links.new(ck.outputs["Color"], mx.inputs[6])
+    tree.links.new(_noise_ramp(tree, tc), mx.inputs[7])
+    d = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    tree.links.new(mx.outputs[2], d.inputs["Color"])
+    return d.outputs[0]
+
+
+def _principled(tree, tc):
+    p = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    tree.links.new(_noise_ramp(tree, tc), p.inputs["Base Color"])
+    ck = tree.nodes.new("ShaderNodeTexChecker")
+    ck.inputs["Scale"].default_value = 3.0
+    tree.links.new(tc.outputs["UV"], ck.inputs["Vector"])
+    m = tree.nodes.new("ShaderNodeMath")
+    m.operation = "MULTIPLY_ADD"
+    m.inputs[1].default_value = 0.5
+    m.inputs[2].default_value = 0.2
+    tree.links.new(ck.outputs["Fac"], m.inputs[0])
+    tree.links.new(m.outputs[0], p.inputs["Roughness"])
+    return p.outputs[0]
+
+
+def _scene(engine):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    _plane("diffuse", -0.55, _diffuse)
+    _plane("principled", 0.55, _principled)
+    cd = bpy.data.cameras.new("cam")
+    cd.type = "ORTHO"
+    cd.ortho_scale = 2.2
+    co = bpy.data.objects.new("cam", cd)
+    co.location = (0, 0, 3)
+    scene.collection.objects.link(co)
+    scene.camera = co
+    scenes.white_sky(scene, 1.0)
+    r = scene.render
+    r.engine = engine
+    r.resolution_x = r.resolution_y = N
+    r.resolution_percentage = 100
+    scenes.exr_output(r)
+    scene.view_settings.view_transform = "Standard"
+    if engine == "CYCLES":
+        scene.cycles.samples = SPP
+        scene.cycles.use_denoising = False
+        scene.cycles.device = "CPU"
+        scene.cycles.seed = 3
+    else:
+        scene.penumbra.method = "pt"
+        scene.penumbra.samples = SPP
+
+
+def _regions():
+    c = (np.arange(N) + 0.5) / N * 2.2 - 1.1
+    x, y = np.meshgrid(c, -c)
+    inner = np.abs(y) < 0.4
+    return {"diffuse": inner & (np.abs(x + 0.55) < 0.4), "principled": inner & (np.abs(x - 0.55) < 0.4)}
+
+
+@pytest.fixture(scope="module")
+def renders(addon, tmp_path_factory):
+    d = tmp_path_factory.mktemp("textured")
+    out = {}
+    for engine in ("CYCLES", "PENUMBRA"):
+        _scene(engine)
+        out[engine] = scenes.render_exr(d / f"{engine}.exr")[..., :3]
+    return out
+
+
+@pytest.mark.parametrize("region", ["diffuse", "principled"])
+def test_region_mean_within_2_percent_of_cycles(renders, region):
+    m = _regions()[region]
+    ours = renders["PENUMBRA"][m].mean(axis=0)
+    cyc = renders["CYCLES"][m].mean(axis=0)
+    print(region, ours, cyc, ours / cyc - 1)
+    assert np.all(np.abs(ours / cyc - 1) < 0.02), f"{region}: penumbra {ours} vs Cycles {cyc}"
+
+
+def test_the_texture_is_there(renders):
+    """The planes are not flat colours: the per-pixel pattern correlates with Cycles'."""
+    for region, m in _regions().items():
+        a = renders["PENUMBRA"][m][:, 0]
+        b = renders["CYCLES"][m][:, 0]
+        assert a.std() > 0.05 and np.corrcoef(a, b)[0, 1] > 0.9, region
