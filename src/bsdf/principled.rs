@@ -266,6 +266,14 @@ impl Principled {
             .fold(1.0, f32::min)
     }
 
+    /// The same lobe set with another metallic weight (node programs).
+    pub fn with_metallic(&self, m: f32) -> Principled {
+        Principled {
+            metallic: m,
+            ..*self
+        }
+    }
+
     /// The same lobe set with another base colour (textures).
     pub fn with_base_color(&self, c: Rgb) -> Principled {
         let mut p = *self;

@@ -26,7 +26,7 @@
 //! | `transmission` | principled | in [0, 1]; glass lobe, tinted by √base_color per crossing | `0` |
 //! | `coat`, `coat_roughness`, `coat_ior` | principled | clear-coat weight in [0, 1], roughness in [0, 1], IOR > 0 | `0`, `0.03`, `1.5` |
 //! | `nodes` | all | a node program (see [`crate::shader`]): a list of node dicts | — |
-//! | `inputs` | all | which program outputs drive `base_color` (diffuse, conductor, principled), `roughness` (conductor, dielectric, principled; at least 0.02), `metallic` (principled), `alpha` (all): `{"base_color": [node, "output"], …}`; replaces the key and its texture | — |
+//! | `inputs` | all | which program outputs drive `base_color` (diffuse, conductor, principled), `roughness` (conductor, dielectric, principled; quantised to 1/64 and at least 0.02, as `roughness_texture`), `metallic` (principled), `alpha` (all), `normal` (all; world space, corrected for the view as [`crate::shader::valid_normal`]): `{"base_color": [node, "output"], …}`; replaces the key | — |
 
 use super::dict::Dict;
 use crate::bsdf::{
@@ -168,6 +168,46 @@ pub struct Material {
 pub struct MaterialProgram {
     pub program: Program,
     pub template: Template,
+    /// With a roughness input: the BSDF at roughness `max(k / ROUGHNESS_LEVELS,
+    /// MIN_TEXTURED_ROUGHNESS)` for k = 0..=ROUGHNESS_LEVELS.
+    pub levels: Option<Arc<Vec<Bsdf>>>,
+}
+
+impl Template {
+    /// The BSDF at roughness `r` (the template's own roughness replaced).
+    fn at_roughness(&self, r: f32) -> Bsdf {
+        match *self {
+            Template::Diffuse => Bsdf::Lambert {
+                albedo: Vec3::splat(0.8),
+            },
+            Template::Conductor {
+                anisotropic,
+                fresnel,
+                multiple_scattering,
+                ..
+            } => Bsdf::Conductor(Conductor::new(
+                Ggx::from_roughness(r, anisotropic),
+                fresnel,
+                multiple_scattering,
+            )),
+            Template::Dielectric {
+                ior,
+                anisotropic,
+                thin_walled,
+                tint,
+                ..
+            } => Bsdf::Dielectric(Dielectric::new(
+                ior,
+                Ggx::from_roughness(r, anisotropic),
+                thin_walled,
+                tint,
+            )),
+            Template::Principled(mut q) => {
+                q.roughness = r;
+                Bsdf::Principled(Principled::new(&q))
+            }
+        }
+    }
 }
 
 /// The constant part of a material's BSDF, rebuilt per hit with the program's values.
@@ -216,80 +256,35 @@ impl MaterialProgram {
     ) -> Bsdf {
         let v = self.program.eval(sp, textures);
         let p = &self.program;
-        let color = |c: Vec3| {
-            if c.is_finite() {
-                c.clamp(Vec3::ZERO, Vec3::ONE)
-            } else {
-                Vec3::ZERO
-            }
-        };
-        let unit = |x: f32, d: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { d };
-        let rough = |d: f32| unit(v[Slot::Roughness as usize].x, d).max(MIN_TEXTURED_ROUGHNESS);
-        match self.template {
-            Template::Diffuse => match p.has(Slot::BaseColor) {
-                true => Bsdf::Lambert {
-                    albedo: color(v[Slot::BaseColor as usize]),
-                },
-                false => *base,
-            },
-            Template::Conductor {
-                roughness,
-                anisotropic,
-                fresnel,
-                multiple_scattering,
-            } => {
-                let fresnel = match fresnel {
-                    ConductorFresnel::Schlick { .. } if p.has(Slot::BaseColor) => {
-                        ConductorFresnel::Schlick {
-                            f0: color(v[Slot::BaseColor as usize]),
-                        }
-                    }
-                    f => f,
-                };
-                let r = if p.has(Slot::Roughness) {
-                    rough(roughness)
+        // roughness picks a prebuilt level (as roughness textures do): the lobe tables
+        // of every level exist once, whatever the program computes
+        let mut bsdf = match &self.levels {
+            Some(levels) => {
+                let r = v[Slot::Roughness as usize].x;
+                let r = if r.is_finite() {
+                    r.clamp(0.0, 1.0)
                 } else {
-                    roughness
+                    0.5
                 };
-                Bsdf::Conductor(Conductor::new(
-                    Ggx::from_roughness(r, anisotropic),
-                    fresnel,
-                    multiple_scattering,
-                ))
+                levels[(r * ROUGHNESS_LEVELS as f32).round() as usize]
             }
-            Template::Dielectric {
-                ior,
-                roughness,
-                anisotropic,
-                thin_walled,
-                tint,
-            } => {
-                if !p.has(Slot::Roughness) {
-                    return *base;
-                }
-                Bsdf::Dielectric(Dielectric::new(
-                    ior,
-                    Ggx::from_roughness(rough(roughness), anisotropic),
-                    thin_walled,
-                    tint,
-                ))
-            }
-            Template::Principled(mut q) => {
-                if p.has(Slot::BaseColor) {
-                    q.base_color = color(v[Slot::BaseColor as usize]);
-                }
-                if p.has(Slot::Roughness) {
-                    q.roughness = rough(q.roughness);
-                }
-                if p.has(Slot::Metallic) {
-                    q.metallic = unit(v[Slot::Metallic as usize].x, q.metallic);
-                }
-                if !p.has(Slot::Roughness) && !p.has(Slot::Metallic) {
-                    return base.with_base_color(q.base_color);
-                }
-                Bsdf::Principled(Principled::new(&q))
-            }
+            None => *base,
+        };
+        if p.has(Slot::Metallic)
+            && let Bsdf::Principled(q) = &bsdf
+        {
+            let m = v[Slot::Metallic as usize].x;
+            bsdf = Bsdf::Principled(q.with_metallic(if m.is_finite() {
+                m.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }));
         }
+        if p.has(Slot::BaseColor) {
+            let c = v[Slot::BaseColor as usize];
+            bsdf = bsdf.with_base_color(if c.is_finite() { c } else { Vec3::ZERO });
+        }
+        bsdf
     }
 
     /// The program's shading normal at `sp` (world space), if it drives one.
@@ -512,7 +507,23 @@ impl Material {
                         ));
                     }
                 }
-                Some(Arc::new(MaterialProgram { program, template }))
+                let levels = program.has(Slot::Roughness).then(|| {
+                    Arc::new(
+                        (0..=ROUGHNESS_LEVELS)
+                            .map(|k| {
+                                template.at_roughness(
+                                    (k as f32 / ROUGHNESS_LEVELS as f32)
+                                        .max(MIN_TEXTURED_ROUGHNESS),
+                                )
+                            })
+                            .collect(),
+                    )
+                });
+                Some(Arc::new(MaterialProgram {
+                    program,
+                    template,
+                    levels,
+                }))
             }
         };
         Material {
