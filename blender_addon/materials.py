@@ -121,7 +121,8 @@ class MaterialConverter:
             return self._principled(node, mat, notes)
         if t == "ShaderNodeBsdfDiffuse":
             d = {"type": "diffuse", "base_color": _clamp01(_color(node.inputs["Color"]))}
-            if not self._program(mat, d, {"base_color": node.inputs["Color"]}):
+            if not self._program(mat, d, {"base_color": node.inputs["Color"],
+                                          "normal": node.inputs.get("Normal")}):
                 self._texture_on(node.inputs["Color"], d, notes)
             return d
         if t in ("ShaderNodeBsdfGlossy", "ShaderNodeBsdfAnisotropic"):
@@ -182,7 +183,7 @@ class MaterialConverter:
     def _principled(self, node, mat, notes) -> dict:
         i = node.inputs
         slots = {"base_color": i["Base Color"], "roughness": i["Roughness"],
-                 "metallic": i["Metallic"], "alpha": i["Alpha"]}
+                 "metallic": i["Metallic"], "alpha": i["Alpha"], "normal": i.get("Normal")}
         s = Surface()
         s.base_color = _color(i["Base Color"])
         s.metallic = _float(i["Metallic"])
@@ -203,7 +204,7 @@ class MaterialConverter:
         programmed = self._program(mat, d, slots)
         for name in ("Metallic", "IOR", "Transmission Weight", "Coat Weight",
                      "Emission Color", "Emission Strength", "Normal"):
-            if programmed and name == "Metallic":
+            if programmed and name in ("Metallic", "Normal"):
                 continue
             if name in i and i[name].is_linked:
                 notes.append(f"'{name}' is linked (its default value is used)")

@@ -38,6 +38,8 @@ NODE_TYPES = {
     "ShaderNodeTexNoise": "tex_noise",
     "ShaderNodeTexVoronoi": "tex_voronoi",
     "ShaderNodeTexWhiteNoise": "tex_white_noise",
+    "ShaderNodeNormalMap": "normal_map",
+    "ShaderNodeBump": "bump",
 }
 
 #: engine parameter -> node attribute (enum identifiers are lower-cased)
@@ -56,6 +58,8 @@ PARAMS = {
     "tex_voronoi": {"dimensions": "voronoi_dimensions", "feature": "feature", "distance": "distance",
                     "normalize": "normalize"},
     "tex_white_noise": {"dimensions": "noise_dimensions"},
+    "normal_map": {"space": "space"},
+    "bump": {"invert": "invert"},
 }
 
 #: the inputs the engine's nodes read (src/shader/nodes/mod.rs); others are reported
@@ -82,6 +86,8 @@ INPUTS = {
     "tex_noise": ("vector", "w", "scale", "detail", "roughness", "lacunarity", "distortion"),
     "tex_voronoi": ("vector", "scale", "detail", "roughness", "lacunarity", "randomness"),
     "tex_white_noise": ("vector", "w"),
+    "normal_map": ("strength", "color"),
+    "bump": ("strength", "distance", "height", "normal"),
 }
 
 #: outputs per engine node (aliases: Separate Color in HSV/HSL mode)
@@ -96,6 +102,7 @@ OUTPUTS = {
     "combine_color": ("color",), "tex_checker": ("color", "fac"), "tex_gradient": ("color", "fac"),
     "tex_noise": ("fac", "color"), "tex_voronoi": ("distance", "color", "position"),
     "tex_white_noise": ("value", "color"),
+    "normal_map": ("normal",), "bump": ("normal",),
 }
 
 
@@ -225,6 +232,9 @@ class ProgramBuilder:
                     self._report(node, "has no usable image")
                     return None
                 d["texture"] = tid
+            if ty == "normal_map" and d.get("space") not in ("tangent", "world"):
+                self._report(node, f"space {node.space} is not supported (tangent, world)")
+                return None
             if ty == "tex_noise" and d.get("noise_type", "fbm") != "fbm":
                 self._report(node, f"type {node.noise_type} is not supported")
                 return None

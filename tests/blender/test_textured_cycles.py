@@ -135,3 +135,86 @@ def test_the_texture_is_there(renders):
         a = renders["PENUMBRA"][m][:, 0]
         b = renders["CYCLES"][m][:, 0]
         assert a.std() > 0.05 and np.corrcoef(a, b)[0, 1] > 0.9, region
+
+
+def _bumped(tree, tc):
+    n = tree.nodes.new("ShaderNodeTexNoise")
+    n.inputs["Scale"].default_value = 5.0
+    tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
+    b = tree.nodes.new("ShaderNodeBump")
+    b.inputs["Distance"].default_value = 0.1
+    tree.links.new(n.outputs[0], b.inputs["Height"])
+    d = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    d.inputs["Color"].default_value = (0.8, 0.8, 0.8, 1)
+    tree.links.new(b.outputs[0], d.inputs["Normal"])
+    return d.outputs[0]
+
+
+def _normal_mapped(tree, tc):
+    n = tree.nodes.new("ShaderNodeTexNoise")
+    n.inputs["Scale"].default_value = 3.0
+    tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
+    nm = tree.nodes.new("ShaderNodeNormalMap")
+    nm.inputs["Strength"].default_value = 0.6
+    tree.links.new(n.outputs["Color"], nm.inputs["Color"])
+    p = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    p.inputs["Base Color"].default_value = (0.7, 0.5, 0.3, 1)
+    p.inputs["Roughness"].default_value = 0.6
+    tree.links.new(nm.outputs[0], p.inputs["Normal"])
+    return p.outputs[0]
+
+
+def _sun_scene(engine):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    _plane("bumped", -0.55, _bumped)
+    _plane("normal_mapped", 0.55, _normal_mapped)
+    cd = bpy.data.cameras.new("cam")
+    cd.type = "ORTHO"
+    cd.ortho_scale = 2.2
+    co = bpy.data.objects.new("cam", cd)
+    co.location = (0, 0, 3)
+    scene.collection.objects.link(co)
+    scene.camera = co
+    sd = bpy.data.lights.new("sun", "SUN")
+    sd.energy = 3.0
+    sd.angle = 0.02
+    so = bpy.data.objects.new("sun", sd)
+    so.rotation_euler = (0.7, 0.0, 0.5)
+    scene.collection.objects.link(so)
+    r = scene.render
+    r.engine = engine
+    r.resolution_x = r.resolution_y = N
+    r.resolution_percentage = 100
+    scenes.exr_output(r)
+    scene.view_settings.view_transform = "Standard"
+    if engine == "CYCLES":
+        scene.cycles.samples = SPP
+        scene.cycles.use_denoising = False
+        scene.cycles.device = "CPU"
+    else:
+        scene.penumbra.method = "pt"
+        scene.penumbra.samples = SPP
+
+
+@pytest.fixture(scope="module")
+def sun_renders(addon, tmp_path_factory):
+    d = tmp_path_factory.mktemp("bumped")
+    out = {}
+    for engine in ("CYCLES", "PENUMBRA"):
+        _sun_scene(engine)
+        out[engine] = scenes.render_exr(d / f"{engine}.exr")[..., :3]
+    return out
+
+
+@pytest.mark.parametrize("region", ["diffuse", "principled"])
+def test_bump_and_normal_map_like_cycles(sun_renders, region):
+    """Bump (left, Diffuse) and Normal Map (right, Principled) under a sun: region means
+    within 2 %, the shading pattern correlates with Cycles' per pixel, nothing black."""
+    m = _regions()[region]
+    ours, cyc = sun_renders["PENUMBRA"][m], sun_renders["CYCLES"][m]
+    print(region, ours.mean(0), cyc.mean(0), ours.mean(0) / cyc.mean(0) - 1,
+          np.corrcoef(ours[:, 0], cyc[:, 0])[0, 1])
+    assert np.all(np.abs(ours.mean(0) / cyc.mean(0) - 1) < 0.02)
+    assert ours[:, 0].std() > 0.02 and np.corrcoef(ours[:, 0], cyc[:, 0])[0, 1] > 0.9
+    assert ours.min() > 0.0
