@@ -63,15 +63,20 @@ callback turns it into a texture id for ``base_color_texture`` (the weight — O
 colour: the texture node's authored ``fallback`` / ``default``, else a value authored on the input
 next to its connection, else 0.8 grey. A texture on ``opacity`` / ``geometry_opacity``
 becomes ``alpha_texture`` (cut-out coverage), one on ``roughness`` / ``specular_roughness``
-``roughness_texture`` (both read as raw data, one channel).
+``roughness_texture`` (both read as raw data, one channel). UsdPreviewSurface with a texture on
+``metallic`` (one raw channel) or ``normal`` (a tangent-space normal map: raw RGB, the
+texture's scale / bias applied in the program) becomes a node program (``nodes`` /
+``inputs``, the engine's Blender-node program) that also carries its other textures.
 
 Not supported yet, each named in one warning per material: other textured inputs
-(metallic, ior, … take the shader's default value), normal maps, subsurface,
+(ior, … take the shader's default value), subsurface,
 fuzz/sheen, thin film, transmission depth/scatter/dispersion, diffuse
 roughness, specular and coat colour.
 """
 
 from __future__ import annotations
+
+import os
 
 import math
 from dataclasses import dataclass, field
@@ -164,6 +169,10 @@ def read_material(mat, time, warn: Callable[[str], None],
         surface = _standard_surface(inputs)
     else:
         surface = _preview(inputs)
+    programmed = sid == PREVIEW and texture is not None and any(
+        n in inputs.sources for n in ("metallic", "normal"))
+    if programmed and "metallic" in inputs.sources:
+        surface.specular = True  # a textured metallic needs the Principled lobe set
     d = to_engine_dict(surface, key, inputs.notes)
     base = "diffuseColor" if sid not in (OPENPBR, STANDARD_SURFACE) else "base_color"
     if texture is not None and base in inputs.sources and d["type"] in ("diffuse", "conductor", "principled"):
@@ -194,12 +203,66 @@ def read_material(mat, time, warn: Callable[[str], None],
     if tid is not None:
         d.pop("alpha", None)
         d["alpha_texture"] = tid
+    if programmed:
+        _preview_program(d, inputs, texture, key)
     if inputs.textured:
         names = ", ".join(inputs.textured)
         inputs.notes.append(f"textures (inputs {names} use the shader's default value)")
     if inputs.notes:
         warn(f"{key}: not supported yet, ignored: {'; '.join(inputs.notes)}")
     return d
+
+
+def _preview_program(d: dict, inputs, texture, key: str):
+    """UsdPreviewSurface with a textured metallic or normal: every texture becomes an image
+    node of one node program (the engine's, as for Blender's node graphs): base colour,
+    roughness and opacity textures move into it, metallic reads one raw channel, and the
+    normal map's texture (raw, scale / bias applied in the program, so values in [-1, 1]
+    survive) feeds a tangent-space Normal Map node."""
+    metal = normal = None
+    if "metallic" in inputs.sources and d["type"] == "principled":
+        metal = _data_texture(inputs, "metallic", texture, key)
+    if "normal" in inputs.sources:
+        ref = inputs.texture_ref("normal")
+        # a missing file stays the "normal map" note (its loader warning would repeat the
+        # base colour's when both read one file)
+        if ref is not None and ref.file is not None and os.path.exists(ref.file):
+            scale, bias = ref.scale, ref.bias
+            ref.scale, ref.bias = (1.0, 1.0, 1.0), (0.0, 0.0, 0.0)
+            if ref.colorspace == "auto":
+                ref.colorspace = "raw"
+            ref.channels = "rgb"
+            inputs.notes.extend(ref.notes)
+            tid = texture(ref, key)
+            if tid is not None:
+                normal = (tid, scale, bias)
+                inputs.textured = [n for n in inputs.textured if n != "normal"]
+                inputs.notes[:] = [n for n in inputs.notes if n != "normal map"]
+    if metal is None and normal is None:
+        return
+    nodes, slots = [], {}
+
+    def image(tid, slot):
+        nodes.append({"type": "tex_image", "texture": tid})
+        slots[slot] = [len(nodes) - 1, "color"]
+
+    for tkey, slot in (("base_color_texture", "base_color"), ("roughness_texture", "roughness"),
+                       ("alpha_texture", "alpha")):
+        if d.get(tkey) is not None:
+            image(d.pop(tkey), slot)
+    if metal is not None:
+        image(metal, "metallic")
+    if normal is not None:
+        tid, scale, bias = normal
+        image(tid, "normal")
+        # the normal map node reads a colour c as 2c − 1: c = (tex·scale + bias + 1) / 2
+        nodes.append({"type": "vector_math", "operation": "multiply_add", "inputs": {
+            "vector": [len(nodes) - 1, "color"],
+            "vector_001": [0.5 * float(x) for x in scale],
+            "vector_002": [0.5 * (float(x) + 1.0) for x in bias]}})
+        nodes.append({"type": "normal_map", "inputs": {"color": [len(nodes) - 1, "vector"]}})
+        slots["normal"] = [len(nodes) - 1, "normal"]
+    d["nodes"], d["inputs"] = nodes, slots
 
 
 def _data_texture(inputs, name: str, texture, key: str) -> Optional[int]:
@@ -560,6 +623,8 @@ def _preview(i: _Inputs) -> Surface:
         s.specular = metallic > 0.0 or clearcoat > 0.0 or authored
     for name in ("normal", "displacement", "occlusion"):
         if i.connected(name):
+            if name == "normal":
+                i.raw(name)  # records its texture (a node program reads it)
             i.notes.append(f"{name} map")
     return s
 
