@@ -8,7 +8,7 @@ use common::*;
 use glam::Vec3;
 use penumbra::sampling::hash::Pcg32;
 use penumbra::scene::Scene;
-use penumbra::shader::valid_normal;
+use penumbra::shader::{Validity, valid_normal};
 use serde_json::{Value, json};
 
 fn unit(rng: &mut Pcg32) -> Vec3 {
@@ -28,7 +28,7 @@ fn valid_normal_keeps_the_reflection_above_and_leaves_valid_normals_alone() {
         let ng = unit(&mut rng);
         let wi = unit(&mut rng);
         let n = unit(&mut rng);
-        let m = valid_normal(ng, wi, n);
+        let m = valid_normal(ng, wi, n, Validity::Specular);
         assert!(m.is_finite() && (m.length() - 1.0).abs() < 1e-4);
         let side = if wi.dot(ng) < 0.0 { -ng } else { ng };
         let r = 2.0 * m.dot(wi) * m - wi;
@@ -46,6 +46,13 @@ fn valid_normal_keeps_the_reflection_above_and_leaves_valid_normals_alone() {
             assert_eq!(m, n);
         } else {
             bent += 1;
+        }
+        // the diffuse condition: the viewer inside the shading hemisphere (kept as is when so)
+        let d = valid_normal(ng, wi, n, Validity::Diffuse);
+        let dv = if wi.dot(ng) < 0.0 { -d } else { d };
+        assert!(d.dot(ng) >= -1e-6 && dv.dot(wi) >= threshold - 1e-4);
+        if mv.dot(side) >= 0.0 && mv.dot(wi) >= threshold {
+            assert_eq!(d, n);
         }
     }
     assert!(

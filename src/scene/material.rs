@@ -287,6 +287,17 @@ impl MaterialProgram {
         bsdf
     }
 
+    /// How a perturbed normal is kept valid: as for a specular lobe (conductors, glass) or a
+    /// diffuse one (Lambert, the Principled set).
+    pub fn validity(&self) -> crate::shader::Validity {
+        match self.template {
+            Template::Conductor { .. } | Template::Dielectric { .. } => {
+                crate::shader::Validity::Specular
+            }
+            Template::Diffuse | Template::Principled(_) => crate::shader::Validity::Diffuse,
+        }
+    }
+
     /// The program's shading normal at `sp` (world space), if it drives one.
     pub fn normal(
         &self,

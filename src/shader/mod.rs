@@ -21,7 +21,7 @@ mod program;
 mod valid_normal;
 
 pub use program::{Program, Slot};
-pub use valid_normal::valid_normal;
+pub use valid_normal::{Validity, valid_normal};
 
 use glam::{Vec2, Vec3};
 

@@ -3,12 +3,17 @@
 //! A normal map or bump can tilt the shading normal N so far that the viewer lies below
 //! its hemisphere, or that the mirror direction of the view about N points into the
 //! surface: the BSDF, evaluated in N's frame, then returns black where the geometry is lit
-//! (black pixels at grazing angles — the classic normal-map artefact). As Cycles'
-//! `ensure_valid_specular_reflection`, N is bent back toward the geometric normal Ng, on
-//! the viewer's side, just far enough that the reflection R = 2(N·I)N − I of the unit view
-//! direction I leaves the surface: R·Ng ≥ min(0.9·(I·Ng), 0.01). The bend is the smallest
-//! one along the arc from N to Ng (found by bisection), so unperturbed and mildly
-//! perturbed normals are left exactly as they are.
+//! (black pixels at grazing angles — the classic normal-map artefact). N is bent back toward
+//! the geometric normal Ng, on the viewer's side, the smallest amount along the arc from N
+//! to Ng (found by bisection) that satisfies, with t = min(0.9·(I·Ng), 0.01) for the unit
+//! view direction I:
+//! - [`Validity::Specular`] (conductors, glass): the reflection R = 2(N·I)N − I leaves the
+//!   surface, R·Ng ≥ t — Cycles' `ensure_valid_specular_reflection` for its glossy closures;
+//! - [`Validity::Diffuse`] (Lambert, the Principled lobe set): the viewer is inside N's
+//!   hemisphere, N·I ≥ t — Cycles leaves a diffuse closure's normal as it is; this is the
+//!   least bend that keeps this engine's two-sided lobes from flipping to the far side.
+//!
+//! Unperturbed and mildly perturbed normals are left exactly as they are.
 //!
 //! Lambertian and microfacet lobes in N's frame keep cos θ_N ≤ 1 over the geometric
 //! hemisphere, so the corrected normal never adds energy (tests/shader_normals.rs
@@ -17,9 +22,16 @@
 
 use glam::Vec3;
 
+/// Which condition the corrected normal meets (see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Validity {
+    Diffuse,
+    Specular,
+}
+
 /// `n` corrected for the view `wi` (unit, toward the viewer) over the geometric normal `ng`;
 /// the result is on `ng`'s side.
-pub fn valid_normal(ng: Vec3, wi: Vec3, n: Vec3) -> Vec3 {
+pub fn valid_normal(ng: Vec3, wi: Vec3, n: Vec3, validity: Validity) -> Vec3 {
     // work on the viewer's side
     let flip = wi.dot(ng) < 0.0;
     let (g, m) = if flip { (-ng, -n) } else { (ng, n) };
@@ -30,7 +42,10 @@ pub fn valid_normal(ng: Vec3, wi: Vec3, n: Vec3) -> Vec3 {
         m
     };
     let threshold = (0.9 * wi.dot(g).abs()).min(0.01);
-    let ok = |m: Vec3| (2.0 * m.dot(wi) * m - wi).dot(g) >= threshold;
+    let ok = |m: Vec3| match validity {
+        Validity::Specular => (2.0 * m.dot(wi) * m - wi).dot(g) >= threshold,
+        Validity::Diffuse => m.dot(wi) >= threshold,
+    };
     let out = if m == Vec3::ZERO || !m.is_finite() {
         g
     } else if ok(m) {

@@ -152,7 +152,7 @@ impl<'a> RenderScene<'a> {
         let ns = match &self.materials[material as usize].program {
             Some(p) => match p.normal(&self.shade_point(uv, hit), &self.scene.textures) {
                 Some(n) => {
-                    let n = crate::shader::valid_normal(ng, -d, n);
+                    let n = crate::shader::valid_normal(ng, -d, n, p.validity());
                     if n.dot(ng) < 0.0 { -n } else { n }
                 }
                 None => ns,
