@@ -11,11 +11,12 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// Evaluate the node program of `material` (a material dict with `nodes` and `inputs`) at
-/// N points given by `uv` [N, 2] and optional `generated`, `object`, `normal` [N, 3]
-/// (zero when absent); returns {slot: float32 [N, 3]} for every slot the program drives
+/// N points given by `uv` [N, 2] and optional `generated`, `object`, `normal`, `dpdu`,
+/// `dpdv` [N, 3] (zero when absent; ∂p/∂u, ∂p/∂v give normal maps their tangent frame); returns {slot: float32 [N, 3]} for every slot the program drives
 /// (raw values: not clamped to the BSDF's ranges; floats repeated over the 3 columns).
 #[pyfunction]
-#[pyo3(signature = (material, uv, generated=None, object=None, normal=None))]
+#[pyo3(signature = (material, uv, generated=None, object=None, normal=None, dpdu=None, dpdv=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn eval_nodes<'py>(
     py: Python<'py>,
     material: &Bound<'py, PyAny>,
@@ -23,6 +24,8 @@ pub fn eval_nodes<'py>(
     generated: Option<&Bound<'py, PyAny>>,
     object: Option<&Bound<'py, PyAny>>,
     normal: Option<&Bound<'py, PyAny>>,
+    dpdu: Option<&Bound<'py, PyAny>>,
+    dpdv: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let v = to_json(material, "material")?;
     let (uv, shape) = f32_array(py, uv, "uv")?;
@@ -49,6 +52,7 @@ pub fn eval_nodes<'py>(
         vec3(object, "object")?,
         vec3(normal, "normal")?,
     );
+    let (du, dv) = (vec3(dpdu, "dpdu")?, vec3(dpdv, "dpdv")?);
     let out = guarded("eval_nodes", || {
         let m = Material::from_dict("eval_nodes", &v).map_err(to_pyerr)?;
         let Some(p) = m.program else {
@@ -68,6 +72,10 @@ pub fn eval_nodes<'py>(
                 generated: at(&g, i),
                 object: at(&o, i),
                 normal: at(&nn, i),
+                dpdu: at(&du, i),
+                dpdv: at(&dv, i),
+                dodu: at(&du, i),
+                dodv: at(&dv, i),
                 ..Default::default()
             };
             let r = p.program.eval(&sp, &[]);

@@ -74,7 +74,8 @@ def _ours(em, warnings):
     gen = np.stack([(x + 1) / 2, (y + 1) / 2, np.full_like(x, 0.5)], -1).reshape(-1, 3)
     uv = gen[:, :2].copy()
     nrm = np.tile([0.0, 0.0, 1.0], (N * N, 1))
-    r = penumbra.eval_nodes(mat, uv, generated=gen, object=obj, normal=nrm)
+    r = penumbra.eval_nodes(mat, uv, generated=gen, object=obj, normal=nrm,
+                            dpdu=np.tile([2.0, 0.0, 0.0], (N * N, 1)), dpdv=np.tile([0.0, 2.0, 0.0], (N * N, 1)))
     return np.asarray(r["base_color"]).reshape(N, N, 3)
 
 
@@ -219,6 +220,31 @@ def _math(op, vector=False):
     return build
 
 
+def _normal_map(strength, bump=False):
+    """The shading normal (Normal Map of a noise colour, or Bump of a noise height) shown as
+    colour n / 2 + 1 / 2."""
+    def build(tree, tc):
+        n = tree.nodes.new("ShaderNodeTexNoise")
+        n.inputs["Scale"].default_value = 3.0
+        tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
+        if bump:
+            nm = tree.nodes.new("ShaderNodeBump")
+            nm.inputs["Distance"].default_value = 0.1
+            nm.inputs["Strength"].default_value = strength
+            tree.links.new(n.outputs[0], nm.inputs["Height"])
+        else:
+            nm = tree.nodes.new("ShaderNodeNormalMap")
+            nm.inputs["Strength"].default_value = strength
+            tree.links.new(n.outputs["Color"], nm.inputs["Color"])
+        vm = tree.nodes.new("ShaderNodeVectorMath")
+        vm.operation = "MULTIPLY_ADD"
+        vm.inputs[1].default_value = (0.5, 0.5, 0.5)
+        vm.inputs[2].default_value = (0.5, 0.5, 0.5)
+        tree.links.new(nm.outputs[0], vm.inputs[0])
+        return vm.outputs[0]
+    return build
+
+
 MATH_OPS = ["POWER", "LOGARITHM", "SQRT", "EXPONENT", "SMOOTH_MIN", "SMOOTH_MAX", "COMPARE",
             "FLOORED_MODULO", "MODULO", "WRAP", "SNAP", "PINGPONG", "ARCTAN2", "SINE", "TANH",
             "INVERSE_SQRT", "ROUND", "FRACT", "DIVIDE"]
@@ -243,6 +269,8 @@ CASES = {
     "gradient_radial": _gradient("RADIAL"),
     "gradient_spherical": _gradient("SPHERICAL"),
     "chain": _chain,
+    "normal_map_0.6": _normal_map(0.6),
+    "normal_map_0.2": _normal_map(0.2),
     **{f"math_{op.lower()}": _math(op) for op in MATH_OPS},
     **{f"vector_{op.lower()}": _math(op, vector=True) for op in VECTOR_OPS},
 }

@@ -16,21 +16,28 @@ fn frame(sp: &ShadePoint) -> Option<(Vec3, Vec3, Vec3)> {
     Some((t, b, n))
 }
 
+/// Normal Map: `color` decoded as 2c − 1; tangent space applies the strength there, as
+/// Cycles (x, y scaled, z mixed toward 1), world space mixes the normals linearly.
 pub fn normal_map(world: bool, strength: f32, color: Vec3, sp: &ShadePoint) -> Vec3 {
     let n = sp.normal;
-    let v = color * 2.0 - Vec3::ONE;
+    let mut v = color * 2.0 - Vec3::ONE;
     let m = if world {
-        v
+        let m = v.try_normalize().unwrap_or(n);
+        let s = strength.max(0.0);
+        n + (m - n) * s
     } else {
-        match frame(sp) {
-            Some((t, b, n)) => t * v.x + b * v.y + n * v.z,
-            None => return n,
-        }
+        let Some((t, b, n)) = frame(sp) else {
+            return n;
+        };
+        v.x *= strength;
+        v.y *= strength;
+        v.z = 1.0 + (v.z - 1.0) * strength.clamp(0.0, 1.0);
+        t * v.x + b * v.y + n * v.z
     };
-    let m = m.try_normalize().unwrap_or(n);
-    let s = strength.max(0.0);
-    let out = (n + (m - n) * s).try_normalize().unwrap_or(n);
-    if out.is_finite() { out } else { n }
+    match m.try_normalize() {
+        Some(m) if m.is_finite() => m,
+        _ => n,
+    }
 }
 
 /// Bump from the height's UV derivatives `dhdu`, `dhdv`, applied to `normal`.
