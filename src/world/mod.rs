@@ -36,7 +36,18 @@ pub struct RenderScene<'a> {
     pub film: FilmDesc,
     /// Per mesh: the local bounding box's minimum and 1 / extent (generated coordinates).
     mesh_bounds: Vec<(Vec3, Vec3)>,
+    /// Distinguishes render scenes in the per-thread memo of node-program BSDFs.
+    id: u64,
 }
+
+/// Each thread's last node-program BSDF: (scene id, material, hit) → BSDF. The first hit
+/// asks for it twice (AOV albedo, scattering), path vertices several times (connections,
+/// densities); the value is a function of its key, so the memo changes no result.
+type ProgramMemo = Option<(u64, u32, HitRef, Bsdf)>;
+thread_local! {
+    static PROGRAM_MEMO: std::cell::Cell<ProgramMemo> = const { std::cell::Cell::new(None) };
+}
+static SCENE_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl<'a> RenderScene<'a> {
     pub fn build(scene: &'a Scene, width: u32, height: u32) -> RenderScene<'a> {
@@ -72,6 +83,7 @@ impl<'a> RenderScene<'a> {
         };
         RenderScene {
             mesh_bounds,
+            id: SCENE_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             visibility,
             masked,
             film: scene.film,
@@ -306,7 +318,17 @@ impl<'a> RenderScene<'a> {
     pub fn bsdf_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Bsdf {
         let mat = &self.materials[m as usize];
         if let Some(p) = &mat.program {
-            return p.bsdf(&mat.bsdf, &self.shade_point(uv, hit), &self.scene.textures);
+            if let Some((id, mm, h, b)) = PROGRAM_MEMO.get()
+                && id == self.id
+                && mm == m
+                && h == hit
+                && hit != HitRef::NONE
+            {
+                return b;
+            }
+            let b = p.bsdf(&mat.bsdf, &self.shade_point(uv, hit), &self.scene.textures);
+            PROGRAM_MEMO.set(Some((self.id, m, hit, b)));
+            return b;
         }
         let bsdf = match &mat.roughness_texture {
             Some((t, levels)) => match self.scene.textures.get(*t) {
