@@ -155,10 +155,10 @@ def _normal_mapped(tree, tc):
     n.inputs["Scale"].default_value = 3.0
     tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
     nm = tree.nodes.new("ShaderNodeNormalMap")
-    # measured against Cycles (64 spp): strength 0.1 → −0.2 %, 0.2 → −1.4 %, 0.3 → −5.9 %,
-    # 0.6 → −41 %: stronger noise normal maps come out darker than Cycles' (open, see
-    # /work/notes/nodes.md); the test keeps a moderate map
-    nm.inputs["Strength"].default_value = 0.15
+    # measured against Cycles (64 spp): strength 0.3 → 0.08 %, 0.6 → 0.2 %; at 1 the noise
+    # colour's normals (z ≈ 0) point into the surface: Cycles renders those black, penumbra
+    # bends them back (valid_normal) and is brighter, by design
+    nm.inputs["Strength"].default_value = 0.6
     tree.links.new(n.outputs["Color"], nm.inputs["Color"])
     p = tree.nodes.new("ShaderNodeBsdfPrincipled")
     p.inputs["Base Color"].default_value = (0.7, 0.5, 0.3, 1)
