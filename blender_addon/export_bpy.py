@@ -129,9 +129,25 @@ def environment_dict(world, scene, warn):
 
 
 # --- meshes ------------------------------------------------------------------------------------
+def _corner_colors(me, loops, verts, nt):
+    """The render colour attribute per triangle corner [T,3,3] (linear RGB), or None."""
+    attrs = getattr(me, "color_attributes", None)
+    if not attrs:
+        return None
+    ca = attrs[attrs.render_color_index] if 0 <= attrs.render_color_index < len(attrs) else attrs.active_color
+    if ca is None or ca.domain not in ("POINT", "CORNER"):
+        return None
+    buf = np.empty(len(ca.data) * 4, dtype=np.float32)
+    ca.data.foreach_get("color", buf)
+    rgba = buf.reshape(-1, 4)
+    pick = loops if ca.domain == "CORNER" else verts
+    return np.ascontiguousarray(rgba[pick, :3].reshape(nt, 3, 3))
+
+
 def mesh_arrays(obj):
-    """(positions [V,3], indices [T,3], normals [T,3,3], uvs [T,3,2] or None, material index [T]) of an
-    evaluated object, or None when it has no triangles."""
+    """(positions [V,3], indices [T,3], normals [T,3,3], uvs [T,3,2] or None, material index [T],
+    colours [T,3,3] or None (the render colour attribute, linear)) of an evaluated object, or None
+    when it has no triangles."""
     me = obj.to_mesh()
     try:
         if me is None:
@@ -163,7 +179,8 @@ def mesh_arrays(obj):
             uvs = uv.reshape(nl, 2)[loops].reshape(nt, 3, 2)
         mi = np.empty(nt, dtype=np.int32)
         me.loop_triangles.foreach_get("material_index", mi)
-        return pos.reshape(nv, 3), idx.reshape(nt, 3).astype(np.uint32), normals, uvs, mi
+        return (pos.reshape(nv, 3), idx.reshape(nt, 3).astype(np.uint32), normals, uvs, mi,
+                _corner_colors(me, loops, idx, nt))
     finally:
         obj.to_mesh_clear()
 
@@ -209,7 +226,7 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict, index: di
             if arrays is None:
                 meshes[key] = None
             else:
-                pos, idx, nrm, uvs, mi = arrays
+                pos, idx, nrm, uvs, mi, cols = arrays
                 if not np.isfinite(pos).all():
                     warn(f"object '{obj.name}': non-finite vertex positions (skipped)")
                     meshes[key] = None
@@ -220,7 +237,7 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict, index: di
                 else:
                     mids = np.full(len(idx), material_id(None), dtype=np.uint32)
                 meshes[key] = scene.add_mesh(obj.data.name if obj.data else obj.name, pos, idx,
-                                             normals=nrm, uvs=uvs, material_ids=mids)
+                                             normals=nrm, uvs=uvs, material_ids=mids, colors=cols)
                 n_tri += len(idx)
         mid = meshes[key]
         if mid is None:

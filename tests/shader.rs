@@ -320,3 +320,59 @@ fn a_checker_program_varies_the_albedo_across_the_plane() {
         "black {black}, same {same} of 1024"
     );
 }
+
+#[test]
+fn a_colour_attribute_drives_the_albedo() {
+    // every vertex the same colour: the image of that constant albedo; and a mesh without
+    // colours reads black
+    let colored = |colors: Option<[f32; 3]>| {
+        let mut s = plane_scene(json!({"type": "diffuse",
+            "nodes": [{"type": "color_attribute", "attribute_name": "Col"}],
+            "inputs": {"base_color": [0, "color"]}}));
+        let mut mesh = uv_quad("plane2");
+        if let Some(c) = colors {
+            mesh = mesh.with_colors(&c.repeat(4)).unwrap();
+        }
+        s.meshes[0] = mesh;
+        render(&s, "pt", 24, 24, 8, 1, 0, json!({})).rgba
+    };
+    let want = render(
+        &plane_scene(json!({"base_color": [0.7, 0.4, 0.2]})),
+        "pt",
+        24,
+        24,
+        8,
+        1,
+        0,
+        json!({}),
+    )
+    .rgba;
+    // (the barycentric interpolation of equal corners rounds in the last bits)
+    let got = colored(Some([0.7, 0.4, 0.2]));
+    assert!(
+        got.iter()
+            .zip(&want)
+            .all(|(a, b)| (a - b).abs() <= 1e-5 * b.abs().max(1e-3))
+    );
+    let black = render(
+        &plane_scene(json!({"base_color": [0.0, 0.0, 0.0]})),
+        "pt",
+        24,
+        24,
+        8,
+        1,
+        0,
+        json!({}),
+    )
+    .rgba;
+    assert_eq!(colored(None), black);
+    let e = uv_quad("bad")
+        .with_colors(&[0.5; 5])
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("mesh \"bad\"") && e.contains("colors must be"),
+        "{e}"
+    );
+}

@@ -39,6 +39,8 @@ NODE_TYPES = {
     "ShaderNodeTexVoronoi": "tex_voronoi",
     "ShaderNodeTexWhiteNoise": "tex_white_noise",
     "ShaderNodeNormalMap": "normal_map",
+    "ShaderNodeVertexColor": "color_attribute",
+    "ShaderNodeAttribute": "color_attribute",
     "ShaderNodeBump": "bump",
 }
 
@@ -87,6 +89,7 @@ INPUTS = {
     "tex_voronoi": ("vector", "scale", "detail", "roughness", "lacunarity", "randomness"),
     "tex_white_noise": ("vector", "w"),
     "normal_map": ("strength", "color"),
+    "color_attribute": (),
     "bump": ("strength", "distance", "height", "normal"),
 }
 
@@ -103,6 +106,7 @@ OUTPUTS = {
     "tex_noise": ("fac", "color"), "tex_voronoi": ("distance", "color", "position"),
     "tex_white_noise": ("value", "color"),
     "normal_map": ("normal",), "bump": ("normal",),
+    "color_attribute": ("color", "vector", "fac", "alpha"),
 }
 
 
@@ -232,6 +236,12 @@ class ProgramBuilder:
                     self._report(node, "has no usable image")
                     return None
                 d["texture"] = tid
+            if node.bl_idname == "ShaderNodeAttribute" and getattr(node, "attribute_type", "GEOMETRY") != "GEOMETRY":
+                self._report(node, f"attribute type {node.attribute_type} is not supported")
+                return None
+            if ty == "color_attribute":
+                # the engine carries one colour attribute per mesh: the render one
+                d["attribute_name"] = getattr(node, "layer_name", None) or getattr(node, "attribute_name", "")
             if ty == "normal_map" and d.get("space") not in ("tangent", "world"):
                 self._report(node, f"space {node.space} is not supported (tangent, world)")
                 return None

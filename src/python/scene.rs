@@ -40,8 +40,9 @@ impl PyScene {
         }
     }
 
-    /// Add a mesh in its local space; returns its id (use it in `add_instance`).
-    #[pyo3(signature = (name, positions, indices, *, normals=None, uvs=None, material_ids=None))]
+    /// Add a mesh in its local space; returns its id (use it in `add_instance`). `colors`: a
+    /// colour attribute, linear RGB [V, 3] or [T, 3, 3] (node programs' `color_attribute`).
+    #[pyo3(signature = (name, positions, indices, *, normals=None, uvs=None, material_ids=None, colors=None))]
     #[allow(clippy::too_many_arguments)]
     fn add_mesh(
         &mut self,
@@ -52,6 +53,7 @@ impl PyScene {
         normals: Option<&Bound<'_, PyAny>>,
         uvs: Option<&Bound<'_, PyAny>>,
         material_ids: Option<&Bound<'_, PyAny>>,
+        colors: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
         let what = format!("mesh \"{name}\"");
         let (p, ps) = f32_array(py, positions, &format!("{what}: positions"))?;
@@ -60,13 +62,17 @@ impl PyScene {
         check_last_dim(&is, &[&[3]], &format!("{what}: indices"))?;
         let n = optional_f32(py, normals, &[&[3], &[3, 3]], &format!("{what}: normals"))?;
         let u = optional_f32(py, uvs, &[&[2], &[3, 2]], &format!("{what}: uvs"))?;
+        let col = optional_f32(py, colors, &[&[3], &[3, 3]], &format!("{what}: colors"))?;
         let m = match material_ids.filter(|n| !n.is_none()) {
             Some(n) => Some(u32_array(py, n, &format!("{what}: material_ids"))?.0),
             None => None,
         };
         guarded("add_mesh", || {
-            let mesh = Mesh::new(name, &p, &i, n.as_deref(), u.as_deref(), m.as_deref())
+            let mut mesh = Mesh::new(name, &p, &i, n.as_deref(), u.as_deref(), m.as_deref())
                 .map_err(to_pyerr)?;
+            if let Some(c) = col.as_deref() {
+                mesh = mesh.with_colors(c).map_err(to_pyerr)?;
+            }
             Ok(self.inner.add_mesh(mesh))
         })
     }

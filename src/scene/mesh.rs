@@ -37,9 +37,37 @@ pub struct Mesh {
     pub uvs: Attr<Vec2>,
     /// Per-triangle material id (into the scene's materials); empty = all 0.
     pub material_ids: Vec<u32>,
+    /// A colour attribute (vertex colours; node programs' Color Attribute), linear RGB.
+    pub colors: Attr<Vec3>,
 }
 
 impl Mesh {
+    /// Attach a colour attribute: [V, 3] per vertex or [T, 3, 3] per corner (linear RGB).
+    pub fn with_colors(mut self, colors: &[f32]) -> Result<Mesh> {
+        let what = format!("mesh \"{}\"", self.name);
+        let (nv, nt) = (self.positions.len(), self.indices.len());
+        if let Some(i) = colors.iter().position(|x| !x.is_finite()) {
+            return Err(invalid!("{what}: colour value {i} is not finite"));
+        }
+        let v3 = |c: &[f32]| Vec3::new(c[0], c[1], c[2]);
+        self.colors = if colors.len() == nv * 3 {
+            Attr::PerVertex(colors.chunks_exact(3).map(v3).collect())
+        } else if colors.len() == nt * 9 {
+            Attr::PerCorner(
+                colors
+                    .chunks_exact(9)
+                    .map(|c| [v3(&c[0..3]), v3(&c[3..6]), v3(&c[6..9])])
+                    .collect(),
+            )
+        } else {
+            return Err(invalid!(
+                "{what}: colors must be [V,3] = [{nv},3] or [T,3,3] = [{nt},3,3], got {} values",
+                colors.len()
+            ));
+        };
+        Ok(self)
+    }
+
     /// Validate flat arrays (positions xyz…, indices abc…, normals/uvs either
     /// per vertex or per corner, judged by length).
     pub fn new(
@@ -148,6 +176,7 @@ impl Mesh {
             normals,
             uvs,
             material_ids,
+            colors: Attr::None,
         })
     }
 

@@ -44,6 +44,8 @@ pub struct ShadePoint {
     pub object: Vec3,
     /// World-space shading normal.
     pub normal: Vec3,
+    /// The mesh's colour attribute (zero without one).
+    pub color: Vec3,
     /// World-space surface derivatives ∂p/∂u, ∂p/∂v (tangent frame of normal maps and bump).
     pub dpdu: Vec3,
     pub dpdv: Vec3,

@@ -393,6 +393,9 @@ impl RenderScene<'_> {
             None => (b - a).cross(c - a),
         };
         sp.normal = Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero();
+        if let Some([ca, cb, cc]) = mesh.colors.corners(t, idx) {
+            sp.color = ca * b0 + cb * hit.b1 + cc * hit.b2;
+        }
         // ∂p/∂u, ∂p/∂v from the triangle's UVs (its barycentric axes without UVs)
         let [ua, ub, uc] = mesh
             .uvs

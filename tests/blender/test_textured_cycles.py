@@ -221,3 +221,66 @@ def test_bump_and_normal_map_like_cycles(sun_renders, region):
     assert np.all(np.abs(ours.mean(0) / cyc.mean(0) - 1) < 0.02)
     assert ours[:, 0].std() > 0.02 and np.corrcoef(ours[:, 0], cyc[:, 0])[0, 1] > 0.9
     assert ours.min() > 0.0
+
+
+def _vertex_color_scene(engine):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    bpy.ops.mesh.primitive_plane_add(size=2.0, location=(0, 0, 0))
+    obj = bpy.context.active_object
+    me = obj.data
+    ca = me.color_attributes.new("Col", "FLOAT_COLOR", "CORNER")
+    corner = {(-1, -1): (0.9, 0.1, 0.1), (1, -1): (0.1, 0.8, 0.2), (1, 1): (0.1, 0.2, 0.9), (-1, 1): (0.8, 0.8, 0.1)}
+    for loop in me.loops:
+        co = me.vertices[loop.vertex_index].co
+        ca.data[loop.index].color = (*corner[(round(co.x), round(co.y))], 1.0)
+    me.color_attributes.render_color_index = 0
+    mat = bpy.data.materials.new("vc")
+    if bpy.app.version < (5, 0, 0):
+        mat.use_nodes = True
+    tree = mat.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    vc = tree.nodes.new("ShaderNodeVertexColor")
+    vc.layer_name = "Col"
+    d = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    tree.links.new(vc.outputs["Color"], d.inputs["Color"])
+    tree.links.new(d.outputs[0], out.inputs["Surface"])
+    me.materials.append(mat)
+    cd = bpy.data.cameras.new("cam")
+    cd.type = "ORTHO"
+    cd.ortho_scale = 2.0
+    co = bpy.data.objects.new("cam", cd)
+    co.location = (0, 0, 3)
+    scene.collection.objects.link(co)
+    scene.camera = co
+    scenes.white_sky(scene, 1.0)
+    r = scene.render
+    r.engine = engine
+    r.resolution_x = r.resolution_y = 32
+    r.resolution_percentage = 100
+    scenes.exr_output(r)
+    scene.view_settings.view_transform = "Standard"
+    if engine == "CYCLES":
+        scene.cycles.samples = 16
+        scene.cycles.use_denoising = False
+        scene.cycles.device = "CPU"
+    else:
+        scene.penumbra.method = "pt"
+        scene.penumbra.samples = 16
+
+
+def test_vertex_colours_like_cycles(addon, tmp_path):
+    """A Color Attribute (four corner colours) as a Diffuse colour under a white sky: each
+    quadrant's mean within 2 % of Cycles, and the colours really vary."""
+    out = {}
+    for engine in ("CYCLES", "PENUMBRA"):
+        _vertex_color_scene(engine)
+        out[engine] = scenes.render_exr(tmp_path / f"{engine}.exr")[..., :3]
+    for qy in (slice(0, 16), slice(16, 32)):
+        for qx in (slice(0, 16), slice(16, 32)):
+            a = out["PENUMBRA"][qy, qx].mean(axis=(0, 1))
+            b = out["CYCLES"][qy, qx].mean(axis=(0, 1))
+            print(a, b, a / b - 1)
+            assert np.all(np.abs(a / b - 1) < 0.02), (a, b)
+    assert out["PENUMBRA"][:, :, 0].std() > 0.1

@@ -124,6 +124,8 @@ pub enum Node {
     NormalMap {
         world: bool,
     },
+    /// The mesh's colour attribute (Blender's Color Attribute and Attribute nodes).
+    ColorAttribute,
     /// Evaluated by the program (it re-runs the height's ops at shifted points).
     Bump {
         invert: bool,
@@ -158,6 +160,7 @@ pub const NODE_TYPES: &[&str] = &[
     "tex_white_noise",
     "normal_map",
     "bump",
+    "color_attribute",
 ];
 
 /// A parameter of a node dict, by key.
@@ -402,6 +405,7 @@ impl Node {
                 },
                 &["dimensions"],
             ),
+            "color_attribute" => (Node::ColorAttribute, &["attribute_name"]),
             "normal_map" => {
                 let space = p.str_or("space", "tangent")?.to_ascii_lowercase();
                 let world = match space.as_str() {
@@ -529,6 +533,7 @@ impl Node {
             Node::NormalMap { .. } => {
                 vec![i("strength", F, f(1.0)), i("color", C, c(0.5, 0.5, 1.0))]
             }
+            Node::ColorAttribute => vec![],
             Node::Bump { .. } => vec![
                 i("strength", F, f(1.0)),
                 i("distance", F, f(1.0)),
@@ -568,6 +573,7 @@ impl Node {
             Node::Voronoi { .. } => &[("distance", F), ("color", C), ("position", V)],
             Node::WhiteNoise { .. } => &[("value", F), ("color", C)],
             Node::NormalMap { .. } | Node::Bump { .. } => &[("normal", V)],
+            Node::ColorAttribute => &[("color", C), ("vector", V), ("fac", F), ("alpha", F)],
         }
     }
 
@@ -715,6 +721,13 @@ impl Node {
                 (o[0], o[1]) = (s(v), col);
             }
             Node::NormalMap { world } => o[0] = normal::normal_map(*world, x[0].x, x[1], sp),
+            Node::ColorAttribute => {
+                let c = sp.color;
+                o[0] = c;
+                o[1] = c;
+                o[2] = s(0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z);
+                o[3] = s(1.0);
+            }
             // the program evaluates Bump itself (it needs the height at shifted points)
             Node::Bump { .. } => o[0] = x[3],
         }
