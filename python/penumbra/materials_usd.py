@@ -205,6 +205,8 @@ def read_material(mat, time, warn: Callable[[str], None],
         d["alpha_texture"] = tid
     if programmed:
         _preview_program(d, inputs, texture, key)
+    if sid == PREVIEW and "nodes" not in d and d["type"] in ("diffuse", "conductor", "principled"):
+        _primvar_color(d, shader, inputs)
     if inputs.textured:
         names = ", ".join(inputs.textured)
         inputs.notes.append(f"textures (inputs {names} use the shader's default value)")
@@ -263,6 +265,18 @@ def _preview_program(d: dict, inputs, texture, key: str):
         nodes.append({"type": "normal_map", "inputs": {"color": [len(nodes) - 1, "vector"]}})
         slots["normal"] = [len(nodes) - 1, "normal"]
     d["nodes"], d["inputs"] = nodes, slots
+
+
+def _primvar_color(d: dict, shader, inputs):
+    """diffuseColor from a UsdPrimvarReader_float3 (displayColor, or another colour primvar):
+    a node program reading the mesh's colour attribute."""
+    reader = _upstream_shader(shader.GetInput("diffuseColor"))
+    if reader is None or not str(reader.GetIdAttr().Get() or "").startswith("UsdPrimvarReader_float3"):
+        return
+    name = str(_input_value(reader, "varname", inputs.time) or "displayColor")
+    d["nodes"] = [{"type": "color_attribute", "attribute_name": name}]
+    d["inputs"] = {"base_color": [0, "color"]}
+    inputs.notes[:] = [n for n in inputs.notes if not n.startswith("diffuseColor is connected to")]
 
 
 def _data_texture(inputs, name: str, texture, key: str) -> Optional[int]:

@@ -24,6 +24,7 @@ class MeshData:
     normals: Optional[np.ndarray] = None  # float32 [V, 3] per vertex or [T, 3, 3] per corner
     uvs: Optional[np.ndarray] = None  # float32 [V, 2] or [T, 3, 2]
     material_ids: Optional[np.ndarray] = None  # uint32 [T], indices into SceneData.materials
+    colors: Optional[np.ndarray] = None  # float32 [V, 3] or [T, 3, 3]: a colour attribute (displayColor)
 
 
 @dataclass
@@ -69,6 +70,7 @@ class SceneData:
                     normals=m.normals,
                     uvs=m.uvs,
                     material_ids=m.material_ids,
+                    colors=m.colors,
                 )
             )
         for inst in self.instances:

@@ -371,6 +371,7 @@ class _Reader:
         normals = self.primvar_normals(mesh, path, topo)
         material_ids = self.face_materials(prim, len(counts))[tri_face].astype(np.uint32)
         uvs = self.primvar_st(mesh, path, topo, self.uv_name(path, mesh, np.unique(material_ids)))
+        colors = self.primvar_colors(mesh, path, topo, np.unique(material_ids))
         self.data.meshes.append(
             MeshData(
                 name=path,
@@ -379,9 +380,34 @@ class _Reader:
                 normals=normals,
                 uvs=uvs,
                 material_ids=material_ids,
+                colors=colors,
             )
         )
         return len(self.data.meshes) - 1
+
+    def primvar_colors(self, mesh, path, topo, material_ids):
+        """The colour attribute the mesh's node programs read (a ``color_attribute`` node's
+        primvar, e.g. displayColor from a UsdPrimvarReader_float3), or None."""
+        from pxr import UsdGeom
+
+        names = set()
+        for k in material_ids:
+            k = int(k)
+            if 0 <= k < len(self.data.materials):
+                for n in self.data.materials[k][1].get("nodes", []):
+                    if n.get("type") == "color_attribute":
+                        names.add(n.get("attribute_name") or "displayColor")
+        if not names:
+            return None
+        name = sorted(names)[0]
+        if len(names) > 1:
+            self.warn(f"{path}: its materials read different colour primvars {sorted(names)}; using {name}")
+        pv = UsdGeom.PrimvarsAPI(mesh).GetPrimvar(name)
+        if not (pv and pv.HasAuthoredValue()):
+            self.warn(f"{path}: its material reads primvar {name!r}, which the mesh does not have (black)")
+            return None
+        return self.expand(pv.ComputeFlattened(self.time), pv.GetInterpolation(), 3,
+                           f"{path}: primvars:{name}", topo)
 
     def primvar_normals(self, mesh, path, topo):
         from pxr import UsdGeom

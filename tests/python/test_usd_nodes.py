@@ -114,3 +114,57 @@ def test_a_tilted_normal_map_changes_the_shading(usda, tmp_path):
     tilted = render(stage(usda, tmp_path, (200, 128, 200)))
     assert np.isfinite(tilted).all() and tilted.min() > 0.0
     assert np.abs(tilted - flat).mean() > 0.01
+
+
+DISPLAY_COLOR = """
+def Material "M"
+{{
+    token outputs:surface.connect = </M/Preview.outputs:surface>
+    def Shader "Preview"
+    {{
+        uniform token info:id = "UsdPreviewSurface"
+        color3f inputs:diffuseColor.connect = </M/Reader.outputs:result>
+        token outputs:surface
+    }}
+    def Shader "Reader"
+    {{
+        uniform token info:id = "UsdPrimvarReader_float3"
+        string inputs:varname = "displayColor"
+        float3 outputs:result
+    }}
+}}
+def Mesh "quad" (prepend apiSchemas = ["MaterialBindingAPI"])
+{{
+    point3f[] points = [(0, 0, 0), (2, 0, 0), (2, 1, 0), (0, 1, 0)]
+    int[] faceVertexCounts = [4]
+    int[] faceVertexIndices = [0, 1, 2, 3]
+    color3f[] primvars:displayColor = [{colors}] (interpolation = "{interp}")
+    rel material:binding = </M>
+}}
+"""
+
+
+@pytest.mark.parametrize("interp, colors, left, right", [
+    ("constant", "(0.6, 0.3, 0.1)", (0.6, 0.3, 0.1), (0.6, 0.3, 0.1)),
+    ("vertex", "(0.9, 0.1, 0.1), (0.1, 0.1, 0.9), (0.1, 0.1, 0.9), (0.9, 0.1, 0.1)", (0.9, 0.1, 0.1),
+     (0.1, 0.1, 0.9)),
+])
+def test_display_color_through_a_primvar_reader(usda, interp, colors, left, right):
+    """diffuseColor ← UsdPrimvarReader_float3 "displayColor": the mesh carries the primvar as
+    its colour attribute and the material reads it (lit to show albedo: radiance = colour)."""
+    import penumbra
+
+    d = read_usd(usda(DISPLAY_COLOR.format(colors=colors, interp=interp)))
+    (name, mat), = d.materials
+    assert mat["nodes"] == [{"type": "color_attribute", "attribute_name": "displayColor"}]
+    assert d.meshes[0].colors is not None
+    assert not [w for w in d.warnings if "displayColor" in w or "Reader" in w], d.warnings
+    d = copy.copy(d)
+    d.lights = [("sun", {"type": "distant", "direction": [0, 0, -1], "irradiance": [np.pi] * 3})]
+    d.environment = None
+    m = np.eye(4)
+    m[:3, 3] = [1.0, 0.5, 1.0]
+    d.camera = {"type": "orthographic", "transform": m, "ortho_size": 2.0, "fov_axis": "x"}
+    img = penumbra.render(d.build(), "pt", spp=4, size=(40, 20), settings={"max_depth": 2}).image[..., :3]
+    np.testing.assert_allclose(img[8:12, 0:2].mean(axis=(0, 1)), left, atol=0.03)
+    np.testing.assert_allclose(img[8:12, 38:40].mean(axis=(0, 1)), right, atol=0.03)
