@@ -291,3 +291,39 @@ def test_node_matches_cycles(name, tmp_path):
     assert np.quantile(err, 0.9) < 1e-4, f"{name}: 90th percentile error {np.quantile(err, 0.9):.2e}"
     allowed = 0.05 if name in DISCONTINUOUS else 0.01
     assert bad <= allowed, f"{name}: {bad:.1%} of pixels differ by more than 2e-3 (max {err.max():.3f})"
+
+
+def test_an_unsupported_node_warns_once_and_keeps_the_socket_default(addon):
+    """A Wave Texture (not evaluated by the engine) into a Mix with a checker, into the
+    Principled Base Color: one warning names the node; the Mix's B input keeps its own
+    default colour, the rest of the graph stays (not the whole material to grey)."""
+    import penumbra
+    from blender_addon.materials import MaterialConverter
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    mat = bpy.data.materials.new("waves")
+    if bpy.app.version < (5, 0, 0):
+        mat.use_nodes = True
+    tree = mat.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    p = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    tree.links.new(p.outputs[0], out.inputs["Surface"])
+    wave = tree.nodes.new("ShaderNodeTexWave")
+    wave.name = "Waves"
+    ck = tree.nodes.new("ShaderNodeTexChecker")
+    mx = tree.nodes.new("ShaderNodeMix")
+    mx.data_type = "RGBA"
+    mx.inputs[7].default_value = (0.1, 0.6, 0.2, 1.0)
+    tree.links.new(ck.outputs["Color"], mx.inputs[6])
+    tree.links.new(wave.outputs["Color"], mx.inputs[7])
+    tree.links.new(mx.outputs[2], p.inputs["Base Color"])
+    tree.links.new(wave.outputs["Fac"], p.inputs["Roughness"])
+    warnings = []
+    d = MaterialConverter(penumbra.Scene(), warnings.append).convert(mat)
+    wave_warnings = [w for w in warnings if "Waves" in w]
+    assert len(wave_warnings) == 1 and "ShaderNodeTexWave" in wave_warnings[0], warnings
+    assert d["type"] == "principled" and set(d["inputs"]) == {"base_color"}
+    mix = next(n for n in d["nodes"] if n["type"] == "mix")
+    assert mix["inputs"]["b"] == pytest.approx([0.1, 0.6, 0.2, 1.0])
+    assert [n["type"] for n in d["nodes"]] == ["tex_checker", "mix"]
