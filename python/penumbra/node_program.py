@@ -38,6 +38,7 @@ NODE_TYPES = {
     "ShaderNodeTexNoise": "tex_noise",
     "ShaderNodeTexVoronoi": "tex_voronoi",
     "ShaderNodeTexWhiteNoise": "tex_white_noise",
+    "ShaderNodeTexWave": "tex_wave",
     "ShaderNodeNormalMap": "normal_map",
     "ShaderNodeVertexColor": "color_attribute",
     "ShaderNodeAttribute": "color_attribute",
@@ -60,6 +61,8 @@ PARAMS = {
     "tex_voronoi": {"dimensions": "voronoi_dimensions", "feature": "feature", "distance": "distance",
                     "normalize": "normalize"},
     "tex_white_noise": {"dimensions": "noise_dimensions"},
+    "tex_wave": {"wave_type": "wave_type", "bands_direction": "bands_direction",
+                 "rings_direction": "rings_direction", "wave_profile": "wave_profile"},
     "normal_map": {"space": "space"},
     "bump": {"invert": "invert"},
 }
@@ -88,6 +91,7 @@ INPUTS = {
     "tex_noise": ("vector", "w", "scale", "detail", "roughness", "lacunarity", "distortion"),
     "tex_voronoi": ("vector", "scale", "detail", "roughness", "lacunarity", "randomness"),
     "tex_white_noise": ("vector", "w"),
+    "tex_wave": ("vector", "scale", "distortion", "detail", "detail_scale", "detail_roughness", "phase_offset"),
     "normal_map": ("strength", "color"),
     "color_attribute": (),
     "bump": ("strength", "distance", "height", "normal"),
@@ -105,6 +109,7 @@ OUTPUTS = {
     "combine_color": ("color",), "tex_checker": ("color", "fac"), "tex_gradient": ("color", "fac"),
     "tex_noise": ("fac", "color"), "tex_voronoi": ("distance", "color", "position"),
     "tex_white_noise": ("value", "color"),
+    "tex_wave": ("color", "fac"),
     "normal_map": ("normal",), "bump": ("normal",),
     "color_attribute": ("color", "vector", "fac", "alpha"),
 }

@@ -245,6 +245,22 @@ def _normal_map(strength, bump=False):
     return build
 
 
+def _wave(kind="BANDS", direction="X", profile="SIN", **inputs):
+    def build(tree, tc):
+        n = tree.nodes.new("ShaderNodeTexWave")
+        n.wave_type = kind
+        if kind == "BANDS":
+            n.bands_direction = direction
+        else:
+            n.rings_direction = direction
+        n.wave_profile = profile
+        for k, v in inputs.items():
+            n.inputs[k].default_value = v
+        tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
+        return n.outputs["Fac"]
+    return build
+
+
 MATH_OPS = ["POWER", "LOGARITHM", "SQRT", "EXPONENT", "SMOOTH_MIN", "SMOOTH_MAX", "COMPARE",
             "FLOORED_MODULO", "MODULO", "WRAP", "SNAP", "PINGPONG", "ARCTAN2", "SINE", "TANH",
             "INVERSE_SQRT", "ROUND", "FRACT", "DIVIDE"]
@@ -254,7 +270,8 @@ VECTOR_OPS = ["CROSS_PRODUCT", "PROJECT", "REFLECT", "REFRACT", "FACEFORWARD", "
 #: ops whose result jumps (a/b, a mod b where b = 3y − 1 crosses 0; |a − b| ≤ c; steps): a
 #: pixel on a jump can fall on either side (one or two per row, and the row where b ≈ 0)
 DISCONTINUOUS = {f"math_{op}" for op in ("power", "compare", "floored_modulo", "modulo", "wrap",
-                                          "snap", "divide", "pingpong", "round", "fract")}
+                                          "snap", "divide", "pingpong", "round", "fract")} | {
+    "wave_bands_diagonal_saw_distorted"}
 
 CASES = {
     "noise_fac": _noise(),
@@ -269,6 +286,10 @@ CASES = {
     "gradient_radial": _gradient("RADIAL"),
     "gradient_spherical": _gradient("SPHERICAL"),
     "chain": _chain,
+    "wave_bands_sin": _wave(Scale=1.0),
+    "wave_bands_diagonal_saw_distorted": _wave(direction="DIAGONAL", profile="SAW", Scale=0.7,
+                                               Distortion=3.0, Detail=2.5),
+    "wave_rings_spherical_tri": _wave(kind="RINGS", direction="SPHERICAL", profile="TRI", Scale=0.5),
     "normal_map_0.6": _normal_map(0.6),
     "normal_map_0.2": _normal_map(0.2),
     **{f"math_{op.lower()}": _math(op) for op in MATH_OPS},
@@ -294,7 +315,7 @@ def test_node_matches_cycles(name, tmp_path):
 
 
 def test_an_unsupported_node_warns_once_and_keeps_the_socket_default(addon):
-    """A Wave Texture (not evaluated by the engine) into a Mix with a checker, into the
+    """A Magic Texture (not evaluated by the engine) into a Mix with a checker, into the
     Principled Base Color: one warning names the node; the Mix's B input keeps its own
     default colour, the rest of the graph stays (not the whole material to grey)."""
     import penumbra
@@ -309,7 +330,7 @@ def test_an_unsupported_node_warns_once_and_keeps_the_socket_default(addon):
     out = tree.nodes.new("ShaderNodeOutputMaterial")
     p = tree.nodes.new("ShaderNodeBsdfPrincipled")
     tree.links.new(p.outputs[0], out.inputs["Surface"])
-    wave = tree.nodes.new("ShaderNodeTexWave")
+    wave = tree.nodes.new("ShaderNodeTexMagic")
     wave.name = "Waves"
     ck = tree.nodes.new("ShaderNodeTexChecker")
     mx = tree.nodes.new("ShaderNodeMix")
@@ -322,7 +343,7 @@ def test_an_unsupported_node_warns_once_and_keeps_the_socket_default(addon):
     warnings = []
     d = MaterialConverter(penumbra.Scene(), warnings.append).convert(mat)
     wave_warnings = [w for w in warnings if "Waves" in w]
-    assert len(wave_warnings) == 1 and "ShaderNodeTexWave" in wave_warnings[0], warnings
+    assert len(wave_warnings) == 1 and "ShaderNodeTexMagic" in wave_warnings[0], warnings
     assert d["type"] == "principled" and set(d["inputs"]) == {"base_color"}
     mix = next(n for n in d["nodes"] if n["type"] == "mix")
     assert mix["inputs"]["b"] == pytest.approx([0.1, 0.6, 0.2, 1.0])

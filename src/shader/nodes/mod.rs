@@ -13,6 +13,7 @@ pub mod normal;
 pub mod perlin;
 pub mod ramp;
 pub mod voronoi;
+pub mod wave;
 pub mod white_noise;
 
 use super::{ShadePoint, Ty};
@@ -126,6 +127,10 @@ pub enum Node {
     },
     /// The mesh's colour attribute (Blender's Color Attribute and Attribute nodes).
     ColorAttribute,
+    Wave {
+        kind: wave::WaveKind,
+        profile: wave::Profile,
+    },
     /// Evaluated by the program (it re-runs the height's ops at shifted points).
     Bump {
         invert: bool,
@@ -161,6 +166,7 @@ pub const NODE_TYPES: &[&str] = &[
     "normal_map",
     "bump",
     "color_attribute",
+    "tex_wave",
 ];
 
 /// A parameter of a node dict, by key.
@@ -406,6 +412,37 @@ impl Node {
                 &["dimensions"],
             ),
             "color_attribute" => (Node::ColorAttribute, &["attribute_name"]),
+            "tex_wave" => {
+                let bad =
+                    |k: &str, v: &str| crate::invalid!("{what}: '{k}' '{v}' is not supported");
+                let dir = |k: &str, d: &str, last: &str| -> crate::Result<u8> {
+                    let v = p.str_or(k, d)?;
+                    wave::axis(&v, last).ok_or_else(|| bad(k, &v))
+                };
+                let ty = p.str_or("wave_type", "bands")?.to_ascii_lowercase();
+                let kind = match ty.as_str() {
+                    "bands" => wave::WaveKind::Bands(dir("bands_direction", "x", "diagonal")?),
+                    "rings" => wave::WaveKind::Rings(dir("rings_direction", "x", "spherical")?),
+                    o => return Err(bad("wave_type", o)),
+                };
+                (
+                    Node::Wave {
+                        kind,
+                        profile: p.choice(
+                            "wave_profile",
+                            "sin",
+                            wave::Profile::parse,
+                            "sin, saw, tri",
+                        )?,
+                    },
+                    &[
+                        "wave_type",
+                        "bands_direction",
+                        "rings_direction",
+                        "wave_profile",
+                    ],
+                )
+            }
             "normal_map" => {
                 let space = p.str_or("space", "tangent")?.to_ascii_lowercase();
                 let world = match space.as_str() {
@@ -534,6 +571,15 @@ impl Node {
                 vec![i("strength", F, f(1.0)), i("color", C, c(0.5, 0.5, 1.0))]
             }
             Node::ColorAttribute => vec![],
+            Node::Wave { .. } => vec![
+                i("vector", V, Default::Generated),
+                i("scale", F, f(5.0)),
+                i("distortion", F, f(0.0)),
+                i("detail", F, f(2.0)),
+                i("detail_scale", F, f(1.0)),
+                i("detail_roughness", F, f(0.5)),
+                i("phase_offset", F, f(0.0)),
+            ],
             Node::Bump { .. } => vec![
                 i("strength", F, f(1.0)),
                 i("distance", F, f(1.0)),
@@ -574,6 +620,7 @@ impl Node {
             Node::WhiteNoise { .. } => &[("value", F), ("color", C)],
             Node::NormalMap { .. } | Node::Bump { .. } => &[("normal", V)],
             Node::ColorAttribute => &[("color", C), ("vector", V), ("fac", F), ("alpha", F)],
+            Node::Wave { .. } => &[("color", C), ("fac", F)],
         }
     }
 
@@ -721,6 +768,19 @@ impl Node {
                 (o[0], o[1]) = (s(v), col);
             }
             Node::NormalMap { world } => o[0] = normal::normal_map(*world, x[0].x, x[1], sp),
+            Node::Wave { kind, profile } => {
+                let w = wave::WaveParams {
+                    kind: *kind,
+                    profile: *profile,
+                    distortion: x[2].x,
+                    detail: x[3].x,
+                    detail_scale: x[4].x,
+                    detail_roughness: x[5].x,
+                    phase: x[6].x,
+                };
+                let v = wave::wave(&w, x[0] * x[1].x);
+                (o[0], o[1]) = (s(v), s(v));
+            }
             Node::ColorAttribute => {
                 let c = sp.color;
                 o[0] = c;
