@@ -5,7 +5,8 @@ pixel with penumbra's evaluation of the program the add-on's converter makes of 
 graph (``penumbra.eval_nodes`` at the same coordinates).
 
 Measured (bpy 5.0.1): every case within 8e-6 of Cycles per pixel (noise, Voronoi, checker,
-gradients, math and vector math), the 12-node chain within 6e-4 (Color Ramp's table). Pixels on a discontinuity (checker / Voronoi cell borders, the
+gradients, Wave, math and vector math, the Normal Map output), the 12-node chain within
+6e-4 (Color Ramp's table). Pixels on a discontinuity (checker / Voronoi cell borders, the
 jumps of modulo / snap / compare) can fall on either side in the two renderers: the bound
 allows 1 % of them (5 % for the jumping math ops). Errors are relative above 1. White Noise hashes the coordinates' float
 bits, so it is compared for determinism only in tests/shader.rs, not here."""
@@ -270,8 +271,7 @@ VECTOR_OPS = ["CROSS_PRODUCT", "PROJECT", "REFLECT", "REFRACT", "FACEFORWARD", "
 #: ops whose result jumps (a/b, a mod b where b = 3y − 1 crosses 0; |a − b| ≤ c; steps): a
 #: pixel on a jump can fall on either side (one or two per row, and the row where b ≈ 0)
 DISCONTINUOUS = {f"math_{op}" for op in ("power", "compare", "floored_modulo", "modulo", "wrap",
-                                          "snap", "divide", "pingpong", "round", "fract")} | {
-    "wave_bands_diagonal_saw_distorted"}
+                                          "snap", "divide", "pingpong", "round", "fract")}
 
 CASES = {
     "noise_fac": _noise(),
