@@ -262,6 +262,17 @@ def _wave(kind="BANDS", direction="X", profile="SIN", **inputs):
     return build
 
 
+def _magic(depth, out="Color", **inputs):
+    def build(tree, tc):
+        n = tree.nodes.new("ShaderNodeTexMagic")
+        n.turbulence_depth = depth
+        for k, v in inputs.items():
+            n.inputs[k].default_value = v
+        tree.links.new(tc.outputs["Object"], n.inputs["Vector"])
+        return n.outputs[out]
+    return build
+
+
 MATH_OPS = ["POWER", "LOGARITHM", "SQRT", "EXPONENT", "SMOOTH_MIN", "SMOOTH_MAX", "COMPARE",
             "FLOORED_MODULO", "MODULO", "WRAP", "SNAP", "PINGPONG", "ARCTAN2", "SINE", "TANH",
             "INVERSE_SQRT", "ROUND", "FRACT", "DIVIDE"]
@@ -287,6 +298,8 @@ CASES = {
     "gradient_spherical": _gradient("SPHERICAL"),
     "chain": _chain,
     "wave_bands_sin": _wave(Scale=1.0),
+    "magic_depth2": _magic(2, Scale=1.5),
+    "magic_depth10_fac": _magic(10, out="Fac", Scale=0.8, Distortion=1.7),
     "wave_bands_diagonal_saw_distorted": _wave(direction="DIAGONAL", profile="SAW", Scale=0.7,
                                                Distortion=3.0, Detail=2.5),
     "wave_rings_spherical_tri": _wave(kind="RINGS", direction="SPHERICAL", profile="TRI", Scale=0.5),
@@ -315,7 +328,7 @@ def test_node_matches_cycles(name, tmp_path):
 
 
 def test_an_unsupported_node_warns_once_and_keeps_the_socket_default(addon):
-    """A Magic Texture (not evaluated by the engine) into a Mix with a checker, into the
+    """A Brick Texture (not evaluated by the engine) into a Mix with a checker, into the
     Principled Base Color: one warning names the node; the Mix's B input keeps its own
     default colour, the rest of the graph stays (not the whole material to grey)."""
     import penumbra
@@ -330,7 +343,7 @@ def test_an_unsupported_node_warns_once_and_keeps_the_socket_default(addon):
     out = tree.nodes.new("ShaderNodeOutputMaterial")
     p = tree.nodes.new("ShaderNodeBsdfPrincipled")
     tree.links.new(p.outputs[0], out.inputs["Surface"])
-    wave = tree.nodes.new("ShaderNodeTexMagic")
+    wave = tree.nodes.new("ShaderNodeTexBrick")
     wave.name = "Waves"
     ck = tree.nodes.new("ShaderNodeTexChecker")
     mx = tree.nodes.new("ShaderNodeMix")
@@ -343,7 +356,7 @@ def test_an_unsupported_node_warns_once_and_keeps_the_socket_default(addon):
     warnings = []
     d = MaterialConverter(penumbra.Scene(), warnings.append).convert(mat)
     wave_warnings = [w for w in warnings if "Waves" in w]
-    assert len(wave_warnings) == 1 and "ShaderNodeTexMagic" in wave_warnings[0], warnings
+    assert len(wave_warnings) == 1 and "ShaderNodeTexBrick" in wave_warnings[0], warnings
     assert d["type"] == "principled" and set(d["inputs"]) == {"base_color"}
     mix = next(n for n in d["nodes"] if n["type"] == "mix")
     assert mix["inputs"]["b"] == pytest.approx([0.1, 0.6, 0.2, 1.0])

@@ -6,6 +6,7 @@ pub mod color;
 pub mod convert;
 pub mod gradient;
 pub mod hash;
+pub mod magic;
 pub mod mapping;
 pub mod math;
 pub mod noise;
@@ -131,6 +132,9 @@ pub enum Node {
         kind: wave::WaveKind,
         profile: wave::Profile,
     },
+    Magic {
+        depth: i32,
+    },
     /// Evaluated by the program (it re-runs the height's ops at shifted points).
     Bump {
         invert: bool,
@@ -167,6 +171,7 @@ pub const NODE_TYPES: &[&str] = &[
     "bump",
     "color_attribute",
     "tex_wave",
+    "tex_magic",
 ];
 
 /// A parameter of a node dict, by key.
@@ -412,6 +417,15 @@ impl Node {
                 &["dimensions"],
             ),
             "color_attribute" => (Node::ColorAttribute, &["attribute_name"]),
+            "tex_magic" => {
+                let depth = match p.v.get("turbulence_depth") {
+                    None | Some(Value::Null) => 2,
+                    Some(v) => v.as_i64().filter(|d| (0..=10).contains(d)).ok_or_else(|| {
+                        crate::invalid!("{what}: 'turbulence_depth' must be an integer in 0..=10")
+                    })? as i32,
+                };
+                (Node::Magic { depth }, &["turbulence_depth"])
+            }
             "tex_wave" => {
                 let bad =
                     |k: &str, v: &str| crate::invalid!("{what}: '{k}' '{v}' is not supported");
@@ -571,6 +585,11 @@ impl Node {
                 vec![i("strength", F, f(1.0)), i("color", C, c(0.5, 0.5, 1.0))]
             }
             Node::ColorAttribute => vec![],
+            Node::Magic { .. } => vec![
+                i("vector", V, Default::Generated),
+                i("scale", F, f(5.0)),
+                i("distortion", F, f(1.0)),
+            ],
             Node::Wave { .. } => vec![
                 i("vector", V, Default::Generated),
                 i("scale", F, f(5.0)),
@@ -620,7 +639,7 @@ impl Node {
             Node::WhiteNoise { .. } => &[("value", F), ("color", C)],
             Node::NormalMap { .. } | Node::Bump { .. } => &[("normal", V)],
             Node::ColorAttribute => &[("color", C), ("vector", V), ("fac", F), ("alpha", F)],
-            Node::Wave { .. } => &[("color", C), ("fac", F)],
+            Node::Wave { .. } | Node::Magic { .. } => &[("color", C), ("fac", F)],
         }
     }
 
@@ -768,6 +787,10 @@ impl Node {
                 (o[0], o[1]) = (s(v), col);
             }
             Node::NormalMap { world } => o[0] = normal::normal_map(*world, x[0].x, x[1], sp),
+            Node::Magic { depth } => {
+                let c = magic::magic(x[0], x[1].x, *depth, x[2].x);
+                (o[0], o[1]) = (c, s(c.element_sum() / 3.0));
+            }
             Node::Wave { kind, profile } => {
                 let w = wave::WaveParams {
                     kind: *kind,
