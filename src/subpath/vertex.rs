@@ -4,7 +4,7 @@ use crate::Rgb;
 use crate::bsdf::{Bsdf, Frame, Transport};
 use crate::lpe::Symbol;
 use crate::transport::shading_correction;
-use crate::world::{Interaction, RenderScene};
+use crate::world::{HitRef, Interaction, RenderScene};
 use glam::{Vec2, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,6 +44,8 @@ pub struct Vertex {
     pub delta: bool,
     /// Texture coordinate (for textured BSDFs).
     pub uv: Vec2,
+    /// The triangle and barycentrics (for node programs).
+    pub hit: HitRef,
     /// Bound on the floating-point error of `p` (for ray offsets).
     pub err: f32,
     /// How the subpath went on from here: the lobe its direction was sampled from and
@@ -66,6 +68,7 @@ impl Vertex {
             pdf_rev: 0.0,
             delta: delta_direction,
             uv: Vec2::ZERO,
+            hit: HitRef::NONE,
             err: 0.0,
             scatter: None,
         }
@@ -85,6 +88,7 @@ impl Vertex {
             pdf_rev: 0.0,
             delta: false,
             uv: Vec2::ZERO,
+            hit: HitRef::NONE,
             err: 0.0,
             scatter: None,
         }
@@ -106,6 +110,7 @@ impl Vertex {
             pdf_rev: 0.0,
             delta: false,
             uv: si.uv,
+            hit: si.hit,
             err: si.err,
             scatter: None,
         }
@@ -184,9 +189,12 @@ impl Vertex {
     /// correction in importance mode), the emitted radiance at a light vertex.
     pub fn f(&self, scene: &RenderScene, next: &Vertex, importance: bool) -> Rgb {
         match (self.kind, self.material) {
-            (VertexKind::Surface, Some(m)) => {
-                self.f_with(scene, &scene.bsdf_at(m, self.uv), next, importance)
-            }
+            (VertexKind::Surface, Some(m)) => self.f_with(
+                scene,
+                &scene.bsdf_at(m, self.uv, self.hit),
+                next,
+                importance,
+            ),
             (VertexKind::Surface, None) => Rgb::ZERO,
             _ => self.f_with(
                 scene,
@@ -288,7 +296,7 @@ impl Vertex {
                 let frame = Frame::from_normal(self.ns);
                 let wo = frame.to_local(self.direction_to(scene, prev));
                 let wi = frame.to_local(self.direction_to(scene, next));
-                let pdf = scene.bsdf_at(m, self.uv).pdf(wo, wi);
+                let pdf = scene.bsdf_at(m, self.uv, self.hit).pdf(wo, wi);
                 self.convert_density(scene, pdf, next)
             }
             VertexKind::Environment => 0.0,

@@ -13,7 +13,7 @@ use glam::{Vec2, Vec3, Vec3A};
 use std::borrow::Cow;
 
 mod interaction;
-pub use interaction::Interaction;
+pub use interaction::{HitRef, Interaction};
 
 pub struct RenderScene<'a> {
     pub scene: &'a Scene,
@@ -34,7 +34,20 @@ pub struct RenderScene<'a> {
     masked: bool,
     /// Transparent film, pixel filter.
     pub film: FilmDesc,
+    /// Per mesh: the local bounding box's minimum and 1 / extent (generated coordinates).
+    mesh_bounds: Vec<(Vec3, Vec3)>,
+    /// Distinguishes render scenes in the per-thread memo of node-program BSDFs.
+    id: u64,
 }
+
+/// Each thread's last node-program BSDF: (scene id, material, hit) → BSDF. The first hit
+/// asks for it twice (AOV albedo, scattering), path vertices several times (connections,
+/// densities); the value is a function of its key, so the memo changes no result.
+type ProgramMemo = Option<(u64, u32, HitRef, Bsdf)>;
+thread_local! {
+    static PROGRAM_MEMO: std::cell::Cell<ProgramMemo> = const { std::cell::Cell::new(None) };
+}
+static SCENE_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl<'a> RenderScene<'a> {
     pub fn build(scene: &'a Scene, width: u32, height: u32) -> RenderScene<'a> {
@@ -63,7 +76,14 @@ impl<'a> RenderScene<'a> {
         let visibility: Vec<ObjectVisibility> =
             scene.instances.iter().map(|i| i.visibility).collect();
         let masked = visibility.iter().any(|v| !v.rays.is_all());
+        let mesh_bounds = if materials.iter().any(|m| m.program.is_some()) {
+            scene.meshes.iter().map(generated_bounds).collect()
+        } else {
+            Vec::new()
+        };
         RenderScene {
+            mesh_bounds,
+            id: SCENE_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             visibility,
             masked,
             film: scene.film,
@@ -104,6 +124,7 @@ impl<'a> RenderScene<'a> {
                 light: Some(li),
                 err: HIT_ERROR * ((o + d * t).abs().max_element() + o.abs().max_element() + t),
                 holdout: false,
+                hit: HitRef::NONE,
             });
         }
         let h = mesh_hit?;
@@ -132,9 +153,26 @@ impl<'a> RenderScene<'a> {
             None => ng,
         };
         let uv = uv_at(mesh, t, h.b1, h.b2);
+        let material = mesh.material(t).min(self.materials.len() as u32 - 1);
+        let hit = HitRef {
+            instance: h.instance,
+            prim: h.prim,
+            b1: h.b1,
+            b2: h.b2,
+        };
+        // a node program's normal map / bump, kept valid for this view
+        let ns = match &self.materials[material as usize].program {
+            Some(p) => match p.normal(&self.shade_point(uv, hit), &self.scene.textures) {
+                Some(n) => {
+                    let n = crate::shader::valid_normal(ng, -d, n, p.validity());
+                    if n.dot(ng) < 0.0 { -n } else { n }
+                }
+                None => ns,
+            },
+            None => ns,
+        };
         // holdout acts on camera rays only; other rays see the object as it is
         let holdout = kind == RayKind::Camera && self.visibility[h.instance as usize].holdout;
-        let material = mesh.material(t).min(self.materials.len() as u32 - 1);
         Some(Interaction {
             p,
             t: h.t,
@@ -148,6 +186,7 @@ impl<'a> RenderScene<'a> {
                 self.lights.triangle_light(h.instance, h.prim)
             },
             holdout,
+            hit,
             err: HIT_ERROR
                 * ((a.abs() + b.abs() + c.abs()).max_element() * inst.scale
                     + inst.shift
@@ -204,6 +243,16 @@ impl<'a> RenderScene<'a> {
         if !m.is_cutout() {
             return 1.0;
         }
+        if let Some(p) = &m.program {
+            let hit = HitRef {
+                instance,
+                prim,
+                b1,
+                b2,
+            };
+            let sp = self.shade_point(uv_at(mesh, t, b1, b2), hit);
+            return (m.alpha * p.alpha(&sp, &self.scene.textures)).clamp(0.0, 1.0);
+        }
         let tex = m
             .alpha_texture
             .and_then(|id| self.scene.textures.get(id))
@@ -239,7 +288,7 @@ impl<'a> RenderScene<'a> {
         if si.holdout {
             return None;
         }
-        si.material.map(|m| self.bsdf_at(m, si.uv))
+        si.material.map(|m| self.bsdf_at(m, si.uv, si.hit))
     }
 
     /// [`Self::bsdf`] borrowed from the material when no texture changes it
@@ -252,18 +301,35 @@ impl<'a> RenderScene<'a> {
         let m = si.material?;
         let mat = &self.materials[m as usize];
         Some(
-            if mat.roughness_texture.is_none() && mat.base_color_texture.is_none() {
+            if mat.roughness_texture.is_none()
+                && mat.base_color_texture.is_none()
+                && mat.program.is_none()
+            {
                 Cow::Borrowed(&mat.bsdf)
             } else {
-                Cow::Owned(self.bsdf_at(m, si.uv))
+                Cow::Owned(self.bsdf_at(m, si.uv, si.hit))
             },
         )
     }
 
-    /// Material `m`'s BSDF at texture coordinate `uv`.
+    /// Material `m`'s BSDF at texture coordinate `uv` of the point `hit` (which node
+    /// programs read; static materials use neither).
     #[inline]
-    pub fn bsdf_at(&self, m: u32, uv: Vec2) -> Bsdf {
+    pub fn bsdf_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Bsdf {
         let mat = &self.materials[m as usize];
+        if let Some(p) = &mat.program {
+            if let Some((id, mm, h, b)) = PROGRAM_MEMO.get()
+                && id == self.id
+                && mm == m
+                && h == hit
+                && hit != HitRef::NONE
+            {
+                return b;
+            }
+            let b = p.bsdf(&mat.bsdf, &self.shade_point(uv, hit), &self.scene.textures);
+            PROGRAM_MEMO.set(Some((self.id, m, hit, b)));
+            return b;
+        }
         let bsdf = match &mat.roughness_texture {
             Some((t, levels)) => match self.scene.textures.get(*t) {
                 Some(t) => {
@@ -286,6 +352,68 @@ impl<'a> RenderScene<'a> {
             Some(t) => bsdf.with_base_color(t.eval(uv)),
             None => bsdf,
         }
+    }
+}
+
+/// A mesh's texture space as Blender computes it: the local bounding box, an axis of zero
+/// extent widened to 2 about its centre; returned as (minimum, 1 / size).
+fn generated_bounds(mesh: &crate::scene::Mesh) -> (Vec3, Vec3) {
+    let lo = mesh.positions.iter().fold(Vec3::MAX, |a, p| a.min(*p));
+    let hi = mesh.positions.iter().fold(Vec3::MIN, |a, p| a.max(*p));
+    let c = (lo + hi) * 0.5;
+    let h = ((hi - lo) * 0.5)
+        .to_array()
+        .map(|h| if h > 0.0 { h } else { 1.0 });
+    let h = Vec3::from(h);
+    (c - h, 1.0 / (2.0 * h))
+}
+
+impl RenderScene<'_> {
+    /// What a node program reads at a point: UV, object-space position, generated
+    /// coordinates and the world-space shading normal.
+    pub fn shade_point(&self, uv: Vec2, hit: HitRef) -> crate::shader::ShadePoint {
+        let mut sp = crate::shader::ShadePoint {
+            uv,
+            ..Default::default()
+        };
+        let Some(inst) = self.accel.instances.get(hit.instance as usize) else {
+            return sp;
+        };
+        let mesh = &self.scene.meshes[inst.mesh];
+        let t = hit.prim as usize;
+        let idx = mesh.indices[t];
+        let b0 = 1.0 - hit.b1 - hit.b2;
+        let [a, b, c] = idx.map(|i| mesh.positions[i as usize]);
+        sp.object = a * b0 + b * hit.b1 + c * hit.b2;
+        if let Some(&(lo, inv)) = self.mesh_bounds.get(inst.mesh) {
+            sp.generated = (sp.object - lo) * inv;
+        }
+        let n = match mesh.normals.corners(t, idx) {
+            Some([na, nb, nc]) => na * b0 + nb * hit.b1 + nc * hit.b2,
+            None => (b - a).cross(c - a),
+        };
+        sp.normal = Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero();
+        if let Some([ca, cb, cc]) = mesh.colors.corners(t, idx) {
+            sp.color = ca * b0 + cb * hit.b1 + cc * hit.b2;
+        }
+        // ∂p/∂u, ∂p/∂v from the triangle's UVs (its barycentric axes without UVs)
+        let [ua, ub, uc] = mesh
+            .uvs
+            .corners(t, idx)
+            .unwrap_or([Vec2::ZERO, Vec2::X, Vec2::Y]);
+        let (d1, d2) = (ub - ua, uc - ua);
+        let det = d1.x * d2.y - d1.y * d2.x;
+        if det != 0.0 && det.is_finite() {
+            let (e1, e2) = (b - a, c - a);
+            sp.dodu = (e1 * d2.y - e2 * d1.y) / det;
+            sp.dodv = (e2 * d1.x - e1 * d2.x) / det;
+            sp.dpdu = inst.to_render.transform_vector3(sp.dodu);
+            sp.dpdv = inst.to_render.transform_vector3(sp.dodv);
+        }
+        if let Some(&(_, inv)) = self.mesh_bounds.get(inst.mesh) {
+            sp.generated_scale = inv;
+        }
+        sp
     }
 }
 
