@@ -99,7 +99,7 @@ impl PixelIntegrator for Bdpt {
                 if let Some(v) = cam.get(1).filter(|v| v.is_on_surface()) {
                     if let Some(m) = v.material {
                         let wo = Frame::from_normal(v.ns).to_local(v.wo);
-                        first_surface_colors(&scene.bsdf_at(m, v.uv), wo, passes);
+                        first_surface_colors(&scene.bsdf_at(m, v.uv, v.hit), wo, passes);
                     }
                 }
             }

@@ -88,7 +88,7 @@ pub fn strategy_passes(
             steps.push(Step::Label(Symbol::Transmit(Lobe::Glossy)));
             continue;
         }
-        let bsdf = scene.bsdf_at(m, v.uv);
+        let bsdf = scene.bsdf_at(m, v.uv, v.hit);
         let fd = bsdf.diffuse_albedo(wo) * FRAC_1_PI;
         steps.push(Step::Split(Bsdf::diffuse_share(fd, bsdf.eval(wo, wi))));
     }
