@@ -163,16 +163,7 @@ impl Integrator for LightTracer {
             pass += 1;
             secs_per_spp = t0.elapsed().as_secs_f64() / n as f64;
             film.push_error_point(ctx.elapsed(), done_spp);
-            for t in &tiles {
-                let rgba = film.rgba_rect(*t, None);
-                ctx.send(Event::Tile {
-                    x: film.crop.x + t.x,
-                    y: film.crop.y + t.y,
-                    w: t.w,
-                    h: t.h,
-                    rgba,
-                });
-            }
+            ctx.send_tiles(film, &tiles);
             ctx.send(Event::Progress {
                 fraction: ctx.progress(done_spp as f64, target_spp, film),
                 info: json!({"pass": pass, "spp": done_spp, "light_paths": done_paths}),

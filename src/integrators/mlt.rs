@@ -224,16 +224,7 @@ impl Integrator for Mlt {
             pass += 1;
             secs_per_mpp = tp.elapsed().as_secs_f64() / n as f64;
             film.push_error_point(ctx.elapsed(), done_mpp);
-            for t in &tiles {
-                let rgba = film.rgba_rect(*t, None);
-                ctx.send(Event::Tile {
-                    x: film.crop.x + t.x,
-                    y: film.crop.y + t.y,
-                    w: t.w,
-                    h: t.h,
-                    rgba,
-                });
-            }
+            ctx.send_tiles(film, &tiles);
             ctx.send(Event::Progress {
                 fraction: ctx.progress(done_mpp as f64, target, film),
                 info: json!({"pass": pass, "mutations_per_pixel": done_mpp, "mutations": done}),

@@ -85,6 +85,20 @@ impl Context<'_> {
         // The receiver only disappears when the caller is gone; nothing to do then.
         let _ = self.events.send(e);
     }
+    /// Send the film's current image, tile by tile (after a pass of a method that renders
+    /// the whole crop at once: splats, photon estimates, chains).
+    pub fn send_tiles(&self, film: &Film, tiles: &[crate::film::tile::Tile]) {
+        for t in tiles {
+            let rgba = film.rgba_rect(*t, None);
+            self.send(Event::Tile {
+                x: film.crop.x + t.x,
+                y: film.crop.y + t.y,
+                w: t.w,
+                h: t.h,
+                rgba,
+            });
+        }
+    }
     pub fn elapsed(&self) -> f64 {
         self.start.elapsed().as_secs_f64()
     }

@@ -387,16 +387,7 @@ impl Progressive {
             pass += 1;
             film.push_error_point(ctx.elapsed(), pass);
             last_secs = t0.elapsed().as_secs_f64();
-            for t in &tiles {
-                let rgba = film.rgba_rect(*t, None);
-                ctx.send(Event::Tile {
-                    x: crop.x + t.x,
-                    y: crop.y + t.y,
-                    w: t.w,
-                    h: t.h,
-                    rgba,
-                });
-            }
+            ctx.send_tiles(film, &tiles);
             ctx.send(Event::Progress {
                 fraction: ctx.progress(pass as f64, target, film),
                 info: json!({"pass": pass, "photons": emitted}),
