@@ -27,6 +27,7 @@ pub mod sampling;
 pub mod scene;
 pub mod shader;
 pub mod subpath;
+pub mod texture;
 pub mod transport;
 pub mod world;
 

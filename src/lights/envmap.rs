@@ -5,7 +5,7 @@
 
 use crate::Rgb;
 use crate::sampling::Distribution2D;
-use crate::scene::texture::Texture;
+use crate::texture::Texture;
 use glam::{Mat3, Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::Arc;

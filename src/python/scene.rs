@@ -2,7 +2,7 @@
 
 use super::convert::{check_last_dim, f32_array, mat4, to_json, to_py, u32_array};
 use super::{guarded, to_pyerr};
-use crate::scene::texture::Texture;
+use crate::texture::Texture;
 use crate::scene::{Mesh, Scene};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;

@@ -252,7 +252,7 @@ impl MaterialProgram {
         &self,
         base: &Bsdf,
         sp: &ShadePoint,
-        textures: &[std::sync::Arc<crate::scene::texture::Texture>],
+        textures: &[std::sync::Arc<crate::texture::Texture>],
     ) -> Bsdf {
         let v = self.program.eval(sp, textures);
         let p = &self.program;
@@ -302,7 +302,7 @@ impl MaterialProgram {
     pub fn normal(
         &self,
         sp: &ShadePoint,
-        textures: &[std::sync::Arc<crate::scene::texture::Texture>],
+        textures: &[std::sync::Arc<crate::texture::Texture>],
     ) -> Option<Vec3> {
         if !self.program.has(Slot::Normal) {
             return None;
@@ -315,7 +315,7 @@ impl MaterialProgram {
     pub fn alpha(
         &self,
         sp: &ShadePoint,
-        textures: &[std::sync::Arc<crate::scene::texture::Texture>],
+        textures: &[std::sync::Arc<crate::texture::Texture>],
     ) -> f32 {
         if !self.program.has(Slot::Alpha) {
             return 1.0;

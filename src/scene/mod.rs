@@ -7,7 +7,7 @@ pub mod dict;
 pub mod light;
 pub mod material;
 pub mod mesh;
-pub mod texture;
+pub use crate::texture;
 pub mod visibility;
 
 pub use camera::{CameraDesc, Projection};

@@ -2,7 +2,7 @@
 
 use super::nodes::{Default, NODE_COMMON_KEYS, Node, Params};
 use super::{ShadePoint, Ty};
-use crate::scene::texture::Texture;
+use crate::texture::Texture;
 use crate::{Result, invalid};
 use glam::Vec3;
 use serde_json::Value;

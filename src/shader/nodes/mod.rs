@@ -18,7 +18,7 @@ pub mod wave;
 pub mod white_noise;
 
 use super::{ShadePoint, Ty};
-use crate::scene::texture::Texture;
+use crate::texture::Texture;
 use color::{Blend, ColorMode};
 use convert::RangeInterp;
 use glam::{Vec3, Vec4};
