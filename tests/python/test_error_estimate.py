@@ -4,7 +4,8 @@ estimate says it may.
 
 Measured (64x64, 4 seeds, estimate ÷ truth): cornell-box-principled pt 0.78 (16 spp) / 0.90
 (64), lt 0.98 / 0.98, bdpt 0.96 / 0.97; sunlit-room-principled pt 1.02 / 0.95, lt 1.17 / 0.88,
-bdpt 0.94 / 0.99. Per seed the ratio varies by about ±0.05.
+bdpt 0.94 / 0.99; mlt (max_depth 64, halves by chain) 1.00 (16 mutations per pixel) / 0.95 (64)
+over 6 seeds, per seed 0.88-1.04. Per seed the ratio varies by about ±0.05.
 """
 
 import os
@@ -32,7 +33,11 @@ def true_rel_mse(img, ref):
 CASES = [("cornell-box-principled", "pt", 64), ("cornell-box-principled", "lt", 16),
          ("cornell-box-principled", "bdpt", 16), ("sunlit-room-principled", "pt", 16),
          ("sunlit-room-principled", "pt", 64), ("sunlit-room-principled", "bdpt", 16),
-         ("sunlit-room-principled", "lt", 64)]
+         ("sunlit-room-principled", "lt", 64), ("cornell-box-principled", "mlt", 16),
+         ("cornell-box-principled", "mlt", 64)]
+# mlt: paths as long as pt's reference has them (its default max_depth 8 loses light in the
+# bright box), a small bootstrap (its b error is shared by both halves)
+SETTINGS = {"mlt": {"max_depth": 64, "bootstrap": 20000}}
 
 
 @pytest.mark.parametrize("name,method,spp", CASES)
@@ -40,7 +45,8 @@ def test_estimate_is_within_25_percent_of_the_truth(name, method, spp):
     scene, ref = load(name)
     est, truth = [], []
     for seed in (21, 22):
-        res = penumbra.render(scene, method, spp=spp, size=SIZE, seed=seed, threads=2)
+        res = penumbra.render(scene, method, spp=spp, size=SIZE, seed=seed, threads=2,
+                              settings=SETTINGS.get(method, {}))
         e = res.report["error_estimate"]
         assert e["kind"] == "variance" and e["rel_mse"] > 0
         est.append(e["rel_mse"])
