@@ -1,7 +1,7 @@
 """The render's own error estimate against the truth, over time (part of `make bench`).
 
 For three scenes with committed pt references (64x64: the Principled Cornell box, the
-Principled sunlit room, the pool with a sphere light) and the methods pt, bdpt and sppm, each
+Principled sunlit room, the pool with a sphere light) and the methods pt, bdpt, mlt and sppm, each
 method renders at a geometric series of sample counts; the table gives per render its seconds,
 the true rel_mse against the reference (the pool: over the reference's region, which leaves out
 30 pixels its own noise makes unreliable; the estimate is over the whole image), the estimate (`report["error_estimate"]`, no
@@ -9,7 +9,9 @@ reference) and their ratio. For sppm the estimate sees only the camera-path half
 says "variance only"): its ratio shows how much of sppm's error it cannot see. One plot per
 scene: out/bench-error-estimate-<scene>.png (true solid, estimated dashed, and the estimate's
 own curve over the passes of the largest render, dotted). Table: out/bench-error-estimate.md.
-`mlt` is not built yet; adaptive sampling is not built (so no "samples saved" row).
+`mlt`'s halves are its chains (even / odd); the normalisation b is shared by both, so its
+error is not in the estimate (it reads low where b is uncertain: the pool's caustics).
+Adaptive sampling (off by default) is measured in tests/python/test_error_estimate.py.
 """
 
 from __future__ import annotations
@@ -25,7 +27,9 @@ sys.path.insert(0, os.path.join(ROOT, "python"))
 SCENES = [("cornell-box-principled", "cornell-box-principled-64-pt"),
           ("sunlit-room-principled", "sunlit-room-principled-64-pt"),
           ("pool-sphere", "pool-sphere-64-pt")]
-METHODS = {"pt": [4, 16, 64, 256], "bdpt": [4, 16, 64], "sppm": [4, 16, 64, 256]}
+METHODS = {"pt": [4, 16, 64, 256], "bdpt": [4, 16, 64], "mlt": [4, 16, 64], "sppm": [4, 16, 64, 256]}
+# mlt: paths as long as the pt references have them, a small bootstrap (spp = mutations per pixel)
+SETTINGS = {"mlt": {"max_depth": 64, "bootstrap": 20000}}
 SIZE = (64, 64)
 
 
@@ -48,7 +52,8 @@ def run(quick=False):
         ref, region = z["mean"], (z["region"] if "region" in z.files else None)
         for method, spps in METHODS.items():
             for spp in spps[:2] if quick else spps:
-                res = penumbra.render(scene, method, spp=spp, size=SIZE, seed=17, threads=0)
+                res = penumbra.render(scene, method, spp=spp, size=SIZE, seed=17, threads=0,
+                                      settings=SETTINGS.get(method, {}))
                 est = res.report["error_estimate"]
                 rows.append({"scene": name, "method": method, "spp": spp,
                              "seconds": res.report["seconds"]["render"], "true": rel_mse(res.image, ref, region),
