@@ -344,8 +344,11 @@ fn bad_input_is_refused_with_a_clear_error() {
         ..Default::default()
     });
     assert!(e.contains("unknown method 'nope'"), "{e}");
+    let mut veach = serde_json::Map::new();
+    veach.insert("mutation".into(), json!("veach"));
     let e = run(RenderOptions {
         method: "mlt".into(),
+        settings: veach,
         ..Default::default()
     });
     assert!(e.contains("not built yet"), "{e}");
