@@ -130,6 +130,7 @@ fn trace(scene: &Scene, n: u64, keep: Keep, seed: u64, sampler: SamplerKind) -> 
         seed,
         max_bounces: -1,
         stream: 0,
+        history: false,
     };
     trace_photons(&rs, 0, n, keep, &opts)
 }

@@ -113,9 +113,10 @@ impl Bsdf {
         }
     }
 
-    /// The share of a reflection value `f` = f(wo, wi) that the Lambertian lobe gives
-    /// (`fd` = ρ_d/π), per channel in [0, 1] (0 where `f` is 0).
-    pub fn diffuse_share(fd: Rgb, f: Rgb) -> Rgb {
+    /// The share of a reflection value `f` = f(wo, wi) (radiance mode, wi on wo's side) that
+    /// the Lambertian lobe gives (ρ_d(wo)/π), per channel in [0, 1] (0 where `f` is 0).
+    pub fn diffuse_share(&self, wo: Vec3, f: Rgb) -> Rgb {
+        let fd = self.diffuse_albedo(wo) * std::f32::consts::FRAC_1_PI;
         Rgb::from_array([0, 1, 2].map(|c| {
             if f[c] > 0.0 {
                 (fd[c] / f[c]).clamp(0.0, 1.0)

@@ -13,7 +13,7 @@ use crate::lpe::path::first_surface_colors;
 use crate::method_params;
 use crate::sampling::Sampler;
 use crate::sampling::dims;
-use crate::subpath::passes::strategy_passes;
+use crate::subpath::passes::connection_passes;
 use crate::subpath::{Heuristic, Limits, Strategy, Vertex, camera_subpath, connect, light_subpath};
 use crate::{Result, Rgb};
 use glam::Vec3;
@@ -132,15 +132,9 @@ impl PixelIntegrator for Bdpt {
                         continue;
                     };
                     if let Some(set) = ctx.passes {
-                        // the strategy's vertices, its sampled one in place
-                        let one = c.sampled.map(|v| [v]);
-                        let (cs, ls) = match (&one, s, t) {
-                            (Some(v), _, 1) => (&v[..], &light[..s]),
-                            (Some(v), 1, _) => (&cam[..t], &v[..]),
-                            _ => (&cam[..t], &light[..s]),
-                        };
                         let mut ps = std::mem::take(&mut scratch);
-                        strategy_passes(scene, set, cs, ls, c.value, &mut ps);
+                        let sub = (&cam[..t], &light[..s]);
+                        connection_passes(scene, set, sub, &c, &mut ps);
                         if c.film.is_some() {
                             passes.splat_values.extend_from_slice(&ps.values);
                         } else {

@@ -168,6 +168,7 @@ impl Ic {
                     seed,
                     max_bounces: self.p.max_depth,
                     stream: 0x1c,
+                    history: false,
                 };
                 let batch = crate::photon_map::trace_photons(
                     scene,

@@ -62,6 +62,7 @@ pub fn build_global_map(scene: &RenderScene, photons: u64, seed: u64) -> PhotonM
         seed,
         max_bounces: -1,
         stream: 0,
+        history: false,
     };
     PhotonMap::new(trace_photons(scene, 0, photons, Keep::All, &opts))
 }

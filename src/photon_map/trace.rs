@@ -36,7 +36,8 @@ pub struct Photon {
     /// Every scattering before this point was a delta (specular) lobe.
     pub specular_chain: bool,
     /// Its path's scattering vertices, the most recent first, and whether it left a light at
-    /// infinity (the flag): light passes classify it by them.
+    /// infinity (the flag): light passes classify it by them (recorded only when
+    /// [`TraceOptions::history`] asks).
     pub history: Symbols,
 }
 
@@ -69,6 +70,8 @@ pub struct TraceOptions {
     pub max_bounces: i64,
     /// Distinguishes independent photon sets traced with the same seed.
     pub stream: u64,
+    /// Record each photon's path ([`Photon::history`], for light passes); else it stays empty.
+    pub history: bool,
 }
 
 /// Safety cap on photon path length (a photon trapped in lossless glass).
@@ -230,10 +233,12 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
             return;
         }
         specular_chain &= bs.delta;
-        history.push_front(Symbol::scatter(
-            bsdf.sampled_lobe(x.wo, uc, bs.delta),
-            x.wo.z * bs.wi.z < 0.0,
-        ));
+        if opts.history {
+            history.push_front(Symbol::scatter(
+                bsdf.sampled_lobe(x.wo, uc, bs.delta),
+                x.wo.z * bs.wi.z < 0.0,
+            ));
+        }
         o = si.spawn(wi);
         d = wi;
         bounces += 1;

@@ -2,8 +2,8 @@
 
 use super::convert::{check_last_dim, f32_array, mat4, to_json, to_py, u32_array};
 use super::{guarded, to_pyerr};
-use crate::texture::Texture;
 use crate::scene::{Mesh, Scene};
+use crate::texture::Texture;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 

@@ -7,13 +7,13 @@
 //! rest by their shares of f, as `pt` splits its first vertex and its next-event estimates
 //! (Cycles' definition of its Diffuse and Glossy passes).
 
+use super::connect::Connection;
 use super::vertex::Vertex;
 use crate::Rgb;
-use crate::bsdf::{Bsdf, Frame, Lobe};
+use crate::bsdf::{Frame, Lobe};
 use crate::film::passes::PassSample;
 use crate::lpe::{PassSet, PathPasses, Symbol};
 use crate::world::RenderScene;
-use std::f32::consts::FRAC_1_PI;
 
 /// One scattering vertex of the path, read from the camera: its label, or the diffuse
 /// share of f by which it is split between `Reflect(Diffuse)` and `Reflect(Glossy)`.
@@ -57,7 +57,8 @@ pub fn strategy_passes(
         let walked = if i < t { i + 1 < t } else { i > t };
         if i > 1 && walked {
             steps.push(Step::Label(
-                v.scatter.unwrap_or(Symbol::Reflect(Lobe::Diffuse)),
+                v.scatter_symbol(scene)
+                    .unwrap_or(Symbol::Reflect(Lobe::Diffuse)),
             ));
             continue;
         }
@@ -67,7 +68,8 @@ pub fn strategy_passes(
         if v.delta {
             // the camera sees a mirror: its sampled (singular) lobe
             steps.push(Step::Label(
-                v.scatter.unwrap_or(Symbol::Reflect(Lobe::Singular)),
+                v.scatter_symbol(scene)
+                    .unwrap_or(Symbol::Reflect(Lobe::Singular)),
             ));
             continue;
         }
@@ -89,8 +91,7 @@ pub fn strategy_passes(
             continue;
         }
         let bsdf = scene.bsdf_at(m, v.uv, v.hit);
-        let fd = bsdf.diffuse_albedo(wo) * FRAC_1_PI;
-        steps.push(Step::Split(Bsdf::diffuse_share(fd, bsdf.eval(wo, wi))));
+        steps.push(Step::Split(bsdf.diffuse_share(wo, bsdf.eval(wo, wi))));
     }
     branch(PathPasses::new(set), value, &steps, end, out);
 }
@@ -136,4 +137,22 @@ pub fn joined_to_lens(
         value,
         out,
     );
+}
+
+/// [`strategy_passes`] of connection `c` of `camera` (its t vertices) and `light` (its s),
+/// the vertex the strategy sampled (the lens for t = 1, the light point for s = 1) in place.
+pub fn connection_passes(
+    scene: &RenderScene,
+    set: &PassSet,
+    (camera, light): (&[Vertex], &[Vertex]),
+    c: &Connection,
+    out: &mut PassSample,
+) {
+    let one = c.sampled.map(|v| [v]);
+    let (cs, ls) = match (&one, light.len(), camera.len()) {
+        (Some(v), _, 1) => (&v[..], light),
+        (Some(v), 1, _) => (camera, &v[..]),
+        _ => (camera, light),
+    };
+    strategy_passes(scene, set, cs, ls, c.value, out);
 }

@@ -1,6 +1,7 @@
 //! Path vertices and the densities between them.
 
 use crate::Rgb;
+use crate::bsdf::Lobe;
 use crate::bsdf::{Bsdf, Frame, Transport};
 use crate::lpe::Symbol;
 use crate::transport::shading_correction;
@@ -48,9 +49,10 @@ pub struct Vertex {
     pub hit: HitRef,
     /// Bound on the floating-point error of `p` (for ray offsets).
     pub err: f32,
-    /// How the subpath went on from here: the lobe its direction was sampled from and
-    /// whether it crossed the surface (light passes classify the vertex by it).
-    pub scatter: Option<Symbol>,
+    /// How the subpath went on from here: the lobe sample `uc` its direction was drawn
+    /// with and whether it crossed the surface ([`Vertex::scatter_symbol`]: light passes
+    /// classify the vertex by it; kept raw so walks without passes pay nothing).
+    pub scatter: Option<(f32, bool)>,
 }
 
 impl Vertex {
@@ -122,6 +124,22 @@ impl Vertex {
 
     fn is_infinite_any(&self) -> bool {
         self.kind == VertexKind::Environment
+    }
+
+    /// The light-path symbol of the scattering its subpath continued with (None if it did
+    /// not continue from here).
+    pub fn scatter_symbol(&self, scene: &RenderScene) -> Option<Symbol> {
+        let (uc, crossed) = self.scatter?;
+        let lobe = match self.material {
+            Some(m) => {
+                let wo = Frame::from_normal(self.ns).to_local(self.wo);
+                scene
+                    .bsdf_at(m, self.uv, self.hit)
+                    .sampled_lobe(wo, uc, self.delta)
+            }
+            None => Lobe::Diffuse,
+        };
+        Some(Symbol::scatter(lobe, crossed))
     }
 
     /// A vertex at infinity: the escaped camera ray, or a light vertex of the environment.

@@ -3,7 +3,6 @@
 use super::vertex::{Vertex, VertexKind};
 use crate::Rgb;
 use crate::bsdf::Transport;
-use crate::lpe::Symbol;
 use crate::sampling::{Sampler, dims};
 use crate::transport::roulette::survival_by_throughput;
 use crate::transport::{CameraRay, ShadingPoint, Stats, camera_ray, sample_bsdf, start_light_path};
@@ -109,10 +108,7 @@ pub fn random_walk(
         pdf_fwd = if delta { 0.0 } else { bs.pdf };
         let cur = path.len() - 1;
         path[cur].delta = delta;
-        path[cur].scatter = Some(Symbol::scatter(
-            bsdf.sampled_lobe(wo, uc, bs.delta),
-            wo.z * bs.wi.z < 0.0,
-        ));
+        path[cur].scatter = Some((uc, wo.z * bs.wi.z < 0.0));
         let rev = path[cur].convert_density(scene, pdf_rev_dir, &path[prev_idx]);
         path[prev_idx].pdf_rev = rev;
         o = si.spawn(wi);

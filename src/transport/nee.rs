@@ -70,13 +70,11 @@ impl Direct {
     /// the surface (transmission).
     pub fn split(&self, x: &ShadingPoint) -> [(Lobe, bool, Rgb); 2] {
         let crossed = x.wo.z * self.wi.z < 0.0;
-        let f = self.f;
-        let fd = if crossed {
+        let share = if crossed {
             Rgb::ZERO
         } else {
-            x.bsdf.diffuse_albedo(x.wo) * std::f32::consts::FRAC_1_PI
+            x.bsdf.diffuse_share(x.wo, self.f)
         };
-        let share = Bsdf::diffuse_share(fd, f);
         let d = self.value * share;
         [
             (Lobe::Diffuse, crossed, d),

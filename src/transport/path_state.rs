@@ -62,8 +62,7 @@ impl PathState {
         if delta || crossed {
             return None;
         }
-        let fd = x.bsdf.diffuse_albedo(x.wo) * std::f32::consts::FRAC_1_PI;
-        Some(Bsdf::diffuse_share(fd, self.last_f))
+        Some(x.bsdf.diffuse_share(x.wo, self.last_f))
     }
 
     /// The shading point at `si`, the hit of this path's ray, with its bounce count.

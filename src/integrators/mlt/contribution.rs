@@ -20,7 +20,7 @@ use crate::film::passes::PassSample;
 use crate::lpe::PassSet;
 use crate::sampling::{Sampler, dims};
 use crate::subpath::connect::Connection;
-use crate::subpath::passes::strategy_passes;
+use crate::subpath::passes::connection_passes;
 use crate::subpath::{Heuristic, Limits, Strategy, Vertex, camera_subpath, connect, light_subpath};
 use crate::transport::Stats;
 use crate::world::RenderScene;
@@ -68,28 +68,10 @@ impl Contribution {
     ) {
         self.items.push(item);
         if let Some(set) = frame.passes {
-            strategy_for(scene, set, (camera, light), c, scratch);
+            connection_passes(scene, set, (camera, light), c, scratch);
             self.passes.extend(scratch.values.iter().map(|v| *v * k));
         }
     }
-}
-
-/// [`strategy_passes`] of connection `c` of `camera` (its t vertices) and `light` (its s),
-/// the vertex the strategy sampled in place.
-fn strategy_for(
-    scene: &RenderScene,
-    set: &PassSet,
-    (camera, light): (&[Vertex], &[Vertex]),
-    c: &Connection,
-    out: &mut PassSample,
-) {
-    let one = c.sampled.map(|v| [v]);
-    let (cs, ls) = match (&one, light.len(), camera.len()) {
-        (Some(v), _, 1) => (&v[..], light),
-        (Some(v), 1, _) => (camera, &v[..]),
-        _ => (camera, light),
-    };
-    strategy_passes(scene, set, cs, ls, c.value, out);
 }
 
 /// Where the chains' images go: the crop and the splat unit conversion, and the light
@@ -287,7 +269,7 @@ fn bidirectional(
                 None => {
                     l += c.value;
                     if let Some(set) = frame.passes {
-                        strategy_for(scene, set, sub, &c, &mut scratch);
+                        connection_passes(scene, set, sub, &c, &mut scratch);
                         for (a, v) in at_pixel.iter_mut().zip(&scratch.values) {
                             *a += *v;
                         }

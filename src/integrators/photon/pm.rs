@@ -240,6 +240,7 @@ impl Integrator for PhotonMapper {
             seed: ctx.seed,
             max_bounces: self.p.max_depth,
             stream,
+            history: false,
         };
         let mut stats = Stats::default();
         let specular = scene.materials.iter().any(|m| !m.bsdf.has_smooth());

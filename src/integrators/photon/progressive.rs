@@ -25,7 +25,7 @@
 //! estimate (each pass adds the difference to what it showed before), so the
 //! image after every pass is exact and deterministic.
 
-use crate::bsdf::{Bsdf, Lobe};
+use crate::bsdf::Lobe;
 use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
@@ -152,6 +152,7 @@ impl Progressive {
             seed: ctx.seed,
             max_bounces: self.max_depth,
             stream: STREAM,
+            history: ctx.passes.is_some(),
         };
         while pass < target && !ctx.cancelled() {
             if !ctx.pass_fits(pass, last_secs) {
@@ -301,42 +302,33 @@ impl Progressive {
             let tg = std::time::Instant::now();
             tree_bytes = tree_bytes.max(map.bytes());
             let alpha = self.alpha;
-            let set = ctx.passes;
-            let chunk = n_passes.max(1);
-            let mut no_tau = vec![Rgb::ZERO; hits.len()];
-            let taus: &mut [Rgb] = if n_passes > 0 {
-                &mut pass_tau
-            } else {
-                &mut no_tau
-            };
-            eyes.par_iter()
-                .zip(hits.par_iter_mut())
-                .zip(taus.par_chunks_mut(chunk))
-                .for_each(|((e, h), tau)| {
+            match ctx.passes {
+                None => eyes.par_iter().zip(hits.par_iter_mut()).for_each(|(e, h)| {
                     if let Some(vp) = &e.vp {
-                        let x = SurfacePoint {
-                            p: vp.si.p,
-                            ng: vp.si.ng,
-                            ns: vp.si.ns,
-                            wo: vp.wo,
-                            bsdf: &vp.bsdf,
-                        };
-                        let Some(set) = set else {
-                            let (m, phi) = map.gather(&x, h.r as f32);
-                            h.update(m, vp.beta * phi, alpha);
-                            return;
-                        };
-                        let mut phi_k = PassSample::new(set.len());
-                        let (m, phi) = map.gather_each(&x, h.r as f32, |ph, c| {
-                            photon_passes(set, vp, ph, c, &mut phi_k);
-                        });
-                        if let Some(scale) = h.update(m, vp.beta * phi, alpha) {
-                            for (t, v) in tau.iter_mut().zip(&phi_k.values) {
-                                *t = (*t + vp.beta * *v) * scale as f32;
+                        let (m, phi) = map.gather(&SurfacePoint::visible(vp), h.r as f32);
+                        h.update(m, vp.beta * phi, alpha);
+                    }
+                }),
+                // the passes' flux follows τ's update (the same R'²/R² factor)
+                Some(set) => eyes
+                    .par_iter()
+                    .zip(hits.par_iter_mut())
+                    .zip(pass_tau.par_chunks_mut(n_passes))
+                    .for_each(|((e, h), tau)| {
+                        if let Some(vp) = &e.vp {
+                            let mut phi_k = PassSample::new(set.len());
+                            let (m, phi) =
+                                map.gather_each(&SurfacePoint::visible(vp), h.r as f32, |ph, c| {
+                                    photon_passes(set, vp, ph, c, &mut phi_k);
+                                });
+                            if let Some(scale) = h.update(m, vp.beta * phi, alpha) {
+                                for (t, v) in tau.iter_mut().zip(&phi_k.values) {
+                                    *t = (*t + vp.beta * *v) * scale as f32;
+                                }
                             }
                         }
-                    }
-                });
+                    }),
+            }
             drop(map);
             gather_secs += tg.elapsed().as_secs_f64();
             lookups += eyes.iter().filter(|e| e.vp.is_some()).count() as u64;
@@ -459,8 +451,7 @@ fn photon_passes(set: &PassSet, vp: &VisiblePoint, ph: &Photon, c: Rgb, out: &mu
             (Symbol::Transmit(Lobe::Glossy), Rgb::ZERO),
         ]
     } else {
-        let fd = vp.bsdf.diffuse_albedo(x.wo) * std::f32::consts::FRAC_1_PI;
-        let share = Bsdf::diffuse_share(fd, vp.bsdf.eval(x.wo, wi));
+        let share = vp.bsdf.diffuse_share(x.wo, vp.bsdf.eval(x.wo, wi));
         [
             (Symbol::Reflect(Lobe::Diffuse), c * share),
             (Symbol::Reflect(Lobe::Glossy), c * (Rgb::ONE - share)),
