@@ -114,6 +114,18 @@ impl PhotonMap {
         kernel: Kernel,
         scratch: &mut KnnScratch,
     ) -> Rgb {
+        self.radiance_knn_each(x, (k, max_r, kernel), scratch, |_, _| {})
+    }
+
+    /// [`Self::radiance_knn`] with `(k, max_r, kernel)`, showing `visit` each photon that
+    /// counts with its share of the estimate (f·Φ·K / N_emitted; the shares sum to it).
+    pub fn radiance_knn_each(
+        &self,
+        x: &SurfacePoint,
+        (k, max_r, kernel): (usize, f32, Kernel),
+        scratch: &mut KnnScratch,
+        mut visit: impl FnMut(&Photon, Rgb),
+    ) -> Rgb {
         if self.emitted == 0 || self.tree.is_empty() {
             return Rgb::ZERO;
         }
@@ -134,9 +146,12 @@ impl PhotonMap {
         let frame = Frame::from_normal(x.ns);
         let wo = frame.to_local(x.wo);
         let mut sum = Rgb::ZERO;
+        let inv_n = 1.0 / self.emitted as f32;
         for f in found.iter() {
             if let Some(c) = self.contribution(x, &frame, wo, f.index) {
-                sum += c * kernel.weight(f.d2, r2);
+                let v = c * kernel.weight(f.d2, r2);
+                sum += v;
+                visit(&self.tree.items()[f.index as usize], v * inv_n);
             }
         }
         sum / self.emitted as f32

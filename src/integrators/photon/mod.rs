@@ -6,7 +6,9 @@
 
 //! - [`eye`]: camera paths to their first non-specular vertex.
 //! - [`progressive`]: the pass loop shared by `ppm` and `sppm`.
+//! - [`passes`]: their light passes (and `pm`'s).
 
+pub mod passes;
 pub mod pm;
 pub mod ppm;
 pub mod progressive;

@@ -22,19 +22,25 @@
 //! Each light path is counted once. `show_global_map` replaces all three
 //! by the global map read at x itself (the blotchy teaching image).
 
+use super::passes::{chain_passes, direct_passes, photon_passes, then_chain};
+use crate::bsdf::Lobe;
 use crate::bsdf::Transport;
+use crate::film::passes::PassSample;
 use crate::film::{Film, PixelSample};
 use crate::integrators::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use crate::integrators::{Context, Event, Integrator, Stats};
+use crate::lpe::path::first_surface_colors;
+use crate::lpe::{PathPasses, Symbol};
 use crate::method_params;
 use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
 use crate::photon_map::irradiance::IrradianceCache;
 use crate::photon_map::kdtree::KnnScratch;
 use crate::photon_map::kernel::Kernel;
+use crate::photon_map::trace::Photon;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::{Sampler, dims};
-use crate::transport::{ShadingPoint, direct_light_unweighted, sample_bsdf};
-use crate::transport::{camera_path, trace_eye};
+use crate::transport::{ShadingPoint, direct_light_unweighted_from, sample_bsdf};
+use crate::transport::{camera_path, camera_path_with, trace_eye};
 use crate::{Result, Rgb};
 use serde_json::json;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -63,7 +69,7 @@ method_params! {
         gather_rays: i64 = 16, [Some(0.0), Some(4096.0)];
         /// Show the global map at the camera's first non-specular hit instead of NEE + caustic map + final gathering (teaching).
         show_global_map: bool = false, [None, None];
-        /// Final gathering reads irradiance precomputed at every 4th photon on Lambertian surfaces (Christensen 1999; faster, slightly blurrier); off = a full k-nearest estimate per gather ray.
+        /// Final gathering reads irradiance precomputed at every 4th photon on Lambertian surfaces (Christensen 1999; faster, slightly blurrier); off = a full k-nearest estimate per gather ray (always, while light passes are written: they read each photon's path).
         precompute_irradiance: bool = true, [None, None];
         /// Maximum scattering events of a photon path (-1 = unbounded).
         max_depth: i64 = -1, [Some(-1.0), Some(100000.0)];
@@ -107,14 +113,19 @@ impl Pass<'_> {
         }
     }
     fn estimate(&self, map: &PhotonMap, x: &SurfacePoint, scratch: &mut KnnScratch) -> Rgb {
+        self.estimate_each(map, x, scratch, |_, _| {})
+    }
+    /// [`Self::estimate`], showing `visit` each photon's share of it.
+    fn estimate_each(
+        &self,
+        map: &PhotonMap,
+        x: &SurfacePoint,
+        scratch: &mut KnnScratch,
+        visit: impl FnMut(&Photon, Rgb),
+    ) -> Rgb {
         let t = std::time::Instant::now();
-        let l = map.radiance_knn(
-            x,
-            self.p.nearest as usize,
-            self.max_r(),
-            self.kernel,
-            scratch,
-        );
+        let knn = (self.p.nearest as usize, self.max_r(), self.kernel);
+        let l = map.radiance_knn_each(x, knn, scratch, visit);
         self.lookups.fetch_add(1, Ordering::Relaxed);
         self.lookup_nanos
             .fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
@@ -126,26 +137,56 @@ impl PixelIntegrator for Pass<'_> {
     fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
         let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
         let scene = ctx.scene;
-        let eye = camera_path(scene, px, sampler, stats);
+        let set = ctx.passes;
+        let passes = job.passes;
+        let eye = match set {
+            None => camera_path(scene, px, sampler, stats),
+            Some(set) => camera_path_with(scene, px, sampler, stats, &mut |chain, end, e| {
+                chain_passes(set, chain).add(end, e, passes)
+            }),
+        };
         let mut out = eye.aov;
         let mut l = eye.le;
         let mut scratch = KnnScratch::default();
         if let Some(vp) = &eye.vp {
             let x = SurfacePoint::visible(vp);
+            // light passes: the camera and the chain to the visible point, and what each
+            // photon read there adds to them
+            let mut lp = set.map(|set| (chain_passes(set, vp.chain), &mut *passes));
+            let read = |lp: &mut Option<(PathPasses, &mut PassSample)>, ph: &Photon, v| {
+                if let Some((base, out)) = lp {
+                    photon_passes(*base, vp, ph, vp.beta * v, out);
+                }
+            };
             if self.p.show_global_map {
                 if let Some(g) = &self.global {
-                    l += vp.beta * self.estimate(g, &x, &mut scratch);
+                    let e = self.estimate_each(g, &x, &mut scratch, |ph, v| read(&mut lp, ph, v));
+                    l += vp.beta * e;
                 }
             } else {
                 sampler.set_dimension(dims::VISIBLE_NEE);
                 let ul = sampler.next_1d();
                 let u = (ul, sampler.next_2d());
-                l += vp.beta * direct_light_unweighted(scene, &vp.si, &vp.bsdf, vp.wo, u, stats);
+                let (si, bsdf) = (&vp.si, &vp.bsdf);
+                if let Some(dl) = direct_light_unweighted_from(scene, si, bsdf, vp.wo, u, stats) {
+                    l += vp.beta * dl.value;
+                    if let Some((base, out)) = &mut lp {
+                        let xs = ShadingPoint::new(si, bsdf, -vp.wo);
+                        direct_passes(*base, &xs, &dl, vp.beta, out);
+                    }
+                }
+                if let Some((_, out)) = &mut lp
+                    && vp.chain.is_empty()
+                {
+                    first_surface_colors(bsdf, ShadingPoint::new(si, bsdf, -vp.wo).wo, out);
+                }
                 if let Some(c) = &self.caustic {
-                    l += vp.beta * self.estimate(c, &x, &mut scratch);
+                    let e = self.estimate_each(c, &x, &mut scratch, |ph, v| read(&mut lp, ph, v));
+                    l += vp.beta * e;
                 }
                 if let Some(g) = &self.global {
-                    l += vp.beta * self.final_gather(ctx, vp, g, sampler, stats, &mut scratch);
+                    let gather = (sampler, stats, &mut scratch);
+                    l += vp.beta * self.final_gather(ctx, vp, g, gather, lp);
                 }
             }
         }
@@ -156,15 +197,15 @@ impl PixelIntegrator for Pass<'_> {
 
 impl Pass<'_> {
     /// Indirect light at the visible point: the mean over gather rays of
-    /// f·cos/pdf times the global map's estimate where each ray lands.
+    /// f·cos/pdf times the global map's estimate where each ray lands. With light passes
+    /// (`lp`: the path to `vp` and the sample's passes) every photon read is classified.
     fn final_gather(
         &self,
         ctx: &Context,
         vp: &crate::transport::VisiblePoint,
         global: &PhotonMap,
-        sampler: &mut impl Sampler,
-        stats: &mut Stats,
-        scratch: &mut KnnScratch,
+        (sampler, stats, scratch): (&mut impl Sampler, &mut Stats, &mut KnnScratch),
+        mut lp: Option<(PathPasses, &mut PassSample)>,
     ) -> Rgb {
         let n = self.p.gather_rays as u32;
         let x = ShadingPoint::new(&vp.si, &vp.bsdf, -vp.wo);
@@ -188,11 +229,22 @@ impl Pass<'_> {
                 stats,
             );
             if let Some(y) = &hit.vp {
-                let x = SurfacePoint::visible(y);
-                let l = match &self.irradiance {
+                let yp = SurfacePoint::visible(y);
+                let l = match (&self.irradiance, &mut lp) {
+                    (None, Some((base, out))) => {
+                        // the visible point split by its lobes' shares of f toward the
+                        // gather ray (as photons split it), then y's chain and the photon
+                        let scale = vp.beta * w * y.beta / n as f32;
+                        let branches = gather_branches(*base, &x, wi, y);
+                        self.estimate_each(global, &yp, scratch, |ph, v| {
+                            for (p, share) in &branches {
+                                photon_passes(*p, y, ph, scale * *share * v, out);
+                            }
+                        })
+                    }
                     // the diffuse lobe from the precomputed irradiance, the rest of the
                     // BSDF (a Principled specular layer) from the full estimate
-                    Some(ic) if y.bsdf.has_diffuse() => {
+                    (Some(ic), _) if y.bsdf.has_diffuse() => {
                         let n = if y.si.ng.dot(y.wo) >= 0.0 {
                             y.si.ng
                         } else {
@@ -210,7 +262,7 @@ impl Pass<'_> {
                                 let rest = match y.bsdf.without_diffuse() {
                                     Some(r) if r.has_smooth() => self.estimate(
                                         global,
-                                        &SurfacePoint { bsdf: &r, ..x },
+                                        &SurfacePoint { bsdf: &r, ..yp },
                                         scratch,
                                     ),
                                     _ => Rgb::ZERO,
@@ -219,15 +271,42 @@ impl Pass<'_> {
                             }
                             // no precomputed point nearby faces this way (the nearest lie
                             // on the other side of a thin wall): the full estimate
-                            None => self.estimate(global, &x, scratch),
+                            None => self.estimate(global, &yp, scratch),
                         }
                     }
-                    _ => self.estimate(global, &x, scratch),
+                    _ => self.estimate(global, &yp, scratch),
                 };
                 sum += w * y.beta * l;
             }
         }
         if n > 0 { sum / n as f32 } else { Rgb::ZERO }
+    }
+}
+
+/// The passes a gather ray from `x` toward `wi` (world) carries to the point `y` it lands on:
+/// `x` split between its diffuse lobe and the rest by their shares of f (crossing: one
+/// transmission branch), each continued through y's specular chain; (passes, share).
+fn gather_branches<'s>(
+    base: PathPasses<'s>,
+    x: &ShadingPoint,
+    wi: glam::Vec3,
+    y: &crate::transport::VisiblePoint,
+) -> [(PathPasses<'s>, Rgb); 2] {
+    let wl = x.frame.to_local(wi);
+    let branch = |s: Symbol, share: Rgb| {
+        let mut p = base;
+        p.scatter(s);
+        (then_chain(p, y.chain), share)
+    };
+    if x.wo.z * wl.z < 0.0 {
+        let t = Symbol::Transmit(Lobe::Glossy);
+        [branch(t, Rgb::ONE), branch(t, Rgb::ZERO)]
+    } else {
+        let share = x.bsdf.diffuse_share(x.wo, x.bsdf.eval(x.wo, wl));
+        [
+            branch(Symbol::Reflect(Lobe::Diffuse), share),
+            branch(Symbol::Reflect(Lobe::Glossy), Rgb::ONE - share),
+        ]
     }
 }
 
@@ -240,7 +319,7 @@ impl Integrator for PhotonMapper {
             seed: ctx.seed,
             max_bounces: self.p.max_depth,
             stream,
-            history: false,
+            history: ctx.passes.is_some(),
         };
         let mut stats = Stats::default();
         let specular = scene.materials.iter().any(|m| !m.bsdf.has_smooth());
@@ -264,6 +343,7 @@ impl Integrator for PhotonMapper {
         let irradiance = match &global {
             Some(g)
                 if self.p.precompute_irradiance
+                    && ctx.passes.is_none()
                     && !self.p.show_global_map
                     && self.p.gather_rays > 0 =>
             {
@@ -321,6 +401,12 @@ impl Integrator for PhotonMapper {
             "irradiance_points".into(),
             json!(irradiance.as_ref().map_or(0, |i| i.len())),
         );
+        if ctx.passes.is_some() && self.p.precompute_irradiance {
+            stats.method.insert(
+                "precompute_irradiance".into(),
+                json!("off: light passes read each photon's path"),
+            );
+        }
         ctx.send(Event::Progress {
             fraction: 0.0,
             info: json!({"phase": "photons done", "seconds": photon_secs}),
@@ -355,5 +441,8 @@ impl Integrator for PhotonMapper {
     }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
+    }
+    fn writes_passes(&self) -> bool {
+        true
     }
 }

@@ -25,20 +25,18 @@
 //! estimate (each pass adds the difference to what it showed before), so the
 //! image after every pass is exact and deterministic.
 
-use crate::bsdf::Lobe;
+use super::passes::{chain_passes, direct_passes, photon_passes};
 use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
 use crate::integrators::{Context, Event, Stats};
 use crate::lpe::path::first_surface_colors;
-use crate::lpe::{PassSet, PathPasses, Symbol, Symbols};
 use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
-use crate::photon_map::trace::Photon;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::dims;
 use crate::sampling::{PixelSampler, Sampler};
 use crate::transport::direct_light_unweighted_from;
-use crate::transport::{EyePath, ShadingPoint, VisiblePoint, camera_path, camera_path_with};
+use crate::transport::{EyePath, ShadingPoint, camera_path, camera_path_with};
 use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use rayon::prelude::*;
@@ -203,16 +201,8 @@ impl Progressive {
                                     l += vp.beta * dl.value;
                                     if let Some(set) = ctx.passes {
                                         let x = ShadingPoint::new(si, bsdf, -vp.wo);
-                                        let end = if dl.infinite {
-                                            Symbol::Background
-                                        } else {
-                                            Symbol::Light
-                                        };
                                         let p = chain_passes(set, vp.chain);
-                                        for (lobe, crossed, v) in dl.split(&x) {
-                                            let sym = Symbol::scatter(lobe, crossed);
-                                            p.add_through(sym, end, vp.beta * v, &mut ps_passes);
-                                        }
+                                        direct_passes(p, &x, &dl, vp.beta, &mut ps_passes);
                                     }
                                 }
                                 if ctx.passes.is_some() && vp.chain.is_empty() {
@@ -319,7 +309,13 @@ impl Progressive {
                             let mut phi_k = PassSample::new(set.len());
                             let (m, phi) =
                                 map.gather_each(&SurfacePoint::visible(vp), h.r as f32, |ph, c| {
-                                    photon_passes(set, vp, ph, c, &mut phi_k);
+                                    photon_passes(
+                                        chain_passes(set, vp.chain),
+                                        vp,
+                                        ph,
+                                        c,
+                                        &mut phi_k,
+                                    );
                                 });
                             if let Some(scale) = h.update(m, vp.beta * phi, alpha) {
                                 for (t, v) in tau.iter_mut().zip(&phi_k.values) {
@@ -419,58 +415,5 @@ impl Progressive {
         stats.method.insert("hit_points".into(), json!(hits.len()));
         stats.method.insert("mean_radius".into(), json!(mean_r));
         Ok(stats)
-    }
-}
-
-/// The passes' states after the camera and a specular chain.
-fn chain_passes(set: &PassSet, chain: Symbols) -> PathPasses<'_> {
-    let mut p = PathPasses::new(set);
-    for s in chain.iter() {
-        p.scatter(s);
-    }
-    p
-}
-
-/// Add photon `ph`'s contribution `c` (f·Φ) at the visible point `vp` to the passes it belongs
-/// to: read from the camera, the chain, the visible point (split between its diffuse lobe and
-/// the rest by their shares of f toward the photon, as `pt` splits its first vertex), the
-/// photon's own vertices back to its light, and the light.
-fn photon_passes(set: &PassSet, vp: &VisiblePoint, ph: &Photon, c: Rgb, out: &mut PassSample) {
-    let x = ShadingPoint::new(&vp.si, &vp.bsdf, -vp.wo);
-    let wi = x.frame.to_local(ph.wi);
-    let end = if ph.history.flag() {
-        Symbol::Background
-    } else {
-        Symbol::Light
-    };
-    let base = chain_passes(set, vp.chain);
-    let crossed = x.wo.z * wi.z < 0.0;
-    let parts = if crossed {
-        [
-            (Symbol::Transmit(Lobe::Glossy), c),
-            (Symbol::Transmit(Lobe::Glossy), Rgb::ZERO),
-        ]
-    } else {
-        let share = vp.bsdf.diffuse_share(x.wo, vp.bsdf.eval(x.wo, wi));
-        [
-            (Symbol::Reflect(Lobe::Diffuse), c * share),
-            (Symbol::Reflect(Lobe::Glossy), c * (Rgb::ONE - share)),
-        ]
-    };
-    for (sym, v) in parts {
-        if v == Rgb::ZERO {
-            continue;
-        }
-        let mut p = base;
-        p.scatter(sym);
-        // vertices older than the history keeps count as diffuse
-        let kept = ph.history.len();
-        for s in ph.history.iter() {
-            p.scatter(s);
-        }
-        for _ in kept..ph.bounces as usize {
-            p.scatter(Symbol::Reflect(Lobe::Diffuse));
-        }
-        p.add(end, v, out);
     }
 }
