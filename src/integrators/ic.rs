@@ -43,7 +43,7 @@ use secondary::{Secondary, SecondaryKind};
 use serde_json::json;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
-use walk::{AtDiffuse, Limits, Walk};
+use walk::{AtDiffuse, Limits, Walk, WalkOut};
 
 method_params! {
     /// Irradiance caching.
@@ -240,7 +240,8 @@ impl Integrator for Ic {
                         cache_roughness: self.p.cache_roughness as f32,
                         cache: None,
                     };
-                    let t = walk.trace((o, d), (sampler, dims::CAMERA), pid, st, None);
+                    let t =
+                        walk.trace((o, d), (sampler, dims::CAMERA), pid, st, WalkOut::default());
                     t.endpoints().map(|e| e.query).collect::<Vec<_>>()
                 },
                 &mut acc.stats,
@@ -326,6 +327,9 @@ impl Integrator for Ic {
     }
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
+    }
+    fn writes_passes(&self) -> bool {
+        true
     }
 }
 

@@ -5,12 +5,12 @@
 
 use super::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use super::{Context, Integrator, Stats};
-use crate::bsdf::Lobe;
 use crate::film::{Film, PixelSample};
+use crate::lpe::Symbol;
 use crate::lpe::path::first_surface_colors;
-use crate::lpe::{PathPasses, Symbol};
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
+use crate::transport::passes::CameraPasses;
 use crate::transport::{
     CameraRay, PathState, aov, camera_ray, direct_light, direct_light_from, escaped_radiance,
 };
@@ -48,13 +48,8 @@ impl PixelIntegrator for PathTracer {
         let mut out = PixelSample::default();
         let mut l = Rgb::ZERO;
         let lights = &scene.lights;
-        // light passes: the path's place in every pass's expression, split at its first
-        // vertex between the diffuse lobe and the rest by their shares of f (as Cycles):
-        // (branch, its share of the path's light) × 2
-        let mut lp = ctx.passes.map(|set| {
-            let p = PathPasses::new(set);
-            [(p, Rgb::ONE), (p, Rgb::ZERO)]
-        });
+        // light passes: the path's place in every pass's expression
+        let mut lp = ctx.passes.map(CameraPasses::new);
         let passes = job.passes;
         loop {
             stats.rays += 1;
@@ -64,8 +59,8 @@ impl PixelIntegrator for PathTracer {
                 }
                 let e = path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
                 l += e;
-                for (p, w) in lp.iter().flatten() {
-                    p.add(Symbol::Background, e * *w, passes);
+                if let Some(lp) = &lp {
+                    lp.add(Symbol::Background, e, passes);
                 }
                 break;
             };
@@ -74,8 +69,8 @@ impl PixelIntegrator for PathTracer {
             }
             let e = path.beta * path.emitted(scene, &si);
             l += e;
-            for (p, w) in lp.iter().flatten() {
-                p.add(Symbol::Light, e * *w, passes);
+            if let Some(lp) = &lp {
+                lp.add(Symbol::Light, e, passes);
             }
             let Some(bsdf) = scene.bsdf_ref(&si) else {
                 break;
@@ -96,20 +91,10 @@ impl PixelIntegrator for PathTracer {
             if bsdf.has_smooth() && !lights.is_empty() {
                 match &lp {
                     None => l += path.beta * direct_light(scene, &x, true, sampler, stats),
-                    Some(branches) => {
+                    Some(lp) => {
                         if let Some(dl) = direct_light_from(scene, &x, true, sampler, stats) {
                             l += path.beta * dl.value;
-                            let end = if dl.infinite {
-                                Symbol::Background
-                            } else {
-                                Symbol::Light
-                            };
-                            for (lobe, crossed, v) in dl.split(&x) {
-                                let s = Symbol::scatter(lobe, crossed);
-                                for (p, w) in branches {
-                                    p.add_through(s, end, path.beta * v * *w, passes);
-                                }
-                            }
+                            lp.add_direct(&dl, &x, path.beta, passes);
                         }
                     }
                 }
@@ -118,23 +103,8 @@ impl PixelIntegrator for PathTracer {
             if !path.scatter(&x, self.p.rr_depth, sampler) {
                 break;
             }
-            if let Some([(a, wa), (b, wb)]) = &mut lp {
-                let sym = path.last_symbol(&x);
-                match path.last_diffuse_share(&x).filter(|_| path.depth == 1) {
-                    Some(share) => {
-                        a.scatter(Symbol::Reflect(Lobe::Diffuse));
-                        b.scatter(Symbol::Reflect(Lobe::Glossy));
-                        (*wa, *wb) = (share, Rgb::ONE - share);
-                    }
-                    None => {
-                        a.scatter(sym);
-                        b.scatter(sym);
-                        // one branch: the other carries nothing
-                        if path.depth == 1 {
-                            (*wa, *wb) = (Rgb::ONE, Rgb::ZERO);
-                        }
-                    }
-                }
+            if let Some(lp) = &mut lp {
+                lp.scattered(&path, &x);
             }
         }
         if self.p.clamp > 0.0 {

@@ -41,6 +41,17 @@ impl<'a> PathPasses<'a> {
         }
     }
 
+    /// The passes (bits) that accept the path ended by an emitter `end`.
+    pub fn accepting(&self, end: Symbol) -> u32 {
+        let mut bits = 0u32;
+        for (k, (st, e)) in self.states.iter().zip(&self.set.exprs).enumerate() {
+            if e.accepts(e.step(*st, end)) {
+                bits |= 1 << k;
+            }
+        }
+        bits
+    }
+
     /// Light `value` reaches the path's end through one more vertex `s` (next-event
     /// estimation there) from an emitter `end`.
     pub fn add_through(&self, s: Symbol, end: Symbol, value: Rgb, out: &mut PassSample) {

@@ -22,6 +22,7 @@ pub mod camera_ray;
 pub mod emission;
 pub mod light_path;
 pub mod nee;
+pub mod passes;
 pub mod path_state;
 pub mod ray_kind;
 pub mod roulette;
@@ -34,7 +35,7 @@ pub use camera_ray::{CameraRay, camera_ray};
 pub use emission::{PrevVertex, emitted_radiance, escaped_radiance};
 pub use light_path::{LightStart, start_light_path};
 pub use nee::{
-    Direct, direct_light, direct_light_at_end, direct_light_from, direct_light_split,
+    Direct, SplitDirect, direct_light, direct_light_at_end, direct_light_from, direct_light_split,
     direct_light_unweighted, direct_light_unweighted_from, direct_light_with, emission_by_bsdf_ray,
 };
 pub use path_state::PathState;

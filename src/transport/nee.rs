@@ -127,12 +127,18 @@ pub fn direct_light_split(
     rest: &Bsdf,
     sampler: &mut impl Sampler,
     stats: &mut Stats,
-) -> Rgb {
+) -> SplitDirect {
     let ul = sampler.next_1d();
     let u = sampler.next_2d();
     let wo = x.wo;
+    let none = SplitDirect {
+        total: Rgb::ZERO,
+        diffuse: Rgb::ZERO,
+        wi: Vec3::Z,
+        infinite: false,
+    };
     let Some(s) = toward_light(scene, x, (ul, u)) else {
-        return Rgb::ZERO;
+        return none;
     };
     let wi = s.wi;
     let part = |b: &Bsdf| {
@@ -144,7 +150,7 @@ pub fn direct_light_split(
     };
     let (fd, fr) = (part(diffuse), part(rest));
     if !((fd + fr).max_element() > 0.0) || !s.unoccluded(scene, x, stats) {
-        return Rgb::ZERO;
+        return none;
     }
     let weight = |b: &Bsdf, mis: bool| {
         if s.may_mis && mis {
@@ -153,8 +159,24 @@ pub fn direct_light_split(
             1.0
         }
     };
-    let f = fd * weight(diffuse, mis_diffuse) + fr * weight(rest, true);
-    f * wi.z.abs() * s.li / s.pdf
+    let fd = fd * weight(diffuse, mis_diffuse);
+    let f = fd + fr * weight(rest, true);
+    SplitDirect {
+        total: f * wi.z.abs() * s.li / s.pdf,
+        diffuse: fd * wi.z.abs() * s.li / s.pdf,
+        wi,
+        infinite: s.ls.infinite,
+    }
+}
+
+/// [`direct_light_split`]'s estimate: both parts' sum and the diffuse part's share of it
+/// (light passes), with the direction to the light (local) and whether it is at infinity.
+#[derive(Clone, Copy, Debug)]
+pub struct SplitDirect {
+    pub total: Rgb,
+    pub diffuse: Rgb,
+    pub wi: Vec3,
+    pub infinite: bool,
 }
 
 /// A point on a light chosen for `x`, before its shadow ray.

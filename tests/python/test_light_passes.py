@@ -26,7 +26,7 @@ def recombine(a):
     return out
 
 
-@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm"])
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm", "ic"])
 @pytest.mark.parametrize("name", ["cornell-box-principled", "sunlit-room-principled", "pool", "glass-sphere"])
 def test_passes_sum_to_the_combined_image(name, method):
     res = penumbra.render(load(name), method, spp=8, size=SIZE, seed=2, light_passes=True)
@@ -46,12 +46,14 @@ TOL_SPPM = {**TOL, "DiffInd": 0.12, "GlossInd": 0.12, "Emit": 0.06}
 
 
 # pm (16 spp, 16 gather rays, 200k photons) over seeds 1-5: DiffDir, GlossDir within 0.7 %,
-# DiffInd -1.4 … -2.5 %, GlossInd -1.2 … -2.7 % (the photon map's blur), Emit within 4.2 %
-TOL_PM = {**TOL, "DiffInd": 0.05, "GlossInd": 0.06, "Emit": 0.06}
+# DiffInd -1.4 … -2.5 %, GlossInd -1.2 … -2.7 % (the photon map's blur); ic (16 spp): DiffDir
+# 0.6 %, DiffInd +0.5 … +1.6 %, GlossDir 1.0 %, GlossInd 1.6 %; both Emit within 4.2 % (16
+# camera samples per pixel see the lamp)
+TOL_16 = {**TOL, "DiffInd": 0.05, "GlossInd": 0.06, "Emit": 0.06}
 
 
 @pytest.mark.parametrize("method, spp, tol", [("lt", 64, TOL), ("bdpt", 16, TOL), ("sppm", 16, TOL_SPPM),
-                                              ("pm", 16, TOL_PM)])
+                                              ("pm", 16, TOL_16), ("ic", 16, TOL_16)])
 def test_light_tracing_passes_are_path_tracings(method, spp, tol):
     """`lt` and `bdpt` classify their paths as `pt` does: a vertex the camera sees, or one a
     connection joins, is split by its lobes' shares of f (as pt splits its first vertex, and
@@ -127,7 +129,7 @@ def test_user_expressions_select_their_paths():
     assert 0 < a["gloss_then_diffuse"].mean() < a["GlossInd"].mean() * a["GlossCol"].mean() * 10
 
 
-@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm"])
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm", "ic"])
 def test_passes_do_not_depend_on_threads_or_change_the_image(method):
     scene = load("cornell-box-principled")
     one = penumbra.render(scene, method, spp=4, size=(16, 16), seed=5, threads=1, light_passes=True)
@@ -142,7 +144,7 @@ def test_passes_do_not_depend_on_threads_or_change_the_image(method):
 
 def test_bad_requests_are_refused():
     scene = load("cornell-box-principled")
-    with pytest.raises(ValueError, match="pt, lt, bdpt, mlt, pm, ppm and sppm so far"):
+    with pytest.raises(ValueError, match="pt, lt, bdpt, mlt, pm, ppm, sppm and ic so far"):
         penumbra.render(scene, "ao", spp=1, size=(8, 8), light_passes=True)
     with pytest.raises(ValueError, match="unknown symbol 'X'.*"):
         penumbra.render(scene, "pt", spp=1, size=(8, 8), lpes={"bad": "C X L"})

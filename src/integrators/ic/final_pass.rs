@@ -4,7 +4,7 @@
 
 use super::Ic;
 use super::gather::Gatherer;
-use super::walk::{AtDiffuse, Walk};
+use super::walk::{AtDiffuse, Walk, WalkOut};
 use crate::cache::debug::DebugCounters;
 use crate::cache::query::Query;
 use crate::cache::store::Cache;
@@ -13,6 +13,7 @@ use crate::integrators::pixel::{PixelIntegrator, SampleJob};
 use crate::sampling::Sampler;
 use crate::sampling::dims;
 use crate::sampling::hash::mix64;
+use crate::transport::passes::add_masked;
 use crate::transport::{CameraRay, camera_ray};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -48,7 +49,13 @@ impl PixelIntegrator for FinalPass<'_> {
             cache_roughness: self.ic.params().cache_roughness as f32,
             cache: Some(&self.levels[0]),
         };
-        let t = walk.trace((o, d), (sampler, dims::CAMERA), pid, stats, Some(&mut out));
+        let passes = job.passes;
+        let wo = WalkOut {
+            aov: Some(&mut out),
+            passes: ctx.passes.map(|set| (set, &mut *passes)),
+        };
+        let t = walk.trace((o, d), (sampler, dims::CAMERA), pid, stats, wo);
+        let with_passes = ctx.passes.is_some();
         let mut l = t.l;
         self.smooth_chain
             .fetch_add(t.smooth_chain as u64, Ordering::Relaxed);
@@ -68,6 +75,9 @@ impl PixelIntegrator for FinalPass<'_> {
             match hit {
                 Some(v) => {
                     l += e.weight * v.e;
+                    if with_passes {
+                        add_masked(&e.passes, e.weight * v.e, passes);
+                    }
                     if k == 0 {
                         self.dbg.add(px, v.used, false);
                     }
@@ -85,6 +95,9 @@ impl PixelIntegrator for FinalPass<'_> {
                     self.misses_below.fetch_add(m, Ordering::Relaxed);
                     self.computed.fetch_add(1, Ordering::Relaxed);
                     l += e.weight * rec.e;
+                    if with_passes {
+                        add_masked(&e.passes, e.weight * rec.e, passes);
+                    }
                     if k == 0 {
                         self.dbg.add(px, 0, true);
                     }

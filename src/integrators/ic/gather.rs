@@ -5,7 +5,7 @@
 //! records of this level are finished.
 
 use super::secondary::Secondary;
-use super::walk::{AtDiffuse, Endpoint, Limits, Walk};
+use super::walk::{AtDiffuse, Endpoint, Limits, Walk, WalkOut};
 use crate::bsdf::{Bsdf, Frame};
 use crate::cache::fill::{FillStats, fill};
 use crate::cache::hemisphere::{Estimate, Grid, RaySample, estimate};
@@ -100,7 +100,7 @@ impl Gatherer<'_> {
                     (&mut sampler, dims::HEMISPHERE_RAY),
                     mix64(key ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)),
                     &mut stats,
-                    None,
+                    WalkOut::default(),
                 );
                 let mut l = t.l;
                 for e in t.endpoints() {

@@ -16,12 +16,17 @@
 //! blurs it.
 
 use crate::bsdf::Bsdf;
+use crate::bsdf::Lobe;
 use crate::cache::{Cache, Query};
+use crate::film::passes::PassSample;
+use crate::lpe::path::first_surface_colors;
+use crate::lpe::{PassSet, Symbol};
 use crate::sampling::hash::mix64;
 use crate::sampling::{Sampler, dims};
+use crate::transport::passes::{CameraPasses, PassMask, add_masked};
 use crate::transport::{
-    PathState, Stats, aov, direct_light, direct_light_at_end, direct_light_split,
-    emission_by_bsdf_ray, escaped_radiance,
+    PathState, Stats, aov, direct_light, direct_light_at_end, direct_light_from,
+    direct_light_split, emission_by_bsdf_ray, escaped_radiance,
 };
 use crate::world::RenderScene;
 use crate::{Rgb, film::PixelSample};
@@ -55,6 +60,9 @@ pub const MAX_ENDPOINTS: usize = 4;
 pub struct Endpoint {
     pub query: Query,
     pub weight: Rgb,
+    /// The light passes its irradiance belongs to (nothing without passes): the path to it,
+    /// its diffuse lobe and (the cache holds indirect light) one diffuse vertex more.
+    pub passes: PassMask,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -77,6 +85,14 @@ impl Traced {
     }
 }
 
+/// What a camera walk fills besides its radiance: the first hit's AOVs, and the light
+/// passes (the render's and the sample's) when they are asked.
+#[derive(Default)]
+pub struct WalkOut<'o, 's> {
+    pub aov: Option<&'o mut PixelSample>,
+    pub passes: Option<(&'s PassSet, &'o mut PassSample)>,
+}
+
 /// How a walk runs: the scene, whether emission at the first hit counts (true for camera
 /// rays; false for hemisphere rays, whose emission is direct light that the caller's
 /// next-event estimation adds), what happens at diffuse surfaces, and the length limits.
@@ -96,16 +112,16 @@ pub struct Walk<'a> {
 
 impl Walk<'_> {
     /// Trace from `ray` = (o, d), the bounces' dimensions from `dim0`; `id` becomes the
-    /// endpoint query's id; `aov` receives the first hit's AOVs.
+    /// endpoint query's id; `wo` receives the first hit's AOVs and the light passes.
     pub fn trace(
         &self,
         ray: (Vec3, Vec3),
         (sampler, dim0): (&mut impl Sampler, u32),
         id: u64,
         stats: &mut Stats,
-        aov: Option<&mut PixelSample>,
+        wo: WalkOut,
     ) -> Traced {
-        trace(self, ray, sampler, dim0, id, stats, aov)
+        trace(self, ray, sampler, dim0, id, stats, wo)
     }
 }
 
@@ -116,7 +132,7 @@ fn trace(
     dim0: u32,
     id: u64,
     stats: &mut Stats,
-    mut aov: Option<&mut PixelSample>,
+    WalkOut { mut aov, passes }: WalkOut,
 ) -> Traced {
     let Walk {
         scene,
@@ -140,6 +156,17 @@ fn trace(
     let mut caching = policy == AtDiffuse::Gather;
     let mut chain_roughness = 1.0f32;
     let mut path = PathState::new(o, d);
+    let (mut lp, pout) = match passes {
+        Some((set, out)) => (Some(CameraPasses::new(set)), Some(out)),
+        None => (None, None),
+    };
+    // light that arrives from a cache: one diffuse vertex here, one (at least) beyond
+    let cached = [
+        Symbol::Reflect(Lobe::Diffuse),
+        Symbol::Reflect(Lobe::Diffuse),
+    ];
+    let no_passes: PassMask = [(0, Rgb::ZERO); 2];
+    let mut pout = pout;
     loop {
         stats.rays += 1;
         let counts = path.depth > 0 || count_first;
@@ -150,7 +177,11 @@ fn trace(
                 aov::camera_miss(scene, a);
             }
             if counts {
-                out.l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
+                let e = path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
+                out.l += e;
+                if let (Some(lp), Some(po)) = (&lp, pout.as_deref_mut()) {
+                    lp.add(Symbol::Background, e, po);
+                }
             }
             break;
         };
@@ -161,11 +192,20 @@ fn trace(
             }
         }
         if counts {
-            out.l += path.beta * path.emitted(scene, &si);
+            let e = path.beta * path.emitted(scene, &si);
+            out.l += e;
+            if let (Some(lp), Some(po)) = (&lp, pout.as_deref_mut()) {
+                lp.add(Symbol::Light, e, po);
+            }
         }
         let Some(mut bsdf) = scene.bsdf(&si) else {
             break;
         };
+        if path.depth == 0
+            && let Some(po) = pout.as_deref_mut()
+        {
+            first_surface_colors(&bsdf, path.shading_point(&si, &bsdf).wo, po);
+        }
         if lim.max_depth >= 0 && path.depth + 1 >= lim.max_depth {
             break;
         }
@@ -199,13 +239,21 @@ fn trace(
                 let end = Endpoint {
                     query: Query::new(si, path.d, fp, qid),
                     weight: path.beta * rho * FRAC_1_PI,
+                    passes: match &lp {
+                        Some(lp) => lp.mask_through(&cached, Symbol::Light),
+                        None => no_passes,
+                    },
                 };
                 // a later endpoint is read here, or path traced on a miss
                 let read = match cache {
                     Some(c) if n_ends > 0 => match c.interpolate(end.query.si.p, end.query.n) {
                         Some(v) => {
                             out.later_hits += 1;
-                            Some(end.weight * v.e)
+                            let v = end.weight * v.e;
+                            if let Some(po) = pout.as_deref_mut() {
+                                add_masked(&end.passes, v, po);
+                            }
+                            Some(v)
                         }
                         None => {
                             out.later_misses += 1;
@@ -223,10 +271,17 @@ fn trace(
                         out.ends[n_ends] = Some(end);
                     }
                     n_ends += 1;
+                    let diffuse_end = |lp: &Option<CameraPasses>, v: Rgb, po: Option<&mut _>| {
+                        if let (Some(lp), Some(po)) = (lp, po) {
+                            lp.add_through(cached[0], Symbol::Light, v, po);
+                        }
+                    };
                     let Some(rest) = bsdf.without_diffuse() else {
                         if !lights.is_empty() {
-                            out.l += path.beta
+                            let v = path.beta
                                 * direct_light_at_end(scene, &xd, (&mut *sampler, dim), stats);
+                            out.l += v;
+                            diffuse_end(&lp, v, pout.as_deref_mut());
                         }
                         break;
                     };
@@ -236,18 +291,23 @@ fn trace(
                         let infinite = !lights.infinite.is_empty();
                         let x = path.shading_point(&si, &bsdf);
                         sampler.set_dimension(dim + dims::LIGHT_CHOICE);
-                        out.l += path.beta
-                            * direct_light_split(
-                                scene,
-                                &x,
-                                (&lambert, infinite),
-                                &rest,
-                                sampler,
-                                stats,
-                            );
+                        let dl = direct_light_split(
+                            scene,
+                            &x,
+                            (&lambert, infinite),
+                            &rest,
+                            sampler,
+                            stats,
+                        );
+                        out.l += path.beta * dl.total;
+                        if let (Some(lp), Some(po)) = (&lp, pout.as_deref_mut()) {
+                            lp.add_split(&dl, &x, path.beta, po);
+                        }
                         if infinite {
-                            out.l += path.beta
+                            let v = path.beta
                                 * emission_by_bsdf_ray(scene, &xd, (&mut *sampler, dim), stats);
+                            out.l += v;
+                            diffuse_end(&lp, v, pout.as_deref_mut());
                         }
                     }
                     // the rest traces on, its direct light counted
@@ -260,11 +320,22 @@ fn trace(
         }
         let x = path.shading_point(&si, &bsdf);
         if bsdf.has_smooth() && !lights.is_empty() && !rest_lit {
-            out.l += path.beta * direct_light(scene, &x, true, sampler, stats);
+            match (&lp, pout.as_deref_mut()) {
+                (Some(lp), Some(po)) => {
+                    if let Some(dl) = direct_light_from(scene, &x, true, sampler, stats) {
+                        out.l += path.beta * dl.value;
+                        lp.add_direct(&dl, &x, path.beta, po);
+                    }
+                }
+                _ => out.l += path.beta * direct_light(scene, &x, true, sampler, stats),
+            }
         }
         sampler.set_dimension(dim + dims::LOBE);
         if !path.scatter(&x, lim.rr_depth, sampler) {
             break;
+        }
+        if let Some(lp) = &mut lp {
+            lp.scattered(&path, &x);
         }
         if let Some((_, _, false)) = path.prev {
             chain_roughness = chain_roughness.min(bsdf.glossy_roughness());

@@ -8,7 +8,6 @@ use crate::bsdf::Lobe;
 use crate::film::passes::PassSample;
 use crate::lpe::{PassSet, PathPasses, Symbol, Symbols};
 use crate::photon_map::trace::Photon;
-use crate::transport::nee::Direct;
 use crate::transport::{ShadingPoint, VisiblePoint};
 
 /// The passes' states after the camera and a specular chain.
@@ -74,24 +73,5 @@ pub fn photon_passes(
             p.scatter(Symbol::Reflect(Lobe::Diffuse));
         }
         p.add(end, v, out);
-    }
-}
-
-/// Add a next-event estimate `dl` at `x` (reached by the path `base`), times `beta`, to its
-/// passes: split between the lobes that reflect it.
-pub fn direct_passes(
-    base: PathPasses<'_>,
-    x: &ShadingPoint,
-    dl: &Direct,
-    beta: Rgb,
-    out: &mut PassSample,
-) {
-    let end = if dl.infinite {
-        Symbol::Background
-    } else {
-        Symbol::Light
-    };
-    for (lobe, crossed, v) in dl.split(x) {
-        base.add_through(Symbol::scatter(lobe, crossed), end, beta * v, out);
     }
 }

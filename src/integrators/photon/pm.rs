@@ -22,7 +22,7 @@
 //! Each light path is counted once. `show_global_map` replaces all three
 //! by the global map read at x itself (the blotchy teaching image).
 
-use super::passes::{chain_passes, direct_passes, photon_passes, then_chain};
+use super::passes::{chain_passes, photon_passes, then_chain};
 use crate::bsdf::Lobe;
 use crate::bsdf::Transport;
 use crate::film::passes::PassSample;
@@ -39,6 +39,7 @@ use crate::photon_map::kernel::Kernel;
 use crate::photon_map::trace::Photon;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::{Sampler, dims};
+use crate::transport::passes::direct_passes;
 use crate::transport::{ShadingPoint, direct_light_unweighted_from, sample_bsdf};
 use crate::transport::{camera_path, camera_path_with, trace_eye};
 use crate::{Result, Rgb};
@@ -172,7 +173,7 @@ impl PixelIntegrator for Pass<'_> {
                     l += vp.beta * dl.value;
                     if let Some((base, out)) = &mut lp {
                         let xs = ShadingPoint::new(si, bsdf, -vp.wo);
-                        direct_passes(*base, &xs, &dl, vp.beta, out);
+                        direct_passes(base, &xs, &dl, vp.beta, out);
                     }
                 }
                 if let Some((_, out)) = &mut lp

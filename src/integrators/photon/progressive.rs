@@ -25,7 +25,7 @@
 //! estimate (each pass adds the difference to what it showed before), so the
 //! image after every pass is exact and deterministic.
 
-use super::passes::{chain_passes, direct_passes, photon_passes};
+use super::passes::{chain_passes, photon_passes};
 use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
@@ -36,6 +36,7 @@ use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::dims;
 use crate::sampling::{PixelSampler, Sampler};
 use crate::transport::direct_light_unweighted_from;
+use crate::transport::passes::direct_passes;
 use crate::transport::{EyePath, ShadingPoint, camera_path, camera_path_with};
 use crate::{Error, Result, Rgb};
 use glam::UVec2;
@@ -202,7 +203,7 @@ impl Progressive {
                                     if let Some(set) = ctx.passes {
                                         let x = ShadingPoint::new(si, bsdf, -vp.wo);
                                         let p = chain_passes(set, vp.chain);
-                                        direct_passes(p, &x, &dl, vp.beta, &mut ps_passes);
+                                        direct_passes(&p, &x, &dl, vp.beta, &mut ps_passes);
                                     }
                                 }
                                 if ctx.passes.is_some() && vp.chain.is_empty() {
