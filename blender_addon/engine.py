@@ -37,7 +37,7 @@ LIGHT_PASSES = [("DiffDir", "use_pass_diffuse_direct"), ("DiffInd", "use_pass_di
                 ("TransCol", "use_pass_transmission_color"), ("Emit", "use_pass_emit"),
                 ("Env", "use_pass_environment")]
 #: The methods that write them (the engine refuses light passes for the others).
-LIGHT_PASS_METHODS = ("pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm", "ic")
+LIGHT_PASS_METHODS = ("pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm", "ic", "vpl", "pbgi")
 
 
 #: Irradiance / AO cache debug passes (Passes ▸ Cache Debug): records per pixel (where

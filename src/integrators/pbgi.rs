@@ -206,4 +206,8 @@ impl Integrator for Pbgi {
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
     }
+    /// Light passes in radiance mode (`mode = ao` renders occlusion, not light).
+    fn writes_passes(&self) -> bool {
+        self.p.mode == PbgiMode::Radiance
+    }
 }

@@ -25,13 +25,20 @@ pub mod set;
 
 use super::pixel::{PassSamples, PixelIntegrator, SampleJob, run_pixel_pass};
 use super::{Context, Integrator, Stats};
-use crate::Result;
+use crate::bsdf::{Bsdf, Lobe};
+use crate::film::passes::PassSample;
 use crate::film::{Film, PixelSample};
 use crate::light_tree::LightTree;
+use crate::lpe::path::first_surface_colors;
+use crate::lpe::{PathPasses, Symbol};
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
 use crate::subpath::{Limits, Vertex};
-use crate::transport::{ShadingPoint, camera_path, direct_light};
+use crate::transport::passes::direct_passes;
+use crate::transport::{
+    ShadingPoint, camera_path, camera_path_with, direct_light, direct_light_from,
+};
+use crate::{Result, Rgb};
 use aovs::Aovs;
 use gather::{Gather, Receiver};
 use serde_json::json;
@@ -100,6 +107,32 @@ impl Vpl {
 }
 
 /// Light paths of the probe that sets `light_paths` = 0 (auto).
+/// Add indirect light `total` at the receiver (reached by the path `base`) to its passes:
+/// its diffuse part through the receiver's diffuse lobe, the light that crossed the surface
+/// through transmission, the rest through reflection; light from a VPL or the clamp's
+/// residual has an unknown path beyond the receiver: one diffuse vertex more.
+fn indirect_passes(
+    base: &PathPasses,
+    total: Rgb,
+    (diffuse, crossed): (Rgb, Rgb),
+    out: &mut PassSample,
+) {
+    let d = Symbol::Reflect(Lobe::Diffuse);
+    let parts = [
+        (d, diffuse),
+        (Symbol::Transmit(Lobe::Glossy), crossed),
+        (
+            Symbol::Reflect(Lobe::Glossy),
+            (total - diffuse - crossed).max(Rgb::ZERO),
+        ),
+    ];
+    for (s, v) in parts {
+        let mut p = *base;
+        p.scatter(s);
+        p.add_through(d, Symbol::Light, v, out);
+    }
+}
+
 const PROBE: u64 = 1024;
 /// The most light paths per pass `light_paths` = 0 picks.
 const MAX_AUTO_PATHS: u64 = 1 << 16;
@@ -115,28 +148,61 @@ impl PixelIntegrator for Pass<'_> {
     fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
         let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
         let scene = ctx.scene;
-        let eye = camera_path(scene, px, sampler, stats);
+        let set = ctx.passes;
+        let passes = job.passes;
+        let eye = match set {
+            None => camera_path(scene, px, sampler, stats),
+            Some(set) => camera_path_with(scene, px, sampler, stats, &mut |chain, end, e| {
+                PathPasses::after_chain(set, chain).add(end, e, passes)
+            }),
+        };
         let mut out = eye.aov;
         let show = self.p.show_vpls;
         let mut l = if show { crate::Rgb::ZERO } else { eye.le };
         if let Some(vp) = &eye.vp {
             let depth = vp.bounces + 1;
+            // light passes: the camera and the chain to the receiver
+            let base = set.map(|set| PathPasses::after_chain(set, vp.chain));
+            let x = ShadingPoint::new(&vp.si, &vp.bsdf, -vp.wo).after(vp.bounces);
             let r = Receiver {
                 v: Vertex::surface(&vp.si, vp.wo, vp.beta),
                 bsdf: &vp.bsdf,
                 depth,
+                lambert: base.map(|_| Bsdf::Lambert {
+                    albedo: vp.bsdf.diffuse_albedo(x.wo),
+                }),
             };
+            if base.is_some() && vp.chain.is_empty() {
+                first_surface_colors(&vp.bsdf, x.wo, passes);
+            }
             let max = self.p.max_depth;
             if !show && (max < 0 || (depth as i64) < max) {
                 sampler.set_dimension(dims::VISIBLE_NEE);
-                let x = ShadingPoint::new(&vp.si, &vp.bsdf, -vp.wo).after(vp.bounces);
-                l += vp.beta * direct_light(scene, &x, false, sampler, stats);
+                match &base {
+                    None => l += vp.beta * direct_light(scene, &x, false, sampler, stats),
+                    Some(b) => {
+                        if let Some(dl) = direct_light_from(scene, &x, false, sampler, stats) {
+                            l += vp.beta * dl.value;
+                            direct_passes(b, &x, &dl, vp.beta, passes);
+                        }
+                    }
+                }
             }
             let g = self.gather.gather(&r, stats);
             l += g.value;
             self.aovs.add(px, g.value, g.clamped, g.evaluated);
+            if let Some(b) = &base {
+                indirect_passes(b, g.value, (g.diffuse, g.transmitted), passes);
+            }
             if self.p.compensate && !show {
-                l += self.gather.compensate(&r, &vp.si, sampler, stats, 0);
+                let mut split = (Rgb::ZERO, false);
+                let sp = base.is_some().then_some(&mut split);
+                let c = self.gather.compensate(&r, &vp.si, (sampler, stats), 0, sp);
+                l += c;
+                if let Some(b) = &base {
+                    let t = if split.1 { c } else { Rgb::ZERO };
+                    indirect_passes(b, c, (c * split.0, t), passes);
+                }
             }
         }
         out.radiance = l;
@@ -240,6 +306,10 @@ impl Integrator for Vpl {
 
     fn settings(&self) -> serde_json::Value {
         self.p.to_json()
+    }
+
+    fn writes_passes(&self) -> bool {
+        true
     }
 
     fn shared_by_halves(&self) -> Option<&'static str> {

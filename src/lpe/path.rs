@@ -2,7 +2,7 @@
 //! scattering vertex, asked at each contribution (an emitter hit, an escaped ray, a
 //! next-event estimate) which passes the completed path belongs to.
 
-use super::event::Symbol;
+use super::event::{Symbol, Symbols};
 use super::passes::{ColorClass, MAX_PASSES, PassSet};
 use crate::Rgb;
 use crate::bsdf::Bsdf;
@@ -23,6 +23,19 @@ impl<'a> PathPasses<'a> {
             *st = e.step(e.start(), Symbol::Camera);
         }
         PathPasses { set, states }
+    }
+
+    /// A path that has left the camera and passed the specular chain `chain`.
+    pub fn after_chain(set: &'a PassSet, chain: Symbols) -> Self {
+        PathPasses::new(set).through_chain(chain)
+    }
+
+    /// This path continued through the vertices of `chain`.
+    pub fn through_chain(mut self, chain: Symbols) -> Self {
+        for s in chain.iter() {
+            self.scatter(s);
+        }
+        self
     }
 
     /// The path continues through a scattering vertex `s`.

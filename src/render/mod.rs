@@ -124,7 +124,7 @@ pub fn render(
         PassSet::new(opts.light_passes, opts.light_passes, &opts.lpes).map_err(Error::Invalid)?;
     if !pass_set.is_empty() && !integrator.writes_passes() {
         return Err(Error::Invalid(format!(
-            "light passes are rendered by pt, lt, bdpt, mlt, pm, ppm, sppm and ic so far, not by '{method}'"
+            "light passes are rendered by every method but ao (and pbgi in ao mode), not by '{method}'"
         )));
     }
     let cancel = AtomicBool::new(false);

@@ -18,6 +18,10 @@ def load(name):
     return scene
 
 
+# pbgi's gathers cost ~3 ms per sample at its defaults on 2 shared cores: coarser ones here
+FAST_PBGI = {"max_solid_angle": 0.3, "raster_res": 8}
+
+
 def recombine(a):
     """Blender's compositor set-up: (Dir + Ind) x Col per class, plus Emit and Env."""
     out = a["Emit"] + a["Env"]
@@ -26,10 +30,11 @@ def recombine(a):
     return out
 
 
-@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm", "ic"])
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm", "ic", "vpl", "pbgi"])
 @pytest.mark.parametrize("name", ["cornell-box-principled", "sunlit-room-principled", "pool", "glass-sphere"])
 def test_passes_sum_to_the_combined_image(name, method):
-    res = penumbra.render(load(name), method, spp=8, size=SIZE, seed=2, light_passes=True)
+    spp, settings = (1, FAST_PBGI) if method == "pbgi" else (8, {})
+    res = penumbra.render(load(name), method, spp=spp, size=SIZE, seed=2, light_passes=True, settings=settings)
     img = res.image[..., :3].astype(np.float64)
     tot = recombine({k: v.astype(np.float64) for k, v in res.aovs.items()})
     assert np.abs(tot - img).max() <= 1e-5 * max(1.0, img.max()), np.abs(tot - img).max()
@@ -48,12 +53,16 @@ TOL_SPPM = {**TOL, "DiffInd": 0.12, "GlossInd": 0.12, "Emit": 0.06}
 # pm (16 spp, 16 gather rays, 200k photons) over seeds 1-5: DiffDir, GlossDir within 0.7 %,
 # DiffInd -1.4 … -2.5 %, GlossInd -1.2 … -2.7 % (the photon map's blur); ic (16 spp): DiffDir
 # 0.6 %, DiffInd +0.5 … +1.6 %, GlossDir 1.0 %, GlossInd 1.6 %; both Emit within 4.2 % (16
-# camera samples per pixel see the lamp)
+# camera samples per pixel see the lamp); vpl (32 passes of 64 VPLs): DiffDir 0.1 %, DiffInd
+# 2.5 %, GlossDir 0.7 %, GlossInd 2.6 %, Emit 1.3 %. pbgi classifies its paths with ic's code
+# (transport::passes); at test budgets its own bias dominates (DiffInd -5 … -7 %), so it is
+# checked by the sum and thread tests only.
 TOL_16 = {**TOL, "DiffInd": 0.05, "GlossInd": 0.06, "Emit": 0.06}
 
 
 @pytest.mark.parametrize("method, spp, tol", [("lt", 64, TOL), ("bdpt", 16, TOL), ("sppm", 16, TOL_SPPM),
-                                              ("pm", 16, TOL_16), ("ic", 16, TOL_16)])
+                                              ("pm", 16, TOL_16), ("ic", 16, TOL_16),
+                                              ("vpl", 32, TOL_16)])
 def test_light_tracing_passes_are_path_tracings(method, spp, tol):
     """`lt` and `bdpt` classify their paths as `pt` does: a vertex the camera sees, or one a
     connection joins, is split by its lobes' shares of f (as pt splits its first vertex, and
@@ -129,14 +138,15 @@ def test_user_expressions_select_their_paths():
     assert 0 < a["gloss_then_diffuse"].mean() < a["GlossInd"].mean() * a["GlossCol"].mean() * 10
 
 
-@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm", "ic"])
+@pytest.mark.parametrize("method", ["pt", "lt", "bdpt", "mlt", "pm", "ppm", "sppm", "ic", "vpl", "pbgi"])
 def test_passes_do_not_depend_on_threads_or_change_the_image(method):
     scene = load("cornell-box-principled")
-    one = penumbra.render(scene, method, spp=4, size=(16, 16), seed=5, threads=1, light_passes=True)
-    two = penumbra.render(scene, method, spp=4, size=(16, 16), seed=5, threads=2, light_passes=True)
+    spp, st = (1, FAST_PBGI) if method == "pbgi" else (4, {})
+    one = penumbra.render(scene, method, spp=spp, size=(16, 16), seed=5, threads=1, light_passes=True, settings=st)
+    two = penumbra.render(scene, method, spp=spp, size=(16, 16), seed=5, threads=2, light_passes=True, settings=st)
     # pm's passes read each photon's path: its gather rays then do without precomputed irradiance
-    plain_settings = {"precompute_irradiance": False} if method == "pm" else {}
-    plain = penumbra.render(scene, method, spp=4, size=(16, 16), seed=5, threads=2, settings=plain_settings)
+    plain_settings = {**st, "precompute_irradiance": False} if method == "pm" else st
+    plain = penumbra.render(scene, method, spp=spp, size=(16, 16), seed=5, threads=2, settings=plain_settings)
     assert np.array_equal(one.image, two.image) and np.array_equal(one.image, plain.image)
     for k in ("DiffDir", "GlossInd", "DiffCol"):
         assert np.array_equal(one.aovs[k], two.aovs[k]), k
@@ -144,7 +154,7 @@ def test_passes_do_not_depend_on_threads_or_change_the_image(method):
 
 def test_bad_requests_are_refused():
     scene = load("cornell-box-principled")
-    with pytest.raises(ValueError, match="pt, lt, bdpt, mlt, pm, ppm, sppm and ic so far"):
+    with pytest.raises(ValueError, match="every method but ao"):
         penumbra.render(scene, "ao", spp=1, size=(8, 8), light_passes=True)
     with pytest.raises(ValueError, match="unknown symbol 'X'.*"):
         penumbra.render(scene, "pt", spp=1, size=(8, 8), lpes={"bad": "C X L"})

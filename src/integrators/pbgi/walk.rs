@@ -10,14 +10,21 @@
 use super::{PbgiMode, PbgiParams};
 use crate::Rgb;
 use crate::bsdf::Bsdf;
+use crate::bsdf::Lobe;
 use crate::film::PixelSample;
 use crate::integrators::pixel::{PixelIntegrator, SampleJob};
+use crate::lpe::Symbol;
+use crate::lpe::path::first_surface_colors;
 use crate::point_cloud::debug::LevelCounters;
 use crate::point_cloud::{GatherOptions, Gathers, Layout, PointCloud, Raster, gather};
 use crate::sampling::{Sampler, dims};
+use crate::transport::passes::{CameraPasses, add_masked};
 use crate::transport::{
-    CameraRay, PathState, aov, camera_ray, direct_light, direct_light_at_end, escaped_radiance,
+    CameraRay, PathState, aov, camera_ray, direct_light, direct_light_at_end, direct_light_from,
+    escaped_radiance,
 };
+
+const DIFFUSE: Symbol = Symbol::Reflect(Lobe::Diffuse);
 use glam::Vec3;
 use std::cell::RefCell;
 use std::f32::consts::FRAC_1_PI;
@@ -73,6 +80,9 @@ impl PixelIntegrator for Pass<'_> {
         let lights = &scene.lights;
         let max_depth = self.p.max_depth;
         let mut gathers = 0u32;
+        // light passes (radiance mode): the path's place in each pass's expression
+        let mut lp = ctx.passes.map(CameraPasses::new);
+        let passes = job.passes;
         loop {
             stats.rays += 1;
             let Some(si) = path.intersect(scene) else {
@@ -80,7 +90,11 @@ impl PixelIntegrator for Pass<'_> {
                     aov::camera_miss(scene, &mut out);
                 }
                 if self.p.mode == PbgiMode::Radiance {
-                    l += path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
+                    let e = path.beta * escaped_radiance(scene, path.o, path.d, path.prev);
+                    l += e;
+                    if let Some(lp) = &lp {
+                        lp.add(Symbol::Background, e, passes);
+                    }
                 }
                 break;
             };
@@ -101,11 +115,18 @@ impl PixelIntegrator for Pass<'_> {
                 }
                 break;
             }
-            l += path.beta * path.emitted(scene, &si);
+            let e = path.beta * path.emitted(scene, &si);
+            l += e;
+            if let Some(lp) = &lp {
+                lp.add(Symbol::Light, e, passes);
+            }
             let Some(bsdf) = scene.bsdf(&si) else {
                 break;
             };
             let mut bsdf: Bsdf = bsdf;
+            if lp.is_some() && path.depth == 0 {
+                first_surface_colors(&bsdf, path.shading_point(&si, &bsdf).wo, passes);
+            }
             if max_depth >= 0 && path.depth + 1 >= max_depth {
                 break;
             }
@@ -119,7 +140,12 @@ impl PixelIntegrator for Pass<'_> {
                 let lambert = Bsdf::Lambert { albedo: rho };
                 let xd = path.shading_point(&si, &lambert);
                 if !lights.is_empty() {
-                    l += path.beta * direct_light_at_end(scene, &xd, (&mut *sampler, dim), stats);
+                    let v =
+                        path.beta * direct_light_at_end(scene, &xd, (&mut *sampler, dim), stats);
+                    l += v;
+                    if let Some(lp) = &lp {
+                        lp.add_through(DIFFUSE, Symbol::Light, v, passes);
+                    }
                 }
                 // indirect light is at least one segment longer
                 if max_depth < 0 || path.depth + 2 < max_depth {
@@ -127,7 +153,12 @@ impl PixelIntegrator for Pass<'_> {
                     if gathers == 0 && path.depth == 0 {
                         self.levels.add(px, g.mean_level());
                     }
-                    l += path.beta * rho * FRAC_1_PI * g.e;
+                    let v = path.beta * rho * FRAC_1_PI * g.e;
+                    l += v;
+                    if let Some(lp) = &lp {
+                        // indirect light of unknown path: one diffuse vertex more
+                        add_masked(&lp.mask_through(&[DIFFUSE; 2], Symbol::Light), v, passes);
+                    }
                 }
                 gathers += 1;
                 match bsdf.without_diffuse() {
@@ -138,11 +169,22 @@ impl PixelIntegrator for Pass<'_> {
             }
             let x = path.shading_point(&si, &bsdf);
             if bsdf.has_smooth() && !lights.is_empty() {
-                l += path.beta * direct_light(scene, &x, true, sampler, stats);
+                match &lp {
+                    None => l += path.beta * direct_light(scene, &x, true, sampler, stats),
+                    Some(lp) => {
+                        if let Some(dl) = direct_light_from(scene, &x, true, sampler, stats) {
+                            l += path.beta * dl.value;
+                            lp.add_direct(&dl, &x, path.beta, passes);
+                        }
+                    }
+                }
             }
             sampler.set_dimension(dim + dims::LOBE);
             if !path.scatter(&x, self.p.rr_depth, sampler) {
                 break;
+            }
+            if let Some(lp) = &mut lp {
+                lp.scattered(&path, &x);
             }
         }
         out.radiance = l;

@@ -6,26 +6,9 @@
 use crate::Rgb;
 use crate::bsdf::Lobe;
 use crate::film::passes::PassSample;
-use crate::lpe::{PassSet, PathPasses, Symbol, Symbols};
+use crate::lpe::{PathPasses, Symbol};
 use crate::photon_map::trace::Photon;
 use crate::transport::{ShadingPoint, VisiblePoint};
-
-/// The passes' states after the camera and a specular chain.
-pub fn chain_passes(set: &PassSet, chain: Symbols) -> PathPasses<'_> {
-    let mut p = PathPasses::new(set);
-    for s in chain.iter() {
-        p.scatter(s);
-    }
-    p
-}
-
-/// `base` continued through the specular chain `chain`.
-pub fn then_chain(mut base: PathPasses<'_>, chain: Symbols) -> PathPasses<'_> {
-    for s in chain.iter() {
-        base.scatter(s);
-    }
-    base
-}
 
 /// Add photon `ph`'s contribution `c` (f·Φ, weighted as the estimate weighs it) at the point
 /// `vp` to the passes it belongs to: the path `base` that reached `vp`, the point itself

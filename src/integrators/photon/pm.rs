@@ -22,7 +22,7 @@
 //! Each light path is counted once. `show_global_map` replaces all three
 //! by the global map read at x itself (the blotchy teaching image).
 
-use super::passes::{chain_passes, photon_passes, then_chain};
+use super::passes::photon_passes;
 use crate::bsdf::Lobe;
 use crate::bsdf::Transport;
 use crate::film::passes::PassSample;
@@ -143,7 +143,7 @@ impl PixelIntegrator for Pass<'_> {
         let eye = match set {
             None => camera_path(scene, px, sampler, stats),
             Some(set) => camera_path_with(scene, px, sampler, stats, &mut |chain, end, e| {
-                chain_passes(set, chain).add(end, e, passes)
+                PathPasses::after_chain(set, chain).add(end, e, passes)
             }),
         };
         let mut out = eye.aov;
@@ -153,7 +153,7 @@ impl PixelIntegrator for Pass<'_> {
             let x = SurfacePoint::visible(vp);
             // light passes: the camera and the chain to the visible point, and what each
             // photon read there adds to them
-            let mut lp = set.map(|set| (chain_passes(set, vp.chain), &mut *passes));
+            let mut lp = set.map(|set| (PathPasses::after_chain(set, vp.chain), &mut *passes));
             let read = |lp: &mut Option<(PathPasses, &mut PassSample)>, ph: &Photon, v| {
                 if let Some((base, out)) = lp {
                     photon_passes(*base, vp, ph, vp.beta * v, out);
@@ -297,7 +297,7 @@ fn gather_branches<'s>(
     let branch = |s: Symbol, share: Rgb| {
         let mut p = base;
         p.scatter(s);
-        (then_chain(p, y.chain), share)
+        (p.through_chain(y.chain), share)
     };
     if x.wo.z * wl.z < 0.0 {
         let t = Symbol::Transmit(Lobe::Glossy);

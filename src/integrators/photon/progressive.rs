@@ -25,11 +25,12 @@
 //! estimate (each pass adds the difference to what it showed before), so the
 //! image after every pass is exact and deterministic.
 
-use super::passes::{chain_passes, photon_passes};
+use super::passes::photon_passes;
 use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
 use crate::integrators::{Context, Event, Stats};
+use crate::lpe::PathPasses;
 use crate::lpe::path::first_surface_colors;
 use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
@@ -185,7 +186,7 @@ impl Progressive {
                                 &mut st,
                                 &mut |chain, end, e| {
                                     if let Some(set) = ctx.passes {
-                                        chain_passes(set, chain).add(end, e, pp);
+                                        PathPasses::after_chain(set, chain).add(end, e, pp);
                                     }
                                 },
                             );
@@ -202,7 +203,7 @@ impl Progressive {
                                     l += vp.beta * dl.value;
                                     if let Some(set) = ctx.passes {
                                         let x = ShadingPoint::new(si, bsdf, -vp.wo);
-                                        let p = chain_passes(set, vp.chain);
+                                        let p = PathPasses::after_chain(set, vp.chain);
                                         direct_passes(&p, &x, &dl, vp.beta, &mut ps_passes);
                                     }
                                 }
@@ -311,7 +312,7 @@ impl Progressive {
                             let (m, phi) =
                                 map.gather_each(&SurfacePoint::visible(vp), h.r as f32, |ph, c| {
                                     photon_passes(
-                                        chain_passes(set, vp.chain),
+                                        PathPasses::after_chain(set, vp.chain),
                                         vp,
                                         ph,
                                         c,

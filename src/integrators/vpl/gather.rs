@@ -33,6 +33,9 @@ pub struct Receiver<'a> {
     pub v: Vertex,
     pub bsdf: &'a Bsdf,
     pub depth: u32,
+    /// Light passes: its diffuse part alone (Lambertian, its albedo toward the viewer), to
+    /// split what it gathers between that part and the rest. None: no split.
+    pub lambert: Option<Bsdf>,
 }
 
 /// What a gather found: the (clamped) VPL light, the part the clamp removed, how many VPLs
@@ -42,17 +45,31 @@ pub struct Gathered {
     pub value: Rgb,
     pub clamped: Rgb,
     pub evaluated: usize,
+    /// With [`Receiver::lambert`]: the share of `value` its diffuse part gives, and the share
+    /// that crossed the receiver's surface (transmission; brute force only).
+    pub diffuse: Rgb,
+    pub transmitted: Rgb,
+}
+
+/// One VPL at a receiver: its light (visibility included), what the clamp removed, and with
+/// [`Receiver::lambert`] the receiver's diffuse part of the light and whether it crossed.
+#[derive(Clone, Copy, Debug, Default)]
+struct One {
+    v: Rgb,
+    clamped: Rgb,
+    diffuse: Rgb,
+    crossed: bool,
 }
 
 impl Gather<'_> {
-    /// VPL `i`'s contribution at `r` (visibility included) and what the clamp removed.
-    fn one(&self, r: &Receiver, i: u32, stats: &mut Stats) -> (Rgb, Rgb) {
+    /// VPL `i`'s contribution at `r`.
+    fn one(&self, r: &Receiver, i: u32, stats: &mut Stats) -> One {
         let vpl = &self.vpls[i as usize];
         if self.max_depth >= 0 && (vpl.depth + 1 + r.depth) as i64 > self.max_depth {
-            return (Rgb::ZERO, Rgb::ZERO);
+            return One::default();
         }
         let Some(j) = join(self.scene, (&vpl.v, &vpl.bsdf), (&r.v, r.bsdf)) else {
-            return (Rgb::ZERO, Rgb::ZERO);
+            return One::default();
         };
         let g = j.g.min(self.g_max);
         let v = j.f * g;
@@ -60,9 +77,23 @@ impl Gather<'_> {
             || !v.is_finite()
             || !visible(self.scene, &vpl.v, &r.v, None, stats)
         {
-            return (Rgb::ZERO, Rgb::ZERO);
+            return One::default();
         }
-        (v, j.f * (j.g - g))
+        let (diffuse, crossed) = match &r.lambert {
+            Some(lb) => {
+                let d = join(self.scene, (&vpl.v, &vpl.bsdf), (&r.v, lb))
+                    .map_or(Rgb::ZERO, |j| j.f * g);
+                let n = r.v.ns;
+                (d.min(v), n.dot(r.v.wo) * n.dot(vpl.v.p - r.v.p) < 0.0)
+            }
+            None => (Rgb::ZERO, false),
+        };
+        One {
+            v,
+            clamped: j.f * (j.g - g),
+            diffuse,
+            crossed,
+        }
     }
 
     /// The VPL light at `r`.
@@ -74,19 +105,39 @@ impl Gather<'_> {
                     ..Default::default()
                 };
                 for i in 0..self.vpls.len() as u32 {
-                    let (v, c) = self.one(r, i, stats);
-                    out.value += v;
-                    out.clamped += c;
+                    let o = self.one(r, i, stats);
+                    out.value += o.v;
+                    out.clamped += o.clamped;
+                    out.diffuse += o.diffuse;
+                    if o.crossed {
+                        out.transmitted += o.v;
+                    }
                 }
                 out
             }
             Some(tree) => {
                 let mut at = CutAt::new(self, r, stats);
                 let c = lightcut(tree, &mut at, self.error_ratio, self.max_cut);
+                // the diffuse part: a cut of its own (at most the whole's light)
+                let diffuse = match &r.lambert {
+                    Some(lb) => {
+                        let rd = Receiver {
+                            bsdf: lb,
+                            lambert: None,
+                            ..*r
+                        };
+                        let mut at = CutAt::new(self, &rd, at.stats);
+                        let d = lightcut(tree, &mut at, self.error_ratio, self.max_cut);
+                        d.value.min(c.value)
+                    }
+                    None => Rgb::ZERO,
+                };
                 Gathered {
                     value: c.value,
                     clamped: c.clamped,
                     evaluated: c.size,
+                    diffuse,
+                    transmitted: Rgb::ZERO,
                 }
             }
         }
@@ -97,13 +148,15 @@ impl Gather<'_> {
     /// where G ≤ g_max), where the light leaving y toward x is estimated as at a receiver —
     /// next-event estimation, the VPL gather, and y's own residual. Emission found there is
     /// direct light (next-event estimation's), not counted.
+    /// With [`Receiver::lambert`], `split` receives the receiver's diffuse share of the
+    /// sampled direction and whether it crossed the surface (light passes).
     pub fn compensate(
         &self,
         r: &Receiver,
         si: &Interaction,
-        sampler: &mut impl Sampler,
-        stats: &mut Stats,
+        (sampler, stats): (&mut impl Sampler, &mut Stats),
         k: i64,
+        split: Option<&mut (Rgb, bool)>,
     ) -> Rgb {
         let scene = self.scene;
         let too_long = self.max_depth >= 0 && r.depth as i64 + 2 > self.max_depth;
@@ -120,6 +173,15 @@ impl Gather<'_> {
         };
         if s.bs.delta {
             return Rgb::ZERO; // no VPL estimate along a delta direction: nothing was clamped
+        }
+        if let Some(out) = split {
+            let crossed = x.wo.z * s.bs.wi.z < 0.0;
+            let share = if crossed {
+                Rgb::ZERO
+            } else {
+                r.bsdf.diffuse_share(x.wo, r.bsdf.eval(x.wo, s.bs.wi))
+            };
+            *out = (share, crossed);
         }
         stats.rays += 1;
         let kind = scatter_kind(r.bsdf, x.wo, s.bs.wi, false);
@@ -146,12 +208,14 @@ impl Gather<'_> {
             v: Vertex::surface(&hit, -s.wi, beta),
             bsdf: &bsdf,
             depth: r.depth + 1,
+            lambert: None,
         };
         let next = dims::bounce(dims::VPL_COMPENSATION, k + 1);
         sampler.set_dimension(next + dims::LIGHT_CHOICE);
         let at_y = ShadingPoint::new(&hit, &bsdf, s.wi).after(r.depth);
         let direct = beta * direct_light(scene, &at_y, false, sampler, stats);
-        direct + self.gather(&y, stats).value + self.compensate(&y, &hit, sampler, stats, k + 1)
+        let further = self.compensate(&y, &hit, (sampler, &mut *stats), k + 1, None);
+        direct + self.gather(&y, stats).value + further
     }
 }
 
@@ -197,7 +261,8 @@ impl<'g, 'r, 's> CutAt<'g, 'r, 's> {
 
 impl CutEval for CutAt<'_, '_, '_> {
     fn light(&mut self, i: u32) -> (Rgb, Rgb) {
-        self.g.one(self.r, i, self.stats)
+        let o = self.g.one(self.r, i, self.stats);
+        (o.v, o.clamped)
     }
 
     /// Material bound (Lambertian: exact; otherwise the BSDF toward the box's centre, at
