@@ -187,8 +187,8 @@ pub fn connect(
             return None;
         }
         let (bq, bp) = (
-            scene.bsdf_at(qs.material?, qs.uv, qs.hit),
-            scene.bsdf_at(pt.material?, pt.uv, pt.hit),
+            scene.bsdf_ref_at(qs.material?, qs.uv, qs.hit),
+            scene.bsdf_ref_at(pt.material?, pt.uv, pt.hit),
         );
         let j = join(scene, (qs, &bq), (pt, &bp))?;
         let v = j.f * j.g;

@@ -134,7 +134,7 @@ impl Vertex {
             Some(m) => {
                 let wo = Frame::from_normal(self.ns).to_local(self.wo);
                 scene
-                    .bsdf_at(m, self.uv, self.hit)
+                    .bsdf_ref_at(m, self.uv, self.hit)
                     .sampled_lobe(wo, uc, self.delta)
             }
             None => Lobe::Diffuse,
@@ -209,7 +209,7 @@ impl Vertex {
         match (self.kind, self.material) {
             (VertexKind::Surface, Some(m)) => self.f_with(
                 scene,
-                &scene.bsdf_at(m, self.uv, self.hit),
+                &scene.bsdf_ref_at(m, self.uv, self.hit),
                 next,
                 importance,
             ),
@@ -314,7 +314,7 @@ impl Vertex {
                 let frame = Frame::from_normal(self.ns);
                 let wo = frame.to_local(self.direction_to(scene, prev));
                 let wi = frame.to_local(self.direction_to(scene, next));
-                let pdf = scene.bsdf_at(m, self.uv, self.hit).pdf(wo, wi);
+                let pdf = scene.bsdf_ref_at(m, self.uv, self.hit).pdf(wo, wi);
                 self.convert_density(scene, pdf, next)
             }
             VertexKind::Environment => 0.0,

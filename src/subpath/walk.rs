@@ -83,7 +83,7 @@ pub fn random_walk(
             break;
         }
         let Some(m) = si.material else { break }; // an analytic light's shape absorbs
-        let bsdf = &scene.bsdf_at(m, si.uv, si.hit);
+        let bsdf = &scene.bsdf_ref_at(m, si.uv, si.hit);
         if bsdf.is_black() {
             break;
         }

@@ -298,18 +298,21 @@ impl<'a> RenderScene<'a> {
         if si.holdout {
             return None;
         }
-        let m = si.material?;
+        Some(self.bsdf_ref_at(si.material?, si.uv, si.hit))
+    }
+
+    /// [`Self::bsdf_at`] borrowed from the material when no texture or program changes it.
+    #[inline]
+    pub fn bsdf_ref_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Cow<'_, Bsdf> {
         let mat = &self.materials[m as usize];
-        Some(
-            if mat.roughness_texture.is_none()
-                && mat.base_color_texture.is_none()
-                && mat.program.is_none()
-            {
-                Cow::Borrowed(&mat.bsdf)
-            } else {
-                Cow::Owned(self.bsdf_at(m, si.uv, si.hit))
-            },
-        )
+        if mat.roughness_texture.is_none()
+            && mat.base_color_texture.is_none()
+            && mat.program.is_none()
+        {
+            Cow::Borrowed(&mat.bsdf)
+        } else {
+            Cow::Owned(self.bsdf_at(m, uv, hit))
+        }
     }
 
     /// Material `m`'s BSDF at texture coordinate `uv` of the point `hit` (which node
