@@ -10,7 +10,10 @@
 //!   (Hachisuka et al. 2014; pbrt-v4's MLTIntegrator is the model): a chain per path
 //!   length, the state chooses the strategy.
 //! - `mutation = pssmlt`: Kelemen et al. 2002 over whole `bdpt` samples.
-//! - `mutation = veach`: Veach's path-space mutations — not built yet (an error says so).
+//! - `mutation = veach`: Veach's path-space mutations over whole paths ([`veach`]): the
+//!   bidirectional mutation, lens, caustic and multi-chain perturbations and large steps,
+//!   mixed by the `veach_*` selection weights; b and the chains' first states come from
+//!   the multiplexed bootstrap.
 //!
 //! The mutation budget (mutations per pixel × crop pixels) is split over the chains by
 //! index alone, each chain has its own random stream, and the splats are merged in chain
@@ -26,6 +29,7 @@ mod bootstrap;
 mod chain;
 mod contribution;
 pub mod pss_sampler;
+pub mod veach;
 
 use super::{Context, Event, Integrator, Stats};
 use crate::film::Film;
@@ -34,6 +38,8 @@ use crate::method_params;
 use crate::{Error, Result};
 use bootstrap::{Bootstrap, Tuning, normalisation};
 use chain::{Acceptance, Chain, Splats};
+use veach::chain::{Mix, VeachChain};
+use veach::moves::{Kind, Sizes};
 use contribution::{Frame, StateKind};
 use rayon::prelude::*;
 use serde_json::json;
@@ -55,7 +61,7 @@ method_params! {
             "mmlt" => Mutation::Mmlt,
             /// Primary-sample-space MLT (Kelemen 2002): the state is a whole bdpt sample, its luminance the target.
             "pssmlt" => Mutation::Pssmlt,
-            /// Veach's bidirectional mutation and lens/caustic perturbations (not built yet).
+            /// Veach's path-space mutations (bidirectional mutation, lens/caustic/multi-chain perturbations, large steps), mixed by the veach_* weights.
             "veach" => Mutation::Veach,
         };
         /// Maximum path length in segments (2 = direct light only); every length up to it is sampled.
@@ -68,6 +74,16 @@ method_params! {
         bootstrap: i64 = 100000, [Some(1.0), Some(1e9)];
         /// Markov chains (the mutation budget is split over them by index, not by thread).
         chains: i64 = 1000, [Some(1.0), Some(1e7)];
+        /// veach: selection weight of the large step (a fresh path of a uniform length and strategy; keeps the chain ergodic). The five veach_* weights are normalised by their sum.
+        veach_large_step: f64 = 0.1, [Some(0.0), Some(1e6)];
+        /// veach: selection weight of the bidirectional mutation (delete a subpath, mostly a short one, and regenerate it from both ends).
+        veach_bidirectional: f64 = 0.4, [Some(0.0), Some(1e6)];
+        /// veach: selection weight of the lens perturbation (film position moved 0.1 px to 10 % of the image, the camera's specular chain retraced; pinhole cameras).
+        veach_lens: f64 = 0.2, [Some(0.0), Some(1e6)];
+        /// veach: selection weight of the caustic perturbation (paths ending S+ D E: the direction into the specular chain turned by 0.0001 to 0.1 rad).
+        veach_caustic: f64 = 0.2, [Some(0.0), Some(1e6)];
+        /// veach: selection weight of the multi-chain perturbation (the lens perturbation continued across several specular chains, E S* D S+ D …).
+        veach_multi_chain: f64 = 0.1, [Some(0.0), Some(1e6)];
         /// Mutations per pixel when the render gives neither samples per pixel (spp, which then counts mutations per pixel) nor a time budget.
         mutations_per_pixel: i64 = 64, [Some(1.0), Some(1e7)];
     }
@@ -79,12 +95,25 @@ pub struct Mlt {
 
 impl Mlt {
     pub fn new(p: MltParams) -> Result<Self> {
-        if p.mutation == Mutation::Veach {
-            return Err(Error::NotBuilt(
-                "mlt: mutation 'veach' (Veach's bidirectional mutation with lens and caustic perturbations) is not built yet; use mutation 'mmlt' or 'pssmlt'".into(),
+        if p.mutation == Mutation::Veach && !(p.veach_weights().iter().sum::<f64>() > 0.0) {
+            return Err(Error::Invalid(
+                "mlt: the veach_* selection weights are all 0; give at least one mutation a positive weight".into(),
             ));
         }
         Ok(Mlt { p })
+    }
+
+    fn mix(&self, film: &Film) -> Mix {
+        let (w, h) = (film.full_width, film.full_height);
+        Mix::new(
+            self.p.veach_weights(),
+            Sizes {
+                max_depth: self.p.max_depth as usize,
+                lens_radius: (0.1, 0.1 * w.max(h).max(2) as f32),
+                angle: (1e-4, 0.1),
+                frame_pixels: w as f64 * h as f64,
+            },
+        )
     }
 
     fn kinds(&self) -> (Vec<StateKind>, usize) {
@@ -120,6 +149,9 @@ fn share(m: u64, chains: u64, c: u64) -> u64 {
 impl Integrator for Mlt {
     fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
         let scene = ctx.scene;
+        if self.p.mutation == Mutation::Veach {
+            veach::supported(scene, ctx.passes.is_some())?;
+        }
         let frame = Frame {
             full: (film.full_width, film.full_height),
             crop: film.crop,
@@ -143,11 +175,19 @@ impl Integrator for Mlt {
         };
         let bootstrap_secs = t0.elapsed().as_secs_f64();
         let n_chains = self.p.chains as u64;
-        let started: Vec<(Option<Chain>, Stats)> = (0..n_chains)
+        let veach = self.p.mutation == Mutation::Veach;
+        let mix = self.mix(film);
+        let started: Vec<(Option<AnyChain>, Stats)> = (0..n_chains)
             .into_par_iter()
             .map(|c| {
                 let mut st = Stats::default();
-                let ch = Chain::start(scene, &frame, &boot, (ctx.seed, c), tuning, &mut st);
+                let ch = if veach {
+                    VeachChain::start(scene, &frame, &boot, (ctx.seed, c), (tuning, mix), &mut st)
+                        .map(AnyChain::Veach)
+                } else {
+                    Chain::start(scene, &frame, &boot, (ctx.seed, c), tuning, &mut st)
+                        .map(AnyChain::Pss)
+                };
                 (ch, st)
             })
             .collect();
@@ -209,7 +249,9 @@ impl Integrator for Mlt {
             // b from the bootstrap and every large step so far (independent uniform samples)
             let mut moments = boot.moments.clone();
             for ch in &chains {
-                moments[ch.kind_index].add(&ch.large);
+                if let AnyChain::Pss(ch) = ch {
+                    moments[ch.kind_index].add(&ch.large);
+                }
             }
             (b, b_se) = normalisation(&moments);
             if done > 0 {
@@ -234,7 +276,7 @@ impl Integrator for Mlt {
             }
         }
         for ch in &chains {
-            acceptance.add(&ch.acceptance);
+            acceptance.add(ch.acceptance());
         }
         stats.passes = pass;
         film.splat_spp = done_mpp;
@@ -255,11 +297,20 @@ impl Integrator for Mlt {
             "mutations_per_pixel".into(),
             json!(done as f64 / pixels.max(1) as f64),
         );
-        m.insert(
-            "acceptance".into(),
+        let acc = if veach {
+            let mut a = serde_json::Map::new();
+            let mut proposed = serde_json::Map::new();
+            for k in Kind::ALL {
+                a.insert(k.name().into(), json!(acceptance.rate(k as usize)));
+                proposed.insert(k.name().into(), json!(acceptance.proposed[k as usize]));
+            }
+            a.insert("proposed".into(), proposed.into());
+            serde_json::Value::Object(a)
+        } else {
             json!({"large_step": acceptance.rate(0), "small_step": acceptance.rate(1),
-                   "proposed": {"large_step": acceptance.proposed[0], "small_step": acceptance.proposed[1]}}),
-        );
+                   "proposed": {"large_step": acceptance.proposed[0], "small_step": acceptance.proposed[1]}})
+        };
+        m.insert("acceptance".into(), acc);
         Ok(stats)
     }
 
@@ -271,7 +322,39 @@ impl Integrator for Mlt {
     }
 }
 
+/// A chain of either family (the render loop drives both alike).
+enum AnyChain {
+    Pss(Chain),
+    Veach(VeachChain),
+}
+
+impl AnyChain {
+    fn run(&mut self, n: u64, scene: &crate::world::RenderScene, frame: &Frame, out: &mut Splats, st: &mut Stats) {
+        match self {
+            AnyChain::Pss(c) => c.run(n, scene, frame, out, st),
+            AnyChain::Veach(c) => c.run(n, scene, frame, out, st),
+        }
+    }
+
+    fn acceptance(&self) -> &Acceptance {
+        match self {
+            AnyChain::Pss(c) => &c.acceptance,
+            AnyChain::Veach(c) => &c.acceptance,
+        }
+    }
+}
+
 impl MltParams {
+    fn veach_weights(&self) -> [f64; 5] {
+        [
+            self.veach_large_step,
+            self.veach_bidirectional,
+            self.veach_lens,
+            self.veach_caustic,
+            self.veach_multi_chain,
+        ]
+    }
+
     fn mutation_name(&self) -> &'static str {
         crate::params::Choice::choice_name(&self.mutation)
     }

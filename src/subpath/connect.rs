@@ -30,7 +30,8 @@ pub struct Connection {
     pub sampled: Option<Vertex>,
 }
 
-fn spawn_toward(v: &Vertex, target: Vec3) -> Vec3 {
+/// A ray origin at `v` for leaving toward `target` (offset off its surface).
+pub fn spawn_toward(v: &Vertex, target: Vec3) -> Vec3 {
     if !v.is_on_surface() {
         return v.p;
     }

@@ -7,6 +7,7 @@
 
 pub mod connect;
 pub mod passes;
+pub mod path_space;
 pub mod vertex;
 pub mod walk;
 

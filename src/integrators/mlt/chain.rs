@@ -12,22 +12,23 @@ use crate::sampling::hash::{Pcg32, mix64};
 use crate::transport::Stats;
 use crate::world::RenderScene;
 
-/// Proposals and acceptances per mutation type (large, small).
+/// Proposals and acceptances per mutation type (primary sample space: large, small;
+/// Veach's mutations: large, bidirectional, lens, caustic, multi-chain).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Acceptance {
-    pub proposed: [u64; 2],
-    pub accepted: [u64; 2],
+    pub proposed: [u64; 5],
+    pub accepted: [u64; 5],
 }
 
 impl Acceptance {
     pub fn add(&mut self, o: &Acceptance) {
-        for i in 0..2 {
+        for i in 0..5 {
             self.proposed[i] += o.proposed[i];
             self.accepted[i] += o.accepted[i];
         }
     }
 
-    /// Accepted / proposed of mutation type `i` (0 large, 1 small); None before any.
+    /// Accepted / proposed of mutation type `i`; None before any.
     pub fn rate(&self, i: usize) -> Option<f64> {
         (self.proposed[i] > 0).then(|| self.accepted[i] as f64 / self.proposed[i] as f64)
     }
@@ -57,7 +58,7 @@ pub struct Chain {
 }
 
 /// The random stream of chain `c`'s start choice and mutations.
-fn chain_rng(seed: u64, c: u64, what: u64) -> Pcg32 {
+pub fn chain_rng(seed: u64, c: u64, what: u64) -> Pcg32 {
     rng_for(mix64(seed ^ 0x6d6c_745f_6368_6e00 ^ what), c)
 }
 
@@ -154,7 +155,7 @@ impl Chain {
 }
 
 /// A state's contributions times `w / f`.
-fn splat(c: &Contribution, w: f64, out: &mut Splats) {
+pub fn splat(c: &Contribution, w: f64, out: &mut Splats) {
     if !(c.f > 0.0) {
         return;
     }

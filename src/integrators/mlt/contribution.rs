@@ -84,7 +84,7 @@ pub struct Frame<'a> {
 }
 
 impl Frame<'_> {
-    fn crop_index(&self, film: Vec2) -> Option<u32> {
+    pub fn crop_index(&self, film: Vec2) -> Option<u32> {
         if !(film.x >= 0.0 && film.y >= 0.0) {
             return None;
         }
@@ -97,7 +97,7 @@ impl Frame<'_> {
     }
 
     /// W·H / N: light-tracing splat units to the chain's.
-    fn splat_factor(&self) -> f32 {
+    pub fn splat_factor(&self) -> f32 {
         (self.full.0 as f64 * self.full.1 as f64 / self.crop.area() as f64) as f32
     }
 
@@ -154,15 +154,16 @@ pub fn evaluate(
 
 const NO_ROULETTE: usize = usize::MAX;
 
-fn multiplexed(
+/// The multiplexed state's strategy (s, t), connection and camera pixel, its subpaths
+/// left in `cam` and `light` (None: no contribution).
+fn multiplexed_parts(
     scene: &RenderScene,
     frame: &Frame,
     length: usize,
     sampler: &mut impl Sampler,
     (cam, light): (&mut Vec<Vertex>, &mut Vec<Vertex>),
-    out: &mut Contribution,
     stats: &mut Stats,
-) {
+) -> Option<(Strategy, Connection, u32)> {
     let strategies = length + 1;
     sampler.set_dimension(dims::MLT_CONTROL);
     let s = ((sampler.next_1d() * strategies as f32) as usize).min(strategies - 1);
@@ -174,25 +175,41 @@ fn multiplexed(
     };
     camera_subpath(scene, corner, sampler, lim(t), cam, stats);
     if cam.len() != t {
-        return;
+        return None;
     }
     light_subpath(scene, (sampler, dims::LIGHT_SUBPATH), lim(s), light, stats);
     if light.len() != s {
-        return;
+        return None;
     }
     let dim = connection_dims(s, t);
-    let Some(c) = connect(
+    let st = Strategy { s, t };
+    let c = connect(
         scene,
         light,
         cam,
-        Strategy { s, t },
+        st,
         (sampler, dim),
         Some(Heuristic::Power),
         stats,
-    ) else {
+    )?;
+    Some((st, c, pixel))
+}
+
+fn multiplexed(
+    scene: &RenderScene,
+    frame: &Frame,
+    length: usize,
+    sampler: &mut impl Sampler,
+    (cam, light): (&mut Vec<Vertex>, &mut Vec<Vertex>),
+    out: &mut Contribution,
+    stats: &mut Stats,
+) {
+    let Some((_, c, pixel)) =
+        multiplexed_parts(scene, frame, length, sampler, (&mut *cam, &mut *light), stats)
+    else {
         return;
     };
-    let n = strategies as f32;
+    let n = (length + 1) as f32;
     let mut scratch = PassSample::new(frame.passes.map_or(0, |p| p.len()));
     let sub = (&cam[..], &light[..]);
     match c.film {
@@ -204,6 +221,32 @@ fn multiplexed(
         }
         None => out.push(scene, frame, (pixel, c.value * n), sub, &c, n, &mut scratch),
     }
+}
+
+/// The path of the multiplexed state `sampler` holds, light point first, lens last, with
+/// its strategy and connection (for Veach's mutations, which start from these states).
+pub fn multiplexed_path(
+    scene: &RenderScene,
+    frame: &Frame,
+    length: usize,
+    sampler: &mut impl Sampler,
+    stats: &mut Stats,
+) -> Option<(Vec<Vertex>, Strategy, Connection)> {
+    let (mut cam, mut light) = (Vec::new(), Vec::new());
+    let (st, c, _) =
+        multiplexed_parts(scene, frame, length, sampler, (&mut cam, &mut light), stats)?;
+    let Strategy { s, t } = st;
+    let mut z: Vec<Vertex> = light[..s].to_vec();
+    // s = 1 samples its light point (but for (1, 1), whose sampled vertex is the lens)
+    if s == 1 && t > 1 {
+        z[0] = c.sampled?;
+    }
+    let first_eye = z.len();
+    z.extend(cam[..t].iter().rev());
+    if t == 1 {
+        z[first_eye] = c.sampled?;
+    }
+    Some((z, st, c))
 }
 
 /// `bdpt`'s connection dimensions of strategy (s, t).
