@@ -163,6 +163,22 @@ impl Densities {
     }
 }
 
+/// What light point `z0` emits toward `z1`: its radiance, or for a delta light (point,
+/// spot: no radiance) its intensity.
+fn emission(scene: &RenderScene, z0: &Vertex, z1: &Vertex) -> Rgb {
+    if !z0.is_delta_light(scene) {
+        return z0.le(scene, z1);
+    }
+    let Some(l) = z0.light else {
+        return Rgb::ZERO;
+    };
+    let d2 = (z1.p - z0.p).length_squared();
+    match scene.lights.lights[l as usize].sample_li(z1.p, Vec2::ZERO) {
+        Some(ls) => ls.li * d2,
+        None => Rgb::ZERO,
+    }
+}
+
 /// The measurement contribution of the path (z₀ on a light, z_k on the lens; visibility
 /// assumed): L_e · Π G · Π f_s · W_e, with shading normals in the BSDFs (Veach §5.3:
 /// f_s |cos_s| / |cos_g| on the light side) and geometric normals in G; W_e is the lens
@@ -174,7 +190,7 @@ pub fn contribution(scene: &RenderScene, z: &[Vertex], film_scale: f32) -> Rgb {
         return Rgb::ZERO;
     }
     let k = n - 1;
-    let mut f = z[0].le(scene, &z[1]);
+    let mut f = emission(scene, &z[0], &z[1]);
     let mut g = 1.0f64;
     for i in 0..k {
         let w = z[i + 1].p - z[i].p;

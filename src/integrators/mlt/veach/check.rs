@@ -86,13 +86,19 @@ fn frame_of(size: u32) -> Frame<'static> {
     }
 }
 
-/// For up to `n` bootstrap-like paths: the largest relative difference between connect's
-/// unweighted contribution and f / p_{s,t} from the path's densities, and how many paths
-/// were compared.
-pub fn strategy_densities(scene: &Scene, size: u32, max_depth: usize, n: usize, seed: u64) -> (usize, f64) {
+/// For up to `n` bootstrap-like paths: how many were compared, the largest and the mean
+/// relative difference between connect's unweighted contribution and f / p_{s,t} from
+/// the path's densities.
+pub fn strategy_densities(
+    scene: &Scene,
+    size: u32,
+    max_depth: usize,
+    n: usize,
+    seed: u64,
+) -> (usize, f64, f64) {
     let rs = RenderScene::build(scene, size, size);
     let frame = frame_of(size);
-    let mut worst = 0.0f64;
+    let (mut worst, mut sum) = (0.0f64, 0.0f64);
     let paths = start_paths(&rs, &frame, max_depth, n, seed);
     for (x, s, unweighted) in &paths {
         let k = x.segments();
@@ -100,8 +106,9 @@ pub fn strategy_densities(scene: &Scene, size: u32, max_depth: usize, n: usize, 
         let mine = if p > 0.0 { x.c.f as f64 / p } else { 0.0 };
         let e = (mine - *unweighted as f64).abs() / mine.abs().max(*unweighted as f64).max(1e-30);
         worst = worst.max(e);
+        sum += e;
     }
-    (paths.len(), worst)
+    (paths.len(), worst, sum / paths.len().max(1) as f64)
 }
 
 /// Detailed balance of every mutation type on pairs proposed from `n` start paths.
@@ -133,13 +140,18 @@ pub fn detailed_balance(scene: &Scene, size: u32, max_depth: usize, n: usize, se
                 };
                 let t_xy = mv.density(&rs, &sz, x, &y);
                 let t_yx = mv.reverse().density(&rs, &sz, &y, x);
-                if !(t_yx > 0.0) || !(t_xy > 0.0) {
+                if !(t_yx > 0.0) {
+                    // no way back (e.g. the reverse would join at a specular vertex):
+                    // the chain rejects, and both sides of the balance are 0
                     b.no_reverse += 1;
-                    continue;
                 }
                 let lhs = t_xy * acceptance(&rs, &sz, x, &y, mv) * x.c.f as f64;
                 let rhs = t_yx * acceptance(&rs, &sz, &y, x, mv.reverse()) * y.c.f as f64;
-                let e = (lhs - rhs).abs() / lhs.max(rhs);
+                let e = if lhs == rhs {
+                    0.0
+                } else {
+                    (lhs - rhs).abs() / lhs.max(rhs)
+                };
                 b.max_rel_error = b.max_rel_error.max(e);
                 b.pairs += 1;
             }
