@@ -93,3 +93,159 @@ fn detailed_balance_of_every_mutation() {
         }
     }
 }
+
+#[test]
+fn large_step_density_gives_b() {
+    // E[f / T] over fresh paths is b = ∫ f: the large step's density against the
+    // multiplexed bootstrap's b
+    let s = cornell();
+    let (m, se) = check::large_step_b(&s, 16, 6, 40000, 11 + base());
+    let out = veach(&s, 16, 1, 1, 0, json!({"max_depth": 6, "bootstrap": 20000}));
+    let st = &out.report["method_stats"];
+    let (b, b_se) = (st["b"].as_f64().unwrap(), st["b_std_error"].as_f64().unwrap());
+    let z = (m - b) / (se * se + b_se * b_se).sqrt();
+    eprintln!("large steps {m} ± {se}, bootstrap b {b} ± {b_se}, z {z:.2}");
+    assert!(z.abs() < 3.5, "large steps {m} ± {se} vs b {b} ± {b_se}");
+}
+
+#[test]
+fn veach_closed_sphere_radiance_is_one() {
+    let s = closed_sphere();
+    let set = json!({"max_depth": 12, "bootstrap": 20000});
+    let out = veach(&s, 16, 64, 1, 0, set);
+    let m = mean_rgb(&out.rgba);
+    eprintln!("veach: {m:?} {}", out.report["method_stats"]);
+    for c in m {
+        assert!((c - 1.0).abs() < 0.025, "veach: mean {m:?}");
+    }
+}
+
+/// Mean and standard error over the images of each 4×4 block's luminance.
+fn block_stats(images: &[Vec<f32>], w: usize) -> Vec<(f64, f64)> {
+    let bw = w / 4;
+    let mut per: Vec<Vec<f64>> = vec![Vec::new(); 16];
+    for img in images {
+        let mut sums = [0.0f64; 16];
+        for y in 0..w {
+            for x in 0..w {
+                let p = &img[(y * w + x) * 4..][..3];
+                let l = lum([p[0] as f64, p[1] as f64, p[2] as f64]);
+                sums[(y / bw) * 4 + x / bw] += l / (bw * bw) as f64;
+            }
+        }
+        for (k, v) in sums.into_iter().enumerate() {
+            per[k].push(v);
+        }
+    }
+    per.iter()
+        .map(|v| {
+            let n = v.len() as f64;
+            let m = v.iter().sum::<f64>() / n;
+            let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+            (m, (var / n).sqrt())
+        })
+        .collect()
+}
+
+/// Per 4×4 block of the luminance: veach's mean over 12 seeds against bdpt's over 4 (256
+/// spp), z-tests with the standard errors measured over the seeds (bounds as the mmlt test's,
+/// re-measured over several seed bases: see the notes).
+#[test]
+fn veach_mean_over_seeds_agrees_with_bdpt_per_block() {
+    for (name, s) in [("cornell", cornell()), ("specular", specular_cornell())] {
+        let bd: Vec<Vec<f32>> = (0..4)
+            .map(|seed| render(&s, "bdpt", 16, 16, 256, seed + base(), 0, json!({"max_depth": 8})).rgba)
+            .collect();
+        let bd = block_stats(&bd, 16);
+        let ml: Vec<Vec<f32>> = (0..12)
+            .map(|seed| veach(&s, 16, 128, seed, 0, json!({"max_depth": 8})).rgba)
+            .collect();
+        let ml = block_stats(&ml, 16);
+        let z: Vec<f64> = ml
+            .iter()
+            .zip(&bd)
+            .map(|(a, b)| (a.0 - b.0) / (a.1 * a.1 + b.1 * b.1).sqrt())
+            .collect();
+        let worst = z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+        let mean_z2 = z.iter().map(|z| z * z).sum::<f64>() / z.len() as f64;
+        eprintln!("{name}: worst |z| {worst:.2}, mean z² {mean_z2:.2} over 16 blocks");
+        assert!(worst < 5.0, "{name}: worst |z| {worst} ({z:?})");
+        assert!(mean_z2 < 3.0, "{name}: mean z² {mean_z2} ({z:?})");
+    }
+}
+
+#[test]
+fn veach_same_image_at_any_thread_count() {
+    let s = specular_cornell();
+    let set = json!({"max_depth": 6, "bootstrap": 500, "chains": 37});
+    let a = veach(&s, 12, 8, 5, 1, set.clone());
+    let b = veach(&s, 12, 8, 5, 3, set.clone());
+    assert_eq!(a.rgba, b.rgba);
+    assert_eq!(a.report["method_stats"]["acceptance"], b.report["method_stats"]["acceptance"]);
+    let c = veach(&s, 12, 8, 6, 2, set);
+    assert_ne!(a.rgba, c.rgba, "the seed changes the image");
+    // every mutation type was proposed and reported
+    let a = veach(&s, 16, 64, 5, 0, json!({"max_depth": 6, "bootstrap": 500}));
+    let acc = &a.report["method_stats"]["acceptance"];
+    eprintln!("{acc}");
+    for k in ["large_step", "bidirectional", "lens", "caustic", "multi_chain"] {
+        assert!(acc["proposed"][k].as_u64().unwrap() > 0, "{k}: {acc}");
+        let r = acc[k].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&r), "{k}: {acc}");
+    }
+}
+
+#[test]
+fn veach_no_nan_when_nothing_reaches_the_camera() {
+    let mut dark = Scene::new();
+    dark.add_material("shell", &json!({"base_color": [0.5, 0.5, 0.5]}))
+        .unwrap();
+    let m = dark.add_mesh(uv_sphere("shell", 1.0, 16, 8, true));
+    dark.add_instance(m, glam::DMat4::IDENTITY, "shell").unwrap();
+    dark.add_light(
+        "outside",
+        &json!({"type": "point", "position": [3.0, 0.0, 0.0], "intensity": [5.0, 5.0, 5.0]}),
+    )
+    .unwrap();
+    dark.set_camera(&look_at([0.0, 0.0, 0.0], [1.0, 0.2, 0.1], 70.0))
+        .unwrap();
+    let out = veach(&dark, 8, 4, 1, 0, json!({"max_depth": 4, "bootstrap": 200}));
+    assert!(out.rgba.iter().all(|v| v.is_finite()));
+    assert!(out.rgba.chunks(4).all(|p| p[..3] == [0.0; 3]));
+    assert_eq!(out.report["method_stats"]["b"], 0.0);
+    // mostly-zero contributions (a second light blocked): finite and positive
+    let mut s = closed_sphere();
+    s.add_light(
+        "outside",
+        &json!({"type": "point", "position": [3.0, 0.0, 0.0], "intensity": [5.0, 5.0, 5.0]}),
+    )
+    .unwrap();
+    let out = veach(&s, 8, 4, 1, 0, json!({"max_depth": 4, "bootstrap": 200}));
+    assert!(out.rgba.iter().all(|v| v.is_finite()));
+    assert!(lum(mean_rgb(&out.rgba)) > 0.0);
+}
+
+#[test]
+fn veach_refuses_what_is_not_built() {
+    let opts = penumbra::render::RenderOptions {
+        method: "mlt".into(),
+        spp: Some(1),
+        width: 4,
+        height: 4,
+        settings: json!({"mutation": "veach"}).as_object().cloned().unwrap(),
+        light_passes: true,
+        ..Default::default()
+    };
+    let Err(e) = penumbra::render::render(&cornell(), &opts, &mut |_| true) else {
+        panic!("veach rendered light passes");
+    };
+    assert!(e.to_string().contains("not built yet"), "{e}");
+    let zero = json!({"mutation": "veach", "veach_large_step": 0.0, "veach_bidirectional": 0.0,
+                      "veach_lens": 0.0, "veach_caustic": 0.0, "veach_multi_chain": 0.0});
+    let opts = penumbra::render::RenderOptions {
+        settings: zero.as_object().cloned().unwrap(),
+        light_passes: false,
+        ..opts
+    };
+    assert!(penumbra::render::render(&cornell(), &opts, &mut |_| true).is_err());
+}
