@@ -276,22 +276,6 @@ fn no_nan_when_nothing_reaches_the_camera() {
 }
 
 #[test]
-fn veach_mutations_are_refused_as_not_built() {
-    let opts = penumbra::render::RenderOptions {
-        method: "mlt".into(),
-        spp: Some(1),
-        width: 4,
-        height: 4,
-        settings: json!({"mutation": "veach"}).as_object().cloned().unwrap(),
-        ..Default::default()
-    };
-    let Err(e) = penumbra::render::render(&cornell(), &opts, &mut |_| true) else {
-        panic!("mutation veach rendered");
-    };
-    assert!(e.to_string().contains("not built yet"), "{e}");
-}
-
-#[test]
 fn metropolis_photon_sampler_is_refused_as_not_built() {
     let opts = penumbra::render::RenderOptions {
         method: "sppm".into(),

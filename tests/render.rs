@@ -346,9 +346,11 @@ fn bad_input_is_refused_with_a_clear_error() {
     assert!(e.contains("unknown method 'nope'"), "{e}");
     let mut veach = serde_json::Map::new();
     veach.insert("mutation".into(), json!("veach"));
+    // every method and option is built but veach's light passes
     let e = run(RenderOptions {
         method: "mlt".into(),
         settings: veach,
+        light_passes: true,
         ..Default::default()
     });
     assert!(e.contains("not built yet"), "{e}");

@@ -38,11 +38,11 @@ use crate::method_params;
 use crate::{Error, Result};
 use bootstrap::{Bootstrap, Tuning, normalisation};
 use chain::{Acceptance, Chain, Splats};
-use veach::chain::{Mix, VeachChain};
-use veach::moves::{Kind, Sizes};
 use contribution::{Frame, StateKind};
 use rayon::prelude::*;
 use serde_json::json;
+use veach::chain::{Mix, VeachChain};
+use veach::moves::{Kind, Sizes};
 
 /// The family of mutations the chains use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -329,7 +329,14 @@ enum AnyChain {
 }
 
 impl AnyChain {
-    fn run(&mut self, n: u64, scene: &crate::world::RenderScene, frame: &Frame, out: &mut Splats, st: &mut Stats) {
+    fn run(
+        &mut self,
+        n: u64,
+        scene: &crate::world::RenderScene,
+        frame: &Frame,
+        out: &mut Splats,
+        st: &mut Stats,
+    ) {
         match self {
             AnyChain::Pss(c) => c.run(n, scene, frame, out, st),
             AnyChain::Veach(c) => c.run(n, scene, frame, out, st),

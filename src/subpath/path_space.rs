@@ -100,14 +100,45 @@ pub fn conversion(a: &Vertex, b: &Vertex) -> f64 {
 }
 
 /// Density (area measure at `to`) of sampling `to` from surface vertex `v` reached from
-/// `from` (delta vertices: the lobe's choice probability).
-fn scatter_density(scene: &RenderScene, v: &Vertex, from: &Vertex, to: &Vertex) -> f64 {
-    if v.delta {
-        let (wf, wt) = ((from.p - v.p).normalize(), (to.p - v.p).normalize());
-        return delta_lobe(scene, v, wf, wt, Transport::Importance)
+/// `from`. At a delta vertex: the lobe's choice probability, expressed (as the path's
+/// contribution is) against the light-side direction — a light walk's refraction is
+/// turned into it by the Jacobian dω_light / dω_eye = |cos_eye| / (η'² |cos_light|),
+/// η' the relative index seen from the eye side (1 for a reflection).
+fn scatter_density(
+    scene: &RenderScene,
+    v: &Vertex,
+    (from, to): (&Vertex, &Vertex),
+    toward_eye: bool,
+) -> f64 {
+    if !v.delta {
+        return v.pdf(scene, Some(from), to) as f64;
+    }
+    let (wf, wt) = ((from.p - v.p).normalize(), (to.p - v.p).normalize());
+    if !toward_eye {
+        return delta_lobe(scene, v, wf, wt, Transport::Radiance)
             .map_or(0.0, |bs| bs.pdf as f64 * conversion(v, to));
     }
-    v.pdf(scene, Some(from), to) as f64
+    let Some(choice) = delta_lobe(scene, v, wf, wt, Transport::Importance) else {
+        return 0.0;
+    };
+    choice.pdf as f64 * delta_jacobian(scene, v, from, to) * conversion(v, to)
+}
+
+/// dω_light / dω_eye at delta vertex `v` between `light` and `eye`: |cos_eye| / (η'²
+/// |cos_light|), η' the relative index seen from the eye side (1 for a reflection; 0
+/// when no delta lobe joins the two). A walk or trace from the light side picks the eye-side
+/// direction; the contribution's delta is against the light-side one.
+pub fn delta_jacobian(scene: &RenderScene, v: &Vertex, light: &Vertex, eye: &Vertex) -> f64 {
+    let (wl, we) = ((light.p - v.p).normalize(), (eye.p - v.p).normalize());
+    let Some(seen) = delta_lobe(scene, v, we, wl, Transport::Radiance) else {
+        return 0.0;
+    };
+    let (ce, cl) = (v.ns.dot(we).abs() as f64, v.ns.dot(wl).abs() as f64);
+    let eta = seen.eta as f64;
+    if !(cl > 0.0 && eta > 0.0) {
+        return 0.0;
+    }
+    ce / (eta * eta * cl)
 }
 
 /// Each vertex's density when sampled from the light end (`light[i]`: light choice and
@@ -133,7 +164,9 @@ impl Densities {
         }
         let k = n - 1;
         let lens = &z[k];
-        let (pos, _) = scene.camera.pdf_we(lens.p, (z[k - 1].p - lens.p).normalize());
+        let (pos, _) = scene
+            .camera
+            .pdf_we(lens.p, (z[k - 1].p - lens.p).normalize());
         let pos = if pos > 0.0 {
             1.0 / scene.camera.lens_area() as f64
         } else {
@@ -144,7 +177,7 @@ impl Densities {
             out.light[1] = z[0].pdf_light(scene, &z[1]) as f64;
         }
         for i in 2..k {
-            out.light[i] = scatter_density(scene, &z[i - 1], &z[i - 2], &z[i]);
+            out.light[i] = scatter_density(scene, &z[i - 1], (&z[i - 2], &z[i]), true);
         }
         out.light[k] = pos;
         out.eye[k] = pos;
@@ -153,7 +186,7 @@ impl Densities {
             * film_scale as f64
             * conversion(lens, &z[k - 1]);
         for i in (0..k - 1).rev() {
-            out.eye[i] = scatter_density(scene, &z[i + 1], &z[i + 2], &z[i]);
+            out.eye[i] = scatter_density(scene, &z[i + 1], (&z[i + 2], &z[i]), false);
         }
         // a camera walk reaches z₀ only if it is a surface that emits
         let hittable = z[0].is_on_surface() && !z[0].is_delta_light(scene);

@@ -136,7 +136,7 @@ def test_bad_render_arguments():
     with pytest.raises(ValueError, match="unknown method"):
         penumbra.render(s, "xyz", size=(8, 8))
     with pytest.raises(NotImplementedError, match="not built yet"):
-        penumbra.render(s, "mlt", size=(8, 8), settings={"mutation": "veach"})
+        penumbra.render(s, "mlt", size=(8, 8), settings={"mutation": "veach"}, light_passes=True)
     with pytest.raises(ValueError, match="unknown setting"):
         penumbra.render(s, "pt", size=(8, 8), settings={"bogus": 1})
     with pytest.raises(ValueError, match="crop"):

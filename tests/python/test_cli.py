@@ -212,7 +212,7 @@ def test_malformed_scene(tmp_path):
 
 
 @pytest.mark.parametrize("method, extra, fragment", [("nope", [], "unknown method"),
-                                                    ("mlt", ["--set", "mutation=veach"], "not built")])
+                                                    ("mlt", ["--set", "mutation=veach", "--light-passes"], "not built")])
 @needs_core
 def test_bad_method(tmp_path, method, extra, fragment):
     assert_bad_input(run("render", CORNELL, "-m", method, *extra, "--spp", 1, "--size", "8x8",

@@ -1,8 +1,8 @@
 """Metropolis light transport (``mlt``) through the Python API: both mutation families land on
 the Cornell box's Mitsuba 3 reference mean, the report carries b, its standard error,
 acceptance per mutation type and mutations per pixel; a crop renders the same pixels as the
-full frame would in expectation; the same image at any thread count; ``veach`` is refused as
-not built; bad settings are refused."""
+full frame would in expectation; the same image at any thread count; ``veach`` with light
+passes is refused as not built; bad settings are refused."""
 
 import os
 
@@ -30,7 +30,7 @@ def reference():
 
 # Image mean ÷ reference mean over seeds 1-6 at 32 mutations per pixel (64², max_depth 16):
 # mmlt 0.993-1.004, pssmlt 0.998-1.002 (b's relative standard error 0.6 % and 0.17 %).
-@pytest.mark.parametrize("mutation", ["mmlt", "pssmlt"])
+@pytest.mark.parametrize("mutation", ["mmlt", "pssmlt", "veach"])
 def test_mean_matches_the_reference_and_report(mutation):
     r = penumbra.render(cornell(), "mlt", spp=32, size=(64, 64), seed=1,
                         settings={**FAST, "mutation": mutation, "max_depth": 16})
@@ -44,7 +44,12 @@ def test_mean_matches_the_reference_and_report(mutation):
     assert st["mutation"] == mutation and st["mutations_per_pixel"] == 32
     assert 0 < st["b_std_error"] < 0.05 * st["b"]
     acc = st["acceptance"]
-    assert 0 < acc["large_step"] < 1 and 0 < acc["small_step"] <= 1
+    if mutation == "veach":
+        # the Cornell box has no specular chains: no caustic or multi-chain proposals
+        assert 0 < acc["large_step"] < 1 and 0 < acc["bidirectional"] < 1 and 0 < acc["lens"] <= 1
+        assert acc["proposed"]["caustic"] == 0 and acc["caustic"] is None
+    else:
+        assert 0 < acc["large_step"] < 1 and 0 < acc["small_step"] <= 1
     assert r.report["error_estimate"]["kind"] == "variance"
     assert r.report["spp"] == 32
 
@@ -62,9 +67,10 @@ def test_time_budget_stops_and_image_is_valid():
     assert r.report["passes"] >= 1 and r.report["method_stats"]["mutations"] > 0
 
 
-def test_veach_is_not_built():
+def test_veach_light_passes_are_not_built():
     with pytest.raises(NotImplementedError, match="not built yet"):
-        penumbra.render(cornell(), "mlt", spp=1, size=(8, 8), settings={"mutation": "veach"})
+        penumbra.render(cornell(), "mlt", spp=1, size=(8, 8), settings={"mutation": "veach"},
+                        light_passes=True)
 
 
 def test_bad_mlt_settings_are_refused():

@@ -204,9 +204,14 @@ fn multiplexed(
     out: &mut Contribution,
     stats: &mut Stats,
 ) {
-    let Some((_, c, pixel)) =
-        multiplexed_parts(scene, frame, length, sampler, (&mut *cam, &mut *light), stats)
-    else {
+    let Some((_, c, pixel)) = multiplexed_parts(
+        scene,
+        frame,
+        length,
+        sampler,
+        (&mut *cam, &mut *light),
+        stats,
+    ) else {
         return;
     };
     let n = (length + 1) as f32;

@@ -42,7 +42,11 @@ pub fn propose(
     if range.is_empty() {
         return Proposal::NotApplicable;
     }
-    let added = draw(range, |a| addition_pmf(a, e, k, sz.max_depth), rng.next_f64());
+    let added = draw(
+        range,
+        |a| addition_pmf(a, e, k, sz.max_depth),
+        rng.next_f64(),
+    );
     let n = added - 1;
     let s = ((rng.next_f32() * (n + 1) as f32) as usize).min(n);
     let g = Gap { l, m, s, t: n - s };

@@ -45,6 +45,7 @@ pub fn propose(
     let mut z = x.z.clone();
     let mut d = perturb_direction(dir(&x.z[a], &x.z[a + 1]), sz.angle, rng);
     let mut o = spawn_toward(&x.z[a], x.z[a].p + d);
+    #[allow(clippy::needless_range_loop)] // z, x.z and the neighbours share the index
     for i in a + 1..k {
         let Some((v, si, next)) = trace_role(
             scene,

@@ -112,7 +112,13 @@ pub fn strategy_densities(
 }
 
 /// Detailed balance of every mutation type on pairs proposed from `n` start paths.
-pub fn detailed_balance(scene: &Scene, size: u32, max_depth: usize, n: usize, seed: u64) -> Vec<Balance> {
+pub fn detailed_balance(
+    scene: &Scene,
+    size: u32,
+    max_depth: usize,
+    n: usize,
+    seed: u64,
+) -> Vec<Balance> {
     let rs = RenderScene::build(scene, size, size);
     let frame = frame_of(size);
     let sz = sizes(size, max_depth);
@@ -127,17 +133,18 @@ pub fn detailed_balance(scene: &Scene, size: u32, max_depth: usize, n: usize, se
         let mut rng = rng_for(seed ^ 0x6462, kind as u64);
         for (x, _, _) in paths.iter().filter(|p| p.0.c.f > 0.0) {
             for _ in 0..4 {
-                let (y, mv): (PathState, Move) = match propose(&rs, &frame, &sz, kind, x, &mut rng, &mut stats) {
-                    Proposal::NotApplicable => {
-                        b.not_applicable += 1;
-                        continue;
-                    }
-                    Proposal::Failed => {
-                        b.failed += 1;
-                        continue;
-                    }
-                    Proposal::Moved { y, mv } => (y, mv),
-                };
+                let (y, mv): (PathState, Move) =
+                    match propose(&rs, &frame, &sz, kind, x, &mut rng, &mut stats) {
+                        Proposal::NotApplicable => {
+                            b.not_applicable += 1;
+                            continue;
+                        }
+                        Proposal::Failed => {
+                            b.failed += 1;
+                            continue;
+                        }
+                        Proposal::Moved { y, mv } => (y, mv),
+                    };
                 let t_xy = mv.density(&rs, &sz, x, &y);
                 let t_yx = mv.reverse().density(&rs, &sz, &y, x);
                 if !(t_yx > 0.0) {

@@ -5,7 +5,7 @@
 use super::path::PathState;
 use super::regenerate::gap_density;
 use super::trace::{dir, direction_density, exp_density};
-use crate::subpath::path_space::conversion;
+use crate::subpath::path_space::{conversion, delta_jacobian};
 use crate::world::RenderScene;
 
 /// The mutation types, in the order of their selection weights and acceptance counts.
@@ -86,7 +86,11 @@ pub fn deletion_pmf(e: usize, k: usize) -> f64 {
 /// The added edge counts allowed after deleting `e` of `k` (new length 1 … max_depth;
 /// deleting one edge and adding one back is no move).
 pub fn addition_range(e: usize, k: usize, max_depth: usize) -> std::ops::RangeInclusive<usize> {
-    let lo = if e == 1 { 2 } else { (e + 1).saturating_sub(k).max(1) };
+    let lo = if e == 1 {
+        2
+    } else {
+        (e + 1).saturating_sub(k).max(1)
+    };
     lo..=(e + max_depth).saturating_sub(k)
 }
 
@@ -145,7 +149,8 @@ impl Move {
                 let r = (to.film - from.film).length() as f64;
                 // log-uniform radius, uniform azimuth: 1 / (2π r² ln(r2/r1)) per pixel²
                 let p_film = exp_density(sz.lens_radius, r)
-                    / (std::f64::consts::TAU * r.clamp(sz.lens_radius.0 as f64, sz.lens_radius.1 as f64));
+                    / (std::f64::consts::TAU
+                        * r.clamp(sz.lens_radius.0 as f64, sz.lens_radius.1 as f64));
                 let lens = &zt[k];
                 let pdf_dir = scene.camera.pdf_we(lens.p, dir(lens, &zt[k - 1])).1 as f64;
                 let mut p = p_film * sz.frame_pixels * pdf_dir * conversion(lens, &zt[k - 1]);
@@ -171,9 +176,15 @@ impl Move {
             }
             Move::Caustic { a } => {
                 let k = to.segments();
-                let mut p = direction_density(sz.angle, dir(&zf[a], &zf[a + 1]), dir(&zt[a], &zt[a + 1]));
+                let mut p =
+                    direction_density(sz.angle, dir(&zf[a], &zf[a + 1]), dir(&zt[a], &zt[a + 1]));
                 for i in a..k - 1 {
                     p *= conversion(&zt[i], &zt[i + 1]);
+                    // traced from the light side: each refraction's Jacobian into the
+                    // contribution's measure (delta against the light-side direction)
+                    if i > a {
+                        p *= delta_jacobian(scene, &zt[i], &zt[i - 1], &zt[i + 1]);
+                    }
                 }
                 p
             }
@@ -187,5 +198,8 @@ pub enum Proposal {
     NotApplicable,
     /// The proposal was no path (a walk ended, a connection was occluded, f = 0).
     Failed,
-    Moved { y: PathState, mv: Move },
+    Moved {
+        y: PathState,
+        mv: Move,
+    },
 }

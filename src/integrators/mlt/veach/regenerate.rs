@@ -55,7 +55,14 @@ fn extend_from(
         pdf_dir: 1.0,
         mode,
     };
-    random_walk(scene, start, limits(2 + count), (sampler, 0), &mut path, stats);
+    random_walk(
+        scene,
+        start,
+        limits(2 + count),
+        (sampler, 0),
+        &mut path,
+        stats,
+    );
     if path.len() != 2 + count {
         return None;
     }
@@ -134,7 +141,9 @@ pub fn regenerate(
             0 => return None,
             1 => {
                 let a = light.last()?;
-                let cs = scene.camera.sample_wi(a.p, Vec2::new(rng.next_f32(), rng.next_f32()))?;
+                let cs = scene
+                    .camera
+                    .sample_wi(a.p, Vec2::new(rng.next_f32(), rng.next_f32()))?;
                 eye.push(Vertex::camera(cs.p, false));
             }
             _ => {
