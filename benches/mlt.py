@@ -4,7 +4,8 @@
 For door-ajar (the only light in the far room, light enters through the gap of a door ajar)
 and the glass sphere, at 64x64: a reference from a long ``bdpt`` render (made here, cached in
 out/refs/; its own estimated rel_mse is printed: the floor of every number below); then
-``pt``, ``bdpt``, ``mlt mutation=mmlt`` and ``mlt mutation=pssmlt`` (defaults otherwise,
+``pt``, ``bdpt``, ``mlt mutation=mmlt``, ``mlt mutation=pssmlt`` and ``mlt mutation=veach`` (Veach's
+path-space mutations; its acceptance per mutation type goes to the json) (defaults otherwise,
 max_depth 8 for all) at budgets T/4, T/2, T. The table gives rel_mse at T, raw and less the reference's own
 estimated error, and the time each method needs to reach the better of pt's and bdpt's
 (corrected) rel_mse at T, from the power law through its last two budgets (the issue's goal:
@@ -36,6 +37,7 @@ ROWS = [
     ("bdpt", "bdpt", {"max_depth": DEPTH}),
     ("mlt mmlt", "mlt", {"max_depth": DEPTH}),
     ("mlt pssmlt", "mlt", {"max_depth": DEPTH, "mutation": "pssmlt"}),
+    ("mlt veach", "mlt", {"max_depth": DEPTH, "mutation": "veach"}),
 ]
 
 

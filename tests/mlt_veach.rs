@@ -138,14 +138,26 @@ fn large_step_density_gives_b() {
 #[test]
 fn veach_closed_sphere_radiance_is_one() {
     let s = closed_sphere();
-    let set = json!({"max_depth": 12, "bootstrap": 20000});
+    // many short chains: a chain's states are correlated, few long ones leave blotches
+    let set = json!({"max_depth": 12, "bootstrap": 20000, "chains": 1024});
     let out = veach(&s, 16, 64, 1, 0, set);
     let m = mean_rgb(&out.rgba);
     eprintln!("veach: {m:?} {}", out.report["method_stats"]);
     for c in m {
         assert!((c - 1.0).abs() < 0.025, "veach: mean {m:?}");
     }
+    // the mean is b by construction; the blocks show that the chains spread it right
+    let worst = block_stats(&[out.rgba.clone()], 16)
+        .iter()
+        .fold(0.0f64, |w, b| w.max((b.0 - 1.0).abs()));
+    eprintln!("veach: worst 4×4 block off by {worst:.3}");
+    assert!(worst < BLOCK_BOUND, "veach: a 4×4 block off by {worst}");
 }
+
+/// Closed sphere, 16², 64 mutations per pixel over 1024 chains: the worst 4×4 block's
+/// deviation from 1 measured 0.19–0.35 over seed bases 0–500 (the counting noise of
+/// correlated chains, ~12 % per block); a spatial error (a block at 0 or 2) fails it.
+const BLOCK_BOUND: f64 = 0.5;
 
 /// Mean and standard error over the images of each 4×4 block's luminance.
 fn block_stats(images: &[Vec<f32>], w: usize) -> Vec<(f64, f64)> {
