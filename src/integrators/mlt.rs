@@ -74,6 +74,8 @@ method_params! {
         bootstrap: i64 = 100000, [Some(1.0), Some(1e9)];
         /// Markov chains (the mutation budget is split over them by index, not by thread).
         chains: i64 = 1000, [Some(1.0), Some(1e7)];
+        /// Mutations per pixel when the render gives neither samples per pixel (spp, which then counts mutations per pixel) nor a time budget.
+        mutations_per_pixel: i64 = 64, [Some(1.0), Some(1e7)];
         /// veach: selection weight of the large step (a fresh path of a uniform length and strategy; keeps the chain ergodic). The five veach_* weights are normalised by their sum.
         veach_large_step: f64 = 0.1, [Some(0.0), Some(1e6)];
         /// veach: selection weight of the bidirectional mutation (delete a subpath, mostly a short one, and regenerate it from both ends).
@@ -84,8 +86,6 @@ method_params! {
         veach_caustic: f64 = 0.2, [Some(0.0), Some(1e6)];
         /// veach: selection weight of the multi-chain perturbation (the lens perturbation continued across several specular chains, E S* D S+ D …).
         veach_multi_chain: f64 = 0.1, [Some(0.0), Some(1e6)];
-        /// Mutations per pixel when the render gives neither samples per pixel (spp, which then counts mutations per pixel) nor a time budget.
-        mutations_per_pixel: i64 = 64, [Some(1.0), Some(1e7)];
     }
 }
 

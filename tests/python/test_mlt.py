@@ -75,7 +75,9 @@ def test_veach_light_passes_are_not_built():
 
 def test_bad_mlt_settings_are_refused():
     for bad in [{"sigma": 0}, {"large_step_probability": 1.5}, {"chains": 0}, {"bootstrap": 0},
-                {"max_depth": 0}, {"mutation": "kelemen"}]:
+                {"max_depth": 0}, {"mutation": "kelemen"}, {"veach_lens": -1},
+                {"mutation": "veach", "veach_large_step": 0, "veach_bidirectional": 0, "veach_lens": 0,
+                 "veach_caustic": 0, "veach_multi_chain": 0}]:
         with pytest.raises(ValueError):
             penumbra.render(cornell(), "mlt", spp=1, size=(8, 8), settings=bad)
 
@@ -86,5 +88,7 @@ def test_methods_listing_has_the_mlt_params():
     names = [p["name"] for p in m["params"]]
     assert names[:7] == ["mutation", "max_depth", "large_step_probability", "sigma", "bootstrap", "chains",
                          "mutations_per_pixel"]
+    assert names[7:12] == ["veach_large_step", "veach_bidirectional", "veach_lens", "veach_caustic",
+                         "veach_multi_chain"]
     mutation = m["params"][0]
     assert mutation["choices"] == ["mmlt", "pssmlt", "veach"] and mutation["default"] == "mmlt"
