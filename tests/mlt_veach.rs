@@ -147,7 +147,7 @@ fn veach_closed_sphere_radiance_is_one() {
         assert!((c - 1.0).abs() < 0.025, "veach: mean {m:?}");
     }
     // the mean is b by construction; the blocks show that the chains spread it right
-    let worst = block_stats(&[out.rgba.clone()], 16)
+    let worst = block_stats(std::slice::from_ref(&out.rgba), 16)
         .iter()
         .fold(0.0f64, |w, b| w.max((b.0 - 1.0).abs()));
     eprintln!("veach: worst 4×4 block off by {worst:.3}");
@@ -240,8 +240,19 @@ fn veach_same_image_at_any_thread_count() {
     assert_ne!(a.rgba, c.rgba, "the seed changes the image");
     // every mutation type was proposed and reported
     let a = veach(&s, 16, 64, 5, 0, json!({"max_depth": 6, "bootstrap": 500}));
-    let acc = &a.report["method_stats"]["acceptance"];
+    let st = &a.report["method_stats"];
+    let acc = &st["acceptance"];
     eprintln!("{acc}");
+    // the large steps refine b: its standard error falls below the bootstrap's
+    let (se, se0) = (
+        st["b_std_error"].as_f64().unwrap(),
+        st["b_bootstrap_std_error"].as_f64().unwrap(),
+    );
+    eprintln!(
+        "b {} ± {se}, bootstrap {} ± {se0}",
+        st["b"], st["b_bootstrap"]
+    );
+    assert!(se < se0, "b ± {se}, bootstrap ± {se0}");
     for k in [
         "large_step",
         "bidirectional",

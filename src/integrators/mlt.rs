@@ -249,8 +249,14 @@ impl Integrator for Mlt {
             // b from the bootstrap and every large step so far (independent uniform samples)
             let mut moments = boot.moments.clone();
             for ch in &chains {
-                if let AnyChain::Pss(ch) = ch {
-                    moments[ch.kind_index].add(&ch.large);
+                match ch {
+                    AnyChain::Pss(ch) => moments[ch.kind_index].add(&ch.large),
+                    // veach's large steps: per path length, the multiplexed kinds' order
+                    AnyChain::Veach(ch) => {
+                        for (m, l) in moments.iter_mut().zip(&ch.large) {
+                            m.add(l);
+                        }
+                    }
                 }
             }
             (b, b_se) = normalisation(&moments);

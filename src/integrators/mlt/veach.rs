@@ -6,7 +6,9 @@
 //! acceptance is min(1, f(y) T(y → x) / (f(x) T(x → y))) with T from those densities
 //! ([`moves`]). Normalisation, chain starts and splatting are the primary-sample-space
 //! chains': b from the multiplexed bootstrap (whose samples, drawn by importance, are
-//! paths distributed ∝ f), expected-value splats, never clamped.
+//! paths distributed ∝ f), refined per path length by the large steps' f / T (independent
+//! unbiased samples of b_k, as Kelemen's large steps refine it), expected-value splats,
+//! never clamped.
 //!
 //! Not built: light passes (an error says so), cameras other than pinhole and thin lens
 //! (orthographic), pixel filters other than the one-pixel box, lights at infinity

@@ -63,16 +63,20 @@ pub fn propose(
     }
 }
 
-/// A fresh path: length uniform in 1 … max_depth, the split (s light-walk vertices, the
-/// rest from the camera, at least the lens) uniform.
+/// The large step's path length: uniform in 1 … max_depth.
+pub fn large_step_length(sz: &Sizes, rng: &mut Pcg32) -> usize {
+    1 + ((rng.next_f32() * sz.max_depth as f32) as usize).min(sz.max_depth - 1)
+}
+
+/// A fresh path of `k` segments ([`large_step_length`]), the split (s light-walk vertices,
+/// the rest from the camera, at least the lens) uniform.
 pub fn large_step(
     scene: &RenderScene,
     frame: &Frame,
-    sz: &Sizes,
+    k: usize,
     rng: &mut Pcg32,
     stats: &mut Stats,
 ) -> Proposal {
-    let k = 1 + ((rng.next_f32() * sz.max_depth as f32) as usize).min(sz.max_depth - 1);
     let n = k + 1;
     let s = ((rng.next_f32() * n as f32) as usize).min(n - 1);
     let g = Gap {

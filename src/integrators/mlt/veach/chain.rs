@@ -11,7 +11,7 @@ use super::caustic;
 use super::lens;
 use super::moves::{Kind, Proposal, Sizes};
 use super::path::PathState;
-use crate::integrators::mlt::bootstrap::{Bootstrap, Tuning, sample_sampler};
+use crate::integrators::mlt::bootstrap::{Bootstrap, Moments, Tuning, sample_sampler};
 use crate::integrators::mlt::chain::{Acceptance, Splats, chain_rng, splat};
 use crate::integrators::mlt::contribution::{Frame, StateKind, multiplexed_path};
 use crate::sampling::hash::Pcg32;
@@ -56,7 +56,10 @@ pub fn propose(
     stats: &mut Stats,
 ) -> Proposal {
     match kind {
-        Kind::Large => bidir::large_step(scene, frame, sz, rng, stats),
+        Kind::Large => {
+            let k = bidir::large_step_length(sz, rng);
+            bidir::large_step(scene, frame, k, rng, stats)
+        }
         Kind::Bidirectional => bidir::propose(scene, frame, sz, x, rng, stats),
         Kind::Lens => lens::propose(scene, frame, sz, x, false, rng, stats),
         Kind::MultiChain => lens::propose(scene, frame, sz, x, true, rng, stats),
@@ -94,6 +97,9 @@ pub struct VeachChain {
     current: PathState,
     pending: f64,
     pub acceptance: Acceptance,
+    /// Per path length: the large steps' f / T_k (T_k the density given the length; 0 for a
+    /// failed one) — independent unbiased samples of b_k that refine the bootstrap's.
+    pub large: Vec<Moments>,
 }
 
 impl VeachChain {
@@ -122,6 +128,7 @@ impl VeachChain {
             current,
             pending: 0.0,
             acceptance: Acceptance::default(),
+            large: vec![Moments::default(); mix.sizes.max_depth],
         })
     }
 
@@ -137,7 +144,20 @@ impl VeachChain {
         for _ in 0..n {
             let kind = self.mix.pick(self.rng.next_f64());
             let x = &self.current;
-            let proposal = if x.c.f > 0.0 || kind == Kind::Large {
+            let proposal = if kind == Kind::Large {
+                let k = bidir::large_step_length(&sz, &mut self.rng);
+                let p = bidir::large_step(scene, frame, k, &mut self.rng, stats);
+                // given the length the density is max_depth × the mixture's
+                let w = match &p {
+                    Proposal::Moved { y, mv } => {
+                        let q = mv.density(scene, &sz, x, y) * sz.max_depth as f64;
+                        if q > 0.0 { y.c.f as f64 / q } else { 0.0 }
+                    }
+                    _ => 0.0,
+                };
+                self.large[k - 1].push(w);
+                p
+            } else if x.c.f > 0.0 {
                 propose(scene, frame, &sz, kind, x, &mut self.rng, stats)
             } else {
                 Proposal::NotApplicable
