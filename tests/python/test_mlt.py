@@ -29,7 +29,8 @@ def reference():
 
 
 # Image mean ÷ reference mean over seeds 1-6 at 32 mutations per pixel (64², max_depth 16):
-# mmlt 0.993-1.004, pssmlt 0.998-1.002 (b's relative standard error 0.6 % and 0.17 %).
+# mmlt 0.993-1.004, pssmlt 0.998-1.002 (b's relative standard error 0.6 % and 0.17 %),
+# veach 0.985-1.012 (b ± 1 %).
 @pytest.mark.parametrize("mutation", ["mmlt", "pssmlt", "veach"])
 def test_mean_matches_the_reference_and_report(mutation):
     r = penumbra.render(cornell(), "mlt", spp=32, size=(64, 64), seed=1,
