@@ -1,8 +1,8 @@
 """Metropolis light transport (``mlt``) through the Python API: both mutation families land on
 the Cornell box's Mitsuba 3 reference mean, the report carries b, its standard error,
 acceptance per mutation type and mutations per pixel; a crop renders the same pixels as the
-full frame would in expectation; the same image at any thread count; ``veach`` is refused as
-not built; bad settings are refused."""
+full frame would in expectation; the same image at any thread count; ``veach`` with light
+passes is refused as not built; bad settings are refused."""
 
 import os
 
@@ -29,8 +29,9 @@ def reference():
 
 
 # Image mean ÷ reference mean over seeds 1-6 at 32 mutations per pixel (64², max_depth 16):
-# mmlt 0.993-1.004, pssmlt 0.998-1.002 (b's relative standard error 0.6 % and 0.17 %).
-@pytest.mark.parametrize("mutation", ["mmlt", "pssmlt"])
+# mmlt 0.993-1.004, pssmlt 0.998-1.002 (b's relative standard error 0.6 % and 0.17 %),
+# veach 0.985-1.012 (b ± 1 %).
+@pytest.mark.parametrize("mutation", ["mmlt", "pssmlt", "veach"])
 def test_mean_matches_the_reference_and_report(mutation):
     r = penumbra.render(cornell(), "mlt", spp=32, size=(64, 64), seed=1,
                         settings={**FAST, "mutation": mutation, "max_depth": 16})
@@ -44,7 +45,12 @@ def test_mean_matches_the_reference_and_report(mutation):
     assert st["mutation"] == mutation and st["mutations_per_pixel"] == 32
     assert 0 < st["b_std_error"] < 0.05 * st["b"]
     acc = st["acceptance"]
-    assert 0 < acc["large_step"] < 1 and 0 < acc["small_step"] <= 1
+    if mutation == "veach":
+        # the Cornell box has no specular chains: no caustic or multi-chain proposals
+        assert 0 < acc["large_step"] < 1 and 0 < acc["bidirectional"] < 1 and 0 < acc["lens"] <= 1
+        assert acc["proposed"]["caustic"] == 0 and acc["caustic"] is None
+    else:
+        assert 0 < acc["large_step"] < 1 and 0 < acc["small_step"] <= 1
     assert r.report["error_estimate"]["kind"] == "variance"
     assert r.report["spp"] == 32
 
@@ -62,14 +68,17 @@ def test_time_budget_stops_and_image_is_valid():
     assert r.report["passes"] >= 1 and r.report["method_stats"]["mutations"] > 0
 
 
-def test_veach_is_not_built():
+def test_veach_light_passes_are_not_built():
     with pytest.raises(NotImplementedError, match="not built yet"):
-        penumbra.render(cornell(), "mlt", spp=1, size=(8, 8), settings={"mutation": "veach"})
+        penumbra.render(cornell(), "mlt", spp=1, size=(8, 8), settings={"mutation": "veach"},
+                        light_passes=True)
 
 
 def test_bad_mlt_settings_are_refused():
     for bad in [{"sigma": 0}, {"large_step_probability": 1.5}, {"chains": 0}, {"bootstrap": 0},
-                {"max_depth": 0}, {"mutation": "kelemen"}]:
+                {"max_depth": 0}, {"mutation": "kelemen"}, {"veach_lens": -1},
+                {"mutation": "veach", "veach_large_step": 0, "veach_bidirectional": 0, "veach_lens": 0,
+                 "veach_caustic": 0, "veach_multi_chain": 0}]:
         with pytest.raises(ValueError):
             penumbra.render(cornell(), "mlt", spp=1, size=(8, 8), settings=bad)
 
@@ -80,5 +89,7 @@ def test_methods_listing_has_the_mlt_params():
     names = [p["name"] for p in m["params"]]
     assert names[:7] == ["mutation", "max_depth", "large_step_probability", "sigma", "bootstrap", "chains",
                          "mutations_per_pixel"]
+    assert names[7:12] == ["veach_large_step", "veach_bidirectional", "veach_lens", "veach_caustic",
+                         "veach_multi_chain"]
     mutation = m["params"][0]
     assert mutation["choices"] == ["mmlt", "pssmlt", "veach"] and mutation["default"] == "mmlt"
