@@ -85,6 +85,7 @@ fn with_context<R>(scene: &RenderScene, f: impl FnOnce(&Context) -> R) -> R {
         cancel: &cancel,
         start: std::time::Instant::now(),
         events: tx,
+        kept: None,
     };
     f(&ctx)
 }

@@ -22,6 +22,7 @@ __all__ = [
     "RayBench",
     "Result",
     "render",
+    "Session",
     "methods",
     "error_metrics",
     "write_exr",
@@ -100,6 +101,40 @@ def render(
         on_progress=on_progress,
     )
     return Result(image=image, aovs=aovs, report=report)
+
+
+class Session:
+    """A render session over ``scene`` (the viewport's): the meshes' BVHs are built at the
+    first render and kept; each render builds only the instance-level BVH, the lights and
+    the materials, so camera moves and edits through the scene's own methods
+    (``set_camera``, ``set_instance_transform``, ``set_light``, ``set_material``, …) start
+    fast. Method caches (``ic``'s records) are kept while only the camera changes.
+    Meshes may be added, never replaced: a new scene needs a new session."""
+
+    def __init__(self, scene: Scene):
+        self._core = _core.Session(scene)
+
+    @property
+    def scene(self) -> Scene:
+        return self._core.scene
+
+    @property
+    def stats(self) -> dict:
+        """``renders``, ``blas_builds`` (mesh BVHs built), ``cache_resets``."""
+        r, b, c = self._core.stats()
+        return {"renders": r, "blas_builds": b, "cache_resets": c}
+
+    def render(self, method: str = "pt", **kw) -> Result:
+        """As :func:`render` (same keywords, without the scene); the report gains ``session``."""
+        kw = dict(kw)
+        if "size" in kw:
+            kw["size"] = tuple(kw["size"])
+        if kw.get("crop") is not None:
+            kw["crop"] = tuple(kw["crop"])
+        kw["settings"] = kw.get("settings") or {}
+        kw["lpes"] = list((kw.get("lpes") or {}).items())
+        image, aovs, report = self._core.render(method, **kw)
+        return Result(image=image, aovs=aovs, report=report)
 
 
 def load_usd(path, frame=None):

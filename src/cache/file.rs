@@ -25,6 +25,20 @@ fn put_v3(out: &mut Vec<u8>, v: Vec3) {
 
 /// Write the caches (render space, camera at `origin` in world space).
 pub fn save(path: &Path, caches: &[Cache], origin: DVec3) -> Result<()> {
+    let out = to_bytes(caches, origin);
+    let err = |e: std::io::Error| {
+        Error::Runtime(format!(
+            "ic: cannot write cache_file {}: {e}",
+            path.display()
+        ))
+    };
+    let mut f = std::fs::File::create(path).map_err(err)?;
+    f.write_all(&out).map_err(err)
+}
+
+/// The caches in the file format, records in world space (what a render session keeps
+/// in memory between renders of an unchanged scene).
+pub fn to_bytes(caches: &[Cache], origin: DVec3) -> Vec<u8> {
     let mut out = Vec::new();
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&(caches.len() as u32).to_le_bytes());
@@ -47,14 +61,7 @@ pub fn save(path: &Path, caches: &[Cache], origin: DVec3) -> Result<()> {
             }
         }
     }
-    let err = |e: std::io::Error| {
-        Error::Runtime(format!(
-            "ic: cannot write cache_file {}: {e}",
-            path.display()
-        ))
-    };
-    let mut f = std::fs::File::create(path).map_err(err)?;
-    f.write_all(&out).map_err(err)
+    out
 }
 
 struct Reader<'a> {
@@ -89,17 +96,18 @@ impl Reader<'_> {
 /// render: bounds and flags); the file must have as many levels with the
 /// same κ and gradient flag.
 pub fn load(path: &Path, empty: &mut [Cache], origin: DVec3) -> Result<()> {
-    let bad = |why: &str| {
-        Error::Invalid(format!(
-            "ic: setting 'cache_file' = {}: {why}",
-            path.display()
-        ))
-    };
+    let name = format!("setting 'cache_file' = {}", path.display());
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .and_then(|mut f| f.read_to_end(&mut bytes))
-        .map_err(|e| bad(&format!("cannot read it ({e})")))?;
-    let mut r = Reader { b: &bytes, at: 0 };
+        .map_err(|e| Error::Invalid(format!("ic: {name}: cannot read it ({e})")))?;
+    from_bytes(&bytes, empty, origin, &name)
+}
+
+/// [`load`] from bytes written by [`to_bytes`]; `name` says where they came from in errors.
+pub fn from_bytes(bytes: &[u8], empty: &mut [Cache], origin: DVec3, name: &str) -> Result<()> {
+    let bad = |why: &str| Error::Invalid(format!("ic: {name}: {why}"));
+    let mut r = Reader { b: bytes, at: 0 };
     if r.take(8) != Some(MAGIC.as_slice()) {
         return Err(bad("not a penumbra irradiance-cache file"));
     }

@@ -9,12 +9,14 @@
 //! - [`query`]: a lookup point with its gathering side and pixel footprint.
 //! - [`fill`]: the deterministic coarse-to-fine parallel fill.
 //! - [`file`]: records saved to and loaded from a cache file.
+//! - [`kept`]: records a render session keeps in memory between renders.
 //! - [`debug`]: per-pixel debug passes (records, used, computed).
 
 pub mod debug;
 pub mod file;
 pub mod fill;
 pub mod hemisphere;
+pub mod kept;
 pub mod octree;
 pub mod query;
 pub mod record;

@@ -15,6 +15,7 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh;
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
+use std::sync::Arc;
 use std::time::Duration;
 
 pub struct RenderInstance {
@@ -71,8 +72,9 @@ pub struct Accel {
     baked: Blas,
     /// Baked slot id → (instance, triangle).
     baked_map: Vec<(u32, u32)>,
-    /// BLAS per mesh for meshes shared by several instances (empty otherwise).
-    pub blas: Vec<Blas>,
+    /// BLAS per mesh for meshes shared by several instances (empty otherwise); shared
+    /// with a render session that keeps them between renders.
+    pub blas: Vec<Arc<Blas>>,
     pub instances: Vec<RenderInstance>,
     tlas: CwBvh,
     /// Power-of-two scale of the TLAS space (see `blas::traversal_scale`).
@@ -134,15 +136,15 @@ impl Accel {
         }
         let ids = (0..tris.len() as u32).collect();
         let baked = Blas::from_triangles(tris, ids, 0);
-        let blas: Vec<Blas> = meshes
+        let blas: Vec<Arc<Blas>> = meshes
             .par_iter()
             .zip(&uses)
             .map(|(m, &u)| {
-                if u >= 2 {
+                Arc::new(if u >= 2 {
                     Blas::build(m)
                 } else {
                     Blas::empty()
-                }
+                })
             })
             .collect();
         for (m, &u) in blas.iter().zip(&uses) {
@@ -150,12 +152,41 @@ impl Accel {
                 degenerate += m.degenerate * u;
             }
         }
+        Self::with_tlas(baked, baked_map, blas, instances, degenerate, |i| {
+            uses[i.mesh] >= 2
+        })
+    }
+
+    /// Every instance in the TLAS over the given per-mesh BLAS (built before and kept):
+    /// nothing baked, so moving an instance or the camera rebuilds only the TLAS over the
+    /// instance boxes. What a render session uses.
+    pub fn two_level(blas: &[Arc<Blas>], instances: Vec<RenderInstance>) -> Accel {
+        let degenerate = instances.iter().map(|i| blas[i.mesh].degenerate).sum();
+        Self::with_tlas(
+            Blas::empty(),
+            Vec::new(),
+            blas.to_vec(),
+            instances,
+            degenerate,
+            |_| true,
+        )
+    }
+
+    /// The TLAS over the instances `in_tlas` accepts (with a non-empty BLAS).
+    fn with_tlas(
+        baked: Blas,
+        baked_map: Vec<(u32, u32)>,
+        blas: Vec<Arc<Blas>>,
+        instances: Vec<RenderInstance>,
+        degenerate: usize,
+        in_tlas: impl Fn(&RenderInstance) -> bool,
+    ) -> Accel {
         let mut boxes = Vec::new();
         let mut ids = Vec::new();
         let mut bounds = baked.bounds;
         for (i, inst) in instances.iter().enumerate() {
             let b = &blas[inst.mesh];
-            if uses[inst.mesh] < 2 || b.is_empty() {
+            if !in_tlas(inst) || b.is_empty() {
                 continue;
             }
             let wb = transform_aabb(&b.bounds, &inst.to_render);

@@ -220,6 +220,16 @@ impl Integrator for Ic {
             }
             _ => false,
         };
+        // a session's records from an earlier render of this scene (the camera may have
+        // moved): the fill below adds records only where they do not cover
+        let kept_key = format!("ic {}", self.p.to_json());
+        let kept_records = match ctx.kept.and_then(|k| k.get(&kept_key)) {
+            Some(b) if !loaded => {
+                file::from_bytes(&b, &mut levels, scene.camera.origin, "the session's cache")?;
+                levels.iter().map(|c| c.len()).sum::<usize>()
+            }
+            _ => 0,
+        };
         if !loaded {
             ctx.send(Event::Progress {
                 fraction: 0.0,
@@ -259,6 +269,10 @@ impl Integrator for Ic {
                 && !ctx.cancelled()
             {
                 file::save(f, &levels, scene.camera.origin)?;
+            }
+            // every record is valid, also those of a cancelled fill
+            if let Some(k) = ctx.kept {
+                k.put(&kept_key, file::to_bytes(&levels, scene.camera.origin));
             }
         }
         let fill_secs = t_fill.elapsed().as_secs_f64();
@@ -303,6 +317,7 @@ impl Integrator for Ic {
             "fill": fills,
             "fill_seconds": fill_secs,
             "loaded": loaded,
+            "kept_records": kept_records,
             "final_pass_computed": pass.computed.load(Ordering::Relaxed),
             "deeper_cache_misses": acc.misses_below + pass.misses_below.load(Ordering::Relaxed),
             "lookups": lookups,

@@ -75,6 +75,9 @@ pub struct Context<'a> {
     pub cancel: &'a AtomicBool,
     pub start: Instant,
     pub events: Sender<Event>,
+    /// Caches kept by a render session between renders of an unchanged scene (None: a
+    /// single render).
+    pub kept: Option<&'a crate::cache::kept::KeptCaches>,
 }
 
 impl Context<'_> {

@@ -3,13 +3,14 @@
 //! becomes a `RuntimeError` with the message.
 //!
 //! convert: values across the boundary; scene: `Scene`; render: `render`,
-//! `methods`; io: image files and metrics; bench: `RayBench`; shader: `eval_nodes`.
+//! `methods`; session: `Session`; io: image files and metrics; bench: `RayBench`; shader: `eval_nodes`.
 
 mod bench;
 mod convert;
 mod io;
 mod render;
 mod scene;
+mod session;
 mod shader;
 
 use crate::Error;
@@ -54,6 +55,7 @@ fn _test_panic() -> PyResult<()> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scene::PyScene>()?;
     m.add_class::<bench::RayBench>()?;
+    m.add_class::<session::PySession>()?;
     m.add_function(wrap_pyfunction!(render::py_render, m)?)?;
     m.add_function(wrap_pyfunction!(render::methods, m)?)?;
     m.add_function(wrap_pyfunction!(io::py_error_metrics, m)?)?;

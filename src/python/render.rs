@@ -6,7 +6,7 @@ use super::scene::PyScene;
 use super::{guarded, to_pyerr};
 use crate::film::Rect;
 use crate::integrators::Event;
-use crate::render::{RenderOptions, render as engine_render};
+use crate::render::{RenderOptions, RenderOutput, render as engine_render};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -61,7 +61,44 @@ pub fn py_render<'py>(
     lpes: Option<Vec<(String, String)>>,
     on_tile: Option<Py<PyAny>>,
     on_progress: Option<Py<PyAny>>,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Bound<'py, PyAny>)> {
+) -> PyResult<RenderResult<'py>> {
+    let opts = options(
+        method,
+        spp,
+        time,
+        target_error,
+        size,
+        crop,
+        seed,
+        threads,
+        settings,
+        light_passes,
+        lpes,
+    )?;
+    let scene_ref = &scene.inner;
+    run(py, &opts, on_tile, on_progress, |opts, sink| {
+        engine_render(scene_ref, opts, sink)
+    })
+}
+
+/// What `render` returns to Python: image, aovs, report.
+pub(super) type RenderResult<'py> = (Bound<'py, PyAny>, Bound<'py, PyDict>, Bound<'py, PyAny>);
+
+/// The render options from `render`'s arguments (checked).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn options(
+    method: &str,
+    spp: Option<i64>,
+    time: Option<f64>,
+    target_error: Option<f64>,
+    size: (i64, i64),
+    crop: Option<(i64, i64, i64, i64)>,
+    seed: i64,
+    threads: i64,
+    settings: Option<&Bound<'_, PyAny>>,
+    light_passes: bool,
+    lpes: Option<Vec<(String, String)>>,
+) -> PyResult<RenderOptions> {
     let crop = match crop {
         Some((x, y, w, h)) => Some(Rect {
             x: u32_of(x, "crop x")?,
@@ -71,7 +108,7 @@ pub fn py_render<'py>(
         }),
         None => None,
     };
-    let opts = RenderOptions {
+    Ok(RenderOptions {
         method: method.to_string(),
         spp: spp.map(|s| u32_of(s, "spp")).transpose()?,
         time,
@@ -86,9 +123,21 @@ pub fn py_render<'py>(
         settings: json_map(settings, "settings")?,
         light_passes,
         lpes: lpes.unwrap_or_default(),
-    };
+    })
+}
+
+/// Run `f` (a render) without the GIL, its events dispatched to the callbacks on this
+/// thread, a panic turned into an error; the output as numpy arrays and a dict.
+pub(super) fn run<'py>(
+    py: Python<'py>,
+    opts: &RenderOptions,
+    on_tile: Option<Py<PyAny>>,
+    on_progress: Option<Py<PyAny>>,
+    f: impl FnOnce(&RenderOptions, &mut dyn FnMut(Event) -> bool) -> crate::Result<RenderOutput>
+    + Send,
+) -> PyResult<RenderResult<'py>> {
     let mut callback_error: Option<PyErr> = None;
-    let scene_ref = &scene.inner;
+    let method = &opts.method;
     let out = py.detach(|| {
         let mut sink = |ev: Event| -> bool {
             Python::attach(|py| {
@@ -99,7 +148,7 @@ pub fn py_render<'py>(
             })
         };
         guarded(&format!("rendering with '{method}'"), || {
-            engine_render(scene_ref, &opts, &mut sink).map_err(to_pyerr)
+            f(opts, &mut sink).map_err(to_pyerr)
         })
     });
     if let Some(e) = callback_error {

@@ -12,6 +12,9 @@ use pyo3::prelude::*;
 #[pyclass(name = "Scene", module = "penumbra._core")]
 pub struct PyScene {
     pub(super) inner: Scene,
+    /// Bumped by every edit but the camera's: a render session keeps its method caches
+    /// while it stays the same.
+    pub(super) version: u64,
 }
 
 /// An optional per-triangle or per-vertex array of one of the shapes `dims`.
@@ -37,6 +40,7 @@ impl PyScene {
     fn new() -> Self {
         PyScene {
             inner: Scene::new(),
+            version: 0,
         }
     }
 
@@ -55,6 +59,7 @@ impl PyScene {
         material_ids: Option<&Bound<'_, PyAny>>,
         colors: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
+        self.version += 1;
         let what = format!("mesh \"{name}\"");
         let (p, ps) = f32_array(py, positions, &format!("{what}: positions"))?;
         check_last_dim(&ps, &[&[3]], &format!("{what}: positions"))?;
@@ -89,6 +94,7 @@ impl PyScene {
         name: Option<&str>,
         visibility: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
+        self.version += 1;
         let name = name
             .map(str::to_string)
             .unwrap_or_else(|| format!("instance{}", self.inner.instances.len()));
@@ -119,6 +125,7 @@ impl PyScene {
         instance_id: usize,
         transform: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
+        self.version += 1;
         let m = mat4(py, transform, &format!("instance {instance_id}"))?;
         guarded("set_instance_transform", || {
             self.inner
@@ -129,6 +136,7 @@ impl PyScene {
 
     /// Replace light `light_id` from a light dict (as `add_light` takes).
     fn set_light(&mut self, light_id: usize, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.version += 1;
         let v = to_json(params, &format!("light {light_id}"))?;
         guarded("set_light", || {
             self.inner.set_light(light_id, &v).map_err(to_pyerr)
@@ -137,6 +145,7 @@ impl PyScene {
 
     /// Replace material `material_id` from a material dict (as `add_material` takes).
     fn set_material(&mut self, material_id: usize, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.version += 1;
         let v = to_json(params, &format!("material {material_id}"))?;
         guarded("set_material", || {
             self.inner.set_material(material_id, &v).map_err(to_pyerr)
@@ -146,6 +155,7 @@ impl PyScene {
     /// The film: `transparent` (escaped camera rays give alpha 0), `filter` ("box",
     /// "blackman_harris"), `filter_width` (pixels).
     fn set_film(&mut self, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.version += 1;
         let v = to_json(params, "film")?;
         guarded("set_film", || self.inner.set_film(&v).map_err(to_pyerr))
     }
@@ -160,6 +170,7 @@ impl PyScene {
         pixels: &Bound<'_, PyAny>,
         wrap: &str,
     ) -> PyResult<usize> {
+        self.version += 1;
         let what = format!("texture \"{name}\"");
         let (v, shape) = f32_array(py, pixels, &what)?;
         let (h, w, c) = match shape.as_slice() {
@@ -178,6 +189,7 @@ impl PyScene {
     }
 
     fn add_material(&mut self, name: &str, params: &Bound<'_, PyAny>) -> PyResult<usize> {
+        self.version += 1;
         let v = to_json(params, &format!("material \"{name}\""))?;
         guarded("add_material", || {
             self.inner.add_material(name, &v).map_err(to_pyerr)
@@ -185,6 +197,7 @@ impl PyScene {
     }
 
     fn add_light(&mut self, name: &str, params: &Bound<'_, PyAny>) -> PyResult<usize> {
+        self.version += 1;
         let v = to_json(params, &format!("light \"{name}\""))?;
         guarded("add_light", || {
             self.inner.add_light(name, &v).map_err(to_pyerr)
@@ -197,6 +210,7 @@ impl PyScene {
     }
 
     fn set_environment(&mut self, params: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.version += 1;
         let v = to_json(params, "environment")?;
         guarded("set_environment", || {
             self.inner.set_environment(&v).map_err(to_pyerr)

@@ -5,6 +5,7 @@ pub mod analysis;
 pub mod auto;
 pub mod options;
 pub mod registry;
+pub mod session;
 
 pub use crate::world::RenderScene;
 pub use options::RenderOptions;
@@ -79,6 +80,17 @@ pub fn render(
     opts: &RenderOptions,
     sink: &mut dyn FnMut(Event) -> bool,
 ) -> Result<RenderOutput> {
+    render_with(scene, opts, sink, &mut session::Kept::default())
+}
+
+/// [`render`] with what a [`session::Session`] keeps between renders (the meshes' BVHs,
+/// caches); a default `kept` keeps nothing.
+pub(crate) fn render_with(
+    scene: &Scene,
+    opts: &RenderOptions,
+    sink: &mut dyn FnMut(Event) -> bool,
+    kept: &mut session::Kept,
+) -> Result<RenderOutput> {
     let t_start = Instant::now();
     alloc::reset_peak();
     let crop = opts.validate()?;
@@ -98,7 +110,9 @@ pub fn render(
     let threads = pool.current_num_threads();
 
     let t_build = Instant::now();
-    let rs = pool.install(|| RenderScene::build(scene, opts.width, opts.height));
+    let rs = pool.install(|| {
+        RenderScene::build_with(scene, opts.width, opts.height, kept.blas.as_deref())
+    });
     let build_secs = t_build.elapsed().as_secs_f64();
     let (method, integrator, auto_info) = match early {
         Some(i) => (opts.method.clone(), i, Value::Null),
@@ -171,6 +185,7 @@ pub fn render(
         cancel: &cancel,
         start: t_render,
         events: tx,
+        kept: Some(&kept.caches),
     };
     let result = std::thread::scope(|s| {
         let ctx = ctx;

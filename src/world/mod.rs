@@ -51,6 +51,18 @@ static SCENE_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::n
 
 impl<'a> RenderScene<'a> {
     pub fn build(scene: &'a Scene, width: u32, height: u32) -> RenderScene<'a> {
+        Self::build_with(scene, width, height, None)
+    }
+
+    /// [`Self::build`]; with `blas` (one per mesh of `scene`, kept by a render session)
+    /// every instance goes through the two-level structure over those BVHs and only the
+    /// instance-level BVH is built.
+    pub fn build_with(
+        scene: &'a Scene,
+        width: u32,
+        height: u32,
+        blas: Option<&[std::sync::Arc<crate::geometry::blas::Blas>]>,
+    ) -> RenderScene<'a> {
         let cam_desc = scene.camera.clone().unwrap_or_default();
         let camera = Camera::new(&cam_desc, width, height);
         let origin = camera.origin;
@@ -59,7 +71,10 @@ impl<'a> RenderScene<'a> {
             .iter()
             .map(|i| RenderInstance::new(i.mesh, i.transform, origin))
             .collect();
-        let accel = Accel::new(&scene.meshes, instances);
+        let accel = match blas {
+            Some(b) => Accel::two_level(b, instances),
+            None => Accel::new(&scene.meshes, instances),
+        };
         let degenerate_triangles = accel.degenerate;
         let (center, radius) = if accel.bounds.valid() {
             let c = Vec3::from(accel.bounds.center());

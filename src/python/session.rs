@@ -1,0 +1,95 @@
+//! `penumbra.Session`: a render session over one `Scene` (the viewport's): the meshes'
+//! BVHs built once and kept, method caches kept while only the camera changes. The scene
+//! is edited through its own methods (`set_camera`, `set_instance_transform`, `set_light`,
+//! `set_material`, …) between renders.
+
+use super::render::{RenderResult, options, run};
+use super::scene::PyScene;
+use crate::render::session::Session;
+use pyo3::prelude::*;
+
+#[pyclass(name = "Session", module = "penumbra._core")]
+pub struct PySession {
+    scene: Py<PyScene>,
+    inner: Session,
+    /// The scene's edit count at the last render.
+    version: Option<u64>,
+}
+
+#[pymethods]
+impl PySession {
+    #[new]
+    fn new(scene: Py<PyScene>) -> Self {
+        PySession {
+            scene,
+            inner: Session::new(),
+            version: None,
+        }
+    }
+
+    /// The session's scene (edit it between renders).
+    #[getter]
+    fn scene(&self, py: Python<'_>) -> Py<PyScene> {
+        self.scene.clone_ref(py)
+    }
+
+    /// Counters: `renders`, `blas_builds` (mesh BVHs built), `cache_resets` (kept method
+    /// caches dropped because the scene changed other than by its camera).
+    fn stats(&self) -> (u64, u64, u64) {
+        let s = self.inner.stats;
+        (s.renders, s.blas_builds, s.cache_resets)
+    }
+
+    /// Render the session's scene as `penumbra.render` does (same arguments but the scene);
+    /// the report gains `session`. Cancel with `on_progress` returning False.
+    #[pyo3(signature = (method="pt", *, spp=None, time=None, target_error=None, size=(256, 256), crop=None, seed=0, threads=0, settings=None, light_passes=false, lpes=None, on_tile=None, on_progress=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn render<'py>(
+        &mut self,
+        py: Python<'py>,
+        method: &str,
+        spp: Option<i64>,
+        time: Option<f64>,
+        target_error: Option<f64>,
+        size: (i64, i64),
+        crop: Option<(i64, i64, i64, i64)>,
+        seed: i64,
+        threads: i64,
+        settings: Option<&Bound<'py, PyAny>>,
+        light_passes: bool,
+        lpes: Option<Vec<(String, String)>>,
+        on_tile: Option<Py<PyAny>>,
+        on_progress: Option<Py<PyAny>>,
+    ) -> PyResult<RenderResult<'py>> {
+        let opts = options(
+            method,
+            spp,
+            time,
+            target_error,
+            size,
+            crop,
+            seed,
+            threads,
+            settings,
+            light_passes,
+            lpes,
+        )?;
+        let scene = self.scene.try_borrow(py)?;
+        if self.version.is_some_and(|v| v != scene.version) {
+            self.inner.scene_changed();
+        }
+        self.version = Some(scene.version);
+        let (scene_ref, session) = (&scene.inner, &mut self.inner);
+        run(py, &opts, on_tile, on_progress, |opts, sink| {
+            session.render(scene_ref, opts, sink)
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let s = self.inner.stats;
+        format!(
+            "<penumbra.Session renders={} blas_builds={}>",
+            s.renders, s.blas_builds
+        )
+    }
+}
