@@ -72,6 +72,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) benches/methods.py
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python benches/materials_cycles.py 1024
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python benches/blender_export.py 3
+	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python benches/viewport.py 2 3
 	$(PY) benches/photon.py
 	$(PY) benches/ic.py
 	$(PY) benches/error_estimate.py

@@ -188,7 +188,7 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
 
     def view_draw(self, context, depsgraph):
         """Draw the newest viewport frame; restart the render when the view changed."""
-        from .viewport import draw_image, view_camera
+        from .viewport import INTERACTIVE, draw_image, pixel_size, start_resolution, view_camera
 
         session = getattr(self, "_session", None)
         sync = getattr(self, "_sync", None)
@@ -200,7 +200,8 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
         unit = float(scene.unit_settings.scale_length) or 1.0
         w, h = region.width, region.height
         cam = view_camera(r3d, w, h, unit)
-        key = (json.dumps(cam), w, h, s.method, int(s.preview_samples), int(s.seed))
+        ps, start = pixel_size(scene), start_resolution(scene)
+        key = (json.dumps(cam), w, h, s.method, int(s.preview_samples), int(s.seed), ps, start)
         if key != session.key:
             session.stop()
             try:
@@ -209,9 +210,10 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
                 self._view_error = f"Penumbra: {e}"
                 return
             method = s.method
-            session.restart(sync.scene, (w, h), key, method=method, spp=int(s.preview_samples),
-                            settings=props.settings_for(scene) if method in ("pt", "ao") else {},
-                            seed=int(s.seed), threads=int(s.threads))
+            session.restart(sync.session or sync.scene, (w, h), key, method=method,
+                            spp=int(s.preview_samples),
+                            settings=props.settings_for(scene) if method in INTERACTIVE else {},
+                            seed=int(s.seed), threads=int(s.threads), pixel_size=ps, start=start)
         img = session.image()
         if img is not None:
             draw_image(self, scene, img, w, h)

@@ -3,10 +3,15 @@ a progressive render on a worker thread that restarts when the view or the scene
 (:class:`ViewportSession`), the view's camera (:func:`view_camera`), and drawing through
 Blender's ``gpu`` module (:func:`draw_image`).
 
-Threads: ``penumbra.render`` releases the GIL while it works and calls back (tiles,
+The engine side is a ``penumbra.Session`` over the synced scene: the meshes' BVHs are built
+at the first render and kept, so a view change or an edit restarts with only the instance-level
+BVH, the lights and the materials rebuilt; ``ic`` keeps its records while only the view moves.
+
+Threads: ``Session.render`` releases the GIL while it works and calls back (tiles,
 progress) on the worker thread; the callbacks only copy pixels and never touch ``bpy``. The
 scene is changed only on the main thread, after the worker has stopped (a restart cancels
-it at its next progress event — one tile).
+the render through ``Session.cancel``, which it sees at its next check — one tile, one batch
+of cache records).
 """
 
 from __future__ import annotations
@@ -18,10 +23,45 @@ import numpy as np
 
 from .deps import penumbra
 
-#: Interactive methods (the rest need a whole-frame pre-pass or are too slow to restart).
-INTERACTIVE = ("pt", "ao")
-#: The first frame is rendered at 1/COARSE of the resolution, one sample per pixel.
-COARSE = 8
+#: Interactive methods (the rest need a whole-frame pre-pass or are too slow to restart);
+#: ``ic`` keeps its cache between renders while only the view moves, ``vpl`` renders a fresh
+#: set of virtual point lights per pass.
+INTERACTIVE = ("pt", "ao", "ic", "vpl")
+#: Cycles' default Start Pixels (``cycles.preview_start_resolution``).
+START_RESOLUTION = 64
+
+
+def coarse_divider(width: int, height: int, pixel_size: int = 1, start: int = START_RESOLUTION) -> int:
+    """The coarse frame's divider as Cycles picks its start resolution: halve the region until
+    it has at most ``start``² pixels, times the viewport's Pixel Size."""
+    d = 1
+    while (width // d) * (height // d) > start * start and d < 64:
+        d *= 2
+    return d * max(1, int(pixel_size))
+
+
+def pixel_size(scene) -> int:
+    """Viewport ▸ Pixel Size (``render.preview_pixel_size``): 'AUTO' follows the interface's
+    pixel size (2 on high-DPI displays), as in Cycles."""
+    v = getattr(scene.render, "preview_pixel_size", "AUTO")
+    if v == "AUTO":
+        try:
+            import bpy
+
+            return max(1, int(round(bpy.context.preferences.system.pixel_size)))
+        except Exception:
+            return 1
+    return max(1, int(v))
+
+
+def start_resolution(scene) -> int:
+    """Cycles' Start Pixels when the Cycles settings exist, else its default."""
+    c = getattr(scene, "cycles", None)
+    return int(getattr(c, "preview_start_resolution", START_RESOLUTION) or START_RESOLUTION)
+
+
+def _upscale(img, d: int, w: int, h: int):
+    return img if d == 1 else np.repeat(np.repeat(img, d, 0), d, 1)[:h, :w]
 
 
 class SceneSync:
@@ -32,6 +72,7 @@ class SceneSync:
 
     def __init__(self):
         self.scene = None
+        self.session = None
         self.index: dict = {}
         self.exports = 0
         self.incremental = 0
@@ -41,6 +82,7 @@ class SceneSync:
 
         self.index = {}
         self.scene = build_scene(depsgraph, 64, 64, warn, {}, index=self.index, camera=False)
+        self.session = penumbra.Session(self.scene)  # a new scene: its BVHs are built anew
         self.exports += 1
 
     def sync(self, depsgraph, warn) -> str:
@@ -122,19 +164,34 @@ class SceneSync:
 
 class ViewportSession:
     """One progressive render of the viewport at a time, on a worker thread: a coarse frame
-    (1/COARSE resolution, 1 spp) and then the full resolution, refined pass by pass up to
-    ``spp``. ``restart`` cancels the running render (it stops at its next tile) and starts
-    anew; ``image()`` is the newest frame (float32 [h, w, 4], top row first)."""
+    (Cycles' start resolution: :func:`coarse_divider`, 1 spp) and then the resolution of the
+    Pixel Size, refined pass by pass up to ``spp``. ``restart`` cancels the running render and
+    starts anew; ``image()`` is the newest frame (float32 [h, w, 4], top row first).
+    ``reports`` holds the reports of the renders (coarse and full) of the latest restart."""
 
     def __init__(self):
         self._thread = None
         self._stop = threading.Event()
         self._lock = threading.Lock()
         self._image = None
+        self._engine = None
         self.key = None
         self.frames = 0
         self.error = None
         self.finished = False
+        self.reports: list = []
+        #: perf_counter() at the latest restart and when its first (coarse) frame arrived
+        self.started_at = None
+        self.first_frame_at = None
+
+    def engine_session(self, target):
+        """The ``penumbra.Session`` for ``target`` (a Session, or a Scene: its session is kept
+        while the same Scene comes back)."""
+        if isinstance(target, penumbra.Session):
+            self._engine = target
+        elif self._engine is None or self._engine.scene is not target:
+            self._engine = penumbra.Session(target)
+        return self._engine
 
     @property
     def running(self) -> bool:
@@ -144,40 +201,51 @@ class ViewportSession:
         """Cancel the running render and wait for it; returns the seconds waited."""
         t0 = time.perf_counter()
         self._stop.set()
+        if self._engine is not None and self.running:
+            self._engine.cancel()  # seen at its next check, without waiting for a tile
         if self._thread is not None:
             self._thread.join(timeout)
         self._thread = None
         return time.perf_counter() - t0
 
-    def restart(self, scene, size, key, method="pt", spp=64, settings=None, seed=0, threads=0):
+    def restart(self, scene, size, key, method="pt", spp=64, settings=None, seed=0, threads=0,
+                pixel_size=1, start=START_RESOLUTION):
+        """Render ``scene`` (a ``penumbra.Session`` or a Scene) anew at ``size`` (the region)."""
         self.stop()
         self._stop = threading.Event()
+        engine = self.engine_session(scene)
         self.key = key
         self.finished = False
         self.error = None
+        self.reports = []
+        self.started_at, self.first_frame_at = time.perf_counter(), None
         stop = self._stop
         w, h = size
         method = method if method in INTERACTIVE else "pt"
         settings = dict(settings or {}) if method != "pt" or settings else {}
+        ps = max(1, int(pixel_size))
+        cd = coarse_divider(w, h, ps, start)
 
         def run():
             try:
-                cw, ch = max(1, w // COARSE), max(1, h // COARSE)
-                coarse = self._render(scene, method, (cw, ch), 1, settings, seed, threads, stop)
-                if coarse is not None and not stop.is_set():
-                    self._publish(np.repeat(np.repeat(coarse, COARSE, 0), COARSE, 1)[:h, :w], stop)
+                if cd > ps:
+                    cw, ch = max(1, w // cd), max(1, h // cd)
+                    coarse = self._render(engine, method, (cw, ch), 1, settings, seed, threads, stop)
+                    if coarse is not None and not stop.is_set():
+                        self._publish(_upscale(coarse, cd, w, h), stop)
                 if stop.is_set():
                     return
-                buf = np.zeros((h, w, 4), dtype=np.float32)
+                fw, fh = max(1, w // ps), max(1, h // ps)
+                buf = np.zeros((fh, fw, 4), dtype=np.float32)
 
                 def on_tile(x, y, tw, th, rgba):
                     buf[y:y + th, x:x + tw] = rgba
-                    if x + tw >= w and y + th >= h:  # the pass's last tile: a whole new frame
-                        self._publish(buf.copy(), stop)
+                    if x + tw >= fw and y + th >= fh:  # the pass's last tile: a whole new frame
+                        self._publish(_upscale(buf.copy(), ps, w, h), stop)
 
-                img = self._render(scene, method, (w, h), spp, settings, seed, threads, stop, on_tile)
+                img = self._render(engine, method, (fw, fh), spp, settings, seed, threads, stop, on_tile)
                 if img is not None and not stop.is_set():
-                    self._publish(img, stop)
+                    self._publish(_upscale(img, ps, w, h), stop)
                     self.finished = True
             except Exception as e:  # shown by view_draw, never raised on the worker
                 self.error = str(e)
@@ -185,10 +253,13 @@ class ViewportSession:
         self._thread = threading.Thread(target=run, name="penumbra-viewport", daemon=True)
         self._thread.start()
 
-    def _render(self, scene, method, size, spp, settings, seed, threads, stop, on_tile=None):
-        res = penumbra.render(scene, method, spp=spp, size=size, seed=seed, threads=threads,
-                              settings=settings, on_tile=on_tile,
-                              on_progress=lambda f, info: not stop.is_set())
+    def _render(self, engine, method, size, spp, settings, seed, threads, stop, on_tile=None):
+        if stop.is_set():
+            return None
+        res = engine.render(method, spp=spp, size=size, seed=seed, threads=threads,
+                            settings=settings, on_tile=on_tile,
+                            on_progress=lambda f, info: not stop.is_set())
+        self.reports.append(res.report)
         if res.report.get("cancelled"):
             return None
         return res.image
@@ -199,6 +270,8 @@ class ViewportSession:
         with self._lock:
             self._image = img
             self.frames += 1
+            if self.first_frame_at is None:
+                self.first_frame_at = time.perf_counter()
 
     def image(self):
         with self._lock:

@@ -28,6 +28,14 @@ def object_visibility(obj) -> Optional[dict]:
     return out or None
 
 
+def unsupported(obj) -> Optional[str]:
+    """The warning for a visibility option the engine does not render yet, or None."""
+    if getattr(obj, "is_shadow_catcher", False):
+        return (f"object '{obj.name}': Shadow Catcher is not built yet in Penumbra "
+                "(rendered as an ordinary object)")
+    return None
+
+
 def light_options(obj) -> dict:
     """The engine's light-option keys for a light object (defaults left out)."""
     light = obj.data
@@ -80,6 +88,8 @@ def author_usd(path: str, warn) -> None:
         else:
             opts = {}
             vis = object_visibility(obj) or {}
+            if unsupported(obj):
+                warn(unsupported(obj))
         holdout = vis.pop("holdout", False)
         for k, v in vis.items():
             prim.CreateAttribute(f"penumbra:visibility:{k}", Sdf.ValueTypeNames.Bool).Set(bool(v))

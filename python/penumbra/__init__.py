@@ -124,6 +124,11 @@ class Session:
         r, b, c = self._core.stats()
         return {"renders": r, "blas_builds": b, "cache_resets": c}
 
+    def cancel(self):
+        """Cancel the running render from any thread (it returns what it has at its next
+        check, ``report["cancelled"]``, without waiting for a callback)."""
+        self._core.cancel()
+
     def render(self, method: str = "pt", **kw) -> Result:
         """As :func:`render` (same keywords, without the scene); the report gains ``session``."""
         kw = dict(kw)

@@ -222,7 +222,12 @@ impl Integrator for Ic {
         };
         // a session's records from an earlier render of this scene (the camera may have
         // moved): the fill below adds records only where they do not cover
-        let kept_key = format!("ic {}", self.p.to_json());
+        let kept_key = format!(
+            "ic {} {}x{}",
+            self.p.to_json(),
+            scene.camera.width,
+            scene.camera.height
+        );
         let kept_records = match ctx.kept.and_then(|k| k.get(&kept_key)) {
             Some(b) if !loaded => {
                 file::from_bytes(&b, &mut levels, scene.camera.origin, "the session's cache")?;

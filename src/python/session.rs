@@ -6,25 +6,52 @@
 use super::render::{RenderResult, options, run};
 use super::scene::PyScene;
 use crate::render::session::Session;
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
-#[pyclass(name = "Session", module = "penumbra._core")]
-pub struct PySession {
-    scene: Py<PyScene>,
-    inner: Session,
+struct Inner {
+    session: Session,
     /// The scene's edit count at the last render.
     version: Option<u64>,
+}
+
+#[pyclass(name = "Session", module = "penumbra._core", frozen)]
+pub struct PySession {
+    scene: Py<PyScene>,
+    inner: Mutex<Inner>,
+    cancel: Arc<AtomicBool>,
+}
+
+impl PySession {
+    fn stats_of(&self) -> crate::render::session::SessionStats {
+        self.inner
+            .lock()
+            .map(|i| i.session.stats)
+            .unwrap_or_default()
+    }
 }
 
 #[pymethods]
 impl PySession {
     #[new]
     fn new(scene: Py<PyScene>) -> Self {
+        let session = Session::new();
         PySession {
             scene,
-            inner: Session::new(),
-            version: None,
+            cancel: session.cancel_flag(),
+            inner: Mutex::new(Inner {
+                session,
+                version: None,
+            }),
         }
+    }
+
+    /// Cancel the running render from any thread: it returns what it has (`cancelled` in
+    /// its report) at its next check, without waiting for a callback.
+    fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
     }
 
     /// The session's scene (edit it between renders).
@@ -36,7 +63,7 @@ impl PySession {
     /// Counters: `renders`, `blas_builds` (mesh BVHs built), `cache_resets` (kept method
     /// caches dropped because the scene changed other than by its camera).
     fn stats(&self) -> (u64, u64, u64) {
-        let s = self.inner.stats;
+        let s = self.stats_of();
         (s.renders, s.blas_builds, s.cache_resets)
     }
 
@@ -45,7 +72,7 @@ impl PySession {
     #[pyo3(signature = (method="pt", *, spp=None, time=None, target_error=None, size=(256, 256), crop=None, seed=0, threads=0, settings=None, light_passes=false, lpes=None, on_tile=None, on_progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         method: &str,
         spp: Option<i64>,
@@ -74,19 +101,22 @@ impl PySession {
             light_passes,
             lpes,
         )?;
+        let mut inner = self.inner.try_lock().map_err(|_| {
+            PyRuntimeError::new_err("the session is rendering (on another thread): cancel it first")
+        })?;
         let scene = self.scene.try_borrow(py)?;
-        if self.version.is_some_and(|v| v != scene.version) {
-            self.inner.scene_changed();
+        if inner.version.is_some_and(|v| v != scene.version) {
+            inner.session.scene_changed();
         }
-        self.version = Some(scene.version);
-        let (scene_ref, session) = (&scene.inner, &mut self.inner);
+        inner.version = Some(scene.version);
+        let (scene_ref, session) = (&scene.inner, &mut inner.session);
         run(py, &opts, on_tile, on_progress, |opts, sink| {
             session.render(scene_ref, opts, sink)
         })
     }
 
     fn __repr__(&self) -> String {
-        let s = self.inner.stats;
+        let s = self.stats_of();
         format!(
             "<penumbra.Session renders={} blas_builds={}>",
             s.renders, s.blas_builds

@@ -141,7 +141,8 @@ pub(crate) fn render_with(
             "light passes are rendered by pt, lt, bdpt, mlt, ppm and sppm so far, not by '{method}'"
         )));
     }
-    let cancel = AtomicBool::new(false);
+    // a session's flag: set from another thread, it cancels without waiting for an event
+    let cancel: &AtomicBool = &kept.cancel;
     let (tx, rx) = mpsc::channel::<Event>();
     let mut film = Film::new(opts.width, opts.height, crop);
     if !pass_set.is_empty() {
@@ -182,7 +183,7 @@ pub(crate) fn render_with(
         }),
         passes: (!pass_set.is_empty()).then_some(&pass_set),
         tile_size: common.tile_size as u32,
-        cancel: &cancel,
+        cancel,
         start: t_render,
         events: tx,
         kept: Some(&kept.caches),

@@ -18,6 +18,7 @@ use crate::{Error, Result};
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What [`render_with`] reuses; the default keeps nothing (a single render).
 #[derive(Default)]
@@ -25,6 +26,8 @@ pub struct Kept {
     /// One BVH per mesh (None: bake and build as a single render does).
     pub blas: Option<Vec<Arc<Blas>>>,
     pub caches: KeptCaches,
+    /// The render's cancel flag (a session's can be set from another thread).
+    pub cancel: Arc<AtomicBool>,
 }
 
 /// Counters of a session (the report's `session`).
@@ -40,7 +43,7 @@ pub struct SessionStats {
 #[derive(Default)]
 pub struct Session {
     kept: Kept,
-    /// (mesh count, triangles of each mesh): the meshes the BVHs were built for.
+    /// Triangles of each mesh the BVHs were built for.
     meshes: Vec<usize>,
     pub stats: SessionStats,
 }
@@ -50,10 +53,16 @@ impl Session {
         Session {
             kept: Kept {
                 blas: Some(Vec::new()),
-                caches: KeptCaches::default(),
+                ..Default::default()
             },
             ..Default::default()
         }
+    }
+
+    /// A flag that cancels the running render when set from any thread (it stops at its
+    /// next check, without waiting for an event); each [`Self::render`] clears it first.
+    pub fn cancel_flag(&self) -> Arc<AtomicBool> {
+        self.kept.cancel.clone()
     }
 
     /// The scene changed other than by its camera: kept method caches no longer hold.
@@ -94,6 +103,7 @@ impl Session {
         opts: &RenderOptions,
         sink: &mut dyn FnMut(Event) -> bool,
     ) -> Result<RenderOutput> {
+        self.kept.cancel.store(false, Ordering::Relaxed);
         let t = std::time::Instant::now();
         let built_before = self.stats.blas_builds;
         self.sync_meshes(scene)?;

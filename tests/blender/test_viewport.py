@@ -13,6 +13,13 @@ import pytest
 import visibility_scenes as vs
 
 
+def _wait(session, frames=1, timeout=20):
+    t0 = time.perf_counter()
+    while session.running and session.frames < frames and time.perf_counter() - t0 < timeout:
+        time.sleep(0.005)
+    assert session.error is None, session.error
+
+
 def _render(pscene, cam, spp=8, size=(32, 32)):
     import penumbra
 
@@ -76,13 +83,13 @@ def test_geometry_edit_exports_again(synced):
 
 
 def test_progressive_worker_coarse_frame_and_fast_restart(synced):
-    from blender_addon.viewport import COARSE, ViewportSession
+    from blender_addon.viewport import ViewportSession
 
     sync, _, cam = synced
     sync.scene.set_camera(cam)
     session = ViewportSession()
     size = (64, 48)
-    session.restart(sync.scene, size, "a", spp=4096)
+    session.restart(sync.session, size, "a", spp=4096)
     t0 = time.perf_counter()
     while session.frames < 2 and time.perf_counter() - t0 < 20:
         time.sleep(0.005)
@@ -91,12 +98,94 @@ def test_progressive_worker_coarse_frame_and_fast_restart(synced):
     assert waited < 0.1, waited  # a view change restarts within 100 ms
     assert not session.finished
     # a short render runs to the end and equals the same render done directly
-    session.restart(sync.scene, size, "b", spp=4, seed=1)
+    session.restart(sync.session, size, "b", spp=4, seed=1)
     while session.running:
         time.sleep(0.01)
     assert session.finished and session.error is None
-    np.testing.assert_allclose(session.image(), _render(sync.scene, cam, spp=4, size=size), rtol=1e-6)
-    assert COARSE > 1
+    import penumbra
+
+    fresh = penumbra.Session(sync.scene).render("pt", spp=4, size=size, seed=1).image
+    np.testing.assert_allclose(session.image(), fresh, rtol=1e-6)
+
+
+def _moved(cam, dx):
+    m = [list(r) for r in cam["transform"]]
+    m[0][3] += dx
+    return dict(cam, transform=m)
+
+
+def test_view_change_restarts_without_building_mesh_bvhs(synced):
+    """A view change restarts from the kept session: no mesh BVH built, no export, the coarse
+    frame first (counted by reports and frames, not by time)."""
+    from blender_addon.viewport import ViewportSession, coarse_divider
+
+    import penumbra
+
+    sync, _, cam = synced
+    vp = ViewportSession()
+    size = (320, 180)
+    assert coarse_divider(*size) == 4 and coarse_divider(640, 360) == 8 and coarse_divider(64, 48) == 1
+    sync.scene.set_camera(cam)
+    vp.restart(sync.session, size, "a", spp=2)
+    _wait(vp, frames=99)
+    assert vp.finished
+    first = [r["session"]["blas_built"] for r in vp.reports]
+    assert first[0] == sync.scene.info()["meshes"] and first[1:] == [0]
+    assert [r["size"] for r in vp.reports] == [[80, 45], [320, 180]]  # coarse, then full
+    sync.scene.set_camera(_moved(cam, 0.1))
+    vp.restart(sync.session, size, "b", spp=2)
+    _wait(vp, frames=99)
+    assert vp.finished and [r["session"]["blas_built"] for r in vp.reports] == [0, 0]
+    assert sync.exports == 1 and isinstance(sync.session, penumbra.Session)
+    # Viewport > Pixel Size 2: the full frames at half the resolution, drawn at the region's
+    vp.restart(sync.session, size, "c", spp=1, pixel_size=2)
+    _wait(vp, frames=99)
+    assert [r["size"] for r in vp.reports] == [[40, 22], [160, 90]]
+    assert vp.image().shape == (180, 320, 4)
+
+
+def test_ic_keeps_its_cache_while_the_view_is_unchanged(synced):
+    from blender_addon.viewport import ViewportSession
+
+    sync, _, cam = synced
+    sync.scene.set_camera(cam)
+    vp = ViewportSession()
+    stats = []
+    for key in ("a", "b"):  # the same view twice (a redraw restart), then a scene edit
+        vp.restart(sync.session, (64, 48), key, method="ic", spp=1, settings={"rays": 64})
+        _wait(vp, frames=99)
+        stats.append(vp.reports[-1]["method_stats"])
+    assert stats[0]["fill"][0]["computed"] > 0 and stats[0]["kept_records"] == 0
+    assert stats[1]["fill"][0]["computed"] == 0 and stats[1]["kept_records"] == stats[0]["records"][0]
+    bpy.data.objects["cube"].location.x += 0.2
+    bpy.context.view_layer.update()
+    vp.restart(sync.session, (64, 48), "c", method="ic", spp=1, settings={"rays": 64})
+    _wait(vp, frames=99)
+    assert vp.reports[-1]["method_stats"]["kept_records"] == 0
+
+
+def test_vpl_renders_progressively_in_the_viewport(synced):
+    from blender_addon.viewport import ViewportSession
+
+    sync, _, cam = synced
+    sync.scene.set_camera(cam)
+    vp = ViewportSession()
+    vp.restart(sync.session, (48, 32), "a", method="vpl", spp=4096, settings={"vpls": 16})
+    _wait(vp, frames=3)
+    assert vp.frames >= 3
+    vp.stop()
+    assert vp.reports[-1]["method"] == "vpl" and vp.reports[-1]["cancelled"] is True
+    assert np.isfinite(vp.image()).all() and vp.image()[..., :3].mean() > 0
+
+
+def test_shadow_catcher_warns_that_it_is_not_built(addon):
+    from blender_addon.export_bpy import build_scene
+
+    vs.build("base", spp=8)
+    bpy.data.objects["cube"].is_shadow_catcher = True
+    warnings = []
+    build_scene(bpy.context.evaluated_depsgraph_get(), 16, 16, warnings.append, {})
+    assert any("Shadow Catcher is not built yet" in w and "cube" in w for w in warnings), warnings
 
 
 def test_view_camera_matches_the_scene_camera(synced):
