@@ -37,14 +37,19 @@ def first_frame(session, target, cam_scene, cam, key):
 
 
 def refine(session, seconds=1.0):
-    """Frames and the samples of the newest full frame after ``seconds`` of rendering."""
+    """Seconds from the restart to the first full-resolution frame (None: not within
+    ``seconds``), frames and samples per pixel of the image after ``seconds`` of rendering."""
     t0 = session.started_at
+    n0 = session.frames
+    full_at = None
     while time.perf_counter() - t0 < seconds:
-        time.sleep(0.005)
-    frames = session.frames
+        if full_at is None and session.frames >= n0 + 1 and len(session.reports) >= 1:
+            full_at = time.perf_counter() - t0
+        time.sleep(0.001)
+    frames = session.frames - n0 + 1
     session.stop()
     full = [r for r in session.reports if r["size"] == [W, H]]
-    return frames, (full[-1]["spp"] if full else 0)
+    return full_at, frames, (full[-1]["spp"] if full else 0)
 
 
 def bench(levels):
@@ -73,11 +78,11 @@ def bench(levels):
     row = {"triangles": tris, "export": export}
     row["first"] = first_frame(vp, sync.session, sync.scene, cam, "a")
     row["first_blas"] = vp.reports[0]["session"]["blas_seconds"]
-    row["frames_1s"], row["spp_1s"] = refine(vp)
+    vp.stop()
     row["view"] = first_frame(vp, sync.session, sync.scene, moved, "b")
     row["view_blas_built"] = vp.reports[0]["session"]["blas_built"]
     row["view_build"] = vp.reports[0]["seconds"]["build"]
-    vp.stop()
+    row["full_frame"], row["frames_1s"], row["spp_1s"] = refine(vp)
     row["view_new_session"] = first_frame(vp, penumbra.Session(sync.scene), sync.scene, cam, "c")
     vp.stop()
     # a transform edit of the big object: incremental, then the restart
@@ -100,16 +105,19 @@ def main():
     levels = [int(a) for a in sys.argv[1:]] or [2, 3]
     blender_addon.register()
     rows = [bench(lv) for lv in levels]
-    print(f"## Viewport, {W}x{H}, pt, {os.cpu_count()} cores (Blender {bpy.app.version_string}); "
+    print(f"## Viewport, {W}x{H}, pt, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} "
+          f"(Blender {bpy.app.version_string}); "
           "milliseconds from a restart to the first (coarse) frame\n")
-    print("| triangles | export s | first frame (BVHs built) | 1 s: frames / spp | view change "
-          "| view change, new session | transform edit: sync, exports | restart after it |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| triangles | export s | first frame (BVHs built) | view change "
+          "| view change, new session | full-res frame | 1 s: frames / spp "
+          "| transform edit: sync, exports | restart after it |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
+        ff = "-" if r["full_frame"] is None else f"{r['full_frame'] * 1e3:.0f}"
         print(f"| {r['triangles']:,} | {r['export']:.2f} | {r['first'] * 1e3:.0f} "
-              f"(BLAS {r['first_blas'] * 1e3:.0f}) | {r['frames_1s']} / {r['spp_1s']} "
+              f"(BLAS {r['first_blas'] * 1e3:.0f}) "
               f"| {r['view'] * 1e3:.0f} (TLAS {r['view_build'] * 1e3:.1f}, BLAS built {r['view_blas_built']}) "
-              f"| {r['view_new_session'] * 1e3:.0f} | {r['edit_sync'] * 1e3:.1f} ms ({r['sync']}), "
+              f"| {r['view_new_session'] * 1e3:.0f} | {ff} | {r['frames_1s']} / {r['spp_1s']} | {r['edit_sync'] * 1e3:.1f} ms ({r['sync']}), "
               f"{r['edit_exports']} | {r['edit'] * 1e3:.0f} (BLAS built {r['edit_blas_built']}) |")
     blender_addon.unregister()
 
