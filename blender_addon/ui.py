@@ -144,6 +144,7 @@ class PENUMBRA_PT_object_visibility(bpy.types.Panel):
             col.prop(o, f"visible_{k}", text=k.title())
         if o.type != "LIGHT":
             layout.prop(o, "is_holdout")
+            layout.prop(o, "is_shadow_catcher")
         else:
             light = o.data
             layout.prop(light, "use_shadow", text="Cast Shadow")

@@ -25,15 +25,9 @@ def object_visibility(obj) -> Optional[dict]:
     out = {k: False for k in RAY_KINDS if not getattr(obj, f"visible_{k}", True)}
     if getattr(obj, "is_holdout", False):
         out["holdout"] = True
-    return out or None
-
-
-def unsupported(obj) -> Optional[str]:
-    """The warning for a visibility option the engine does not render yet, or None."""
     if getattr(obj, "is_shadow_catcher", False):
-        return (f"object '{obj.name}': Shadow Catcher is not built yet in Penumbra "
-                "(rendered as an ordinary object)")
-    return None
+        out["shadow_catcher"] = True
+    return out or None
 
 
 def light_options(obj) -> dict:
@@ -88,9 +82,10 @@ def author_usd(path: str, warn) -> None:
         else:
             opts = {}
             vis = object_visibility(obj) or {}
-            if unsupported(obj):
-                warn(unsupported(obj))
         holdout = vis.pop("holdout", False)
+        if vis.pop("shadow_catcher", False):
+            prim.CreateAttribute("penumbra:shadow_catcher", Sdf.ValueTypeNames.Bool).Set(True)
+            changed = True
         for k, v in vis.items():
             prim.CreateAttribute(f"penumbra:visibility:{k}", Sdf.ValueTypeNames.Bool).Set(bool(v))
             changed = True

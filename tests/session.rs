@@ -160,5 +160,8 @@ fn a_scene_with_other_meshes_is_refused_by_name() {
         .err()
         .unwrap()
         .to_string();
-    assert!(err.contains("render session") && err.contains("new session"), "{err}");
+    assert!(
+        err.contains("render session") && err.contains("new session"),
+        "{err}"
+    );
 }

@@ -5,7 +5,7 @@ prim or its nearest ancestor that has them (Blender's USD export writes none of 
 add-on's USD route authors them from Blender's Object ▸ Visibility panel before loading):
 
 * ``penumbra:visibility:camera|diffuse|glossy|transmission|shadow`` (bool) and
-  ``penumbra:holdout`` (bool) on meshes and lights;
+  ``penumbra:holdout`` (bool) on meshes and lights; ``penumbra:shadow_catcher`` (bool) on meshes;
 * lights: the standard ``inputs:shadow:enable`` (``UsdLux.ShadowAPI``, Cast Shadow), and
   ``penumbra:mis`` (bool), ``penumbra:max_bounces`` (int), ``penumbra:soft_falloff`` (bool).
 
@@ -40,6 +40,8 @@ def ray_visibility(prim, time, holdout: bool = True) -> Optional[dict]:
             out[k] = False
     if holdout and bool(_inherited(prim, "penumbra:holdout", time) or False):
         out["holdout"] = True
+    if holdout and bool(_inherited(prim, "penumbra:shadow_catcher", time) or False):
+        out["shadow_catcher"] = True
     return out or None
 
 

@@ -65,6 +65,9 @@ pub struct Film {
     pub splat_scale: f64,
     /// Light paths per pixel traced by a splat-only method (light tracing).
     pub splat_spp: u32,
+    /// The final image when a method composites it from its own buffers (the shadow
+    /// catcher's matte and shadow): what [`Film::rgba`] returns.
+    pub final_rgba: Option<Vec<f32>>,
     /// The error estimate's half buffers (see [`Film::error_estimate`]):
     /// per-pixel samples with even index in `[0]`, odd in `[1]`.
     half_sum: [Vec<[f64; 3]>; 2],
@@ -103,6 +106,7 @@ impl Film {
             splat: Vec::new(),
             splat_scale: 0.0,
             splat_spp: 0,
+            final_rgba: None,
             half_sum: [vec![[0.0; 3]; n], vec![[0.0; 3]; n]],
             half_count: [vec![0; n], vec![0; n]],
             half_splat: [Vec::new(), Vec::new()],
@@ -426,6 +430,9 @@ impl Film {
 
     /// RGBA, rows top first, crop-sized.
     pub fn rgba(&self) -> Vec<f32> {
+        if let Some(v) = &self.final_rgba {
+            return v.clone();
+        }
         (0..self.sum.len())
             .flat_map(|i| self.pixel(i, None))
             .collect()

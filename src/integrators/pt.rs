@@ -3,6 +3,8 @@
 //! Russian roulette. Path-length convention as Mitsuba 3: `max_depth` −1 is
 //! unbounded, 1 shows only directly visible emitters, 2 adds direct light.
 
+pub mod catcher;
+
 use super::pixel::{PixelIntegrator, SampleJob, run_pixels};
 use super::{Context, Integrator, Stats};
 use crate::bsdf::Lobe;
@@ -41,8 +43,28 @@ impl PathTracer {
 
 impl PixelIntegrator for PathTracer {
     fn sample(&self, job: SampleJob<'_, impl Sampler>) -> PixelSample {
+        self.trace(job, None).0
+    }
+}
+
+/// What a camera path's first vertex was (for the shadow catcher).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FirstHit {
+    Escaped,
+    Catcher,
+    Other,
+}
+
+impl PathTracer {
+    /// One camera sample in `view` (default: the render scene); also what it hit first.
+    fn trace(
+        &self,
+        job: SampleJob<'_, impl Sampler>,
+        view: Option<&crate::world::RenderScene>,
+    ) -> (PixelSample, FirstHit) {
         let (ctx, px, sampler, stats) = (job.ctx, job.px, job.sampler, job.stats);
-        let scene = ctx.scene;
+        let scene = view.unwrap_or(ctx.scene);
+        let mut first = FirstHit::Escaped;
         let CameraRay { o, d, .. } = camera_ray(scene, px.as_vec2(), sampler);
         let mut path = PathState::new(o, d);
         let mut out = PixelSample::default();
@@ -51,7 +73,7 @@ impl PixelIntegrator for PathTracer {
         // light passes: the path's place in every pass's expression, split at its first
         // vertex between the diffuse lobe and the rest by their shares of f (as Cycles):
         // (branch, its share of the path's light) × 2
-        let mut lp = ctx.passes.map(|set| {
+        let mut lp = ctx.passes.filter(|_| view.is_none()).map(|set| {
             let p = PathPasses::new(set);
             [(p, Rgb::ONE), (p, Rgb::ZERO)]
         });
@@ -71,6 +93,11 @@ impl PixelIntegrator for PathTracer {
             };
             if path.depth == 0 {
                 aov::first_hit(scene, &si, &mut out);
+                first = if si.material.is_some() && scene.is_catcher(si.hit.instance) {
+                    FirstHit::Catcher
+                } else {
+                    FirstHit::Other
+                };
             }
             let e = path.beta * path.emitted(scene, &si);
             l += e;
@@ -141,12 +168,15 @@ impl PixelIntegrator for PathTracer {
             l = l.min(Vec3::splat(self.p.clamp as f32));
         }
         out.radiance = l;
-        out
+        (out, first)
     }
 }
 
 impl Integrator for PathTracer {
     fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
+        if ctx.scene.has_catchers() {
+            return catcher::render(self, ctx, film);
+        }
         Ok(run_pixels(self, ctx, film))
     }
     fn settings(&self) -> serde_json::Value {

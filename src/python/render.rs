@@ -133,8 +133,7 @@ pub(super) fn run<'py>(
     opts: &RenderOptions,
     on_tile: Option<Py<PyAny>>,
     on_progress: Option<Py<PyAny>>,
-    f: impl FnOnce(&RenderOptions, &mut dyn FnMut(Event) -> bool) -> crate::Result<RenderOutput>
-    + Send,
+    f: impl FnOnce(&RenderOptions, &mut dyn FnMut(Event) -> bool) -> crate::Result<RenderOutput> + Send,
 ) -> PyResult<RenderResult<'py>> {
     let mut callback_error: Option<PyErr> = None;
     let method = &opts.method;

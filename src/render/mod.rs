@@ -110,9 +110,8 @@ pub(crate) fn render_with(
     let threads = pool.current_num_threads();
 
     let t_build = Instant::now();
-    let rs = pool.install(|| {
-        RenderScene::build_with(scene, opts.width, opts.height, kept.blas.as_deref())
-    });
+    let rs = pool
+        .install(|| RenderScene::build_with(scene, opts.width, opts.height, kept.blas.as_deref()));
     let build_secs = t_build.elapsed().as_secs_f64();
     let (method, integrator, auto_info) = match early {
         Some(i) => (opts.method.clone(), i, Value::Null),
@@ -126,6 +125,11 @@ pub(crate) fn render_with(
     let mut warnings: Vec<String> = Vec::new();
     if rs.lights.is_empty() {
         warnings.push("the scene has no lights: the image is black".into());
+    }
+    if method != "pt" && rs.has_catchers() {
+        warnings.push(format!(
+            "shadow catchers are rendered by pt only; '{method}' renders them as ordinary objects"
+        ));
     }
     if rs.degenerate_triangles > 0 {
         warnings.push(format!(

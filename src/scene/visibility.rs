@@ -98,6 +98,9 @@ impl Visibility {
 pub struct ObjectVisibility {
     pub rays: Visibility,
     pub holdout: bool,
+    /// Blender's Shadow Catcher: invisible to the camera but for the shadows (and light) it
+    /// receives from the other objects (`pt`; see `integrators::pt::catcher`).
+    pub shadow_catcher: bool,
 }
 
 pub const OBJECT_KEYS: &[&str] = &[
@@ -107,6 +110,7 @@ pub const OBJECT_KEYS: &[&str] = &[
     "transmission",
     "shadow",
     "holdout",
+    "shadow_catcher",
 ];
 
 impl ObjectVisibility {
@@ -115,6 +119,7 @@ impl ObjectVisibility {
         Ok(ObjectVisibility {
             rays: Visibility::read(&d)?,
             holdout: d.bool_or("holdout", false)?,
+            shadow_catcher: d.bool_or("shadow_catcher", false)?,
         })
     }
 }

@@ -12,6 +12,7 @@ use crate::scene::{FilmDesc, Material, ObjectVisibility, RayKind, Scene};
 use glam::{Vec2, Vec3, Vec3A};
 use std::borrow::Cow;
 
+mod catcher;
 mod interaction;
 pub use interaction::{HitRef, Interaction};
 
@@ -32,6 +33,8 @@ pub struct RenderScene<'a> {
     visibility: Vec<ObjectVisibility>,
     /// Some instance is invisible to some ray kind: rays test the masks.
     masked: bool,
+    /// Only shadow-catcher instances exist for every ray (the shadow catcher's second view).
+    catcher_only: bool,
     /// Transparent film, pixel filter.
     pub film: FilmDesc,
     /// Per mesh: the local bounding box's minimum and 1 / extent (generated coordinates).
@@ -101,6 +104,7 @@ impl<'a> RenderScene<'a> {
             id: SCENE_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             visibility,
             masked,
+            catcher_only: false,
             film: scene.film,
             scene,
             accel,
@@ -236,7 +240,8 @@ impl<'a> RenderScene<'a> {
     /// Does instance `i` stop a ray of `kind`?
     #[inline]
     fn sees(&self, i: u32, kind: RayKind) -> bool {
-        self.visibility[i as usize].rays.sees(kind)
+        let v = &self.visibility[i as usize];
+        v.rays.sees(kind) && (!self.catcher_only || v.shadow_catcher)
     }
 
     fn mesh_blocks(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {

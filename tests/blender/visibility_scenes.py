@@ -167,6 +167,15 @@ def _spot_soft_off(scene):
     _spot(scene, False)
 
 
+def _floor_catcher(scene):
+    bpy.data.objects["floor"].is_shadow_catcher = True
+
+
+def _floor_catcher_transparent(scene):
+    _floor_catcher(scene)
+    scene.render.film_transparent = True
+
+
 VARIANTS = {
     "base": lambda s: None,
     "light_camera_off": _light_camera_off,
@@ -183,6 +192,8 @@ VARIANTS = {
     "soft_falloff_off": _soft_off,
     "spot_soft_on": _spot_soft_on,
     "spot_soft_off": _spot_soft_off,
+    "floor_catcher": _floor_catcher,
+    "floor_catcher_transparent": _floor_catcher_transparent,
 }
 
 
