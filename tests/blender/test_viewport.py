@@ -178,16 +178,6 @@ def test_vpl_renders_progressively_in_the_viewport(synced):
     assert np.isfinite(vp.image()).all() and vp.image()[..., :3].mean() > 0
 
 
-def test_shadow_catcher_warns_that_it_is_not_built(addon):
-    from blender_addon.export_bpy import build_scene
-
-    vs.build("base", spp=8)
-    bpy.data.objects["cube"].is_shadow_catcher = True
-    warnings = []
-    build_scene(bpy.context.evaluated_depsgraph_get(), 16, 16, warnings.append, {})
-    assert any("Shadow Catcher is not built yet" in w and "cube" in w for w in warnings), warnings
-
-
 def test_view_camera_matches_the_scene_camera(synced):
     from blender_addon.viewport import view_camera
 

@@ -1,6 +1,7 @@
 """Ray visibility, holdout, light options and the transparent film render like Cycles: each
 variant of tests/blender/visibility_scenes.py (one Blender toggle each) against a committed
-Cycles 5.0.1 render (tests/refs/visibility-48-cycles.npz, made by `make refs`): the mean
+Cycles 5.0.1 render (tests/refs/visibility-48-cycles.npz, made by `make refs`; the shadow
+catcher on the floor with an opaque and a transparent film among them): the mean
 (over R, G, B) of every 12 x 12 region within 2 %, each channel's within 3 % (or 0.003
 absolute where Cycles' region is nearly black), alpha within 0.01."""
 
@@ -18,7 +19,8 @@ SPP = 256
 #: region is 1.5-3.4 % from Cycles' over seeds 0-2 (either sampler), so it gets 4x the samples
 SPP_OF = {"spot_soft_on": 1024, "spot_soft_off": 1024}
 #: variants also rendered through the USD route
-USD_VARIANTS = ("light_camera_off", "cube_shadow_off", "cube_holdout", "light_no_shadow")
+USD_VARIANTS = ("light_camera_off", "cube_shadow_off", "cube_holdout", "light_no_shadow",
+                "floor_catcher_transparent")
 
 
 @pytest.fixture(scope="module")
@@ -80,6 +82,7 @@ def test_toggles_change_the_image(refs):
     """The references themselves differ where each toggle acts (the test is not vacuous)."""
     base = vs.region_means(refs["base"])
     for v in ("light_camera_off", "light_no_shadow", "cube_camera_off", "cube_shadow_off", "cube_holdout",
-              "transparent", "light_diffuse_off", "cube_diffuse_off", "light_max_bounces_0", "world_camera_off"):
+              "transparent", "light_diffuse_off", "cube_diffuse_off", "light_max_bounces_0", "world_camera_off",
+              "floor_catcher", "floor_catcher_transparent"):
         d = np.abs(vs.region_means(refs[v]) - base).max()
         assert d > 0.005, (v, d)
