@@ -71,6 +71,8 @@ def wanted_passes(scene, view_layer) -> list:
     for name, toggle in LIGHT_PASSES:
         if getattr(view_layer, toggle, False):
             out.append((name, 3, "RGB", "COLOR", name))
+    if getattr(getattr(view_layer, "cycles", None), "use_pass_shadow_catcher", False):
+        out.append(("Shadow Catcher", 3, "RGB", "COLOR", "shadow_catcher"))
     if getattr(s, "pass_cache_debug", False) and s.method in ("ic", "ao"):
         for name, what in CACHE_PASSES:
             out.append((name, 1, "X", "VALUE", f"{s.method}_{what}"))
@@ -293,6 +295,9 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
     def _write_passes(self, scene, view_layer, aovs, crop, full_w, full_h):
         """Depth / Normal / Albedo for their render passes (compositor inputs); ``_commit`` writes them."""
         for name, n, _, _, aov in wanted_passes(scene, view_layer):
+            if aov == "shadow_catcher" and aov not in aovs:  # no catcher: 1, as Cycles
+                h, w = next(iter(aovs.values())).shape[:2]
+                aovs = dict(aovs, shadow_catcher=np.ones((h, w, 3), np.float32))
             if aov not in aovs:  # e.g. ao without cache=true has no cache passes
                 continue
             a = aovs[aov]

@@ -146,3 +146,19 @@ def test_pbgi_method_panel_and_debug_passes(addon, tmp_path):
     assert points is not None and "PBGI Level.X" in ch, sorted(ch)
     assert points.max() > 0
     assert ch["PBGI Level.X"].max() >= 1
+
+
+def test_shadow_catcher_pass(addon, tmp_path):
+    """View Layer > Passes > Shadow Catcher (Cycles' toggle): on the catcher floor of the
+    visibility scene it is the ratio whose mean darkens the world in Combined (opaque film:
+    Combined = sky x mean(pass) where only the floor is seen); 1 where there is no catcher."""
+    import visibility_scenes as vs
+
+    sc = vs.build("floor_catcher", spp=64)
+    sc.view_layers[0].cycles.use_pass_shadow_catcher = True
+    out = render_exr(sc, tmp_path / "sc.exr")
+    s, comb = out["Shadow Catcher"], out["Combined"][..., :3]
+    assert s.shape == comb.shape and np.isfinite(s).all()
+    assert s.min() < 0.7 and s.max() < 2  # the shadow; above 1 where the cube lights the floor
+    floor = (s < 0.999)  # pixels where the catcher was seen (and shadowed)
+    np.testing.assert_allclose(comb[floor].mean(-1), 0.2 * s[floor].mean(-1).clip(0, 1), rtol=0.02, atol=2e-3)
