@@ -137,3 +137,26 @@ fn other_methods_say_they_render_catchers_as_ordinary_objects() {
         "{w:?}"
     );
 }
+
+#[test]
+fn a_render_session_keeps_its_bvhs_for_the_catchers_view() {
+    use penumbra::render::session::Session;
+    let s = scene(true, false);
+    let opts = penumbra::render::RenderOptions {
+        method: "pt".into(),
+        spp: Some(8),
+        width: N,
+        height: N,
+        seed: 2,
+        threads: 2,
+        ..Default::default()
+    };
+    let mut session = Session::new();
+    let a = session.render(&s, &opts, &mut |_| true).unwrap();
+    let b = session.render(&s, &opts, &mut |_| true).unwrap();
+    assert_eq!(b.report["session"]["blas_built"], json!(0));
+    assert_eq!(a.rgba, b.rgba);
+    let single = penumbra::render::render(&s, &opts, &mut |_| true).unwrap();
+    let (x, y) = (mean_rgb(&a.rgba), mean_rgb(&single.rgba));
+    assert!((x[0] / y[0] - 1.0).abs() < 0.01, "{x:?} vs {y:?}");
+}

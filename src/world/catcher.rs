@@ -18,9 +18,12 @@ impl<'a> RenderScene<'a> {
         (0..self.visibility.len()).any(|i| self.is_catcher(i as u32))
     }
 
-    /// `scene` built with only its shadow catchers visible (instance ids unchanged).
-    pub fn catchers_only(scene: &'a Scene, width: u32, height: u32) -> RenderScene<'a> {
-        let mut rs = RenderScene::build(scene, width, height);
+    /// This render scene's view with only its shadow catchers visible (instance ids
+    /// unchanged; a render session's mesh BVHs reused).
+    pub fn catchers_only(&self) -> RenderScene<'a> {
+        let scene: &'a Scene = self.scene;
+        let (w, h) = (self.camera.width, self.camera.height);
+        let mut rs = RenderScene::build_with(scene, w, h, self.kept_blas.as_deref());
         rs.catcher_only = true;
         rs.masked = true;
         rs

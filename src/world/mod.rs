@@ -35,6 +35,8 @@ pub struct RenderScene<'a> {
     masked: bool,
     /// Only shadow-catcher instances exist for every ray (the shadow catcher's second view).
     catcher_only: bool,
+    /// The per-mesh BVHs a render session gave [`Self::build_with`] (a second view reuses them).
+    kept_blas: Option<Vec<std::sync::Arc<crate::geometry::blas::Blas>>>,
     /// Transparent film, pixel filter.
     pub film: FilmDesc,
     /// Per mesh: the local bounding box's minimum and 1 / extent (generated coordinates).
@@ -105,6 +107,7 @@ impl<'a> RenderScene<'a> {
             visibility,
             masked,
             catcher_only: false,
+            kept_blas: blas.map(|b| b.to_vec()),
             film: scene.film,
             scene,
             accel,

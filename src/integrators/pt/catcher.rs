@@ -171,7 +171,7 @@ impl PixelIntegrator for Pass<'_> {
 /// composite (module doc) as the final image and the `shadow_catcher` AOV.
 pub fn render(pt: &PathTracer, ctx: &Context, film: &mut Film) -> Result<Stats> {
     let scene = ctx.scene;
-    let view = RenderScene::catchers_only(scene.scene, scene.camera.width, scene.camera.height);
+    let view = scene.catchers_only();
     let pass = Pass {
         pt,
         view,
