@@ -165,3 +165,22 @@ fn a_scene_with_other_meshes_is_refused_by_name() {
         "{err}"
     );
 }
+
+#[test]
+fn ao_caching_keeps_its_records_too() {
+    let mut scene = cornell();
+    let o = opts("ao", 2, json!({"cache": true, "cache_rays": 64}));
+    let mut s = Session::new();
+    let first = render(&mut s, &scene, &o).report["method_stats"].clone();
+    let again = render(&mut s, &scene, &o).report["method_stats"].clone();
+    assert!(first["fill"]["computed"].as_u64().unwrap() > 20);
+    assert_eq!(first["kept_records"], json!(0));
+    assert_eq!(again["fill"]["computed"], json!(0));
+    assert_eq!(again["kept_records"], first["records"]);
+    scene
+        .set_material(0, &json!({"base_color": [0.5, 0.5, 0.5]}))
+        .unwrap();
+    s.scene_changed();
+    let after = render(&mut s, &scene, &o).report["method_stats"].clone();
+    assert_eq!(after["kept_records"], json!(0));
+}

@@ -129,7 +129,7 @@ mod cached {
     use crate::cache::hemisphere::{Grid, RaySample, estimate};
     use crate::cache::query::Query;
     use crate::cache::record::Record;
-    use crate::cache::{fill::camera_queries, new_caches};
+    use crate::cache::{file, fill::camera_queries, new_caches};
     use crate::film::{Film, PixelSample};
     use crate::integrators::pixel::{PixelIntegrator, SampleJob, run_pixels};
     use crate::integrators::{Context, Stats};
@@ -263,6 +263,22 @@ mod cached {
             shrink_gradients: p.shrink_gradients,
         };
         let mut cache = new_caches(scene, 1, p.kappa as f32, p.gradients, true).remove(0);
+        // a render session's records of this scene (only the camera may have moved)
+        let kept_key = format!(
+            "ao {} {}x{}",
+            p.to_json(),
+            film.full_width,
+            film.full_height
+        );
+        let origin = scene.camera.origin;
+        let kept_records = match ctx.kept.and_then(|k| k.get(&kept_key)) {
+            Some(b) => {
+                let one = std::slice::from_mut(&mut cache);
+                let _ = file::from_bytes(&b, one, origin, "the session's AO cache");
+                cache.len()
+            }
+            None => 0,
+        };
         let mut stats = Stats::default();
         let t0 = std::time::Instant::now();
         let queries = camera_queries(
@@ -305,6 +321,12 @@ mod cached {
             },
             &|| ctx.cancelled(),
         );
+        if let Some(k) = ctx.kept {
+            k.put(
+                &kept_key,
+                file::to_bytes(std::slice::from_ref(&cache), origin),
+            );
+        }
         let fill_secs = t0.elapsed().as_secs_f64();
         let dbg = DebugCounters::new(film.crop);
         let pass = Pass {
@@ -322,6 +344,7 @@ mod cached {
             "record_rays": record_stats.rays,
             "fill": {"queries": fs.queries, "computed": fs.computed, "inserted": fs.inserted, "skipped": fs.skipped},
             "fill_seconds": fill_secs,
+            "kept_records": kept_records,
         });
         if let serde_json::Value::Object(o) = m {
             out.method = o;
