@@ -58,6 +58,7 @@ def _cam(eye, target=(0.0, 0.0, 0.0)):
 
 def test_camera_and_transform_edits_build_no_mesh_bvh(cornell):
     s = penumbra.Session(cornell)
+    assert s.scene is cornell  # the session renders the scene itself, not a copy
     a = s.render("pt", spp=4, size=(24, 24), seed=2)
     meshes = cornell.info()["meshes"]
     assert a.report["session"]["blas_built"] == meshes
