@@ -160,3 +160,39 @@ fn a_render_session_keeps_its_bvhs_for_the_catchers_view() {
     let (x, y) = (mean_rgb(&a.rgba), mean_rgb(&single.rgba));
     assert!((x[0] / y[0] - 1.0).abs() < 0.01, "{x:?} vs {y:?}");
 }
+
+#[test]
+fn progressive_tiles_are_composited_too() {
+    use penumbra::integrators::Event;
+    let s = scene(true, false);
+    let opts = penumbra::render::RenderOptions {
+        method: "pt".into(),
+        spp: Some(16),
+        width: N,
+        height: N,
+        seed: 2,
+        threads: 2,
+        ..Default::default()
+    };
+    let mut seen = vec![f32::NAN; (4 * N * N) as usize];
+    let mut tiles = 0;
+    let out = penumbra::render::render(&s, &opts, &mut |e| {
+        if let Event::Tile { x, y, w, h, rgba } = e {
+            tiles += 1;
+            for j in 0..h {
+                for k in 0..w {
+                    let (o, i) = (
+                        (4 * (j * w + k)) as usize,
+                        (4 * ((y + j) * N + x + k)) as usize,
+                    );
+                    seen[i..i + 4].copy_from_slice(&rgba[o..o + 4]);
+                }
+            }
+        }
+        true
+    })
+    .unwrap();
+    assert!(tiles > 4);
+    // the last pass's tiles are the final image, shadow-catcher pixels included
+    assert_eq!(seen, out.rgba);
+}

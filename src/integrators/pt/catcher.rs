@@ -21,7 +21,7 @@ use crate::Result;
 use crate::Rgb;
 use crate::film::{Film, PixelSample, Rect};
 use crate::integrators::pixel::{PixelIntegrator, SampleJob, run_pixels};
-use crate::integrators::{Context, Stats};
+use crate::integrators::{Context, Event, Stats};
 use crate::sampling::Sampler;
 use crate::transport::{PrevVertex, camera_ray, escaped_radiance};
 use crate::world::RenderScene;
@@ -167,32 +167,16 @@ impl PixelIntegrator for Pass<'_> {
     }
 }
 
-/// Render with shadow catchers: the film as `pt` renders it while passes come in, then the
-/// composite (module doc) as the final image and the `shadow_catcher` AOV.
-pub fn render(pt: &PathTracer, ctx: &Context, film: &mut Film) -> Result<Stats> {
-    let scene = ctx.scene;
-    let view = scene.catchers_only();
-    let pass = Pass {
-        pt,
-        view,
-        sums: Sums::new(film.crop),
-    };
-    let mut stats = run_pixels(&pass, ctx, film);
-    let s = &pass.sums;
-    let n = film.crop.area();
-    let transparent_film = scene.film.transparent;
-    let mut rgba = film.rgba();
-    let mut shadow = vec![1.0f32; 3 * n];
-    let mut pixels = 0u64;
-    for i in 0..n {
-        let catcher = Sums::get(&s.catcher, i);
-        let total = Sums::get(&s.samples, i);
+impl Sums {
+    /// Pixel `i`'s composite (RGBA) and Shadow Catcher pass, None without catcher samples.
+    fn composite(&self, i: usize, transparent_film: bool) -> Option<([f32; 4], [f32; 3])> {
+        let catcher = Sums::get(&self.catcher, i);
+        let total = Sums::get(&self.samples, i);
         if catcher == 0.0 || total == 0.0 {
-            continue;
+            return None;
         }
-        pixels += 1;
-        let (caught, free) = (s.rgb(CAUGHT, i), s.rgb(FREE, i));
-        let alpha = (1.0 - Sums::get(&s.transparent, i) / total).clamp(0.0, 1.0);
+        let (caught, free) = (self.rgb(CAUGHT, i), self.rgb(FREE, i));
+        let alpha = (1.0 - Sums::get(&self.transparent, i) / total).clamp(0.0, 1.0);
         let sc = [0, 1, 2].map(|c| {
             let ratio = if free[c] > 0.0 {
                 caught[c] / free[c]
@@ -201,13 +185,12 @@ pub fn render(pt: &PathTracer, ctx: &Context, film: &mut Film) -> Result<Stats> 
             };
             (1.0 - alpha) + alpha * ratio
         });
-        let alpha_m = (1.0 - Sums::get(&s.matte_transparent, i) / total).clamp(0.0, 1.0);
+        let alpha_m = (1.0 - Sums::get(&self.matte_transparent, i) / total).clamp(0.0, 1.0);
         let mean = ((sc[0] + sc[1] + sc[2]) / 3.0).clamp(0.0, 1.0);
         let alpha_out = (1.0 - alpha_m) * (1.0 - mean) + alpha_m;
-        let (matte, bg) = (s.rgb(MATTE, i), s.rgb(BACKGROUND, i));
-        let px = &mut rgba[4 * i..4 * i + 4];
+        let (matte, bg) = (self.rgb(MATTE, i), self.rgb(BACKGROUND, i));
+        let mut px = [0.0f32; 4];
         for c in 0..3 {
-            shadow[3 * i + c] = sc[c] as f32;
             let m = matte[c] / total;
             px[c] = if transparent_film {
                 m as f32
@@ -220,6 +203,81 @@ pub fn render(pt: &PathTracer, ctx: &Context, film: &mut Film) -> Result<Stats> 
         } else {
             1.0
         };
+        Some((px, sc.map(|v| v as f32)))
+    }
+}
+
+/// Render with shadow catchers: `pt`'s passes, their tiles composited on the way to the
+/// caller (a forwarding thread between the pixel driver and the caller's channel), then the
+/// composite (module doc) as the final image and the `shadow_catcher` AOV.
+pub fn render(pt: &PathTracer, ctx: &Context, film: &mut Film) -> Result<Stats> {
+    let scene = ctx.scene;
+    let transparent_film = scene.film.transparent;
+    let pass = Pass {
+        pt,
+        view: scene.catchers_only(),
+        sums: Sums::new(film.crop),
+    };
+    let (tx, rx) = std::sync::mpsc::channel::<Event>();
+    let inner = Context {
+        scene,
+        spp: ctx.spp,
+        time: ctx.time,
+        seed: ctx.seed,
+        sampler: ctx.sampler,
+        split_halves: ctx.split_halves,
+        target_error: ctx.target_error,
+        adaptive: ctx.adaptive,
+        passes: ctx.passes,
+        tile_size: ctx.tile_size,
+        cancel: ctx.cancel,
+        start: ctx.start,
+        events: tx,
+        kept: ctx.kept,
+    };
+    let sums = &pass.sums;
+    let mut stats = std::thread::scope(|sc| {
+        sc.spawn(move || {
+            for ev in rx {
+                ctx.send(match ev {
+                    Event::Tile {
+                        x,
+                        y,
+                        w,
+                        h,
+                        mut rgba,
+                    } => {
+                        for j in 0..h {
+                            for k in 0..w {
+                                let Some(i) = sums.index(UVec2::new(x + k, y + j)) else {
+                                    continue;
+                                };
+                                if let Some((px, _)) = sums.composite(i, transparent_film) {
+                                    let o = 4 * (j * w + k) as usize;
+                                    rgba[o..o + 4].copy_from_slice(&px);
+                                }
+                            }
+                        }
+                        Event::Tile { x, y, w, h, rgba }
+                    }
+                    other => other,
+                });
+            }
+        });
+        let st = run_pixels(&pass, &inner, film);
+        drop(inner); // closes the channel: the forwarding thread ends
+        st
+    });
+    let n = film.crop.area();
+    let mut rgba = film.rgba();
+    let mut shadow = vec![1.0f32; 3 * n];
+    let mut pixels = 0u64;
+    for i in 0..n {
+        if let Some((px, sc)) = sums.composite(i, transparent_film) {
+            pixels += 1;
+            rgba[4 * i..4 * i + 4].copy_from_slice(&px);
+            shadow[3 * i..3 * i + 3].copy_from_slice(&sc);
+        }
     }
     film.final_rgba = Some(rgba);
     film.extra_aovs
