@@ -71,6 +71,8 @@ def wanted_passes(scene, view_layer) -> list:
     for name, toggle in LIGHT_PASSES:
         if getattr(view_layer, toggle, False):
             out.append((name, 3, "RGB", "COLOR", name))
+    if getattr(getattr(view_layer, "cycles", None), "use_pass_shadow_catcher", False):
+        out.append(("Shadow Catcher", 3, "RGB", "COLOR", "shadow_catcher"))
     if getattr(s, "pass_cache_debug", False) and s.method in ("ic", "ao"):
         for name, what in CACHE_PASSES:
             out.append((name, 1, "X", "VALUE", f"{s.method}_{what}"))
@@ -188,7 +190,7 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
 
     def view_draw(self, context, depsgraph):
         """Draw the newest viewport frame; restart the render when the view changed."""
-        from .viewport import draw_image, view_camera
+        from .viewport import INTERACTIVE, draw_image, pixel_size, start_resolution, view_camera
 
         session = getattr(self, "_session", None)
         sync = getattr(self, "_sync", None)
@@ -200,7 +202,8 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
         unit = float(scene.unit_settings.scale_length) or 1.0
         w, h = region.width, region.height
         cam = view_camera(r3d, w, h, unit)
-        key = (json.dumps(cam), w, h, s.method, int(s.preview_samples), int(s.seed))
+        ps, start = pixel_size(scene), start_resolution(scene)
+        key = (json.dumps(cam), w, h, s.method, int(s.preview_samples), int(s.seed), ps, start)
         if key != session.key:
             session.stop()
             try:
@@ -209,9 +212,10 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
                 self._view_error = f"Penumbra: {e}"
                 return
             method = s.method
-            session.restart(sync.scene, (w, h), key, method=method, spp=int(s.preview_samples),
-                            settings=props.settings_for(scene) if method in ("pt", "ao") else {},
-                            seed=int(s.seed), threads=int(s.threads))
+            session.restart(sync.session or sync.scene, (w, h), key, method=method,
+                            spp=int(s.preview_samples),
+                            settings=props.settings_for(scene) if method in INTERACTIVE else {},
+                            seed=int(s.seed), threads=int(s.threads), pixel_size=ps, start=start)
         img = session.image()
         if img is not None:
             draw_image(self, scene, img, w, h)
@@ -291,6 +295,9 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
     def _write_passes(self, scene, view_layer, aovs, crop, full_w, full_h):
         """Depth / Normal / Albedo for their render passes (compositor inputs); ``_commit`` writes them."""
         for name, n, _, _, aov in wanted_passes(scene, view_layer):
+            if aov == "shadow_catcher" and aov not in aovs:  # no catcher: 1, as Cycles
+                h, w = next(iter(aovs.values())).shape[:2]
+                aovs = dict(aovs, shadow_catcher=np.ones((h, w, 3), np.float32))
             if aov not in aovs:  # e.g. ao without cache=true has no cache passes
                 continue
             a = aovs[aov]

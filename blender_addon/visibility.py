@@ -25,6 +25,8 @@ def object_visibility(obj) -> Optional[dict]:
     out = {k: False for k in RAY_KINDS if not getattr(obj, f"visible_{k}", True)}
     if getattr(obj, "is_holdout", False):
         out["holdout"] = True
+    if getattr(obj, "is_shadow_catcher", False):
+        out["shadow_catcher"] = True
     return out or None
 
 
@@ -81,6 +83,9 @@ def author_usd(path: str, warn) -> None:
             opts = {}
             vis = object_visibility(obj) or {}
         holdout = vis.pop("holdout", False)
+        if vis.pop("shadow_catcher", False):
+            prim.CreateAttribute("penumbra:shadow_catcher", Sdf.ValueTypeNames.Bool).Set(True)
+            changed = True
         for k, v in vis.items():
             prim.CreateAttribute(f"penumbra:visibility:{k}", Sdf.ValueTypeNames.Bool).Set(bool(v))
             changed = True

@@ -5,6 +5,7 @@ pub mod analysis;
 pub mod auto;
 pub mod options;
 pub mod registry;
+pub mod session;
 
 pub use crate::world::RenderScene;
 pub use options::RenderOptions;
@@ -79,6 +80,17 @@ pub fn render(
     opts: &RenderOptions,
     sink: &mut dyn FnMut(Event) -> bool,
 ) -> Result<RenderOutput> {
+    render_with(scene, opts, sink, &mut session::Kept::default())
+}
+
+/// [`render`] with what a [`session::Session`] keeps between renders (the meshes' BVHs,
+/// caches); a default `kept` keeps nothing.
+pub(crate) fn render_with(
+    scene: &Scene,
+    opts: &RenderOptions,
+    sink: &mut dyn FnMut(Event) -> bool,
+    kept: &mut session::Kept,
+) -> Result<RenderOutput> {
     let t_start = Instant::now();
     alloc::reset_peak();
     let crop = opts.validate()?;
@@ -98,7 +110,8 @@ pub fn render(
     let threads = pool.current_num_threads();
 
     let t_build = Instant::now();
-    let rs = pool.install(|| RenderScene::build(scene, opts.width, opts.height));
+    let rs = pool
+        .install(|| RenderScene::build_with(scene, opts.width, opts.height, kept.blas.as_deref()));
     let build_secs = t_build.elapsed().as_secs_f64();
     let (method, integrator, auto_info) = match early {
         Some(i) => (opts.method.clone(), i, Value::Null),
@@ -112,6 +125,11 @@ pub fn render(
     let mut warnings: Vec<String> = Vec::new();
     if rs.lights.is_empty() {
         warnings.push("the scene has no lights: the image is black".into());
+    }
+    if method != "pt" && rs.has_catchers() {
+        warnings.push(format!(
+            "shadow catchers are rendered by pt only; '{method}' renders them as ordinary objects"
+        ));
     }
     if rs.degenerate_triangles > 0 {
         warnings.push(format!(
@@ -127,7 +145,8 @@ pub fn render(
             "light passes are rendered by every method but ao (and pbgi in ao mode), not by '{method}'"
         )));
     }
-    let cancel = AtomicBool::new(false);
+    // a session's flag: set from another thread, it cancels without waiting for an event
+    let cancel: &AtomicBool = &kept.cancel;
     let (tx, rx) = mpsc::channel::<Event>();
     let mut film = Film::new(opts.width, opts.height, crop);
     if !pass_set.is_empty() {
@@ -168,9 +187,10 @@ pub fn render(
         }),
         passes: (!pass_set.is_empty()).then_some(&pass_set),
         tile_size: common.tile_size as u32,
-        cancel: &cancel,
+        cancel,
         start: t_render,
         events: tx,
+        kept: Some(&kept.caches),
     };
     let result = std::thread::scope(|s| {
         let ctx = ctx;

@@ -12,6 +12,7 @@ use crate::scene::{FilmDesc, Material, ObjectVisibility, RayKind, Scene};
 use glam::{Vec2, Vec3, Vec3A};
 use std::borrow::Cow;
 
+mod catcher;
 mod interaction;
 pub use interaction::{HitRef, Interaction};
 
@@ -32,6 +33,10 @@ pub struct RenderScene<'a> {
     visibility: Vec<ObjectVisibility>,
     /// Some instance is invisible to some ray kind: rays test the masks.
     masked: bool,
+    /// Only shadow-catcher instances exist for every ray (the shadow catcher's second view).
+    catcher_only: bool,
+    /// The per-mesh BVHs a render session gave [`Self::build_with`] (a second view reuses them).
+    kept_blas: Option<Vec<std::sync::Arc<crate::geometry::blas::Blas>>>,
     /// Transparent film, pixel filter.
     pub film: FilmDesc,
     /// Per mesh: the local bounding box's minimum and 1 / extent (generated coordinates).
@@ -51,6 +56,18 @@ static SCENE_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::n
 
 impl<'a> RenderScene<'a> {
     pub fn build(scene: &'a Scene, width: u32, height: u32) -> RenderScene<'a> {
+        Self::build_with(scene, width, height, None)
+    }
+
+    /// [`Self::build`]; with `blas` (one per mesh of `scene`, kept by a render session)
+    /// every instance goes through the two-level structure over those BVHs and only the
+    /// instance-level BVH is built.
+    pub fn build_with(
+        scene: &'a Scene,
+        width: u32,
+        height: u32,
+        blas: Option<&[std::sync::Arc<crate::geometry::blas::Blas>]>,
+    ) -> RenderScene<'a> {
         let cam_desc = scene.camera.clone().unwrap_or_default();
         let camera = Camera::new(&cam_desc, width, height);
         let origin = camera.origin;
@@ -59,7 +76,10 @@ impl<'a> RenderScene<'a> {
             .iter()
             .map(|i| RenderInstance::new(i.mesh, i.transform, origin))
             .collect();
-        let accel = Accel::new(&scene.meshes, instances);
+        let accel = match blas {
+            Some(b) => Accel::two_level(b, instances),
+            None => Accel::new(&scene.meshes, instances),
+        };
         let degenerate_triangles = accel.degenerate;
         let (center, radius) = if accel.bounds.valid() {
             let c = Vec3::from(accel.bounds.center());
@@ -86,6 +106,8 @@ impl<'a> RenderScene<'a> {
             id: SCENE_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             visibility,
             masked,
+            catcher_only: false,
+            kept_blas: blas.map(|b| b.to_vec()),
             film: scene.film,
             scene,
             accel,
@@ -221,7 +243,8 @@ impl<'a> RenderScene<'a> {
     /// Does instance `i` stop a ray of `kind`?
     #[inline]
     fn sees(&self, i: u32, kind: RayKind) -> bool {
-        self.visibility[i as usize].rays.sees(kind)
+        let v = &self.visibility[i as usize];
+        v.rays.sees(kind) && (!self.catcher_only || v.shadow_catcher)
     }
 
     fn mesh_blocks(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
