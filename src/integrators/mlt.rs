@@ -1,6 +1,6 @@
 //! `mlt`: Metropolis light transport in primary sample space. A bootstrap of independent
 //! samples gives the normalisation b and the chains' first states; `chains` Markov chains
-//! then mutate their states (large and small steps, [`pss_sampler`]) and splat expected
+//! then mutate their states (large and small steps, [`crate::sampling::pss`]) and splat expected
 //! values ([`chain`]); the image is b / (mutations per pixel) × the splats. b is refined after
 //! every pass by the large steps' proposals, which are independent uniform samples of their
 //! chain's kind (Kelemen et al. 2002): its error falls with the render instead of staying
@@ -25,7 +25,6 @@
 mod bootstrap;
 mod chain;
 mod contribution;
-pub mod pss_sampler;
 
 use super::{Context, Event, Integrator, Stats};
 use crate::film::Film;

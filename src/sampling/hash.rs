@@ -71,6 +71,13 @@ impl Pcg32 {
     }
 }
 
+/// A generator for item `i` of a family `key`: the state is a hash of both (PCG streams
+/// that share a state and differ only in the increment start almost alike: the first
+/// numbers of neighbouring streams would be nearly equal).
+pub fn rng_for(key: u64, i: u64) -> Pcg32 {
+    Pcg32::new(mix64(key ^ mix64(i.wrapping_add(0x9e37_79b9_7f4a_7c15))), i)
+}
+
 /// Map 32 random bits to [0, 1) (24 bits of mantissa, never 1.0).
 #[inline]
 pub fn u32_to_unit(x: u32) -> f32 {

@@ -7,6 +7,7 @@
 pub mod dims;
 pub mod distribution;
 pub mod hash;
+pub mod pss;
 pub mod sampler;
 pub mod sobol;
 pub mod warp;

@@ -6,10 +6,10 @@
 //! state from the index, no state is stored.
 
 use super::contribution::{Contribution, Frame, StateKind, evaluate};
-use super::pss_sampler::PssSampler;
 use crate::integrators::Context;
 use crate::sampling::Distribution1D;
 use crate::sampling::hash::{Pcg32, mix64};
+use crate::sampling::pss::PssSampler;
 use crate::transport::Stats;
 use rayon::prelude::*;
 
@@ -73,12 +73,7 @@ pub fn normalisation(per_kind: &[Moments]) -> (f64, f64) {
     (b, var.sqrt())
 }
 
-/// A generator for item `i` of a family `key`: the state is a hash of both (PCG streams
-/// that share a state and differ only in the increment start almost alike: the first
-/// numbers of neighbouring streams would be nearly equal).
-pub fn rng_for(key: u64, i: u64) -> Pcg32 {
-    Pcg32::new(mix64(key ^ mix64(i.wrapping_add(0x9e37_79b9_7f4a_7c15))), i)
-}
+pub use crate::sampling::hash::rng_for;
 
 /// The random stream of bootstrap sample `i`.
 pub fn sample_rng(seed: u64, i: u64) -> Pcg32 {

@@ -7,8 +7,8 @@
 
 use super::bootstrap::{Bootstrap, Moments, Tuning, rng_for, sample_sampler};
 use super::contribution::{Contribution, Frame, StateKind, evaluate};
-use super::pss_sampler::{PssSampler, Step};
 use crate::sampling::hash::{Pcg32, mix64};
+use crate::sampling::pss::{PssSampler, Step};
 use crate::transport::Stats;
 use crate::world::RenderScene;
 
