@@ -290,22 +290,3 @@ fn veach_mutations_are_refused_as_not_built() {
     };
     assert!(e.to_string().contains("not built yet"), "{e}");
 }
-
-#[test]
-fn metropolis_photon_sampler_is_refused_as_not_built() {
-    let opts = penumbra::render::RenderOptions {
-        method: "sppm".into(),
-        spp: Some(1),
-        width: 4,
-        height: 4,
-        settings: json!({"photon_sampler": "metropolis"})
-            .as_object()
-            .cloned()
-            .unwrap(),
-        ..Default::default()
-    };
-    let Err(e) = penumbra::render::render(&cornell(), &opts, &mut |_| true) else {
-        panic!("photon_sampler metropolis rendered");
-    };
-    assert!(e.to_string().contains("not built yet"), "{e}");
-}

@@ -159,6 +159,20 @@ fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: 
         i as u32,
         opts.seed,
     );
+    trace_path(scene, &mut sampler, keep, opts, out);
+}
+
+/// Trace one photon path drawing its numbers from `sampler` (from its current dimension on:
+/// the light's at 0, then [`dims::walk_vertex`] blocks), storing what `keep` asks for in
+/// `out` (its `rays` and `bad` counted; `emitted` is the caller's). A primary-sample-space
+/// sampler drives it for Metropolis photon tracing.
+pub fn trace_path<S: Sampler>(
+    scene: &RenderScene,
+    sampler: &mut S,
+    keep: Keep,
+    opts: &TraceOptions,
+    out: &mut PhotonBatch,
+) {
     let ul = sampler.next_1d();
     let up = sampler.next_2d();
     let ud = sampler.next_2d();

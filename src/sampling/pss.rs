@@ -79,14 +79,25 @@ impl PssSampler {
 
     /// Begin a proposal: a large step with the large-step probability, else a small step.
     pub fn start_iteration(&mut self) -> Step {
-        self.iteration += 1;
-        self.large_step = self.rng.next_f32() < self.large_step_probability;
-        self.dim = 0;
-        if self.large_step {
+        let step = if self.rng.next_f32() < self.large_step_probability {
             Step::Large
         } else {
             Step::Small
-        }
+        };
+        self.start(step);
+        step
+    }
+
+    /// Begin a proposal of the given kind (a caller that chooses the steps itself).
+    pub fn start(&mut self, step: Step) {
+        self.iteration += 1;
+        self.large_step = step == Step::Large;
+        self.dim = 0;
+    }
+
+    /// The small steps' σ from now on (adaptive mutation sizes).
+    pub fn set_sigma(&mut self, sigma: f32) {
+        self.sigma = sigma;
     }
 
     /// The proposal becomes the state.

@@ -6,7 +6,9 @@
 
 //! - [`eye`]: camera paths to their first non-specular vertex.
 //! - [`progressive`]: the pass loop shared by `ppm` and `sppm`.
+//! - [`metropolis`]: Metropolis photon tracing for the progressive passes (`sppm`).
 
+pub mod metropolis;
 pub mod pm;
 pub mod ppm;
 pub mod progressive;

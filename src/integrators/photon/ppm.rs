@@ -39,6 +39,7 @@ impl Ppm {
             radius_pixels: p.radius_pixels,
             max_depth: p.max_depth,
             fixed: Some(p.eye_samples as u32),
+            metropolis_chains: None,
         };
         prog.check("ppm")?;
         Ok(Ppm { p, prog })

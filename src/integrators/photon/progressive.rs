@@ -25,6 +25,8 @@
 //! estimate (each pass adds the difference to what it showed before), so the
 //! image after every pass is exact and deterministic.
 
+use super::metropolis::MetropolisPhotons;
+use super::metropolis::visibility::{VisPoint, VisiblePoints};
 use crate::bsdf::Lobe;
 use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
@@ -55,6 +57,9 @@ pub struct Progressive {
     pub max_depth: i64,
     /// Fixed hit points per pixel (`ppm`), or None: new ones every pass (`sppm`).
     pub fixed: Option<u32>,
+    /// Metropolis photon tracing with this many chains ([`super::metropolis`]), or None:
+    /// uniform photon passes.
+    pub metropolis_chains: Option<u32>,
 }
 
 /// One hit point's (or pixel's) statistics.
@@ -154,6 +159,9 @@ impl Progressive {
             stream: STREAM,
             history: ctx.passes.is_some(),
         };
+        let mut metro = self
+            .metropolis_chains
+            .map(|c| MetropolisPhotons::new(c, ctx.seed));
         while pass < target && !ctx.cancelled() {
             if !ctx.pass_fits(pass, last_secs) {
                 break;
@@ -280,17 +288,23 @@ impl Progressive {
             }
             // photon pass
             let tp = std::time::Instant::now();
-            let batch = trace_photons_until(
-                scene,
-                pass as u64 * self.photons_per_pass,
-                self.photons_per_pass,
-                Keep::Indirect,
-                &opts,
-                ctx.cancel,
-            );
-            if ctx.cancelled() {
+            let batch = match &mut metro {
+                None => Some(trace_photons_until(
+                    scene,
+                    pass as u64 * self.photons_per_pass,
+                    self.photons_per_pass,
+                    Keep::Indirect,
+                    &opts,
+                    ctx.cancel,
+                )),
+                Some(m) => {
+                    let vis = VisiblePoints::new(visible_points(&eyes, &hits));
+                    m.trace_pass(scene, &vis, self.photons_per_pass, &opts, ctx.cancel)
+                }
+            };
+            let Some(batch) = batch.filter(|_| !ctx.cancelled()) else {
                 break; // a partial photon pass is dropped: the image keeps the passes done
-            }
+            };
             stats.rays += batch.rays;
             stats.bad_samples += batch.bad;
             emitted += batch.emitted;
@@ -418,8 +432,25 @@ impl Progressive {
             .insert("photon_map_bytes".into(), json!(tree_bytes));
         stats.method.insert("hit_points".into(), json!(hits.len()));
         stats.method.insert("mean_radius".into(), json!(mean_r));
+        if let Some(m) = &metro {
+            m.report(&mut stats.method);
+        }
         Ok(stats)
     }
+}
+
+/// The hit points of a pass as the Metropolis chains' visible points (their gather radii).
+fn visible_points(eyes: &[EyePath], hits: &[HitStats]) -> Vec<VisPoint> {
+    eyes.iter()
+        .zip(hits)
+        .filter_map(|(e, h)| {
+            e.vp.as_ref().map(|vp| VisPoint {
+                p: vp.si.p,
+                n: vp.si.ng,
+                r: h.r as f32,
+            })
+        })
+        .collect()
 }
 
 /// The passes' states after the camera and a specular chain.

@@ -1,6 +1,7 @@
 //! `sppm`: stochastic progressive photon mapping (Hachisuka & Jensen 2009):
 //! new hit points every pass (anti-aliasing, glossy surfaces, depth of
-//! field) with statistics per pixel. See [`super::progressive`].
+//! field) with statistics per pixel. See [`super::progressive`]; `photon_sampler =
+//! metropolis` proposes the photon paths by Markov chains ([`super::metropolis`]).
 
 use super::progressive::Progressive;
 use crate::film::Film;
@@ -31,9 +32,11 @@ method_params! {
         photon_sampler: PhotonSampler = PhotonSampler::Uniform, {
             /// Independent photon paths from the lights (chosen by power).
             "uniform" => PhotonSampler::Uniform,
-            /// Metropolis photon tracing (Hachisuka & Jensen 2011; not built yet).
+            /// Metropolis photon tracing (Hachisuka & Jensen 2011): Markov chains in primary sample space prefer photon paths that reach the pass's visible points; replica exchange with uniform paths, normalised by their visible fraction, mutation size adapted toward acceptance 0.234.
             "metropolis" => PhotonSampler::Metropolis,
         };
+        /// Metropolis photon tracing: Markov chains (the photons of a pass are split over them by index; the image does not depend on the thread count).
+        chains: i64 = 64, [Some(1.0), Some(65536.0)];
     }
 }
 
@@ -44,11 +47,6 @@ pub struct Sppm {
 
 impl Sppm {
     pub fn new(p: SppmParams) -> Result<Self> {
-        if p.photon_sampler == PhotonSampler::Metropolis {
-            return Err(crate::Error::NotBuilt(
-                "sppm: photon_sampler 'metropolis' (Metropolis photon tracing, Hachisuka & Jensen 2011) is not built yet; use photon_sampler 'uniform'".into(),
-            ));
-        }
         let prog = Progressive {
             photons_per_pass: p.photons_per_pass as u64,
             alpha: p.alpha,
@@ -56,6 +54,10 @@ impl Sppm {
             radius_pixels: p.radius_pixels,
             max_depth: p.max_depth,
             fixed: None,
+            metropolis_chains: match p.photon_sampler {
+                PhotonSampler::Uniform => None,
+                PhotonSampler::Metropolis => Some(p.chains as u32),
+            },
         };
         prog.check("sppm")?;
         Ok(Sppm { p, prog })
