@@ -78,6 +78,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) benches/vpl.py
 	$(PY) benches/pbgi.py
 	$(PY) benches/mlt.py
+	$(PY) benches/sppm_metropolis.py
 	$(PY) benches/nodes.py
 
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps

@@ -30,6 +30,9 @@
   (smooth conductor, reflectance 0.95) on one wall; the only light a 10 W sphere
   light of radius 1 cm inside a glass shell (outer radius 10 cm, 5 mm thick, IOR
   1.5) hanging from the ceiling on a cord; the camera looks at the mirror.
+* ``lamp-fixture.usda``: a 4 x 4 x 2.5 m room lit only by a 40 W sphere light
+  inside a closed diffuse box under the ceiling with a 2 cm slit in its bottom;
+  the camera looks at a far corner (Metropolis photon tracing's case).
 * ``materials.usda``: six spheres (radius 0.42 m) in a 3 x 2 grid — diffuse,
   rough (0.3) and smooth (0.02) metal, rough (0.2, IOR 1.45) and smooth (IOR 1.5)
   glass, OpenPBR defaults as Blender's Principled defaults — under a constant
@@ -607,6 +610,43 @@ def write_bathroom(path: Path):
     render_settings(stage, cam, 256, 256)
     stage.GetRootLayer().Save()
 
+# --- lamp-fixture ---------------------------------------------------------------------------------
+
+LAMP_FIXTURE = {"size": (4.0, 4.0, 2.5), "walls": 0.75, "floor": 0.5, "fixture": 0.8,
+                "box": ((-0.25, -0.25, 2.0), (0.25, 0.25, 2.3)), "slit": 0.02, "power": 40.0,
+                "bulb_radius": 0.01}
+
+
+def write_lamp_fixture(path: Path):
+    f = LAMP_FIXTURE
+    sx, sy, sz = f["size"]
+    (x0, y0, z0), (x1, y1, z1) = f["box"]
+    w = f["slit"] / 2
+    doc = (f"Lamp in a closed fixture (Metropolis photon tracing's case): a {sx:g} x {sy:g} x {sz:g} m room, "
+           f"diffuse walls ({f['walls']:g}) and floor ({f['floor']:g}); the only light a {f['power']:g} W sphere "
+           f"light (radius {f['bulb_radius']:g} m) inside a closed diffuse box ({f['fixture']:g}, both sides) "
+           f"under the ceiling whose bottom has a {f['slit']:g} m slit: light leaves only through it, onto the "
+           "floor below; the camera looks at a corner away from the fixture.")
+    stage = stage_for(path, "lamp-fixture", doc, {"penumbra:light_power": f["power"]})
+    walls = preview_material(stage, "/World/Looks/walls", (f["walls"],) * 3, (0, 0, 0))
+    floor = preview_material(stage, "/World/Looks/floor", (f["floor"],) * 3, (0, 0, 0))
+    fixture = preview_material(stage, "/World/Looks/fixture", (f["fixture"],) * 3, (0, 0, 0))
+    room = box_faces((-sx / 2, -sy / 2, 0.0), (sx / 2, sy / 2, sz), True)
+    define_quads(stage, "/World/Geometry/floor", room[:1], floor)
+    define_quads(stage, "/World/Geometry/walls", room[1:], walls)
+    outer = box_faces((x0, y0, z0), (x1, y1, z1), False)
+    # the bottom in two halves with the slit between them (along y), seen from below and above
+    halves = [[(x0, y0, z0), (x0, y1, z0), (-w, y1, z0), (-w, y0, z0)],
+              [(w, y0, z0), (w, y1, z0), (x1, y1, z0), (x1, y0, z0)]]
+    shell = outer[1:] + [quad(h) for h in halves]
+    define_quads(stage, "/World/Geometry/fixture_outside", shell, fixture)
+    define_quads(stage, "/World/Geometry/fixture_inside", [q[::-1] for q in shell], fixture)
+    point_light(stage, "/World/Light", ((x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2), f["power"], f["bulb_radius"])
+    cam = look_at(stage, "/World/Camera", (1.2, -1.2, 1.3), (-sx / 2, sy / 2, 0.9), 50.0)
+    render_settings(stage, cam, 256, 256)
+    stage.GetRootLayer().Save()
+
+
 # --- sunlit-room ----------------------------------------------------------------------------------
 
 SUNLIT = {"size": (6.0, 4.0, 3.0), "floor": 0.6, "walls": 0.7, "ceiling": 0.8, "boxes": 0.65,
@@ -815,6 +855,7 @@ SCENES = {
     "sunlit-room-principled.usda": lambda p: write_sunlit_room(p, principled=True),
     "materials.usda": write_materials,
     "door-ajar.usda": write_door_ajar,
+    "lamp-fixture.usda": write_lamp_fixture,
 }
 
 

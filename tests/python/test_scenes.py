@@ -13,7 +13,7 @@ NEW = ["light-box", "pool", "pool-sphere", "glass-sphere", "glass-sphere-small-l
 # sunlit-room: tests/python/test_ic.py; materials: tests/python/test_materials_usd_cycles.py;
 # the Principled variants: tests/python/test_principled_caching.py
 ALL = ["cornell-box", "furnace"] + NEW + ["sunlit-room", "materials", "cornell-box-principled",
-                                          "sunlit-room-principled", "door-ajar"]
+                                          "sunlit-room-principled", "door-ajar", "lamp-fixture"]
 TRIANGLES = {
     "light-box": {"room": 12, "lamp": 2},
     "pool": {"basin": 2 * (16 * 16 + 4 * 16 * 6), "water": 2 * 128 * 128},

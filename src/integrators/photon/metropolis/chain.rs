@@ -14,9 +14,10 @@
 //! toward the acceptance 0.234 (Hachisuka & Jensen's adaptive MCMC): ln σ += γ_i (a_i − 0.234)
 //! with the decaying step γ_i = (1 + i / 64)^(−0.6) over the chain's mutations i.
 //!
-//! A chain without a visible state (at its start, or when a new pass's visible points no longer
-//! see its state) deposits nothing until a uniform proposal is visible: that proposal is an
-//! exact sample of V, so the chain needs no burn-in.
+//! Every pass has new visible points (a new V): a chain begins each pass without a state and
+//! deposits nothing until a uniform proposal is visible; that proposal is an exact sample of
+//! V, so the chain needs no burn-in and every deposit of the pass is distributed as V / V̄.
+//! Only the mutation size carries over from pass to pass.
 
 use super::visibility::VisiblePoints;
 use crate::photon_map::trace::{Keep, Photon, PhotonBatch, TraceOptions, trace_path};
@@ -88,13 +89,12 @@ impl PhotonChain {
         self.log_sigma.exp()
     }
 
-    /// Start a pass: the state is kept only if the pass's visible points see it.
-    pub fn begin_pass(&mut self, vis: &VisiblePoints) {
-        if let Some(c) = &self.current
-            && !vis.visible(c)
-        {
-            self.current = None;
-        }
+    /// Start a pass: the chain starts afresh from its first visible uniform path. (Keeping
+    /// last pass's state when the new visible points see it would start the pass from
+    /// V_old · V_new instead of V_new; with the chains' few hundred iterations per pass that
+    /// start bias showed: the pool's image mean 2.5 % low, z −2.45 over 10 seeds.)
+    pub fn begin_pass(&mut self) {
+        self.current = None;
         self.repeats = 0;
     }
 

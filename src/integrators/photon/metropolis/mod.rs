@@ -73,7 +73,7 @@ impl MetropolisPhotons {
             .map(|(c, ch)| {
                 let mut out = Vec::new();
                 let mut counts = Counts::default();
-                ch.begin_pass(vis);
+                ch.begin_pass();
                 let done = vis.is_empty()
                     || ch.run(
                         scene,
