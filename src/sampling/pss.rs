@@ -39,6 +39,8 @@ pub struct PssSampler {
     large_step: bool,
     last_large: i64,
     dim: u32,
+    /// Coordinates changed in this iteration (what a rejection restores).
+    touched: Vec<usize>,
 }
 
 /// The coordinate of a dimension: the stream is `dim >> 20` (later streams share the last).
@@ -63,6 +65,7 @@ impl PssSampler {
             large_step: true,
             last_large: 0,
             dim: 0,
+            touched: Vec::new(),
         }
     }
 
@@ -93,6 +96,7 @@ impl PssSampler {
         self.iteration += 1;
         self.large_step = step == Step::Large;
         self.dim = 0;
+        self.touched.clear();
     }
 
     /// The small steps' σ from now on (adaptive mutation sizes).
@@ -109,12 +113,12 @@ impl PssSampler {
 
     /// The proposal is discarded: the coordinates it changed get their old values back.
     pub fn reject(&mut self) {
-        for p in &mut self.x {
-            if p.modified == self.iteration {
-                p.value = p.backup;
-                p.modified = p.modified_backup;
-            }
+        for &i in &self.touched {
+            let p = &mut self.x[i];
+            p.value = p.backup;
+            p.modified = p.modified_backup;
         }
+        self.touched.clear();
         self.iteration -= 1;
     }
 
@@ -134,6 +138,7 @@ impl PssSampler {
         }
         p.backup = p.value;
         p.modified_backup = p.modified;
+        self.touched.push(i);
         if self.large_step {
             p.value = self.rng.next_f32();
         } else {
