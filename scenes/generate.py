@@ -31,7 +31,7 @@
   light of radius 1 cm inside a glass shell (outer radius 10 cm, 5 mm thick, IOR
   1.5) hanging from the ceiling on a cord; the camera looks at the mirror.
 * ``lamp-fixture.usda``: a 4 x 4 x 2.5 m room lit only by a 40 W sphere light
-  inside a closed diffuse box under the ceiling with a 2 cm slit in its bottom;
+  inside a closed diffuse box under the ceiling with a 5 mm slit in its bottom;
   the camera looks at a far corner (Metropolis photon tracing's case).
 * ``materials.usda``: six spheres (radius 0.42 m) in a 3 x 2 grid — diffuse,
   rough (0.3) and smooth (0.02) metal, rough (0.2, IOR 1.45) and smooth (IOR 1.5)
@@ -613,7 +613,7 @@ def write_bathroom(path: Path):
 # --- lamp-fixture ---------------------------------------------------------------------------------
 
 LAMP_FIXTURE = {"size": (4.0, 4.0, 2.5), "walls": 0.75, "floor": 0.5, "fixture": 0.8,
-                "box": ((-0.25, -0.25, 2.0), (0.25, 0.25, 2.3)), "slit": 0.02, "power": 40.0,
+                "box": ((-0.25, -0.25, 2.0), (0.25, 0.25, 2.3)), "slit": 0.005, "power": 40.0,
                 "bulb_radius": 0.01}
 
 
