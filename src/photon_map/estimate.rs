@@ -79,28 +79,7 @@ impl PhotonMap {
     /// f(ωo, ωp) · Φp for photon `i` at `x`, or None if it does not count.
     #[inline]
     fn contribution(&self, x: &SurfacePoint, frame: &Frame, wo: Vec3, i: u32) -> Option<Rgb> {
-        let ph = &self.tree.items()[i as usize];
-        let c = ph.n.dot(x.ng);
-        if c.abs() < NORMAL_COS {
-            return None;
-        }
-        let wi = frame.to_local(ph.wi);
-        let f = x.bsdf.eval(wo, wi);
-        // same side: always counted (even where f is 0); other side only through a BTDF
-        let same_side = c * x.ng.dot(x.wo) >= 0.0;
-        if !same_side && !(f.max_element() > 0.0) {
-            return None;
-        }
-        // the photon's flux crossed the geometric surface; the BSDF weighs by the
-        // shading normal's cosine: |ωp·ns| / |ωp·ng| (Veach's shading-normal
-        // correction on the density estimate; 1 where ns = ng)
-        let cg = ph.wi.dot(x.ng).abs();
-        let corr = if cg > 0.0 {
-            ph.wi.dot(x.ns).abs() / cg
-        } else {
-            0.0
-        };
-        Some(f * ph.power * corr)
+        photon_contribution(x, frame, wo, &self.tree.items()[i as usize])
     }
 
     /// Reflected radiance at `x` from the `k` nearest photons within
@@ -185,4 +164,32 @@ impl PhotonMap {
         });
         (m, sum)
     }
+}
+
+/// f(ωo, ωp) · Φp of photon `ph` at `x` (`frame` of x's shading normal, `wo` = x.wo in it),
+/// or None if it does not count there (what every estimate, and Metropolis photon tracing's
+/// visibility, decide by).
+#[inline]
+pub fn photon_contribution(x: &SurfacePoint, frame: &Frame, wo: Vec3, ph: &Photon) -> Option<Rgb> {
+    let c = ph.n.dot(x.ng);
+    if c.abs() < NORMAL_COS {
+        return None;
+    }
+    let wi = frame.to_local(ph.wi);
+    let f = x.bsdf.eval(wo, wi);
+    // same side: always counted (even where f is 0); other side only through a BTDF
+    let same_side = c * x.ng.dot(x.wo) >= 0.0;
+    if !same_side && !(f.max_element() > 0.0) {
+        return None;
+    }
+    // the photon's flux crossed the geometric surface; the BSDF weighs by the
+    // shading normal's cosine: |ωp·ns| / |ωp·ng| (Veach's shading-normal
+    // correction on the density estimate; 1 where ns = ng)
+    let cg = ph.wi.dot(x.ng).abs();
+    let corr = if cg > 0.0 {
+        ph.wi.dot(x.ns).abs() / cg
+    } else {
+        0.0
+    };
+    Some(f * ph.power * corr)
 }

@@ -440,13 +440,12 @@ impl Progressive {
 }
 
 /// The hit points of a pass as the Metropolis chains' visible points (their gather radii).
-fn visible_points(eyes: &[EyePath], hits: &[HitStats]) -> Vec<VisPoint> {
+fn visible_points<'a>(eyes: &'a [EyePath], hits: &[HitStats]) -> Vec<VisPoint<'a>> {
     eyes.iter()
         .zip(hits)
         .filter_map(|(e, h)| {
             e.vp.as_ref().map(|vp| VisPoint {
-                p: vp.si.p,
-                n: vp.si.ng,
+                x: SurfacePoint::visible(vp),
                 r: h.r as f32,
             })
         })
