@@ -7,7 +7,9 @@
 //! - [`eye`]: camera paths to their first non-specular vertex.
 //! - [`progressive`]: the pass loop shared by `ppm` and `sppm`.
 //! - [`passes`]: their light passes (and `pm`'s).
+//! - [`metropolis`]: Metropolis photon tracing for the progressive passes (`sppm`).
 
+pub mod metropolis;
 pub mod passes;
 pub mod pm;
 pub mod ppm;
