@@ -16,7 +16,7 @@ $(VENV)/.deps: pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "need $(PYTHON)"; exit 2; }
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
-	$(PIP) install -q "maturin>=1.9.4,<2" "numpy>=1.24,<2" "usd-core>=24.0" "tqdm>=4.60" "pillow>=10" "matplotlib>=3.7" "pytest>=7"
+	$(PIP) install -q "maturin>=1.9.4,<2" "numpy>=1.24,<2" "usd-core>=24.0" "materialx>=1.39,<1.40" "tqdm>=4.60" "pillow>=10" "matplotlib>=3.7" "pytest>=7"
 	touch $@
 
 $(VENV)/.bench-deps: $(VENV)/.deps
