@@ -207,6 +207,11 @@ def read_material(mat, time, warn: Callable[[str], None],
         _preview_program(d, inputs, texture, key)
     if sid == PREVIEW and "nodes" not in d and d["type"] in ("diffuse", "conductor", "principled"):
         _primvar_color(d, shader, inputs)
+    if sid in MATERIALX_SURFACES and texture is not None:
+        from .mtlx_program import mtlx_program, needs_program
+
+        if needs_program(shader, sid):
+            mtlx_program(d, shader, sid, inputs, texture, key)
     if inputs.textured:
         names = ", ".join(inputs.textured)
         inputs.notes.append(f"textures (inputs {names} use the shader's default value)")
@@ -409,6 +414,10 @@ class _Inputs:
         if name not in self.sources:
             return None
         src, out = self.sources[name]
+        return self.ref_for(name, src, out)
+
+    def ref_for(self, name, src, out) -> TextureRef:
+        """The :class:`TextureRef` of texture shader ``src`` (output attribute ``out``) feeding ``name``."""
         sid = str(src.GetIdAttr().Get() or "")
         ref = TextureRef(input=name, node=str(src.GetPath()), file=None, shown="")
         file_attr = _value_attr(src.GetInput("file"))

@@ -48,6 +48,7 @@ import numpy as np
 
 from . import textures as _textures
 from .materials_usd import TextureRef, read_material
+from .mtlx import attach_mtlx_references
 from .scene_data import InstanceData, MeshData, SceneData
 from .usd_lights import LIGHT_TYPES, LightConverter
 from .usd_visibility import ray_visibility
@@ -81,7 +82,11 @@ def read_usd(path, frame: Optional[float] = None) -> SceneData:
         raise ValueError(f"cannot open USD file {path}: not a USD stage")
     if frame is not None and not math.isfinite(float(frame)):
         raise ValueError(f"{path}: frame must be a finite number, got {frame!r}")
-    return _Reader(stage, frame).read()
+    mtlx_warnings: list = []
+    mtlx_layers = attach_mtlx_references(stage, mtlx_warnings.append)  # noqa: F841 (kept alive while read)
+    data = _Reader(stage, frame).read()
+    data.warnings[:0] = mtlx_warnings
+    return data
 
 
 def _first_line(e: Exception) -> str:

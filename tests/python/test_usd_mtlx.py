@@ -1,0 +1,153 @@
+"""MaterialX `.mtlx` files referenced from USD (usd-core has no MaterialX plugin): read with the
+`materialx` package, their networks mapped onto the engine's node program."""
+
+import copy
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pxr")
+pytest.importorskip("MaterialX")
+from PIL import Image  # noqa: E402
+
+import penumbra  # noqa: E402
+from penumbra.usd import read_usd  # noqa: E402
+
+MTLX = """<?xml version="1.0"?>
+<materialx version="1.39" colorspace="lin_rec709">
+  <standard_surface name="SR_red" type="surfaceshader">
+    <input name="base" type="float" value="1"/>
+    <input name="base_color" type="color3" value="0.8, 0.1, 0.1"/>
+    <input name="specular_roughness" type="float" value="0.4"/>
+  </standard_surface>
+  <surfacematerial name="M_red" type="material">
+    <input name="surfaceshader" type="surfaceshader" nodename="SR_red"/>
+  </surfacematerial>
+  <nodegraph name="NG_ramp">
+    <ramplr name="ramp" type="color3">
+      <input name="valuel" type="color3" value="1, 0, 0"/>
+      <input name="valuer" type="color3" interfacename="right"/>
+    </ramplr>
+    <multiply name="half" type="color3">
+      <input name="in1" type="color3" nodename="ramp"/>
+      <input name="in2" type="float" value="0.5"/>
+    </multiply>
+    <noise3d name="noise" type="float">
+      <input name="amplitude" type="float" value="0.25"/>
+      <input name="pivot" type="float" value="0.5"/>
+    </noise3d>
+    <input name="right" type="color3" value="0, 0, 1"/>
+    <output name="color" type="color3" nodename="half"/>
+    <output name="rough" type="float" nodename="noise"/>
+  </nodegraph>
+  <standard_surface name="SR_ramp" type="surfaceshader">
+    <input name="base" type="float" value="1"/>
+    <input name="base_color" type="color3" nodegraph="NG_ramp" output="color"/>
+    <input name="specular_roughness" type="float" nodegraph="NG_ramp" output="rough"/>
+  </standard_surface>
+  <surfacematerial name="M_ramp" type="material">
+    <input name="surfaceshader" type="surfaceshader" nodename="SR_ramp"/>
+  </surfacematerial>
+  <tiledimage name="tex" type="color3">
+    <input name="file" type="filename" value="checker.png" colorspace="srgb_texture"/>
+    <input name="uvtiling" type="vector2" value="2, 2"/>
+  </tiledimage>
+  <open_pbr_surface name="SR_tex" type="surfaceshader">
+    <input name="base_color" type="color3" nodename="tex"/>
+  </open_pbr_surface>
+  <surfacematerial name="M_tex" type="material">
+    <input name="surfaceshader" type="surfaceshader" nodename="SR_tex"/>
+  </surfacematerial>
+</materialx>
+"""
+
+QUAD = """
+    def Mesh "{name}" (prepend apiSchemas = ["MaterialBindingAPI"])
+    {{
+        point3f[] points = [({x}, 0, 0), ({x1}, 0, 0), ({x1}, 1, 0), ({x}, 1, 0)]
+        int[] faceVertexCounts = [4]
+        int[] faceVertexIndices = [0, 1, 2, 3]
+        texCoord2f[] primvars:st = [(0, 0), (1, 0), (1, 1), (0, 1)] (interpolation = "vertex")
+        rel material:binding = </World/Looks/Materials/{mat}>
+    }}
+"""
+
+
+def write_stage(tmp_path, mtlx_name="looks.mtlx", mtlx=MTLX):
+    if mtlx is not None:
+        (tmp_path / mtlx_name).write_text(mtlx)
+    Image.fromarray(np.array([[[255, 255, 255], [0, 0, 0]], [[0, 0, 0], [255, 255, 255]]], np.uint8)).save(
+        tmp_path / "checker.png")
+    quads = "".join(QUAD.format(name=n, x=x, x1=x + 1, mat=m)
+                    for n, x, m in (("red", 0, "M_red"), ("ramp", 2, "M_ramp"), ("tex", 4, "M_tex")))
+    path = tmp_path / "scene.usda"
+    path.write_text(f"""#usda 1.0
+(
+    metersPerUnit = 1
+    upAxis = "Z"
+)
+def Xform "World"
+{{
+    def Scope "Looks" (prepend references = @./{mtlx_name}@</MaterialX>)
+    {{
+    }}
+{quads}
+}}
+""")
+    return path
+
+
+def test_referenced_mtlx_keeps_its_materials(tmp_path):
+    d = read_usd(write_stage(tmp_path))
+    mats = dict(d.materials)
+    assert set(mats) == {f"/World/Looks/Materials/{m}" for m in ("M_red", "M_ramp", "M_tex")}, d.warnings
+    red = mats["/World/Looks/Materials/M_red"]
+    assert red["base_color"] == [0.8, 0.1, 0.1] and red["roughness"] == 0.4
+    assert not [w for w in d.warnings if "not supported" in w or "Looks" in w], d.warnings
+
+    ramp = mats["/World/Looks/Materials/M_ramp"]
+    assert set(ramp["inputs"]) == {"base_color", "roughness"}
+    u = np.linspace(0.0, 1.0, 5, dtype=np.float32)
+    uv = np.stack([u, np.full_like(u, 0.5)], axis=1)
+    rng = np.random.default_rng(1)
+    obj = rng.uniform(-3, 3, (5, 3)).astype(np.float32)
+    out = penumbra.eval_nodes(ramp, uv, object=obj)
+    # ramplr: mix(valuel, valuer, u), then × 0.5
+    want = 0.5 * ((1 - u)[:, None] * np.array([1, 0, 0]) + u[:, None] * np.array([0, 0, 1]))
+    np.testing.assert_allclose(out["base_color"], want, atol=1e-6)
+    # noise3d at object positions: amplitude 0.25 around pivot 0.5, not constant
+    r = out["roughness"][:, 0]
+    assert (r >= 0.25 - 1e-6).all() and (r <= 0.75 + 1e-6).all() and np.ptp(r) > 0.01
+
+    tex = mats["/World/Looks/Materials/M_tex"]
+    types = [n["type"] for n in tex["nodes"]]
+    assert "tex_image" in types and "vector_math" in types  # uvtiling 2 → texcoord × 2
+    assert len(d.textures) == 1 and d.textures[0][0].endswith("checker.png")
+
+
+def test_referenced_mtlx_renders_its_colours(tmp_path):
+    d = copy.copy(read_usd(write_stage(tmp_path)))
+    d.lights = [("sun", {"type": "distant", "direction": [0, 0, -1], "irradiance": [np.pi] * 3})]
+    d.environment = None
+    m = np.eye(4)
+    m[:3, 3] = [2.5, 0.5, 2.0]
+    d.camera = {"type": "orthographic", "transform": m, "ortho_size": 5.0, "fov_axis": "x"}
+    img = penumbra.render(d.build(), "pt", spp=4, size=(50, 10), settings={"max_depth": 2}).image[..., :3]
+    assert np.isfinite(img).all()
+    red = img[3:7, 2:8].mean(axis=(0, 1))
+    # not the default grey (the specular highlight of the sun adds the same to every channel)
+    assert red[0] - red[1] > 0.5 and abs(red[1] - red[2]) < 0.05, red
+    left, right = img[3:7, 21].mean(axis=0), img[3:7, 28].mean(axis=0)
+    assert left[0] > left[2] and right[2] > right[0], (left, right)  # the ramp goes red → blue
+
+
+def test_missing_mtlx_is_a_warning(tmp_path):
+    d = read_usd(write_stage(tmp_path, "gone.mtlx", mtlx=None))
+    assert any("gone.mtlx" in w and "not found" in w and "/World/Looks" in w for w in d.warnings), d.warnings
+    assert [name for name, _ in d.materials] == ["default"]
+
+
+def test_corrupt_mtlx_is_a_warning(tmp_path):
+    d = read_usd(write_stage(tmp_path, "bad.mtlx", mtlx="<materialx version='1.39'><oops"))
+    assert any("bad.mtlx" in w and "cannot be read" in w for w in d.warnings), d.warnings
+    assert [name for name, _ in d.materials] == ["default"]
