@@ -50,6 +50,8 @@ from . import textures as _textures
 from .materials_usd import TextureRef, read_material
 from .mtlx import attach_mtlx_references
 from .scene_data import InstanceData, MeshData, SceneData
+from .usd_framing import describe as describe_framing
+from .usd_framing import framing_camera
 from .usd_lights import LIGHT_TYPES, LightConverter
 from .usd_visibility import ray_visibility
 
@@ -644,7 +646,12 @@ class _Reader:
             if len(self.cameras) > 1:
                 self.warn(f"stage has {len(self.cameras)} cameras; using {cam.GetPath()} (a UsdRender camera picks one)")
         if cam is None:
-            self.warn("stage has no camera")
+            self.data.camera = framing_camera(self.data, self.data.resolution)
+            if self.data.camera is None:
+                self.warn("stage has no camera (and no geometry to frame)")
+            else:
+                self.warn("stage has no camera; rendering from a camera framing the whole stage "
+                          f"({describe_framing(self.data.camera)})")
             return
         self.data.camera = self.camera(cam)
 

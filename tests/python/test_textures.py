@@ -240,7 +240,7 @@ def quad(usda, file="tex.png", tex="", output="rgb", varname="st", uvname="st", 
 
 
 def warnings_of(d):
-    return [x for x in d.warnings if x != "stage has no camera"]
+    return [x for x in d.warnings if not x.startswith("stage has no camera")]
 
 
 def top_down(d, width, height, w=1.0, h=1.0):

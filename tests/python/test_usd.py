@@ -330,7 +330,7 @@ def Mesh "strip" (prepend apiSchemas = ["MaterialBindingAPI"])
     assert glow["base_color"] == pytest.approx([0.18] * 3)  # UsdPreviewSurface default
     assert glow["type"] == "conductor" and glow["roughness"] == 0.5  # metallic 1, default roughness
     assert dict(d.materials)["/red"] == {"type": "diffuse", "base_color": [1.0, 0.0, 0.0]}
-    assert d.warnings == ["stage has no camera"]
+    assert len(d.warnings) == 1 and d.warnings[0].startswith("stage has no camera; rendering from a camera framing")
 
 
 # -- materials: MaterialX (OpenPBR, Standard Surface) and UsdPreviewSurface ---------
@@ -410,7 +410,7 @@ def Mesh "tri" (prepend apiSchemas = ["MaterialBindingAPI"])
 def _read_one(path):
     d = read_usd(path)
     (name, mat), = d.materials
-    return mat, [w for w in d.warnings if w != "stage has no camera"]
+    return mat, [w for w in d.warnings if not w.startswith("stage has no camera")]
 
 
 def _openpbr(inputs: str, name="OpenPBR") -> str:
@@ -840,7 +840,7 @@ def Sphere "guide"
         assert sum(w.startswith(prim + ":") for w in d.warnings) == 1, (prim, d.warnings)
     assert not any("/hidden" in w or "/guide" in w or "/scatter/proto" in w or "/copy" in w for w in d.warnings)
     assert [m.name for m in d.meshes] == ["/proto/m", "/copy/m"]  # the instance reads its prototype
-    assert "stage has no camera" in d.warnings
+    assert any(w.startswith("stage has no camera") for w in d.warnings)
 
 
 # -- building the engine scene --------------------------------------------------

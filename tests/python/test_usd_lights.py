@@ -26,7 +26,7 @@ def lights_of(d):
 
 
 def other_warnings(d):
-    return [w for w in d.warnings if w != "stage has no camera"]
+    return [w for w in d.warnings if not w.startswith("stage has no camera")]
 
 
 def light_usda(usda, body, **kw):
@@ -493,7 +493,7 @@ def units_scene():
 def test_light_units_warnings(units_scene):
     d, _ = units_scene
     expected = QUIRKS[:3] + ("a world colour is written as a DomeLight",)
-    assert len(d.warnings) == len(expected) + 1 and "stage has no camera" in d.warnings  # no ortho cameras
+    assert len(d.warnings) == len(expected) + 1 and any(w.startswith("stage has no camera") for w in d.warnings)  # no ortho cameras
     for text in expected:
         assert sum(w.startswith(f"Blender v5.0.1 export: {text}") for w in d.warnings) == 1, text
 
