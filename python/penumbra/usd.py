@@ -53,6 +53,9 @@ from .scene_data import InstanceData, MeshData, SceneData
 from .usd_framing import describe as describe_framing
 from .usd_framing import framing_camera
 from .usd_lights import LIGHT_TYPES, LightConverter
+from .usd_subdiv import DEFAULT_LEVEL as DEFAULT_SUBDIVISION_LEVEL
+from .usd_subdiv import MAX_LEVEL as MAX_SUBDIVISION_LEVEL
+from .usd_subdiv import subdivide, vertex_normals
 from .usd_visibility import ray_visibility
 
 DEFAULT_MATERIAL = ("default", {"type": "diffuse", "base_color": [0.8, 0.8, 0.8]})
@@ -60,17 +63,20 @@ DEFAULT_MATERIAL = ("default", {"type": "diffuse", "base_color": [0.8, 0.8, 0.8]
 _SUPPORTED_LIGHTS = LIGHT_TYPES
 
 
-def load_usd(path, frame: Optional[float] = None):
+def load_usd(path, frame: Optional[float] = None, subdivision_level: int = DEFAULT_SUBDIVISION_LEVEL):
     """Load a USD file into a ``penumbra.Scene``: returns ``(scene, warnings)``."""
-    d = read_usd(path, frame)
+    d = read_usd(path, frame, subdivision_level=subdivision_level)
     return d.build(), d.warnings
 
 
-def read_usd(path, frame: Optional[float] = None) -> SceneData:
+def read_usd(path, frame: Optional[float] = None,
+             subdivision_level: int = DEFAULT_SUBDIVISION_LEVEL) -> SceneData:
     """Read the USD file at ``path`` into a :class:`SceneData` (see module doc).
 
     ``frame``: the time code whose time samples are read (default: the stage's
-    ``startTimeCode`` when it has a time code range, else the default values)."""
+    ``startTimeCode`` when it has a time code range, else the default values).
+    ``subdivision_level``: refinement steps of meshes whose ``subdivisionScheme`` is
+    ``catmullClark`` / ``bilinear`` (0: their cage), see :mod:`penumbra.usd_subdiv`."""
     from pxr import Usd
 
     path = os.fspath(path)
@@ -86,7 +92,13 @@ def read_usd(path, frame: Optional[float] = None) -> SceneData:
         raise ValueError(f"{path}: frame must be a finite number, got {frame!r}")
     mtlx_warnings: list = []
     mtlx_layers = attach_mtlx_references(stage, mtlx_warnings.append)  # noqa: F841 (kept alive while read)
-    data = _Reader(stage, frame).read()
+    try:
+        level = int(subdivision_level)
+    except (TypeError, ValueError):
+        raise ValueError(f"subdivision_level must be an integer, got {subdivision_level!r}") from None
+    if not 0 <= level <= MAX_SUBDIVISION_LEVEL:
+        raise ValueError(f"subdivision_level must be in 0..{MAX_SUBDIVISION_LEVEL}, got {level}")
+    data = _Reader(stage, frame, level).read()
     data.warnings[:0] = mtlx_warnings
     return data
 
@@ -119,10 +131,11 @@ def _world_matrix(stage, warnings) -> np.ndarray:
 class _Reader:
     """One pass over a stage; collects into ``self.data``."""
 
-    def __init__(self, stage, frame: Optional[float] = None):
+    def __init__(self, stage, frame: Optional[float] = None, subdivision_level: int = 0):
         from pxr import Usd, UsdGeom
 
         self.stage = stage
+        self.subdivision_level = subdivision_level
         self.data = SceneData()
         self.warn = self.data.warnings.append
         self.mpu = float(UsdGeom.GetStageMetersPerUnit(stage))
@@ -370,13 +383,22 @@ class _Reader:
             )
         left = mesh.GetOrientationAttr().Get(t) == UsdGeom.Tokens.leftHanded
         holes = _arr(mesh.GetHoleIndicesAttr().Get(t), np.int64)
+        n_faces = len(counts)
+        refined = subdivide(mesh, t, points, counts, fvi, self.subdivision_level, self.warn, path)
+        if refined is not None:
+            holes = np.flatnonzero(np.isin(refined.parent, holes)) if len(holes) else holes
+            points, counts, fvi = refined.points, refined.counts, refined.fvi
         tri_face, corners = triangulate(counts, flip=left, holes=holes)
         if len(tri_face) == 0:
             self.warn(f"{path}: every face is a hole; skipped")
             return
-        topo = (len(points), len(counts), fvi, tri_face, corners)
-        normals = self.primvar_normals(mesh, path, topo)
-        material_ids = self.face_materials(prim, len(counts))[tri_face].astype(np.uint32)
+        topo = (len(points), len(counts), fvi, tri_face, corners, refined)
+        if refined is None:
+            normals = self.primvar_normals(mesh, path, topo)
+        else:  # a subdivision surface's normals come from the surface (USD ignores authored ones)
+            normals = (vertex_normals(points, counts, fvi) * (-1.0 if left else 1.0)).astype(np.float32)
+        parent = refined.parent[tri_face] if refined is not None else tri_face
+        material_ids = self.face_materials(prim, n_faces)[parent].astype(np.uint32)
         uvs = self.primvar_st(mesh, path, topo, self.uv_name(path, mesh, np.unique(material_ids)))
         colors = self.primvar_colors(mesh, path, topo, np.unique(material_ids))
         self.data.meshes.append(
@@ -464,11 +486,16 @@ class _Reader:
         """A primvar as [V, width] (vertex/varying/constant) or [T, 3, width] (per corner)."""
         if data is None or len(data) == 0:
             return None
-        n_points, n_faces, fvi, tri_face, corners = topo
+        n_points, n_faces, fvi, tri_face, corners, refined = topo
         a = _arr(data, np.float32).reshape(len(data), -1)
         if a.shape[1] != width:
             self.warn(f"{what} have {a.shape[1]} components, expected {width}; ignored")
             return None
+        if refined is not None:  # values of the original mesh, carried through the refinement
+            r = refined.primvar(a, interp, what, self.warn)
+            if r is None:
+                return None
+            a, interp = r[0].astype(np.float32), r[1]
         expected = {"vertex": n_points, "varying": n_points, "faceVarying": len(fvi), "uniform": n_faces}
         if interp == "constant":
             out = np.broadcast_to(a[:1], (n_points, width)).copy()

@@ -1,0 +1,155 @@
+"""Catmull–Clark subdivision of USD meshes (penumbra.usd_subdiv): convergence toward the limit
+surface of a cube, boundary rules, primvars carried through the refinement, a hole-free render."""
+
+import copy
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pxr")
+
+import penumbra  # noqa: E402
+from penumbra.usd import read_usd  # noqa: E402
+from penumbra.usd_subdiv import refine, vertex_normals  # noqa: E402
+
+CUBE_P = np.array([(-1, -1, -1), (1, -1, -1), (1, 1, -1), (-1, 1, -1),
+                   (-1, -1, 1), (1, -1, 1), (1, 1, 1), (-1, 1, 1)], float)
+CUBE_C = np.full(6, 4)
+CUBE_I = np.array([0, 3, 2, 1, 4, 5, 6, 7, 0, 1, 5, 4, 1, 2, 6, 5, 2, 3, 7, 6, 3, 0, 4, 7])
+
+
+def area(points, counts, fvi):
+    start = np.cumsum(counts) - counts
+    total = 0.0
+    for s, n in zip(start, counts):
+        p = points[fvi[s:s + n]]
+        total += 0.5 * np.linalg.norm(sum(np.cross(p[i], p[(i + 1) % n]) for i in range(n)))
+    return total
+
+
+def limit_point(r, v):
+    """Catmull–Clark limit position of vertex v of a quad mesh: (n² P + 4 Σ e + Σ f) / (n (n + 5))."""
+    start = np.cumsum(r.counts) - r.counts
+    edges, diag = set(), set()
+    n = 0
+    for s, c in zip(start, r.counts):
+        f = list(r.fvi[s:s + c])
+        if v in f:
+            n += 1
+            i = f.index(v)
+            edges |= {f[(i + 1) % 4], f[(i - 1) % 4]}
+            diag.add(f[(i + 2) % 4])
+    P = r.points
+    return (n * n * P[v] + 4 * P[list(edges)].sum(0) + P[list(diag)].sum(0)) / (n * (n + 5))
+
+
+def test_cube_converges_to_its_limit_surface():
+    areas, corner_err = [], []
+    for level in range(1, 6):
+        r = refine(CUBE_P, CUBE_C, CUBE_I, level)
+        assert len(r.counts) == 6 * 4 ** level and (r.counts == 4).all()
+        # convex hull: inside the cage; and outside the sphere through the limit corners' cube
+        assert np.abs(r.points).max() <= 1.0 + 1e-12
+        assert np.abs(r.points).max(axis=1).min() >= 0.5 - 1e-9
+        areas.append(area(r.points, r.counts, r.fvi))
+        # vertex 0 stays the corner's descendant; the limit of a cube corner is (-1/2)^3
+        corner_err.append(np.abs(r.points[0] - (-0.5)).max())
+    assert all(a > b for a, b in zip(areas, areas[1:])), areas  # area decreases toward the limit
+    d = np.diff(areas)
+    assert all(abs(x) > abs(y) for x, y in zip(d, d[1:])), d  # and converges
+    assert all(a > b for a, b in zip(corner_err, corner_err[1:])), corner_err
+    assert corner_err[-1] < 1e-4  # (1/6)^level: 4.3e-5 at level 5
+    # every vertex of a fine level lies close to its own limit position
+    r = refine(CUBE_P, CUBE_C, CUBE_I, 4)
+    lim = np.array([limit_point(r, v) for v in range(0, len(r.points), 97)])
+    assert np.abs(lim - r.points[::97]).max() < 5e-3
+    # the corner's limit from the level-1 mesh (the formula) agrees with refining far
+    r1 = refine(CUBE_P, CUBE_C, CUBE_I, 1)
+    np.testing.assert_allclose(limit_point(r1, 0), [-0.5] * 3, atol=1e-12)
+
+
+def test_open_grid_boundary_rules_and_face_varying_uv():
+    # a flat 2×1 quad strip: boundary vertices stay on the plane's border, corners stay
+    P = np.array([(0, 0, 0), (1, 0, 0), (2, 0, 0), (0, 1, 0), (1, 1, 0), (2, 1, 0)], float)
+    C, Ix = np.array([4, 4]), np.array([0, 1, 4, 3, 1, 2, 5, 4])
+    r = refine(P, C, Ix, 2)
+    assert np.abs(r.points[:, 2]).max() == 0.0
+    np.testing.assert_array_equal(r.points[[0, 2, 3, 5]], P[[0, 2, 3, 5]])  # corners fixed
+    assert r.points[:, 0].min() == 0.0 and r.points[:, 0].max() == 2.0
+    assert r.points[:, 1].min() == 0.0 and r.points[:, 1].max() == 1.0
+    # faceVarying uv: bilinear within each face; uniform from the parent face
+    uv = P[Ix, :2] / [2.0, 1.0]
+    fv, interp = r.primvar(uv, "faceVarying", "uv", print)
+    assert interp == "faceVarying" and fv.shape == (len(r.fvi), 2)
+    u, _ = r.primvar(np.array([[7.0], [9.0]]), "uniform", "id", print)
+    np.testing.assert_array_equal(u[:, 0], np.where(r.parent == 0, 7.0, 9.0))
+    # on this strip uv is an affine function of the cage, and bilinear interpolation keeps it at
+    # the refined corners' *bilinear* positions (r.points are smoothed: compare with bilinear)
+    rb = refine(P, C, Ix, 2, bilinear=True)
+    np.testing.assert_allclose(fv, rb.points[rb.fvi, :2] / [2.0, 1.0], atol=1e-12)
+    vx, _ = r.primvar(P[:, :1], "vertex", "x", print)  # vertex primvars use the point stencils
+    np.testing.assert_allclose(vx[:, 0], r.points[:, 0])
+
+
+def test_normals_point_out_of_the_cube():
+    r = refine(CUBE_P, CUBE_C, CUBE_I, 2)
+    n = vertex_normals(r.points, r.counts, r.fvi)
+    np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-9)
+    assert (np.sum(n * r.points, axis=1) > 0.5 * np.linalg.norm(r.points, axis=1)).all()
+
+
+CUBE_USDA = """
+def Mesh "cube" (prepend apiSchemas = ["MaterialBindingAPI"])
+{{
+    uniform token subdivisionScheme = "{scheme}"
+    point3f[] points = [(-1,-1,-1), (1,-1,-1), (1,1,-1), (-1,1,-1), (-1,-1,1), (1,-1,1), (1,1,1), (-1,1,1)]
+    int[] faceVertexCounts = [4, 4, 4, 4, 4, 4]
+    int[] faceVertexIndices = [0,3,2,1, 4,5,6,7, 0,1,5,4, 1,2,6,5, 2,3,7,6, 3,0,4,7]
+    texCoord2f[] primvars:st = [(0,0),(0,1),(1,1),(1,0), (0,0),(1,0),(1,1),(0,1), (0,0),(1,0),(1,1),(0,1),
+                                (0,0),(1,0),(1,1),(0,1), (0,0),(1,0),(1,1),(0,1), (0,0),(1,0),(1,1),(0,1)] (
+        interpolation = "faceVarying"
+    )
+    normal3f[] normals = [(0, 0, 1)] (interpolation = "constant")
+}}
+"""
+
+
+@pytest.mark.parametrize("scheme, level, faces", [
+    ("catmullClark", 2, 96), ("catmullClark", 0, 6), ("none", 2, 6), ("bilinear", 1, 24), ("loop", 1, 24)])
+def test_loader_subdivides_by_scheme_and_level(usda, scheme, level, faces):
+    d = read_usd(usda(CUBE_USDA.format(scheme=scheme)), subdivision_level=level)
+    (m,) = d.meshes
+    assert len(m.indices) == 2 * faces
+    assert m.uvs.shape == (2 * faces, 3, 2) and m.uvs.min() >= 0.0 and m.uvs.max() <= 1.0
+    if scheme == "loop":
+        assert any("loop subdivision is not built yet" in w and "/cube" in w for w in d.warnings)
+    if faces > 6 and scheme != "bilinear":
+        # recomputed normals (the authored constant (0, 0, 1) is dropped), outward
+        assert np.sum(m.normals * m.positions, axis=1).min() > 0.0
+
+
+def test_bad_level_is_an_error(usda):
+    with pytest.raises(ValueError, match="subdivision_level"):
+        read_usd(usda(CUBE_USDA.format(scheme="catmullClark")), subdivision_level=9)
+
+
+def test_subdivided_cube_renders_without_holes(usda):
+    d = copy.copy(read_usd(usda(CUBE_USDA.format(scheme="catmullClark")), subdivision_level=3))
+    d.materials = [(n, {"type": "diffuse", "base_color": [0.0, 0.0, 0.0]}) for n, _ in d.materials]
+    d.environment = {"color": [1.0, 1.0, 1.0]}
+    m = np.eye(4)
+    m[:3, 3] = [0.0, 0.0, 5.0]
+    d.camera = {"type": "pinhole", "transform": m, "fov": 30.0, "fov_axis": "x"}
+    img = penumbra.render(d.build(), "pt", spp=4, size=(48, 48), seed=3, settings={"max_depth": 2}).image
+    assert np.isfinite(img).all()
+    mask = img[..., :3].mean(axis=2) < 0.5
+    # the limit of the cube seen along z is a rounded square of half-width ≈ 0.8 (between the
+    # corners' 0.5 at depth and the faces' 1): coverage between those squares' images
+    half = np.tan(np.radians(15.0)) * 4.0  # the image's half-width at the front face's depth
+    lo, hi = (0.5 / half) ** 2 * 0.8, (1.0 / half) ** 2
+    assert lo < mask.mean() < hi, mask.mean()
+    # no holes: every row and column of the silhouette is one run of object pixels
+    for line in list(mask) + list(mask.T):
+        idx = np.flatnonzero(line)
+        if len(idx):
+            assert idx[-1] - idx[0] + 1 == len(idx)
