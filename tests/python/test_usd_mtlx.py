@@ -151,3 +151,118 @@ def test_corrupt_mtlx_is_a_warning(tmp_path):
     d = read_usd(write_stage(tmp_path, "bad.mtlx", mtlx="<materialx version='1.39'><oops"))
     assert any("bad.mtlx" in w and "cannot be read" in w for w in d.warnings), d.warnings
     assert [name for name, _ in d.materials] == ["default"]
+
+
+# --- MaterialX's noise against the program it maps to ------------------------------------------
+# A numpy port of MaterialX 1.39's reference GLSL (libraries/stdlib/genglsl/lib/mx_noise.glsl):
+# mx_perlin_noise_float (2D, 3D) and mx_fractal3d_noise_float.
+
+def _rotl(x, k):
+    return ((x << np.uint32(k)) | (x >> np.uint32(32 - k))).astype(np.uint32)
+
+
+def _bjfinal(a, b, c):
+    with np.errstate(over="ignore"):
+        c ^= b; c -= _rotl(b, 14)  # noqa: E702
+        a ^= c; a -= _rotl(c, 11)  # noqa: E702
+        b ^= a; b -= _rotl(a, 25)  # noqa: E702
+        c ^= b; c -= _rotl(b, 16)  # noqa: E702
+        a ^= c; a -= _rotl(c, 4)  # noqa: E702
+        b ^= a; b -= _rotl(a, 14)  # noqa: E702
+        c ^= b; c -= _rotl(b, 24)  # noqa: E702
+    return c
+
+
+def _hash(*ks):
+    seed = np.uint32(0xDEADBEEF + (len(ks) << 2) + 13)
+    abc = [np.full(ks[0].shape, seed, np.uint32) for _ in range(3)]
+    with np.errstate(over="ignore"):
+        for i, k in enumerate(ks):
+            abc[i] = abc[i] + k.astype(np.int64).astype(np.uint32)
+    return _bjfinal(*abc)
+
+
+def _fade(t):
+    return t * t * t * (t * (t * 6 - 15) + 10)
+
+
+def _grad3(h, x, y, z):
+    h = h & np.uint32(15)
+    u = np.where(h < 8, x, y)
+    v = np.where(h < 4, y, np.where((h == 12) | (h == 14), x, z))
+    return np.where(h & 1, -u, u) + np.where(h & 2, -v, v)
+
+
+def _grad2(h, x, y):
+    h = h & np.uint32(7)
+    u = np.where(h < 4, x, y)
+    v = 2.0 * np.where(h < 4, y, x)
+    return np.where(h & 1, -u, u) + np.where(h & 2, -v, v)
+
+
+def mx_perlin(p):
+    p = np.asarray(p, np.float32)
+    i = np.floor(p).astype(np.int64)
+    f = (p - i).astype(np.float32)
+    w = _fade(f)
+    if p.shape[1] == 2:
+        g = {(a, b): _grad2(_hash(i[:, 0] + a, i[:, 1] + b), f[:, 0] - a, f[:, 1] - b)
+             for a in (0, 1) for b in (0, 1)}
+        x0 = g[0, 0] * (1 - w[:, 0]) + g[1, 0] * w[:, 0]
+        x1 = g[0, 1] * (1 - w[:, 0]) + g[1, 1] * w[:, 0]
+        return 0.6616 * (x0 * (1 - w[:, 1]) + x1 * w[:, 1])
+    g = {(a, b, c): _grad3(_hash(i[:, 0] + a, i[:, 1] + b, i[:, 2] + c), f[:, 0] - a, f[:, 1] - b, f[:, 2] - c)
+         for a in (0, 1) for b in (0, 1) for c in (0, 1)}
+    lx = {(b, c): g[0, b, c] * (1 - w[:, 0]) + g[1, b, c] * w[:, 0] for b in (0, 1) for c in (0, 1)}
+    ly = {c: lx[0, c] * (1 - w[:, 1]) + lx[1, c] * w[:, 1] for c in (0, 1)}
+    return 0.9820 * (ly[0] * (1 - w[:, 2]) + ly[1] * w[:, 2])
+
+
+NOISE_MTLX = """<?xml version="1.0"?>
+<materialx version="1.39">
+  <{kind} name="n" type="float">
+    {inputs}
+  </{kind}>
+  <standard_surface name="SR" type="surfaceshader">
+    <input name="specular_roughness" type="float" nodename="n"/>
+  </standard_surface>
+  <surfacematerial name="M_n" type="material">
+    <input name="surfaceshader" type="surfaceshader" nodename="SR"/>
+  </surfacematerial>
+</materialx>
+"""
+
+
+@pytest.mark.parametrize("kind, inputs", [
+    ("noise3d", '<input name="amplitude" type="float" value="0.4"/><input name="pivot" type="float" value="0.5"/>'),
+    ("noise2d", '<input name="amplitude" type="float" value="0.3"/><input name="pivot" type="float" value="0.45"/>'),
+    ("fractal3d", '<input name="amplitude" type="float" value="0.35"/><input name="octaves" type="integer" '
+                  'value="4"/><input name="lacunarity" type="float" value="2.1"/>'
+                  '<input name="diminish" type="float" value="0.6"/>'),
+])
+def test_mtlx_noise_is_blenders_perlin_noise(tmp_path, kind, inputs):
+    """The engine's (Blender's) Perlin noise evaluates MaterialX's noise nodes exactly: both are
+    OSL's (lookup3 hash, the same gradients and scale)."""
+    from penumbra.mtlx import mtlx_layer
+    from penumbra.materials_usd import read_material
+    from pxr import Usd, UsdShade
+
+    (tmp_path / "n.mtlx").write_text(NOISE_MTLX.format(kind=kind, inputs=inputs))
+    stage = Usd.Stage.Open(mtlx_layer(str(tmp_path / "n.mtlx")))
+    warnings = []
+    mat = read_material(UsdShade.Material(stage.GetPrimAtPath("/MaterialX/Materials/M_n")),
+                        Usd.TimeCode.Default(), warnings.append, texture=lambda ref, key: None)
+    assert not warnings, warnings
+    rng = np.random.default_rng(7)
+    obj = rng.uniform(-20, 20, (400, 3)).astype(np.float32)
+    uv = rng.uniform(-20, 20, (400, 2)).astype(np.float32)
+    got = penumbra.eval_nodes(mat, uv, object=obj)["roughness"][:, 0]
+    if kind == "noise3d":
+        want = mx_perlin(obj) * 0.4 + 0.5
+    elif kind == "noise2d":
+        want = mx_perlin(uv) * 0.3 + 0.45
+    else:
+        want = sum(0.6 ** i * mx_perlin(obj * np.float32(2.1 ** i)) for i in range(4)) * 0.35
+    assert np.ptp(want) > 0.2
+    print("max error", kind, np.abs(got - want).max())
+    np.testing.assert_allclose(got, want, atol=2e-5)
