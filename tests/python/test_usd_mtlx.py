@@ -266,3 +266,104 @@ def test_mtlx_noise_is_blenders_perlin_noise(tmp_path, kind, inputs):
     assert np.ptp(want) > 0.2
     print("max error", kind, np.abs(got - want).max())
     np.testing.assert_allclose(got, want, atol=2e-5)
+
+
+def test_mtlx_referenced_from_a_referenced_layer_and_per_material(tmp_path):
+    """A piece file references one material of the .mtlx (the chess-set layout); the scene
+    references the piece twice: both keep the material, read once per path."""
+    (tmp_path / "looks.mtlx").write_text(MTLX)
+    Image.fromarray(np.zeros((2, 2, 3), np.uint8)).save(tmp_path / "checker.png")
+    (tmp_path / "piece.usda").write_text("""#usda 1.0
+(
+    defaultPrim = "Piece"
+    metersPerUnit = 1
+    upAxis = "Z"
+)
+def Xform "Piece"
+{
+    def Material "Red" (prepend references = @./looks.mtlx@</MaterialX/Materials/M_red>)
+    {
+    }
+    def Mesh "body" (prepend apiSchemas = ["MaterialBindingAPI"])
+    {
+        point3f[] points = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+        int[] faceVertexCounts = [4]
+        int[] faceVertexIndices = [0, 1, 2, 3]
+        rel material:binding = </Piece/Red>
+    }
+}
+""")
+    (tmp_path / "scene.usda").write_text("""#usda 1.0
+(
+    metersPerUnit = 1
+    upAxis = "Z"
+)
+def Xform "A" (prepend references = @./piece.usda@) {}
+def Xform "B" (prepend references = @./piece.usda@)
+{
+    double3 xformOp:translate = (2, 0, 0)
+    uniform token[] xformOpOrder = ["xformOp:translate"]
+}
+""")
+    d = read_usd(tmp_path / "scene.usda")
+    assert sorted(name for name, _ in d.materials) == ["/A/Red", "/B/Red"], d.warnings
+    for _, m in d.materials:
+        assert m["base_color"] == [0.8, 0.1, 0.1] and m["roughness"] == 0.4
+
+
+UNSUPPORTED = """<?xml version="1.0"?>
+<materialx version="1.39">
+  <cellnoise3d name="cells" type="float"/>
+  <mix name="m" type="color3">
+    <input name="fg" type="color3" value="1, 1, 0"/>
+    <input name="bg" type="color3" value="0, 0, 1"/>
+    <input name="mix" type="float" nodename="cells"/>
+  </mix>
+  <image name="bump" type="vector3">
+    <input name="file" type="filename" value="normal.png"/>
+  </image>
+  <normalmap name="nm" type="vector3">
+    <input name="in" type="vector3" nodename="bump"/>
+  </normalmap>
+  <standard_surface name="SR" type="surfaceshader">
+    <input name="base_color" type="color3" nodename="m"/>
+    <input name="normal" type="vector3" nodename="nm"/>
+  </standard_surface>
+  <surfacematerial name="M_u" type="material">
+    <input name="surfaceshader" type="surfaceshader" nodename="SR"/>
+  </surfacematerial>
+</materialx>
+"""
+
+
+def test_unsupported_node_is_named_and_normal_map_is_read(tmp_path):
+    """cellnoise3d has no Blender equivalent: one warning names it, the mix keeps its factor's
+    own value (0: the bg colour); the image → normalmap chain becomes a tangent-space Normal Map."""
+    (tmp_path / "u.mtlx").write_text(UNSUPPORTED)
+    Image.fromarray(np.full((2, 2, 3), (128, 128, 255), np.uint8)).save(tmp_path / "normal.png")
+    (tmp_path / "scene.usda").write_text("""#usda 1.0
+(
+    metersPerUnit = 1
+    upAxis = "Z"
+)
+def Scope "Looks" (prepend references = @./u.mtlx@</MaterialX>) {}
+def Mesh "quad" (prepend apiSchemas = ["MaterialBindingAPI"])
+{
+    point3f[] points = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+    int[] faceVertexCounts = [4]
+    int[] faceVertexIndices = [0, 1, 2, 3]
+    texCoord2f[] primvars:st = [(0, 0), (1, 0), (1, 1), (0, 1)] (interpolation = "vertex")
+    rel material:binding = </Looks/Materials/M_u>
+}
+""")
+    d = read_usd(tmp_path / "scene.usda")
+    (name, mat), = d.materials
+    w = [x for x in d.warnings if "cellnoise3d" in x]
+    assert len(w) == 1 and name in w[0] and "/cells" in w[0], d.warnings
+    types = [n["type"] for n in mat["nodes"]]
+    assert "normal_map" in types and "tex_image" in types and set(mat["inputs"]) == {"base_color", "normal"}
+    # the normal texture is data (raw), not sRGB-decoded
+    assert abs(float(d.textures[0][1][0, 0, 0]) - 128 / 255) < 1e-3
+    out = penumbra.eval_nodes({k: v for k, v in mat.items() if k != "inputs"} | {
+        "inputs": {"base_color": mat["inputs"]["base_color"]}}, np.zeros((1, 2), np.float32))
+    np.testing.assert_allclose(out["base_color"][0], [0, 0, 1], atol=1e-6)
