@@ -98,6 +98,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--seed", type=_non_negative(int), default=0, help="random seed (default 0)")
     r.add_argument("--frame", type=float, metavar="T",
                     help="USD time code to read time samples at (default: the stage's start time code)")
+    r.add_argument("--subdivision-level", type=_non_negative(int), default=None, metavar="N",
+                    help="refinement steps of subdivision-surface meshes (default 2; 0 = their cage)")
     r.add_argument("--threads", type=_non_negative(int), default=0, help="worker threads (0 = all cores)")
     r.add_argument("-o", "--output", metavar="OUT.exr", help="EXR output (image + AOVs)")
     r.add_argument("--png", metavar="OUT.png", help="PNG output (tone-mapped sRGB)")
@@ -135,6 +137,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--seed", type=_non_negative(int), default=0, help="random seed of every compared render (default 0)")
     c.add_argument("--frame", type=float, metavar="T",
                     help="USD time code to read time samples at (default: the stage's start time code)")
+    c.add_argument("--subdivision-level", type=_non_negative(int), default=None, metavar="N",
+                    help="refinement steps of subdivision-surface meshes (default 2; 0 = their cage)")
     c.add_argument("--threads", type=_non_negative(int), default=0, help="worker threads (0 = all cores)")
     c.add_argument("--plot", metavar="OUT.png", help="error against time, log-log (needs matplotlib)")
     c.add_argument("--json", metavar="OUT.json", help="every measured point as JSON")
@@ -149,6 +153,8 @@ def _parser() -> argparse.ArgumentParser:
     i.add_argument("scene")
     i.add_argument("--frame", type=float, metavar="T",
                     help="USD time code to read time samples at (default: the stage's start time code)")
+    i.add_argument("--subdivision-level", type=_non_negative(int), default=None, metavar="N",
+                    help="refinement steps of subdivision-surface meshes (default 2; 0 = their cage)")
     i.add_argument("--json", action="store_true", help="print JSON")
     i.set_defaults(func=cmd_info)
 
@@ -306,12 +312,18 @@ def _find_method(penumbra, method_id: str) -> dict:
 # -- commands -----------------------------------------------------------------
 
 
-def _load(path: str, frame=None):
+def _load(path: str, frame=None, subdivision_level=None):
     """Read + build the scene; prints warnings; returns (scene, SceneData, seconds)."""
-    from .usd import read_usd
+    from .usd import DEFAULT_SUBDIVISION_LEVEL, read_usd
 
     t0 = time.perf_counter()
-    data = read_usd(path, frame)
+    level = DEFAULT_SUBDIVISION_LEVEL if subdivision_level is None else subdivision_level
+    try:
+        data = read_usd(path, frame, subdivision_level=level)
+    except ValueError as e:
+        if "subdivision_level" in str(e):
+            raise UsageError(str(e).replace("subdivision_level", "--subdivision-level")) from None
+        raise
     scene = data.build()
     seconds = time.perf_counter() - t0
     for w in data.warnings:
@@ -344,7 +356,7 @@ def cmd_render(args) -> int:
     for p in outputs:
         os.makedirs(os.path.dirname(os.path.abspath(p)), exist_ok=True)
 
-    scene, data, load_seconds = _load(args.scene, args.frame)
+    scene, data, load_seconds = _load(args.scene, args.frame, args.subdivision_level)
     if size is None:
         size = check_size(*data.resolution) if data.resolution else DEFAULT_SIZE
     if ref is not None and tuple(ref.shape[:2]) != (size[1], size[0]):
@@ -537,7 +549,7 @@ def cmd_compare(args) -> int:
         if p:
             os.makedirs(os.path.dirname(os.path.abspath(p)), exist_ok=True)
 
-    scene, data, load_seconds = _load(args.scene, args.frame)
+    scene, data, load_seconds = _load(args.scene, args.frame, args.subdivision_level)
     if size is None:
         size = check_size(*data.resolution) if data.resolution else DEFAULT_SIZE
     reference_info = {"path": args.reference}
@@ -584,7 +596,7 @@ def cmd_info(args) -> int:
     _engine()
     if not os.path.exists(args.scene):
         raise UsageError(f"scene not found: {args.scene}")
-    scene, data, seconds = _load(args.scene, args.frame)
+    scene, data, seconds = _load(args.scene, args.frame, args.subdivision_level)
     info = {
         "meshes": len(data.meshes),
         "triangles": int(sum(len(m.indices) for m in data.meshes)),

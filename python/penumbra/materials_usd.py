@@ -68,6 +68,10 @@ becomes ``alpha_texture`` (cut-out coverage), one on ``roughness`` / ``specular_
 texture's scale / bias applied in the program) becomes a node program (``nodes`` /
 ``inputs``, the engine's Blender-node program) that also carries its other textures.
 
+A MaterialX surface whose inputs are fed by more than a plain texture (math, mix, ramps,
+noise, a normal map, …; inside USD or from a referenced ``.mtlx`` file, see
+:mod:`penumbra.mtlx`) becomes a node program node by node (:mod:`penumbra.mtlx_program`).
+
 Not supported yet, each named in one warning per material: other textured inputs
 (ior, … take the shader's default value), subsurface,
 fuzz/sheen, thin film, transmission depth/scatter/dispersion, diffuse

@@ -12,7 +12,8 @@ stay in their local space; each mesh prim gives one ``MeshData`` plus one
 
 Supported: ``Mesh`` (any polygon sizes, fan-triangulated; holes; normals and
 ``st`` with vertex/varying/faceVarying/uniform/constant interpolation;
-``leftHanded`` orientation; ``doubleSided`` makes emission two-sided),
+``leftHanded`` orientation; ``doubleSided`` makes emission two-sided; an authored
+``subdivisionScheme`` refined by :mod:`penumbra.usd_subdiv`),
 materials bound directly or through GeomSubsets —
 MaterialX OpenPBR / Standard Surface in preference to UsdPreviewSurface, with
 base colour textures (UsdUVTexture / MaterialX image → ``add_texture`` +
@@ -21,8 +22,9 @@ base colour textures (UsdUVTexture / MaterialX image → ``add_texture`` +
 ``treatAsPoint``; a spot with ``ShapingAPI``), ``DistantLight`` and ``DomeLight`` /
 ``DomeLight_1`` (the environment), see :mod:`penumbra.usd_lights` (units,
 colour temperature, dome orientation, Blender exporter quirks), the first
-``Camera`` (or the ``UsdRender.Settings`` camera) and the settings'
-resolution. Light units: L = intensity · 2^exposure · color, divided by the
+``Camera`` (or the ``UsdRender.Settings`` camera; without one, a framing camera from
+:mod:`penumbra.usd_framing`) and the settings' resolution. ``.mtlx`` files referenced
+from the stage are read by :mod:`penumbra.mtlx`. Light units: L = intensity · 2^exposure · color, divided by the
 world-space area when ``normalize``; so a normalized SphereLight of intensity
 P/π emits P watts whatever its radius (what Blender writes for a P W point
 light). Textures are decoded by :mod:`penumbra.textures` and stored in
