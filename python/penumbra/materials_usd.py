@@ -214,8 +214,11 @@ def read_material(mat, time, warn: Callable[[str], None],
     if sid in MATERIALX_SURFACES and texture is not None:
         from .mtlx_program import mtlx_program, needs_program
 
-        if needs_program(shader, sid):
-            mtlx_program(d, shader, sid, inputs, texture, key)
+        try:
+            if needs_program(shader, sid):
+                mtlx_program(d, shader, sid, inputs, texture, key)
+        except (TypeError, ValueError, IndexError, KeyError) as e:  # malformed values in the network
+            inputs.notes.append(f"its MaterialX network ({type(e).__name__}: {e}; the constant values are used)")
     if inputs.textured:
         names = ", ".join(inputs.textured)
         inputs.notes.append(f"textures (inputs {names} use the shader's default value)")

@@ -74,7 +74,7 @@ def needs_program(shader, sid: str) -> bool:
             return True
         depth = 0
         while up is not None and depth < 16:
-            cat = _category(up[0])
+            cat = _quick_category(up[0])
             if cat == "tiledimage":
                 return True  # tiling / offset are done in the program
             if cat == "image":
@@ -333,6 +333,19 @@ def _interface_value(inp, time):
         if kind != UsdShade.AttributeType.Output:
             return attr.Get(time)
     return None
+
+
+_QUICK = ("image", "tiledimage", "constant", "dot", "convert")
+
+
+def _quick_category(sh) -> str:
+    """The category when it is one that keeps a plain texture plain (no library needed), else
+    the full lookup."""
+    sid = str(sh.GetIdAttr().Get() or "")
+    for cat in _QUICK:
+        if sid.startswith(f"ND_{cat}_"):
+            return cat
+    return _category(sh)
 
 
 def _category(sh) -> str:
