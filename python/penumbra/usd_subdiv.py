@@ -17,9 +17,13 @@ Primvars follow the refinement (:meth:`Refined.primvar`): ``vertex`` (and ``vary
 values with the same stencils as the points, ``faceVarying`` bilinearly within each face
 (Catmull–Clark ``faceVaryingLinearInterpolation`` = ``all``), ``uniform`` from the parent
 face, ``constant`` unchanged. Normals are recomputed from the refined mesh (USD ignores
-authored normals on subdivision surfaces). Creases and corners (``creaseIndices``,
-``cornerIndices``) are not built (smooth; the loader warns). ``loop`` is not built: it warns
-and refines with Catmull–Clark (which also smooths triangle meshes).
+authored normals on subdivision surfaces). Semi-sharp creases and corners (``creaseIndices`` /
+``creaseLengths`` / ``creaseSharpnesses``, ``cornerIndices`` / ``cornerSharpnesses``; ≥ 10 is
+infinitely sharp) as DeRose et al. 1998: an edge of sharpness s ≥ 1 splits at its midpoint and
+its two halves have s − 1; a vertex on two sharp edges takes the crease rule ¾ P + ⅛ (the two
+crease neighbours), on three or more (or a corner) it stays; fractional sharpness blends the
+smooth and the sharp rule. Boundary edges are infinitely sharp creases. ``loop`` is not
+built: it warns and refines with Catmull–Clark (which also smooths triangle meshes).
 """
 
 from __future__ import annotations
@@ -74,24 +78,46 @@ class Refined:
         return a, interp
 
 
-def refine(points, counts, fvi, level: int, bilinear: bool = False, boundary: str = "edgeAndCorner") -> Refined:
+def refine(points, counts, fvi, level: int, bilinear: bool = False, boundary: str = "edgeAndCorner",
+           creases: Optional[dict] = None, corners: Optional[dict] = None) -> Refined:
     """``level`` refinement steps (see module doc) of the polygon mesh (points [V, 3],
-    counts [F], fvi [sum(counts)])."""
+    counts [F], fvi [sum(counts)]). ``creases`` {(v0, v1): sharpness} and ``corners``
+    {v: sharpness}: semi-sharp creases (``math.inf`` or ≥ 10: infinitely sharp)."""
     P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     counts = np.asarray(counts, dtype=np.int64)
     fvi = np.asarray(fvi, dtype=np.int64)
     parent = np.arange(len(counts))
     n0 = (len(P), len(counts), len(fvi))
+    sharp = _edge_table(creases or {}, len(P))
+    vsharp = np.zeros(len(P))
+    for v, x in (corners or {}).items():
+        vsharp[int(v)] = _sharpness(x)
     steps = []
     for _ in range(int(level)):
-        st = _topology(fvi, counts, len(P), bilinear, boundary)
+        st = _topology(fvi, counts, len(P), bilinear, boundary, sharp, vsharp)
         steps.append(st)
         P = _vertex_step(P, st)
         fvi, counts, parent = st["new_fvi"], st["new_counts"], parent[st["face_of_corner"]]
+        sharp, vsharp = st["child_sharp"], st["child_vsharp"]
     return Refined(P, counts, fvi, parent, *n0, steps)
 
 
-def _topology(fvi, counts, n_points, bilinear, boundary) -> dict:
+def _sharpness(x) -> float:
+    x = float(x)
+    return np.inf if x >= 10.0 else max(x, 0.0)
+
+
+def _edge_table(creases: dict, n_points: int):
+    """Sorted edge keys (min · N + max) and their sharpness."""
+    if not creases:
+        return np.zeros(0, np.int64), np.zeros(0)
+    keys = np.array([min(a, b) * n_points + max(a, b) for a, b in creases], dtype=np.int64)
+    vals = np.array([_sharpness(x) for x in creases.values()])
+    order = np.argsort(keys)
+    return keys[order], vals[order]
+
+
+def _topology(fvi, counts, n_points, bilinear, boundary, sharp, vsharp) -> dict:
     n_faces = len(counts)
     start = np.cumsum(counts) - counts
     face = np.repeat(np.arange(n_faces), counts)
@@ -106,20 +132,58 @@ def _topology(fvi, counts, n_points, bilinear, boundary) -> dict:
     n_edges = len(ekeys)
     edge_faces = np.bincount(corner_edge, minlength=n_edges)
     interior = edge_faces == 2
-    bnd_count = (np.bincount(ev0[~interior], minlength=n_points) + np.bincount(ev1[~interior], minlength=n_points))
+    # edge sharpness: authored creases; boundary and non-manifold edges are infinitely sharp
+    se = np.zeros(n_edges)
+    keys, vals = sharp
+    if len(keys):
+        i = np.clip(np.searchsorted(keys, ekeys), 0, len(keys) - 1)
+        hit = keys[i] == ekeys
+        se[hit] = vals[i[hit]]
+    authored = se.copy()
+    se[~interior] = np.inf
+    is_sharp = se > 0
+    n_sharp = np.bincount(ev0[is_sharp], minlength=n_points) + np.bincount(ev1[is_sharp], minlength=n_points)
+    sum_sharp = np.zeros(n_points)
+    finite = np.where(np.isinf(se), 1e30, se)
+    np.add.at(sum_sharp, ev0[is_sharp], finite[is_sharp])
+    np.add.at(sum_sharp, ev1[is_sharp], finite[is_sharp])
     valence = np.bincount(ev0, minlength=n_points) + np.bincount(ev1, minlength=n_points)
     vfaces = np.bincount(fvi, minlength=n_points)
-    smooth_interior = (bnd_count == 0) & (valence >= 3) & (vfaces == valence)
-    smooth_boundary = (bnd_count == 2) & ~smooth_interior
+    bnd = np.bincount(ev0[~interior], minlength=n_points) + np.bincount(ev1[~interior], minlength=n_points)
+    vs = vsharp.copy()
     if boundary != "edgeOnly":
-        smooth_boundary &= vfaces > 1  # a corner stays
+        vs[(bnd > 0) & (vfaces == 1)] = np.inf  # a boundary corner stays
+    # rules: 0 smooth, 1 crease, 2 corner; blend = how much of the sharp rule (fractional sharpness)
+    rule = np.where(n_sharp >= 3, 2, np.where(n_sharp == 2, 1, 0))
+    blend = np.where(n_sharp > 0, np.minimum(sum_sharp / np.maximum(n_sharp, 1), 1.0), 0.0)
+    corner = vs > 0
+    rule = np.where(corner, 2, rule)
+    blend = np.where(corner, np.minimum(np.maximum(vs, blend * (rule == 2)), 1.0), blend)
+    rule = np.where((rule == 0) | (blend > 0), rule, 0)
+    smooth_ok = (bnd == 0) & (valence >= 3) & (vfaces == valence)
+    # a vertex without a valid smooth rule takes its sharp rule fully (or stays)
+    blend = np.where(~smooth_ok & (rule > 0), 1.0, blend)
+    rule = np.where(~smooth_ok & (rule == 0), 2, rule)
+    blend = np.where(~smooth_ok & (rule == 2), 1.0, blend)
     new_fvi = np.stack([fvi, n_points + corner_edge, n_points + n_edges + face, n_points + corner_edge[prv]],
                        axis=1).reshape(-1)
+    # the children of a semi-sharp edge are one less sharp
+    n_new = n_points + n_edges + n_faces
+    keep = authored > 1.0
+    e = np.flatnonzero(keep)
+    mid_index = n_points + e
+    child_keys = np.concatenate([np.minimum(ev0[e], mid_index) * n_new + np.maximum(ev0[e], mid_index),
+                                 np.minimum(ev1[e], mid_index) * n_new + np.maximum(ev1[e], mid_index)])
+    child_vals = np.tile(authored[e] - 1.0, 2)
+    order = np.argsort(child_keys)
+    child_vsharp = np.zeros(n_new)
+    child_vsharp[:n_points] = np.maximum(vsharp - 1.0, 0.0)
     return dict(fvi=fvi, counts=counts, face_of_corner=face, nxt=nxt, prv=prv, corner_edge=corner_edge,
-                ev0=ev0, ev1=ev1, interior=interior, valence=valence, vfaces=vfaces,
-                smooth_interior=smooth_interior, smooth_boundary=smooth_boundary, bilinear=bilinear,
+                ev0=ev0, ev1=ev1, interior=interior, valence=valence, vfaces=vfaces, edge_sharpness=se,
+                is_sharp=is_sharp, rule=rule, blend=blend, smooth_ok=smooth_ok, bilinear=bilinear,
                 n_points=n_points, n_edges=n_edges, n_faces=n_faces,
-                new_fvi=new_fvi, new_counts=np.full(len(fvi), 4, dtype=np.int64))
+                new_fvi=new_fvi, new_counts=np.full(len(fvi), 4, dtype=np.int64),
+                child_sharp=(child_keys[order], child_vals[order]), child_vsharp=child_vsharp)
 
 
 def _vertex_step(P: np.ndarray, st: dict) -> np.ndarray:
@@ -134,28 +198,31 @@ def _vertex_step(P: np.ndarray, st: dict) -> np.ndarray:
         return np.concatenate([P, mid, fp])
     fsum = np.zeros((st["n_edges"], k))
     np.add.at(fsum, ce, fp[face])
-    inner = st["interior"][:, None]
-    ep = np.where(inner, 0.25 * (P[ev0] + P[ev1] + fsum), mid)
+    se = st["edge_sharpness"][:, None]
+    smooth_ep = np.where(st["interior"][:, None], 0.25 * (P[ev0] + P[ev1] + fsum), mid)
+    t = np.minimum(se, 1.0)
+    ep = smooth_ep + t * (mid - smooth_ep)
     V = P.copy()
-    n = st["valence"].astype(np.float64)
-    si = st["smooth_interior"]
+    si = st["smooth_ok"]
     if si.any():
         F = np.zeros_like(P)
         np.add.at(F, fvi, fp[face])
         R = np.zeros_like(P)
         np.add.at(R, ev0, mid)
         np.add.at(R, ev1, mid)
-        nn = n[si][:, None]
-        F_mean = F[si] / st["vfaces"][si][:, None]
-        R_mean = R[si] / nn
-        V[si] = (F_mean + 2.0 * R_mean + (nn - 3.0) * P[si]) / nn
-    sb = st["smooth_boundary"]
-    if sb.any():
+        nn = st["valence"][si].astype(np.float64)[:, None]
+        V[si] = (F[si] / st["vfaces"][si][:, None] + 2.0 * R[si] / nn + (nn - 3.0) * P[si]) / nn
+    rule, w = st["rule"], st["blend"][:, None]
+    cr = rule == 1
+    if cr.any():
         nb = np.zeros_like(P)
-        b = ~st["interior"]
+        b = st["is_sharp"]
         np.add.at(nb, ev0[b], P[ev1[b]])
         np.add.at(nb, ev1[b], P[ev0[b]])
-        V[sb] = 0.75 * P[sb] + 0.125 * nb[sb]
+        crease = 0.75 * P + 0.125 * nb
+        V[cr] = V[cr] + w[cr] * (crease[cr] - V[cr])
+    co = rule == 2
+    V[co] = V[co] + w[co] * (P[co] - V[co])
     return np.concatenate([V, ep, fp])
 
 
@@ -201,11 +268,6 @@ def scheme_of(mesh, time, warn: Callable[[str], None], path: str, level: int) ->
         return 0, False
     if scheme == "loop":
         warn(f"{path}: loop subdivision is not built yet; refined with Catmull–Clark instead")
-    if scheme != "bilinear":
-        creases = mesh.GetCreaseIndicesAttr().Get(time)
-        corners = mesh.GetCornerIndicesAttr().Get(time)
-        if (creases is not None and len(creases)) or (corners is not None and len(corners)):
-            warn(f"{path}: subdivision creases / corners are not built yet; subdivided smooth")
     return min(int(level), MAX_LEVEL), scheme == "bilinear"
 
 
@@ -228,4 +290,44 @@ def subdivide(mesh, time, points, counts, fvi, level: int, warn, path: str) -> O
     if n_faces > 50_000_000:
         warn(f"{path}: {steps} subdivision steps would make {n_faces} faces; not subdivided")
         return None
-    return refine(points, counts, fvi, steps, bilinear, boundary_of(mesh, time, warn, path))
+    creases, corners = ({}, {}) if bilinear else read_creases(mesh, time, warn, path, len(points))
+    return refine(points, counts, fvi, steps, bilinear, boundary_of(mesh, time, warn, path), creases, corners)
+
+
+def read_creases(mesh, time, warn, path: str, n_points: int) -> tuple[dict, dict]:
+    """``({(v0, v1): sharpness}, {v: sharpness})`` from ``creaseIndices`` / ``creaseLengths`` /
+    ``creaseSharpnesses`` (one per crease or one per crease edge) and ``cornerIndices`` /
+    ``cornerSharpnesses``; inconsistent data is one warning and ignored."""
+    def arr(attr, dtype):
+        v = attr.Get(time) if attr else None
+        return np.zeros(0, dtype) if v is None else np.asarray(v, dtype)
+
+    creases, corners = {}, {}
+    idx = arr(mesh.GetCreaseIndicesAttr(), np.int64)
+    lengths = arr(mesh.GetCreaseLengthsAttr(), np.int64)
+    sharp = arr(mesh.GetCreaseSharpnessesAttr(), np.float64)
+    if len(idx) or len(lengths):
+        n_edges = int(np.sum(np.maximum(lengths - 1, 0)))
+        if (lengths < 2).any() or lengths.sum() != len(idx) or len(sharp) not in (len(lengths), n_edges) \
+                or (len(idx) and (idx.min() < 0 or idx.max() >= n_points)) or not np.isfinite(sharp).all():
+            warn(f"{path}: creaseIndices / creaseLengths / creaseSharpnesses do not fit together "
+                 f"({len(idx)} indices, lengths summing to {int(lengths.sum())}, {len(sharp)} sharpnesses); "
+                 "creases ignored")
+        else:
+            per_edge = len(sharp) == n_edges and len(sharp) != len(lengths)
+            pos, e = 0, 0
+            for c, n in enumerate(lengths):
+                chain = idx[pos:pos + n]
+                for i in range(n - 1):
+                    creases[(int(chain[i]), int(chain[i + 1]))] = float(sharp[e] if per_edge else sharp[c])
+                    e += 1
+                pos += n
+    cidx = arr(mesh.GetCornerIndicesAttr(), np.int64)
+    csharp = arr(mesh.GetCornerSharpnessesAttr(), np.float64)
+    if len(cidx):
+        if len(csharp) != len(cidx) or cidx.min() < 0 or cidx.max() >= n_points or not np.isfinite(csharp).all():
+            warn(f"{path}: cornerIndices / cornerSharpnesses do not fit together ({len(cidx)} indices, "
+                 f"{len(csharp)} sharpnesses); corners ignored")
+        else:
+            corners = {int(v): float(x) for v, x in zip(cidx, csharp)}
+    return creases, corners

@@ -153,3 +153,40 @@ def test_subdivided_cube_renders_without_holes(usda):
         idx = np.flatnonzero(line)
         if len(idx):
             assert idx[-1] - idx[0] + 1 == len(idx)
+
+
+CUBE_EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5), (2, 6), (3, 7)]
+
+
+def test_creases():
+    # every edge infinitely sharp: the cube stays a cube (every point on its surface)
+    r = refine(CUBE_P, CUBE_C, CUBE_I, 3, creases={e: 10.0 for e in CUBE_EDGES})
+    np.testing.assert_allclose(np.abs(r.points).max(axis=1), 1.0, atol=1e-12)
+    assert abs(area(r.points, r.counts, r.fvi) - 24.0) < 1e-9
+    # the top face's four edges sharp: the top face stays flat at z = 1 (its 5 × 5 grid at level 2)
+    r = refine(CUBE_P, CUBE_C, CUBE_I, 2, creases={e: np.inf for e in CUBE_EDGES[4:8]})
+    assert r.points[:, 2].max() == 1.0 and np.sum(r.points[:, 2] == 1.0) == 25
+    # semi-sharp: sharpness 1 and 2 lie between the smooth limit and the cube, in order
+    areas = [area(*(lambda q: (q.points, q.counts, q.fvi))(
+        refine(CUBE_P, CUBE_C, CUBE_I, 4, creases={e: s for e in CUBE_EDGES}))) for s in (0.0, 0.5, 1.0, 2.0)]
+    assert all(a < b for a, b in zip(areas, areas[1:])) and areas[-1] < 24.0, areas
+    # a corner of sharpness 10 stays put; the other corners move
+    r = refine(CUBE_P, CUBE_C, CUBE_I, 3, corners={6: 10.0})
+    np.testing.assert_array_equal(r.points[6], CUBE_P[6])
+    assert np.abs(r.points[0] - CUBE_P[0]).max() > 0.4
+
+
+def test_loader_reads_creases_and_warns_on_bad_ones(usda):
+    crease = """
+    int[] creaseIndices = [4, 5, 6, 7, 4]
+    int[] creaseLengths = [5]
+    float[] creaseSharpnesses = [10]
+"""
+    body = CUBE_USDA.format(scheme="catmullClark").replace("    normal3f[] normals", crease + "    normal3f[] normals")
+    d = read_usd(usda(body), subdivision_level=2)
+    p = d.meshes[0].positions
+    assert p[:, 2].max() == 1.0 and np.sum(p[:, 2] == 1.0) == 25
+    bad = body.replace("int[] creaseLengths = [5]", "int[] creaseLengths = [7]")
+    d = read_usd(usda(bad), subdivision_level=2)
+    assert any("/cube" in w and "creases ignored" in w for w in d.warnings), d.warnings
+    assert d.meshes[0].positions[:, 2].max() < 0.9
