@@ -18,7 +18,9 @@ Standard-library nodes with Blender equivalents (MaterialX semantics kept):
   ``divide`` / ``min`` / ``max`` / ``power`` / ``modulo`` / ``absval`` / ``floor`` / ``ceil`` /
   ``sin`` / ``cos`` → ``math`` (float) or ``vector_math``; ``invert`` (amount − in);
   ``clamp`` → ``clamp`` (float) or min / max;
-* ``ramplr`` / ``ramptb`` → a mix by the clamped u / v coordinate;
+* ``ramplr`` / ``ramptb`` → a mix by the clamped u / v coordinate; ``ifgreater`` /
+  ``ifgreatereq`` / ``ifequal`` → a mix by the comparison (what Blender's exporter makes of
+  a Checker texture);
 * ``noise2d`` / ``noise3d`` (float) → Blender's Perlin noise (``tex_noise``, one octave, not
   normalised: MaterialX's and Blender's Perlin noise are both OSL's — lookup3 hash,
   the same gradients and scale 0.6616 / 0.9820), × amplitude + pivot; ``fractal3d``
@@ -213,6 +215,9 @@ class _Builder:
                                  factor_mode="non_uniform"), "result"]
             return [self.add("mix", {"factor": f, "a": bg, "b": fg}, data_type="rgba", blend_type="mix",
                              clamp_factor=False), "result"]
+        if cat == "modulo" and vec:  # floored, per component: wrap(x, max = y, min = 0)
+            return [self.add("vector_math", {"vector": inp("in1", 0.0), "vector_001": inp("in2", 1.0),
+                                             "vector_002": 0.0}, operation="wrap"), "vector"]
         if cat in _MATH:
             a = inp("in" if cat in _UNARY else "in1", 0.0)
             bb = None if cat in _UNARY else inp("in2", 1.0 if cat in ("multiply", "divide", "power") else 0.0)
@@ -222,6 +227,21 @@ class _Builder:
                 return self.unsupported(sh, sid, "on vectors")
             return [self.add("vector_math", {"vector": a, "vector_001": bb}, operation=_VECTOR_MATH[cat]),
                     "vector"]
+        if cat in ("ifgreater", "ifgreatereq", "ifequal"):
+            # value1 (op) value2 ? in1 : in2, as a mix by the comparison's 0 / 1
+            v1, v2 = inp("value1", 1.0 if cat == "ifequal" else 1.0), inp("value2", 0.0)
+            a, bb = inp("in2", 0.0), inp("in1", 0.0)
+            if cat == "ifequal":
+                c = [self.add("math", {"value": v1, "value_001": v2, "value_002": 0.0}, operation="compare"),
+                     "value"]
+            elif cat == "ifgreater":
+                c = [self.add("math", {"value": v1, "value_001": v2}, operation="greater_than"), "value"]
+            else:  # 1 − (value1 < value2)
+                lt = self.add("math", {"value": v1, "value_001": v2}, operation="less_than")
+                c = [self.add("math", {"value": 1.0, "value_001": [lt, "value"]}, operation="subtract"), "value"]
+            if not vec:
+                return [self.add("mix", {"factor": c, "a": a, "b": bb}, data_type="float"), "result"]
+            return [self.add("mix", {"factor": c, "a": a, "b": bb}, data_type="vector"), "result"]
         if cat == "invert":
             a, amount = inp("in", 0.0), inp("amount", 1.0)
             if not vec:
