@@ -26,6 +26,9 @@ Standard-library nodes with Blender equivalents (MaterialX semantics kept):
   the same gradients and scale 0.6616 / 0.9820), × amplitude + pivot; ``fractal3d``
   (float) → Blender's fBM (detail = octaves − 1, roughness = diminish, lacunarity) ×
   amplitude;
+* ``remap`` (float) → ``map_range`` (unclamped); ``rotate3d`` about a principal axis → a
+  ``mapping`` rotation (amount 0: the vector itself, as Blender writes a Mapping);
+  ``hsvadjust`` (constant amount) → ``hue_saturation`` (hue + ½, saturation clamped as Blender's);
 * ``normalmap`` → a tangent-space ``normal_map`` (``scale`` as its strength: equal at 1;
   Blender's strength mixes z toward 1 where MaterialX scales x, y — noted when ≠ 1).
 
@@ -117,8 +120,9 @@ def mtlx_program(d: dict, shader, sid: str, inputs, texture, key: str):
         if abs(k - 1.0) > 1e-6:
             slots["base_color"] = [b.add("vector_math", {"vector": slots["base_color"], "scale": k},
                                          operation="scale"), "vector"]
-    if any(n.get("type") == "tex_image" for n in b.nodes):  # tiling is done in the program
-        inputs.notes[:] = [n for n in inputs.notes if not n.endswith((": uvtiling", ": uvoffset"))]
+    if b.images:  # tiling and texture coordinates are done in the program
+        inputs.notes[:] = [n for n in inputs.notes if not n.endswith((": uvtiling", ": uvoffset")) and not any(
+            n.startswith((f"{node}: texcoord from", f"{node}: UV set")) for node in b.images)]
     b.notes_to(inputs.notes)
     if not slots:
         return
@@ -138,6 +142,7 @@ class _Builder:
         self.nodes: list = []
         self.done: dict = {}
         self.notes: list = []
+        self.images: list = []  # texture nodes read by the program (their texcoord is the program's)
 
     def notes_to(self, notes: list):
         for n in self.notes:
@@ -242,6 +247,37 @@ class _Builder:
             if not vec:
                 return [self.add("mix", {"factor": c, "a": a, "b": bb}, data_type="float"), "result"]
             return [self.add("mix", {"factor": c, "a": a, "b": bb}, data_type="vector"), "result"]
+        if cat == "remap":
+            if vec:
+                return self.unsupported(sh, sid, f"of type {ty}")
+            return [self.add("map_range", {"value": inp("in", 0.0), "from_min": inp("inlow", 0.0),
+                                           "from_max": inp("inhigh", 1.0), "to_min": inp("outlow", 0.0),
+                                           "to_max": inp("outhigh", 1.0)}, clamp=False), "result"]
+        if cat == "rotate3d":
+            v, amount = inp("in", 0.0), inp("amount", 0.0)
+            axis = inp("axis", [0.0, 1.0, 0.0])
+            if not isinstance(amount, list) and float(amount) == 0.0:
+                return v  # what Blender writes for a Mapping without rotation
+            if isinstance(amount, list) or not isinstance(axis, list) or isinstance(axis[1], str) \
+                    or sorted(abs(float(x)) for x in axis) != [0.0, 0.0, 1.0]:
+                return self.unsupported(sh, sid, "about a linked amount or a non-principal axis")
+            import math
+
+            rot = [math.radians(float(amount)) * float(x) for x in axis]
+            return [self.add("mapping", {"vector": v, "rotation": rot}, vector_type="vector"), "vector"]
+        if cat == "hsvadjust":
+            amount = inp("amount", [0.0, 1.0, 1.0])
+            if isinstance(amount, list) and not isinstance(amount[1], str):
+                hue, sat, val = 0.5 + float(amount[0]), float(amount[1]), float(amount[2])
+            else:  # a link (Blender writes a combine3 of its three inputs)
+                sep = self.add("separate_xyz", {"vector": amount if isinstance(amount, list) else [amount] * 3})
+                hue = [self.add("math", {"value": [sep, "x"], "value_001": 0.5}, operation="add"), "value"]
+                sat, val = [sep, "y"], [sep, "z"]
+            if not isinstance(sat, list) and sat > 1.0:
+                self.notes.append(f"{sh.GetPath()}: hsvadjust saturation × {sat:g} "
+                                  "(the result's saturation clamped to 1 as Blender's Hue/Saturation)")
+            return [self.add("hue_saturation", {"color": inp("in", [0.0, 0.0, 0.0]), "fac": 1.0,
+                                                "hue": hue, "saturation": sat, "value": val}), "color"]
         if cat == "invert":
             a, amount = inp("in", 0.0), inp("amount", 1.0)
             if not vec:
@@ -308,7 +344,9 @@ class _Builder:
         if data and ref.colorspace == "auto":
             ref.colorspace = "raw"
         # tiling is done in the program; the reference's uvtiling notes do not apply
-        ref.notes = [n for n in ref.notes if not n.endswith((": uvtiling", ": uvoffset"))]
+        ref.notes = [n for n in ref.notes if not n.endswith((": uvtiling", ": uvoffset"))
+                     and not n.startswith((f"{ref.node}: texcoord from", f"{ref.node}: UV set"))]
+        self.images.append(ref.node)
         self.notes.extend(ref.notes)
         tid = self.texture(ref, self.key)
         if tid is None:

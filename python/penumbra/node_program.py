@@ -139,9 +139,12 @@ def _node_key(node):
 
 
 def _rename(key, known):
-    """Blender 5 calls some Fac sockets Factor."""
+    """Blender 5 calls some Fac sockets Factor, and Bright/Contrast's Bright "Brightness"
+    (its identifier is still "Bright")."""
     if key == "factor" and "factor" not in known and "fac" in known:
         return "fac"
+    if key == "brightness" and "brightness" not in known and "bright" in known:
+        return "bright"
     return key
 
 
