@@ -23,7 +23,8 @@ infinitely sharp) as DeRose et al. 1998: an edge of sharpness s ≥ 1 splits at 
 its two halves have s − 1; a vertex on two sharp edges takes the crease rule ¾ P + ⅛ (the two
 crease neighbours), on three or more (or a corner) it stays; fractional sharpness blends the
 smooth and the sharp rule. Boundary edges are infinitely sharp creases. ``loop`` is not
-built: it warns and refines with Catmull–Clark (which also smooths triangle meshes).
+built here: triangle meshes go to :mod:`penumbra.usd_subdiv_loop`; a ``loop`` mesh with other
+polygons warns and is refined with Catmull–Clark.
 """
 
 from __future__ import annotations
@@ -71,10 +72,10 @@ class Refined:
             return a[self.parent], interp
         if interp in ("vertex", "varying"):
             for st in self.steps:
-                a = _vertex_step(a, st)
+                a = st["vstep"](a, st)
             return a, "vertex"
         for st in self.steps:
-            a = _face_varying_step(a, st)
+            a = st["fvstep"](a, st)
         return a, interp
 
 
@@ -97,7 +98,7 @@ def refine(points, counts, fvi, level: int, bilinear: bool = False, boundary: st
         st = _topology(fvi, counts, len(P), bilinear, boundary, sharp, vsharp)
         steps.append(st)
         P = _vertex_step(P, st)
-        fvi, counts, parent = st["new_fvi"], st["new_counts"], parent[st["face_of_corner"]]
+        fvi, counts, parent = st["new_fvi"], st["new_counts"], parent[st["child_parent"]]
         sharp, vsharp = st["child_sharp"], st["child_vsharp"]
     return Refined(P, counts, fvi, parent, *n0, steps)
 
@@ -183,7 +184,8 @@ def _topology(fvi, counts, n_points, bilinear, boundary, sharp, vsharp) -> dict:
                 is_sharp=is_sharp, rule=rule, blend=blend, smooth_ok=smooth_ok, bilinear=bilinear,
                 n_points=n_points, n_edges=n_edges, n_faces=n_faces,
                 new_fvi=new_fvi, new_counts=np.full(len(fvi), 4, dtype=np.int64),
-                child_sharp=(child_keys[order], child_vals[order]), child_vsharp=child_vsharp)
+                child_sharp=(child_keys[order], child_vals[order]), child_vsharp=child_vsharp,
+                child_parent=face, vstep=_vertex_step, fvstep=_face_varying_step)
 
 
 def _vertex_step(P: np.ndarray, st: dict) -> np.ndarray:
@@ -266,8 +268,6 @@ def scheme_of(mesh, time, warn: Callable[[str], None], path: str, level: int) ->
     if scheme not in SCHEMES:
         warn(f"{path}: subdivisionScheme {scheme!r} is not one of {', '.join(SCHEMES)}; not subdivided")
         return 0, False
-    if scheme == "loop":
-        warn(f"{path}: loop subdivision is not built yet; refined with Catmull–Clark instead")
     return min(int(level), MAX_LEVEL), scheme == "bilinear"
 
 
@@ -286,6 +286,15 @@ def subdivide(mesh, time, points, counts, fvi, level: int, warn, path: str) -> O
     steps, bilinear = scheme_of(mesh, time, warn, path, level)
     if steps == 0:
         return None
+    if str(mesh.GetSubdivisionSchemeAttr().Get(time)) == "loop":
+        from .usd_subdiv_loop import refine_loop
+
+        if (np.asarray(counts) == 3).all():
+            if read_creases(mesh, time, warn, path, len(points)) != ({}, {}):
+                warn(f"{path}: creases on a loop subdivision surface are not built yet; subdivided smooth")
+            return refine_loop(points, counts, fvi, steps, boundary_of(mesh, time, warn, path))
+        warn(f"{path}: loop subdivision needs triangles (the mesh has other polygons); refined with "
+             "Catmull–Clark instead")
     n_faces = len(counts) * 4 ** steps if steps else len(counts)
     if n_faces > 50_000_000:
         warn(f"{path}: {steps} subdivision steps would make {n_faces} faces; not subdivided")

@@ -122,7 +122,7 @@ def test_loader_subdivides_by_scheme_and_level(usda, scheme, level, faces):
     assert len(m.indices) == 2 * faces
     assert m.uvs.shape == (2 * faces, 3, 2) and m.uvs.min() >= 0.0 and m.uvs.max() <= 1.0
     if scheme == "loop":
-        assert any("loop subdivision is not built yet" in w and "/cube" in w for w in d.warnings)
+        assert any("loop subdivision needs triangles" in w and "/cube" in w for w in d.warnings)
     if faces > 6 and scheme != "bilinear":
         # recomputed normals (the authored constant (0, 0, 1) is dropped), outward
         assert np.sum(m.normals * m.positions, axis=1).min() > 0.0
@@ -190,3 +190,53 @@ def test_loader_reads_creases_and_warns_on_bad_ones(usda):
     d = read_usd(usda(bad), subdivision_level=2)
     assert any("/cube" in w and "creases ignored" in w for w in d.warnings), d.warnings
     assert d.meshes[0].positions[:, 2].max() < 0.9
+
+
+OCTA_P = np.array([(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)], float)
+OCTA_I = np.array([0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5])
+
+
+def loop_limit(r, v):
+    """Loop's limit position: (1 − n χ) P + χ Σ neighbours, χ = 1 / (3 / (8 β) + n)."""
+    tri = r.fvi.reshape(-1, 3)
+    nb = set(tri[(tri == v).any(axis=1)].reshape(-1)) - {v}
+    n = len(nb)
+    beta = (0.625 - (0.375 + 0.25 * np.cos(2 * np.pi / n)) ** 2) / n
+    chi = 1.0 / (3.0 / (8.0 * beta) + n)
+    return (1 - n * chi) * r.points[v] + chi * r.points[list(nb)].sum(0)
+
+
+def test_loop_octahedron_converges_to_its_limit():
+    from penumbra.usd_subdiv_loop import refine_loop
+
+    areas = []
+    for level in range(1, 6):
+        r = refine_loop(OCTA_P, np.full(8, 3), OCTA_I, level)
+        assert len(r.counts) == 8 * 4 ** level and (r.counts == 3).all()
+        assert np.abs(r.points).sum(axis=1).max() <= 1.0 + 1e-12  # inside the octahedron
+        areas.append(area(r.points, r.counts, r.fvi))
+    assert all(a > b for a, b in zip(areas, areas[1:])), areas
+    want = loop_limit(refine_loop(OCTA_P, np.full(8, 3), OCTA_I, 1), 0)
+    far = refine_loop(OCTA_P, np.full(8, 3), OCTA_I, 6).points[0]
+    np.testing.assert_allclose(far, want, atol=2e-4)
+    n = vertex_normals(r.points, r.counts, r.fvi)
+    assert (np.sum(n * r.points, axis=1) > 0).all()
+
+
+def test_loader_loop_on_triangles(usda):
+    pts = ", ".join(f"({x:g}, {y:g}, {z:g})" for x, y, z in OCTA_P)
+    idx = ", ".join(str(i) for i in OCTA_I)
+    body = f"""
+def Mesh "octa"
+{{
+    uniform token subdivisionScheme = "loop"
+    point3f[] points = [{pts}]
+    int[] faceVertexCounts = [3, 3, 3, 3, 3, 3, 3, 3]
+    int[] faceVertexIndices = [{idx}]
+    texCoord2f[] primvars:st = [{", ".join(["(0, 0), (1, 0), (0, 1)"] * 8)}] (interpolation = "faceVarying")
+}}
+"""
+    d = read_usd(usda(body), subdivision_level=2)
+    (m,) = d.meshes
+    assert len(m.indices) == 8 * 16 and not [w for w in d.warnings if "/octa" in w], d.warnings
+    assert m.uvs.shape == (128, 3, 2) and m.uvs.min() >= 0 and m.uvs.max() <= 1
