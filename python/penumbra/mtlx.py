@@ -6,7 +6,8 @@ without its materials. :func:`attach_mtlx_references` finds such arcs on the ope
 stage (in every prim's spec stack, so references made inside referenced layers count
 too), reads each ``.mtlx`` with MaterialX, writes its materials as UsdShade prims into
 an anonymous layer, and adds a reference to that layer on the stage's session layer
-at the same prim. The materials then go through :mod:`penumbra.materials_usd` like
+at the same prim (a ``.mtlx`` sublayer: the translated layer becomes a session sublayer).
+The materials then go through :mod:`penumbra.materials_usd` like
 MaterialX networks written inside USD: one converter for both.
 
 The anonymous layer has the layout of USD's own MaterialX plugin:
@@ -73,25 +74,26 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
                     if ref.assetPath and is_mtlx(ref.assetPath):
                         path = _resolve(spec.layer, ref.assetPath)
                         found.append((prim, path, ref.assetPath, ref.primPath))
-    if not found:
+    sublayers = []  # (layer, mtlx file, as written): a .mtlx used as a sublayer
+    for layer in stage.GetLayerStack(includeSessionLayers=False):
+        for sub in layer.subLayerPaths:
+            if is_mtlx(sub):
+                sublayers.append((layer, _resolve(layer, sub), sub))
+    if not found and not sublayers:
         return []
     layers = {}
     session = stage.GetSessionLayer()
+    for layer, path, shown in sublayers:
+        where = f"{layer.identifier}: MaterialX sublayer {shown}"
+        translated = _translate(path, layers, where, warn)
+        if translated is not None:
+            session.subLayerPaths.append(translated.identifier)
     for prim, path, shown, target in found:
         where = f"{prim.GetPath()}: MaterialX file {shown}"
         if prim.IsInstanceProxy():
             warn(f"{where} is referenced inside an instance prototype; not supported, its materials are dropped")
             continue
-        if path not in layers:
-            try:
-                layers[path] = mtlx_layer(path)
-            except FileNotFoundError:
-                warn(f"{where} not found; its materials are dropped")
-                layers[path] = None
-            except Exception as e:  # MaterialX raises its own ExceptionParseError etc.
-                warn(f"{where} cannot be read: {str(e).strip() or type(e).__name__}; its materials are dropped")
-                layers[path] = None
-        layer = layers[path]
+        layer = _translate(path, layers, where, warn)
         if layer is None:
             continue
         target = target if not target.isEmpty else Sdf.Path("/MaterialX")
@@ -102,6 +104,20 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
         spec.specifier = Sdf.SpecifierOver
         spec.referenceList.Prepend(Sdf.Reference(layer.identifier, target))
     return [v for v in layers.values() if v is not None]
+
+
+def _translate(path: str, layers: dict, where: str, warn):
+    """The translated layer of ``path`` (once per file, cached in ``layers``), or None (warned)."""
+    if path not in layers:
+        try:
+            layers[path] = mtlx_layer(path)
+        except FileNotFoundError:
+            warn(f"{where} not found; its materials are dropped")
+            layers[path] = None
+        except Exception as e:  # MaterialX raises its own ExceptionParseError etc.
+            warn(f"{where} cannot be read: {str(e).strip() or type(e).__name__}; its materials are dropped")
+            layers[path] = None
+    return layers[path]
 
 
 def _resolve(layer, asset_path: str) -> str:

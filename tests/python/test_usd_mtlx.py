@@ -367,3 +367,24 @@ def Mesh "quad" (prepend apiSchemas = ["MaterialBindingAPI"])
     out = penumbra.eval_nodes({k: v for k, v in mat.items() if k != "inputs"} | {
         "inputs": {"base_color": mat["inputs"]["base_color"]}}, np.zeros((1, 2), np.float32))
     np.testing.assert_allclose(out["base_color"][0], [0, 0, 1], atol=1e-6)
+
+
+def test_mtlx_as_a_sublayer(tmp_path):
+    (tmp_path / "looks.mtlx").write_text(MTLX)
+    Image.fromarray(np.zeros((2, 2, 3), np.uint8)).save(tmp_path / "checker.png")
+    (tmp_path / "scene.usda").write_text("""#usda 1.0
+(
+    metersPerUnit = 1
+    upAxis = "Z"
+    subLayers = [@./looks.mtlx@]
+)
+def Mesh "quad" (prepend apiSchemas = ["MaterialBindingAPI"])
+{
+    point3f[] points = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+    int[] faceVertexCounts = [4]
+    int[] faceVertexIndices = [0, 1, 2, 3]
+    rel material:binding = </MaterialX/Materials/M_red>
+}
+""")
+    d = read_usd(tmp_path / "scene.usda")
+    assert [name for name, _ in d.materials] == ["/MaterialX/Materials/M_red"], d.warnings

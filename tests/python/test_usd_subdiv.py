@@ -218,7 +218,7 @@ def test_loop_octahedron_converges_to_its_limit():
     assert all(a > b for a, b in zip(areas, areas[1:])), areas
     want = loop_limit(refine_loop(OCTA_P, np.full(8, 3), OCTA_I, 1), 0)
     far = refine_loop(OCTA_P, np.full(8, 3), OCTA_I, 6).points[0]
-    np.testing.assert_allclose(far, want, atol=2e-4)
+    np.testing.assert_allclose(far, want, atol=2e-5)  # 4.4e-6 measured (0.011 at level 2)
     n = vertex_normals(r.points, r.counts, r.fvi)
     assert (np.sum(n * r.points, axis=1) > 0).all()
 
