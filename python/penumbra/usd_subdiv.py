@@ -14,9 +14,14 @@ polygon mesh (any face sizes; after one step every face is a quad):
 * bilinear: vertex points stay, edge points are midpoints (the same faces, finer).
 
 Primvars follow the refinement (:meth:`Refined.primvar`): ``vertex`` (and ``varying``)
-values with the same stencils as the points, ``faceVarying`` bilinearly within each face
-(Catmull–Clark ``faceVaryingLinearInterpolation`` = ``all``), ``uniform`` from the parent
-face, ``constant`` unchanged. Normals are recomputed from the refined mesh (USD ignores
+values with the same stencils as the points; ``faceVarying`` ones, as USD's
+``faceVaryingLinearInterpolation`` says: ``all`` bilinearly within each face, otherwise (the
+default ``cornersPlus1``, ``cornersOnly``, ``cornersPlus2``, ``boundaries``) by Catmull–Clark on
+their own topology — corners of one vertex with equal values share a face-varying vertex, seams
+are boundaries with the crease rule, an island's corners stay (``none``: they are smoothed too;
+the ``Plus`` variants' extra sharpening at seam junctions is the corner rule for three or more
+seams); Loop and bilinear meshes interpolate them bilinearly. ``uniform`` from the parent face,
+``constant`` unchanged. Normals are recomputed from the refined mesh (USD ignores
 authored normals on subdivision surfaces). Semi-sharp creases and corners (``creaseIndices`` /
 ``creaseLengths`` / ``creaseSharpnesses``, ``cornerIndices`` / ``cornerSharpnesses``; ≥ 10 is
 infinitely sharp) as DeRose et al. 1998: an edge of sharpness s ≥ 1 splits at its midpoint and
@@ -53,7 +58,11 @@ class Refined:
     n_points0: int
     n_faces0: int
     n_corners0: int
-    steps: list  # per step: (fvi, counts, nxt, prv, face_of_corner, corner_edge, bilinear, boundary)
+    steps: list  # per step: the topology dict its stencils use
+    #: faceVarying primvars: "all" = bilinear per face; otherwise (USD's faceVaryingLinearInterpolation
+    #: cornersOnly / cornersPlus1 / cornersPlus2 / boundaries / none) smooth on their own topology
+    fvar: str = "all"
+    cage: tuple = ()  # (counts, fvi) of the original mesh, for smooth faceVarying primvars
 
     def primvar(self, data: np.ndarray, interp: str, what: str, warn: Callable[[str], None]):
         """``(values, interpolation)`` on the refined mesh for primvar ``data`` of the
@@ -74,9 +83,23 @@ class Refined:
             for st in self.steps:
                 a = st["vstep"](a, st)
             return a, "vertex"
+        if self.fvar != "all" and self.cage and self.steps and "vstep" in self.steps[0] \
+                and self.steps[0].get("kind") != "loop" and not self.steps[0]["bilinear"]:
+            return self._smooth_face_varying(a), interp
         for st in self.steps:
             a = st["fvstep"](a, st)
         return a, interp
+
+    def _smooth_face_varying(self, a: np.ndarray) -> np.ndarray:
+        """Catmull–Clark on the primvar's own topology: corners of one vertex with equal values
+        share a face-varying vertex, so seams are boundaries (crease rule) and the corners of a
+        face-varying island stay (``none``: smoothed too)."""
+        counts, fvi = self.cage
+        rows = np.concatenate([fvi[:, None].astype(np.float64), a], axis=1)
+        uniq, ids = np.unique(rows, axis=0, return_inverse=True)
+        r = refine(uniq[:, 1:], counts, ids.reshape(-1), len(self.steps),
+                   boundary="edgeOnly" if self.fvar == "none" else "edgeAndCorner")
+        return r.points[r.fvi]
 
 
 def refine(points, counts, fvi, level: int, bilinear: bool = False, boundary: str = "edgeAndCorner",
@@ -84,9 +107,11 @@ def refine(points, counts, fvi, level: int, bilinear: bool = False, boundary: st
     """``level`` refinement steps (see module doc) of the polygon mesh (points [V, 3],
     counts [F], fvi [sum(counts)]). ``creases`` {(v0, v1): sharpness} and ``corners``
     {v: sharpness}: semi-sharp creases (``math.inf`` or ≥ 10: infinitely sharp)."""
-    P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    P = np.asarray(points, dtype=np.float64)
+    P = P.reshape(-1, 3) if P.ndim == 1 else P
     counts = np.asarray(counts, dtype=np.int64)
     fvi = np.asarray(fvi, dtype=np.int64)
+    cage = (counts, fvi)
     parent = np.arange(len(counts))
     n0 = (len(P), len(counts), len(fvi))
     sharp = _edge_table(creases or {}, len(P))
@@ -100,7 +125,7 @@ def refine(points, counts, fvi, level: int, bilinear: bool = False, boundary: st
         P = _vertex_step(P, st)
         fvi, counts, parent = st["new_fvi"], st["new_counts"], parent[st["child_parent"]]
         sharp, vsharp = st["child_sharp"], st["child_vsharp"]
-    return Refined(P, counts, fvi, parent, *n0, steps)
+    return Refined(P, counts, fvi, parent, *n0, steps, cage=cage)
 
 
 def _sharpness(x) -> float:
@@ -300,7 +325,10 @@ def subdivide(mesh, time, points, counts, fvi, level: int, warn, path: str) -> O
         warn(f"{path}: {steps} subdivision steps would make {n_faces} faces; not subdivided")
         return None
     creases, corners = ({}, {}) if bilinear else read_creases(mesh, time, warn, path, len(points))
-    return refine(points, counts, fvi, steps, bilinear, boundary_of(mesh, time, warn, path), creases, corners)
+    r = refine(points, counts, fvi, steps, bilinear, boundary_of(mesh, time, warn, path), creases, corners)
+    attr = mesh.GetFaceVaryingLinearInterpolationAttr()
+    r.fvar = str(attr.Get(time)) if attr and attr.Get(time) else "cornersPlus1"
+    return r
 
 
 def read_creases(mesh, time, warn, path: str, n_points: int) -> tuple[dict, dict]:

@@ -240,3 +240,34 @@ def Mesh "octa"
     (m,) = d.meshes
     assert len(m.indices) == 8 * 16 and not [w for w in d.warnings if "/octa" in w], d.warnings
     assert m.uvs.shape == (128, 3, 2) and m.uvs.min() >= 0 and m.uvs.max() <= 1
+
+
+def test_smooth_face_varying_follows_its_own_topology():
+    # a 2 × 2 grid with shared uvs = (x, y) / 2: smooth uv is Catmull–Clark of the uv mesh, which
+    # has the same topology and boundaries as the positions: uv = refined (x, y) / 2 exactly
+    xs, ys = np.meshgrid(np.arange(3.0), np.arange(3.0))
+    P = np.stack([xs.ravel(), ys.ravel(), np.zeros(9)], axis=1)
+    I = np.array([[j * 3 + i, j * 3 + i + 1, j * 3 + i + 4, j * 3 + i + 3] for j in range(2) for i in range(2)]).ravel()
+    P[4] = [1.3, 0.8, 0.7]  # the centre moved (and raised): uv is not affine over the cage
+    r = refine(P, np.full(4, 4), I, 2)
+    r.fvar = "cornersPlus1"
+    uv = P[I, :2] / 2.0
+    fv, _ = r.primvar(uv, "faceVarying", "st", print)
+    np.testing.assert_allclose(fv, r.points[r.fvi, :2] / 2.0, atol=1e-12)
+    r.fvar = "all"
+    lin, _ = r.primvar(uv, "faceVarying", "st", print)
+    assert np.abs(lin - fv).max() > 0.01  # bilinear differs (corner stencils)
+    # a seam: the right column's uvs are an island of their own (offset by 10): its corners stay
+    uv2 = uv.copy()
+    right = np.isin(np.repeat(np.arange(4), 4), [1, 3])
+    uv2[right] += 10.0
+    r.fvar = "cornersPlus1"
+    fv2, _ = r.primvar(uv2, "faceVarying", "st", print)
+    island = fv2[:, 0] > 5.0
+    assert island.sum() == fv2.shape[0] // 2  # the children of the right column's faces
+    np.testing.assert_allclose(fv2[island].min(axis=0), [10.5, 10.0], atol=1e-12)  # its corner (1, 0)/2 + 10 stays
+    np.testing.assert_allclose(fv2[~island].min(axis=0), [0.0, 0.0], atol=1e-12)  # and (0, 0)
+    # the seam is a boundary of both islands: the same curve on both sides (offset by 10)
+    a = np.unique(np.round(fv2[~island][np.abs(fv2[~island, 0] - 0.55) < 0.1], 12), axis=0)
+    b = np.unique(np.round(fv2[island][np.abs(fv2[island, 0] - 10.55) < 0.1] - 10.0, 12), axis=0)
+    assert len(a) >= 3 and {tuple(x) for x in a} & {tuple(x) for x in b}
