@@ -111,6 +111,9 @@ def _translate(path: str, layers: dict, where: str, warn):
     if path not in layers:
         try:
             layers[path] = mtlx_layer(path)
+            errors = layers[path].customLayerData.get("penumbra:mtlx_errors")
+            if errors:
+                warn(f"{where}: {errors}")
         except FileNotFoundError:
             warn(f"{where} not found; its materials are dropped")
             layers[path] = None
@@ -146,8 +149,16 @@ def mtlx_layer(path: str):
     mats = Sdf.CreatePrimInLayer(layer, "/MaterialX/Materials")
     mats.specifier, mats.typeName = Sdf.SpecifierDef, "Scope"
     base = os.path.dirname(os.path.abspath(path))
+    layer.customLayerData = {"penumbra:mtlx_errors": ""}
+    errors = []
     for mat in doc.getMaterialNodes():
-        _Material(layer, doc, mat, base).write()
+        m = _Material(layer, doc, mat, base)
+        try:
+            m.write()
+        except Exception as e:  # anything unexpected: this material only
+            m.problems.append(f"{str(e).strip() or type(e).__name__} (material incomplete)")
+        errors.extend(f"material {mat.getName()}: {p}" for p in m.problems)
+    layer.customLayerData = {"penumbra:mtlx_errors": "; ".join(errors)}
     return layer
 
 
@@ -160,6 +171,7 @@ class _Material:
         self.layer, self.doc, self.mat, self.base = layer, doc, mat, base
         self.path = Sdf.Path("/MaterialX/Materials").AppendChild(_ident(mat.getName()))
         self.written: dict = {}  # MaterialX node path -> Sdf path of its shader
+        self.problems: list = []  # bad values / connections, named (warned by the caller)
 
     def write(self):
         from pxr import Sdf
@@ -211,6 +223,8 @@ class _Material:
             return
         value, owner = v
         if value is None:
+            self.problems.append(f"{node.getNamePath()}.{inp.getName()}: value {inp.getValueString()!r} is not a "
+                                 f"{ty} (its default is used)")
             return
         if ty == "filename":
             s = owner.getResolvedValueString() if owner is not None else str(value)
@@ -224,7 +238,8 @@ class _Material:
         try:
             attr.default = _usd_value(ty, value)
         except (TypeError, ValueError):
-            pass
+            self.problems.append(f"{node.getNamePath()}.{inp.getName()}: value {inp.getValueString()!r} is not a "
+                                 f"{ty} (its default is used)")
 
     def source(self, node, inp, depth=0):
         """("link", Sdf path of an output) or ("value", (value, the element holding it)) or None:
@@ -239,10 +254,16 @@ class _Material:
                 out = ng.getOutputs()[0]
             if out is not None:
                 return self.source(ng, out, depth + 1)
+            self.problems.append(f"{node.getNamePath()}.{inp.getName()}: node graph "
+                                 f"{inp.getNodeGraphString()!r} has no output {inp.getOutputString() or 'out'!r}")
             return None
         if up is not None:
             port = inp.getOutputString() or "out"
             return "link", self.node(up).AppendProperty(f"outputs:{port}")
+        if inp.getNodeName():
+            self.problems.append(f"{node.getNamePath()}.{inp.getName()}: connects to a missing node "
+                                 f"{inp.getNodeName()!r} (its default is used)")
+            return None
         iname = inp.getInterfaceName()
         if iname:
             ng = node.getParent() if node is not None else None

@@ -388,3 +388,47 @@ def Mesh "quad" (prepend apiSchemas = ["MaterialBindingAPI"])
 """)
     d = read_usd(tmp_path / "scene.usda")
     assert [name for name, _ in d.materials] == ["/MaterialX/Materials/M_red"], d.warnings
+
+
+BAD_VALUES = """<?xml version="1.0"?>
+<materialx version="1.39">
+  <standard_surface name="SR_a" type="surfaceshader">
+    <input name="base_color" type="color3" value="abc, x"/>
+  </standard_surface>
+  <surfacematerial name="M_a" type="material">
+    <input name="surfaceshader" type="surfaceshader" nodename="SR_a"/>
+  </surfacematerial>
+  <standard_surface name="SR_b" type="surfaceshader">
+    <input name="base_color" type="color3" value="0.1, 0.2, 0.3"/>
+    <input name="specular_roughness" type="float" nodename="nope"/>
+  </standard_surface>
+  <surfacematerial name="M_b" type="material">
+    <input name="surfaceshader" type="surfaceshader" nodename="SR_b"/>
+  </surfacematerial>
+</materialx>
+"""
+
+
+def test_bad_values_in_a_mtlx_are_named(tmp_path):
+    (tmp_path / "v.mtlx").write_text(BAD_VALUES)
+    (tmp_path / "scene.usda").write_text("""#usda 1.0
+(
+    metersPerUnit = 1
+    upAxis = "Z"
+)
+def Scope "Looks" (prepend references = @./v.mtlx@</MaterialX>) {}
+def Mesh "quad" (prepend apiSchemas = ["MaterialBindingAPI"])
+{
+    point3f[] points = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+    int[] faceVertexCounts = [4]
+    int[] faceVertexIndices = [0, 1, 2, 3]
+    rel material:binding = </Looks/Materials/M_b>
+}
+""")
+    d = read_usd(tmp_path / "scene.usda")
+    w = [x for x in d.warnings if "v.mtlx" in x]
+    assert len(w) == 1 and "SR_a.base_color" in w[0] and "'abc, x'" in w[0] and "missing node 'nope'" in w[0], w
+    (name, mat), = d.materials
+    # Standard Surface: base (default 0.8) × base_color; specular_roughness keeps its default 0.2
+    assert name == "/Looks/Materials/M_b" and mat["roughness"] == 0.2
+    np.testing.assert_allclose(mat["base_color"], [0.08, 0.16, 0.24], rtol=1e-6)
