@@ -271,3 +271,18 @@ def test_smooth_face_varying_follows_its_own_topology():
     a = np.unique(np.round(fv2[~island][np.abs(fv2[~island, 0] - 0.55) < 0.1], 12), axis=0)
     b = np.unique(np.round(fv2[island][np.abs(fv2[island, 0] - 10.55) < 0.1] - 10.0, 12), axis=0)
     assert len(a) >= 3 and {tuple(x) for x in a} & {tuple(x) for x in b}
+
+
+def test_cli_subdivision_level(usda, capsys):
+    import json
+
+    from penumbra.cli import main
+
+    path = usda(CUBE_USDA.format(scheme="catmullClark"))
+    assert main(["info", str(path), "--subdivision-level", "1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["triangles"] == 48
+    assert main(["info", str(path), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["triangles"] == 192  # the default level 2
+    assert main(["info", str(path), "--subdivision-level", "9"]) == 2
+    assert "--subdivision-level must be in 0..6" in capsys.readouterr().err
