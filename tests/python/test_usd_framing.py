@@ -67,3 +67,18 @@ def test_no_geometry_no_camera(usda):
     d = read_usd(usda('def Xform "empty" {}'))
     assert d.camera is None
     assert "stage has no camera (and no geometry to frame)" in d.warnings
+
+
+def test_framing_uses_the_stage_resolution(usda):
+    """With a UsdRender resolution of 64 × 24 (wider than 4:3) the fov is along the smaller side,
+    so a tall box stays in view."""
+    body = BOX.format(tx=10, ty=20, tz=30, sx=0.3, sy=0.3, sz=3) + """
+def RenderSettings "settings"
+{
+    uniform int2 resolution = (64, 24)
+}
+"""
+    d, mask = coverage(usda(body), size=(64, 24))
+    assert d.resolution == (64, 24) and d.camera["fov_axis"] == "y"
+    assert mask.mean() > 0.02
+    assert not (mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
