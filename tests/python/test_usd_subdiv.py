@@ -286,3 +286,32 @@ def test_cli_subdivision_level(usda, capsys):
     assert json.loads(capsys.readouterr().out)["triangles"] == 192  # the default level 2
     assert main(["info", str(path), "--subdivision-level", "9"]) == 2
     assert "--subdivision-level must be in 0..6" in capsys.readouterr().err
+
+
+def test_subsets_and_holes_follow_their_parent_faces(usda):
+    body = CUBE_USDA.format(scheme="catmullClark").replace(
+        '    normal3f[] normals = [(0, 0, 1)] (interpolation = "constant")',
+        '''    int[] holeIndices = [5]
+    def GeomSubset "top" (prepend apiSchemas = ["MaterialBindingAPI"])
+    {
+        uniform token elementType = "face"
+        uniform token familyName = "materialBind"
+        int[] indices = [0, 1]
+        rel material:binding = </red>
+    }''') + """
+def Material "red"
+{
+    token outputs:surface.connect = </red/s.outputs:surface>
+    def Shader "s"
+    {
+        uniform token info:id = "UsdPreviewSurface"
+        color3f inputs:diffuseColor = (1, 0, 0)
+        token outputs:surface
+    }
+}
+"""
+    d = read_usd(usda(body), subdivision_level=1)
+    (m,) = d.meshes
+    assert len(m.indices) == 2 * 4 * 5  # face 5 is a hole: its 4 children are dropped
+    names = [d.materials[int(k)][0] for k in m.material_ids]
+    assert names.count("/red") == 2 * 4 * 2  # faces 0 and 1: 4 quads each, 2 triangles per quad
