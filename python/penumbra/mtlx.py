@@ -60,20 +60,29 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
     translated layers (on the session layer). Returns the translated layers: the caller
     keeps them while it reads the stage (an anonymous layer dies with its last Python
     handle). Every file that cannot be read is one warning naming it and the prim."""
-    from pxr import Sdf, Usd
+    from pxr import Sdf
 
-    found = []  # (prim path, mtlx file, target prim path)
-    it = iter(Usd.PrimRange.Stage(stage, Usd.TraverseInstanceProxies(Usd.PrimAllPrimsPredicate)))
-    for prim in it:
-        if not (prim.HasAuthoredReferences() or prim.HasAuthoredPayloads()):
-            continue
-        for spec in prim.GetPrimStack():
-            for arcs in (spec.referenceList, spec.payloadList):
-                items = list(arcs.explicitItems) + list(arcs.prependedItems) + list(arcs.appendedItems)
-                for ref in items:
-                    if ref.assetPath and is_mtlx(ref.assetPath):
-                        path = _resolve(spec.layer, ref.assetPath)
-                        found.append((prim, path, ref.assetPath, ref.primPath))
+    session = stage.GetSessionLayer()
+    found = _scan(stage)
+    for _ in range(4):  # instances inside instances: a few rounds
+        roots = {}
+        for prim, _, shown, _ in found:
+            if prim.IsInstanceProxy():
+                root = prim
+                while root and not root.IsInstance():
+                    root = root.GetParent()
+                if root:
+                    roots.setdefault(str(root.GetPath()), shown)
+        if not roots:
+            break
+        for path, shown in sorted(roots.items()):
+            # a reference cannot be added inside a prototype: the instance becomes a plain prim
+            warn(f"{path}: instanceable prim made a plain prim to read the MaterialX file {shown} its "
+                 "prototype references (its meshes are no longer shared)")
+            spec = Sdf.CreatePrimInLayer(session, path)
+            spec.specifier = Sdf.SpecifierOver
+            spec.instanceable = False
+        found = _scan(stage)
     sublayers = []  # (layer, mtlx file, as written): a .mtlx used as a sublayer
     for layer in stage.GetLayerStack(includeSessionLayers=False):
         for sub in layer.subLayerPaths:
@@ -82,7 +91,6 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
     if not found and not sublayers:
         return []
     layers = {}
-    session = stage.GetSessionLayer()
     for layer, path, shown in sublayers:
         where = f"{layer.identifier}: MaterialX sublayer {shown}"
         translated = _translate(path, layers, where, warn)
@@ -91,7 +99,7 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
     for prim, path, shown, target in found:
         where = f"{prim.GetPath()}: MaterialX file {shown}"
         if prim.IsInstanceProxy():
-            warn(f"{where} is referenced inside an instance prototype; not supported, its materials are dropped")
+            warn(f"{where} is referenced inside an instance prototype that stayed one; its materials are dropped")
             continue
         layer = _translate(path, layers, where, warn)
         if layer is None:
@@ -104,6 +112,24 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
         spec.specifier = Sdf.SpecifierOver
         spec.referenceList.Prepend(Sdf.Reference(layer.identifier, target))
     return [v for v in layers.values() if v is not None]
+
+
+def _scan(stage) -> list:
+    """``[(prim, mtlx file, as written, target prim path)]`` for every ``.mtlx`` reference or
+    payload in the spec stacks of the stage's prims (instance proxies included)."""
+    from pxr import Usd
+
+    found = []
+    for prim in Usd.PrimRange.Stage(stage, Usd.TraverseInstanceProxies(Usd.PrimAllPrimsPredicate)):
+        if not (prim.HasAuthoredReferences() or prim.HasAuthoredPayloads()):
+            continue
+        for spec in prim.GetPrimStack():
+            for arcs in (spec.referenceList, spec.payloadList):
+                items = list(arcs.explicitItems) + list(arcs.prependedItems) + list(arcs.appendedItems)
+                for ref in items:
+                    if ref.assetPath and is_mtlx(ref.assetPath):
+                        found.append((prim, _resolve(spec.layer, ref.assetPath), ref.assetPath, ref.primPath))
+    return found
 
 
 def _translate(path: str, layers: dict, where: str, warn):

@@ -432,3 +432,20 @@ def Mesh "quad" (prepend apiSchemas = ["MaterialBindingAPI"])
     # Standard Surface: base (default 0.8) × base_color; specular_roughness keeps its default 0.2
     assert name == "/Looks/Materials/M_b" and mat["roughness"] == 0.2
     np.testing.assert_allclose(mat["base_color"], [0.08, 0.16, 0.24], rtol=1e-6)
+
+
+def test_mtlx_inside_an_instance_prototype(tmp_path):
+    """Instanceable pieces whose prototype references a .mtlx: the instances become plain prims
+    (warned) so the reference can be attached; both keep the material."""
+    test_mtlx_referenced_from_a_referenced_layer_and_per_material(tmp_path)  # writes the files
+    scene = (tmp_path / "scene.usda").read_text()
+    scene = scene.replace('def Xform "A" (prepend references = @./piece.usda@)',
+                          'def Xform "A" (instanceable = true\n    prepend references = @./piece.usda@)')
+    scene = scene.replace('def Xform "B" (prepend references = @./piece.usda@)',
+                          'def Xform "B" (instanceable = true\n    prepend references = @./piece.usda@)')
+    (tmp_path / "scene.usda").write_text(scene)
+    d = read_usd(tmp_path / "scene.usda")
+    w = [x for x in d.warnings if "instanceable prim made a plain prim" in x]
+    assert len(w) == 2 and "/A" in w[0] and "looks.mtlx" in w[0], d.warnings
+    assert sorted(name for name, _ in d.materials) == ["/A/Red", "/B/Red"], d.warnings
+    assert len(d.instances) == 2
