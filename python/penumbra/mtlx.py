@@ -63,16 +63,12 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
     from pxr import Sdf
 
     session = stage.GetSessionLayer()
-    found = _scan(stage)
+    found, in_prototypes = _scan(stage)
     for _ in range(4):  # instances inside instances: a few rounds
         roots = {}
-        for prim, _, shown, _ in found:
-            if prim.IsInstanceProxy():
-                root = prim
-                while root and not root.IsInstance():
-                    root = root.GetParent()
-                if root:
-                    roots.setdefault(str(root.GetPath()), shown)
+        for proto, shown in in_prototypes:
+            for inst in proto.GetInstances():
+                roots.setdefault(str(inst.GetPath()), shown)
         if not roots:
             break
         for path, shown in sorted(roots.items()):
@@ -82,12 +78,15 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
             spec = Sdf.CreatePrimInLayer(session, path)
             spec.specifier = Sdf.SpecifierOver
             spec.instanceable = False
-        found = _scan(stage)
+        found, in_prototypes = _scan(stage)
     sublayers = []  # (layer, mtlx file, as written): a .mtlx used as a sublayer
     for layer in stage.GetLayerStack(includeSessionLayers=False):
         for sub in layer.subLayerPaths:
             if is_mtlx(sub):
                 sublayers.append((layer, _resolve(layer, sub), sub))
+    for proto, shown in in_prototypes:
+        warn(f"{proto.GetPath()}: MaterialX file {shown} is referenced inside an instance prototype nested "
+             "too deep; its materials are dropped")
     if not found and not sublayers:
         return []
     layers = {}
@@ -98,9 +97,6 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
             session.subLayerPaths.append(translated.identifier)
     for prim, path, shown, target in found:
         where = f"{prim.GetPath()}: MaterialX file {shown}"
-        if prim.IsInstanceProxy():
-            warn(f"{where} is referenced inside an instance prototype that stayed one; its materials are dropped")
-            continue
         layer = _translate(path, layers, where, warn)
         if layer is None:
             continue
@@ -114,22 +110,33 @@ def attach_mtlx_references(stage, warn: Callable[[str], None]) -> list:
     return [v for v in layers.values() if v is not None]
 
 
-def _scan(stage) -> list:
-    """``[(prim, mtlx file, as written, target prim path)]`` for every ``.mtlx`` reference or
-    payload in the spec stacks of the stage's prims (instance proxies included)."""
+def _scan(stage) -> tuple[list, list]:
+    """``([(prim, mtlx file, as written, target prim path)], [(prototype, as written)])``: every
+    ``.mtlx`` reference or payload in the spec stacks of the stage's prims, and the instance
+    prototypes that hold one (each prototype is scanned once, not every instance)."""
     from pxr import Usd
 
-    found = []
-    for prim in Usd.PrimRange.Stage(stage, Usd.TraverseInstanceProxies(Usd.PrimAllPrimsPredicate)):
+    def arcs_of(prim):
         if not (prim.HasAuthoredReferences() or prim.HasAuthoredPayloads()):
-            continue
+            return
         for spec in prim.GetPrimStack():
             for arcs in (spec.referenceList, spec.payloadList):
                 items = list(arcs.explicitItems) + list(arcs.prependedItems) + list(arcs.appendedItems)
                 for ref in items:
                     if ref.assetPath and is_mtlx(ref.assetPath):
-                        found.append((prim, _resolve(spec.layer, ref.assetPath), ref.assetPath, ref.primPath))
-    return found
+                        yield spec, ref
+
+    found = []
+    for prim in Usd.PrimRange.Stage(stage, Usd.PrimAllPrimsPredicate):
+        for spec, ref in arcs_of(prim):
+            found.append((prim, _resolve(spec.layer, ref.assetPath), ref.assetPath, ref.primPath))
+    in_prototypes = []
+    for proto in stage.GetPrototypes():
+        hit = next((ref.assetPath for p in Usd.PrimRange(proto, Usd.PrimAllPrimsPredicate)
+                    for _, ref in arcs_of(p)), None)
+        if hit is not None:
+            in_prototypes.append((proto, hit))
+    return found, in_prototypes
 
 
 def _translate(path: str, layers: dict, where: str, warn):
