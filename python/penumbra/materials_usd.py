@@ -68,6 +68,10 @@ becomes ``alpha_texture`` (cut-out coverage), one on ``roughness`` / ``specular_
 texture's scale / bias applied in the program) becomes a node program (``nodes`` /
 ``inputs``, the engine's Blender-node program) that also carries its other textures.
 
+A MaterialX surface whose inputs are fed by more than a plain texture (math, mix, ramps,
+noise, a normal map, …; inside USD or from a referenced ``.mtlx`` file, see
+:mod:`penumbra.mtlx`) becomes a node program node by node (:mod:`penumbra.mtlx_program`).
+
 Not supported yet, each named in one warning per material: other textured inputs
 (ior, … take the shader's default value), subsurface,
 fuzz/sheen, thin film, transmission depth/scatter/dispersion, diffuse
@@ -207,6 +211,14 @@ def read_material(mat, time, warn: Callable[[str], None],
         _preview_program(d, inputs, texture, key)
     if sid == PREVIEW and "nodes" not in d and d["type"] in ("diffuse", "conductor", "principled"):
         _primvar_color(d, shader, inputs)
+    if sid in MATERIALX_SURFACES and texture is not None:
+        from .mtlx_program import mtlx_program, needs_program
+
+        try:
+            if needs_program(shader, sid):
+                mtlx_program(d, shader, sid, inputs, texture, key)
+        except (TypeError, ValueError, IndexError, KeyError) as e:  # malformed values in the network
+            inputs.notes.append(f"its MaterialX network ({type(e).__name__}: {e}; the constant values are used)")
     if inputs.textured:
         names = ", ".join(inputs.textured)
         inputs.notes.append(f"textures (inputs {names} use the shader's default value)")
@@ -409,6 +421,10 @@ class _Inputs:
         if name not in self.sources:
             return None
         src, out = self.sources[name]
+        return self.ref_for(name, src, out)
+
+    def ref_for(self, name, src, out) -> TextureRef:
+        """The :class:`TextureRef` of texture shader ``src`` (output attribute ``out``) feeding ``name``."""
         sid = str(src.GetIdAttr().Get() or "")
         ref = TextureRef(input=name, node=str(src.GetPath()), file=None, shown="")
         file_attr = _value_attr(src.GetInput("file"))
