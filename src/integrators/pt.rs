@@ -12,10 +12,8 @@ use crate::lpe::Symbol;
 use crate::lpe::path::first_surface_colors;
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
-use crate::transport::passes::CameraPasses;
-use crate::transport::{
-    CameraRay, PathState, aov, camera_ray, direct_light, direct_light_from, escaped_radiance,
-};
+use crate::transport::passes::{CameraPasses, direct_light_passes};
+use crate::transport::{CameraRay, PathState, aov, camera_ray, escaped_radiance};
 use crate::{Result, Rgb};
 use glam::Vec3;
 
@@ -72,10 +70,7 @@ impl PathTracer {
         let lights = &scene.lights;
         // light passes: the path's place in every pass's expression (not in the
         // shadow catcher's second view)
-        let mut lp = ctx
-            .passes
-            .filter(|_| view.is_none())
-            .map(CameraPasses::new);
+        let mut lp = ctx.passes.filter(|_| view.is_none()).map(CameraPasses::new);
         let passes = job.passes;
         loop {
             stats.rays += 1;
@@ -120,15 +115,9 @@ impl PathTracer {
             let dim = dims::bounce(dims::CAMERA, path.depth);
             sampler.set_dimension(dim + dims::LIGHT_CHOICE);
             if bsdf.has_smooth() && !lights.is_empty() {
-                match &lp {
-                    None => l += path.beta * direct_light(scene, &x, true, sampler, stats),
-                    Some(lp) => {
-                        if let Some(dl) = direct_light_from(scene, &x, true, sampler, stats) {
-                            l += path.beta * dl.value;
-                            lp.add_direct(&dl, &x, path.beta, passes);
-                        }
-                    }
-                }
+                let lpo = lp.as_ref().map(|lp| (lp, &mut *passes));
+                let st = (&mut *sampler, &mut *stats);
+                l += path.beta * direct_light_passes(scene, &x, true, st, lpo, path.beta);
             }
             sampler.set_dimension(dim + dims::LOBE);
             if !path.scatter(&x, self.p.rr_depth, sampler) {

@@ -34,10 +34,8 @@ use crate::lpe::{PathPasses, Symbol};
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
 use crate::subpath::{Limits, Vertex};
-use crate::transport::passes::direct_passes;
-use crate::transport::{
-    ShadingPoint, camera_path, camera_path_with, direct_light, direct_light_from,
-};
+use crate::transport::passes::{camera_path_passes, direct_passes};
+use crate::transport::{ShadingPoint, direct_light, direct_light_from};
 use crate::{Result, Rgb};
 use aovs::Aovs;
 use gather::{Gather, Receiver};
@@ -150,12 +148,7 @@ impl PixelIntegrator for Pass<'_> {
         let scene = ctx.scene;
         let set = ctx.passes;
         let passes = job.passes;
-        let eye = match set {
-            None => camera_path(scene, px, sampler, stats),
-            Some(set) => camera_path_with(scene, px, sampler, stats, &mut |chain, end, e| {
-                PathPasses::after_chain(set, chain).add(end, e, passes)
-            }),
-        };
+        let eye = camera_path_passes(scene, px, (&mut *sampler, &mut *stats), set, passes);
         let mut out = eye.aov;
         let show = self.p.show_vpls;
         let mut l = if show { crate::Rgb::ZERO } else { eye.le };

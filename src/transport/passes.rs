@@ -7,10 +7,13 @@
 use super::PathState;
 use super::nee::{Direct, SplitDirect};
 use super::shading::ShadingPoint;
+use super::{EyePath, Stats};
 use crate::Rgb;
 use crate::bsdf::Lobe;
 use crate::film::passes::PassSample;
 use crate::lpe::{PassSet, PathPasses, Symbol};
+use crate::sampling::Sampler;
+use crate::world::RenderScene;
 
 #[derive(Clone, Copy)]
 pub struct CameraPasses<'a> {
@@ -137,5 +140,44 @@ impl<'a> CameraPasses<'a> {
         for (p, _) in &mut self.branches {
             p.scatter(s);
         }
+    }
+}
+
+/// Next-event estimation at `x` as [`super::direct_light`] does (`mis` against BSDF
+/// sampling); with light passes (`lp`) its value, times `beta`, also goes to them.
+pub fn direct_light_passes(
+    scene: &RenderScene,
+    x: &ShadingPoint,
+    mis: bool,
+    (sampler, stats): (&mut impl Sampler, &mut Stats),
+    lp: Option<(&CameraPasses, &mut PassSample)>,
+    beta: Rgb,
+) -> Rgb {
+    match lp {
+        None => super::direct_light(scene, x, mis, sampler, stats),
+        Some((lp, out)) => match super::direct_light_from(scene, x, mis, sampler, stats) {
+            Some(dl) => {
+                lp.add_direct(&dl, x, beta, out);
+                dl.value
+            }
+            None => Rgb::ZERO,
+        },
+    }
+}
+
+/// The camera path of a sample through pixel `px` ([`super::camera_path`]); with light passes
+/// (`set`) the emission it sees along its specular chain also goes to them.
+pub fn camera_path_passes(
+    scene: &RenderScene,
+    px: glam::UVec2,
+    (sampler, stats): (&mut impl Sampler, &mut Stats),
+    set: Option<&PassSet>,
+    out: &mut PassSample,
+) -> EyePath {
+    match set {
+        None => super::camera_path(scene, px, sampler, stats),
+        Some(set) => super::camera_path_with(scene, px, sampler, stats, &mut |chain, end, e| {
+            PathPasses::after_chain(set, chain).add(end, e, out)
+        }),
     }
 }

@@ -23,10 +23,10 @@ use crate::lpe::path::first_surface_colors;
 use crate::lpe::{PassSet, Symbol};
 use crate::sampling::hash::mix64;
 use crate::sampling::{Sampler, dims};
-use crate::transport::passes::{CameraPasses, PassMask, add_masked};
+use crate::transport::passes::{CameraPasses, PassMask, add_masked, direct_light_passes};
 use crate::transport::{
-    PathState, Stats, aov, direct_light, direct_light_at_end, direct_light_from,
-    direct_light_split, emission_by_bsdf_ray, escaped_radiance,
+    PathState, Stats, aov, direct_light_at_end, direct_light_split, emission_by_bsdf_ray,
+    escaped_radiance,
 };
 use crate::world::RenderScene;
 use crate::{Rgb, film::PixelSample};
@@ -320,15 +320,9 @@ fn trace(
         }
         let x = path.shading_point(&si, &bsdf);
         if bsdf.has_smooth() && !lights.is_empty() && !rest_lit {
-            match (&lp, pout.as_deref_mut()) {
-                (Some(lp), Some(po)) => {
-                    if let Some(dl) = direct_light_from(scene, &x, true, sampler, stats) {
-                        out.l += path.beta * dl.value;
-                        lp.add_direct(&dl, &x, path.beta, po);
-                    }
-                }
-                _ => out.l += path.beta * direct_light(scene, &x, true, sampler, stats),
-            }
+            let lpo = lp.as_ref().zip(pout.as_deref_mut());
+            let st = (&mut *sampler, &mut *stats);
+            out.l += path.beta * direct_light_passes(scene, &x, true, st, lpo, path.beta);
         }
         sampler.set_dimension(dim + dims::LOBE);
         if !path.scatter(&x, lim.rr_depth, sampler) {

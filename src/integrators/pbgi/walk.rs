@@ -18,10 +18,9 @@ use crate::lpe::path::first_surface_colors;
 use crate::point_cloud::debug::LevelCounters;
 use crate::point_cloud::{GatherOptions, Gathers, Layout, PointCloud, Raster, gather};
 use crate::sampling::{Sampler, dims};
-use crate::transport::passes::{CameraPasses, add_masked};
+use crate::transport::passes::{CameraPasses, add_masked, direct_light_passes};
 use crate::transport::{
-    CameraRay, PathState, aov, camera_ray, direct_light, direct_light_at_end, direct_light_from,
-    escaped_radiance,
+    CameraRay, PathState, aov, camera_ray, direct_light_at_end, escaped_radiance,
 };
 
 const DIFFUSE: Symbol = Symbol::Reflect(Lobe::Diffuse);
@@ -169,15 +168,9 @@ impl PixelIntegrator for Pass<'_> {
             }
             let x = path.shading_point(&si, &bsdf);
             if bsdf.has_smooth() && !lights.is_empty() {
-                match &lp {
-                    None => l += path.beta * direct_light(scene, &x, true, sampler, stats),
-                    Some(lp) => {
-                        if let Some(dl) = direct_light_from(scene, &x, true, sampler, stats) {
-                            l += path.beta * dl.value;
-                            lp.add_direct(&dl, &x, path.beta, passes);
-                        }
-                    }
-                }
+                let lpo = lp.as_ref().map(|lp| (lp, &mut *passes));
+                let st = (&mut *sampler, &mut *stats);
+                l += path.beta * direct_light_passes(scene, &x, true, st, lpo, path.beta);
             }
             sampler.set_dimension(dim + dims::LOBE);
             if !path.scatter(&x, self.p.rr_depth, sampler) {

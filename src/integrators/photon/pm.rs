@@ -39,9 +39,9 @@ use crate::photon_map::kernel::Kernel;
 use crate::photon_map::trace::Photon;
 use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
 use crate::sampling::{Sampler, dims};
-use crate::transport::passes::direct_passes;
+use crate::transport::passes::{camera_path_passes, direct_passes};
+use crate::transport::trace_eye;
 use crate::transport::{ShadingPoint, direct_light_unweighted_from, sample_bsdf};
-use crate::transport::{camera_path, camera_path_with, trace_eye};
 use crate::{Result, Rgb};
 use serde_json::json;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -140,12 +140,7 @@ impl PixelIntegrator for Pass<'_> {
         let scene = ctx.scene;
         let set = ctx.passes;
         let passes = job.passes;
-        let eye = match set {
-            None => camera_path(scene, px, sampler, stats),
-            Some(set) => camera_path_with(scene, px, sampler, stats, &mut |chain, end, e| {
-                PathPasses::after_chain(set, chain).add(end, e, passes)
-            }),
-        };
+        let eye = camera_path_passes(scene, px, (&mut *sampler, &mut *stats), set, passes);
         let mut out = eye.aov;
         let mut l = eye.le;
         let mut scratch = KnnScratch::default();
