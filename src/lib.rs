@@ -9,6 +9,7 @@
 
 pub mod alloc;
 pub mod bsdf;
+pub mod budget;
 pub mod cache;
 pub mod camera;
 pub mod error;

@@ -21,6 +21,8 @@ pub struct Texture {
     /// Row-major, top row first, `channels` floats per texel.
     pub data: Vec<f32>,
     pub wrap: Wrap,
+    /// Texel values that were NaN/Inf or negative and were set to 0.
+    pub repaired_texels: usize,
 }
 
 impl Texture {
@@ -44,12 +46,14 @@ impl Texture {
                 data.len()
             ));
         }
-        if let Some(i) = data.iter().position(|x| !x.is_finite() || *x < 0.0) {
-            return Err(invalid!(
-                "{what}: value {} at texel {} is negative or not finite",
-                data[i],
-                i / channels
-            ));
+        // NaN/Inf or negative texels become 0 (the scene's warnings count them)
+        let mut data = data;
+        let mut repaired_texels = 0;
+        for x in data.iter_mut() {
+            if !(x.is_finite() && *x >= 0.0) {
+                *x = 0.0;
+                repaired_texels += 1;
+            }
         }
         let wrap = match wrap {
             "repeat" | "periodic" => Wrap::Repeat,
@@ -68,6 +72,7 @@ impl Texture {
             channels,
             data,
             wrap,
+            repaired_texels,
         })
     }
 

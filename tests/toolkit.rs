@@ -84,6 +84,7 @@ fn with_context<R>(scene: &RenderScene, f: impl FnOnce(&Context) -> R) -> R {
         tile_size: 16,
         cancel: &cancel,
         start: std::time::Instant::now(),
+        memory: Default::default(),
         events: tx,
     };
     f(&ctx)

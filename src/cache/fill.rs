@@ -70,7 +70,7 @@ pub fn fill(
             .filter(|q| !frozen.covered(q.si.p, q.n))
             .copied()
             .collect();
-        while !pending.is_empty() {
+        while !pending.is_empty() && !stop() {
             // greedy, in query order: a round's queries are mutually apart
             let mut chosen: Vec<Query> = Vec::new();
             let mut wait: Vec<Query> = Vec::new();

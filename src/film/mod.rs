@@ -87,6 +87,14 @@ pub struct Film {
 }
 
 impl Film {
+    /// Bytes a film of `pixels` pixels (the crop) holds with `passes` light passes, and the
+    /// image and AOVs a render returns from it: the accumulation buffers (sums, counts,
+    /// albedo, normal, depth, transparency, the halves and their splats: 224 B), the RGBA
+    /// result (16 B), the four AOVs (40 B) and 3 × 8 B per pass and its AOV (12 B).
+    pub fn estimate_bytes(pixels: u64, passes: u64) -> u64 {
+        pixels.saturating_mul(224 + 16 + 40 + passes * (24 + 12))
+    }
+
     pub fn new(full_width: u32, full_height: u32, crop: Rect) -> Film {
         let n = crop.area();
         Film {

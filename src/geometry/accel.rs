@@ -99,7 +99,27 @@ fn transform_aabb(b: &Aabb, m: &Affine3A) -> Aabb {
     Aabb::new(out.min - Vec3A::splat(pad), out.max + Vec3A::splat(pad))
 }
 
+/// Bytes a triangle costs in the two-level BVH at the peak of its build (its triangle, id,
+/// node share and the builder's scratch; measured on the Cornell box and a 1M-triangle mesh).
+pub const BYTES_PER_TRIANGLE: u64 = 256;
+
 impl Accel {
+    /// Estimated bytes of the acceleration structure over these instances of `meshes`
+    /// (single-use meshes are baked per instance, shared ones stored once).
+    pub fn estimate_bytes(meshes: &[Mesh], instance_meshes: impl Iterator<Item = usize>) -> u64 {
+        let mut uses = vec![0u64; meshes.len()];
+        for m in instance_meshes {
+            uses[m] += 1;
+        }
+        let tris: u64 = meshes
+            .iter()
+            .zip(&uses)
+            .map(|(m, &u)| if u > 0 { m.indices.len() as u64 } else { 0 })
+            .sum();
+        tris.saturating_mul(BYTES_PER_TRIANGLE)
+            .saturating_add(uses.iter().sum::<u64>() * 256)
+    }
+
     pub fn new(meshes: &[Mesh], instances: Vec<RenderInstance>) -> Accel {
         let mut uses = vec![0usize; meshes.len()];
         for i in &instances {

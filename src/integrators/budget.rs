@@ -52,3 +52,28 @@ impl Context<'_> {
         f.clamp(0.0, 1.0)
     }
 }
+
+impl crate::budget::Ticker for Context<'_> {
+    fn phase_progress(&self, phase: &str, done: u64, total: u64) {
+        let fraction = self
+            .time
+            .map_or(0.0, |b| (self.elapsed() / b).clamp(0.0, 1.0));
+        self.send(super::Event::Progress {
+            fraction,
+            info: serde_json::json!({"phase": phase, "done": done, "total": total}),
+        });
+    }
+}
+
+impl Context<'_> {
+    /// The time budget's end, if any (counted from the render's start, as [`Self::pass_fits`]).
+    pub fn deadline(&self) -> Option<std::time::Instant> {
+        self.time
+            .map(|t| self.start + std::time::Duration::from_secs_f64(t.min(1e9)))
+    }
+
+    /// A long phase's watch: cancel flag, deadline, memory budget, progress events.
+    pub fn watch(&self, phase: &'static str) -> crate::budget::Watch<'_> {
+        crate::budget::Watch::new(self.cancel, self.deadline(), self.memory, Some(self), phase)
+    }
+}

@@ -143,7 +143,49 @@ impl Ic {
         ctx_sampler: crate::sampling::sampler::SamplerKind,
         seed: u64,
     ) -> Gatherer<'a> {
-        Gatherer {
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let watch = crate::budget::Watch::cancel_only(&never);
+        // no memory limit: never an error
+        self.gatherer_watched(scene, ctx_sampler, seed, &watch)
+            .expect("an unlimited watch never refuses")
+    }
+
+    /// [`Self::gatherer`] whose photon map (`secondary=photon`) is traced under `watch`
+    /// (memory budget, deadline, cancel).
+    pub fn gatherer_watched<'a>(
+        &self,
+        scene: &'a RenderScene<'a>,
+        ctx_sampler: crate::sampling::sampler::SamplerKind,
+        seed: u64,
+        watch: &crate::budget::Watch,
+    ) -> Result<Gatherer<'a>> {
+        let photons = if self.secondary == Secondary::Photon {
+            // indirect light only: the endpoint's direct light is next-event estimation's
+            let opts = crate::photon_map::TraceOptions {
+                sampler: ctx_sampler,
+                seed,
+                max_bounces: self.p.max_depth,
+                stream: 0x1c,
+                history: false,
+            };
+            let batch = crate::photon_map::trace::trace_photons_watched(
+                scene,
+                0,
+                self.p.photons as u64,
+                crate::photon_map::Keep::Indirect,
+                &opts,
+                watch,
+            )?;
+            let rays = batch.rays;
+            Some((
+                std::sync::Arc::new(crate::photon_map::PhotonMap::new(batch)),
+                self.p.photon_nearest as usize,
+                rays,
+            ))
+        } else {
+            None
+        };
+        Ok(Gatherer {
             scene,
             grid: Grid::for_rays(self.p.rays as u32),
             secondary: self.secondary,
@@ -161,30 +203,8 @@ impl Ic {
             shrink_gradients: self.p.shrink_gradients,
             sampler: ctx_sampler,
             seed,
-            photons: (self.secondary == Secondary::Photon).then(|| {
-                // indirect light only: the endpoint's direct light is next-event estimation's
-                let opts = crate::photon_map::TraceOptions {
-                    sampler: ctx_sampler,
-                    seed,
-                    max_bounces: self.p.max_depth,
-                    stream: 0x1c,
-                    history: false,
-                };
-                let batch = crate::photon_map::trace_photons(
-                    scene,
-                    0,
-                    self.p.photons as u64,
-                    crate::photon_map::Keep::Indirect,
-                    &opts,
-                );
-                let rays = batch.rays;
-                (
-                    std::sync::Arc::new(crate::photon_map::PhotonMap::new(batch)),
-                    self.p.photon_nearest as usize,
-                    rays,
-                )
-            }),
-        }
+            photons,
+        })
     }
 
     /// Empty caches over the scene's bounds, one per level.
@@ -202,7 +222,12 @@ impl Ic {
 impl Integrator for Ic {
     fn render(&self, ctx: &Context, film: &mut Film) -> Result<Stats> {
         let scene = ctx.scene;
-        let g = self.gatherer(scene, ctx.sampler, ctx.seed);
+        let g = self.gatherer_watched(
+            scene,
+            ctx.sampler,
+            ctx.seed,
+            &ctx.watch("ic: the photon map of secondary=photon (`photons`)"),
+        )?;
         let mut levels = self.empty_caches(scene);
         let mut acc = Counters {
             fill: vec![Default::default(); levels.len()],
@@ -245,14 +270,29 @@ impl Integrator for Ic {
                 },
                 &mut acc.stats,
             );
+            // at most one record per query and cache level
+            let record = std::mem::size_of::<crate::cache::record::Record>() as u64;
+            let bytes = queries.len() as u64 * levels.len() as u64 * 2 * record;
+            let how = format!(
+                "{} queries × {} levels × 2 × {record} B",
+                queries.len(),
+                levels.len()
+            );
+            let what = "ic: the irradiance cache";
+            ctx.memory
+                .check(what, bytes, &how, "lower the image size")?;
             let (top, below) = levels.split_first_mut().expect("one cache at least");
             let kappa = top.kappa;
+            let watch = ctx.watch("ic: filling the cache");
             let fs = fill::fill(
                 top,
                 &queries,
                 &|q| g.spacing(q, kappa),
                 &mut |qs| g.compute(below, 0, qs, &mut acc),
-                &|| ctx.cancelled(),
+                &|| {
+                    watch.tick(0, 0);
+                    watch.stop()
+                },
             );
             acc.fill[0].add(&fs);
             if let Some(f) = file

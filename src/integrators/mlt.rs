@@ -138,6 +138,11 @@ impl Integrator for Mlt {
             fraction: 0.0,
             info: json!({"phase": "bootstrap", "samples": per_kind * kinds.len()}),
         });
+        let total = (per_kind * kinds.len()) as u64;
+        let how = format!("{total} samples × {} B", Bootstrap::bytes(1));
+        let what = "mlt: the bootstrap (`bootstrap` per path length)";
+        let fix = "lower bootstrap or max_depth";
+        ctx.memory.check(what, Bootstrap::bytes(total), &how, fix)?;
         let Some(boot) = Bootstrap::run(ctx, &frame, kinds, per_kind, tuning, &mut stats) else {
             return Ok(stats);
         };

@@ -74,6 +74,8 @@ pub struct Context<'a> {
     pub tile_size: u32,
     pub cancel: &'a AtomicBool,
     pub start: Instant,
+    /// The memory budget (`max_memory`) long phases check before they allocate.
+    pub memory: crate::budget::MemoryBudget,
     pub events: Sender<Event>,
 }
 

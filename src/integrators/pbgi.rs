@@ -151,6 +151,12 @@ impl Integrator for Pbgi {
             fraction: 0.0,
             info: json!({"phase": "pbgi: building the point cloud"}),
         });
+        // the cloud caps itself at max_points (two surfels each) plus its octree
+        let per = 2 * (std::mem::size_of::<crate::point_cloud::surfel::Surfel>() as u64 + 64);
+        let how = format!("{} points × {per} B", self.p.max_points);
+        let what = "pbgi: the point cloud (`max_points`)";
+        let bytes = self.p.max_points as u64 * per;
+        ctx.memory.check(what, bytes, &how, "lower max_points")?;
         let (cloud, _, cloud_stats, info) = self.cloud(ctx);
         let layout = self.layout();
         let levels = LevelCounters::new(film.crop);

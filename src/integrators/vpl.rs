@@ -67,6 +67,8 @@ pub struct Vpl {
     p: VplParams,
 }
 
+/// The VPL generation's name (progress events).
+const PHASE: &str = "vpl: tracing light paths";
 impl Vpl {
     pub fn new(p: VplParams) -> Self {
         Vpl { p }
@@ -75,9 +77,9 @@ impl Vpl {
     /// Light paths per pass: the setting, or (0) as many as give about `vpls` VPLs, from
     /// the VPLs per path of a probe of [`PROBE`] paths (its own sampler stream; at most
     /// [`MAX_AUTO_PATHS`]).
-    fn light_paths(&self, ctx: &Context, lim: Limits) -> u64 {
+    fn light_paths(&self, ctx: &Context, lim: Limits) -> Result<u64> {
         if self.p.light_paths > 0 {
-            return self.p.light_paths as u64;
+            return Ok(self.p.light_paths as u64);
         }
         let mut st = Stats::default();
         let probe = set::generate(
@@ -86,12 +88,13 @@ impl Vpl {
             PROBE,
             lim,
             &mut st,
-        );
+            &ctx.watch(PHASE),
+        )?;
         let per_path = probe.len() as f64 / PROBE as f64;
         if per_path <= 0.0 {
-            return PROBE;
+            return Ok(PROBE);
         }
-        ((self.p.vpls as f64 / per_path).ceil() as u64).clamp(1, MAX_AUTO_PATHS)
+        Ok(((self.p.vpls as f64 / per_path).ceil() as u64).clamp(1, MAX_AUTO_PATHS))
     }
 
     fn biased(&self) -> bool {
@@ -163,7 +166,7 @@ impl Integrator for Vpl {
             },
             rr_depth: self.p.rr_depth as usize,
         };
-        let paths = self.light_paths(ctx, lim);
+        let paths = self.light_paths(ctx, lim)?;
         let mut aovs = Aovs::new(film);
         let mut stats = Stats::default();
         let (mut vpl_secs, mut tree_secs, mut tree_bytes) = (0.0f64, 0.0f64, 0usize);
@@ -175,7 +178,7 @@ impl Integrator for Vpl {
             }
             let t0 = Instant::now();
             let kind = (ctx.sampler, ctx.seed, pass);
-            let vpls = set::generate(scene, kind, paths, lim, &mut stats);
+            let vpls = set::generate(scene, kind, paths, lim, &mut stats, &ctx.watch(PHASE))?;
             vpl_secs += t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
             let tree = self.p.lightcuts.then(|| {

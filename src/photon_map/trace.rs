@@ -9,8 +9,11 @@
 //! (first index, count, seed) only.
 
 use super::kdtree::Positioned;
+use crate::Result;
 use crate::Rgb;
 use crate::bsdf::Transport;
+use crate::budget::Watch;
+use crate::budget::memory::try_vec;
 use crate::lpe::{Symbol, Symbols};
 use crate::sampling::sampler::SamplerKind;
 use crate::sampling::{PixelSampler, Sampler, dims};
@@ -19,7 +22,7 @@ use crate::transport::{ShadingPoint, sample_bsdf, start_light_path};
 use crate::world::RenderScene;
 use glam::Vec3;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// A photon stored at a non-specular surface point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -123,33 +126,97 @@ pub fn trace_photons_until(
     opts: &TraceOptions,
     cancel: &AtomicBool,
 ) -> PhotonBatch {
+    let watch = Watch::cancel_only(cancel);
+    // no memory limit: never an error
+    trace_photons_watched(scene, first, count, keep, opts, &watch).unwrap_or_default()
+}
+
+/// Bytes a stored photon costs at the peak of a trace and its kd-tree build (the chunks'
+/// photons and their concatenation, then the tree's node and axis).
+pub const PEAK_BYTES_PER_PHOTON: u64 = 2 * std::mem::size_of::<Photon>() as u64 + 17;
+
+/// [`trace_photons`] under a [`Watch`]: the first chunk is traced alone as a probe, and
+/// the photons the whole trace would store (its photons per path × `count`) are checked
+/// against the memory budget before the rest is traced — over it, an error naming the
+/// phase (`watch`'s name), the estimate and `max_memory`. The other chunks run while the
+/// watch allows (deadline, cancel; leaving out the chunks not started, `emitted` counting
+/// only the paths traced), tick its progress, and stop with the same error should the
+/// photons stored outgrow the budget after all.
+pub fn trace_photons_watched(
+    scene: &RenderScene,
+    first: u64,
+    count: u64,
+    keep: Keep,
+    opts: &TraceOptions,
+    watch: &Watch,
+) -> Result<PhotonBatch> {
     let chunks = count.div_ceil(CHUNK);
-    let parts: Vec<PhotonBatch> = (0..chunks)
+    let chunk = |c: u64| {
+        let begin = first + c * CHUNK;
+        let end = (begin + CHUNK).min(first + count);
+        let mut b = PhotonBatch {
+            emitted: end - begin,
+            ..Default::default()
+        };
+        for i in begin..end {
+            trace_one(scene, i, keep, opts, &mut b);
+        }
+        b
+    };
+    if chunks == 0 || watch.stop() {
+        return Ok(PhotonBatch::default());
+    }
+    let probe = chunk(0);
+    let per_path = probe.photons.len() as f64 / probe.emitted.max(1) as f64;
+    let estimate = (per_path * count as f64 * PEAK_BYTES_PER_PHOTON as f64).min(u64::MAX as f64);
+    let what = || format!("{}: {} photon paths", watch.name(), count);
+    let how = format!(
+        "{per_path:.2} stored photons per path (measured on the first {}) × {PEAK_BYTES_PER_PHOTON} B",
+        probe.emitted
+    );
+    watch
+        .memory
+        .check(&what(), estimate as u64, &how, "lower the photon count")?;
+    let stored = AtomicU64::new(probe.photons.len() as u64);
+    let over = AtomicBool::new(false);
+    let done = AtomicU64::new(1);
+    let rest: Vec<PhotonBatch> = (1..chunks)
         .into_par_iter()
         .map(|c| {
-            if cancel.load(Ordering::Relaxed) {
+            if over.load(Ordering::Relaxed) || watch.stop() {
                 return PhotonBatch::default();
             }
-            let begin = first + c * CHUNK;
-            let end = (begin + CHUNK).min(first + count);
-            let mut b = PhotonBatch {
-                emitted: end - begin,
-                ..Default::default()
-            };
-            for i in begin..end {
-                trace_one(scene, i, keep, opts, &mut b);
+            let b = chunk(c);
+            let now = stored.fetch_add(b.photons.len() as u64, Ordering::Relaxed);
+            // what is stored now is copied once more below
+            if !watch
+                .memory
+                .fits(now * std::mem::size_of::<Photon>() as u64)
+            {
+                over.store(true, Ordering::Relaxed);
             }
+            watch.tick(done.fetch_add(1, Ordering::Relaxed) + 1, chunks);
             b
         })
         .collect();
+    let total = stored.load(Ordering::Relaxed);
+    if over.load(Ordering::Relaxed) {
+        return Err(watch.memory.over(
+            &what(),
+            total.saturating_mul(PEAK_BYTES_PER_PHOTON),
+            "more photons stored per path than the first chunk showed",
+            "lower the photon count",
+        ));
+    }
     let mut out = PhotonBatch {
-        photons: Vec::with_capacity(parts.iter().map(|p| p.photons.len()).sum()),
+        photons: try_vec(total as usize, &what())?,
         ..Default::default()
     };
-    for p in parts {
+    out.append(probe);
+    for p in rest {
         out.append(p);
     }
-    out
+    Ok(out)
 }
 
 fn trace_one(scene: &RenderScene, i: u64, keep: Keep, opts: &TraceOptions, out: &mut PhotonBatch) {

@@ -72,6 +72,28 @@ fn error_estimate_report(shared: Option<&str>, film: &Film, render_secs: f64) ->
     out
 }
 
+/// The warnings of a render: the scene description's ([`Scene::warnings`]) and what the
+/// build found (no emitters; triangles removed in render space).
+fn render_warnings(scene: &Scene, rs: &RenderScene) -> Vec<String> {
+    let mut w = Vec::new();
+    if rs.lights.is_empty() {
+        w.push(
+            "the scene has no lights, no emissive surfaces and no environment: the image will be black"
+                .into(),
+        );
+    }
+    let found = scene.warnings();
+    if rs.degenerate_triangles > 0 && !found.iter().any(|m| m.contains("degenerate")) {
+        // degenerate only once placed (f32 in render space)
+        w.push(format!(
+            "{} triangles are degenerate (zero area) in render space and were removed",
+            rs.degenerate_triangles
+        ));
+    }
+    w.extend(found);
+    w
+}
+
 /// Render `scene`. `sink` runs on the calling thread for every event; when it
 /// returns false the render is cancelled and returns what it has.
 pub fn render(
@@ -91,6 +113,19 @@ pub fn render(
         Some(registry::create(&opts.method, &method_settings)?)
     };
     scene.validate()?;
+    let memory = crate::budget::MemoryBudget::from_setting(common.max_memory as u64);
+    let bvh = crate::geometry::accel::Accel::estimate_bytes(
+        &scene.meshes,
+        scene.instances.iter().map(|i| i.mesh),
+    );
+    let tris: usize = scene.meshes.iter().map(|m| m.indices.len()).sum();
+    let how = format!("{tris} triangles");
+    memory.check("the scene's BVH", bvh, &how, "simplify the scene")?;
+    let n_passes = opts.lpes.len() as u64 + if opts.light_passes { 40 } else { 0 };
+    let film_bytes = Film::estimate_bytes(crop.area() as u64, n_passes);
+    let how = format!("{}x{} pixels", crop.w, crop.h);
+    let what = "the film";
+    memory.check(what, film_bytes + bvh, &how, "lower the image size")?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
@@ -109,16 +144,7 @@ pub fn render(
             (id.to_string(), i, json!({"chosen": id, "why": why}))
         }
     };
-    let mut warnings: Vec<String> = Vec::new();
-    if rs.lights.is_empty() {
-        warnings.push("the scene has no lights: the image is black".into());
-    }
-    if rs.degenerate_triangles > 0 {
-        warnings.push(format!(
-            "{} degenerate triangles skipped",
-            rs.degenerate_triangles
-        ));
-    }
+    let warnings = render_warnings(scene, &rs);
 
     let pass_set =
         PassSet::new(opts.light_passes, opts.light_passes, &opts.lpes).map_err(Error::Invalid)?;
@@ -170,6 +196,7 @@ pub fn render(
         tile_size: common.tile_size as u32,
         cancel: &cancel,
         start: t_render,
+        memory,
         events: tx,
     };
     let result = std::thread::scope(|s| {

@@ -31,6 +31,11 @@ method_params! {
         adaptive_threshold: f64 = 0.0, [Some(0.0), None];
         /// Samples every pixel takes before adaptive sampling may stop it.
         adaptive_min_spp: i64 = 16, [Some(2.0), Some(16777216.0)];
+        /// Memory budget in bytes (0 = 75 % of physical memory; Blender's add-on may pass
+        /// what Blender leaves): a photon map, VPL set, point cloud, irradiance cache, the
+        /// film or the BVH whose estimated size does not fit beside what the engine holds
+        /// is refused with an error, before it is allocated.
+        max_memory: i64 = 0, [Some(0.0), None];
     }
 }
 

@@ -3,6 +3,7 @@
 //! name the object.
 
 pub mod camera;
+pub mod diagnose;
 pub mod dict;
 pub mod light;
 pub mod material;

@@ -95,7 +95,15 @@ pub fn sample_sampler(seed: u64, i: u64, tuning: Tuning) -> PssSampler {
 }
 
 impl Bootstrap {
-    /// `per_kind` samples of each kind; None when the render was cancelled meanwhile.
+    /// Bytes `total` bootstrap samples hold at the peak (the chunks' weights, their
+    /// concatenation and the distribution over them).
+    pub fn bytes(total: u64) -> u64 {
+        total.saturating_mul(4 + 4 + 8 + 4)
+    }
+
+    /// `per_kind` samples of each kind; None when the render was cancelled or ran out of
+    /// time meanwhile (an incomplete bootstrap would bias b). The caller checks the memory
+    /// first ([`Self::bytes`]).
     pub fn run(
         ctx: &Context,
         frame: &Frame,
@@ -106,12 +114,16 @@ impl Bootstrap {
     ) -> Option<Bootstrap> {
         let total = per_kind * kinds.len();
         let chunks = total.div_ceil(CHUNK);
+        let watch = ctx.watch("mlt: bootstrap");
+        let done = std::sync::atomic::AtomicU64::new(0);
         let results: Vec<Option<(Vec<f32>, Stats)>> = (0..chunks)
             .into_par_iter()
             .map(|c| {
-                if ctx.cancelled() {
+                if watch.stop() {
                     return None;
                 }
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                watch.tick(d, chunks as u64);
                 let mut st = Stats::default();
                 let mut out = Contribution::default();
                 let (begin, end) = (c * CHUNK, ((c + 1) * CHUNK).min(total));

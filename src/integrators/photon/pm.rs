@@ -31,7 +31,7 @@ use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
 use crate::photon_map::irradiance::IrradianceCache;
 use crate::photon_map::kdtree::KnnScratch;
 use crate::photon_map::kernel::Kernel;
-use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
+use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_watched};
 use crate::sampling::{Sampler, dims};
 use crate::transport::{ShadingPoint, direct_light_unweighted, sample_bsdf};
 use crate::transport::{camera_path, trace_eye};
@@ -85,6 +85,9 @@ impl PhotonMapper {
 /// Photon streams of the two maps (independent photon sets).
 const GLOBAL_STREAM: u64 = 1;
 const CAUSTIC_STREAM: u64 = 2;
+/// The photon phases' names (progress events, budget errors).
+const GLOBAL_PHASE: &str = "pm: the global photon map (`photons`)";
+const CAUSTIC_PHASE: &str = "pm: the caustic map (`caustic_photons`)";
 
 /// The render pass: the built maps and the settings.
 struct Pass<'a> {
@@ -247,20 +250,27 @@ impl Integrator for PhotonMapper {
         let need_global = self.p.show_global_map || self.p.gather_rays > 0;
         let need_caustic = !self.p.show_global_map && specular && self.p.caustic_photons > 0;
         let (mut trace_secs, mut build_secs) = (0.0f64, 0.0f64);
-        let mut build = |count: i64, keep, stream| {
+        let mut build = |count: i64, keep, stream, phase| -> Result<PhotonMap> {
             let t = std::time::Instant::now();
-            let b = trace_photons_until(scene, 0, count as u64, keep, &opts(stream), ctx.cancel);
+            let watch = ctx.watch(phase);
+            let b = trace_photons_watched(scene, 0, count as u64, keep, &opts(stream), &watch)?;
             trace_secs += t.elapsed().as_secs_f64();
             stats.rays += b.rays;
             stats.bad_samples += b.bad;
             let t = std::time::Instant::now();
             let m = PhotonMap::new(b);
             build_secs += t.elapsed().as_secs_f64();
-            m
+            Ok(m)
         };
-        let global = need_global.then(|| build(self.p.photons, Keep::All, GLOBAL_STREAM));
-        let caustic =
-            need_caustic.then(|| build(self.p.caustic_photons, Keep::Caustic, CAUSTIC_STREAM));
+        let global = need_global
+            .then(|| build(self.p.photons, Keep::All, GLOBAL_STREAM, GLOBAL_PHASE))
+            .transpose()?;
+        let caustic = need_caustic
+            .then(|| {
+                let phase = CAUSTIC_PHASE;
+                build(self.p.caustic_photons, Keep::Caustic, CAUSTIC_STREAM, phase)
+            })
+            .transpose()?;
         let irradiance = match &global {
             Some(g)
                 if self.p.precompute_irradiance

@@ -34,7 +34,7 @@ use crate::lpe::path::first_surface_colors;
 use crate::lpe::{PassSet, PathPasses, Symbol, Symbols};
 use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
 use crate::photon_map::trace::Photon;
-use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
+use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_watched};
 use crate::sampling::dims;
 use crate::sampling::{PixelSampler, Sampler};
 use crate::transport::direct_light_unweighted_from;
@@ -43,6 +43,9 @@ use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use rayon::prelude::*;
 use serde_json::json;
+
+/// The photon pass's name (progress events, memory-budget errors).
+const PHOTON_PHASE: &str = "photon pass (`photons_per_pass`)";
 
 /// Settings common to `ppm` and `sppm`.
 #[derive(Clone, Copy, Debug)]
@@ -280,14 +283,15 @@ impl Progressive {
             }
             // photon pass
             let tp = std::time::Instant::now();
-            let batch = trace_photons_until(
+            // past the time budget a pass keeps the photons traced (normalised by them)
+            let batch = trace_photons_watched(
                 scene,
                 pass as u64 * self.photons_per_pass,
                 self.photons_per_pass,
                 Keep::Indirect,
                 &opts,
-                ctx.cancel,
-            );
+                &ctx.watch(PHOTON_PHASE),
+            )?;
             if ctx.cancelled() {
                 break; // a partial photon pass is dropped: the image keeps the passes done
             }
