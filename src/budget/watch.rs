@@ -61,6 +61,16 @@ impl<'a> Watch<'a> {
         Watch::new(self.cancel, self.deadline, self.memory, self.ticker, phase)
     }
 
+    /// This watch with its deadline brought forward to `share` of the time left, so that
+    /// a phase which would overrun leaves the rest of the budget to the phases after it.
+    pub fn share(mut self, share: f64) -> Watch<'a> {
+        if let Some(d) = self.deadline {
+            let left = d.saturating_duration_since(Instant::now());
+            self.deadline = Some(Instant::now() + left.mul_f64(share.clamp(0.0, 1.0)));
+        }
+        self
+    }
+
     pub fn name(&self) -> &'static str {
         self.phase
     }

@@ -143,7 +143,7 @@ impl Integrator for Mlt {
         let what = "mlt: the bootstrap (`bootstrap` per path length)";
         let fix = "lower bootstrap or max_depth";
         ctx.memory.check(what, Bootstrap::bytes(total), &how, fix)?;
-        let Some(boot) = Bootstrap::run(ctx, &frame, kinds, per_kind, tuning, &mut stats) else {
+        let Some(boot) = Bootstrap::run(ctx, &frame, kinds, per_kind, tuning, &mut stats)? else {
             return Ok(stats);
         };
         let bootstrap_secs = t0.elapsed().as_secs_f64();

@@ -5,7 +5,9 @@
 //! the image is the same for any thread count. Sample values depend only on
 //! (pixel, sample index, dimension, seed). With a time budget, passes continue
 //! while the next one is predicted to fit. Cancellation stops starting new
-//! tiles; finished tiles are kept (the film counts samples per pixel).
+//! tiles; finished tiles are kept (the film counts samples per pixel). Past the time
+//! budget's deadline, or once cancelled, a running tile stops before its next pixel and
+//! keeps the pixels it finished (so a budget holds even when one pass is too long).
 
 use super::{Context, Event, Stats};
 use crate::film::passes::PassSample;
@@ -132,6 +134,8 @@ pub fn run_pixel_pass<P: PixelIntegrator>(
     let n_passes = ctx.passes.map_or(0, |p| p.len());
     let mut stats = Stats::default();
     let finished = AtomicUsize::new(0);
+    let watch = ctx.watch("pixels");
+    let cut = std::sync::atomic::AtomicBool::new(false);
     let film_ref: &Film = film;
     let results: Vec<Option<(TileBuffer, Stats)>> = tiles
         .par_iter()
@@ -143,8 +147,13 @@ pub fn run_pixel_pass<P: PixelIntegrator>(
             let mut st = Stats::default();
             let mut splats: Vec<Splat> = Vec::new();
             let mut passes = PassSample::new(n_passes);
-            for y in 0..tile.h {
+            'rows: for y in 0..tile.h {
                 for x in 0..tile.w {
+                    // past the deadline or cancelled: the pixels done are kept
+                    if watch.stop() {
+                        cut.store(true, Ordering::Relaxed);
+                        break 'rows;
+                    }
                     if active.is_some_and(|a| !a[((tile.y + y) * crop.w + tile.x + x) as usize]) {
                         continue;
                     }
@@ -219,6 +228,6 @@ pub fn run_pixel_pass<P: PixelIntegrator>(
         film.splat_scale = film.full_width as f64 * film.full_height as f64 / samples as f64;
     }
     film.half_paths = film.half_samples();
-    let complete = results.iter().all(|r| r.is_some());
+    let complete = results.iter().all(|r| r.is_some()) && !cut.load(Ordering::Relaxed);
     (stats, complete)
 }

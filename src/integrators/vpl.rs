@@ -178,7 +178,9 @@ impl Integrator for Vpl {
             }
             let t0 = Instant::now();
             let kind = (ctx.sampler, ctx.seed, pass);
-            let vpls = set::generate(scene, kind, paths, lim, &mut stats, &ctx.watch(PHASE))?;
+            // a set cut short by the deadline leaves half the time left to its gather
+            let watch = ctx.watch(PHASE).share(0.5);
+            let vpls = set::generate(scene, kind, paths, lim, &mut stats, &watch)?;
             vpl_secs += t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
             let tree = self.p.lightcuts.then(|| {

@@ -7,6 +7,8 @@
 
 use super::contribution::{Contribution, Frame, StateKind, evaluate};
 use super::pss_sampler::PssSampler;
+use crate::Result;
+use crate::budget::memory::try_vec;
 use crate::integrators::Context;
 use crate::sampling::Distribution1D;
 use crate::sampling::hash::{Pcg32, mix64};
@@ -111,7 +113,7 @@ impl Bootstrap {
         per_kind: usize,
         tuning: Tuning,
         stats: &mut Stats,
-    ) -> Option<Bootstrap> {
+    ) -> Result<Option<Bootstrap>> {
         let total = per_kind * kinds.len();
         let chunks = total.div_ceil(CHUNK);
         let watch = ctx.watch("mlt: bootstrap");
@@ -144,9 +146,14 @@ impl Bootstrap {
                 Some((w, st))
             })
             .collect();
-        let mut weights = Vec::with_capacity(total);
-        for r in &results {
-            let (w, st) = r.as_ref()?;
+        if results.iter().any(|r| r.is_none()) {
+            return Ok(None);
+        }
+        let what = "mlt: the bootstrap";
+        let mut weights = try_vec(total, what)?;
+        // the distribution's cdf and pmf: refused here rather than aborting there
+        drop(try_vec::<u8>(12 * (total + 1), what)?);
+        for (w, st) in results.iter().flatten() {
             weights.extend_from_slice(w);
             stats.add(st);
         }
@@ -162,14 +169,14 @@ impl Bootstrap {
             })
             .collect();
         let (b, std_error) = normalisation(&moments);
-        Some(Bootstrap {
+        Ok(Some(Bootstrap {
             per_kind,
             kinds,
             moments,
             b,
             std_error,
             dist: Distribution1D::new(&weights),
-        })
+        }))
     }
 
     /// The bootstrap sample a chain starts from and its kind's index, for the chain's uniform `u` (None when

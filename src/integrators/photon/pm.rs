@@ -252,7 +252,8 @@ impl Integrator for PhotonMapper {
         let (mut trace_secs, mut build_secs) = (0.0f64, 0.0f64);
         let mut build = |count: i64, keep, stream, phase| -> Result<PhotonMap> {
             let t = std::time::Instant::now();
-            let watch = ctx.watch(phase);
+            // a map cut short by the deadline leaves half the time left to the rest
+            let watch = ctx.watch(phase).share(0.5);
             let b = trace_photons_watched(scene, 0, count as u64, keep, &opts(stream), &watch)?;
             trace_secs += t.elapsed().as_secs_f64();
             stats.rays += b.rays;
@@ -282,13 +283,10 @@ impl Integrator for PhotonMapper {
                 } else {
                     f32::INFINITY
                 };
-                Some(IrradianceCache::build(
-                    g,
-                    4,
-                    self.p.nearest as usize,
-                    max_r,
-                    self.kernel,
-                ))
+                let what = "pm: precomputing irradiance";
+                let k = self.p.nearest as usize;
+                let watch = ctx.watch(what).share(0.5);
+                IrradianceCache::build_watched(g, (4, k, max_r, self.kernel), &watch)
             }
             _ => None,
         };

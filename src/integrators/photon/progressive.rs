@@ -283,14 +283,15 @@ impl Progressive {
             }
             // photon pass
             let tp = std::time::Instant::now();
-            // past the time budget a pass keeps the photons traced (normalised by them)
+            // past the time budget a pass keeps the photons traced (normalised by them);
+            // cut at 70 % of the time left, so its gather fits too
             let batch = trace_photons_watched(
                 scene,
                 pass as u64 * self.photons_per_pass,
                 self.photons_per_pass,
                 Keep::Indirect,
                 &opts,
-                &ctx.watch(PHOTON_PHASE),
+                &ctx.watch(PHOTON_PHASE).share(0.7),
             )?;
             if ctx.cancelled() {
                 break; // a partial photon pass is dropped: the image keeps the passes done

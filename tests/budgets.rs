@@ -1,0 +1,230 @@
+//! Issue #20: budgets that hold. The memory budget refuses what does not fit before it is
+//! allocated (photon maps, VPL sets, the bootstrap, the point cloud, the film); a time
+//! budget holds inside long phases (photon tracing, VPL generation, cache filling, the
+//! bootstrap); progress events reach the caller during those phases.
+
+mod common;
+
+use common::cornell;
+use penumbra::integrators::Event;
+use penumbra::render::{RenderOptions, render};
+use serde_json::{Value, json};
+use std::time::Instant;
+
+/// One test at a time: the memory budget counts every live allocation of the process, and
+/// the time budgets are measured on a machine the other tests would load.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn opts(method: &str, settings: Value) -> RenderOptions {
+    RenderOptions {
+        method: method.into(),
+        spp: Some(1),
+        width: 16,
+        height: 16,
+        threads: 2,
+        settings: settings.as_object().cloned().unwrap_or_default(),
+        ..Default::default()
+    }
+}
+
+fn refused(method: &str, settings: Value, names: &[&str]) {
+    let t = Instant::now();
+    let e = render(&cornell(), &opts(method, settings), &mut |_| true)
+        .err()
+        .unwrap_or_else(|| panic!("{method}: not refused"))
+        .to_string();
+    for n in names {
+        assert!(e.contains(n), "{method}: '{n}' not in: {e}");
+    }
+    // refused up front: no full trace ran (a probe of one chunk at most)
+    assert!(
+        t.elapsed().as_secs_f64() < 20.0,
+        "{method}: {:?}",
+        t.elapsed()
+    );
+}
+
+#[test]
+fn a_billion_photons_is_refused_not_an_abort() {
+    let _one = serial();
+    // the issue's repro at the default budget (75 % of physical memory)
+    refused(
+        "pm",
+        json!({"photons": 1_000_000_000i64}),
+        &["max_memory", "global photon map", "photons", "GB"],
+    );
+    refused(
+        "sppm",
+        json!({"photons_per_pass": 1_000_000_000i64}),
+        &["max_memory", "photons_per_pass"],
+    );
+}
+
+#[test]
+fn a_small_max_memory_refuses_each_structure() {
+    let _one = serial();
+    let mb = |n: i64| n * 1_000_000;
+    // the engine holds a few MB already (scene, BVH): budgets just above that
+    let held = penumbra::alloc::current_bytes() as i64;
+    let small = held + mb(4);
+    refused(
+        "pm",
+        json!({"photons": 400000, "max_memory": small}),
+        &[
+            "max_memory = ",
+            "pm: the global photon map",
+            "stored photons per path",
+        ],
+    );
+    refused(
+        "vpl",
+        json!({"light_paths": 1_000_000, "max_memory": small}),
+        &["max_memory", "light_paths", "VPLs per path"],
+    );
+    refused(
+        "mlt",
+        json!({"bootstrap": 1_000_000, "max_memory": small}),
+        &["max_memory", "bootstrap"],
+    );
+    refused(
+        "pbgi",
+        json!({"max_points": 10_000_000, "max_memory": small}),
+        &["max_memory", "max_points"],
+    );
+    refused(
+        "ic",
+        json!({"secondary": "photon", "photons": 400000, "max_memory": small}),
+        &["max_memory", "ic: the photon map"],
+    );
+    // the film of a 16384 x 8192 image (~37 GB with the halves) at a 1 GB budget
+    let mut o = opts("pt", json!({"max_memory": mb(1000)}));
+    (o.width, o.height) = (16384, 8192);
+    let e = render(&cornell(), &o, &mut |_| true)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("the film") && e.contains("16384x8192"), "{e}");
+    // the same settings fit the default budget
+    let ok = render(
+        &cornell(),
+        &opts("pm", json!({"photons": 20000})),
+        &mut |_| true,
+    );
+    assert!(ok.is_ok());
+}
+
+/// Seconds a render asked for `t` seconds took, and its report.
+fn timed(method: &str, t: f64, settings: Value) -> (f64, Value, f64) {
+    let mut o = opts(method, settings);
+    o.spp = None;
+    o.time = Some(t);
+    let t0 = Instant::now();
+    let out = render(&cornell(), &o, &mut |_| true).unwrap_or_else(|e| panic!("{method}: {e}"));
+    assert!(
+        out.rgba.iter().all(|v| v.is_finite()),
+        "{method}: NaN/Inf pixel"
+    );
+    let mean = out.rgba.iter().map(|&v| v as f64).sum::<f64>() / out.rgba.len() as f64;
+    (t0.elapsed().as_secs_f64(), out.report, mean)
+}
+
+/// The issue's bound, T + max(1 s, 10 %), plus 1.5 s for a loaded 2-core machine (the
+/// phases stop within one chunk; the first pixel pass always runs).
+fn bound(t: f64) -> f64 {
+    t + (0.1 * t).max(1.0) + 1.5
+}
+
+#[test]
+fn time_budgets_hold_inside_long_phases() {
+    let _one = serial();
+    // no memory limit: the deadline, not the budget, must stop these
+    let huge = 1_000_000_000_000_000i64;
+    let cases = [
+        (
+            "sppm",
+            json!({"photons_per_pass": 1_000_000_000i64, "max_memory": huge}),
+        ),
+        (
+            "ppm",
+            json!({"photons_per_pass": 1_000_000_000i64, "max_memory": huge}),
+        ),
+        (
+            "pm",
+            json!({"photons": 1_000_000_000i64, "caustic_photons": 0, "max_memory": huge}),
+        ),
+        (
+            "vpl",
+            json!({"light_paths": 100_000_000i64, "max_memory": huge}),
+        ),
+        (
+            "mlt",
+            json!({"bootstrap": 1_000_000_000i64, "max_memory": huge}),
+        ),
+        ("ic", json!({"rays": 5000, "max_memory": huge})),
+    ];
+    for (m, s) in cases {
+        let (secs, report, mean) = timed(m, 1.0, s);
+        // the phases leave time for an image (mlt's bootstrap cut short gives none: an
+        // incomplete bootstrap would bias its normalisation)
+        assert!(mean > 0.0 || m == "mlt", "{m}: black image: {report}");
+        assert!(secs < bound(1.0), "{m}: asked for 1 s, took {secs:.2} s");
+        eprintln!("{m}: 1 s budget returned after {secs:.2} s");
+    }
+}
+
+#[test]
+fn progress_reaches_the_caller_during_a_photon_phase() {
+    let _one = serial();
+    // 300k photon paths and their irradiance take seconds here; the caller must hear from
+    // both phases
+    let mut o = opts("pm", json!({"photons": 300_000, "caustic_photons": 0}));
+    o.spp = Some(1);
+    let t0 = Instant::now();
+    let mut phase_events = 0;
+    let mut first: Option<f64> = None;
+    let out = render(&cornell(), &o, &mut |ev| {
+        if let Event::Progress { info, .. } = &ev
+            && info["phase"]
+                .as_str()
+                .is_some_and(|p| p.starts_with("pm: "))
+            && info["done"].is_u64()
+        {
+            phase_events += 1;
+            first.get_or_insert(t0.elapsed().as_secs_f64());
+        }
+        true
+    })
+    .unwrap();
+    let photon_secs = out.report["method_stats"]["photon_seconds"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        phase_events >= 2,
+        "{phase_events} events in {photon_secs:.2} s of photons"
+    );
+    // one at least every ~50 ms (ticks are rate-limited to that): allow 4x
+    assert!(
+        phase_events as f64 >= photon_secs / 0.2 - 1.0,
+        "{phase_events} events in {photon_secs:.2} s"
+    );
+}
+
+#[test]
+fn cancel_inside_a_photon_phase_returns_promptly() {
+    let _one = serial();
+    let mut o = opts(
+        "pm",
+        json!({"photons": 1_000_000_000i64, "max_memory": 1_000_000_000_000_000i64}),
+    );
+    o.spp = Some(1);
+    let t0 = Instant::now();
+    let out = render(&cornell(), &o, &mut |_| t0.elapsed().as_secs_f64() < 0.5).unwrap();
+    let secs = t0.elapsed().as_secs_f64();
+    assert!(out.report["cancelled"].as_bool().unwrap());
+    assert!(secs < 3.0, "cancelled at 0.5 s, returned after {secs:.2} s");
+    assert!(out.rgba.iter().all(|v| v.is_finite()));
+}
