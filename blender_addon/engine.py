@@ -386,6 +386,8 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
                 warn(f"Penumbra: light passes ({', '.join(sorted(light))}) are rendered by "
                      f"{', '.join(LIGHT_PASS_METHODS)} only, not by {method}: they stay black")
         res = penumbra.render(pscene, method, **kw)
+        for w in res.report.get("warnings") or []:  # why an image is black or odd (issue #20)
+            warn(f"Penumbra: {w}")
         img = res.image
         if img.shape[:2] != buf.shape[:2]:
             raise RuntimeError(f"engine returned {img.shape[1]}x{img.shape[0]}, expected "

@@ -366,6 +366,8 @@ def cmd_render(args) -> int:
             on_progress=progress,
         )
     report = dict(result.report)
+    for w in report.get("warnings") or []:
+        print(f"warning: {w}", file=sys.stderr)
     seconds = dict(report.get("seconds") or {})
     seconds["load"] = load_seconds
     report["seconds"] = seconds
@@ -408,16 +410,33 @@ def _summary(method: str, size, report: dict, outputs) -> str:
 
 
 class _Progress:
-    """``on_progress(fraction, info)`` → a tqdm bar on stderr; Ctrl-C cancels the render."""
+    """``on_progress(fraction, info)`` → a tqdm bar on stderr. The first Ctrl-C cancels the
+    render (it returns what it has, which is written); a second one interrupts."""
 
     def __enter__(self):
+        import signal
+        import threading
+
         from tqdm import tqdm
 
         self.bar = tqdm(total=1000, file=sys.stderr, unit="‰", leave=False, disable=None,
                         bar_format="{l_bar}{bar}| {elapsed}<{remaining}{postfix}")
+        self.interrupted = False
+        self._old = None
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._on_sigint)
         return self
 
+    def _on_sigint(self, signum, frame):
+        if self.interrupted:
+            raise KeyboardInterrupt
+        self.interrupted = True
+        print("\npenumbra: interrupted: finishing with what is rendered (Ctrl-C again to abort)",
+              file=sys.stderr)
+
     def __call__(self, fraction, info=None) -> bool:
+        if self.interrupted:
+            return False
         try:
             n = int(round(min(max(float(fraction), 0.0), 1.0) * 1000))
             if n > self.bar.n:
@@ -432,6 +451,10 @@ class _Progress:
             return False
 
     def __exit__(self, *exc):
+        import signal
+
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
         self.bar.close()
         return False
 

@@ -110,6 +110,7 @@ impl Pbgi {
                 &mut surfels,
                 self.p.light_samples as u32,
                 (ctx.sampler, ctx.seed),
+                &ctx.watch("pbgi: lighting the point cloud").share(0.5),
             ));
         }
         let t_light = t0.elapsed().as_secs_f64() - t_sample;
@@ -121,7 +122,12 @@ impl Pbgi {
                 0 => Bounces::Converged(self.p.tolerance),
                 n => Bounces::Fixed(n as u32),
             };
-            bounce::iterate(&mut cloud, &self.layout(), self.p.max_solid_angle as f32, b)
+            // bounces cut short by the deadline leave the rest of the time to the image
+            let watch = ctx
+                .watch("pbgi: bouncing light in the point cloud")
+                .share(0.5);
+            let angle = self.p.max_solid_angle as f32;
+            bounce::iterate(&mut cloud, &self.layout(), angle, b, &watch)
         } else {
             bounce::BounceLog::default()
         };

@@ -8,8 +8,10 @@
 use super::PointCloud;
 use super::gather::{GatherOptions, Gathers, gather};
 use super::raster::{Layout, Raster};
+use crate::budget::Watch;
 use rayon::prelude::*;
 use std::f32::consts::FRAC_1_PI;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Most iterations of the automatic mode.
 pub const MAX_AUTO: u32 = 64;
@@ -32,11 +34,18 @@ pub struct BounceLog {
     pub seconds: f64,
 }
 
+/// Surfels per unit of parallel work (and between the watch's checks).
+const CHUNK: usize = 256;
+
+/// Iterate `cloud` as `b` asks while `watch` allows: an iteration it stops part-way is
+/// dropped, so the cloud keeps the last whole one (fewer bounces; `BounceLog::power` shows
+/// how many).
 pub fn iterate(
     cloud: &mut PointCloud,
     layout: &Layout,
     max_solid_angle: f32,
     b: Bounces,
+    watch: &Watch,
 ) -> BounceLog {
     let t0 = std::time::Instant::now();
     let mut log = BounceLog {
@@ -51,16 +60,38 @@ pub fn iterate(
         max_solid_angle,
         what: Gathers::Radiance,
     };
+    let chunks = cloud.surfels.len().div_ceil(CHUNK) as u64 * iterations as u64;
+    let done = AtomicU64::new(0);
     for _ in 0..iterations {
         let c: &PointCloud = cloud;
-        let next: Vec<_> = c
+        let parts: Vec<Option<Vec<_>>> = c
             .surfels
-            .par_iter()
+            .par_chunks(CHUNK)
             .map_init(
                 || Raster::new(layout),
-                |r, s| s.direct + s.albedo * FRAC_1_PI * gather(c, layout, r, (s.p, s.n), opts).e,
+                |r, part| {
+                    if watch.stop() {
+                        return None;
+                    }
+                    let next = part
+                        .iter()
+                        .map(|s| {
+                            let e = gather(c, layout, r, (s.p, s.n), opts).e;
+                            s.direct + s.albedo * FRAC_1_PI * e
+                        })
+                        .collect();
+                    watch.tick(done.fetch_add(1, Ordering::Relaxed) + 1, chunks);
+                    Some(next)
+                },
             )
             .collect();
+        let Some(next) = parts
+            .into_iter()
+            .collect::<Option<Vec<Vec<_>>>>()
+            .map(|v| v.concat())
+        else {
+            break; // stopped: the last whole iterate stays
+        };
         log.gathers += next.len() as u64;
         for (s, l) in cloud.surfels.iter_mut().zip(next) {
             s.radiance = l;

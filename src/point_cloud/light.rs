@@ -5,6 +5,7 @@
 
 use super::surfel::{Surfel, interaction, lambert};
 use crate::Rgb;
+use crate::budget::Watch;
 use crate::sampling::PixelSampler;
 use crate::sampling::hash::mix64;
 use crate::sampling::sampler::SamplerKind;
@@ -12,13 +13,16 @@ use crate::transport::{ShadingPoint, Stats, direct_light};
 use crate::world::RenderScene;
 use rayon::prelude::*;
 
-/// Fill `direct` and `radiance` of every surfel; returns the shadow rays' counters.
+/// Fill `direct` and `radiance` of every surfel; returns the shadow rays' counters. Once
+/// `watch` stops (deadline, cancel) the surfels not lit yet stay dark.
 pub fn light_surfels(
     scene: &RenderScene,
     surfels: &mut [Surfel],
     samples: u32,
     (kind, seed): (SamplerKind, u64),
+    watch: &Watch,
 ) -> Stats {
+    let n = surfels.len() as u64;
     if scene.lights.is_empty() {
         return Stats::default();
     }
@@ -27,6 +31,10 @@ pub fn light_surfels(
         .enumerate()
         .map(|(i, s)| {
             let mut st = Stats::default();
+            if watch.stop() {
+                return st;
+            }
+            watch.tick(i as u64, n);
             let si = interaction(s);
             let bsdf = lambert(s);
             // seen along its normal, after one scattering (lights' bounce limits)
