@@ -56,6 +56,9 @@ const CHUNK: u64 = 64;
 /// `light_paths` = 0 is pass `u32::MAX`).
 const STREAM: u64 = 0x5650_4c00_0000;
 
+/// A chunk's paths traced, VPLs and counters.
+type Chunk = (u64, (Vec<Vpl>, Stats));
+
 /// The VPLs of pass `pass`: `paths` light subpaths of at most `max_vertices` vertices (the
 /// light's included), Russian roulette from `rr_depth`. Under `watch`: the first chunk is
 /// a probe whose VPLs per path × `paths` must fit the memory budget (else an error naming
@@ -113,7 +116,7 @@ pub fn generate(
     let stored = AtomicU64::new(first.0.len() as u64);
     let over = AtomicBool::new(false);
     let done = AtomicU64::new(1);
-    let rest: Vec<Option<(u64, (Vec<Vpl>, Stats))>> = (1..n_chunks)
+    let rest: Vec<Option<Chunk>> = (1..n_chunks)
         .into_par_iter()
         .map(|c| {
             if over.load(Ordering::Relaxed) || watch.stop() {
