@@ -10,13 +10,13 @@ PYSRC := $(shell find python -name '*.py')
 
 BPYENV := .venv-bpy
 
-.PHONY: setup build demo test test-rust test-python test-blender addon bench refs scenes lint clean
+.PHONY: setup build demo test test-rust test-python test-blender addon bench refs scenes lint clean stress fuzz
 
 $(VENV)/.deps: pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "need $(PYTHON)"; exit 2; }
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
-	$(PIP) install -q "maturin>=1.9.4,<2" "numpy>=1.24,<2" "usd-core>=24.0" "tqdm>=4.60" "pillow>=10" "matplotlib>=3.7" "pytest>=7"
+	$(PIP) install -q "maturin>=1.9.4,<2" "numpy>=1.24,<2" "usd-core>=24.0" "tqdm>=4.60" "pillow>=10" "matplotlib>=3.7" "pytest>=7" "hypothesis>=6"
 	touch $@
 
 $(VENV)/.bench-deps: $(VENV)/.deps
@@ -87,6 +87,15 @@ refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/photon_refs.py
 	$(PY) tests/refs/principled_refs.py
 	$(PY) tests/refs/pool_mitsuba_check.py 1024 16
+
+# hard cases (issue #20): every method on every stress scene (the table in README) and 100
+# cancellations per method; `make test` runs a fast subset of both
+stress:
+	PENUMBRA_STRESS=full PENUMBRA_CANCEL_TRIALS=100 cargo test --test stress --test cancel_anywhere -- --nocapture --test-threads 1
+
+# property-based fuzzing of scene ingest and settings, long (`make test`: 40 examples each)
+fuzz: $(VENV)/.built
+	PENUMBRA_FUZZ_EXAMPLES=2000 $(VENV)/bin/pytest -q tests/python/test_fuzz_ingest.py
 
 scenes: $(VENV)/.deps
 	$(PY) scenes/generate.py
