@@ -99,9 +99,10 @@ fn transform_aabb(b: &Aabb, m: &Affine3A) -> Aabb {
     Aabb::new(out.min - Vec3A::splat(pad), out.max + Vec3A::splat(pad))
 }
 
-/// Bytes a triangle costs in the two-level BVH at the peak of its build (its triangle, id,
-/// node share and the builder's scratch; measured on the Cornell box and a 1M-triangle mesh).
-pub const BYTES_PER_TRIANGLE: u64 = 256;
+/// Bytes a triangle costs at the peak of the render scene's build (its triangle, id, node
+/// share and the BVH builder's scratch): measured 498 B per triangle between grids of 320k
+/// and 1.28M triangles (memory_peak_bytes; the mesh itself, ~20 B, included).
+pub const BYTES_PER_TRIANGLE: u64 = 480;
 
 impl Accel {
     /// Estimated bytes of the acceleration structure over these instances of `meshes`
