@@ -228,3 +228,12 @@ fn cancel_inside_a_photon_phase_returns_promptly() {
     assert!(secs < 3.0, "cancelled at 0.5 s, returned after {secs:.2} s");
     assert!(out.rgba.iter().all(|v| v.is_finite()));
 }
+
+#[test]
+fn a_fine_point_cloud_raster_keeps_the_budget() {
+    // found by tests/python/test_fuzz_ingest.py: pbgi with raster_res 80 took 5 s of 0.5 s
+    let _one = serial();
+    let (secs, _, mean) = timed("pbgi", 1.0, json!({"raster_res": 80}));
+    assert!(secs < bound(1.0), "pbgi: asked for 1 s, took {secs:.2} s");
+    assert!(mean.is_finite());
+}

@@ -96,7 +96,8 @@ fn with_environment(w: usize, h: usize, nan: bool) -> Scene {
         data[w * h * 3 / 2] = f32::INFINITY;
     }
     let t = s.add_texture(Texture::new("sky", w, h, 3, data, "repeat").unwrap());
-    s.set_environment(&json!({"color": [1, 1, 1], "texture": t})).unwrap();
+    s.set_environment(&json!({"color": [1, 1, 1], "texture": t}))
+        .unwrap();
     s
 }
 
@@ -107,36 +108,146 @@ fn cases(full: bool) -> Vec<(&'static str, Scene, (u32, u32), Option<f64>)> {
     let mut v = vec![
         ("furnace 1e-5 m", scaled_furnace(1e-5), (8, 8), Some(2.0)),
         ("furnace 1e5 m", scaled_furnace(1e5), (8, 8), Some(2.0)),
-        ("furnace 1e7 m from the origin", far_furnace(1e7), (8, 8), Some(2.0)),
-        ("closed box albedo 1, unbounded depth", {
-            let mut s = furnace(1.0, 0.0);
-            s.add_light("bulb", &json!({"type": "point", "position": [0.1, 0, 0], "intensity": [1, 1, 1]})).unwrap();
-            s
-        }, (8, 8), None),
-        ("grazing camera", cornell_with_camera(look_at([0.5, -1.0, 0.001], [0.5, 1.0, 0.0], 40.0)), (8, 8), None),
-        ("fov 0.01°", cornell_with_camera(look_at([0.5, -1.0, 0.5], [0.5, 1.0, 0.5], 0.01)), (8, 8), None),
+        (
+            "furnace 1e7 m from the origin",
+            far_furnace(1e7),
+            (8, 8),
+            Some(2.0),
+        ),
+        (
+            "closed box albedo 1, unbounded depth",
+            {
+                let mut s = furnace(1.0, 0.0);
+                s.add_light(
+                    "bulb",
+                    &json!({"type": "point", "position": [0.1, 0, 0], "intensity": [1, 1, 1]}),
+                )
+                .unwrap();
+                s
+            },
+            (8, 8),
+            None,
+        ),
+        (
+            "grazing camera",
+            cornell_with_camera(look_at([0.5, -1.0, 0.001], [0.5, 1.0, 0.0], 40.0)),
+            (8, 8),
+            None,
+        ),
+        (
+            "fov 0.01°",
+            cornell_with_camera(look_at([0.5, -1.0, 0.5], [0.5, 1.0, 0.5], 0.01)),
+            (8, 8),
+            None,
+        ),
         // 179° itself is refused ("must be in (0, 179) degrees")
-        ("fov 178.9°", cornell_with_camera(look_at([0.5, 0.05, 0.5], [0.5, 1.0, 0.5], 178.9)), (8, 8), None),
+        (
+            "fov 178.9°",
+            cornell_with_camera(look_at([0.5, 0.05, 0.5], [0.5, 1.0, 0.5], 178.9)),
+            (8, 8),
+            None,
+        ),
         ("1x1 image", cornell(), (1, 1), None),
-        ("coplanar faces", cornell_plus("coplanar", diffuse.clone(),
-            quads(&[[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]]])), (8, 8), None),
-        ("sliver of aspect 1e7", cornell_plus("sliver", diffuse.clone(),
-            quads(&[[[0.0, 0.5, 0.2], [1.0, 0.5, 0.2], [1.0, 0.5 + 1e-7, 0.2], [0.0, 0.5 + 1e-7, 0.2]]])), (8, 8), None),
+        (
+            "coplanar faces",
+            cornell_plus(
+                "coplanar",
+                diffuse.clone(),
+                quads(&[[
+                    [0.0, 0.0, 0.0],
+                    [1.0, 0.0, 0.0],
+                    [1.0, 1.0, 0.0],
+                    [0.0, 1.0, 0.0],
+                ]]),
+            ),
+            (8, 8),
+            None,
+        ),
+        (
+            "sliver of aspect 1e7",
+            cornell_plus(
+                "sliver",
+                diffuse.clone(),
+                quads(&[[
+                    [0.0, 0.5, 0.2],
+                    [1.0, 0.5, 0.2],
+                    [1.0, 0.5 + 1e-7, 0.2],
+                    [0.0, 0.5 + 1e-7, 0.2],
+                ]]),
+            ),
+            (8, 8),
+            None,
+        ),
         ("glass IOR 1.0", glass_sphere(1.0, 0.0), (8, 8), None),
         ("glass IOR 1.0001", glass_sphere(1.0001, 0.0), (8, 8), None),
         ("glass IOR 10", glass_sphere(10.0, 0.0), (8, 8), None),
-        ("glass roughness 1e-4", glass_sphere(1.5, 1e-4), (8, 8), None),
+        (
+            "glass roughness 1e-4",
+            glass_sphere(1.5, 1e-4),
+            (8, 8),
+            None,
+        ),
         // a sphere of radius 0 is refused ("give 'intensity' for a point light"): the point light
-        ("light of radius 0 (point)", with_light(json!({"type": "point", "position": [0.5, 0.5, 0.9], "intensity": [1, 1, 1]})), (8, 8), None),
-        ("sphere light radius 1e-6", with_light(json!({"type": "sphere", "position": [0.5, 0.5, 0.9], "radius": 1e-6, "radiance": [1e9, 1e9, 1e9]})), (8, 8), None),
-        ("point light of 1e12 W/sr", with_light(json!({"type": "point", "position": [0.5, 0.5, 0.9], "intensity": [1e12, 1e12, 1e12]})), (8, 8), None),
-        ("sun angle 0", with_light(json!({"type": "sun", "direction": [0.1, 0.2, -1], "irradiance": [3, 3, 3], "angle": 0.0})), (8, 8), None),
-        ("sun angle 180°", with_light(json!({"type": "sun", "direction": [0.1, 0.2, -1], "irradiance": [3, 3, 3], "angle": std::f64::consts::PI})), (8, 8), None),
-        ("environment 1x1", with_environment(1, 1, false), (8, 8), None),
-        ("environment with NaN/Inf texels", with_environment(8, 4, true), (8, 8), None),
+        (
+            "light of radius 0 (point)",
+            with_light(
+                json!({"type": "point", "position": [0.5, 0.5, 0.9], "intensity": [1, 1, 1]}),
+            ),
+            (8, 8),
+            None,
+        ),
+        (
+            "sphere light radius 1e-6",
+            with_light(
+                json!({"type": "sphere", "position": [0.5, 0.5, 0.9], "radius": 1e-6, "radiance": [1e9, 1e9, 1e9]}),
+            ),
+            (8, 8),
+            None,
+        ),
+        (
+            "point light of 1e12 W/sr",
+            with_light(
+                json!({"type": "point", "position": [0.5, 0.5, 0.9], "intensity": [1e12, 1e12, 1e12]}),
+            ),
+            (8, 8),
+            None,
+        ),
+        (
+            "sun angle 0",
+            with_light(
+                json!({"type": "sun", "direction": [0.1, 0.2, -1], "irradiance": [3, 3, 3], "angle": 0.0}),
+            ),
+            (8, 8),
+            None,
+        ),
+        (
+            "sun angle 180°",
+            with_light(
+                json!({"type": "sun", "direction": [0.1, 0.2, -1], "irradiance": [3, 3, 3], "angle": std::f64::consts::PI}),
+            ),
+            (8, 8),
+            None,
+        ),
+        (
+            "environment 1x1",
+            with_environment(1, 1, false),
+            (8, 8),
+            None,
+        ),
+        (
+            "environment with NaN/Inf texels",
+            with_environment(8, 4, true),
+            (8, 8),
+            None,
+        ),
     ];
     if full {
-        v.push(("environment 4096x2048", with_environment(4096, 2048, false), (8, 8), None));
+        v.push((
+            "environment 4096x2048",
+            with_environment(4096, 2048, false),
+            (8, 8),
+            None,
+        ));
     }
     v
 }
@@ -150,7 +261,13 @@ struct Row {
     peak_mb: f64,
 }
 
-fn run(case: &'static str, scene: &Scene, size: (u32, u32), analytic: Option<f64>, method: &'static str) -> Row {
+fn run(
+    case: &'static str,
+    scene: &Scene,
+    size: (u32, u32),
+    analytic: Option<f64>,
+    method: &'static str,
+) -> Row {
     let o = RenderOptions {
         method: method.into(),
         spp: Some(4),
@@ -168,28 +285,56 @@ fn run(case: &'static str, scene: &Scene, size: (u32, u32), analytic: Option<f64
             // a clear refusal is fine (lt cannot see through glass...); a panic is not
             let m = e.to_string();
             assert!(!m.contains("internal error"), "{case} / {method}: {m}");
-            return Row { case, method, outcome: format!("refused: {}", m.chars().take(60).collect::<String>()), mean: f64::NAN, secs: 0.0, peak_mb: 0.0 };
+            return Row {
+                case,
+                method,
+                outcome: format!("refused: {}", m.chars().take(60).collect::<String>()),
+                mean: f64::NAN,
+                secs: 0.0,
+                peak_mb: 0.0,
+            };
         }
     };
     let secs = t0.elapsed().as_secs_f64();
     let bad = out.rgba.iter().position(|v| !v.is_finite());
-    assert!(bad.is_none(), "{case} / {method}: NaN/Inf pixel value at {bad:?}");
+    assert!(
+        bad.is_none(),
+        "{case} / {method}: NaN/Inf pixel value at {bad:?}"
+    );
     let r = &out.report;
     assert!(r["seconds"]["total"].as_f64().is_some() && r["memory_peak_bytes"].as_u64().is_some());
-    let mean = out.rgba.chunks_exact(4).map(|p| (p[0] + p[1] + p[2]) as f64 / 3.0).sum::<f64>()
+    let mean = out
+        .rgba
+        .chunks_exact(4)
+        .map(|p| (p[0] + p[1] + p[2]) as f64 / 3.0)
+        .sum::<f64>()
         / (out.rgba.len() / 4) as f64;
     let mut outcome = "ok".to_string();
     if let Some(a) = analytic {
         // the furnace: L = e / (1 - a) = 2 everywhere; unbiased methods within 15 % at
         // 4 spp on 8x8 (measured within 6 %), biased ones within 40 %
-        let tol = if matches!(method, "pt" | "bdpt" | "lt" | "mlt") { 0.15 } else { 0.4 };
+        let tol = if matches!(method, "pt" | "bdpt" | "lt" | "mlt") {
+            0.15
+        } else {
+            0.4
+        };
         let ao = method == "ao"; // ambient occlusion of a closed sphere: 0
         if !ao {
-            assert!((mean / a - 1.0).abs() < tol, "{case} / {method}: mean {mean}, analytic {a}");
+            assert!(
+                (mean / a - 1.0).abs() < tol,
+                "{case} / {method}: mean {mean}, analytic {a}"
+            );
         }
         outcome = format!("ok, mean {:.3} (analytic {a})", mean);
     }
-    Row { case, method, outcome, mean, secs, peak_mb: r["memory_peak_bytes"].as_u64().unwrap() as f64 / 1e6 }
+    Row {
+        case,
+        method,
+        outcome,
+        mean,
+        secs,
+        peak_mb: r["memory_peak_bytes"].as_u64().unwrap() as f64 / 1e6,
+    }
 }
 
 #[test]
@@ -205,10 +350,20 @@ fn stress() {
     }
     println!("| case | method | result | mean | s | peak MB |\n|---|---|---|---:|---:|---:|");
     for r in &rows {
-        println!("| {} | {} | {} | {:.4} | {:.2} | {:.1} |", r.case, r.method, r.outcome, r.mean, r.secs, r.peak_mb);
+        println!(
+            "| {} | {} | {} | {:.4} | {:.2} | {:.1} |",
+            r.case, r.method, r.outcome, r.mean, r.secs, r.peak_mb
+        );
     }
     // a 16384 x 16384 image is refused before anything is allocated (at most 2^27 pixels)
-    let o = RenderOptions { width: 16384, height: 16384, ..Default::default() };
-    let e = render(&cornell(), &o, &mut |_| true).err().unwrap().to_string();
+    let o = RenderOptions {
+        width: 16384,
+        height: 16384,
+        ..Default::default()
+    };
+    let e = render(&cornell(), &o, &mut |_| true)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("16384x16384"), "{e}");
 }

@@ -35,7 +35,7 @@ pub struct BounceLog {
 }
 
 /// Surfels per unit of parallel work (and between the watch's checks).
-const CHUNK: usize = 256;
+const CHUNK: usize = 16;
 
 /// Iterate `cloud` as `b` asks while `watch` allows: an iteration it stops part-way is
 /// dropped, so the cloud keeps the last whole one (fewer bounces; `BounceLog::power` shows
