@@ -102,7 +102,9 @@ fn with_environment(w: usize, h: usize, nan: bool) -> Scene {
 }
 
 /// (name, scene, image size, analytic mean radiance if any)
-fn cases(full: bool) -> Vec<(&'static str, Scene, (u32, u32), Option<f64>)> {
+type Case = (&'static str, Scene, (u32, u32), Option<f64>);
+
+fn cases(full: bool) -> Vec<Case> {
     let quads = |q: &[[[f32; 3]; 4]]| common::quads_mesh("extra", q);
     let diffuse = json!({"base_color": [0.5, 0.5, 0.5]});
     let mut v = vec![
