@@ -273,6 +273,9 @@ fn run(
     let o = RenderOptions {
         method: method.into(),
         spp: Some(4),
+        // whichever comes first: a case that makes a phase explode (photons bouncing 1024
+        // times in a closed box of albedo 1) is held by the budget
+        time: Some(10.0),
         width: size.0,
         height: size.1,
         threads: 2,
