@@ -237,3 +237,35 @@ fn a_fine_point_cloud_raster_keeps_the_budget() {
     assert!(secs < bound(1.0), "pbgi: asked for 1 s, took {secs:.2} s");
     assert!(mean.is_finite());
 }
+
+#[test]
+fn photons_bouncing_a_thousand_times_keep_the_budget() {
+    // a closed box of albedo 1: photons survive every bounce up to the 1024-bounce cap, so
+    // a photon map of 20 000 paths holds ~20M photons (found by tests/stress.rs: pm 283 s)
+    let _one = serial();
+    let mut s = common::furnace(1.0, 0.0);
+    s.add_light(
+        "bulb",
+        &json!({"type": "point", "position": [0.1, 0, 0], "intensity": [1, 1, 1]}),
+    )
+    .unwrap();
+    for (m, set) in [
+        (
+            "pm",
+            json!({"photons": 20000, "caustic_photons": 20000, "gather_rays": 4}),
+        ),
+        ("sppm", json!({"photons_per_pass": 5000})),
+    ] {
+        let mut o = opts(m, set);
+        (o.width, o.height, o.spp, o.time) = (8, 8, Some(4), Some(3.0));
+        let t0 = Instant::now();
+        let out = render(&s, &o, &mut |_| true).unwrap();
+        let secs = t0.elapsed().as_secs_f64();
+        assert!(out.rgba.iter().all(|v| v.is_finite()));
+        eprintln!(
+            "{m}: 3 s budget returned after {secs:.2} s, spp {}",
+            out.report["spp"]
+        );
+        assert!(secs < bound(3.0), "{m}: asked for 3 s, took {secs:.2} s");
+    }
+}

@@ -159,6 +159,11 @@ pub fn trace_photons_watched(
             ..Default::default()
         };
         for i in begin..end {
+            // long paths (a closed box of albedo 1) make a chunk slow: look every 64 paths
+            if (i - begin) % 64 == 0 && i > begin && watch.stop() {
+                b.emitted = i - begin;
+                break;
+            }
             trace_one(scene, i, keep, opts, &mut b);
         }
         b

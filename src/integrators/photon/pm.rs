@@ -252,8 +252,10 @@ impl Integrator for PhotonMapper {
         let (mut trace_secs, mut build_secs) = (0.0f64, 0.0f64);
         let mut build = |count: i64, keep, stream, phase| -> Result<PhotonMap> {
             let t = std::time::Instant::now();
-            // a map cut short by the deadline leaves half the time left to the rest
-            let watch = ctx.watch(phase).share(0.5);
+            // a map cut short by the deadline leaves 3/4 of the time left to the rest: its
+            // kd-tree build (not watched, about as long as the trace), the irradiance
+            // precompute and the image
+            let watch = ctx.watch(phase).share(0.25);
             let b = trace_photons_watched(scene, 0, count as u64, keep, &opts(stream), &watch)?;
             trace_secs += t.elapsed().as_secs_f64();
             stats.rays += b.rays;
