@@ -269,3 +269,23 @@ fn photons_bouncing_a_thousand_times_keep_the_budget() {
         assert!(secs < bound(3.0), "{m}: asked for 3 s, took {secs:.2} s");
     }
 }
+
+#[test]
+fn progress_never_goes_back() {
+    // sppm's photon passes tick with fraction 0 (no time budget): the caller still sees a
+    // progress that only grows
+    let _one = serial();
+    let mut o = opts("sppm", json!({"photons_per_pass": 200000}));
+    o.spp = Some(6);
+    let mut fractions = Vec::new();
+    render(&cornell(), &o, &mut |ev| {
+        if let Event::Progress { fraction, .. } = ev {
+            fractions.push(fraction);
+        }
+        true
+    })
+    .unwrap();
+    assert!(fractions.len() > 6);
+    assert!(fractions.windows(2).all(|w| w[1] >= w[0]), "{fractions:?}");
+    assert!(*fractions.last().unwrap() > 0.9);
+}

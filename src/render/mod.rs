@@ -209,7 +209,13 @@ pub fn render(
             drop(ctx); // closes the channel
             r
         });
-        for ev in rx.iter() {
+        // progress never goes back: the phases' ticks know only the time budget's share
+        let mut last_fraction = 0.0f64;
+        for mut ev in rx.iter() {
+            if let Event::Progress { fraction, .. } = &mut ev {
+                *fraction = fraction.max(last_fraction);
+                last_fraction = *fraction;
+            }
             if !sink(ev) {
                 cancel.store(true, std::sync::atomic::Ordering::Relaxed);
             }
