@@ -110,6 +110,7 @@ impl Pbgi {
                 &mut surfels,
                 self.p.light_samples as u32,
                 (ctx.sampler, ctx.seed),
+                &ctx.watch("pbgi: lighting the point cloud").share(0.5),
             ));
         }
         let t_light = t0.elapsed().as_secs_f64() - t_sample;
@@ -121,7 +122,12 @@ impl Pbgi {
                 0 => Bounces::Converged(self.p.tolerance),
                 n => Bounces::Fixed(n as u32),
             };
-            bounce::iterate(&mut cloud, &self.layout(), self.p.max_solid_angle as f32, b)
+            // bounces cut short by the deadline leave the rest of the time to the image
+            let watch = ctx
+                .watch("pbgi: bouncing light in the point cloud")
+                .share(0.5);
+            let angle = self.p.max_solid_angle as f32;
+            bounce::iterate(&mut cloud, &self.layout(), angle, b, &watch)
         } else {
             bounce::BounceLog::default()
         };
@@ -151,6 +157,12 @@ impl Integrator for Pbgi {
             fraction: 0.0,
             info: json!({"phase": "pbgi: building the point cloud"}),
         });
+        // the cloud caps itself at max_points (two surfels each) plus its octree
+        let per = 2 * (std::mem::size_of::<crate::point_cloud::surfel::Surfel>() as u64 + 64);
+        let how = format!("{} points × {per} B", self.p.max_points);
+        let what = "pbgi: the point cloud (`max_points`)";
+        let bytes = self.p.max_points as u64 * per;
+        ctx.memory.check(what, bytes, &how, "lower max_points")?;
         let (cloud, _, cloud_stats, info) = self.cloud(ctx);
         let layout = self.layout();
         let levels = LevelCounters::new(film.crop);

@@ -73,6 +73,28 @@ fn error_estimate_report(shared: Option<&str>, film: &Film, render_secs: f64) ->
     out
 }
 
+/// The warnings of a render: the scene description's ([`Scene::warnings`]) and what the
+/// build found (no emitters; triangles removed in render space).
+fn render_warnings(scene: &Scene, rs: &RenderScene) -> Vec<String> {
+    let mut w = Vec::new();
+    if rs.lights.is_empty() {
+        w.push(
+            "the scene has no lights, no emissive surfaces and no environment: the image will be black"
+                .into(),
+        );
+    }
+    let found = scene.warnings();
+    if rs.degenerate_triangles > 0 && !found.iter().any(|m| m.contains("degenerate")) {
+        // degenerate only once placed (f32 in render space)
+        w.push(format!(
+            "{} triangles are degenerate (zero area) in render space and were removed",
+            rs.degenerate_triangles
+        ));
+    }
+    w.extend(found);
+    w
+}
+
 /// Render `scene`. `sink` runs on the calling thread for every event; when it
 /// returns false the render is cancelled and returns what it has.
 pub fn render(
@@ -103,6 +125,19 @@ pub(crate) fn render_with(
         Some(registry::create(&opts.method, &method_settings)?)
     };
     scene.validate()?;
+    let memory = crate::budget::MemoryBudget::from_setting(common.max_memory as u64);
+    let bvh = crate::geometry::accel::Accel::estimate_bytes(
+        &scene.meshes,
+        scene.instances.iter().map(|i| i.mesh),
+    );
+    let tris: usize = scene.meshes.iter().map(|m| m.indices.len()).sum();
+    let how = format!("{tris} triangles");
+    memory.check("the scene's BVH", bvh, &how, "simplify the scene")?;
+    let n_passes = opts.lpes.len() as u64 + if opts.light_passes { 40 } else { 0 };
+    let film_bytes = Film::estimate_bytes(crop.area() as u64, n_passes);
+    let how = format!("{}x{} pixels", crop.w, crop.h);
+    let what = "the film";
+    memory.check(what, film_bytes + bvh, &how, "lower the image size")?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
@@ -122,19 +157,10 @@ pub(crate) fn render_with(
             (id.to_string(), i, json!({"chosen": id, "why": why}))
         }
     };
-    let mut warnings: Vec<String> = Vec::new();
-    if rs.lights.is_empty() {
-        warnings.push("the scene has no lights: the image is black".into());
-    }
+    let mut warnings = render_warnings(scene, &rs);
     if method != "pt" && rs.has_catchers() {
         warnings.push(format!(
             "shadow catchers are rendered by pt only; '{method}' renders them as ordinary objects"
-        ));
-    }
-    if rs.degenerate_triangles > 0 {
-        warnings.push(format!(
-            "{} degenerate triangles skipped",
-            rs.degenerate_triangles
         ));
     }
 
@@ -189,6 +215,7 @@ pub(crate) fn render_with(
         tile_size: common.tile_size as u32,
         cancel,
         start: t_render,
+        memory,
         events: tx,
         kept: Some(&kept.caches),
     };
@@ -202,7 +229,13 @@ pub(crate) fn render_with(
             drop(ctx); // closes the channel
             r
         });
-        for ev in rx.iter() {
+        // progress never goes back: the phases' ticks know only the time budget's share
+        let mut last_fraction = 0.0f64;
+        for mut ev in rx.iter() {
+            if let Event::Progress { fraction, .. } = &mut ev {
+                *fraction = fraction.max(last_fraction);
+                last_fraction = *fraction;
+            }
             if !sink(ev) {
                 cancel.store(true, std::sync::atomic::Ordering::Relaxed);
             }

@@ -6,6 +6,8 @@
 //! state from the index, no state is stored.
 
 use super::contribution::{Contribution, Frame, StateKind, evaluate};
+use crate::Result;
+use crate::budget::memory::try_vec;
 use crate::integrators::Context;
 use crate::sampling::Distribution1D;
 use crate::sampling::hash::{Pcg32, mix64};
@@ -90,7 +92,15 @@ pub fn sample_sampler(seed: u64, i: u64, tuning: Tuning) -> PssSampler {
 }
 
 impl Bootstrap {
-    /// `per_kind` samples of each kind; None when the render was cancelled meanwhile.
+    /// Bytes `total` bootstrap samples hold at the peak (the chunks' weights, their
+    /// concatenation and the distribution over them).
+    pub fn bytes(total: u64) -> u64 {
+        total.saturating_mul(4 + 4 + 8 + 4)
+    }
+
+    /// `per_kind` samples of each kind; None when the render was cancelled or ran out of
+    /// time meanwhile (an incomplete bootstrap would bias b). The caller checks the memory
+    /// first ([`Self::bytes`]).
     pub fn run(
         ctx: &Context,
         frame: &Frame,
@@ -98,15 +108,19 @@ impl Bootstrap {
         per_kind: usize,
         tuning: Tuning,
         stats: &mut Stats,
-    ) -> Option<Bootstrap> {
+    ) -> Result<Option<Bootstrap>> {
         let total = per_kind * kinds.len();
         let chunks = total.div_ceil(CHUNK);
+        let watch = ctx.watch("mlt: bootstrap");
+        let done = std::sync::atomic::AtomicU64::new(0);
         let results: Vec<Option<(Vec<f32>, Stats)>> = (0..chunks)
             .into_par_iter()
             .map(|c| {
-                if ctx.cancelled() {
+                if watch.stop() {
                     return None;
                 }
+                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                watch.tick(d, chunks as u64);
                 let mut st = Stats::default();
                 let mut out = Contribution::default();
                 let (begin, end) = (c * CHUNK, ((c + 1) * CHUNK).min(total));
@@ -127,9 +141,14 @@ impl Bootstrap {
                 Some((w, st))
             })
             .collect();
-        let mut weights = Vec::with_capacity(total);
-        for r in &results {
-            let (w, st) = r.as_ref()?;
+        if results.iter().any(|r| r.is_none()) {
+            return Ok(None);
+        }
+        let what = "mlt: the bootstrap";
+        let mut weights = try_vec(total, what)?;
+        // the distribution's cdf and pmf: refused here rather than aborting there
+        drop(try_vec::<u8>(12 * (total + 1), what)?);
+        for (w, st) in results.iter().flatten() {
             weights.extend_from_slice(w);
             stats.add(st);
         }
@@ -145,14 +164,14 @@ impl Bootstrap {
             })
             .collect();
         let (b, std_error) = normalisation(&moments);
-        Some(Bootstrap {
+        Ok(Some(Bootstrap {
             per_kind,
             kinds,
             moments,
             b,
             std_error,
             dist: Distribution1D::new(&weights),
-        })
+        }))
     }
 
     /// The bootstrap sample a chain starts from and its kind's index, for the chain's uniform `u` (None when

@@ -37,7 +37,7 @@ use crate::photon_map::irradiance::IrradianceCache;
 use crate::photon_map::kdtree::KnnScratch;
 use crate::photon_map::kernel::Kernel;
 use crate::photon_map::trace::Photon;
-use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
+use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_watched};
 use crate::sampling::{Sampler, dims};
 use crate::transport::passes::{camera_path_passes, direct_passes};
 use crate::transport::trace_eye;
@@ -92,6 +92,9 @@ impl PhotonMapper {
 /// Photon streams of the two maps (independent photon sets).
 const GLOBAL_STREAM: u64 = 1;
 const CAUSTIC_STREAM: u64 = 2;
+/// The photon phases' names (progress events, budget errors).
+const GLOBAL_PHASE: &str = "pm: the global photon map (`photons`)";
+const CAUSTIC_PHASE: &str = "pm: the caustic map (`caustic_photons`)";
 
 /// The render pass: the built maps and the settings.
 struct Pass<'a> {
@@ -322,20 +325,30 @@ impl Integrator for PhotonMapper {
         let need_global = self.p.show_global_map || self.p.gather_rays > 0;
         let need_caustic = !self.p.show_global_map && specular && self.p.caustic_photons > 0;
         let (mut trace_secs, mut build_secs) = (0.0f64, 0.0f64);
-        let mut build = |count: i64, keep, stream| {
+        let mut build = |count: i64, keep, stream, phase| -> Result<PhotonMap> {
             let t = std::time::Instant::now();
-            let b = trace_photons_until(scene, 0, count as u64, keep, &opts(stream), ctx.cancel);
+            // a map cut short by the deadline leaves 3/4 of the time left to the rest: its
+            // kd-tree build (not watched, about as long as the trace), the irradiance
+            // precompute and the image
+            let watch = ctx.watch(phase).share(0.25);
+            let b = trace_photons_watched(scene, 0, count as u64, keep, &opts(stream), &watch)?;
             trace_secs += t.elapsed().as_secs_f64();
             stats.rays += b.rays;
             stats.bad_samples += b.bad;
             let t = std::time::Instant::now();
             let m = PhotonMap::new(b);
             build_secs += t.elapsed().as_secs_f64();
-            m
+            Ok(m)
         };
-        let global = need_global.then(|| build(self.p.photons, Keep::All, GLOBAL_STREAM));
-        let caustic =
-            need_caustic.then(|| build(self.p.caustic_photons, Keep::Caustic, CAUSTIC_STREAM));
+        let global = need_global
+            .then(|| build(self.p.photons, Keep::All, GLOBAL_STREAM, GLOBAL_PHASE))
+            .transpose()?;
+        let caustic = need_caustic
+            .then(|| {
+                let phase = CAUSTIC_PHASE;
+                build(self.p.caustic_photons, Keep::Caustic, CAUSTIC_STREAM, phase)
+            })
+            .transpose()?;
         let irradiance = match &global {
             Some(g)
                 if self.p.precompute_irradiance
@@ -348,13 +361,10 @@ impl Integrator for PhotonMapper {
                 } else {
                     f32::INFINITY
                 };
-                Some(IrradianceCache::build(
-                    g,
-                    4,
-                    self.p.nearest as usize,
-                    max_r,
-                    self.kernel,
-                ))
+                let what = "pm: precomputing irradiance";
+                let k = self.p.nearest as usize;
+                let watch = ctx.watch(what).share(0.5);
+                IrradianceCache::build_watched(g, (4, k, max_r, self.kernel), &watch)
             }
             _ => None,
         };

@@ -35,7 +35,7 @@ use crate::integrators::{Context, Event, Stats};
 use crate::lpe::PathPasses;
 use crate::lpe::path::first_surface_colors;
 use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
-use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_until};
+use crate::photon_map::trace::{Keep, TraceOptions, trace_photons_watched};
 use crate::sampling::dims;
 use crate::sampling::{PixelSampler, Sampler};
 use crate::transport::direct_light_unweighted_from;
@@ -45,6 +45,9 @@ use crate::{Error, Result, Rgb};
 use glam::UVec2;
 use rayon::prelude::*;
 use serde_json::json;
+
+/// The photon pass's name (progress events, memory-budget errors).
+const PHOTON_PHASE: &str = "photon pass (`photons_per_pass`)";
 
 /// Settings common to `ppm` and `sppm`.
 #[derive(Clone, Copy, Debug)]
@@ -280,18 +283,22 @@ impl Progressive {
             }
             // photon pass
             let tp = std::time::Instant::now();
+            // past the time budget a uniform pass keeps the photons traced (normalised by
+            // them); cut at 70 % of the time left, so its gather fits too. A Metropolis pass
+            // cut by the deadline or cancelled is dropped (its chains have moved on).
+            let watch = ctx.watch(PHOTON_PHASE).share(0.7);
             let batch = match &mut metro {
-                None => Some(trace_photons_until(
+                None => Some(trace_photons_watched(
                     scene,
                     pass as u64 * self.photons_per_pass,
                     self.photons_per_pass,
                     Keep::Indirect,
                     &opts,
-                    ctx.cancel,
-                )),
+                    &watch,
+                )?),
                 Some(m) => {
                     let vis = VisiblePoints::new(visible_points(&eyes, &hits));
-                    m.trace_pass(scene, &vis, self.photons_per_pass, &opts, ctx.cancel)
+                    m.trace_pass(scene, &vis, self.photons_per_pass, &opts, &watch)
                 }
             };
             let Some(batch) = batch.filter(|_| !ctx.cancelled()) else {

@@ -234,6 +234,7 @@ pub fn render(pt: &PathTracer, ctx: &Context, film: &mut Film) -> Result<Stats> 
         start: ctx.start,
         events: tx,
         kept: ctx.kept,
+        memory: ctx.memory,
     };
     let sums = &pass.sums;
     let mut stats = std::thread::scope(|sc| {

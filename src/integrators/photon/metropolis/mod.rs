@@ -25,7 +25,7 @@ use crate::world::RenderScene;
 use chain::{Counts, PhotonChain};
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
-use std::sync::atomic::{AtomicBool, Ordering};
+use crate::budget::Watch;
 use visibility::VisiblePoints;
 
 /// The chains and their counters over the render.
@@ -54,18 +54,18 @@ impl MetropolisPhotons {
         }
     }
 
-    /// One photon pass of `k` iterations for the visible points `vis`. A cancelled pass
-    /// returns None (and must be dropped: the chains have moved on).
+    /// One photon pass of `k` iterations for the visible points `vis`. A pass cancelled or
+    /// past `watch`'s deadline returns None (and must be dropped: the chains have moved on).
     pub fn trace_pass(
         &mut self,
         scene: &RenderScene,
         vis: &VisiblePoints,
         k: u64,
         opts: &TraceOptions,
-        cancel: &AtomicBool,
+        watch: &Watch,
     ) -> Option<PhotonBatch> {
         let n = self.chains.len() as u64;
-        let stop = || cancel.load(Ordering::Relaxed);
+        let stop = || watch.stop();
         let parts: Vec<Option<(Vec<_>, Counts)>> = self
             .chains
             .par_iter_mut()
