@@ -19,13 +19,13 @@
 pub mod chain;
 pub mod visibility;
 
+use crate::budget::Watch;
 use crate::photon_map::trace::{PhotonBatch, TraceOptions};
 use crate::sampling::hash::{mix64, rng_for};
 use crate::world::RenderScene;
 use chain::{Counts, PhotonChain};
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
-use crate::budget::Watch;
 use visibility::VisiblePoints;
 
 /// The chains and their counters over the render.
