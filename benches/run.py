@@ -2,8 +2,10 @@
 
 (a) ray casting, Penumbra's BVH against Embree 4 (embreex) on the same rays;
 (b) BVH build time and size at 1M triangles;
-(c) ``pt`` on the Cornell box, 256x256, against Mitsuba 3 (scalar_rgb, and
-    llvm_ad_rgb if it works): time to a given spp and rel_mse at equal time.
+(c) ``pt`` on the Cornell box and on the closed ``light-box`` interior (a room lit only by
+    an up-facing lamp: every visible path has bounced), 256x256, against Mitsuba 3
+    (scalar_rgb, and llvm_ad_rgb if it works) and Cycles: time to a given spp and rel_mse at
+    equal time.
 
 See benches/README.md for what each number means. Options: ``--quick`` (small
 sizes, for checking the script), ``--skip-rays``, ``--skip-pt``.
@@ -277,15 +279,15 @@ def _pen_render(scene, spp, size, seed):
     return np.asarray(res.image, dtype=np.float32)[:, :, :3], wall, res.report
 
 
-def bench_pt(size, spp, equal_time_s, ref_budget_s, variants):
+def bench_pt(size, spp, equal_time_s, ref_budget_s, variants, name="cornell-box"):
     import penumbra  # noqa: PLC0415
     from penumbra.anchors.mitsuba import mitsuba_available, mitsuba_versions, render_mitsuba_subprocess  # noqa: PLC0415
     from penumbra.usd import read_usd  # noqa: PLC0415
 
-    path = os.path.join(ROOT, "scenes", "cornell-box.usda")
+    path = os.path.join(ROOT, "scenes", f"{name}.usda")
     sd = read_usd(path)
     scene = sd.build()
-    out = {"scene": "scenes/cornell-box.usda", "size": list(size), "spp": spp, "renderers": []}
+    out = {"scene": f"scenes/{name}.usda", "size": list(size), "spp": spp, "renderers": []}
 
     # Penumbra at spp (best of 2, after a warm-up)
     _pen_render(scene, 4, size, 99)
@@ -444,8 +446,7 @@ def tables(res):
                 f"{b['penumbra_bytes_per_tri']:.1f} | {b['embree_build_s']:.3f} |"
             )
         lines.append("")
-    if "pt" in res:
-        pt = res["pt"]
+    for pt in res.get("pt", []):
         ref = pt["reference"]
         w, h = pt["size"]
         lines.append(f"## (c) Path tracing, {pt['scene']} {w}x{h}\n")
@@ -485,6 +486,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="small sizes, to check the script")
     ap.add_argument("--skip-rays", action="store_true")
     ap.add_argument("--skip-pt", action="store_true")
+    ap.add_argument("--pt-scenes", default="cornell-box,light-box", help="scenes of (c), comma-separated")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench.json"))
     args = ap.parse_args(argv)
 
@@ -526,10 +528,13 @@ def main(argv=None):
         res["rays"], res["builds"] = bench_rays(sizes, n_rays, 2 if args.quick else 5, threads_all)
     if not args.skip_pt:
         print("(c) path tracing ...", file=sys.stderr, flush=True)
-        if args.quick:
-            res["pt"] = bench_pt((64, 64), 16, 1.0, 5.0, ["scalar_rgb", "llvm_ad_rgb"])
-        else:
-            res["pt"] = bench_pt((256, 256), 64, 10.0, 60.0, ["scalar_rgb", "llvm_ad_rgb"])
+        variants = ["scalar_rgb", "llvm_ad_rgb"]
+        res["pt"] = [
+            bench_pt((64, 64), 16, 1.0, 5.0, variants, name)
+            if args.quick
+            else bench_pt((256, 256), 64, 10.0, 60.0, variants, name)
+            for name in args.pt_scenes.split(",")
+        ]
     res["bench_seconds"] = time.time() - t0
     c1 = foreign_cpu()
     if c0 and c1:

@@ -17,7 +17,7 @@ import bpy
 import numpy as np
 
 from .deps import penumbra
-from . import props
+from . import memory, props
 
 PREVIEW_SPP = 16  # samples per pixel of material / world / light previews
 UPDATE_INTERVAL = 0.25  # seconds between update_result calls while tiles arrive
@@ -338,7 +338,7 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
             return
 
         method = s.method
-        settings = props.settings_for(scene)
+        settings = memory.with_budget(props.settings_for(scene))
         cx, cy = (crop[0], crop[1]) if crop else (0, 0)
         last = [time.perf_counter()]
         tiles = [0]

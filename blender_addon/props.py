@@ -40,6 +40,14 @@ def _prop_for(p: dict):
                  for i, n in enumerate(names)]
         return EnumProperty(name=name, description=doc, items=items,
                             default=default if default in names else names[0])
+    if kind == "int" and (hi is None or hi > INT_LIMIT):
+        # past Blender's 32-bit IntProperty (max_memory in bytes): a whole-number float
+        # (single precision: 24 bits, 1 KiB at 8 GB), rounded back in settings_for
+        kw = {"min": float(lo)} if lo is not None else {}
+        if hi is not None:
+            kw["max"] = float(hi)
+        return FloatProperty(name=name, description=doc, default=float(default), precision=0,
+                             step=100, **kw)
     if kind == "int":
         kw = {}
         if lo is not None:
@@ -64,13 +72,18 @@ def _method_items(self, context):
 _METHOD_ITEMS: list = []
 
 
+def _value(p: dict, v):
+    """A panel value as the engine takes it (whole-number floats back to int)."""
+    return int(round(v)) if p.get("type") == "int" and isinstance(v, float) else v
+
+
 def settings_for(scene) -> dict:
     """The ``settings`` dict for the scene's chosen method (every parameter, as set in the panel)."""
     s = scene.penumbra
     for mid, params in BUILT:
         if mid == s.method:
             group = getattr(s, mid)
-            return {p["name"]: getattr(group, p["name"]) for p in params}
+            return {p["name"]: _value(p, getattr(group, p["name"])) for p in params}
     return {}
 
 
