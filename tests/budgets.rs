@@ -168,9 +168,15 @@ fn time_budgets_hold_inside_long_phases() {
     ];
     for (m, s) in cases {
         let (secs, report, mean) = timed(m, 1.0, s);
-        // the phases leave time for an image (mlt's bootstrap cut short gives none: an
-        // incomplete bootstrap would bias its normalisation)
-        assert!(mean > 0.0 || m == "mlt", "{m}: black image: {report}");
+        // the phases leave time for an image (mlt's bootstrap cut short keeps the first
+        // samples of every path length alike, so b stays unbiased)
+        assert!(mean > 0.0, "{m}: black image: {report}");
+        if m == "mlt" {
+            let n = report["method_stats"]["bootstrap_samples"]
+                .as_f64()
+                .unwrap_or(0.0);
+            assert!(n > 0.0 && n < 1e9, "{m}: bootstrap samples {n}: {report}");
+        }
         assert!(secs < bound(1.0), "{m}: asked for 1 s, took {secs:.2} s");
         eprintln!("{m}: 1 s budget returned after {secs:.2} s");
     }

@@ -47,8 +47,11 @@ impl Moments {
 }
 
 pub struct Bootstrap {
-    /// Samples per state kind.
+    /// Samples per state kind (fewer than asked when the deadline cut the bootstrap: the
+    /// same number of every kind, the first of each, so b stays unbiased).
     pub per_kind: usize,
+    /// Samples per kind asked for: sample j of kind k is sample `k * stride + j`.
+    stride: usize,
     pub kinds: Vec<StateKind>,
     /// Each kind's bootstrap samples.
     pub moments: Vec<Moments>,
@@ -98,9 +101,10 @@ impl Bootstrap {
         total.saturating_mul(4 + 4 + 8 + 4)
     }
 
-    /// `per_kind` samples of each kind; None when the render was cancelled or ran out of
-    /// time meanwhile (an incomplete bootstrap would bias b). The caller checks the memory
-    /// first ([`Self::bytes`]).
+    /// `per_kind` samples of each kind; None when the render was cancelled, or when the
+    /// deadline came before the first wave. A bootstrap cut by the deadline keeps the first
+    /// n samples of every kind alike (unequal counts would bias b). The caller checks the
+    /// memory first ([`Self::bytes`]).
     pub fn run(
         ctx: &Context,
         frame: &Frame,
@@ -109,49 +113,62 @@ impl Bootstrap {
         tuning: Tuning,
         stats: &mut Stats,
     ) -> Result<Option<Bootstrap>> {
-        let total = per_kind * kinds.len();
-        let chunks = total.div_ceil(CHUNK);
-        let watch = ctx.watch("mlt: bootstrap");
-        let done = std::sync::atomic::AtomicU64::new(0);
-        let results: Vec<Option<(Vec<f32>, Stats)>> = (0..chunks)
-            .into_par_iter()
-            .map(|c| {
-                if watch.stop() {
-                    return None;
-                }
-                let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                watch.tick(d, chunks as u64);
-                let mut st = Stats::default();
-                let mut out = Contribution::default();
-                let (begin, end) = (c * CHUNK, ((c + 1) * CHUNK).min(total));
-                let w = (begin..end)
-                    .map(|i| {
-                        let mut s = sample_sampler(ctx.seed, i as u64, tuning);
-                        evaluate(
-                            ctx.scene,
-                            frame,
-                            kinds[i / per_kind],
-                            &mut s,
-                            &mut out,
-                            &mut st,
-                        );
-                        out.f
-                    })
-                    .collect();
-                Some((w, st))
-            })
-            .collect();
-        if results.iter().any(|r| r.is_none()) {
+        let nk = kinds.len();
+        // waves: every kind's next samples at once, so a deadline between waves leaves the
+        // same number of every kind; a wave is a few chunks per thread
+        let subs = (8 * rayon::current_num_threads())
+            .div_ceil(nk.max(1))
+            .max(1);
+        let wave = subs * CHUNK;
+        let waves = per_kind.div_ceil(wave);
+        // half the time left at most: the chains need the rest
+        let watch = ctx.watch("mlt: bootstrap").share(0.5);
+        let mut by_kind: Vec<Vec<f32>> = vec![Vec::new(); nk];
+        let mut n = 0usize;
+        for w in 0..waves {
+            if watch.stop() {
+                break;
+            }
+            watch.tick(w as u64, waves as u64);
+            let (lo, hi) = (w * wave, ((w + 1) * wave).min(per_kind));
+            let jobs: Vec<(usize, usize)> = (0..nk)
+                .flat_map(|k| (lo..hi).step_by(CHUNK).map(move |b| (k, b)))
+                .collect();
+            let parts: Vec<(Vec<f32>, Stats)> = jobs
+                .par_iter()
+                .map(|&(k, b)| {
+                    let mut st = Stats::default();
+                    let mut out = Contribution::default();
+                    let w = (b..(b + CHUNK).min(hi))
+                        .map(|j| {
+                            let i = k * per_kind + j;
+                            let mut s = sample_sampler(ctx.seed, i as u64, tuning);
+                            evaluate(ctx.scene, frame, kinds[k], &mut s, &mut out, &mut st);
+                            out.f
+                        })
+                        .collect();
+                    (w, st)
+                })
+                .collect();
+            for (&(k, _), (w, st)) in jobs.iter().zip(parts) {
+                by_kind[k].extend_from_slice(&w);
+                stats.add(&st);
+            }
+            n = hi;
+        }
+        if ctx.cancelled() || n == 0 {
             return Ok(None);
         }
         let what = "mlt: the bootstrap";
-        let mut weights = try_vec(total, what)?;
+        let mut weights = try_vec(n * nk, what)?;
         // the distribution's cdf and pmf: refused here rather than aborting there
-        drop(try_vec::<u8>(12 * (total + 1), what)?);
-        for (w, st) in results.iter().flatten() {
+        drop(try_vec::<u8>(12 * (n * nk + 1), what)?);
+        for w in &by_kind {
             weights.extend_from_slice(w);
-            stats.add(st);
         }
+        drop(by_kind);
+        let stride = per_kind;
+        let per_kind = n;
         // the kinds are sampled independently: b = Σ_k mean_k, var(b) = Σ_k var_k / n
         let moments: Vec<Moments> = weights
             .chunks(per_kind.max(1))
@@ -166,6 +183,7 @@ impl Bootstrap {
         let (b, std_error) = normalisation(&moments);
         Ok(Some(Bootstrap {
             per_kind,
+            stride,
             kinds,
             moments,
             b,
@@ -178,6 +196,7 @@ impl Bootstrap {
     /// every sample was 0: the image is black).
     pub fn pick(&self, u: f32) -> Option<(u64, usize)> {
         let (i, _) = self.dist.sample(u)?;
-        Some((i as u64, i / self.per_kind))
+        let (k, j) = (i / self.per_kind, i % self.per_kind);
+        Some(((k * self.stride + j) as u64, k))
     }
 }
