@@ -214,7 +214,8 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
             method = s.method
             session.restart(sync.session or sync.scene, (w, h), key, method=method,
                             spp=int(s.preview_samples),
-                            settings=props.settings_for(scene) if method in INTERACTIVE else {},
+                            settings=memory.with_budget(props.settings_for(scene))
+                            if method in INTERACTIVE else {},
                             seed=int(s.seed), threads=int(s.threads), pixel_size=ps, start=start)
         img = session.image()
         if img is not None:
