@@ -3,6 +3,7 @@ naming `max_memory`, a Python signal (SIGALRM, Ctrl-C) cancelling a render insid
 photon phase, and the CLI's first Ctrl-C writing the partial image."""
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -91,9 +92,17 @@ def test_non_finite_texels_are_repaired_and_named():
 
 def test_over_the_memory_budget_is_a_value_error_naming_max_memory():
     s = penumbra.load_usd(CORNELL)[0]
-    with pytest.raises(ValueError, match=r"global photon map.*max_memory = 1\.0 MB"):
+    # the budget counts what the engine holds already (other tests' scenes in a full run):
+    # read that from the error of a budget too small for anything, then leave room for the
+    # film and the BVH but not for 200k photon paths (~80 MB)
+    with pytest.raises(ValueError, match=r"beside the [0-9.]+ (B|kB|MB|GB) the engine holds") as e:
+        penumbra.render(s, "pm", spp=1, size=(8, 8), settings={"max_memory": 1})
+    num, unit = re.search(r"beside the ([0-9.]+) (kB|MB|GB|B) the engine", str(e.value)).groups()
+    held = float(num) * {"B": 1, "kB": 1e3, "MB": 1e6, "GB": 1e9}[unit]
+    budget = int(held + 5_000_000)
+    with pytest.raises(ValueError, match=r"global photon map.*max_memory = "):
         penumbra.render(s, "pm", spp=1, size=(8, 8),
-                        settings={"photons": 200000, "max_memory": 1_000_000})
+                        settings={"photons": 200000, "max_memory": budget})
     # the issue's repro: a billion photons at the default budget is an error, not an abort
     with pytest.raises(ValueError, match=r"max_memory.*physical memory"):
         penumbra.render(s, "pm", spp=1, size=(8, 8), settings={"photons": 1_000_000_000})

@@ -78,12 +78,13 @@ def test_cancel_from_another_thread_stops_a_cache_fill(cornell):
     events = []
     t = threading.Timer(0.3, s.cancel)
     t.start()
-    # 8192 rays per record at 256x256: a fill of many seconds that sends one event at its start
+    # 8192 rays per record at 256x256: a fill of many seconds; the callback never cancels,
+    # so only the session's flag can stop it (the fill's progress ticks reach the callback)
     r = s.render("ic", spp=1, size=(256, 256), settings={"rays": 8192},
                  on_progress=lambda f, info: events.append(f) or True)
     t.join()
     assert r.report["cancelled"] is True
-    assert len(events) <= 2, events  # it stopped without waiting for progress events
+    assert events and max(events) < 1.0, events  # stopped inside the fill
     again = s.render("pt", spp=1, size=(16, 16))
     assert again.report["cancelled"] is False
 
