@@ -23,7 +23,7 @@ def available_bytes():
 
 def with_budget(settings: dict) -> dict:
     """``settings`` with ``max_memory`` set from what Blender leaves when the panel says 0."""
-    if settings.get("max_memory", 0) not in (0, 0.0):
+    if settings.get("max_memory", 0) != 0:
         return settings
     avail = available_bytes()
     if not avail:

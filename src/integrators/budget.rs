@@ -2,8 +2,9 @@
 //! film's own estimate after each pass) or cancellation — and how far along it is. Every
 //! progressive loop (the pixel driver, light tracing, the photon passes) asks these.
 
-use super::{Context, DEFAULT_SPP};
+use super::{Context, DEFAULT_SPP, Event};
 use crate::film::Film;
+use crate::film::tile::Tile;
 
 impl Context<'_> {
     /// The samples (or passes) to render: `spp` when given; unlimited under a time budget
@@ -75,5 +76,25 @@ impl Context<'_> {
     /// A long phase's watch: cancel flag, deadline, memory budget, progress events.
     pub fn watch(&self, phase: &'static str) -> crate::budget::Watch<'_> {
         crate::budget::Watch::new(self.cancel, self.deadline(), self.memory, Some(self), phase)
+    }
+
+    /// The end of pass `done` (of `target` samples, passes or mutations per pixel) of a
+    /// method that renders the whole crop at once (splats, photon estimates, chains): the
+    /// film's error point, its image tile by tile, a progress event with `info`. True when
+    /// the target error is reached (the render stops).
+    pub fn whole_crop_pass_done(
+        &self,
+        film: &mut Film,
+        tiles: &[Tile],
+        (done, target): (u32, u32),
+        info: serde_json::Value,
+    ) -> bool {
+        film.push_error_point(self.elapsed(), done);
+        self.send_tiles(film, tiles);
+        self.send(Event::Progress {
+            fraction: self.progress(done as f64, target, film),
+            info,
+        });
+        self.target_reached(film)
     }
 }

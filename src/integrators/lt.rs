@@ -6,7 +6,7 @@
 //! into its own splat list, merged in chunk order: same seed, same image at
 //! any thread count.
 
-use super::{Context, Event, Integrator, Stats};
+use super::{Context, Integrator, Stats};
 use crate::film::Film;
 use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
@@ -162,13 +162,8 @@ impl Integrator for LightTracer {
             done_spp += n;
             pass += 1;
             secs_per_spp = t0.elapsed().as_secs_f64() / n as f64;
-            film.push_error_point(ctx.elapsed(), done_spp);
-            ctx.send_tiles(film, &tiles);
-            ctx.send(Event::Progress {
-                fraction: ctx.progress(done_spp as f64, target_spp, film),
-                info: json!({"pass": pass, "spp": done_spp, "light_paths": done_paths}),
-            });
-            if ctx.target_reached(film) {
+            let info = json!({"pass": pass, "spp": done_spp, "light_paths": done_paths});
+            if ctx.whole_crop_pass_done(film, &tiles, (done_spp, target_spp), info) {
                 break;
             }
         }

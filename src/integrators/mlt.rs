@@ -275,13 +275,8 @@ impl Integrator for Mlt {
             done_mpp += n;
             pass += 1;
             secs_per_mpp = tp.elapsed().as_secs_f64() / n as f64;
-            film.push_error_point(ctx.elapsed(), done_mpp);
-            ctx.send_tiles(film, &tiles);
-            ctx.send(Event::Progress {
-                fraction: ctx.progress(done_mpp as f64, target, film),
-                info: json!({"pass": pass, "mutations_per_pixel": done_mpp, "mutations": done}),
-            });
-            if ctx.target_reached(film) {
+            let info = json!({"pass": pass, "mutations_per_pixel": done_mpp, "mutations": done});
+            if ctx.whole_crop_pass_done(film, &tiles, (done_mpp, target), info) {
                 break;
             }
         }

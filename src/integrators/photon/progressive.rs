@@ -31,7 +31,7 @@ use super::passes::photon_passes;
 use crate::film::passes::PassSample;
 use crate::film::tile::make_tiles;
 use crate::film::{Film, TileBuffer};
-use crate::integrators::{Context, Event, Stats};
+use crate::integrators::{Context, Stats};
 use crate::lpe::PathPasses;
 use crate::lpe::path::first_surface_colors;
 use crate::photon_map::estimate::{PhotonMap, SurfacePoint};
@@ -396,14 +396,9 @@ impl Progressive {
             }
             film.splat_scale = 1.0;
             pass += 1;
-            film.push_error_point(ctx.elapsed(), pass);
             last_secs = t0.elapsed().as_secs_f64();
-            ctx.send_tiles(film, &tiles);
-            ctx.send(Event::Progress {
-                fraction: ctx.progress(pass as f64, target, film),
-                info: json!({"pass": pass, "photons": emitted}),
-            });
-            if ctx.target_reached(film) {
+            let info = json!({"pass": pass, "photons": emitted});
+            if ctx.whole_crop_pass_done(film, &tiles, (pass, target), info) {
                 break;
             }
         }
