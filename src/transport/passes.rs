@@ -2,7 +2,7 @@
 //! sees is split between its diffuse lobe and the rest by their shares of f toward the next
 //! vertex (Cycles' definition of its Diffuse and Glossy passes), so the path carries two
 //! branches from there, each with its share of the light; later vertices are labelled by the
-//! lobe they sampled. `pt` and `ic`'s walk keep one of these per path.
+//! lobe they sampled. `pt`, `ic`'s walk and `pbgi` keep one of these per path.
 
 use super::PathState;
 use super::nee::{Direct, SplitDirect};
@@ -38,7 +38,7 @@ pub fn add_masked(mask: &PassMask, value: Rgb, out: &mut PassSample) {
 }
 
 /// The emitter symbol of light from a light at infinity or not.
-fn end_of(infinite: bool) -> Symbol {
+pub fn end_of(infinite: bool) -> Symbol {
     if infinite {
         Symbol::Background
     } else {

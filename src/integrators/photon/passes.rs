@@ -8,6 +8,7 @@ use crate::bsdf::Lobe;
 use crate::film::passes::PassSample;
 use crate::lpe::{PathPasses, Symbol};
 use crate::photon_map::trace::Photon;
+use crate::transport::passes::end_of;
 use crate::transport::{ShadingPoint, VisiblePoint};
 
 /// Add photon `ph`'s contribution `c` (f·Φ, weighted as the estimate weighs it) at the point
@@ -23,11 +24,7 @@ pub fn photon_passes(
 ) {
     let x = ShadingPoint::new(&vp.si, &vp.bsdf, -vp.wo);
     let wi = x.frame.to_local(ph.wi);
-    let end = if ph.history.flag() {
-        Symbol::Background
-    } else {
-        Symbol::Light
-    };
+    let end = end_of(ph.history.flag());
     let crossed = x.wo.z * wi.z < 0.0;
     let parts = if crossed {
         [
