@@ -7,6 +7,8 @@ A Material is read from, in this order of preference:
    Blender 5 writes next to UsdPreviewSurface when "MaterialX network" is on),
    ``ND_standard_surface_surfaceshader`` (Autodesk Standard Surface) or
    ``ND_UsdPreviewSurface_surfaceshader``;
+   or a generic ``ND_surface`` of diffuse / emission closures (Blender's Diffuse BSDF and
+   Emission shader; :mod:`penumbra.materials_usd_surface`);
 2. its ``UsdPreviewSurface``.
 
 Both lead to one intermediate :class:`Surface` (Blender-Principled-like
@@ -88,6 +90,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from .materials_usd_surface import ND_SURFACE
+
 OPENPBR = "ND_open_pbr_surface_surfaceshader"
 STANDARD_SURFACE = "ND_standard_surface_surfaceshader"
 MTLX_PREVIEW = "ND_UsdPreviewSurface_surfaceshader"
@@ -167,7 +171,13 @@ def read_material(mat, time, warn: Callable[[str], None],
         return None
     sid = shader.GetIdAttr().Get()
     inputs = _Inputs(shader, time)
-    if sid == OPENPBR:
+    base = {OPENPBR: "base_color", STANDARD_SURFACE: "base_color"}.get(sid, "diffuseColor")
+    if sid == ND_SURFACE:
+        from .materials_usd_surface import read as read_nd_surface
+
+        blender = mat.GetPrim().HasAttribute("userProperties:blender:data_name")
+        surface, inputs, base = read_nd_surface(shader, time, _Inputs, Surface, blender)
+    elif sid == OPENPBR:
         surface = _openpbr(inputs)
     elif sid == STANDARD_SURFACE:
         surface = _standard_surface(inputs)
@@ -178,7 +188,6 @@ def read_material(mat, time, warn: Callable[[str], None],
     if programmed and "metallic" in inputs.sources:
         surface.specular = True  # a textured metallic needs the Principled lobe set
     d = to_engine_dict(surface, key, inputs.notes)
-    base = "diffuseColor" if sid not in (OPENPBR, STANDARD_SURFACE) else "base_color"
     if texture is not None and base in inputs.sources and d["type"] in ("diffuse", "conductor", "principled"):
         ref = inputs.texture_ref(base)
         if ref is not None:
@@ -319,14 +328,18 @@ def _pick_shader(mat):
         shader, _, _ = mat.ComputeSurfaceSource(context)
         if shader:
             found.append(shader)
+    from .materials_usd_surface import unreadable
+
     ids = [str(sh.GetIdAttr().Get() or sh.GetPath()) for sh in found]
-    pick = None
-    for wanted in (MATERIALX_SURFACES, (PREVIEW,)):
-        pick = next((sh for sh, i in zip(found, ids) if i in wanted), None)
-        if pick is not None:
-            break
+    why = {k: unreadable(sh) for k, (sh, i) in enumerate(zip(found, ids)) if i == ND_SURFACE}
+    readable = [i in MATERIALX_SURFACES or (i == ND_SURFACE and why[k] is None) for k, i in enumerate(ids)]
+    pick = next((sh for sh, ok in zip(found, readable) if ok), None)
+    if pick is None:
+        pick = next((sh for sh, i in zip(found, ids) if i == PREVIEW), None)
     # Only a shader of the mtlx context (the first found) that we skip is worth a word.
-    skipped = ids[0] if found and ids[0] not in MATERIALX_SURFACES + (PREVIEW,) else None
+    skipped = None
+    if found and not readable[0] and ids[0] != PREVIEW:
+        skipped = f"{ids[0]} ({why[0]})" if ids[0] == ND_SURFACE else ids[0]
     return pick, skipped
 
 
