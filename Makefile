@@ -84,6 +84,7 @@ bench: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 
 refs: $(VENV)/.built $(VENV)/.bench-deps $(BPYENV)/.deps
 	$(PY) tests/refs/make_refs.py
+	$(PY) tests/refs/interior_mitsuba.py 8 1024
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python tests/refs/cycles_materials.py 8192
 	PYTHONPATH=$(abspath python) $(BPYENV)/bin/python tests/refs/cycles_visibility.py 8192
 	$(PY) tests/refs/photon_refs.py
@@ -101,6 +102,10 @@ fuzz: $(VENV)/.built
 
 scenes: $(VENV)/.deps
 	$(PY) scenes/generate.py
+
+# the Blender-modelled interior (Blender's own USD export; bpy venv)
+blender-interior: $(BPYENV)/.deps
+	$(BPYENV)/bin/python scenes/make_blender_interior.py
 
 lint:
 	cargo fmt --check

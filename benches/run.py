@@ -486,7 +486,8 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="small sizes, to check the script")
     ap.add_argument("--skip-rays", action="store_true")
     ap.add_argument("--skip-pt", action="store_true")
-    ap.add_argument("--pt-scenes", default="cornell-box,light-box", help="scenes of (c), comma-separated")
+    ap.add_argument("--pt-scenes", default="cornell-box,light-box,blender-interior",
+                    help="scenes of (c), comma-separated")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench.json"))
     args = ap.parse_args(argv)
 

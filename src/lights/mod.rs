@@ -24,6 +24,7 @@ mod rect;
 mod sample;
 pub mod set;
 mod shapes;
+mod spatial;
 mod sphere;
 mod spot;
 mod triangle;

@@ -18,6 +18,8 @@ pub struct LightSet {
     /// Per light: (position, r²) of a point or spot light of radius r with Soft Falloff.
     falloff: Vec<Option<(Vec3, f32)>>,
     dist: Distribution1D,
+    /// Next-event estimation's choice by where the shading point is (two or more finite lights).
+    spatial: Option<super::spatial::SpatialPicker>,
     /// Per instance: triangle → light index (`u32::MAX` if not emissive).
     tri_light: Vec<Vec<u32>>,
     /// Lights with a shape that rays can hit (sphere, rect, disk).
@@ -256,6 +258,7 @@ impl LightSet {
             options,
             has_options,
             dist: Distribution1D::new(&powers),
+            spatial: super::spatial::SpatialPicker::build(&lights, &powers),
             lights,
             names,
             tri_light,
@@ -277,6 +280,24 @@ impl LightSet {
 
     pub fn pmf(&self, i: u32) -> f32 {
         self.dist.pmf(i as usize)
+    }
+
+    /// Choose a light for next-event estimation at `x` (by power and by where `x` is, see
+    /// [`super::spatial`]): (index, probability). Emitters met by BSDF sampling weigh
+    /// themselves with [`LightSet::pmf_at`] of the vertex they were sampled from.
+    pub fn choose_at(&self, x: Vec3, u: f32) -> Option<(u32, f32)> {
+        match &self.spatial {
+            Some(s) => s.choose(x, u),
+            None => self.choose(u),
+        }
+    }
+
+    /// The probability that [`LightSet::choose_at`] at `x` gives light `i`.
+    pub fn pmf_at(&self, x: Vec3, i: u32) -> f32 {
+        match &self.spatial {
+            Some(s) => s.pmf(x, i),
+            None => self.pmf(i),
+        }
     }
 
     pub fn triangle_light(&self, instance: u32, prim: u32) -> Option<u32> {

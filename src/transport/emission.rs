@@ -36,7 +36,7 @@ pub fn escaped_radiance(scene: &RenderScene, o: Vec3, d: Vec3, prev: PrevVertex)
             None | Some((_, _, true)) => 1.0,
             Some((_, pdf, false)) => power_heuristic(
                 pdf,
-                lights.pmf(e) * light.pdf_li(o, d, Vec3::ZERO, Vec3::ZERO, 0.0),
+                lights.pmf_at(o, e) * light.pdf_li(o, d, Vec3::ZERO, Vec3::ZERO, 0.0),
             ),
         };
         l += le * w;
@@ -80,9 +80,10 @@ pub fn emitted_radiance_after(
     }
     let w = match prev {
         None | Some((_, _, true)) => 1.0,
-        Some((pp, pdf, false)) => {
-            power_heuristic(pdf, lights.pmf(li) * light.pdf_li(pp, d, si.p, si.ng, si.t))
-        }
+        Some((pp, pdf, false)) => power_heuristic(
+            pdf,
+            lights.pmf_at(pp, li) * light.pdf_li(pp, d, si.p, si.ng, si.t),
+        ),
     };
     le * w
 }

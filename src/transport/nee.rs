@@ -193,7 +193,7 @@ struct TowardLight {
     may_mis: bool,
 }
 
-/// Choose a light by power with `ul`, a point on it with `u`, for `x`; None when it cannot
+/// Choose a light with `ul` (by power and by where `x` is: [`crate::lights::LightSet::choose_at`]), a point on it with `u`, for `x`; None when it cannot
 /// light `x` (no light, zero pdf or radiance, the far side of the surface, the light's
 /// ray visibility is checked apart, [`TowardLight::lights`]).
 fn toward_light(
@@ -202,7 +202,7 @@ fn toward_light(
     (ul, u): (f32, Vec2),
 ) -> Option<TowardLight> {
     let si = x.si;
-    let (li, pmf) = scene.lights.choose(ul)?;
+    let (li, pmf) = scene.lights.choose_at(si.p, ul)?;
     let light = &scene.lights.lights[li as usize];
     let ls = light.sample_li(si.p, u)?;
     if !(ls.pdf > 0.0) || !(ls.li.max_element() > 0.0) {

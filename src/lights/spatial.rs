@@ -1,0 +1,368 @@
+//! Light selection for next-event estimation that depends on where the shading point is (a
+//! light BVH, as pbrt-v4's `BVHLightSampler` and Cycles' light tree): the finite lights sit
+//! in a binary tree (`light_tree::LightTree`: Morton order, split by the emitting side's
+//! axis); from the root, a child is taken with probability proportional to its importance
+//! at the point x,
+//!
+//!   I(node, x) = power · cos θ′ / max(|x − c|², r²),
+//!
+//! (c, r) the bounding sphere of the node's lights (their extents included), θ′ = max(0,
+//! θ_w − θ_o − θ_b) the angle between the node's emitting axis and the direction to x
+//! less the axis cone's half-angle θ_o and the sphere's angular radius θ_b (cos θ′ = 1 for
+//! lights that emit to every side; a node whose lights all face away from x gets a small
+//! floor, never zero, so the bound needs no exactness). The probability of the light
+//! reached is the product of the choices; [`SpatialPicker::pmf`] retraces the same choices
+//! along the light's path from the root, with the same arithmetic, so sampling and the MIS
+//! weights of emitters hit by BSDF sampling agree exactly.
+//!
+//! Lights at infinity (sun, environment) are not in the tree: the tree as a whole is
+//! chosen with the finite lights' share of the total power, the lights at infinity by
+//! power among themselves. With a power-only choice a lamp in the next room takes as many
+//! shadow rays as the one in this room; on `scenes/blender-interior.usda` (a bright panel
+//! behind a doorway, a small reading lamp by the camera) the power choice gave the reading
+//! lamp 5 % of the samples.
+
+use super::Light;
+use crate::light_tree::{LightTree, TreeLight};
+use crate::sampling::Distribution1D;
+use glam::Vec3;
+
+const NONE: u32 = u32::MAX;
+/// The share of importance a node keeps when its lights face away from x.
+const CONE_FLOOR: f32 = 1e-3;
+/// Largest u below 1 in f32.
+const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
+
+pub struct SpatialPicker {
+    tree: LightTree,
+    /// Per node: bounding sphere centre and radius² of its lights (extents included).
+    centre: Vec<Vec3>,
+    radius2: Vec<f32>,
+    /// Tree light k → light index, and back (NONE: not in the tree).
+    finite: Vec<u32>,
+    slot: Vec<u32>,
+    /// Per tree light: its choices from the root (bit l: second child at level l), depth.
+    path: Vec<(u64, u32)>,
+    /// Probability of choosing the tree.
+    p_tree: f32,
+    /// The other lights (at infinity), by power, and their light indices.
+    rest: Distribution1D,
+    rest_index: Vec<u32>,
+    rest_slot: Vec<u32>,
+}
+
+/// Where a light is for the tree: centre, radius of its extent, the normal of the one side
+/// it emits to (zero: every side).
+fn place(light: &Light) -> Option<(Vec3, f32, Vec3)> {
+    let side = |n: Vec3, two_sided: bool| if two_sided { Vec3::ZERO } else { n };
+    Some(match light {
+        Light::Point { pos, .. } | Light::Spot { pos, .. } => (*pos, 0.0, Vec3::ZERO),
+        Light::Sphere { center, radius, .. } => (*center, *radius, Vec3::ZERO),
+        Light::Rect {
+            center,
+            ex,
+            ey,
+            n,
+            two_sided,
+            ..
+        } => (
+            *center,
+            (ex.length_squared() + ey.length_squared()).sqrt(),
+            side(*n, *two_sided),
+        ),
+        Light::Disk {
+            center,
+            ex,
+            ey,
+            n,
+            two_sided,
+            ..
+        } => (*center, ex.length().max(ey.length()), side(*n, *two_sided)),
+        Light::Triangle {
+            p, n, two_sided, ..
+        } => {
+            let c = (p[0] + p[1] + p[2]) / 3.0;
+            let r = p.iter().map(|v| v.distance(c)).fold(0.0, f32::max);
+            (c, r, side(*n, *two_sided))
+        }
+        Light::Distant { .. } | Light::Environment { .. } => return None,
+    })
+}
+
+impl SpatialPicker {
+    /// The picker over `lights` with scalar `powers`; None unless at least two finite lights
+    /// have power (then the choice by power is already the spatial one).
+    pub fn build(lights: &[Light], powers: &[f32]) -> Option<SpatialPicker> {
+        let mut finite = Vec::new();
+        let mut tree_lights = Vec::new();
+        let mut radius = Vec::new();
+        let mut slot = vec![NONE; lights.len()];
+        let (mut rest_w, mut rest_index, mut rest_slot) =
+            (Vec::new(), Vec::new(), vec![NONE; lights.len()]);
+        let (mut p_fin, mut p_all) = (0.0f64, 0.0f64);
+        for (i, l) in lights.iter().enumerate() {
+            let w = powers[i].max(0.0);
+            p_all += w as f64;
+            match place(l) {
+                Some((c, r, n)) if w > 0.0 && c.is_finite() && r.is_finite() => {
+                    slot[i] = finite.len() as u32;
+                    finite.push(i as u32);
+                    tree_lights.push(TreeLight {
+                        p: c,
+                        intensity: w,
+                        n,
+                    });
+                    radius.push(r);
+                    p_fin += w as f64;
+                }
+                Some(_) => {}
+                None => {
+                    rest_slot[i] = rest_index.len() as u32;
+                    rest_index.push(i as u32);
+                    rest_w.push(w);
+                }
+            }
+        }
+        if finite.len() < 2 {
+            return None;
+        }
+        let tree = LightTree::build(&tree_lights, 0);
+        let n = tree.nodes.len();
+        let (mut centre, mut radius2) = (vec![Vec3::ZERO; n], vec![0.0; n]);
+        // children come after their parent: fill the largest light radius bottom-up
+        let mut max_r = vec![0.0f32; n];
+        for i in (0..n).rev() {
+            let node = &tree.nodes[i];
+            max_r[i] = match node.children {
+                None => radius[node.rep as usize],
+                Some([a, b]) => max_r[a as usize].max(max_r[b as usize]),
+            };
+            centre[i] = 0.5 * (node.lo + node.hi);
+            let r = 0.5 * (node.hi - node.lo).length() + max_r[i];
+            radius2[i] = r * r;
+        }
+        let mut path = vec![(0u64, 0u32); finite.len()];
+        let mut stack = vec![(0u32, 0u64, 0u32)];
+        while let Some((i, bits, depth)) = stack.pop() {
+            match tree.nodes[i as usize].children {
+                None => path[tree.nodes[i as usize].rep as usize] = (bits, depth),
+                Some([a, b]) => {
+                    if depth >= 63 {
+                        return None; // deeper than a path's bits: keep the power choice
+                    }
+                    stack.push((a, bits, depth + 1));
+                    stack.push((b, bits | (1 << depth), depth + 1));
+                }
+            }
+        }
+        Some(SpatialPicker {
+            tree,
+            centre,
+            radius2,
+            finite,
+            slot,
+            path,
+            p_tree: if p_all > 0.0 {
+                (p_fin / p_all) as f32
+            } else {
+                1.0
+            },
+            rest: Distribution1D::new(&rest_w),
+            rest_index,
+            rest_slot,
+        })
+    }
+
+    /// The importance of node `i` at `x` (no trigonometric calls: the angles are combined
+    /// through their cosines and sines, as pbrt-v4's `LightBounds::Importance`).
+    #[inline]
+    fn importance(&self, i: usize, x: Vec3) -> f32 {
+        let node = &self.tree.nodes[i];
+        let v = x - self.centre[i];
+        let d2 = v.length_squared();
+        let r2 = self.radius2[i];
+        let mut cone = 1.0;
+        if node.cos_spread >= -1.0 && d2 > r2 {
+            let inv_d = d2.sqrt().recip();
+            let cos_w = (v.dot(node.axis) * inv_d).clamp(-1.0, 1.0);
+            let sin_w = (1.0 - cos_w * cos_w).max(0.0).sqrt();
+            let cos_o = node.cos_spread.min(1.0);
+            let sin_o = (1.0 - cos_o * cos_o).max(0.0).sqrt();
+            let sin_b = (r2 / d2).sqrt();
+            let cos_b = (1.0 - sin_b * sin_b).max(0.0).sqrt();
+            // θ_o + θ_b: past π/2 … π the cone reaches every direction only when cos ≤ −1
+            let cos_ob = cos_o * cos_b - sin_o * sin_b;
+            let sin_ob = sin_o * cos_b + cos_o * sin_b;
+            cone = if sin_ob < 0.0 || cos_w >= cos_ob {
+                1.0 // θ_o + θ_b ≥ π, or x inside the widened cone
+            } else {
+                // cos(θ_w − θ_ob)
+                (cos_w * cos_ob + sin_w * sin_ob).max(CONE_FLOOR)
+            };
+        }
+        node.intensity * cone / d2.max(r2).max(1e-12)
+    }
+
+    /// Probability of the first child of inner node `i` at `x`.
+    #[inline]
+    fn first(&self, [a, b]: [u32; 2], x: Vec3) -> f32 {
+        let (ia, ib) = (
+            self.importance(a as usize, x),
+            self.importance(b as usize, x),
+        );
+        let s = ia + ib;
+        if s > 0.0 && s.is_finite() {
+            ia / s
+        } else {
+            0.5
+        }
+    }
+
+    /// A light for a shading point at `x` with `u`: (light index, probability).
+    pub fn choose(&self, x: Vec3, u: f32) -> Option<(u32, f32)> {
+        if u < self.p_tree {
+            let mut u = (u / self.p_tree).min(ONE_MINUS_EPS);
+            let (mut i, mut pmf) = (0usize, self.p_tree);
+            while let Some(ch) = self.tree.nodes[i].children {
+                let pa = self.first(ch, x);
+                if u < pa {
+                    u = (u / pa).min(ONE_MINUS_EPS);
+                    pmf *= pa;
+                    i = ch[0] as usize;
+                } else {
+                    u = ((u - pa) / (1.0 - pa)).min(ONE_MINUS_EPS);
+                    pmf *= 1.0 - pa;
+                    i = ch[1] as usize;
+                }
+            }
+            let k = self.tree.nodes[i].rep as usize;
+            (pmf > 0.0).then(|| (self.finite[k], pmf))
+        } else {
+            let u = ((u - self.p_tree) / (1.0 - self.p_tree)).min(ONE_MINUS_EPS);
+            let (j, p) = self.rest.sample(u)?;
+            Some((self.rest_index[j], (1.0 - self.p_tree) * p))
+        }
+    }
+
+    /// The probability that [`SpatialPicker::choose`] at `x` gives light `li`.
+    pub fn pmf(&self, x: Vec3, li: u32) -> f32 {
+        let k = self.slot[li as usize];
+        if k == NONE {
+            let j = self.rest_slot[li as usize];
+            return if j == NONE {
+                0.0
+            } else {
+                (1.0 - self.p_tree) * self.rest.pmf(j as usize)
+            };
+        }
+        let (bits, depth) = self.path[k as usize];
+        let (mut i, mut pmf) = (0usize, self.p_tree);
+        for level in 0..depth {
+            let Some(ch) = self.tree.nodes[i].children else {
+                break;
+            };
+            let pa = self.first(ch, x);
+            if bits >> level & 1 == 0 {
+                pmf *= pa;
+                i = ch[0] as usize;
+            } else {
+                pmf *= 1.0 - pa;
+                i = ch[1] as usize;
+            }
+        }
+        pmf
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Rgb;
+
+    fn lights() -> Vec<Light> {
+        let mut v = Vec::new();
+        for i in 0..23 {
+            let c = Vec3::new((i % 5) as f32, (i / 5) as f32 * 0.7, (i % 3) as f32 * 0.4);
+            let n = [Vec3::Z, -Vec3::Z, Vec3::X][i % 3];
+            let (t1, t2) = if n.x != 0.0 {
+                (Vec3::Y, Vec3::Z)
+            } else {
+                (Vec3::X, Vec3::Y)
+            };
+            v.push(Light::Triangle {
+                p: [c, c + 0.3 * t1, c + 0.2 * t2],
+                n,
+                area: 0.03,
+                radiance: Rgb::splat(1.0 + i as f32),
+                two_sided: i % 4 == 0,
+            });
+        }
+        v.push(Light::Point {
+            pos: Vec3::new(2.0, 1.0, 3.0),
+            intensity: Rgb::splat(5.0),
+        });
+        v.push(Light::Environment {
+            radiance: Rgb::splat(0.2),
+            radius: 10.0,
+            map: None,
+        });
+        v
+    }
+
+    #[test]
+    fn pmf_sums_to_one_and_matches_sampling() {
+        let ls = lights();
+        let powers: Vec<f32> = ls.iter().map(|l| l.power()).collect();
+        let s = SpatialPicker::build(&ls, &powers).expect("a tree");
+        for x in [
+            Vec3::new(0.5, 0.5, 0.5),
+            Vec3::new(-3.0, 2.0, 1.0),
+            Vec3::new(2.0, 1.0, 2.9),
+        ] {
+            let total: f32 = (0..ls.len() as u32).map(|i| s.pmf(x, i)).sum();
+            assert!((total - 1.0).abs() < 1e-4, "sum {total}");
+            // every sample's probability is pmf(x, light); frequencies follow it (chi-square)
+            let n = 200_000;
+            let mut count = vec![0u32; ls.len()];
+            for j in 0..n {
+                let u = (j as f32 + 0.5) / n as f32;
+                let (li, p) = s.choose(x, u).unwrap();
+                assert!(
+                    (p - s.pmf(x, li)).abs() <= 1e-6 * p.max(1e-6),
+                    "pmf {p} vs {}",
+                    s.pmf(x, li)
+                );
+                count[li as usize] += 1;
+            }
+            let mut chi2 = 0.0;
+            for (i, &c) in count.iter().enumerate() {
+                let e = s.pmf(x, i as u32) as f64 * n as f64;
+                if e > 5.0 {
+                    chi2 += (c as f64 - e).powi(2) / e;
+                } else {
+                    assert!(c as f64 <= e + 10.0);
+                }
+            }
+            // stratified u: far below the chi-square bound of 24 dof (p = 1e-3: 51)
+            assert!(chi2 < 51.0, "chi2 {chi2}");
+        }
+    }
+
+    #[test]
+    fn nearer_lights_are_chosen_more_often() {
+        let a = Light::Sphere {
+            center: Vec3::ZERO,
+            radius: 0.05,
+            radiance: Rgb::ONE,
+        };
+        let mut b = a.clone();
+        if let Light::Sphere { center, .. } = &mut b {
+            *center = Vec3::new(10.0, 0.0, 0.0);
+        }
+        let ls = vec![a, b];
+        let s = SpatialPicker::build(&ls, &[1.0, 1.0]).unwrap();
+        let near_a = s.pmf(Vec3::new(1.0, 0.0, 0.0), 0);
+        assert!(near_a > 0.95, "{near_a}");
+        assert!((s.pmf(Vec3::new(5.0, 0.0, 0.0), 0) - 0.5).abs() < 1e-6);
+    }
+}
