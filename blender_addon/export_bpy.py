@@ -19,6 +19,7 @@ import numpy as np
 from .deps import penumbra
 from .materials import MaterialConverter, image_pixels
 from .visibility import film_dict, light_options, object_visibility
+from .object_info import object_info
 from penumbra.light_units import blender_light
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
@@ -244,6 +245,7 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict, index: di
             continue
         iid = scene.add_instance(mid, _scaled(_m4(inst.matrix_world), unit), obj.name,
                                  visibility=object_visibility(obj))
+        scene.set_instance_info(iid, object_info(obj, inst))
         book["instances"].setdefault(obj.name, []).append((iid, bool(inst.is_instance)))
         n_inst += 1
 

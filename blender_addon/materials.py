@@ -168,7 +168,8 @@ class MaterialConverter:
         if not linked or all(plain_image(s) for s in linked.values()):
             return False
         b = ProgramBuilder(f"material '{mat.name}'", self.warn, image_texture=lambda n: self.texture_id(
-            n.image, f"node '{n.name}'", channel="rgba", extension=n.extension))
+            n.image, f"node '{n.name}'", channel="rgba", extension=n.extension),
+            material_index=getattr(mat, "pass_index", 0))
         inputs = {}
         for slot, sock in linked.items():
             v = program_input(b, sock)

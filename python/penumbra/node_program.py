@@ -44,6 +44,13 @@ NODE_TYPES = {
     "ShaderNodeVertexColor": "color_attribute",
     "ShaderNodeAttribute": "color_attribute",
     "ShaderNodeBump": "bump",
+    # textures8
+    "ShaderNodeTexBrick": "tex_brick",
+    "ShaderNodeBlackbody": "blackbody",
+    "ShaderNodeWavelength": "wavelength",
+    "ShaderNodeRGBCurve": "rgb_curves",
+    "ShaderNodeNewGeometry": "geometry",
+    "ShaderNodeObjectInfo": "object_info",
 }
 
 #: engine parameter -> node attribute (enum identifiers are lower-cased)
@@ -67,6 +74,8 @@ PARAMS = {
                  "rings_direction": "rings_direction", "wave_profile": "wave_profile"},
     "normal_map": {"space": "space"},
     "bump": {"invert": "invert"},
+    "tex_brick": {"offset": "offset", "offset_frequency": "offset_frequency", "squash": "squash",
+                  "squash_frequency": "squash_frequency"},
 }
 
 #: the inputs the engine's nodes read (src/shader/nodes/mod.rs); others are reported
@@ -98,6 +107,10 @@ INPUTS = {
     "normal_map": ("strength", "color"),
     "color_attribute": (),
     "bump": ("strength", "distance", "height", "normal"),
+    "tex_brick": ("vector", "color1", "color2", "mortar", "scale", "mortar_size", "mortar_smooth", "bias",
+                  "brick_width", "row_height"),
+    "blackbody": ("temperature",), "wavelength": ("wavelength",), "rgb_curves": ("fac", "color"),
+    "geometry": (), "object_info": (),
 }
 
 #: outputs per engine node (aliases: Separate Color in HSV/HSL mode)
@@ -115,7 +128,34 @@ OUTPUTS = {
     "tex_wave": ("color", "fac"), "tex_magic": ("color", "fac"),
     "normal_map": ("normal",), "bump": ("normal",),
     "color_attribute": ("color", "vector", "fac", "alpha"),
+    "tex_brick": ("color", "fac"), "blackbody": ("color",), "wavelength": ("color",),
+    "rgb_curves": ("color",), "geometry": ("position", "normal", "tangent", "true_normal"),
+    "object_info": ("location", "color", "alpha", "object_index", "material_index", "random"),
 }
+
+#: entries of an RGB Curves table (Cycles' RAMP_TABLE_SIZE + 1)
+CURVE_TABLE = 257
+
+
+def curve_table(mapping):
+    """An RGB Curves mapping baked as Cycles does: min / max x over the four curves, then
+    (R(C(x)), G(C(x)), B(C(x))) at 257 even steps; ``mapping`` is duck-typed (bpy's
+    CurveMapping: ``curves`` with ``points``, ``evaluate(curve, x)``)."""
+    curves = list(mapping.curves)
+    lo = min(c.points[0].location[0] for c in curves[:4])
+    hi = max(c.points[len(c.points) - 1].location[0] for c in curves[:4])
+    for f in ("update", "initialize"):
+        if hasattr(mapping, f):
+            getattr(mapping, f)()
+    r, g, b, c = curves[:4]
+    table = []
+    for i in range(CURVE_TABLE):
+        x = lo + i / (CURVE_TABLE - 1) * (hi - lo)
+        cx = mapping.evaluate(c, x)
+        table.append([float(mapping.evaluate(r, cx)), float(mapping.evaluate(g, cx)),
+                      float(mapping.evaluate(b, cx))])
+    extend = getattr(mapping, "extend", "EXTRAPOLATED")
+    return {"table": table, "min_x": float(lo), "max_x": float(hi), "extrapolate": extend == "EXTRAPOLATED"}
 
 
 def socket_keys(sockets) -> list:
@@ -163,8 +203,9 @@ def _enum(v):
 class ProgramBuilder:
     """Builds one material's program; ``image_texture(node) -> id | None`` adds images."""
 
-    def __init__(self, what: str, warn, image_texture=None):
+    def __init__(self, what: str, warn, image_texture=None, material_index: int = 0):
         self.what = what
+        self.material_index = material_index
         self.warn = warn
         self.image_texture = image_texture
         self.nodes: list = []
@@ -241,6 +282,10 @@ class ProgramBuilder:
                     interp = "linear"
                 d["interpolation"] = interp
                 d["elements"] = [[float(e.position), [float(x) for x in e.color]] for e in r.elements]
+            if ty == "rgb_curves":
+                d.update(curve_table(node.mapping))
+            if ty == "object_info":
+                d["material_index"] = float(self.material_index)
             if ty == "tex_image":
                 tid = self.image_texture(node) if (self.image_texture and node.image is not None) else None
                 if tid is None:

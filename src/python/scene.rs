@@ -118,6 +118,18 @@ impl PyScene {
         })
     }
 
+    /// Object Info data of instance `instance_id`: a dict of `color` ([r, g, b]), `alpha`,
+    /// `pass_index`, `random` (in [0, 1]).
+    fn set_instance_info(&mut self, instance_id: usize, info: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.version += 1;
+        let v = to_json(info, &format!("instance {instance_id} info"))?;
+        guarded("set_instance_info", || {
+            self.inner
+                .set_instance_info(instance_id, &v)
+                .map_err(to_pyerr)
+        })
+    }
+
     /// Move instance `instance_id` (4x4 local→world, f64); its mesh is not touched.
     fn set_instance_transform(
         &mut self,

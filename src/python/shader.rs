@@ -15,7 +15,9 @@ use pyo3::types::PyDict;
 /// `dpdv` [N, 3] (zero when absent; ∂p/∂u, ∂p/∂v give normal maps their tangent frame); returns {slot: float32 [N, 3]} for every slot the program drives
 /// (raw values: not clamped to the BSDF's ranges; floats repeated over the 3 columns).
 #[pyfunction]
-#[pyo3(signature = (material, uv, generated=None, object=None, normal=None, dpdu=None, dpdv=None))]
+/// `position`, `true_normal`, `tangent` [N, 3] and `object_info` (a dict as
+/// `Scene.set_instance_info` takes, plus `location`) feed the Geometry and Object Info nodes.
+#[pyo3(signature = (material, uv, generated=None, object=None, normal=None, dpdu=None, dpdv=None, position=None, true_normal=None, tangent=None, object_info=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn eval_nodes<'py>(
     py: Python<'py>,
@@ -26,6 +28,10 @@ pub fn eval_nodes<'py>(
     normal: Option<&Bound<'py, PyAny>>,
     dpdu: Option<&Bound<'py, PyAny>>,
     dpdv: Option<&Bound<'py, PyAny>>,
+    position: Option<&Bound<'py, PyAny>>,
+    true_normal: Option<&Bound<'py, PyAny>>,
+    tangent: Option<&Bound<'py, PyAny>>,
+    object_info: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let v = to_json(material, "material")?;
     let (uv, shape) = f32_array(py, uv, "uv")?;
@@ -53,6 +59,15 @@ pub fn eval_nodes<'py>(
         vec3(normal, "normal")?,
     );
     let (du, dv) = (vec3(dpdu, "dpdu")?, vec3(dpdv, "dpdv")?);
+    let (pw, ng, tg) = (
+        vec3(position, "position")?,
+        vec3(true_normal, "true_normal")?,
+        vec3(tangent, "tangent")?,
+    );
+    let info = match object_info {
+        Some(d) => Some(to_json(d, "object_info")?),
+        None => None,
+    };
     let out = guarded("eval_nodes", || {
         let m = Material::from_dict("eval_nodes", &v).map_err(to_pyerr)?;
         let Some(p) = m.program else {
@@ -61,6 +76,10 @@ pub fn eval_nodes<'py>(
             ));
         };
         let at = |x: &[f32], i: usize| Vec3::new(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+        let oi = match &info {
+            Some(v) => object_info_of(v).map_err(to_pyerr)?,
+            None => Default::default(),
+        };
         let mut cols: Vec<(Slot, Vec<f32>)> = Slot::ALL
             .iter()
             .filter(|s| p.program.has(**s))
@@ -76,6 +95,10 @@ pub fn eval_nodes<'py>(
                 dpdv: at(&dv, i),
                 dodu: at(&du, i),
                 dodv: at(&dv, i),
+                position: at(&pw, i),
+                true_normal: at(&ng, i),
+                tangent: at(&tg, i),
+                object_info: oi,
                 ..Default::default()
             };
             let r = p.program.eval(&sp, &[]);
@@ -91,4 +114,22 @@ pub fn eval_nodes<'py>(
         d.set_item(s.name(), a)?;
     }
     Ok(d)
+}
+
+/// An `object_info` dict: `Scene.set_instance_info`'s keys plus `location`.
+fn object_info_of(
+    v: &serde_json::Value,
+) -> crate::Result<crate::shader::nodes::object_info::ObjectInfo> {
+    let mut v = v.clone();
+    let loc = v.as_object_mut().and_then(|m| m.remove("location"));
+    let mut info = crate::scene::object_info::info_from_dict("eval_nodes object_info", &v)?;
+    if let Some(l) = loc {
+        let a: Vec<f32> = serde_json::from_value(l)
+            .map_err(|_| crate::invalid!("object_info: 'location' must be [x, y, z]"))?;
+        if a.len() != 3 {
+            return Err(crate::invalid!("object_info: 'location' must be [x, y, z]"));
+        }
+        info.location = Vec3::new(a[0], a[1], a[2]);
+    }
+    Ok(info)
 }

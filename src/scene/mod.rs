@@ -8,6 +8,7 @@ pub mod dict;
 pub mod light;
 pub mod material;
 pub mod mesh;
+pub mod object_info;
 pub use crate::texture;
 pub mod visibility;
 
@@ -30,6 +31,8 @@ pub struct Instance {
     pub transform: DMat4,
     /// Which rays see it, holdout.
     pub visibility: ObjectVisibility,
+    /// What the Object Info node reads (location comes from `transform`).
+    pub info: crate::shader::nodes::object_info::ObjectInfo,
 }
 
 /// How the film records what the camera sees.
@@ -130,6 +133,7 @@ impl Scene {
             mesh,
             transform,
             visibility: ObjectVisibility::default(),
+            info: Default::default(),
         });
         Ok(self.instances.len() - 1)
     }

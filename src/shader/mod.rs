@@ -54,6 +54,13 @@ pub struct ShadePoint {
     pub dodu: Vec3,
     pub dodv: Vec3,
     pub generated_scale: Vec3,
+    /// World-space position, the triangle's (true) normal, and Cycles' Geometry tangent
+    /// (about the generated coordinates' z axis).
+    pub position: Vec3,
+    pub true_normal: Vec3,
+    pub tangent: Vec3,
+    /// The hit object's data (Object Info).
+    pub object_info: nodes::object_info::ObjectInfo,
 }
 
 impl ShadePoint {

@@ -87,7 +87,7 @@ const MAX_REGISTERS: usize = 1024;
 /// The UV step of a Bump node's central differences.
 const BUMP_DELTA: f32 = 1e-3;
 /// Most inputs of a node.
-const MAX_INPUTS: usize = 8;
+const MAX_INPUTS: usize = 10;
 
 /// A link `[node, "output"]`, if `v` is one.
 fn as_link(v: &Value) -> Option<(usize, &str)> {

@@ -439,7 +439,27 @@ impl RenderScene<'_> {
         if let Some(&(_, inv)) = self.mesh_bounds.get(inst.mesh) {
             sp.generated_scale = inv;
         }
+        self.geometry_outputs(&mut sp, hit, [a, b, c]);
         sp
+    }
+
+    /// Geometry and Object Info: world position, true normal, tangent, object data.
+    fn geometry_outputs(&self, sp: &mut crate::shader::ShadePoint, hit: HitRef, tri: [Vec3; 3]) {
+        let inst = &self.accel.instances[hit.instance as usize];
+        let origin = self.camera.origin.as_vec3();
+        sp.position = inst.to_render.transform_point3(sp.object) + origin;
+        let [a, b, c] = tri;
+        let ng = Vec3::from(inst.normal_matrix * Vec3A::from((b - a).cross(c - a)));
+        sp.true_normal = ng.normalize_or_zero();
+        // Cycles: the tangent of a circle about the generated z axis, as a normal, then
+        // made perpendicular to the shading normal
+        let g = sp.generated;
+        let r = Vec3::from(inst.normal_matrix * Vec3A::new(0.5 - g.y, g.x - 0.5, 0.0));
+        sp.tangent = sp.normal.cross(r.cross(sp.normal).normalize_or_zero());
+        if let Some(i) = self.scene.instances.get(hit.instance as usize) {
+            sp.object_info = i.info;
+        }
+        sp.object_info.location = Vec3::from(inst.to_render.translation) + origin;
     }
 }
 

@@ -328,7 +328,7 @@ def test_node_matches_cycles(name, tmp_path):
 
 
 def test_an_unsupported_node_warns_once_and_keeps_the_socket_default(addon):
-    """A Brick Texture (not evaluated by the engine) into a Mix with a checker, into the
+    """A Gabor Texture (not evaluated by the engine) into a Mix with a checker, into the
     Principled Base Color: one warning names the node; the Mix's B input keeps its own
     default colour, the rest of the graph stays (not the whole material to grey)."""
     import penumbra
@@ -343,20 +343,20 @@ def test_an_unsupported_node_warns_once_and_keeps_the_socket_default(addon):
     out = tree.nodes.new("ShaderNodeOutputMaterial")
     p = tree.nodes.new("ShaderNodeBsdfPrincipled")
     tree.links.new(p.outputs[0], out.inputs["Surface"])
-    wave = tree.nodes.new("ShaderNodeTexBrick")
+    wave = tree.nodes.new("ShaderNodeTexGabor")
     wave.name = "Waves"
     ck = tree.nodes.new("ShaderNodeTexChecker")
     mx = tree.nodes.new("ShaderNodeMix")
     mx.data_type = "RGBA"
     mx.inputs[7].default_value = (0.1, 0.6, 0.2, 1.0)
     tree.links.new(ck.outputs["Color"], mx.inputs[6])
-    tree.links.new(wave.outputs["Color"], mx.inputs[7])
+    tree.links.new(wave.outputs["Value"], mx.inputs[7])
     tree.links.new(mx.outputs[2], p.inputs["Base Color"])
-    tree.links.new(wave.outputs["Fac"], p.inputs["Roughness"])
+    tree.links.new(wave.outputs["Intensity"], p.inputs["Roughness"])
     warnings = []
     d = MaterialConverter(penumbra.Scene(), warnings.append).convert(mat)
     wave_warnings = [w for w in warnings if "Waves" in w]
-    assert len(wave_warnings) == 1 and "ShaderNodeTexBrick" in wave_warnings[0], warnings
+    assert len(wave_warnings) == 1 and "ShaderNodeTexGabor" in wave_warnings[0], warnings
     assert d["type"] == "principled" and set(d["inputs"]) == {"base_color"}
     mix = next(n for n in d["nodes"] if n["type"] == "mix")
     assert mix["inputs"]["b"] == pytest.approx([0.1, 0.6, 0.2, 1.0])

@@ -16,6 +16,13 @@ pub mod ramp;
 pub mod voronoi;
 pub mod wave;
 pub mod white_noise;
+// textures8: Brick, Blackbody, Wavelength, RGB Curves, Geometry, Object Info
+pub mod blackbody;
+pub mod brick;
+pub mod curves;
+pub mod mx_noise;
+pub mod object_info;
+pub mod wavelength;
 
 use super::{ShadePoint, Ty};
 use crate::texture::Texture;
@@ -139,6 +146,21 @@ pub enum Node {
     Bump {
         invert: bool,
     },
+    Brick(brick::BrickShape),
+    Blackbody,
+    Wavelength,
+    RgbCurves(Box<curves::CurveTable>),
+    /// Geometry's position, normal, tangent and true normal.
+    Geometry,
+    /// The material's pass index is the material's (fixed when the program is made).
+    ObjectInfo {
+        material_index: f32,
+    },
+    /// MaterialX colour / vector noise (`noise2d`, `noise3d`, `fractal3d`).
+    MxNoise {
+        dims: u8,
+        octaves: u32,
+    },
 }
 
 /// Node types by their JSON name (Blender's node, snake case).
@@ -172,6 +194,13 @@ pub const NODE_TYPES: &[&str] = &[
     "color_attribute",
     "tex_wave",
     "tex_magic",
+    "tex_brick",
+    "blackbody",
+    "wavelength",
+    "rgb_curves",
+    "geometry",
+    "object_info",
+    "mx_noise",
 ];
 
 /// A parameter of a node dict, by key.
@@ -476,6 +505,35 @@ impl Node {
                 },
                 &["invert"],
             ),
+            "tex_brick" => (parse_brick(p)?, BRICK_KEYS),
+            "blackbody" => (Node::Blackbody, &[]),
+            "wavelength" => (Node::Wavelength, &[]),
+            "rgb_curves" => (parse_curves(p)?, CURVES_KEYS),
+            "geometry" => (Node::Geometry, &[]),
+            "mx_noise" => {
+                let dims = p.dims("3D")?;
+                let octaves = match p.v.get("octaves") {
+                    None | Some(Value::Null) => 1,
+                    Some(v) => v.as_u64().filter(|o| (1..=32).contains(o)).ok_or_else(|| {
+                        crate::invalid!("{what}: 'octaves' must be an integer in 1..=32")
+                    })? as u32,
+                };
+                if !(2..=3).contains(&dims) || (dims == 2 && octaves > 1) {
+                    return Err(crate::invalid!(
+                        "{what}: MaterialX noise is 2D (one octave) or 3D"
+                    ));
+                }
+                (Node::MxNoise { dims, octaves }, &["dimensions", "octaves"])
+            }
+            "object_info" => {
+                let m = match p.v.get("material_index") {
+                    None | Some(Value::Null) => 0.0,
+                    Some(v) => v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                        crate::invalid!("{what}: 'material_index' must be a number")
+                    })? as f32,
+                };
+                (Node::ObjectInfo { material_index: m }, &["material_index"])
+            }
             o => {
                 return Err(crate::invalid!(
                     "{what}: '{o}' is not a node type (one of: {})",
@@ -605,6 +663,29 @@ impl Node {
                 i("height", F, f(1.0)),
                 i("normal", V, Default::Normal),
             ],
+            Node::Brick(_) => vec![
+                i("vector", V, Default::Generated),
+                i("color1", C, c(0.8, 0.8, 0.8)),
+                i("color2", C, c(0.2, 0.2, 0.2)),
+                i("mortar", C, c(0.0, 0.0, 0.0)),
+                i("scale", F, f(5.0)),
+                i("mortar_size", F, f(0.02)),
+                i("mortar_smooth", F, f(0.1)),
+                i("bias", F, f(0.0)),
+                i("brick_width", F, f(0.5)),
+                i("row_height", F, f(0.25)),
+            ],
+            Node::Blackbody => vec![i("temperature", F, f(1500.0))],
+            Node::Wavelength => vec![i("wavelength", F, f(500.0))],
+            Node::RgbCurves(_) => vec![i("fac", F, f(1.0)), i("color", C, f(1.0))],
+            Node::Geometry | Node::ObjectInfo { .. } => vec![],
+            Node::MxNoise { .. } => vec![
+                i("vector", V, Default::Uv),
+                i("amplitude", V, f(1.0)),
+                i("pivot", F, f(0.0)),
+                i("lacunarity", F, f(2.0)),
+                i("diminish", F, f(0.5)),
+            ],
         }
     }
 
@@ -640,6 +721,23 @@ impl Node {
             Node::NormalMap { .. } | Node::Bump { .. } => &[("normal", V)],
             Node::ColorAttribute => &[("color", C), ("vector", V), ("fac", F), ("alpha", F)],
             Node::Wave { .. } | Node::Magic { .. } => &[("color", C), ("fac", F)],
+            Node::Brick(_) => &[("color", C), ("fac", F)],
+            Node::Blackbody | Node::Wavelength | Node::RgbCurves(_) => &[("color", C)],
+            Node::MxNoise { .. } => &[("color", C), ("vector", V)],
+            Node::Geometry => &[
+                ("position", V),
+                ("normal", V),
+                ("tangent", V),
+                ("true_normal", V),
+            ],
+            Node::ObjectInfo { .. } => &[
+                ("location", V),
+                ("color", C),
+                ("alpha", F),
+                ("object_index", F),
+                ("material_index", F),
+                ("random", F),
+            ],
         }
     }
 
@@ -813,6 +911,45 @@ impl Node {
             }
             // the program evaluates Bump itself (it needs the height at shifted points)
             Node::Bump { .. } => o[0] = x[3],
+            Node::Brick(shape) => {
+                let b = brick::BrickInputs {
+                    mortar_size: x[5].x,
+                    mortar_smooth: x[6].x,
+                    bias: x[7].x,
+                    brick_width: x[8].x,
+                    row_height: x[9].x,
+                };
+                let (tint, mortar) = brick::brick(x[0] * x[4].x, shape, &b);
+                o[0] = brick::brick_color(tint, mortar, x[1], x[2], x[3]);
+                o[1] = s(mortar);
+            }
+            Node::Blackbody => o[0] = blackbody::blackbody(x[0].x),
+            Node::Wavelength => o[0] = wavelength::wavelength(x[0].x),
+            Node::RgbCurves(t) => o[0] = t.apply(x[0].x, x[1]),
+            Node::MxNoise { dims, octaves } => {
+                let n = match (dims, octaves) {
+                    (2, _) => mx_noise::perlin_vec3_2d(x[0].x, x[0].y),
+                    (_, 1) => mx_noise::perlin_vec3_3d(x[0]),
+                    _ => mx_noise::fractal_vec3(x[0], *octaves, x[3].x, x[4].x),
+                };
+                o[0] = n * x[1] + s(x[2].x);
+                o[1] = o[0];
+            }
+            Node::Geometry => {
+                o[0] = sp.position;
+                o[1] = sp.normal;
+                o[2] = sp.tangent;
+                o[3] = sp.true_normal;
+            }
+            Node::ObjectInfo { material_index } => {
+                let oi = &sp.object_info;
+                o[0] = oi.location;
+                o[1] = oi.color;
+                o[2] = s(oi.alpha);
+                o[3] = s(oi.object_index);
+                o[4] = s(*material_index);
+                o[5] = s(oi.random);
+            }
         }
     }
 }
@@ -849,4 +986,92 @@ fn parse_stops(what: &str, v: Option<&Value>) -> crate::Result<Vec<(f32, Vec4)>>
     }
     stops.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(stops)
+}
+
+const BRICK_KEYS: &[&str] = &["offset", "offset_frequency", "squash", "squash_frequency"];
+
+/// Brick Texture properties: offset (0.5) every `offset_frequency` (2) rows, squash (1)
+/// every `squash_frequency` (2) rows.
+fn parse_brick(p: &Params) -> crate::Result<Node> {
+    let num = |k: &str, d: f64| -> crate::Result<f64> {
+        match p.v.get(k) {
+            None | Some(Value::Null) => Ok(d),
+            Some(v) => v
+                .as_f64()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| crate::invalid!("{}: '{k}' must be a number", p.what)),
+        }
+    };
+    let freq = |k: &str| -> crate::Result<i32> {
+        let v = num(k, 2.0)?;
+        if v.fract() != 0.0 || !(1.0..=99.0).contains(&v) {
+            return Err(crate::invalid!(
+                "{}: '{k}' must be an integer in 1..=99",
+                p.what
+            ));
+        }
+        Ok(v as i32)
+    };
+    Ok(Node::Brick(brick::BrickShape {
+        offset: num("offset", 0.5)? as f32,
+        offset_frequency: freq("offset_frequency")?,
+        squash: num("squash", 1.0)? as f32,
+        squash_frequency: freq("squash_frequency")?,
+    }))
+}
+
+const CURVES_KEYS: &[&str] = &["table", "min_x", "max_x", "extrapolate"];
+
+/// RGB Curves: `table` — [[r, g, b], …] (≥ 2 entries) sampled evenly over [min_x, max_x]
+/// (default [0, 1]) of the combined curves; `extrapolate` extends beyond the ends.
+fn parse_curves(p: &Params) -> crate::Result<Node> {
+    let err = || {
+        crate::invalid!(
+            "{}: 'table' must be a list of at least 2 finite [r, g, b]",
+            p.what
+        )
+    };
+    let list = p.v.get("table").and_then(Value::as_array).ok_or_else(err)?;
+    if list.len() < 2 || list.len() > 4096 {
+        return Err(err());
+    }
+    let mut table = Vec::with_capacity(list.len());
+    for e in list {
+        let c: Vec<f32> = e
+            .as_array()
+            .filter(|a| a.len() == 3)
+            .ok_or_else(err)?
+            .iter()
+            .map(|x| x.as_f64().map(|x| x as f32))
+            .collect::<Option<_>>()
+            .ok_or_else(err)?;
+        let c = Vec3::new(c[0], c[1], c[2]);
+        if !c.is_finite() {
+            return Err(err());
+        }
+        table.push(c);
+    }
+    let num = |k: &str, d: f64| -> crate::Result<f32> {
+        match p.v.get(k) {
+            None | Some(Value::Null) => Ok(d as f32),
+            Some(v) => v
+                .as_f64()
+                .filter(|x| x.is_finite())
+                .map(|x| x as f32)
+                .ok_or_else(|| crate::invalid!("{}: '{k}' must be a number", p.what)),
+        }
+    };
+    let (min_x, max_x) = (num("min_x", 0.0)?, num("max_x", 1.0)?);
+    if max_x <= min_x {
+        return Err(crate::invalid!(
+            "{}: 'max_x' must be greater than 'min_x'",
+            p.what
+        ));
+    }
+    Ok(Node::RgbCurves(Box::new(curves::CurveTable {
+        table: table.into_boxed_slice(),
+        min_x,
+        max_x,
+        extrapolate: p.bool_or("extrapolate", false)?,
+    })))
 }

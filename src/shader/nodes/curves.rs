@@ -1,0 +1,53 @@
+//! RGB Curves: the curve mapping baked (by the front end, which can evaluate Blender's
+//! curves) into a table over [min x, max x] of the combined curves — R(C(x)), G(C(x)),
+//! B(C(x)) — and looked up per channel as Cycles does: linear between entries, beyond the
+//! ends either clamped or extended along the end slope.
+
+use glam::Vec3;
+
+#[derive(Clone, Debug)]
+pub struct CurveTable {
+    pub table: Box<[Vec3]>,
+    pub min_x: f32,
+    pub max_x: f32,
+    pub extrapolate: bool,
+}
+
+impl CurveTable {
+    /// Channel `c` of the table at relative position `f` (0 = min x, 1 = max x).
+    fn lookup(&self, f: f32, c: usize) -> f32 {
+        let t = &self.table;
+        let n = t.len();
+        if n == 1 {
+            return t[0][c];
+        }
+        if self.extrapolate && !(0.0..=1.0).contains(&f) {
+            let (t0, dy, f) = if f < 0.0 {
+                (t[0][c], t[0][c] - t[1][c], -f)
+            } else {
+                (t[n - 1][c], t[n - 1][c] - t[n - 2][c], f - 1.0)
+            };
+            return t0 + dy * f * (n - 1) as f32;
+        }
+        let f = if f.is_nan() { 0.0 } else { f.clamp(0.0, 1.0) } * (n - 1) as f32;
+        let i = (f as usize).min(n - 1);
+        let w = f - i as f32;
+        let a = t[i][c];
+        if w > 0.0 {
+            (1.0 - w) * a + w * t[i + 1][c]
+        } else {
+            a
+        }
+    }
+
+    /// The node: `color` mixed by `fac` toward its curve-mapped value.
+    pub fn apply(&self, fac: f32, color: Vec3) -> Vec3 {
+        let rel = (color - Vec3::splat(self.min_x)) / (self.max_x - self.min_x);
+        let mapped = Vec3::new(
+            self.lookup(rel.x, 0),
+            self.lookup(rel.y, 1),
+            self.lookup(rel.z, 2),
+        );
+        (1.0 - fac) * color + fac * mapped
+    }
+}
