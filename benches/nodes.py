@@ -81,8 +81,40 @@ CHEAP = [
      "inputs": {"factor": 0.2, "a": [14, "color"], "b": [0.3, 0.3, 0.3]}},                  # 19
 ]
 CHEAP_INPUTS = {"base_color": [19, "result"], "roughness": [16, "result"], "metallic": [18, "value"]}
+#: 20 nodes with session 8's: brick, blackbody, wavelength, RGB curves, geometry, object info
+_CURVE = [[(i / 256) ** 0.8, i / 256, (i / 256) ** 1.3] for i in range(257)]
+NEW = [
+    {"type": "tex_coord"},                                                                   # 0
+    {"type": "geometry"},                                                                    # 1
+    {"type": "object_info"},                                                                 # 2
+    {"type": "tex_brick", "inputs": {"vector": [0, "object"], "scale": 4.0}},                # 3
+    {"type": "separate_xyz", "inputs": {"vector": [1, "position"]}},                         # 4
+    {"type": "math", "operation": "multiply_add", "inputs": {"value": [4, "x"], "value_001": 3000.0,
+     "value_002": 5000.0}},                                                                  # 5
+    {"type": "blackbody", "inputs": {"temperature": [5, "value"]}},                          # 6
+    {"type": "math", "operation": "multiply_add", "inputs": {"value": [4, "y"], "value_001": 150.0,
+     "value_002": 560.0}},                                                                   # 7
+    {"type": "wavelength", "inputs": {"wavelength": [7, "value"]}},                          # 8
+    {"type": "mix", "data_type": "rgba", "blend_type": "mix",
+     "inputs": {"factor": [3, "fac"], "a": [6, "color"], "b": [8, "color"]}},               # 9
+    {"type": "rgb_curves", "table": _CURVE, "inputs": {"color": [9, "result"]}},             # 10
+    {"type": "mix", "data_type": "rgba", "blend_type": "multiply",
+     "inputs": {"factor": 0.5, "a": [10, "color"], "b": [3, "color"]}},                     # 11
+    {"type": "vector_math", "operation": "dot_product", "inputs": {"vector": [1, "tangent"],
+     "vector_001": [0.3, 0.5, 0.2]}},                                                        # 12
+    {"type": "math", "operation": "add", "inputs": {"value": [12, "value"], "value_001": [2, "random"]}},  # 13
+    {"type": "clamp", "inputs": {"value": [13, "value"], "min": 0.05, "max": 0.9}},         # 14
+    {"type": "hue_saturation", "inputs": {"color": [11, "result"], "saturation": 1.1}},     # 15
+    {"type": "mix", "data_type": "rgba", "blend_type": "screen",
+     "inputs": {"factor": 0.2, "a": [15, "color"], "b": [2, "color"]}},                     # 16
+    {"type": "math", "operation": "greater_than", "inputs": {"value": [3, "fac"], "value_001": 0.5}},  # 17
+    {"type": "math", "operation": "multiply", "inputs": {"value": [17, "value"], "value_001": 0.8}},  # 18
+    {"type": "bright_contrast", "inputs": {"color": [16, "result"], "contrast": 0.1}},     # 19
+]
+NEW_INPUTS = {"base_color": [19, "color"], "roughness": [14, "result"], "metallic": [18, "value"]}
 PROGRAMS = {"procedural (noise, Voronoi, checker + 17)": (NODES, INPUTS),
-            "cheap (checker, math, ramps, mixes)": (CHEAP, CHEAP_INPUTS)}
+            "cheap (checker, math, ramps, mixes)": (CHEAP, CHEAP_INPUTS),
+            "session 8 nodes (brick, blackbody, wavelength, curves, geometry, object info)": (NEW, NEW_INPUTS)}
 BASE = {"type": "principled", "base_color": [0.6, 0.4, 0.3], "roughness": 0.4, "metallic": 0.0}
 
 

@@ -144,6 +144,8 @@ class TextureRef:
     bias: tuple = (0.0, 0.0, 0.0)
     fallback: Optional[list] = None  # the node's own constant colour, when authored
     varname: str = "st"  # the mesh primvar holding its texture coordinates
+    #: a UsdTransform2d on its st: (scale (sx, sy), rotation in degrees, translation (tx, ty))
+    transform: Optional[tuple] = None
     notes: list = field(default_factory=list)  # approximations (warned by the material)
 
 
@@ -207,7 +209,7 @@ def read_material(mat, time, warn: Callable[[str], None],
     if tid is not None:
         d.pop("alpha", None)
         d["alpha_texture"] = tid
-    if programmed:
+    if programmed or (sid == PREVIEW and inputs.transforms):
         _preview_program(d, inputs, texture, key)
     if sid == PREVIEW and "nodes" not in d and d["type"] in ("diffuse", "conductor", "principled"):
         _primvar_color(d, shader, inputs)
@@ -252,12 +254,22 @@ def _preview_program(d: dict, inputs, texture, key: str):
                 normal = (tid, scale, bias)
                 inputs.textured = [n for n in inputs.textured if n != "normal"]
                 inputs.notes[:] = [n for n in inputs.notes if n != "normal map"]
-    if metal is None and normal is None:
+    if metal is None and normal is None and not inputs.transforms:
         return
     nodes, slots = [], {}
+    source = {"base_color": "diffuseColor", "roughness": "roughness", "alpha": "opacity",
+              "metallic": "metallic", "normal": "normal"}
 
     def image(tid, slot):
-        nodes.append({"type": "tex_image", "texture": tid})
+        node = {"type": "tex_image", "texture": tid}
+        t = inputs.transforms.get(source[slot])
+        if t is not None:
+            nodes.append({"type": "tex_coord"})
+            m = _st_mapping(t)
+            m["inputs"]["vector"] = [len(nodes) - 1, "uv"]
+            nodes.append(m)
+            node["inputs"] = {"vector": [len(nodes) - 1, "vector"]}
+        nodes.append(node)
         slots[slot] = [len(nodes) - 1, "color"]
 
     for tkey, slot in (("base_color_texture", "base_color"), ("roughness_texture", "roughness"),
@@ -277,6 +289,24 @@ def _preview_program(d: dict, inputs, texture, key: str):
         nodes.append({"type": "normal_map", "inputs": {"color": [len(nodes) - 1, "vector"]}})
         slots["normal"] = [len(nodes) - 1, "normal"]
     d["nodes"], d["inputs"] = nodes, slots
+
+
+def _transform2d(reader, time) -> tuple:
+    """(scale, rotation°, translation) of a UsdTransform2d (its fallbacks where unauthored)."""
+    def get(name, default):
+        v = _input_value(reader, name, time)
+        return default if v is None else v
+    sc = [float(x) for x in get("scale", (1.0, 1.0))][:2]
+    tr = [float(x) for x in get("translation", (0.0, 0.0))][:2]
+    return (tuple(sc), float(get("rotation", 0.0)), tuple(tr))
+
+
+def _st_mapping(transform) -> dict:
+    """UsdTransform2d as the engine's Mapping node (point): st' = T + R(θ) · (S · st) — the
+    UsdPreviewSurface spec's order (scale, then rotate counter-clockwise, then translate)."""
+    (sx, sy), deg, (tx, ty) = transform
+    return {"type": "mapping", "vector_type": "point", "inputs": {
+        "location": [tx, ty, 0.0], "rotation": [0.0, 0.0, math.radians(deg)], "scale": [sx, sy, 1.0]}}
 
 
 def _primvar_color(d: dict, shader, inputs):
@@ -339,6 +369,7 @@ class _Inputs:
         self.textured: list[str] = []
         self.sources: dict = {}  # textured input -> (texture shader, its output attribute)
         self.notes: list[str] = []  # unsupported features found
+        self.transforms: dict = {}  # textured input -> its TextureRef.transform
 
     def raw(self, name):
         """The value, or None when unauthored / not a constant."""
@@ -472,8 +503,11 @@ class _Inputs:
             if rid == "UsdTransform2d":
                 moved = any(_differs(_input_value(reader, n, self.time), d) for n, d in
                             (("scale", (1.0, 1.0)), ("translation", (0.0, 0.0)), ("rotation", 0.0)))
-                if moved:
-                    ref.notes.append(f"{reader.GetPath()}: UsdTransform2d of the texture coordinates")
+                if moved and ref.transform is not None:
+                    ref.notes.append(f"{reader.GetPath()}: a second UsdTransform2d of the texture coordinates")
+                elif moved:
+                    ref.transform = _transform2d(reader, self.time)
+                    self.transforms[ref.input] = ref.transform
                 reader = _upstream_shader(reader.GetInput("in"))
                 hops += 1
                 continue

@@ -21,6 +21,8 @@ Standard-library nodes with Blender equivalents (MaterialX semantics kept):
 * ``ramplr`` / ``ramptb`` → a mix by the clamped u / v coordinate; ``ifgreater`` /
   ``ifgreatereq`` / ``ifequal`` → a mix by the comparison (what Blender's exporter makes of
   a Checker texture);
+* ``noise2d`` / ``noise3d`` / ``fractal3d`` of type color3 / vector3 → the engine's
+  ``mx_noise`` (MaterialX's per-channel Perlin: the float noise's hash, one byte per channel);
 * ``noise2d`` / ``noise3d`` (float) → Blender's Perlin noise (``tex_noise``, one octave, not
   normalised: MaterialX's and Blender's Perlin noise are both OSL's — lookup3 hash,
   the same gradients and scale 0.6616 / 0.9820), × amplitude + pivot; ``fractal3d``
@@ -301,8 +303,6 @@ class _Builder:
             return [self.add("mix", {"factor": f, "a": lo, "b": hi}, data_type=dt, clamp_factor=True, **extra),
                     "result"]
         if cat in ("noise2d", "noise3d", "fractal3d"):
-            if vec:
-                return self.unsupported(sh, sid, f"of type {ty} (only float noise matches Blender's)")
             if cat == "noise2d":
                 p = inp("texcoord", None) or [self.add("tex_coord", {}), "uv"]
             else:
@@ -312,6 +312,16 @@ class _Builder:
             if cat == "fractal3d":
                 octaves = float(_const(_interface_value(sh.GetInput("octaves"), self.time)) or 3)
                 rough, lac = inp("diminish", 0.5), inp("lacunarity", 2.0)
+            if vec:
+                # colour / vector noise: MaterialX's own per-channel Perlin (engine mx_noise)
+                ins = {"vector": p, "amplitude": inp("amplitude", 1.0)}
+                if cat == "fractal3d":
+                    ins.update(lacunarity=lac, diminish=rough)
+                else:
+                    ins["pivot"] = inp("pivot", 0.0)
+                n = self.add("mx_noise", ins, dimensions="2D" if cat == "noise2d" else "3D",
+                             octaves=max(1, int(octaves)))
+                return [n, "color" if ty.startswith("color") else "vector"]
             n = self.add("tex_noise", {"vector": p, "scale": 1.0, "detail": max(octaves - 1.0, 0.0),
                                        "roughness": rough, "lacunarity": lac, "distortion": 0.0},
                          dimensions="2D" if cat == "noise2d" else "3D", normalize=False)

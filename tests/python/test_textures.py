@@ -471,7 +471,9 @@ def test_fallback_from_the_inputs_own_value(usda):
     assert len(warnings_of(d)) == 1
 
 
-def test_st_transform_is_named(usda, tmp_path):
+def test_st_transform_becomes_a_mapping(usda, tmp_path):
+    """A UsdTransform2d on st (once only warned) maps onto a Mapping node before the image
+    (tests/python/test_usd_transform2d.py renders it)."""
     png(tmp_path / "tex.png", np.full((2, 2, 3), 128, np.uint8))
     body = QUAD.format(file="tex.png", tex="", output="rgb", varname="st", uvname="st", u0=0, u1=1, w=1)
     body = body.replace("float2 inputs:st.connect = </M/uv.outputs:result>",
@@ -485,6 +487,7 @@ def test_st_transform_is_named(usda, tmp_path):
     }
     def Shader "uv"''')
     d = read_usd(usda(body))
-    assert d.materials[0][1]["base_color_texture"] == 0
-    (w,) = warnings_of(d)
-    assert w.startswith("/M: not supported yet") and "UsdTransform2d" in w
+    m = d.materials[0][1]
+    assert "base_color_texture" not in m and not warnings_of(d)
+    assert [n["type"] for n in m["nodes"]] == ["tex_coord", "mapping", "tex_image"]
+    assert m["nodes"][1]["inputs"]["scale"] == [2.0, 2.0, 1.0] and m["nodes"][2]["texture"] == 0
