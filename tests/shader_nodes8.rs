@@ -241,3 +241,139 @@ fn geometry_and_object_info_reach_the_hit() {
         Vec3::splat(7.0)
     );
 }
+
+#[test]
+fn texture_coordinate_normal_is_in_object_space() {
+    let mut s = Scene::new();
+    s.add_material(
+        "m",
+        &json!({"type": "diffuse", "nodes": [{"type": "tex_coord"}],
+            "inputs": {"base_color": [0, "normal"]}}),
+    )
+    .unwrap();
+    let id = s.add_mesh(uv_quad("plane"));
+    let rot = DMat4::from_rotation_x(0.7);
+    s.add_instance(id, rot, "p").unwrap();
+    s.set_camera(&look_at([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], 40.0))
+        .unwrap();
+    let rs = RenderScene::build(&s, 8, 8);
+    let hit = HitRef {
+        instance: 0,
+        prim: 1,
+        b1: 0.3,
+        b2: 0.3,
+    };
+    let sp = rs.shade_point(glam::Vec2::ZERO, hit);
+    assert!((sp.normal - Vec3::Z).length() > 0.5);
+    let c = rs.materials[0]
+        .program
+        .as_ref()
+        .unwrap()
+        .program
+        .eval(&sp, &[]);
+    assert!((c[Slot::BaseColor as usize] - Vec3::Z).length() < 1e-6);
+}
+
+/// A plane with a bumped Lambert surface under a sun, seen from above at `n`² pixels.
+fn bump_render(n: u32, scale: f32) -> Vec<f32> {
+    let mut s = Scene::new();
+    s.add_material(
+        "m",
+        &json!({"type": "diffuse", "base_color": [0.8, 0.8, 0.8],
+            "nodes": [{"type": "tex_coord"},
+                      {"type": "tex_noise", "inputs": {"vector": [0, "object"], "scale": scale, "detail": 0.0}},
+                      {"type": "bump", "inputs": {"height": [1, "fac"], "distance": 0.3}}],
+            "inputs": {"normal": [2, "normal"]}}),
+    )
+    .unwrap();
+    let id = s.add_mesh(uv_quad("plane"));
+    s.add_instance(id, DMat4::IDENTITY, "p").unwrap();
+    s.add_light(
+        "sun",
+        &json!({"type": "distant", "direction": [0.5, 0.3, -0.8], "irradiance": [3, 3, 3]}),
+    )
+    .unwrap();
+    s.set_camera(
+        &json!({"type": "orthographic", "transform": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 3], [0, 0, 0, 1]],
+                "ortho_size": 2.0}),
+    )
+    .unwrap();
+    render(&s, "pt", n, n, 4, 1, 1, json!({"max_depth": 2})).rgba
+}
+
+/// The 2n² image averaged over 2 × 2 blocks.
+fn halve(img: &[f32], n: usize) -> Vec<f32> {
+    let m = 2 * n;
+    let mut out = vec![0.0; n * n];
+    for y in 0..n {
+        for x in 0..n {
+            for (dy, dx) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                out[y * n + x] += img[((2 * y + dy) * m + 2 * x + dx) * 4] / 4.0;
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn bump_from_the_pixel_footprint_does_not_depend_on_resolution_for_smooth_heights() {
+    // a smooth height (noise scale 2 on a 2 m plane): the footprint step (0.1 px) is far
+    // below its wavelength, so 32² and 64² (averaged to 32²) agree pixel by pixel
+    let a: Vec<f32> = render_red(&bump_render(32, 2.0));
+    let b = halve(&bump_render(64, 2.0), 32);
+    let diff: f32 = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum::<f32>() / a.len() as f32;
+    let mean: f32 = a.iter().sum::<f32>() / a.len() as f32;
+    let flat: f32 = {
+        let f = bump_render(32, 0.0001);
+        render_red(&f).iter().sum::<f32>() / (32.0 * 32.0)
+    };
+    assert!(a.iter().all(|x| x.is_finite() && *x > 0.0));
+    // the bump shows (not flat), and the two resolutions agree within pixel-position jitter
+    let spread = a.iter().map(|x| (x - mean).abs()).sum::<f32>() / a.len() as f32;
+    assert!(spread > 0.05 * mean, "spread {spread} mean {mean}");
+    assert!(diff < 0.1 * spread, "diff {diff} spread {spread}");
+    assert!((mean / flat - 1.0).abs() < 0.05, "mean {mean} flat {flat}");
+}
+
+fn render_red(img: &[f32]) -> Vec<f32> {
+    img.chunks_exact(4).map(|p| p[0]).collect()
+}
+
+#[test]
+fn bump_steps_follow_the_footprint() {
+    // a height varying within the footprint: a wider footprint averages it away (as Cycles'
+    // differentials do), a footprint of zero keeps the fixed 1e-3 UV step
+    let m = Material::from_dict(
+        "m",
+        &json!({"type": "diffuse",
+            "nodes": [{"type": "tex_coord"},
+                      {"type": "tex_noise", "inputs": {"vector": [0, "object"], "scale": 300.0, "detail": 0.0}},
+                      {"type": "bump", "inputs": {"height": [1, "fac"], "distance": 0.01, "filter_width": 1.0}}],
+            "inputs": {"normal": [2, "normal"]}}),
+    )
+    .unwrap();
+    let p = m.program.unwrap();
+    let tilt = |footprint: f32| {
+        let mut dev = 0.0;
+        for k in 0..64 {
+            let q = Vec3::new(0.013 * k as f32, 0.37, 0.0);
+            let sp = ShadePoint {
+                object: q,
+                generated: q,
+                normal: Vec3::Z,
+                dpdu: Vec3::X * 2.0,
+                dpdv: Vec3::Y * 2.0,
+                dodu: Vec3::X * 2.0,
+                dodv: Vec3::Y * 2.0,
+                footprint,
+                ..Default::default()
+            };
+            let n = p.normal(&sp, &[]).unwrap();
+            dev += 1.0 - n.z;
+        }
+        dev / 64.0
+    };
+    let (fine, wide, fixed) = (tilt(1e-4), tilt(0.05), tilt(0.0));
+    assert!(wide < 0.2 * fine, "fine {fine} wide {wide}");
+    assert!(fixed > 0.0 && fixed.is_finite());
+}

@@ -106,7 +106,7 @@ INPUTS = {
     "tex_wave": ("vector", "scale", "distortion", "detail", "detail_scale", "detail_roughness", "phase_offset"),
     "normal_map": ("strength", "color"),
     "color_attribute": (),
-    "bump": ("strength", "distance", "height", "normal"),
+    "bump": ("strength", "distance", "height", "normal", "filter_width"),
     "tex_brick": ("vector", "color1", "color2", "mortar", "scale", "mortar_size", "mortar_smooth", "bias",
                   "brick_width", "row_height"),
     "blackbody": ("temperature",), "wavelength": ("wavelength",), "rgb_curves": ("fac", "color"),

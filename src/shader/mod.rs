@@ -61,6 +61,11 @@ pub struct ShadePoint {
     pub tangent: Vec3,
     /// The hit object's data (Object Info).
     pub object_info: nodes::object_info::ObjectInfo,
+    /// Object-space normal (Texture Coordinate's Normal); zero: the world normal is used.
+    pub object_normal: Vec3,
+    /// World-space width of a pixel at the hit (the camera's pixel spread at the hit's
+    /// distance); zero: unknown (Bump then steps a fixed 10⁻³ in UV).
+    pub footprint: f32,
 }
 
 impl ShadePoint {

@@ -89,6 +89,20 @@ const BUMP_DELTA: f32 = 1e-3;
 /// Most inputs of a node.
 const MAX_INPUTS: usize = 10;
 
+/// A Bump node's UV steps: Filter Width × the pixel footprint along the surface (as Cycles'
+/// ray-differential offsets), or a fixed 10⁻³ in UV where the footprint is unknown.
+fn bump_steps(sp: &ShadePoint, filter_width: f32) -> (f32, f32) {
+    let step = |dpd: Vec3| {
+        let s = sp.footprint * filter_width.max(0.0) / dpd.length();
+        if s.is_finite() && s > 0.0 {
+            s.min(0.25)
+        } else {
+            BUMP_DELTA
+        }
+    };
+    (step(sp.dpdu), step(sp.dpdv))
+}
+
 /// A link `[node, "output"]`, if `v` is one.
 fn as_link(v: &Value) -> Option<(usize, &str)> {
     let a = v.as_array()?;
@@ -350,6 +364,14 @@ impl Program {
         })
     }
 
+    /// Whether it reads the Geometry / Object Info data of a hit (world position, true
+    /// normal, tangent, object data), which the renderer then fills in.
+    pub fn reads_geometry(&self) -> bool {
+        self.ops
+            .iter()
+            .any(|o| matches!(o.node, Node::Geometry | Node::ObjectInfo { .. }))
+    }
+
     /// Whether the program drives `slot`.
     pub fn has(&self, slot: Slot) -> bool {
         self.slots[slot as usize].is_some()
@@ -431,13 +453,13 @@ impl Program {
                 let h = ins[2];
                 let linked = !matches!(h, Operand::Const(_));
                 let n = if linked {
-                    let d = BUMP_DELTA;
-                    let dhdu = (self.height_at(k, h, sp, d, 0.0, textures)
-                        - self.height_at(k, h, sp, -d, 0.0, textures))
-                        / (2.0 * d);
-                    let dhdv = (self.height_at(k, h, sp, 0.0, d, textures)
-                        - self.height_at(k, h, sp, 0.0, -d, textures))
-                        / (2.0 * d);
+                    let (du, dv) = bump_steps(sp, x[4].x);
+                    let dhdu = (self.height_at(k, h, sp, du, 0.0, textures)
+                        - self.height_at(k, h, sp, -du, 0.0, textures))
+                        / (2.0 * du);
+                    let dhdv = (self.height_at(k, h, sp, 0.0, dv, textures)
+                        - self.height_at(k, h, sp, 0.0, -dv, textures))
+                        / (2.0 * dv);
                     super::nodes::normal::bump(x[0].x, x[1].x, invert, dhdu, dhdv, x[3], sp)
                 } else {
                     x[3]

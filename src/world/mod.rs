@@ -184,9 +184,9 @@ impl<'a> RenderScene<'a> {
         };
         // a node program's normal map / bump, kept valid for this view
         let ns = match &self.materials[material as usize].program {
-            Some(p) => match p.normal(&self.shade_point(uv, hit), &self.scene.textures) {
+            Some(prog) => match prog.normal(&self.bump_point(uv, hit, p), &self.scene.textures) {
                 Some(n) => {
-                    let n = crate::shader::valid_normal(ng, -d, n, p.validity());
+                    let n = crate::shader::valid_normal(ng, -d, n, prog.validity());
                     if n.dot(ng) < 0.0 { -n } else { n }
                 }
                 None => ns,
@@ -419,6 +419,7 @@ impl RenderScene<'_> {
             None => (b - a).cross(c - a),
         };
         sp.normal = Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero();
+        sp.object_normal = n.normalize_or_zero();
         if let Some([ca, cb, cc]) = mesh.colors.corners(t, idx) {
             sp.color = ca * b0 + cb * hit.b1 + cc * hit.b2;
         }
@@ -439,7 +440,22 @@ impl RenderScene<'_> {
         if let Some(&(_, inv)) = self.mesh_bounds.get(inst.mesh) {
             sp.generated_scale = inv;
         }
-        self.geometry_outputs(&mut sp, hit, [a, b, c]);
+        let m = mesh.material(t).min(self.materials.len() as u32 - 1) as usize;
+        if self.materials[m]
+            .program
+            .as_ref()
+            .is_some_and(|p| p.program.reads_geometry())
+        {
+            self.geometry_outputs(&mut sp, hit, [a, b, c]);
+        }
+        sp
+    }
+
+    /// [`Self::shade_point`] with the pixel footprint at the hit (render space has the
+    /// camera at its origin): the step a Bump node takes.
+    fn bump_point(&self, uv: Vec2, hit: HitRef, p: Vec3) -> crate::shader::ShadePoint {
+        let mut sp = self.shade_point(uv, hit);
+        sp.footprint = self.camera.pixel_footprint(p.length());
         sp
     }
 
@@ -451,6 +467,7 @@ impl RenderScene<'_> {
         let [a, b, c] = tri;
         let ng = Vec3::from(inst.normal_matrix * Vec3A::from((b - a).cross(c - a)));
         sp.true_normal = ng.normalize_or_zero();
+
         // Cycles: the tangent of a circle about the generated z axis, as a normal, then
         // made perpendicular to the shading normal
         let g = sp.generated;

@@ -129,6 +129,7 @@ def test_transform2d_renders_like_transformed_coordinates(usda, tmp_path):
     ref = _render(ref_d)
     out = _render(d2)
     assert np.isfinite(img).all() and img.std() > 0.01
+    print("max |difference|", np.abs(out - ref).max(), "of", ref.max())
     np.testing.assert_allclose(out, ref, rtol=2e-4, atol=2e-5)
     # and the transform matters
     plain = _stage(usda, tmp_path, "uv", UV)

@@ -662,6 +662,7 @@ impl Node {
                 i("distance", F, f(1.0)),
                 i("height", F, f(1.0)),
                 i("normal", V, Default::Normal),
+                i("filter_width", F, f(0.1)),
             ],
             Node::Brick(_) => vec![
                 i("vector", V, Default::Generated),
@@ -756,7 +757,11 @@ impl Node {
         match self {
             Node::TexCoord => {
                 o[0] = sp.generated;
-                o[1] = sp.normal;
+                o[1] = if sp.object_normal == Vec3::ZERO {
+                    sp.normal
+                } else {
+                    sp.object_normal
+                };
                 o[2] = sp.uv.extend(0.0);
                 o[3] = sp.object;
             }
