@@ -2,7 +2,9 @@
 //! `offset_frequency`-th row shifted, every `squash_frequency`-th row's bricks scaled; each
 //! brick's tint from a small integer hash of its (row, brick) number, mortar in the joints.
 
+use super::{Node, Params};
 use glam::Vec3;
+use serde_json::Value;
 
 /// The node's properties (not sockets).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,4 +83,36 @@ pub fn brick_color(tint: f32, mortar: f32, color1: Vec3, color2: Vec3, mortar_co
         color1
     };
     brick * (1.0 - mortar) + mortar_color * mortar
+}
+
+pub const KEYS: &[&str] = &["offset", "offset_frequency", "squash", "squash_frequency"];
+
+/// Brick Texture properties: offset (0.5) every `offset_frequency` (2) rows, squash (1)
+/// every `squash_frequency` (2) rows.
+pub fn parse(p: &Params) -> crate::Result<Node> {
+    let num = |k: &str, d: f64| -> crate::Result<f64> {
+        match p.v.get(k) {
+            None | Some(Value::Null) => Ok(d),
+            Some(v) => v
+                .as_f64()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| crate::invalid!("{}: '{k}' must be a number", p.what)),
+        }
+    };
+    let freq = |k: &str| -> crate::Result<i32> {
+        let v = num(k, 2.0)?;
+        if v.fract() != 0.0 || !(1.0..=99.0).contains(&v) {
+            return Err(crate::invalid!(
+                "{}: '{k}' must be an integer in 1..=99",
+                p.what
+            ));
+        }
+        Ok(v as i32)
+    };
+    Ok(Node::Brick(BrickShape {
+        offset: num("offset", 0.5)? as f32,
+        offset_frequency: freq("offset_frequency")?,
+        squash: num("squash", 1.0)? as f32,
+        squash_frequency: freq("squash_frequency")?,
+    }))
 }

@@ -505,10 +505,10 @@ impl Node {
                 },
                 &["invert"],
             ),
-            "tex_brick" => (parse_brick(p)?, BRICK_KEYS),
+            "tex_brick" => (brick::parse(p)?, brick::KEYS),
             "blackbody" => (Node::Blackbody, &[]),
             "wavelength" => (Node::Wavelength, &[]),
-            "rgb_curves" => (parse_curves(p)?, CURVES_KEYS),
+            "rgb_curves" => (curves::parse(p)?, curves::KEYS),
             "geometry" => (Node::Geometry, &[]),
             "mx_noise" => {
                 let dims = p.dims("3D")?;
@@ -991,92 +991,4 @@ fn parse_stops(what: &str, v: Option<&Value>) -> crate::Result<Vec<(f32, Vec4)>>
     }
     stops.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(stops)
-}
-
-const BRICK_KEYS: &[&str] = &["offset", "offset_frequency", "squash", "squash_frequency"];
-
-/// Brick Texture properties: offset (0.5) every `offset_frequency` (2) rows, squash (1)
-/// every `squash_frequency` (2) rows.
-fn parse_brick(p: &Params) -> crate::Result<Node> {
-    let num = |k: &str, d: f64| -> crate::Result<f64> {
-        match p.v.get(k) {
-            None | Some(Value::Null) => Ok(d),
-            Some(v) => v
-                .as_f64()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| crate::invalid!("{}: '{k}' must be a number", p.what)),
-        }
-    };
-    let freq = |k: &str| -> crate::Result<i32> {
-        let v = num(k, 2.0)?;
-        if v.fract() != 0.0 || !(1.0..=99.0).contains(&v) {
-            return Err(crate::invalid!(
-                "{}: '{k}' must be an integer in 1..=99",
-                p.what
-            ));
-        }
-        Ok(v as i32)
-    };
-    Ok(Node::Brick(brick::BrickShape {
-        offset: num("offset", 0.5)? as f32,
-        offset_frequency: freq("offset_frequency")?,
-        squash: num("squash", 1.0)? as f32,
-        squash_frequency: freq("squash_frequency")?,
-    }))
-}
-
-const CURVES_KEYS: &[&str] = &["table", "min_x", "max_x", "extrapolate"];
-
-/// RGB Curves: `table` — [[r, g, b], …] (≥ 2 entries) sampled evenly over [min_x, max_x]
-/// (default [0, 1]) of the combined curves; `extrapolate` extends beyond the ends.
-fn parse_curves(p: &Params) -> crate::Result<Node> {
-    let err = || {
-        crate::invalid!(
-            "{}: 'table' must be a list of at least 2 finite [r, g, b]",
-            p.what
-        )
-    };
-    let list = p.v.get("table").and_then(Value::as_array).ok_or_else(err)?;
-    if list.len() < 2 || list.len() > 4096 {
-        return Err(err());
-    }
-    let mut table = Vec::with_capacity(list.len());
-    for e in list {
-        let c: Vec<f32> = e
-            .as_array()
-            .filter(|a| a.len() == 3)
-            .ok_or_else(err)?
-            .iter()
-            .map(|x| x.as_f64().map(|x| x as f32))
-            .collect::<Option<_>>()
-            .ok_or_else(err)?;
-        let c = Vec3::new(c[0], c[1], c[2]);
-        if !c.is_finite() {
-            return Err(err());
-        }
-        table.push(c);
-    }
-    let num = |k: &str, d: f64| -> crate::Result<f32> {
-        match p.v.get(k) {
-            None | Some(Value::Null) => Ok(d as f32),
-            Some(v) => v
-                .as_f64()
-                .filter(|x| x.is_finite())
-                .map(|x| x as f32)
-                .ok_or_else(|| crate::invalid!("{}: '{k}' must be a number", p.what)),
-        }
-    };
-    let (min_x, max_x) = (num("min_x", 0.0)?, num("max_x", 1.0)?);
-    if max_x <= min_x {
-        return Err(crate::invalid!(
-            "{}: 'max_x' must be greater than 'min_x'",
-            p.what
-        ));
-    }
-    Ok(Node::RgbCurves(Box::new(curves::CurveTable {
-        table: table.into_boxed_slice(),
-        min_x,
-        max_x,
-        extrapolate: p.bool_or("extrapolate", false)?,
-    })))
 }
