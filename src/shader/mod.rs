@@ -54,6 +54,18 @@ pub struct ShadePoint {
     pub dodu: Vec3,
     pub dodv: Vec3,
     pub generated_scale: Vec3,
+    /// World-space position, the triangle's (true) normal, and Cycles' Geometry tangent
+    /// (about the generated coordinates' z axis).
+    pub position: Vec3,
+    pub true_normal: Vec3,
+    pub tangent: Vec3,
+    /// The hit object's data (Object Info).
+    pub object_info: nodes::object_info::ObjectInfo,
+    /// Object-space normal (Texture Coordinate's Normal); zero: the world normal is used.
+    pub object_normal: Vec3,
+    /// World-space width of a pixel at the hit (the camera's pixel spread at the hit's
+    /// distance); zero: unknown (Bump then steps a fixed 10⁻³ in UV).
+    pub footprint: f32,
 }
 
 impl ShadePoint {

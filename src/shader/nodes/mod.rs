@@ -16,6 +16,13 @@ pub mod ramp;
 pub mod voronoi;
 pub mod wave;
 pub mod white_noise;
+// textures8: Brick, Blackbody, Wavelength, RGB Curves, Geometry, Object Info
+pub mod blackbody;
+pub mod brick;
+pub mod curves;
+pub mod mx_noise;
+pub mod object_info;
+pub mod wavelength;
 
 use super::{ShadePoint, Ty};
 use crate::texture::Texture;
@@ -139,6 +146,21 @@ pub enum Node {
     Bump {
         invert: bool,
     },
+    Brick(brick::BrickShape),
+    Blackbody,
+    Wavelength,
+    RgbCurves(Box<curves::CurveTable>),
+    /// Geometry's position, normal, tangent and true normal.
+    Geometry,
+    /// The material's pass index is the material's (fixed when the program is made).
+    ObjectInfo {
+        material_index: f32,
+    },
+    /// MaterialX colour / vector noise (`noise2d`, `noise3d`, `fractal3d`).
+    MxNoise {
+        dims: u8,
+        octaves: u32,
+    },
 }
 
 /// Node types by their JSON name (Blender's node, snake case).
@@ -172,6 +194,13 @@ pub const NODE_TYPES: &[&str] = &[
     "color_attribute",
     "tex_wave",
     "tex_magic",
+    "tex_brick",
+    "blackbody",
+    "wavelength",
+    "rgb_curves",
+    "geometry",
+    "object_info",
+    "mx_noise",
 ];
 
 /// A parameter of a node dict, by key.
@@ -476,6 +505,35 @@ impl Node {
                 },
                 &["invert"],
             ),
+            "tex_brick" => (brick::parse(p)?, brick::KEYS),
+            "blackbody" => (Node::Blackbody, &[]),
+            "wavelength" => (Node::Wavelength, &[]),
+            "rgb_curves" => (curves::parse(p)?, curves::KEYS),
+            "geometry" => (Node::Geometry, &[]),
+            "mx_noise" => {
+                let dims = p.dims("3D")?;
+                let octaves = match p.v.get("octaves") {
+                    None | Some(Value::Null) => 1,
+                    Some(v) => v.as_u64().filter(|o| (1..=32).contains(o)).ok_or_else(|| {
+                        crate::invalid!("{what}: 'octaves' must be an integer in 1..=32")
+                    })? as u32,
+                };
+                if !(2..=3).contains(&dims) || (dims == 2 && octaves > 1) {
+                    return Err(crate::invalid!(
+                        "{what}: MaterialX noise is 2D (one octave) or 3D"
+                    ));
+                }
+                (Node::MxNoise { dims, octaves }, &["dimensions", "octaves"])
+            }
+            "object_info" => {
+                let m = match p.v.get("material_index") {
+                    None | Some(Value::Null) => 0.0,
+                    Some(v) => v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                        crate::invalid!("{what}: 'material_index' must be a number")
+                    })? as f32,
+                };
+                (Node::ObjectInfo { material_index: m }, &["material_index"])
+            }
             o => {
                 return Err(crate::invalid!(
                     "{what}: '{o}' is not a node type (one of: {})",
@@ -604,6 +662,30 @@ impl Node {
                 i("distance", F, f(1.0)),
                 i("height", F, f(1.0)),
                 i("normal", V, Default::Normal),
+                i("filter_width", F, f(0.1)),
+            ],
+            Node::Brick(_) => vec![
+                i("vector", V, Default::Generated),
+                i("color1", C, c(0.8, 0.8, 0.8)),
+                i("color2", C, c(0.2, 0.2, 0.2)),
+                i("mortar", C, c(0.0, 0.0, 0.0)),
+                i("scale", F, f(5.0)),
+                i("mortar_size", F, f(0.02)),
+                i("mortar_smooth", F, f(0.1)),
+                i("bias", F, f(0.0)),
+                i("brick_width", F, f(0.5)),
+                i("row_height", F, f(0.25)),
+            ],
+            Node::Blackbody => vec![i("temperature", F, f(1500.0))],
+            Node::Wavelength => vec![i("wavelength", F, f(500.0))],
+            Node::RgbCurves(_) => vec![i("fac", F, f(1.0)), i("color", C, f(1.0))],
+            Node::Geometry | Node::ObjectInfo { .. } => vec![],
+            Node::MxNoise { .. } => vec![
+                i("vector", V, Default::Uv),
+                i("amplitude", V, f(1.0)),
+                i("pivot", F, f(0.0)),
+                i("lacunarity", F, f(2.0)),
+                i("diminish", F, f(0.5)),
             ],
         }
     }
@@ -640,6 +722,23 @@ impl Node {
             Node::NormalMap { .. } | Node::Bump { .. } => &[("normal", V)],
             Node::ColorAttribute => &[("color", C), ("vector", V), ("fac", F), ("alpha", F)],
             Node::Wave { .. } | Node::Magic { .. } => &[("color", C), ("fac", F)],
+            Node::Brick(_) => &[("color", C), ("fac", F)],
+            Node::Blackbody | Node::Wavelength | Node::RgbCurves(_) => &[("color", C)],
+            Node::MxNoise { .. } => &[("color", C), ("vector", V)],
+            Node::Geometry => &[
+                ("position", V),
+                ("normal", V),
+                ("tangent", V),
+                ("true_normal", V),
+            ],
+            Node::ObjectInfo { .. } => &[
+                ("location", V),
+                ("color", C),
+                ("alpha", F),
+                ("object_index", F),
+                ("material_index", F),
+                ("random", F),
+            ],
         }
     }
 
@@ -658,7 +757,11 @@ impl Node {
         match self {
             Node::TexCoord => {
                 o[0] = sp.generated;
-                o[1] = sp.normal;
+                o[1] = if sp.object_normal == Vec3::ZERO {
+                    sp.normal
+                } else {
+                    sp.object_normal
+                };
                 o[2] = sp.uv.extend(0.0);
                 o[3] = sp.object;
             }
@@ -813,6 +916,45 @@ impl Node {
             }
             // the program evaluates Bump itself (it needs the height at shifted points)
             Node::Bump { .. } => o[0] = x[3],
+            Node::Brick(shape) => {
+                let b = brick::BrickInputs {
+                    mortar_size: x[5].x,
+                    mortar_smooth: x[6].x,
+                    bias: x[7].x,
+                    brick_width: x[8].x,
+                    row_height: x[9].x,
+                };
+                let (tint, mortar) = brick::brick(x[0] * x[4].x, shape, &b);
+                o[0] = brick::brick_color(tint, mortar, x[1], x[2], x[3]);
+                o[1] = s(mortar);
+            }
+            Node::Blackbody => o[0] = blackbody::blackbody(x[0].x),
+            Node::Wavelength => o[0] = wavelength::wavelength(x[0].x),
+            Node::RgbCurves(t) => o[0] = t.apply(x[0].x, x[1]),
+            Node::MxNoise { dims, octaves } => {
+                let n = match (dims, octaves) {
+                    (2, _) => mx_noise::perlin_vec3_2d(x[0].x, x[0].y),
+                    (_, 1) => mx_noise::perlin_vec3_3d(x[0]),
+                    _ => mx_noise::fractal_vec3(x[0], *octaves, x[3].x, x[4].x),
+                };
+                o[0] = n * x[1] + s(x[2].x);
+                o[1] = o[0];
+            }
+            Node::Geometry => {
+                o[0] = sp.position;
+                o[1] = sp.normal;
+                o[2] = sp.tangent;
+                o[3] = sp.true_normal;
+            }
+            Node::ObjectInfo { material_index } => {
+                let oi = &sp.object_info;
+                o[0] = oi.location;
+                o[1] = oi.color;
+                o[2] = s(oi.alpha);
+                o[3] = s(oi.object_index);
+                o[4] = s(*material_index);
+                o[5] = s(oi.random);
+            }
         }
     }
 }
