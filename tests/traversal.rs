@@ -189,3 +189,58 @@ fn instanced_mesh_matches_brute_force() {
     assert_eq!(accel.shared_instances(), 3);
     check(&accel, &mesh, "instanced");
 }
+
+/// The BVH build runs in parallel (obvhs's `parallel` feature: chunked PLOC, rdst radix
+/// sort, parallel reinsertion search): the BVH must be the same node for node for any
+/// thread count, or ties at shared edges (and so images) would depend on it. 600k
+/// triangles so every parallel path of the builder is taken (its thresholds are 100k-500k),
+/// with every triangle twice (equal Morton codes: the unstable sorts' ties) and a grid
+/// (equal costs).
+#[test]
+fn bvh_is_the_same_for_any_thread_count() {
+    let base = soup(220_000, 11);
+    let mut p: Vec<f32> = base
+        .positions
+        .iter()
+        .flat_map(|v| [v.x, v.y, v.z])
+        .collect();
+    let nv = base.positions.len() as u32;
+    p.extend_from_within(..);
+    let mut idx: Vec<u32> = base.indices.iter().flatten().copied().collect();
+    let twice: Vec<u32> = idx.iter().map(|i| i + nv).collect();
+    idx.extend(twice);
+    let g = 300u32;
+    let gb = (p.len() / 3) as u32;
+    for j in 0..=g {
+        for i in 0..=g {
+            p.extend([i as f32 / g as f32 - 0.5, 0.1, j as f32 / g as f32 - 0.5]);
+        }
+    }
+    for j in 0..g {
+        for i in 0..g {
+            let a = gb + j * (g + 1) + i;
+            idx.extend([a, a + 1, a + g + 2, a, a + g + 2, a + g + 1]);
+        }
+    }
+    let mesh = Mesh::new("twice", &p, &idx, None, None, None).unwrap();
+    assert!(mesh.indices.len() > 600_000);
+    let build = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            Accel::new(
+                std::slice::from_ref(&mesh),
+                vec![RenderInstance::new(0, DMat4::IDENTITY, DVec3::ZERO)],
+            )
+        })
+    };
+    let one = build(1);
+    for threads in [2, 3, 8] {
+        assert!(
+            one.same_layout(&build(threads)),
+            "BVH built with {threads} threads differs from the 1-thread one"
+        );
+    }
+}

@@ -260,6 +260,21 @@ impl Accel {
         self.tlas_inst.is_empty() && self.baked.is_empty()
     }
 
+    /// Same BVHs node for node and slot for slot (for determinism tests: the
+    /// build must not depend on the thread count).
+    pub fn same_layout(&self, other: &Accel) -> bool {
+        self.baked.same_layout(&other.baked)
+            && self.baked_map == other.baked_map
+            && self.blas.len() == other.blas.len()
+            && self
+                .blas
+                .iter()
+                .zip(&other.blas)
+                .all(|(a, b)| a.same_layout(b))
+            && self.tlas.nodes == other.tlas.nodes
+            && self.tlas_inst == other.tlas_inst
+    }
+
     pub fn bytes(&self) -> usize {
         self.blas.iter().map(|b| b.bytes()).sum::<usize>()
             + self.baked.bytes()

@@ -152,6 +152,12 @@ impl Blas {
         }
     }
 
+    /// Same nodes and the same slot order (for determinism tests: the build must not
+    /// depend on the thread count).
+    pub fn same_layout(&self, other: &Blas) -> bool {
+        self.nodes == other.nodes && self.prim == other.prim
+    }
+
     /// Bytes held by the BVH nodes and the leaf packets.
     pub fn bytes(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<CwBvhNode>()

@@ -23,26 +23,33 @@ pub fn pack_leaves(bvh: &mut CwBvh, tris: &[[Vec3A; 3]], ids: &[u32]) -> LeafLay
     let mut packets: Vec<TriPacket> = Vec::with_capacity(tris.len() / 2 + 1);
     let mut slot_ids = Vec::with_capacity(tris.len() * 2 + 4);
     for n in bvh.nodes.iter_mut() {
-        // (size, child) of the leaf children, largest first
-        let mut leaves: Vec<(u32, usize)> = (0..8)
-            .filter(|&c| n.child_meta[c] != 0 && n.imask & (1 << c) == 0)
-            .map(|c| ((n.child_meta[c] >> 5).count_ones(), c))
-            .collect();
-        if leaves.is_empty() {
+        // (size, child) of the leaf children, largest first (fixed arrays: no
+        // allocation per node)
+        let mut leaves = [(0u32, 0usize); 8];
+        let mut count = 0;
+        for c in 0..8 {
+            if n.child_meta[c] != 0 && n.imask & (1 << c) == 0 {
+                leaves[count] = ((n.child_meta[c] >> 5).count_ones(), c);
+                count += 1;
+            }
+        }
+        if count == 0 {
             continue;
         }
-        leaves.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+        let leaves = &mut leaves[..count];
+        leaves.sort_unstable_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
         let first = packets.len();
-        let mut fill: Vec<u32> = Vec::new();
+        let mut fill = [0u32; 8];
+        let mut packets_here = 0;
         let old = n.primitive_base_idx as usize;
-        for &(size, c) in &leaves {
-            let k = match fill.iter().position(|&f| f + size <= 4) {
+        for &(size, c) in leaves.iter() {
+            let k = match fill[..packets_here].iter().position(|&f| f + size <= 4) {
                 Some(k) => k,
                 None => {
-                    fill.push(0);
+                    packets_here += 1;
                     packets.push(TriPacket::EMPTY);
                     slot_ids.extend([u32::MAX; 4]);
-                    fill.len() - 1
+                    packets_here - 1
                 }
             };
             let m = n.child_meta[c];

@@ -12,7 +12,7 @@ pub fn mix64(mut x: u64) -> u64 {
 
 /// A fast 32-bit mix ("lowbias32", C. Wellons).
 #[inline]
-pub fn mix32(mut x: u32) -> u32 {
+pub const fn mix32(mut x: u32) -> u32 {
     x ^= x >> 16;
     x = x.wrapping_mul(0x7feb_352d);
     x ^= x >> 15;

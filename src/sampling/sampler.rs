@@ -34,6 +34,56 @@ pub trait Sampler {
     }
 }
 
+/// The per-dimension part of the scramble seed of `dim` (hashed once, see [`DIM_HASH`]).
+const fn dim_hash_of(dim: u32) -> u32 {
+    mix32(dim.wrapping_mul(0x85eb_ca6b) ^ 0x1b87_3593)
+}
+
+/// The per-group part of the index shuffle's seed of 4-dimension group `group`.
+const fn group_hash_of(group: u32) -> u32 {
+    mix32(group.wrapping_mul(0x9e37_79b9) ^ 0x68e3_1da4)
+}
+
+/// Dimensions whose hash is tabulated (deeper ones are hashed on the fly: same values).
+const TABLE_DIMS: usize = 512;
+
+/// The table of `dim_hash_of` (`groups` false) or `group_hash_of` (true).
+const fn hash_table<const N: usize>(groups: bool) -> [u32; N] {
+    let mut t = [0u32; N];
+    let mut i = 0;
+    while i < N {
+        t[i] = if groups {
+            group_hash_of(i as u32)
+        } else {
+            dim_hash_of(i as u32)
+        };
+        i += 1;
+    }
+    t
+}
+
+/// `dim_hash_of` of the first dimensions: one hash per value less in the hot loop.
+static DIM_HASH: [u32; TABLE_DIMS] = hash_table(false);
+
+/// `group_hash_of` of the first groups.
+static GROUP_HASH: [u32; TABLE_DIMS / 4] = hash_table(true);
+
+#[inline(always)]
+fn dim_hash(dim: u32) -> u32 {
+    match DIM_HASH.get(dim as usize) {
+        Some(&h) => h,
+        None => dim_hash_of(dim),
+    }
+}
+
+#[inline(always)]
+fn group_hash(group: u32) -> u32 {
+    match GROUP_HASH.get(group as usize) {
+        Some(&h) => h,
+        None => group_hash_of(group),
+    }
+}
+
 /// Seed offset of the error estimate's second half (see [`PixelSampler::for_half`]).
 const SECOND_HALF_SEED: u64 = 0x2545_f491_4f6c_dd1d;
 
@@ -106,7 +156,7 @@ impl PixelSampler {
     /// The group's Owen-scrambled sample index, bit-reversed.
     #[inline]
     fn shuffled_index(&self, group: u32) -> u32 {
-        let shuffle = mix32(self.key as u32 ^ mix32(group.wrapping_mul(0x9e37_79b9) ^ 0x68e3_1da4));
+        let shuffle = mix32(self.key as u32 ^ group_hash(group));
         owen_scramble_reversed(self.index_reversed, shuffle)
     }
 
@@ -117,8 +167,7 @@ impl PixelSampler {
     #[inline]
     fn sobol_value(&self, dim: u32, shuffled_reversed: u32) -> f32 {
         let x_reversed = sobol_reversed(shuffled_reversed, (dim % 4) as usize);
-        let scramble =
-            mix32((self.key >> 32) as u32 ^ mix32(dim.wrapping_mul(0x85eb_ca6b) ^ 0x1b87_3593));
+        let scramble = mix32((self.key >> 32) as u32 ^ dim_hash(dim));
         u32_to_unit(owen_scramble_reversed(x_reversed, scramble).reverse_bits())
     }
 }
@@ -147,6 +196,26 @@ impl Sampler for PixelSampler {
                 }
                 self.sobol_value(dim, self.group_cache.1)
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tables hold the same hashes as the formulas (the samples are unchanged).
+    #[test]
+    fn hash_tables_match_the_formulas() {
+        for d in 0..(TABLE_DIMS as u32 + 64) {
+            assert_eq!(
+                dim_hash(d),
+                mix32(d.wrapping_mul(0x85eb_ca6b) ^ 0x1b87_3593)
+            );
+            assert_eq!(
+                group_hash(d),
+                mix32(d.wrapping_mul(0x9e37_79b9) ^ 0x68e3_1da4)
+            );
         }
     }
 }
