@@ -282,20 +282,21 @@ impl LightSet {
         self.dist.pmf(i as usize)
     }
 
-    /// Choose a light for next-event estimation at `x` (by power and by where `x` is, see
+    /// Choose a light for next-event estimation at `x` with geometric normal `n` (by power and
+    /// by where `x` is, see
     /// [`super::spatial`]): (index, probability). Emitters met by BSDF sampling weigh
     /// themselves with [`LightSet::pmf_at`] of the vertex they were sampled from.
-    pub fn choose_at(&self, x: Vec3, u: f32) -> Option<(u32, f32)> {
+    pub fn choose_at(&self, x: Vec3, n: Vec3, u: f32) -> Option<(u32, f32)> {
         match &self.spatial {
-            Some(s) => s.choose(x, u),
+            Some(s) => s.choose(x, n, u),
             None => self.choose(u),
         }
     }
 
-    /// The probability that [`LightSet::choose_at`] at `x` gives light `i`.
-    pub fn pmf_at(&self, x: Vec3, i: u32) -> f32 {
+    /// The probability that [`LightSet::choose_at`] at `x` (normal `n`) gives light `i`.
+    pub fn pmf_at(&self, x: Vec3, n: Vec3, i: u32) -> f32 {
         match &self.spatial {
-            Some(s) => s.pmf(x, i),
+            Some(s) => s.pmf(x, n, i),
             None => self.pmf(i),
         }
     }

@@ -4,18 +4,24 @@
 //! axis); from the root, a child is taken with probability proportional to its importance
 //! at the point x,
 //!
-//!   I(node, x) = power · cos θ′ / max(|x − c|², r²),
+//!   I(node, x, n) = power · cos θ′ · cos θ′ᵢ / max(|x − c|², r²),
 //!
 //! (c, r) the bounding sphere of the node's lights (their extents included), θ′ = max(0,
 //! θ_w − θ_o − θ_b) the angle between the node's emitting axis and the direction to x
 //! less the axis cone's half-angle θ_o and the sphere's angular radius θ_b (cos θ′ = 1 for
-//! lights that emit to every side; a node whose lights all face away from x gets a small
-//! floor, never zero, so the bound needs no exactness). The probability of the light
+//! lights that emit to every side), θ′ᵢ = max(0, θᵢ − θ_b) the angle between the receiver's
+//! geometric normal n (either side: transmission and two-sided shading receive from both)
+//! and the direction to c less θ_b. Together the two cosines over d² bound the form factor:
+//! inside a uniformly emitting sphere (the white furnace) every light gets about its area's
+//! share, as the choice by power gives. A node whose lights face away, or lie in the
+//! receiver's tangent plane, gets a small floor, never zero, so the bounds need no exactness. The probability of the light
 //! reached is the product of the choices; [`SpatialPicker::pmf`] retraces the same choices
 //! along the light's path from the root, with the same arithmetic, so sampling and the MIS
 //! weights of emitters hit by BSDF sampling agree exactly.
 //!
-//! Lights at infinity (sun, environment) are not in the tree: the tree as a whole is
+//! A quarter of the choices are made by power alone ([`BY_POWER`], a defensive mixture; the
+//! probability of a light is the mixture's). Lights at infinity (sun, environment) are not in
+//! the tree: the tree as a whole is
 //! chosen with the finite lights' share of the total power, the lights at infinity by
 //! power among themselves. With a power-only choice a lamp in the next room takes as many
 //! shadow rays as the one in this room; on `scenes/blender-interior.usda` (a bright panel
@@ -30,6 +36,12 @@ use glam::Vec3;
 const NONE: u32 = u32::MAX;
 /// The share of importance a node keeps when its lights face away from x.
 const CONE_FLOOR: f32 = 1e-3;
+/// The share of the finite lights' choices made by power alone (a defensive mixture, as in
+/// Hesterberg's defensive importance sampling): where the tree's bounds mislead — inside a
+/// closed uniformly emitting sphere every emitter's form factor is the same, the choice by
+/// power is exact there and the tree's 1/d² is not — no light gets less than a quarter of
+/// its share by power, so the variance is never more than 4× the power choice's.
+const BY_POWER: f32 = 0.25;
 /// Largest u below 1 in f32.
 const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
 
@@ -45,6 +57,8 @@ pub struct SpatialPicker {
     path: Vec<(u64, u32)>,
     /// Probability of choosing the tree.
     p_tree: f32,
+    /// The finite lights by power (tree light order): the defensive share [`BY_POWER`].
+    by_power: Distribution1D,
     /// The other lights (at infinity), by power, and their light indices.
     rest: Distribution1D,
     rest_index: Vec<u32>,
@@ -162,6 +176,9 @@ impl SpatialPicker {
             finite,
             slot,
             path,
+            by_power: Distribution1D::new(
+                &tree_lights.iter().map(|l| l.intensity).collect::<Vec<_>>(),
+            ),
             p_tree: if p_all > 0.0 {
                 (p_fin / p_all) as f32
             } else {
@@ -173,24 +190,35 @@ impl SpatialPicker {
         })
     }
 
-    /// The importance of node `i` at `x` (no trigonometric calls: the angles are combined
-    /// through their cosines and sines, as pbrt-v4's `LightBounds::Importance`).
+    /// The importance of node `i` at `x` with normal `n` (no trigonometric calls: the angles
+    /// are combined through their cosines and sines, as pbrt-v4's `LightBounds::Importance`).
     #[inline]
-    fn importance(&self, i: usize, x: Vec3) -> f32 {
+    fn importance(&self, i: usize, x: Vec3, n: Vec3) -> f32 {
         let node = &self.tree.nodes[i];
         let v = x - self.centre[i];
         let d2 = v.length_squared();
         let r2 = self.radius2[i];
+        if d2 <= r2 {
+            return node.intensity / r2.max(1e-12);
+        }
+        let inv_d = d2.sqrt().recip();
+        let sin_b = (r2 / d2).sqrt();
+        let cos_b = (1.0 - sin_b * sin_b).max(0.0).sqrt();
+        // the receiver: cos(max(0, θ_i − θ_b)), θ_i from |n · direction|
+        let cos_i = (n.dot(v).abs() * inv_d).min(1.0);
+        let recv = if cos_i >= cos_b {
+            1.0
+        } else {
+            let sin_i = (1.0 - cos_i * cos_i).max(0.0).sqrt();
+            (cos_i * cos_b + sin_i * sin_b).max(CONE_FLOOR)
+        };
         let mut cone = 1.0;
-        if node.cos_spread >= -1.0 && d2 > r2 {
-            let inv_d = d2.sqrt().recip();
+        if node.cos_spread >= -1.0 {
             let cos_w = (v.dot(node.axis) * inv_d).clamp(-1.0, 1.0);
             let sin_w = (1.0 - cos_w * cos_w).max(0.0).sqrt();
             let cos_o = node.cos_spread.min(1.0);
             let sin_o = (1.0 - cos_o * cos_o).max(0.0).sqrt();
-            let sin_b = (r2 / d2).sqrt();
-            let cos_b = (1.0 - sin_b * sin_b).max(0.0).sqrt();
-            // θ_o + θ_b: past π/2 … π the cone reaches every direction only when cos ≤ −1
+            // θ_o + θ_b: past π the cone reaches every direction
             let cos_ob = cos_o * cos_b - sin_o * sin_b;
             let sin_ob = sin_o * cos_b + cos_o * sin_b;
             cone = if sin_ob < 0.0 || cos_w >= cos_ob {
@@ -200,15 +228,15 @@ impl SpatialPicker {
                 (cos_w * cos_ob + sin_w * sin_ob).max(CONE_FLOOR)
             };
         }
-        node.intensity * cone / d2.max(r2).max(1e-12)
+        node.intensity * cone * recv / d2.max(1e-12)
     }
 
     /// Probability of the first child of inner node `i` at `x`.
     #[inline]
-    fn first(&self, [a, b]: [u32; 2], x: Vec3) -> f32 {
+    fn first(&self, [a, b]: [u32; 2], x: Vec3, n: Vec3) -> f32 {
         let (ia, ib) = (
-            self.importance(a as usize, x),
-            self.importance(b as usize, x),
+            self.importance(a as usize, x, n),
+            self.importance(b as usize, x, n),
         );
         let s = ia + ib;
         if s > 0.0 && s.is_finite() {
@@ -218,24 +246,18 @@ impl SpatialPicker {
         }
     }
 
-    /// A light for a shading point at `x` with `u`: (light index, probability).
-    pub fn choose(&self, x: Vec3, u: f32) -> Option<(u32, f32)> {
+    /// A light for a shading point at `x` (geometric normal `n`) with `u`: (light index,
+    /// probability).
+    pub fn choose(&self, x: Vec3, n: Vec3, u: f32) -> Option<(u32, f32)> {
         if u < self.p_tree {
-            let mut u = (u / self.p_tree).min(ONE_MINUS_EPS);
-            let (mut i, mut pmf) = (0usize, self.p_tree);
-            while let Some(ch) = self.tree.nodes[i].children {
-                let pa = self.first(ch, x);
-                if u < pa {
-                    u = (u / pa).min(ONE_MINUS_EPS);
-                    pmf *= pa;
-                    i = ch[0] as usize;
-                } else {
-                    u = ((u - pa) / (1.0 - pa)).min(ONE_MINUS_EPS);
-                    pmf *= 1.0 - pa;
-                    i = ch[1] as usize;
-                }
-            }
-            let k = self.tree.nodes[i].rep as usize;
+            let u = (u / self.p_tree).min(ONE_MINUS_EPS);
+            let (k, p_tree) = if u < BY_POWER {
+                let (k, _) = self.by_power.sample((u / BY_POWER).min(ONE_MINUS_EPS))?;
+                (k, self.tree_pmf(x, n, k))
+            } else {
+                self.walk(x, n, ((u - BY_POWER) / (1.0 - BY_POWER)).min(ONE_MINUS_EPS))
+            };
+            let pmf = self.p_tree * self.mix(k, p_tree);
             (pmf > 0.0).then(|| (self.finite[k], pmf))
         } else {
             let u = ((u - self.p_tree) / (1.0 - self.p_tree)).min(ONE_MINUS_EPS);
@@ -244,24 +266,40 @@ impl SpatialPicker {
         }
     }
 
-    /// The probability that [`SpatialPicker::choose`] at `x` gives light `li`.
-    pub fn pmf(&self, x: Vec3, li: u32) -> f32 {
-        let k = self.slot[li as usize];
-        if k == NONE {
-            let j = self.rest_slot[li as usize];
-            return if j == NONE {
-                0.0
+    /// The finite light's probability from its tree probability: the defensive mixture.
+    #[inline]
+    fn mix(&self, k: usize, p_tree: f32) -> f32 {
+        BY_POWER * self.by_power.pmf(k) + (1.0 - BY_POWER) * p_tree
+    }
+
+    /// Down the tree with `u`: (tree light, its probability in the tree).
+    fn walk(&self, x: Vec3, n: Vec3, mut u: f32) -> (usize, f32) {
+        let (mut i, mut pmf) = (0usize, 1.0f32);
+        while let Some(ch) = self.tree.nodes[i].children {
+            let pa = self.first(ch, x, n);
+            if u < pa {
+                u = (u / pa).min(ONE_MINUS_EPS);
+                pmf *= pa;
+                i = ch[0] as usize;
             } else {
-                (1.0 - self.p_tree) * self.rest.pmf(j as usize)
-            };
+                u = ((u - pa) / (1.0 - pa)).min(ONE_MINUS_EPS);
+                pmf *= 1.0 - pa;
+                i = ch[1] as usize;
+            }
         }
-        let (bits, depth) = self.path[k as usize];
-        let (mut i, mut pmf) = (0usize, self.p_tree);
+        (self.tree.nodes[i].rep as usize, pmf)
+    }
+
+    /// The probability that [`SpatialPicker::walk`] reaches tree light `k` (the same choices
+    /// along its path, the same arithmetic).
+    fn tree_pmf(&self, x: Vec3, n: Vec3, k: usize) -> f32 {
+        let (bits, depth) = self.path[k];
+        let (mut i, mut pmf) = (0usize, 1.0f32);
         for level in 0..depth {
             let Some(ch) = self.tree.nodes[i].children else {
                 break;
             };
-            let pa = self.first(ch, x);
+            let pa = self.first(ch, x, n);
             if bits >> level & 1 == 0 {
                 pmf *= pa;
                 i = ch[0] as usize;
@@ -271,6 +309,20 @@ impl SpatialPicker {
             }
         }
         pmf
+    }
+
+    /// The probability that [`SpatialPicker::choose`] at (`x`, `n`) gives light `li`.
+    pub fn pmf(&self, x: Vec3, n: Vec3, li: u32) -> f32 {
+        let k = self.slot[li as usize];
+        if k == NONE {
+            let j = self.rest_slot[li as usize];
+            return if j == NONE {
+                0.0
+            } else {
+                (1.0 - self.p_tree) * self.rest.pmf(j as usize)
+            };
+        }
+        self.p_tree * self.mix(k as usize, self.tree_pmf(x, n, k as usize))
     }
 }
 
@@ -319,24 +371,22 @@ mod tests {
             Vec3::new(-3.0, 2.0, 1.0),
             Vec3::new(2.0, 1.0, 2.9),
         ] {
-            let total: f32 = (0..ls.len() as u32).map(|i| s.pmf(x, i)).sum();
+            let nrm = Vec3::new(0.3, -0.2, 0.9).normalize();
+            let total: f32 = (0..ls.len() as u32).map(|i| s.pmf(x, nrm, i)).sum();
             assert!((total - 1.0).abs() < 1e-4, "sum {total}");
             // every sample's probability is pmf(x, light); frequencies follow it (chi-square)
             let n = 200_000;
             let mut count = vec![0u32; ls.len()];
             for j in 0..n {
                 let u = (j as f32 + 0.5) / n as f32;
-                let (li, p) = s.choose(x, u).unwrap();
-                assert!(
-                    (p - s.pmf(x, li)).abs() <= 1e-6 * p.max(1e-6),
-                    "pmf {p} vs {}",
-                    s.pmf(x, li)
-                );
+                let (li, p) = s.choose(x, nrm, u).unwrap();
+                let q = s.pmf(x, nrm, li);
+                assert!((p - q).abs() <= 1e-6 * p.max(1e-6), "pmf {p} vs {q}");
                 count[li as usize] += 1;
             }
             let mut chi2 = 0.0;
             for (i, &c) in count.iter().enumerate() {
-                let e = s.pmf(x, i as u32) as f64 * n as f64;
+                let e = s.pmf(x, nrm, i as u32) as f64 * n as f64;
                 if e > 5.0 {
                     chi2 += (c as f64 - e).powi(2) / e;
                 } else {
@@ -361,8 +411,8 @@ mod tests {
         }
         let ls = vec![a, b];
         let s = SpatialPicker::build(&ls, &[1.0, 1.0]).unwrap();
-        let near_a = s.pmf(Vec3::new(1.0, 0.0, 0.0), 0);
+        let near_a = s.pmf(Vec3::new(1.0, 0.0, 0.0), Vec3::X, 0);
         assert!(near_a > 0.95, "{near_a}");
-        assert!((s.pmf(Vec3::new(5.0, 0.0, 0.0), 0) - 0.5).abs() < 1e-6);
+        assert!((s.pmf(Vec3::new(5.0, 0.0, 0.0), Vec3::Y, 0) - 0.5).abs() < 1e-6);
     }
 }

@@ -8,9 +8,19 @@ use crate::scene::RayKind;
 use crate::world::{Interaction, RenderScene};
 use glam::Vec3;
 
-/// The previous scattering vertex of a path, for MIS on emitters it hits: (position, BSDF
-/// pdf of the direction taken, whether that was a delta lobe); None for camera rays.
-pub type PrevVertex = Option<(Vec3, f32, bool)>;
+/// The previous scattering vertex of a path, for MIS on emitters it hits; None for camera rays.
+pub type PrevVertex = Option<Prev>;
+
+/// A scattering vertex as next-event estimation saw it: position and geometric normal (where
+/// the light choice was made, [`crate::lights::LightSet::choose_at`]), the BSDF pdf of the
+/// direction taken, and whether that was a delta lobe.
+#[derive(Clone, Copy, Debug)]
+pub struct Prev {
+    pub p: Vec3,
+    pub n: Vec3,
+    pub pdf: f32,
+    pub delta: bool,
+}
 
 /// Radiance from lights at infinity (environment, sun discs) along a ray (o, d) that escaped,
 /// MIS-weighted against next-event estimation at `prev` (power heuristic). A camera ray
@@ -33,10 +43,10 @@ pub fn escaped_radiance(scene: &RenderScene, o: Vec3, d: Vec3, prev: PrevVertex)
             continue;
         }
         let w = match prev {
-            None | Some((_, _, true)) => 1.0,
-            Some((_, pdf, false)) => power_heuristic(
+            None | Some(Prev { delta: true, .. }) => 1.0,
+            Some(Prev { n, pdf, .. }) => power_heuristic(
                 pdf,
-                lights.pmf_at(o, e) * light.pdf_li(o, d, Vec3::ZERO, Vec3::ZERO, 0.0),
+                lights.pmf_at(o, n, e) * light.pdf_li(o, d, Vec3::ZERO, Vec3::ZERO, 0.0),
             ),
         };
         l += le * w;
@@ -73,16 +83,16 @@ pub fn emitted_radiance_after(
     {
         return Rgb::ZERO;
     }
-    let origin = prev.map_or(si.p - d * si.t, |(pp, _, _)| pp);
+    let origin = prev.map_or(si.p - d * si.t, |v| v.p);
     let le = light.le(si.ng, -d) * lights.falloff(li, origin);
     if le.max_element() <= 0.0 {
         return Rgb::ZERO;
     }
     let w = match prev {
-        None | Some((_, _, true)) => 1.0,
-        Some((pp, pdf, false)) => power_heuristic(
+        None | Some(Prev { delta: true, .. }) => 1.0,
+        Some(Prev { p: pp, n, pdf, .. }) => power_heuristic(
             pdf,
-            lights.pmf_at(pp, li) * light.pdf_li(pp, d, si.p, si.ng, si.t),
+            lights.pmf_at(pp, n, li) * light.pdf_li(pp, d, si.p, si.ng, si.t),
         ),
     };
     le * w

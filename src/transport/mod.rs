@@ -32,7 +32,7 @@ pub mod specular_chain;
 pub mod stats;
 
 pub use camera_ray::{CameraRay, camera_ray};
-pub use emission::{PrevVertex, emitted_radiance, escaped_radiance};
+pub use emission::{Prev, PrevVertex, emitted_radiance, escaped_radiance};
 pub use light_path::{LightStart, start_light_path};
 pub use nee::{
     Direct, SplitDirect, direct_light, direct_light_at_end, direct_light_from, direct_light_split,

@@ -2,7 +2,7 @@
 //! shadow ray; MIS-weighted against BSDF sampling, or at full weight for
 //! methods that never hit that light by BSDF sampling.
 
-use super::emission::{emitted_radiance, escaped_radiance};
+use super::emission::{Prev, emitted_radiance, escaped_radiance};
 use super::ray_kind::scatter_kind;
 use super::scatter::{same_side, sample_bsdf};
 use super::shading::ShadingPoint;
@@ -202,7 +202,7 @@ fn toward_light(
     (ul, u): (f32, Vec2),
 ) -> Option<TowardLight> {
     let si = x.si;
-    let (li, pmf) = scene.lights.choose_at(si.p, ul)?;
+    let (li, pmf) = scene.lights.choose_at(si.p, si.ng, ul)?;
     let light = &scene.lights.lights[li as usize];
     let ls = light.sample_li(si.p, u)?;
     if !(ls.pdf > 0.0) || !(ls.li.max_element() > 0.0) {
@@ -323,7 +323,12 @@ pub fn emission_by_bsdf_ray(
     };
     let o = si.spawn(s.wi);
     stats.rays += 1;
-    let prev = Some((si.p, s.bs.pdf, s.bs.delta));
+    let prev = Some(Prev {
+        p: si.p,
+        n: si.ng,
+        pdf: s.bs.pdf,
+        delta: s.bs.delta,
+    });
     s.weight
         * match scene.intersect(
             o,

@@ -1,7 +1,7 @@
 //! A camera path between bounces, and its continuation: the BSDF step with
 //! the one side test, then Russian roulette.
 
-use super::emission::{PrevVertex, emitted_radiance_after};
+use super::emission::{Prev, PrevVertex, emitted_radiance_after};
 use super::ray_kind::scatter_kind;
 use super::roulette::survival_by_throughput;
 use super::scatter::sample_bsdf;
@@ -95,7 +95,12 @@ impl PathState {
         };
         self.beta *= s.weight;
         self.eta_scale *= s.bs.eta * s.bs.eta;
-        self.prev = Some((si.p, s.bs.pdf, s.bs.delta));
+        self.prev = Some(Prev {
+            p: si.p,
+            n: si.ng,
+            pdf: s.bs.pdf,
+            delta: s.bs.delta,
+        });
         self.kind = scatter_kind(x.bsdf, x.wo, s.bs.wi, s.bs.delta);
         self.last = (uc, s.bs.delta, x.wo.z * s.bs.wi.z < 0.0);
         self.last_f = s.bs.f;

@@ -331,7 +331,7 @@ fn trace(
         if let Some(lp) = &mut lp {
             lp.scattered(&path, &x);
         }
-        if let Some((_, _, false)) = path.prev {
+        if let Some(crate::transport::Prev { delta: false, .. }) = path.prev {
             chain_roughness = chain_roughness.min(bsdf.glossy_roughness());
         }
     }
