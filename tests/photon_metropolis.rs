@@ -146,3 +146,96 @@ fn mean_equals_uniform_photon_tracing() {
     );
     assert!(z.abs() < 3.5, "z {z}");
 }
+
+/// A pass cut after `j` iterations keeps them: it equals a full pass of `j` iterations
+/// (the same photons and powers, `emitted` = j), so a cut pass is normalised by what it did.
+#[test]
+fn a_cut_pass_equals_a_shorter_pass() {
+    use glam::Vec3;
+    use penumbra::bsdf::Bsdf;
+    use penumbra::integrators::photon::metropolis::MetropolisPhotons;
+    use penumbra::integrators::photon::metropolis::visibility::{VisPoint, VisiblePoints};
+    use penumbra::photon_map::estimate::SurfacePoint;
+    use penumbra::photon_map::trace::TraceOptions;
+    use penumbra::scene::RayKind;
+    use std::sync::atomic::{AtomicU32, Ordering};
+    let scene = cornell();
+    let rs = penumbra::world::RenderScene::build(&scene, 16, 16);
+    // a visible point on the floor straight below the camera's view of the box's middle
+    let target = Vec3::new(0.5, 0.5, 0.0) - rs.camera.origin.as_vec3();
+    let hit = rs
+        .intersect(
+            Vec3::ZERO,
+            target.normalize(),
+            f32::INFINITY,
+            RayKind::Camera,
+        )
+        .expect("the floor");
+    let bsdf = Bsdf::Lambert {
+        albedo: penumbra::Rgb::splat(0.5),
+    };
+    let vis = VisiblePoints::new(vec![VisPoint {
+        x: SurfacePoint {
+            p: hit.p,
+            ng: hit.ng,
+            ns: hit.ns,
+            wo: -target.normalize(),
+            bsdf: &bsdf,
+        },
+        r: 0.3,
+    }]);
+    let opts = TraceOptions {
+        sampler: penumbra::sampling::sampler::SamplerKind::Independent,
+        seed: 5 + base(),
+        max_bounces: 8,
+        stream: 3,
+        history: false,
+    };
+    // one chain asks `stop` at iterations 0, 256, 512, …: the third call stops it at 512
+    let calls = AtomicU32::new(0);
+    let stop = || calls.fetch_add(1, Ordering::Relaxed) >= 2;
+    let cut = MetropolisPhotons::new(1, 9).trace_pass(&rs, &vis, 1 << 30, &opts, &stop);
+    let full = MetropolisPhotons::new(1, 9).trace_pass(&rs, &vis, 512, &opts, &|| false);
+    assert_eq!(cut.emitted, 512);
+    assert_eq!(full.emitted, 512);
+    assert!(
+        !full.photons.is_empty(),
+        "no visible photon: the test sees nothing"
+    );
+    assert_eq!(cut.photons.len(), full.photons.len());
+    for (a, b) in cut.photons.iter().zip(&full.photons) {
+        assert_eq!(a.p, b.p);
+        assert_eq!(a.power, b.power);
+    }
+}
+
+/// `photons_per_pass` 1e9 under a 1 s budget: the Metropolis pass is cut by the deadline
+/// and kept (normalised by the iterations done), so the image is not black and the photons
+/// emitted are fewer than one pass's.
+#[test]
+fn a_metropolis_pass_cut_by_the_deadline_is_kept() {
+    let settings = json!({"photon_sampler": "metropolis", "chains": 16,
+        "photons_per_pass": 1_000_000_000i64, "max_memory": 1_000_000_000_000_000i64});
+    let opts = penumbra::render::RenderOptions {
+        method: "sppm".into(),
+        time: Some(1.0),
+        width: 16,
+        height: 16,
+        seed: 3 + base(),
+        threads: 2,
+        settings: settings.as_object().cloned().unwrap(),
+        ..Default::default()
+    };
+    let t0 = std::time::Instant::now();
+    let out = penumbra::render::render(&cornell(), &opts, &mut |_| true).unwrap();
+    let secs = t0.elapsed().as_secs_f64();
+    assert!(out.rgba.iter().all(|v| v.is_finite()));
+    let ms = &out.report["method_stats"];
+    let emitted = ms["photons_emitted"].as_f64().unwrap();
+    let mean = out.rgba.chunks(4).map(lum).sum::<f64>() / 256.0;
+    println!("cut Metropolis pass: {secs:.2} s, {emitted} photons emitted, mean {mean:.4}");
+    assert!(emitted > 0.0 && emitted < 1e9, "{emitted}: {}", out.report);
+    assert!(ms["photons_stored"].as_f64().unwrap() > 0.0);
+    assert!(mean > 0.0);
+    assert!(secs < 1.0 + 1.0 + 1.5, "asked for 1 s, took {secs:.2} s");
+}

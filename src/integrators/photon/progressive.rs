@@ -283,27 +283,27 @@ impl Progressive {
             }
             // photon pass
             let tp = std::time::Instant::now();
-            // past the time budget a uniform pass keeps the photons traced (normalised by
-            // them); cut at 70 % of the time left, so its gather fits too. A Metropolis pass
-            // cut by the deadline or cancelled is dropped (its chains have moved on).
+            // past the time budget a pass keeps the photons traced (normalised by them; a
+            // Metropolis pass by the iterations done); cut at 70 % of the time left, so its
+            // gather fits too. A cancelled pass is dropped.
             let watch = ctx.watch(PHOTON_PHASE).share(0.7);
             let batch = match &mut metro {
-                None => Some(trace_photons_watched(
+                None => trace_photons_watched(
                     scene,
                     pass as u64 * self.photons_per_pass,
                     self.photons_per_pass,
                     Keep::Indirect,
                     &opts,
                     &watch,
-                )?),
+                )?,
                 Some(m) => {
                     let vis = VisiblePoints::new(visible_points(&eyes, &hits));
-                    m.trace_pass(scene, &vis, self.photons_per_pass, &opts, &watch)
+                    m.trace_pass(scene, &vis, self.photons_per_pass, &opts, &|| watch.stop())
                 }
             };
-            let Some(batch) = batch.filter(|_| !ctx.cancelled()) else {
-                break; // a partial photon pass is dropped: the image keeps the passes done
-            };
+            if ctx.cancelled() {
+                break; // a cancelled photon pass is dropped: the image keeps the passes done
+            }
             stats.rays += batch.rays;
             stats.bad_samples += batch.bad;
             emitted += batch.emitted;

@@ -99,7 +99,9 @@ impl PhotonChain {
     }
 
     /// `n` iterations; photons written to `out` (power × repeats; only those `vis` sees).
-    /// Returns false if `stop` said so before the end (checked every 256 iterations).
+    /// Returns false if `stop` said so before the end (checked every 256 iterations); the
+    /// iterations done are then complete (counted in `counts`, their deposits written out),
+    /// so a cut pass is a shorter pass.
     #[allow(clippy::too_many_arguments)]
     pub fn run(
         &mut self,
@@ -114,6 +116,7 @@ impl PhotonChain {
         let mut scratch = PhotonBatch::default();
         for it in 0..n {
             if it % 256 == 0 && stop() {
+                self.flush(vis, out);
                 return false;
             }
             // 1. replica exchange with a uniform path

@@ -12,6 +12,12 @@
 //! × V̂ K / M and the pass counts K emitted paths, as a uniform pass of K paths would. No
 //! visible uniform path (V̂ = 0): the pass adds no photons (black, never NaN).
 //!
+//! A pass cut by the deadline keeps its K' < K iterations done: every chain stops between
+//! two iterations (its deposits so far written out), and the pass is normalised by them
+//! (V̂ over the K' uniform proposals, power × V̂ K' / M, K' emitted paths) — a pass of K'
+//! iterations, as a cut uniform pass counts the paths it traced. The stop depends on time,
+//! never on the chains' values, so the estimate stays consistent.
+//!
 //! Work is split over `chains` chains by index (chain c takes its share of the K iterations,
 //! has its own random stream, and the photons are concatenated in chain order): the photons
 //! depend on the seed, never on the thread count.
@@ -19,7 +25,6 @@
 pub mod chain;
 pub mod visibility;
 
-use crate::budget::Watch;
 use crate::photon_map::trace::{PhotonBatch, TraceOptions};
 use crate::sampling::hash::{mix64, rng_for};
 use crate::world::RenderScene;
@@ -54,19 +59,19 @@ impl MetropolisPhotons {
         }
     }
 
-    /// One photon pass of `k` iterations for the visible points `vis`. A pass cancelled or
-    /// past `watch`'s deadline returns None (and must be dropped: the chains have moved on).
+    /// One photon pass of `k` iterations for the visible points `vis`; when `stop` says so
+    /// (asked every 256 iterations of each chain: cancel, deadline) the chains stop and the
+    /// pass keeps the iterations done, normalised by them (`emitted` = those iterations).
     pub fn trace_pass(
         &mut self,
         scene: &RenderScene,
         vis: &VisiblePoints,
         k: u64,
         opts: &TraceOptions,
-        watch: &Watch,
-    ) -> Option<PhotonBatch> {
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> PhotonBatch {
         let n = self.chains.len() as u64;
-        let stop = || watch.stop();
-        let parts: Vec<Option<(Vec<_>, Counts)>> = self
+        let parts: Vec<(Vec<_>, Counts)> = self
             .chains
             .par_iter_mut()
             .enumerate()
@@ -74,34 +79,33 @@ impl MetropolisPhotons {
                 let mut out = Vec::new();
                 let mut counts = Counts::default();
                 ch.begin_pass();
-                let done = vis.is_empty()
-                    || ch.run(
+                if vis.is_empty() {
+                    counts.uniform = share(k, n, c as u64); // nothing can be visible
+                } else {
+                    ch.run(
                         scene,
                         vis,
                         opts,
                         share(k, n, c as u64),
                         &mut out,
                         &mut counts,
-                        &stop,
+                        stop,
                     );
-                if vis.is_empty() {
-                    counts.uniform = share(k, n, c as u64); // nothing can be visible
                 }
-                done.then_some((out, counts))
+                (out, counts)
             })
             .collect();
-        if parts.iter().any(|p| p.is_none()) {
-            return None;
-        }
         let mut pass = Counts::default();
         let mut photons = Vec::new();
-        for (out, counts) in parts.into_iter().flatten() {
+        for (out, counts) in parts {
             pass.add(&counts);
             photons.extend(out);
         }
-        // power × V̂ K / M with V̂ = visible / uniform
+        // the iterations done: one uniform proposal each (= k unless cut)
+        let done = pass.uniform;
+        // power × V̂ K' / M with V̂ = visible / uniform
         let scale = if pass.deposits > 0 && pass.uniform > 0 {
-            (pass.visible as f64 / pass.uniform as f64) * k as f64 / pass.deposits as f64
+            (pass.visible as f64 / pass.uniform as f64) * done as f64 / pass.deposits as f64
         } else {
             0.0
         };
@@ -114,12 +118,12 @@ impl MetropolisPhotons {
         self.total.add(&pass);
         self.last = pass;
         self.passes += 1;
-        Some(PhotonBatch {
+        PhotonBatch {
             photons,
-            emitted: k,
+            emitted: done,
             rays: pass.rays,
             bad: pass.bad,
-        })
+        }
     }
 
     /// Report fields (`method_stats.metropolis`).
