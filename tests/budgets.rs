@@ -295,3 +295,110 @@ fn progress_never_goes_back() {
     assert!(fractions.windows(2).all(|w| w[1] >= w[0]), "{fractions:?}");
     assert!(*fractions.last().unwrap() > 0.9);
 }
+
+/// The Cornell box with a wavy grid of 2·n² triangles under the ceiling (a BVH build of
+/// seconds at n = 1000), seen through the default camera; `shared` instances it twice (a
+/// per-mesh BVH) instead of baking it.
+fn cornell_with_grid(n: usize, shared: bool) -> penumbra::scene::Scene {
+    let mut s = cornell();
+    let mut p = Vec::with_capacity((n + 1) * (n + 1) * 3);
+    for j in 0..=n {
+        for i in 0..=n {
+            let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
+            p.extend([u, v, 0.9 + 0.02 * (40.0 * u).sin() * (40.0 * v).cos()]);
+        }
+    }
+    let mut idx = Vec::with_capacity(n * n * 6);
+    for j in 0..n as u32 {
+        for i in 0..n as u32 {
+            let a = j * (n as u32 + 1) + i;
+            let b = a + n as u32 + 1;
+            idx.extend([a, a + 1, b + 1, a, b + 1, b]);
+        }
+    }
+    let mesh = penumbra::scene::Mesh::new("grid", &p, &idx, None, None, None).unwrap();
+    let m = s.add_mesh(mesh);
+    s.add_instance(m, glam::DMat4::IDENTITY, "grid").unwrap();
+    if shared {
+        let t = glam::DMat4::from_translation(glam::DVec3::new(0.0, 0.0, -0.05));
+        s.add_instance(m, t, "grid2").unwrap();
+    }
+    s
+}
+
+/// A render asked for T seconds returns within T + max(1 s, 10 %) when the BVH build is
+/// the long part: the build is probed and refused (an error naming the mesh and `time`),
+/// or built and the render gets what is left. Without a budget the same build takes
+/// seconds (printed), so the check is what keeps the bound.
+#[test]
+fn a_huge_mesh_keeps_the_time_budget() {
+    let _one = serial();
+    let huge = 1_000_000_000_000_000i64;
+    // 1.1M triangles: past the probe threshold (2^20), a build of 2–3 s here
+    for shared in [false, true] {
+        let scene = cornell_with_grid(750, shared);
+        let mut o = opts("pt", json!({"max_memory": huge}));
+        if !shared {
+            let t0 = Instant::now();
+            let free = render(&scene, &o, &mut |_| true).unwrap();
+            let build = free.report["seconds"]["build"].as_f64().unwrap();
+            let total = t0.elapsed().as_secs_f64();
+            eprintln!("no budget: built in {build:.2} s (total {total:.2} s)");
+        }
+        let budgets: &[f64] = if shared { &[0.3] } else { &[0.3, 5.0] };
+        for &t in budgets {
+            o.spp = None;
+            o.time = Some(t);
+            let t0 = Instant::now();
+            let r = render(&scene, &o, &mut |_| true);
+            let secs = t0.elapsed().as_secs_f64();
+            match &r {
+                Ok(out) => assert!(out.rgba.iter().all(|v| v.is_finite())),
+                Err(e) => {
+                    let e = e.to_string();
+                    for w in ["BVH", "mesh 'grid'", "`time`", "triangles"] {
+                        assert!(e.contains(w), "'{w}' not in: {e}");
+                    }
+                }
+            }
+            let what = r
+                .as_ref()
+                .map_or_else(|e| e.to_string(), |_| "an image".into());
+            eprintln!("shared {shared}, time {t}: {what} after {secs:.2} s");
+            assert!(secs < bound(t), "asked for {t} s, took {secs:.2} s");
+        }
+    }
+}
+
+/// Cancelling during the BVH build (the sink returns false on the build's first progress
+/// event) returns an empty image marked cancelled, not an error, and the next render works.
+#[test]
+fn cancel_during_the_bvh_build_returns_an_empty_cancelled_image() {
+    let _one = serial();
+    let scene = cornell_with_grid(750, true);
+    let o = opts("pt", json!({"max_memory": 1_000_000_000_000_000i64}));
+    let mut phases = Vec::new();
+    let t0 = Instant::now();
+    let out = render(&scene, &o, &mut |ev| {
+        if let Event::Progress { info, .. } = &ev {
+            phases.push(info["phase"].as_str().unwrap_or("").to_string());
+        }
+        false
+    })
+    .unwrap();
+    eprintln!(
+        "cancelled in the build after {:.2} s",
+        t0.elapsed().as_secs_f64()
+    );
+    assert_eq!(
+        phases.first().map(|s| s.as_str()),
+        Some("bvh"),
+        "{phases:?}"
+    );
+    assert_eq!(out.report["cancelled"], json!(true));
+    assert_eq!(out.report["spp"], json!(0));
+    assert_eq!(out.rgba.len(), 16 * 16 * 4);
+    assert!(out.rgba.iter().all(|&v| v == 0.0));
+    let again = render(&cornell(), &opts("pt", json!({})), &mut |_| true).unwrap();
+    assert!(again.rgba.iter().any(|&v| v > 0.0));
+}

@@ -6,9 +6,12 @@
 //! - [`watch`]: a phase's view of the time budget, the cancel flag and the progress
 //!   events ([`Watch`]); phases that run long (photon tracing, VPL generation, point-cloud
 //!   building, cache filling, MLT's bootstrap) ask it once per chunk of work.
+//! - [`build`]: the BVH build's checks between its uninterruptible pieces.
 
+pub mod build;
 pub mod memory;
 pub mod watch;
 
+pub use build::{BuildCheck, NoCheck};
 pub use memory::MemoryBudget;
 pub use watch::{Ticker, Watch};

@@ -7,6 +7,8 @@
 use super::blas::{Blas, positive_zeros};
 use super::node_test::NodeRay;
 use super::traverse::{Leaves, traverse};
+use crate::Result;
+use crate::budget::{BuildCheck, NoCheck, build};
 use crate::scene::Mesh;
 use glam::{Affine3A, DMat4, DVec3, Mat3A, Vec3, Vec3A};
 use obvhs::BvhBuildParams;
@@ -101,6 +103,33 @@ fn transform_aabb(b: &Aabb, m: &Affine3A) -> Aabb {
     Aabb::new(out.min - Vec3A::splat(pad), out.max + Vec3A::splat(pad))
 }
 
+/// Estimated seconds of a BVH build over `tris`, from a build over the first
+/// [`build::PROBE`] (outside every traversal; only for builds a time budget must check).
+fn probe_secs(tris: &[Triangle]) -> f64 {
+    time_probe(tris[..tris.len().min(build::PROBE)].to_vec(), tris.len())
+}
+
+/// [`probe_secs`] for a shared mesh's BVH (its first triangles, in its own space).
+fn probe_mesh_secs(m: &Mesh) -> f64 {
+    let p = |i: u32| Vec3A::from(m.positions[i as usize]);
+    let tris = m.indices[..m.indices.len().min(build::PROBE)]
+        .iter()
+        .map(|t| Triangle {
+            v0: p(t[0]),
+            v1: p(t[1]),
+            v2: p(t[2]),
+        })
+        .collect();
+    time_probe(tris, m.indices.len())
+}
+
+fn time_probe(probe: Vec<Triangle>, total: usize) -> f64 {
+    let t = std::time::Instant::now();
+    let ids = (0..probe.len() as u32).collect();
+    drop(Blas::from_triangles(probe, ids, 0));
+    build::scale_probe(t.elapsed().as_secs_f64(), total)
+}
+
 /// Bytes a triangle costs at the peak of the render scene's build (its triangle, id, node
 /// share and the BVH builder's scratch): measured 498 B per triangle between grids of 320k
 /// and 1.28M triangles (memory_peak_bytes; the mesh itself, ~20 B, included).
@@ -124,6 +153,19 @@ impl Accel {
     }
 
     pub fn new(meshes: &[Mesh], instances: Vec<RenderInstance>) -> Accel {
+        match Self::new_checked(meshes, instances, &NoCheck) {
+            Ok(a) => a,
+            Err(e) => unreachable!("an unchecked build does not fail: {e}"),
+        }
+    }
+
+    /// [`Self::new`] asking `check` between its pieces (each baked instance, each shared
+    /// mesh's BVH) and before each BVH build (see [`crate::budget::build`]).
+    pub fn new_checked(
+        meshes: &[Mesh],
+        instances: Vec<RenderInstance>,
+        check: &dyn BuildCheck,
+    ) -> Result<Accel> {
         let mut uses = vec![0usize; meshes.len()];
         for i in &instances {
             uses[i.mesh] += 1;
@@ -137,6 +179,7 @@ impl Accel {
                 continue;
             }
             let mesh = &meshes[inst.mesh];
+            check.between(&format!("placing {} triangles", tris.len()))?;
             for (t, idx) in mesh.indices.iter().enumerate() {
                 let v = idx.map(|i| {
                     inst.to_render
@@ -155,27 +198,43 @@ impl Accel {
                 baked_map.push((ii as u32, t as u32));
             }
         }
+        let largest = (meshes.iter().zip(&uses))
+            .filter(|(_, u)| **u == 1)
+            .max_by_key(|(m, _)| m.indices.len());
+        let what = match largest {
+            Some((m, _)) => format!("the unshared meshes (largest: mesh '{}')", m.name),
+            None => "the unshared meshes".to_string(),
+        };
+        check.before_build(&what, tris.len(), &|| probe_secs(&tris))?;
         let ids = (0..tris.len() as u32).collect();
         let baked = Blas::from_triangles(tris, ids, 0);
         let blas: Vec<Arc<Blas>> = meshes
             .par_iter()
             .zip(&uses)
             .map(|(m, &u)| {
-                Arc::new(if u >= 2 {
+                Ok(Arc::new(if u >= 2 {
+                    let what = format!("mesh '{}'", m.name);
+                    check.before_build(&what, m.indices.len(), &|| probe_mesh_secs(m))?;
                     Blas::build(m)
                 } else {
                     Blas::empty()
-                })
+                }))
             })
-            .collect();
+            .collect::<Result<_>>()?;
+        check.between("the meshes' BVHs")?;
         for (m, &u) in blas.iter().zip(&uses) {
             if u >= 2 {
                 degenerate += m.degenerate * u;
             }
         }
-        Self::with_tlas(baked, baked_map, blas, instances, degenerate, |i| {
-            uses[i.mesh] >= 2
-        })
+        Ok(Self::with_tlas(
+            baked,
+            baked_map,
+            blas,
+            instances,
+            degenerate,
+            |i| uses[i.mesh] >= 2,
+        ))
     }
 
     /// Every instance in the TLAS over the given per-mesh BLAS (built before and kept):

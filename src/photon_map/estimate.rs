@@ -59,6 +59,13 @@ impl PhotonMap {
             tree: KdTree::build(batch.photons),
         }
     }
+    /// [`Self::new`] whose kd-tree build asks `stop` as it goes (None: stopped).
+    pub fn new_checked(batch: PhotonBatch, stop: &(dyn Fn() -> bool + Sync)) -> Option<PhotonMap> {
+        Some(PhotonMap {
+            emitted: batch.emitted,
+            tree: KdTree::build_checked(batch.photons, stop)?,
+        })
+    }
     /// Emitted paths this map is normalised by.
     pub fn emitted(&self) -> u64 {
         self.emitted

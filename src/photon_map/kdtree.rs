@@ -36,16 +36,28 @@ const PAR_BUILD: usize = 1 << 14;
 
 impl<T: Positioned + Send> KdTree<T> {
     /// Build over `items` (reordered in place).
-    pub fn build(mut items: Vec<T>) -> KdTree<T> {
+    pub fn build(items: Vec<T>) -> KdTree<T> {
+        match Self::build_checked(items, &|| false) {
+            Some(t) => t,
+            None => unreachable!("an unchecked build is not stopped"),
+        }
+    }
+
+    /// [`Self::build`], asking `stop` before every subrange of more than [`PAR_BUILD`]
+    /// items (the time budget, the cancel flag); None once it said so. The tree is the
+    /// same as [`Self::build`]'s when not stopped.
+    pub fn build_checked(mut items: Vec<T>, stop: &(dyn Fn() -> bool + Sync)) -> Option<KdTree<T>> {
         let mut axis = vec![0u8; items.len()];
         let (lo, hi) = bounds(&items);
-        build_range(&mut items, &mut axis, lo, hi);
+        if stop() || !build_range(&mut items, &mut axis, lo, hi, stop) {
+            return None;
+        }
         let nodes = items
             .iter()
             .zip(&axis)
             .map(|(it, &a)| it.position().extend(a as f32))
             .collect();
-        KdTree { items, nodes }
+        Some(KdTree { items, nodes })
     }
 }
 
@@ -77,10 +89,20 @@ fn bounds<T: Positioned>(items: &[T]) -> (Vec3, Vec3) {
     (lo, hi)
 }
 
-fn build_range<T: Positioned + Send>(items: &mut [T], axis: &mut [u8], lo: Vec3, hi: Vec3) {
+/// False when `stop` cut the build (asked before each subrange of more than [`PAR_BUILD`]).
+fn build_range<T: Positioned + Send>(
+    items: &mut [T],
+    axis: &mut [u8],
+    lo: Vec3,
+    hi: Vec3,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> bool {
     let n = items.len();
     if n <= 1 {
-        return;
+        return true;
+    }
+    if n > PAR_BUILD && stop() {
+        return false;
     }
     let ext = hi - lo;
     let a = if ext.x >= ext.y && ext.x >= ext.z {
@@ -106,13 +128,13 @@ fn build_range<T: Positioned + Send>(items: &mut [T], axis: &mut [u8], lo: Vec3,
     let (al, arest) = axis.split_at_mut(mid);
     let ar = &mut arest[1..];
     if n > PAR_BUILD {
-        rayon::join(
-            || build_range(il, al, lo, hi_l),
-            || build_range(ir, ar, lo_r, hi),
+        let (a, b) = rayon::join(
+            || build_range(il, al, lo, hi_l, stop),
+            || build_range(ir, ar, lo_r, hi, stop),
         );
+        a && b
     } else {
-        build_range(il, al, lo, hi_l);
-        build_range(ir, ar, lo_r, hi);
+        build_range(il, al, lo, hi_l, stop) && build_range(ir, ar, lo_r, hi, stop)
     }
 }
 
@@ -322,5 +344,36 @@ impl<T: Positioned> KdTree<T> {
         if delta * delta <= bound(heap) {
             self.knn_rec(far.0, far.1, q, k, r2, heap);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicU32, Ordering};
+
+    fn points(n: usize) -> Vec<Vec3> {
+        let mut x = 0x9e37_79b9u32;
+        let mut r = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as f32 / u32::MAX as f32
+        };
+        (0..n).map(|_| Vec3::new(r(), r(), r())).collect()
+    }
+
+    #[test]
+    fn a_checked_build_stops_when_asked_and_is_the_same_tree_otherwise() {
+        let pts = points(200_000);
+        let plain = KdTree::build(pts.clone());
+        let checked = KdTree::build_checked(pts.clone(), &|| false).unwrap();
+        assert_eq!(plain.items, checked.items);
+        assert_eq!(plain.nodes, checked.nodes);
+        // stopped after a few subranges: None, and the stop was asked more than once
+        let calls = AtomicU32::new(0);
+        let stop = || calls.fetch_add(1, Ordering::Relaxed) >= 3;
+        assert!(KdTree::build_checked(pts, &stop).is_none());
+        assert!(calls.load(Ordering::Relaxed) >= 4);
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod analysis;
 pub mod auto;
+mod build_phase;
 pub mod options;
 pub mod registry;
 pub mod session;
@@ -144,9 +145,18 @@ pub(crate) fn render_with(
         .map_err(|e| Error::Runtime(format!("cannot start {} threads: {e}", opts.threads)))?;
     let threads = pool.current_num_threads();
 
+    // a session's flag: set from another thread, it cancels without waiting for an event
+    let cancel: &AtomicBool = &kept.cancel;
     let t_build = Instant::now();
-    let rs = pool
-        .install(|| RenderScene::build_with(scene, opts.width, opts.height, kept.blas.as_deref()));
+    let blas = kept.blas.as_deref();
+    let rs = match build_phase::build_scene(scene, opts, &pool, blas, cancel, memory, sink) {
+        Ok(rs) => rs,
+        Err(e) if build_phase::was_cancelled(&e, cancel) => {
+            let secs = t_build.elapsed().as_secs_f64();
+            return Ok(build_phase::cancelled_output(opts, crop, secs));
+        }
+        Err(e) => return Err(e),
+    };
     let build_secs = t_build.elapsed().as_secs_f64();
     let (method, integrator, auto_info) = match early {
         Some(i) => (opts.method.clone(), i, Value::Null),
@@ -171,8 +181,6 @@ pub(crate) fn render_with(
             "light passes are rendered by every method but ao (and pbgi in ao mode), not by '{method}'"
         )));
     }
-    // a session's flag: set from another thread, it cancels without waiting for an event
-    let cancel: &AtomicBool = &kept.cancel;
     let (tx, rx) = mpsc::channel::<Event>();
     let mut film = Film::new(opts.width, opts.height, crop);
     if !pass_set.is_empty() {
@@ -194,7 +202,8 @@ pub(crate) fn render_with(
     let ctx = Context {
         scene: &rs,
         spp: opts.spp,
-        time: opts.time,
+        // the BVH build spent part of the time budget
+        time: opts.time.map(|t| (t - build_secs).max(0.0)),
         seed: opts.seed,
         sampler: if common.sobol {
             SamplerKind::Sobol

@@ -68,6 +68,22 @@ impl<'a> RenderScene<'a> {
         height: u32,
         blas: Option<&[std::sync::Arc<crate::geometry::blas::Blas>]>,
     ) -> RenderScene<'a> {
+        let check = crate::budget::NoCheck;
+        match Self::build_checked(scene, width, height, blas, &check) {
+            Ok(rs) => rs,
+            Err(e) => unreachable!("an unchecked build does not fail: {e}"),
+        }
+    }
+
+    /// [`Self::build_with`], the BVH build asking `check` (the render's deadline and
+    /// cancel flag, [`crate::budget::build`]).
+    pub fn build_checked(
+        scene: &'a Scene,
+        width: u32,
+        height: u32,
+        blas: Option<&[std::sync::Arc<crate::geometry::blas::Blas>]>,
+        check: &dyn crate::budget::BuildCheck,
+    ) -> crate::Result<RenderScene<'a>> {
         let cam_desc = scene.camera.clone().unwrap_or_default();
         let camera = Camera::new(&cam_desc, width, height);
         let origin = camera.origin;
@@ -78,7 +94,7 @@ impl<'a> RenderScene<'a> {
             .collect();
         let accel = match blas {
             Some(b) => Accel::two_level(b, instances),
-            None => Accel::new(&scene.meshes, instances),
+            None => Accel::new_checked(&scene.meshes, instances, check)?,
         };
         let degenerate_triangles = accel.degenerate;
         let (center, radius) = if accel.bounds.valid() {
@@ -101,7 +117,7 @@ impl<'a> RenderScene<'a> {
         } else {
             Vec::new()
         };
-        RenderScene {
+        Ok(RenderScene {
             mesh_bounds,
             id: SCENE_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             visibility,
@@ -119,7 +135,7 @@ impl<'a> RenderScene<'a> {
             degenerate_triangles,
             bad_normals: 0,
             cutout,
-        }
+        })
     }
 
     /// Closest surface along o + t·d, t in (0, tmax), that a ray of `kind` sees (objects

@@ -42,7 +42,7 @@ use crate::sampling::{Sampler, dims};
 use crate::transport::passes::{camera_path_passes, direct_passes};
 use crate::transport::trace_eye;
 use crate::transport::{ShadingPoint, direct_light_unweighted_from, sample_bsdf};
-use crate::{Result, Rgb};
+use crate::{Error, Result, Rgb};
 use serde_json::json;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -328,17 +328,25 @@ impl Integrator for PhotonMapper {
         let mut build = |count: i64, keep, stream, phase| -> Result<PhotonMap> {
             let t = std::time::Instant::now();
             // a map cut short by the deadline leaves 3/4 of the time left to the rest: its
-            // kd-tree build (not watched, about as long as the trace), the irradiance
-            // precompute and the image
+            // kd-tree build (about as long as the trace), the irradiance precompute and the
+            // image
             let watch = ctx.watch(phase).share(0.25);
             let b = trace_photons_watched(scene, 0, count as u64, keep, &opts(stream), &watch)?;
             trace_secs += t.elapsed().as_secs_f64();
             stats.rays += b.rays;
             stats.bad_samples += b.bad;
             let t = std::time::Instant::now();
-            let m = PhotonMap::new(b);
+            let n = b.photons.len();
+            let whole = ctx.watch(phase);
+            let m = PhotonMap::new_checked(b, &|| whole.stop() && !whole.cancelled());
             build_secs += t.elapsed().as_secs_f64();
-            Ok(m)
+            // past the whole budget (a cancel lets it finish: the pixels stop at once)
+            m.ok_or_else(|| {
+                Error::Invalid(format!(
+                    "{phase}: the time budget (`time`) ran out while building its kd-tree \
+                     ({n} photons): raise the time budget or lower the photon count"
+                ))
+            })
         };
         let global = need_global
             .then(|| build(self.p.photons, Keep::All, GLOBAL_STREAM, GLOBAL_PHASE))

@@ -310,7 +310,11 @@ impl Progressive {
             stored += batch.photons.len() as u64;
             trace_secs += tp.elapsed().as_secs_f64();
             let tb = std::time::Instant::now();
-            let map = PhotonMap::new(batch);
+            // its kd-tree build stops at the deadline too (the pass is then dropped)
+            let whole = ctx.watch(PHOTON_PHASE);
+            let Some(map) = PhotonMap::new_checked(batch, &|| whole.stop()) else {
+                break;
+            };
             build_secs += tb.elapsed().as_secs_f64();
             let tg = std::time::Instant::now();
             tree_bytes = tree_bytes.max(map.bytes());
