@@ -330,8 +330,12 @@ class PenumbraRenderEngine(bpy.types.RenderEngine):
                 except Cancelled:
                     return
             else:
-                from .export_bpy import build_scene
-                pscene = build_scene(depsgraph, full_w, full_h, warn, stats)
+                from .export_bpy import Cancelled, build_scene
+                try:
+                    pscene = build_scene(depsgraph, full_w, full_h, warn, stats,
+                                         cancelled=lambda: test_break(self))
+                except Cancelled:
+                    return
             # Persistent Data: keep the engine scene for the next render of this engine instance
             self._cache = ((s.transfer, full_w, full_h), pscene) if scene.render.use_persistent_data else None
         export_s = time.perf_counter() - t0

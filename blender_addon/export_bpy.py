@@ -24,6 +24,10 @@ from penumbra.light_units import blender_light
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 
 
+class Cancelled(Exception):
+    """Esc during the export (either route: this one or USD)."""
+
+
 def _m4(m) -> np.ndarray:
     return np.array(m, dtype=np.float64).reshape(4, 4)
 
@@ -186,8 +190,9 @@ def mesh_arrays(obj):
 
 
 def build_scene(depsgraph, width: int, height: int, warn, stats: dict, index: dict | None = None,
-                camera: bool = True):
+                camera: bool = True, cancelled=lambda: False):
     """The evaluated scene as a ``penumbra.Scene`` (camera included unless ``camera`` is false).
+    ``cancelled()`` (Esc) is asked before each object instance: True raises ``Cancelled``.
     ``index`` (a viewport's): filled with where each Blender datablock went — ``instances``
     {object name: [(instance id, is a duplicate)]}, ``lights`` {object name: light id},
     ``materials`` {material name: material id}, ``converter`` — for incremental updates."""
@@ -209,6 +214,8 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict, index: di
     meshes: dict = {}  # key -> mesh id (or None: no triangles)
     n_inst = n_tri = n_lights = 0
     for inst in depsgraph.object_instances:
+        if cancelled():
+            raise Cancelled("cancelled during the export")
         obj = inst.object
         if obj.type == "LIGHT":
             d = light_dict(obj, _m4(inst.matrix_world), unit, warn)

@@ -20,6 +20,7 @@ import time
 import bpy
 
 from .deps import ensure_pxr, penumbra
+from .export_bpy import Cancelled  # noqa: F401 - Esc while the main thread was exporting
 from .visibility import author_usd, film_dict
 
 
@@ -34,8 +35,6 @@ def export_usd(path: str) -> None:
         raise RuntimeError(f"USD export failed ({res})")
 
 
-class Cancelled(Exception):
-    """Esc while the main thread was exporting."""
 
 
 def on_main_thread(fn, cancelled=lambda: False, poll: float = 0.05):

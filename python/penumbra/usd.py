@@ -169,26 +169,32 @@ class _Reader:
                 it.PruneChildren()
                 continue
             path = str(prim.GetPath())
-            if prim.IsInstance():
-                self.instanceable(prim)
-                it.PruneChildren()
-            elif self.is_point_instancer(prim):
-                self.point_instancer(prim)
-                it.PruneChildren()
-            elif self.is_mesh(prim):
-                k = self.mesh(prim)
-                if k is not None:
-                    self.data.instances.append(InstanceData(k, self.world_of(prim), path,
-                                                            ray_visibility(prim, self.time)))
-            elif self.is_camera(prim):
-                self.cameras.append(prim)
-            elif self.is_light(prim):
-                if prim.GetTypeName() in _SUPPORTED_LIGHTS:
-                    self.lights.convert(prim)
-                else:
-                    self.warn(f"{path}: {prim.GetTypeName() or 'light'} lights are not supported yet; skipped")
-            elif self.is_gprim(prim):
-                self.warn(f"{path}: {prim.GetTypeName()} prims are not supported yet (only Mesh); skipped")
+            try:
+                if prim.IsInstance():
+                    self.instanceable(prim)
+                    it.PruneChildren()
+                elif self.is_point_instancer(prim):
+                    self.point_instancer(prim)
+                    it.PruneChildren()
+                elif self.is_mesh(prim):
+                    k = self.mesh(prim)
+                    if k is not None:
+                        self.data.instances.append(InstanceData(k, self.world_of(prim), path,
+                                                                ray_visibility(prim, self.time)))
+                elif self.is_camera(prim):
+                    self.cameras.append(prim)
+                elif self.is_light(prim):
+                    if prim.GetTypeName() in _SUPPORTED_LIGHTS:
+                        self.lights.convert(prim)
+                    else:
+                        self.warn(f"{path}: {prim.GetTypeName() or 'light'} lights are not supported yet; skipped")
+                elif self.is_gprim(prim):
+                    self.warn(f"{path}: {prim.GetTypeName()} prims are not supported yet (only Mesh); skipped")
+            except (ValueError, TypeError, OverflowError) as e:
+                # a bad value names its prim (unless the message does already)
+                if path in str(e):
+                    raise
+                raise type(e)(f"{path}: {e}") from e
         self.camera_and_resolution()
         self.drop_unused_materials()
         self.lights = None  # break the reader <-> converter cycle: the stage (and its layer) must go now
@@ -688,12 +694,25 @@ class _Reader:
         from pxr import UsdGeom
 
         c, t = UsdGeom.Camera(prim), self.time
+
+        def num(attr, what, positive=False, default=0.0):
+            """A finite number from ``attr`` (a clear error naming the camera otherwise)."""
+            v = attr.Get(t) if attr else None
+            try:
+                x = default if v is None else float(v)
+            except (TypeError, ValueError):
+                raise ValueError(f"camera {prim.GetPath()}: {what} is not a number ({v!r})") from None
+            if not math.isfinite(x) or (positive and x <= 0.0):
+                need = "a positive number" if positive else "finite"
+                raise ValueError(f"camera {prim.GetPath()}: {what} must be {need}, got {x}")
+            return x
+
         m = self.world_of(prim)
         m[:3, :3] /= np.linalg.norm(m[:3, :3], axis=0)  # unit axes: no scale in the camera
-        ha = float(c.GetHorizontalApertureAttr().Get(t))
+        ha = num(c.GetHorizontalApertureAttr(), "horizontalAperture", positive=True, default=20.955)
         shift = [
-            float(c.GetHorizontalApertureOffsetAttr().Get(t)) / ha,
-            float(c.GetVerticalApertureOffsetAttr().Get(t)) / ha,
+            num(c.GetHorizontalApertureOffsetAttr(), "horizontalApertureOffset") / ha,
+            num(c.GetVerticalApertureOffsetAttr(), "verticalApertureOffset") / ha,
         ]
         if c.GetProjectionAttr().Get(t) == UsdGeom.Tokens.orthographic:
             return {
@@ -703,7 +722,7 @@ class _Reader:
                 "fov_axis": "x",
                 "shift": shift,
             }
-        f = float(c.GetFocalLengthAttr().Get(t))
+        f = num(c.GetFocalLengthAttr(), "focalLength", positive=True, default=50.0)
         cam = {
             "type": "pinhole",
             "transform": m,
@@ -711,13 +730,13 @@ class _Reader:
             "fov_axis": "x",
             "shift": shift,
         }
-        fstop = float(c.GetFStopAttr().Get(t) or 0.0)
+        fstop = num(c.GetFStopAttr(), "fStop")
         if fstop > 0.0:
             cam.update(
                 type="thin_lens",
                 focal_length=f * 0.1 * self.mpu,
                 fstop=fstop,
-                focus_distance=float(c.GetFocusDistanceAttr().Get(t)) * self.mpu,
+                focus_distance=num(c.GetFocusDistanceAttr(), "focusDistance") * self.mpu,
             )
         return cam
 
