@@ -97,7 +97,7 @@ stress:
 
 # property-based fuzzing of scene ingest and settings, long (`make test`: 40 examples each)
 fuzz: $(VENV)/.built
-	PENUMBRA_FUZZ_EXAMPLES=2000 $(VENV)/bin/pytest -q tests/python/test_fuzz_ingest.py
+	PENUMBRA_FUZZ_EXAMPLES=2000 $(VENV)/bin/pytest -q tests/python/test_fuzz_ingest.py tests/python/test_fuzz_usd.py
 
 scenes: $(VENV)/.deps
 	$(PY) scenes/generate.py

@@ -166,6 +166,67 @@ fn cases(full: bool) -> Vec<Case> {
             None,
         ),
         (
+            "overlapping and crossing faces",
+            cornell_plus(
+                "overlap",
+                diffuse.clone(),
+                quads(&[
+                    [
+                        [0.2, 0.2, 0.3],
+                        [0.8, 0.2, 0.3],
+                        [0.8, 0.8, 0.3],
+                        [0.2, 0.8, 0.3],
+                    ],
+                    // the same plane, half over the first
+                    [
+                        [0.5, 0.2, 0.3],
+                        [0.9, 0.2, 0.3],
+                        [0.9, 0.8, 0.3],
+                        [0.5, 0.8, 0.3],
+                    ],
+                    // through both
+                    [
+                        [0.2, 0.5, 0.1],
+                        [0.8, 0.5, 0.1],
+                        [0.8, 0.5, 0.5],
+                        [0.2, 0.5, 0.5],
+                    ],
+                ]),
+            ),
+            (8, 8),
+            None,
+        ),
+        (
+            "mirror roughness 0",
+            cornell_plus(
+                "mirror",
+                json!({"type": "principled", "base_color": [0.9, 0.9, 0.9], "metallic": 1.0, "roughness": 0.0}),
+                quads(&[[
+                    [0.2, 0.2, 0.3],
+                    [0.8, 0.2, 0.3],
+                    [0.8, 0.8, 0.3],
+                    [0.2, 0.8, 0.3],
+                ]]),
+            ),
+            (8, 8),
+            None,
+        ),
+        (
+            "mirror roughness 1e-4",
+            cornell_plus(
+                "mirror",
+                json!({"type": "principled", "base_color": [0.9, 0.9, 0.9], "metallic": 1.0, "roughness": 1e-4}),
+                quads(&[[
+                    [0.2, 0.2, 0.3],
+                    [0.8, 0.2, 0.3],
+                    [0.8, 0.8, 0.3],
+                    [0.2, 0.8, 0.3],
+                ]]),
+            ),
+            (8, 8),
+            None,
+        ),
+        (
             "sliver of aspect 1e7",
             cornell_plus(
                 "sliver",
@@ -250,6 +311,17 @@ fn cases(full: bool) -> Vec<Case> {
             (8, 8),
             None,
         ));
+        // 134M texels (1.6 GB of RGB), two of them non-finite
+        v.push((
+            "environment 16384x8192 with NaN texels",
+            with_environment(16384, 8192, true),
+            (8, 8),
+            None,
+        ));
+    }
+    // PENUMBRA_STRESS_CASE: only the cases whose name contains it
+    if let Ok(only) = std::env::var("PENUMBRA_STRESS_CASE") {
+        v.retain(|c| c.0.contains(only.as_str()));
     }
     v
 }

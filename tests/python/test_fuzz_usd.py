@@ -22,6 +22,7 @@ from hypothesis import strategies as st  # noqa: E402
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, UsdShade, Vt  # noqa: E402
 
 import penumbra  # noqa: E402
+import penumbra.usd  # noqa: E402
 
 EXAMPLES = int(os.environ.get("PENUMBRA_FUZZ_EXAMPLES", "40"))
 FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True,
@@ -60,6 +61,8 @@ def stage_spec(draw):
                                     "missing_prim"])),
         instancer=draw(st.sampled_from([None, "ok", "self_proto", "loop", "bad_indices", "nan_positions",
                                         "no_protos"])),
+        # load_usd's own subdivision level (refinement of subdivisionScheme meshes)
+        level_arg=draw(st.sampled_from([None, 0, 2, 6, 7, 64, -1, 2**40, "3", 1.5])),
     )
 
 
@@ -213,12 +216,15 @@ def test_generated_stages_give_a_result_or_a_clear_error(tmp_path_factory, spec)
     signal.alarm(60)
     try:
         try:
-            scene, warnings = penumbra.load_usd(str(path))
+            if spec["level_arg"] is None:
+                scene, warnings = penumbra.load_usd(str(path))
+            else:
+                scene, warnings = penumbra.usd.load_usd(str(path), subdivision_level=spec["level_arg"])
         except CLEAR as e:
             msg = str(e)
             assert "internal error" not in msg and "panicked" not in msg, msg
             # names what it is about: a prim path, an attribute or the file
-            assert "/World" in msg or "fuzz.usda" in msg or "mesh" in msg.lower(), msg
+            assert "/World" in msg or "fuzz.usda" in msg or "subdivision_level" in msg, msg
             return
         assert all(isinstance(w, str) for w in warnings)
         try:
