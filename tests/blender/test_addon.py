@@ -189,7 +189,7 @@ def test_cancel(addon, tmp_path, monkeypatch):
 
     def test_break(self):
         polls[0] += 1
-        return polls[0] > 5
+        return polls[0] > 15  # past the export's polls (one per object instance)
 
     monkeypatch.setattr(engine, "test_break", test_break)
     t = time.perf_counter()
@@ -198,7 +198,7 @@ def test_cancel(addon, tmp_path, monkeypatch):
     print(f"cancelled after {dt:.2f} s, {polls[0]} polls")
     assert img.shape[:2] == (96, 128)
     assert report()["cancelled"] is True
-    assert polls[0] > 5
+    assert polls[0] > 15
     assert dt < 3
     assert img[..., :3].mean() > 0.01  # what was rendered before the cancel is kept
 
