@@ -402,3 +402,40 @@ fn cancel_during_the_bvh_build_returns_an_empty_cancelled_image() {
     let again = render(&cornell(), &opts("pt", json!({})), &mut |_| true).unwrap();
     assert!(again.rgba.iter().any(|&v| v > 0.0));
 }
+
+/// A huge environment map's sampling table (8192x4096 here, a build of seconds) is timed
+/// on its first rows and refused under a budget it would overrun, as a huge BVH is.
+#[test]
+fn a_huge_environment_map_keeps_the_time_budget() {
+    let _one = serial();
+    let (w, h) = (8192, 4096);
+    let mut s = cornell();
+    let tex = penumbra::texture::Texture::new("sky", w, h, 3, vec![0.5f32; w * h * 3], "repeat");
+    let t = s.add_texture(tex.unwrap());
+    s.set_environment(&json!({"color": [1, 1, 1], "texture": t}))
+        .unwrap();
+    let mut o = opts("pt", json!({"max_memory": 1_000_000_000_000_000i64}));
+    let t0 = Instant::now();
+    let free = render(&s, &o, &mut |_| true).unwrap();
+    let build = free.report["seconds"]["build"].as_f64().unwrap();
+    eprintln!(
+        "no budget: built in {build:.2} s (total {:.2} s)",
+        t0.elapsed().as_secs_f64()
+    );
+    o.spp = None;
+    o.time = Some(0.3);
+    let t0 = Instant::now();
+    let r = render(&s, &o, &mut |_| true);
+    let secs = t0.elapsed().as_secs_f64();
+    if let Err(e) = &r {
+        let e = e.to_string();
+        for w in ["environment map", "8192x4096", "`time`"] {
+            assert!(e.contains(w), "'{w}' not in: {e}");
+        }
+    }
+    let what = r
+        .as_ref()
+        .map_or_else(|e| e.to_string(), |_| "an image".into());
+    eprintln!("time 0.3: {what} after {secs:.2} s");
+    assert!(secs < bound(0.3), "asked for 0.3 s, took {secs:.2} s");
+}

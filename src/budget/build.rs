@@ -7,6 +7,7 @@
 //!   from a probe build of its first [`PROBE`] triangles (scaled by n log n); a build that
 //!   would end past the deadline by more than half the issue's slack, max(1 s, 10 %), is
 //!   refused with an error naming the mesh, the estimate and `time` — before it starts.
+//!   The same holds for a huge environment map's sampling table (its first rows timed).
 //!
 //! So a render asked for T seconds returns within T + max(1 s, 10 %) even when the BVH is
 //! the long part; a cancel lands within one uninterruptible call.
@@ -24,10 +25,10 @@ pub const PROBE: usize = 1 << 16;
 pub trait BuildCheck: Sync {
     /// Before a piece of work: Err once cancelled or past the deadline.
     fn between(&self, after: &str) -> Result<()>;
-    /// Before one uninterruptible BVH build over `tris` triangles of `what`; `probe`
-    /// estimates its seconds (only called when the check needs it: a deadline and a big
-    /// build).
-    fn before_build(&self, what: &str, tris: usize, probe: &dyn Fn() -> f64) -> Result<()>;
+    /// Before one uninterruptible build (`what`, e.g. "the BVH of mesh 'm' (n triangles)")
+    /// over `items` triangles or texels; `probe` estimates its seconds (only called when the
+    /// check needs it: a deadline and more than [`PROBE_ABOVE`] items).
+    fn before_build(&self, what: &str, items: usize, probe: &dyn Fn() -> f64) -> Result<()>;
 }
 
 /// No checks (builds outside a render: tests, benchmarks, previews).
@@ -74,21 +75,21 @@ impl BuildCheck for RenderBuild<'_> {
         Ok(())
     }
 
-    fn before_build(&self, what: &str, tris: usize, probe: &dyn Fn() -> f64) -> Result<()> {
-        self.between(&format!("the BVHs before {what}"))?;
+    fn before_build(&self, what: &str, items: usize, probe: &dyn Fn() -> f64) -> Result<()> {
+        self.between(&format!("the builds before {what}"))?;
         let Some((t, start)) = self.budget else {
             return Ok(());
         };
-        if tris <= PROBE_ABOVE {
+        if items <= PROBE_ABOVE {
             return Ok(());
         }
         let est = probe();
         let spent = start.elapsed().as_secs_f64();
         if spent + est > t + 0.5 * self.slack() {
             return Err(Error::Invalid(format!(
-                "the BVH of {what} ({tris} triangles) would take about {est:.1} s to build \
-                 (measured on its first {PROBE}), past the time budget (`time` = {t} s, \
-                 {:.1} s left): raise the time budget or simplify the mesh",
+                "{what} would take about {est:.1} s to build (measured on a part of it), past \
+                 the time budget (`time` = {t} s, {:.1} s left): raise the time budget or \
+                 simplify the scene",
                 (t - spent).max(0.0)
             )));
         }

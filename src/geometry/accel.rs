@@ -205,6 +205,7 @@ impl Accel {
             Some((m, _)) => format!("the unshared meshes (largest: mesh '{}')", m.name),
             None => "the unshared meshes".to_string(),
         };
+        let what = format!("the BVH of {what} ({} triangles)", tris.len());
         check.before_build(&what, tris.len(), &|| probe_secs(&tris))?;
         let ids = (0..tris.len() as u32).collect();
         let baked = Blas::from_triangles(tris, ids, 0);
@@ -213,7 +214,11 @@ impl Accel {
             .zip(&uses)
             .map(|(m, &u)| {
                 Ok(Arc::new(if u >= 2 {
-                    let what = format!("mesh '{}'", m.name);
+                    let what = format!(
+                        "the BVH of mesh '{}' ({} triangles)",
+                        m.name,
+                        m.indices.len()
+                    );
                     check.before_build(&what, m.indices.len(), &|| probe_mesh_secs(m))?;
                     Blas::build(m)
                 } else {

@@ -44,6 +44,27 @@ impl EnvMap {
         }
     }
 
+    /// Estimated seconds of [`Self::new`] for `texture`: its first rows timed (weights and
+    /// their distribution, as `new` does), scaled to all of them. For the time budget's check
+    /// of huge maps before their table is built.
+    pub fn probe_secs(texture: &Texture) -> f64 {
+        let (w, h) = (texture.width, texture.height);
+        // 1/32 of the rows (at least 16): enough that the probe's vectors leave the caches
+        let rows = (h / 32).max(16).min(h).max(1);
+        let t = std::time::Instant::now();
+        let mut weights = Vec::with_capacity(w * rows);
+        for y in 0..rows.min(h) {
+            let sin = (PI * (y as f32 + 0.5) / h as f32).sin();
+            for x in 0..w {
+                let c = texture.texel(x, y);
+                weights.push((0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z).max(0.0) * sin);
+            }
+        }
+        drop(Distribution2D::new(&weights, w, rows.min(h)));
+        // × 1.2: the full table's allocations (page faults, 16 B per texel) cost a little more
+        1.2 * t.elapsed().as_secs_f64() * h as f64 / rows as f64
+    }
+
     /// (u, row-v from the top) of a world direction.
     fn uv_of(&self, d_world: Vec3) -> Vec2 {
         let d = self.to_world.transpose() * d_world;

@@ -103,6 +103,15 @@ impl<'a> RenderScene<'a> {
         } else {
             (Vec3::ZERO, 1.0)
         };
+        check.between("the BVH")?;
+        if let Some(t) = scene.environment.as_ref().and_then(|e| e.texture) {
+            // a huge environment map's sampling table takes seconds (16384x8192: 8 s here)
+            let tex = &scene.textures[t];
+            let (w, h) = (tex.width, tex.height);
+            let what = format!("the environment map's sampling table ({w}x{h} texels)");
+            let probe = || crate::lights::envmap::EnvMap::probe_secs(tex);
+            check.before_build(&what, w * h, &probe)?;
+        }
         let lights = LightSet::build(scene, &accel.instances, origin, radius + center.length());
         let mut materials = scene.materials.clone();
         if materials.is_empty() {
