@@ -132,6 +132,50 @@ def test_sigalrm_cancels_a_render_inside_the_photon_phase():
     assert time.perf_counter() - t0 < 3.5
 
 
+def grid(n):
+    """``floor`` with a 2·n² triangle grid: a BVH build of seconds at n = 750 (1.1M triangles)."""
+    s = floor()
+    u = np.linspace(-1, 1, n + 1, dtype=np.float32)
+    x, y = np.meshgrid(u, u)
+    p = np.stack([x, y, 0.02 * np.sin(20 * x) * np.cos(20 * y) + 0.1], -1).reshape(-1, 3)
+    a = (np.arange(n)[None, :] + (n + 1) * np.arange(n)[:, None]).reshape(-1).astype(np.uint32)
+    i = np.concatenate([np.stack([a, a + 1, a + n + 2], 1), np.stack([a, a + n + 2, a + n + 1], 1)])
+    s.add_instance(s.add_mesh("grid", p.astype(np.float32), i), np.eye(4), "grid")
+    return s
+
+
+def test_sigalrm_during_the_bvh_build_raises():
+    # the build sends progress events ({"phase": "bvh"}) every 50 ms, so the signal handler
+    # runs; the build stops after its current uninterruptible obvhs call
+    s = grid(750)
+    phases = []
+
+    def on_alarm(signum, frame):
+        raise Alarm()
+
+    old = signal.signal(signal.SIGALRM, on_alarm)
+    t0 = time.perf_counter()
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        with pytest.raises(Alarm):
+            penumbra.render(s, "pt", spp=1, size=(8, 8), settings={"max_memory": HUGE},
+                            on_progress=lambda f, info: phases.append(info.get("phase")) or True)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    dt = time.perf_counter() - t0
+    print(f"SIGALRM during the BVH build raised after {dt:.2f} s, phases {set(phases)}")
+    assert phases and set(phases) == {"bvh"}
+    assert dt < 15  # one obvhs call (about 3 s here) at most
+
+
+def test_a_bvh_that_would_overrun_the_budget_is_refused_naming_the_mesh():
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match=r"BVH of .*mesh 'grid'.*`time` = 0.2 s"):
+        penumbra.render(grid(750), "pt", time=0.2, size=(8, 8), settings={"max_memory": HUGE})
+    assert time.perf_counter() - t0 < 0.2 + 1.0 + 1.5
+
+
 def cli(*args):
     exe = os.path.join(os.path.dirname(sys.executable), "penumbra")
     return [exe, *args]
