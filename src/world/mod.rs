@@ -68,6 +68,22 @@ impl<'a> RenderScene<'a> {
         height: u32,
         blas: Option<&[std::sync::Arc<crate::geometry::blas::Blas>]>,
     ) -> RenderScene<'a> {
+        let check = crate::budget::NoCheck;
+        match Self::build_checked(scene, width, height, blas, &check) {
+            Ok(rs) => rs,
+            Err(e) => unreachable!("an unchecked build does not fail: {e}"),
+        }
+    }
+
+    /// [`Self::build_with`], the BVH build asking `check` (the render's deadline and
+    /// cancel flag, [`crate::budget::build`]).
+    pub fn build_checked(
+        scene: &'a Scene,
+        width: u32,
+        height: u32,
+        blas: Option<&[std::sync::Arc<crate::geometry::blas::Blas>]>,
+        check: &dyn crate::budget::BuildCheck,
+    ) -> crate::Result<RenderScene<'a>> {
         let cam_desc = scene.camera.clone().unwrap_or_default();
         let camera = Camera::new(&cam_desc, width, height);
         let origin = camera.origin;
@@ -78,7 +94,7 @@ impl<'a> RenderScene<'a> {
             .collect();
         let accel = match blas {
             Some(b) => Accel::two_level(b, instances),
-            None => Accel::new(&scene.meshes, instances),
+            None => Accel::new_checked(&scene.meshes, instances, check)?,
         };
         let degenerate_triangles = accel.degenerate;
         let (center, radius) = if accel.bounds.valid() {
@@ -87,6 +103,15 @@ impl<'a> RenderScene<'a> {
         } else {
             (Vec3::ZERO, 1.0)
         };
+        check.between("the BVH")?;
+        if let Some(t) = scene.environment.as_ref().and_then(|e| e.texture) {
+            // a huge environment map's sampling table takes seconds (16384x8192: 8 s here)
+            let tex = &scene.textures[t];
+            let (w, h) = (tex.width, tex.height);
+            let what = format!("the environment map's sampling table ({w}x{h} texels)");
+            let probe = || crate::lights::envmap::EnvMap::probe_secs(tex);
+            check.before_build(&what, w * h, &probe)?;
+        }
         let lights = LightSet::build(scene, &accel.instances, origin, radius + center.length());
         let mut materials = scene.materials.clone();
         if materials.is_empty() {
@@ -101,7 +126,7 @@ impl<'a> RenderScene<'a> {
         } else {
             Vec::new()
         };
-        RenderScene {
+        Ok(RenderScene {
             mesh_bounds,
             id: SCENE_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             visibility,
@@ -119,7 +144,7 @@ impl<'a> RenderScene<'a> {
             degenerate_triangles,
             bad_normals: 0,
             cutout,
-        }
+        })
     }
 
     /// Closest surface along o + t·d, t in (0, tmax), that a ray of `kind` sees (objects
