@@ -10,7 +10,10 @@ use penumbra::integrators::Stats;
 use penumbra::render::RenderScene;
 use penumbra::sampling::sampler::{PixelSampler, SamplerKind};
 use penumbra::scene::{Mesh, Scene};
-use penumbra::subpath::{Heuristic, Limits, Vertex, VertexKind, camera_subpath, mis_weight};
+use penumbra::subpath::{
+    Heuristic, Limits, RouletteScale, Strategies, Strategy, Vertex, VertexKind, camera_subpath,
+    mis_weight, mis_weight_over,
+};
 use serde_json::json;
 
 /// A closed diffuse room with a lamp quad under the ceiling facing up and a
@@ -69,12 +72,23 @@ fn check_split(rs: &RenderScene, path: &[Vertex]) {
     origin.pdf_fwd = origin.pdf_light_origin(rs, &light[1]);
     light[0] = origin;
     light[1].pdf_fwd = light[0].pdf_light(rs, &light[1]);
-    for h in [Heuristic::Balance, Heuristic::Power] {
+    // every strategy once, and a subset (no general connections past 3 segments, light
+    // subpaths in 40 % of the samples): the weights of the strategies used sum to 1
+    let subset = Strategies {
+        max_connection_length: 3,
+        light_paths: 0.4,
+    };
+    for (h, set) in [
+        (Heuristic::Balance, Strategies::ALL),
+        (Heuristic::Power, Strategies::ALL),
+        (Heuristic::Balance, subset),
+        (Heuristic::Power, subset),
+    ] {
         let mut sum = 0.0f64;
         let mut ws = Vec::new();
         for s in 0..=n {
             let t = n - s;
-            if t == 0 {
+            if t == 0 || !set.has(s, t, path[n - 2].connectible(rs)) {
                 continue;
             }
             let sampled = if s == 1 {
@@ -84,14 +98,23 @@ fn check_split(rs: &RenderScene, path: &[Vertex]) {
             } else {
                 None
             };
-            let w = mis_weight(rs, &light[..s], &path[..t], sampled, s, t, h);
+            let w = if set == Strategies::ALL {
+                mis_weight(rs, &light[..s], &path[..t], sampled, s, t, h)
+            } else {
+                let st = Strategy { s, t };
+                mis_weight_over(rs, &light[..s], &path[..t], sampled, st, h, set)
+            };
             assert!((0.0..=1.0 + 1e-5).contains(&w), "weight {w} for ({s}, {t})");
             ws.push((s, t, w));
             sum += w as f64;
         }
+        // a subset leaves the end strategies of a long path, whose density ratio is a
+        // product over every vertex (single precision: measured ≤ 6.7e-3 off at 9 vertices,
+        // where the full set is ≤ 5e-4 off)
+        let tol = if set == Strategies::ALL { 1e-3 } else { 1e-2 };
         assert!(
-            (sum - 1.0).abs() < 1e-3,
-            "{h:?}: weights of a {n}-vertex path sum to {sum}: {ws:?}"
+            (sum - 1.0).abs() < tol,
+            "{h:?} {set:?}: weights of a {n}-vertex path sum to {sum}: {ws:?}"
         );
     }
 }
@@ -114,6 +137,7 @@ fn mis_weights_of_all_strategies_sum_to_one() {
             Limits {
                 max_vertices: 9,
                 rr_depth: 1000,
+                rr_scale: RouletteScale::Absolute,
             },
             &mut path,
             &mut stats,
@@ -153,6 +177,7 @@ fn stored_densities_agree_with_independent_evaluation() {
             Limits {
                 max_vertices: 8,
                 rr_depth: 1000,
+                rr_scale: RouletteScale::Absolute,
             },
             &mut path,
             &mut stats,

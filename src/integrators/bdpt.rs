@@ -13,8 +13,12 @@ use crate::lpe::path::first_surface_colors;
 use crate::method_params;
 use crate::sampling::Sampler;
 use crate::sampling::dims;
+use crate::subpath::connect::Connection;
 use crate::subpath::passes::connection_passes;
-use crate::subpath::{Heuristic, Limits, Strategy, Vertex, camera_subpath, connect, light_subpath};
+use crate::subpath::{
+    Heuristic, Limits, RouletteScale, Strategies, Strategy, Vertex, camera_subpath, connect_over,
+    light_subpath,
+};
 use crate::{Result, Rgb};
 use glam::Vec3;
 use std::cell::RefCell;
@@ -34,6 +38,12 @@ method_params! {
         only_t: i64 = -1, [Some(-1.0), Some(1000.0)];
         /// Teaching/debug: no MIS, each strategy at full weight (the image then counts each path once per strategy).
         unweighted: bool = false, [None, None];
+        /// Russian roulette on a light subpath reads its throughput relative to the emitted one (it then ends as a camera subpath does); false: the absolute throughput, which keeps a light subpath going about 20 bounces past rr_depth.
+        light_roulette: bool = true, [None, None];
+        /// General connections (s >= 2 light and t >= 2 camera vertices) only on paths of at most this many segments (-1 = all); MIS weights are taken over the strategies used, so the image stays unbiased.
+        connection_length: i64 = 4, [Some(-1.0), Some(100000.0)];
+        /// Probability that a sample traces a light subpath (its strategies are divided by it and weighted by MIS as taken that often; 1 = every sample).
+        light_paths: f64 = 0.5, [Some(0.01), Some(1.0)];
     }
 }
 
@@ -58,6 +68,23 @@ impl Bdpt {
         }
     }
 
+    /// The strategies used: the subset and light-path rate of the settings (also with
+    /// `only_s`/`only_t`, so the weighted pyramid adds up to the full render); every one,
+    /// once per sample, when `unweighted` shows each strategy's own image.
+    fn strategies(&self) -> Strategies {
+        if self.p.unweighted {
+            return Strategies::ALL;
+        }
+        Strategies {
+            max_connection_length: if self.p.connection_length < 0 {
+                usize::MAX
+            } else {
+                self.p.connection_length as usize
+            },
+            light_paths: self.p.light_paths as f32,
+        }
+    }
+
     fn limits(&self) -> (usize, usize) {
         if self.p.max_depth < 0 {
             (usize::MAX, usize::MAX)
@@ -65,6 +92,42 @@ impl Bdpt {
             // a path of k segments has k + 1 vertices; t ≤ k + 1 and s ≤ k
             let k = self.p.max_depth as usize;
             (k + 1, k)
+        }
+    }
+}
+
+/// Where a sample's strategies go: its pixel's radiance, splats and light passes.
+struct Sink<'a, 'b> {
+    ctx: &'a Context<'a>,
+    cam: &'b [Vertex],
+    light: &'b [Vertex],
+    passes: &'b mut PassSample,
+    splats: &'b mut Vec<Splat>,
+    scratch: PassSample,
+    l: Rgb,
+}
+
+impl Sink<'_, '_> {
+    fn add(&mut self, st: Strategy, c: &Connection) {
+        if let Some(set) = self.ctx.passes {
+            let mut ps = std::mem::take(&mut self.scratch);
+            let sub = (&self.cam[..st.t], &self.light[..st.s]);
+            connection_passes(self.ctx.scene, set, sub, c, &mut ps);
+            if c.film.is_some() {
+                self.passes.splat_values.extend_from_slice(&ps.values);
+            } else {
+                for (k, v) in ps.values.iter().enumerate() {
+                    self.passes.values[k] += *v;
+                }
+            }
+            self.scratch = ps;
+        }
+        match c.film {
+            Some(film) => self.splats.push(Splat {
+                film,
+                value: c.value,
+            }),
+            None => self.l += c.value,
         }
     }
 }
@@ -78,13 +141,31 @@ impl PixelIntegrator for Bdpt {
         let rr = self.p.rr_depth as usize;
         PATHS.with(|paths| {
             let (cam, light) = &mut *paths.borrow_mut();
-            let lim = |max_vertices| Limits {
+            let lim = |max_vertices, rr_scale| Limits {
                 max_vertices,
                 rr_depth: rr,
+                rr_scale,
             };
-            camera_subpath(scene, px.as_vec2(), &mut *sampler, lim(max_cam), cam, stats);
-            let light_dims = (&mut *sampler, dims::LIGHT_SUBPATH);
-            light_subpath(scene, light_dims, lim(max_light), light, stats);
+            let light_scale = if self.p.light_roulette {
+                RouletteScale::RelativeToStart
+            } else {
+                RouletteScale::Absolute
+            };
+            let cam_lim = lim(max_cam, RouletteScale::Absolute);
+            camera_subpath(scene, px.as_vec2(), &mut *sampler, cam_lim, cam, stats);
+            let set = self.strategies();
+            // a light subpath with probability light_paths (the coin: BDPT_S1's unused t = 0 block)
+            let traced = set.light_paths >= 1.0 || {
+                sampler.set_dimension(dims::BDPT_S1);
+                sampler.next_1d() < set.light_paths
+            };
+            if traced {
+                let light_dims = (&mut *sampler, dims::LIGHT_SUBPATH);
+                light_subpath(scene, light_dims, lim(max_light, light_scale), light, stats);
+            } else {
+                light.clear();
+            }
+            let light_scale_by = 1.0 / set.light_paths;
             let mut out = PixelSample::default();
             if let Some(v) = cam.get(1).filter(|v| v.is_on_surface()) {
                 out.depth = Some((v.p - cam[0].p).length());
@@ -93,7 +174,6 @@ impl PixelIntegrator for Bdpt {
                     .material
                     .map_or(Vec3::ZERO, |m| scene.bsdf_at(m, v.uv, v.hit).albedo());
             }
-            let mut l = Rgb::ZERO;
             let passes = job.passes;
             if ctx.passes.is_some() {
                 if let Some(v) = cam.get(1).filter(|v| v.is_on_surface()) {
@@ -103,57 +183,49 @@ impl PixelIntegrator for Bdpt {
                     }
                 }
             }
-            let mut scratch = PassSample::new(ctx.passes.map_or(0, |p| p.len()));
+            let mis = (!self.p.unweighted).then(|| (self.heuristic(), set));
+            let mut sink = Sink {
+                ctx,
+                cam,
+                light,
+                passes,
+                splats,
+                scratch: PassSample::new(ctx.passes.map_or(0, |p| p.len())),
+                l: Rgb::ZERO,
+            };
             for t in 1..=cam.len() {
-                for s in 0..=light.len() {
-                    if s + t < 2 || (self.p.max_depth >= 0 && (s + t - 1) as i64 > self.p.max_depth)
+                // s = 1 samples its own light point: it needs no light subpath
+                for s in 0..=light.len().max(1) {
+                    if (s > light.len() && t == 1)
+                        || s + t < 2
+                        || (self.p.max_depth >= 0 && (s + t - 1) as i64 > self.p.max_depth)
                     {
                         continue;
                     }
                     if (self.p.only_s >= 0 && s as i64 != self.p.only_s)
                         || (self.p.only_t >= 0 && t as i64 != self.p.only_t)
+                        || !set.has(s, t, s < 2 || light[1].connectible(scene))
                     {
                         continue;
                     }
+                    let st = Strategy { s, t };
                     let dim = if t == 1 {
                         dims::BDPT_T1 + dims::CONNECTION * s as u32
                     } else {
                         dims::BDPT_S1 + dims::CONNECTION * t as u32
                     };
-                    let Some(c) = connect(
-                        scene,
-                        light,
-                        cam,
-                        Strategy { s, t },
-                        (&mut *sampler, dim),
-                        (!self.p.unweighted).then(|| self.heuristic()),
-                        stats,
-                    ) else {
+                    let Some(mut c) =
+                        connect_over(scene, light, cam, st, (&mut *sampler, dim), mis, stats)
+                    else {
                         continue;
                     };
-                    if let Some(set) = ctx.passes {
-                        let mut ps = std::mem::take(&mut scratch);
-                        let sub = (&cam[..t], &light[..s]);
-                        connection_passes(scene, set, sub, &c, &mut ps);
-                        if c.film.is_some() {
-                            passes.splat_values.extend_from_slice(&ps.values);
-                        } else {
-                            for (k, v) in ps.values.iter().enumerate() {
-                                passes.values[k] += *v;
-                            }
-                        }
-                        scratch = ps;
+                    if set.light_paths < 1.0 && (s >= 2 || t == 1) {
+                        c.value *= light_scale_by;
                     }
-                    match c.film {
-                        Some(film) => splats.push(Splat {
-                            film,
-                            value: c.value,
-                        }),
-                        None => l += c.value,
-                    }
+                    sink.add(st, &c);
                 }
             }
-            out.radiance = l;
+            out.radiance = sink.l;
             out
         })
     }

@@ -14,7 +14,7 @@ use crate::method_params;
 use crate::sampling::Sampler;
 use crate::sampling::dims;
 use crate::subpath::passes::joined_to_lens;
-use crate::subpath::{Limits, Strategy, Vertex, connect, light_subpath};
+use crate::subpath::{Limits, RouletteScale, Strategy, Vertex, connect, light_subpath};
 use crate::{Error, Result, Rgb};
 use rayon::prelude::*;
 use serde_json::json;
@@ -105,6 +105,7 @@ impl Integrator for LightTracer {
                         let lim = Limits {
                             max_vertices: max_light,
                             rr_depth: rr,
+                            rr_scale: RouletteScale::Absolute,
                         };
                         light_subpath(scene, (&mut sampler, 0), lim, &mut path, &mut st);
                         for s in 1..=path.len() {

@@ -33,7 +33,7 @@ use crate::lpe::path::first_surface_colors;
 use crate::lpe::{PathPasses, Symbol};
 use crate::method_params;
 use crate::sampling::{Sampler, dims};
-use crate::subpath::{Limits, Vertex};
+use crate::subpath::{Limits, RouletteScale, Vertex};
 use crate::transport::passes::{camera_path_passes, direct_passes};
 use crate::transport::{ShadingPoint, direct_light, direct_light_from};
 use crate::{Result, Rgb};
@@ -224,6 +224,7 @@ impl Integrator for Vpl {
                 (self.p.max_depth - 1).max(0) as usize
             },
             rr_depth: self.p.rr_depth as usize,
+            rr_scale: RouletteScale::Absolute,
         };
         let paths = self.light_paths(ctx, lim)?;
         let mut aovs = Aovs::new(film);

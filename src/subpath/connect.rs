@@ -19,6 +19,50 @@ pub struct Strategy {
     pub t: usize,
 }
 
+/// The strategies a method evaluates and how often; MIS weights are taken over exactly
+/// these (each strategy's density times its expected number of samples, Veach's
+/// multi-sample model). A subset stays unbiased as long as every path keeps a strategy
+/// that can sample it: s = 0, s = 1 and t = 1 are always in, and long general connections
+/// are dropped only from paths whose first vertex after the light (z₁) can be connected —
+/// s = 1 then samples them — not from, e.g., L S D D S E under a point light, which only a
+/// general connection reaches.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Strategies {
+    /// General connections (s ≥ 2, t ≥ 2) only on paths of at most this many segments.
+    pub max_connection_length: usize,
+    /// Expected number of light subpaths per camera subpath (≤ 1: a sample traces one with
+    /// this probability and divides what it gives by it): the count of every strategy that
+    /// uses a light-subpath vertex (t = 1, and s ≥ 2).
+    pub light_paths: f32,
+}
+
+impl Strategies {
+    /// Every (s, t), once each.
+    pub const ALL: Strategies = Strategies {
+        max_connection_length: usize::MAX,
+        light_paths: 1.0,
+    };
+
+    /// Is strategy (s, t) one of them, on a path whose vertex z₁ (the one after the light)
+    /// is `z1_connectible`?
+    #[inline]
+    pub fn has(&self, s: usize, t: usize, z1_connectible: bool) -> bool {
+        s < 2 || t < 2 || s + t - 1 <= self.max_connection_length || !z1_connectible
+    }
+
+    /// Expected number of samples of strategy (s, t) per camera sample (0: not used).
+    #[inline]
+    pub fn count(&self, s: usize, t: usize, z1_connectible: bool) -> f32 {
+        if !self.has(s, t, z1_connectible) {
+            0.0
+        } else if s >= 2 || (t == 1 && s >= 1) {
+            self.light_paths
+        } else {
+            1.0
+        }
+    }
+}
+
 /// A strategy's MIS-weighted contribution; `film` is set for t = 1 (a splat).
 #[derive(Clone, Copy, Debug)]
 pub struct Connection {
@@ -93,6 +137,70 @@ pub fn connect(
     st: Strategy,
     (sampler, dim): (&mut impl Sampler, u32),
     heuristic: Option<Heuristic>,
+    stats: &mut Stats,
+) -> Option<Connection> {
+    let mis = heuristic.map(|h| (h, Strategies::ALL));
+    connect_over(scene, light, camera, st, (sampler, dim), mis, stats)
+}
+
+/// The unoccluded value of a general connection (s ≥ 2, t ≥ 2): both throughputs, both
+/// BSDFs and the geometry term; None when it is zero or cannot be made.
+fn general_value(
+    scene: &RenderScene,
+    light: &[Vertex],
+    camera: &[Vertex],
+    s: usize,
+    t: usize,
+) -> Option<Rgb> {
+    let (qs, pt) = (&light[s - 1], &camera[t - 1]);
+    if !qs.connectible(scene) || !pt.connectible(scene) {
+        return None;
+    }
+    let (bq, bp) = (
+        scene.bsdf_ref_at(qs.material?, qs.uv, qs.hit),
+        scene.bsdf_ref_at(pt.material?, pt.uv, pt.hit),
+    );
+    let j = join(scene, (qs, &bq), (pt, &bp))?;
+    let v = j.f * j.g;
+    (v.max_element() > 0.0).then_some(v)
+}
+
+/// `value` weighted by MIS over `mis`'s strategies (None: weight 1); None when not finite.
+#[allow(clippy::too_many_arguments)]
+fn weighted(
+    scene: &RenderScene,
+    light: &[Vertex],
+    camera: &[Vertex],
+    st: Strategy,
+    value: Rgb,
+    film: Option<Vec2>,
+    sampled: Option<Vertex>,
+    mis: Option<(Heuristic, Strategies)>,
+) -> Option<Connection> {
+    if !value.is_finite() {
+        return None;
+    }
+    let weight = match mis {
+        Some((h, set)) => mis_weight_over(scene, light, camera, sampled.as_ref(), st, h, set),
+        None => 1.0,
+    };
+    Some(Connection {
+        value: value * weight,
+        weight,
+        film,
+        sampled,
+    })
+}
+
+/// [`connect`] with MIS over a subset of the strategies (`mis`: the heuristic and the
+/// strategies the caller evaluates; None: weight 1).
+pub fn connect_over(
+    scene: &RenderScene,
+    light: &[Vertex],
+    camera: &[Vertex],
+    st: Strategy,
+    (sampler, dim): (&mut impl Sampler, u32),
+    mis: Option<(Heuristic, Strategies)>,
     stats: &mut Stats,
 ) -> Option<Connection> {
     let Strategy { s, t } = st;
@@ -183,34 +291,13 @@ pub fn connect(
         value = v;
         sampled = Some(lv);
     } else {
-        let (qs, pt) = (&light[s - 1], &camera[t - 1]);
-        if !qs.connectible(scene) || !pt.connectible(scene) {
-            return None;
-        }
-        let (bq, bp) = (
-            scene.bsdf_ref_at(qs.material?, qs.uv, qs.hit),
-            scene.bsdf_ref_at(pt.material?, pt.uv, pt.hit),
-        );
-        let j = join(scene, (qs, &bq), (pt, &bp))?;
-        let v = j.f * j.g;
-        if v.max_element() <= 0.0 || !visible(scene, qs, pt, None, stats) {
+        let v = general_value(scene, light, camera, s, t)?;
+        if !visible(scene, &light[s - 1], &camera[t - 1], None, stats) {
             return None;
         }
         value = v;
     }
-    if !value.is_finite() {
-        return None;
-    }
-    let weight = match heuristic {
-        Some(h) => mis_weight(scene, light, camera, sampled.as_ref(), s, t, h),
-        None => 1.0,
-    };
-    Some(Connection {
-        value: value * weight,
-        weight,
-        film,
-        sampled,
-    })
+    weighted(scene, light, camera, st, value, film, sampled, mis)
 }
 
 /// MIS weight of strategy (s, t) for the path made of `light[..s]` and
@@ -225,6 +312,29 @@ pub fn mis_weight(
     t: usize,
     heuristic: Heuristic,
 ) -> f32 {
+    let st = Strategy { s, t };
+    mis_weight_over(
+        scene,
+        light,
+        camera,
+        sampled,
+        st,
+        heuristic,
+        Strategies::ALL,
+    )
+}
+
+/// [`mis_weight`] over the strategies of `set` only (the others count as not there).
+pub fn mis_weight_over(
+    scene: &RenderScene,
+    light: &[Vertex],
+    camera: &[Vertex],
+    sampled: Option<&Vertex>,
+    st: Strategy,
+    heuristic: Heuristic,
+    set: Strategies,
+) -> f32 {
+    let Strategy { s, t } = st;
     let pick = |v: f32| {
         let v = if v != 0.0 { v } else { 1.0 };
         match heuristic {
@@ -289,6 +399,28 @@ pub fn mis_weight(
             light[i]
         }
     };
+    // each other strategy's density relative to this one's, times their counts' ratio
+    let z1 = if s >= 2 {
+        lig(1)
+    } else if s == 1 {
+        cam(t - 1)
+    } else {
+        cam(t - 2)
+    };
+    let z1_connectible = z1.connectible(scene);
+    let own = set.count(s, t, z1_connectible);
+    let counted = |s2: usize, t2: usize| {
+        let n = set.count(s2, t2, z1_connectible);
+        if n == own {
+            1.0
+        } else {
+            let r = n / own;
+            match heuristic {
+                Heuristic::Balance => r,
+                Heuristic::Power => r * r,
+            }
+        }
+    };
     let mut sum = 0.0f32;
     let mut ri = 1.0f32;
     for i in (1..t).rev() {
@@ -297,7 +429,7 @@ pub fn mis_weight(
         // t' = 1 cannot reach a vertex at infinity (the lens is not sampled toward it)
         let impossible = i == 1 && v.is_infinite(scene);
         if !v.delta && !cam(i - 1).delta && !impossible {
-            sum += ri;
+            sum += ri * counted(s + t - i, i);
         }
     }
     ri = 1.0;
@@ -310,7 +442,7 @@ pub fn mis_weight(
             v.is_delta_light(scene)
         };
         if !v.delta && !delta_before {
-            sum += ri;
+            sum += ri * counted(i, s + t - i);
         }
     }
     let w = 1.0 / (1.0 + sum);

@@ -11,9 +11,11 @@ pub mod path_space;
 pub mod vertex;
 pub mod walk;
 
-pub use connect::{Join, Strategy, connect, join, mis_weight, visible};
+pub use connect::{
+    Join, Strategies, Strategy, connect, connect_over, join, mis_weight, mis_weight_over, visible,
+};
 pub use vertex::{Vertex, VertexKind};
-pub use walk::{Limits, WalkStart, camera_subpath, light_subpath, random_walk};
+pub use walk::{Limits, RouletteScale, WalkStart, camera_subpath, light_subpath, random_walk};
 
 /// MIS heuristic for combining strategies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

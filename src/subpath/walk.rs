@@ -20,12 +20,25 @@ pub struct WalkStart {
     pub mode: Transport,
 }
 
-/// A subpath's length limits: vertices (the origin included) and the bounce from which
-/// Russian roulette may end it.
+/// A subpath's length limits: vertices (the origin included), the bounce from which
+/// Russian roulette may end it, and what throughput its roulette reads.
 #[derive(Clone, Copy, Debug)]
 pub struct Limits {
     pub max_vertices: usize,
     pub rr_depth: usize,
+    pub rr_scale: RouletteScale,
+}
+
+/// The throughput Russian roulette compares with 1 ([`survival_by_throughput`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RouletteScale {
+    /// The throughput itself: a camera walk starts at 1. A light walk starts at the
+    /// emitted power over its densities (far above 1), so it survives every bounce with
+    /// the cap's 0.95 and runs about 20 bounces past `rr_depth`.
+    Absolute,
+    /// The throughput relative to the walk's first one (the product of the sampled
+    /// scattering weights): a light walk then ends as a camera walk does.
+    RelativeToStart,
 }
 
 /// Extend `path` (whose last vertex is the origin) by a random walk from
@@ -51,7 +64,19 @@ pub fn random_walk(
     let Limits {
         max_vertices,
         rr_depth,
+        rr_scale,
     } = lim;
+    let rr_norm = match rr_scale {
+        RouletteScale::Absolute => 1.0,
+        RouletteScale::RelativeToStart => {
+            let b = beta.max_element();
+            if b > 0.0 && b.is_finite() {
+                1.0 / b
+            } else {
+                1.0
+            }
+        }
+    };
     let mut pdf_fwd = pdf_dir;
     let mut bounces = 0usize;
     let mut eta_scale = 1.0f32;
@@ -115,7 +140,10 @@ pub fn random_walk(
         d = wi;
         bounces += 1;
         if bounces >= rr_depth {
-            let q = survival_by_throughput(beta, eta_scale);
+            let q = match rr_scale {
+                RouletteScale::Absolute => survival_by_throughput(beta, eta_scale),
+                RouletteScale::RelativeToStart => survival_by_throughput(beta * rr_norm, eta_scale),
+            };
             if sampler.next_1d() >= q {
                 break;
             }

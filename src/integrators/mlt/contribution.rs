@@ -21,7 +21,9 @@ use crate::lpe::PassSet;
 use crate::sampling::{Sampler, dims};
 use crate::subpath::connect::Connection;
 use crate::subpath::passes::connection_passes;
-use crate::subpath::{Heuristic, Limits, Strategy, Vertex, camera_subpath, connect, light_subpath};
+use crate::subpath::{
+    Heuristic, Limits, RouletteScale, Strategy, Vertex, camera_subpath, connect, light_subpath,
+};
 use crate::transport::Stats;
 use crate::world::RenderScene;
 use glam::Vec2;
@@ -172,6 +174,7 @@ fn multiplexed_parts(
     let lim = |max_vertices| Limits {
         max_vertices,
         rr_depth: NO_ROULETTE,
+        rr_scale: RouletteScale::Absolute,
     };
     camera_subpath(scene, corner, sampler, lim(t), cam, stats);
     if cam.len() != t {
@@ -276,6 +279,7 @@ fn bidirectional(
     let lim = |max_vertices| Limits {
         max_vertices,
         rr_depth: NO_ROULETTE,
+        rr_scale: RouletteScale::Absolute,
     };
     camera_subpath(scene, corner, sampler, lim(max_depth + 1), cam, stats);
     light_subpath(

@@ -19,7 +19,8 @@ use crate::sampling::hash::Pcg32;
 use crate::subpath::connect::spawn_toward;
 use crate::subpath::path_space::Densities;
 use crate::subpath::{
-    Limits, Vertex, VertexKind, WalkStart, camera_subpath, light_subpath, random_walk, visible,
+    Limits, RouletteScale, Vertex, VertexKind, WalkStart, camera_subpath, light_subpath,
+    random_walk, visible,
 };
 use crate::transport::Stats;
 use crate::world::RenderScene;
@@ -31,6 +32,7 @@ fn limits(max_vertices: usize) -> Limits {
     Limits {
         max_vertices,
         rr_depth: NO_ROULETTE,
+        rr_scale: RouletteScale::Absolute,
     }
 }
 
