@@ -292,6 +292,30 @@ fn light_box_lt_bdpt_pt_agree() {
     assert!((v[0] / pt[0] - 1.0).abs() < 0.02);
 }
 
+/// bdpt's cost settings (issue #19) stay unbiased: a light subpath in a quarter of the
+/// samples with no general connections past 2 segments, and Veach's full set with the old
+/// absolute light roulette, both agree with pt on the light box.
+#[test]
+fn bdpt_cost_settings_agree_with_pt() {
+    let base: u64 = std::env::var("PENUMBRA_SEED_BASE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let s = light_box();
+    let pt = mean_of(&s, "pt", 32, 24, 256, base + 11, json!({}));
+    for st in [
+        json!({"light_paths": 0.25, "connection_length": 2}),
+        json!({"light_paths": 1.0, "connection_length": -1, "light_roulette": false}),
+    ] {
+        let v = mean_of(&s, "bdpt", 32, 24, 256, base + 12, st.clone());
+        for c in 0..3 {
+            let r = v[c] / pt[c] - 1.0;
+            eprintln!("{st}: channel {c} bdpt / pt - 1 = {r:.4}");
+            assert!(r.abs() < 0.02, "{st} channel {c}: {} vs pt {}", v[c], pt[c]);
+        }
+    }
+}
+
 #[test]
 fn lt_is_deterministic_and_crops_exactly() {
     let s = light_box();

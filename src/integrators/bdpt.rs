@@ -111,7 +111,13 @@ impl Sink<'_, '_> {
     fn add(&mut self, st: Strategy, c: &Connection) {
         if let Some(set) = self.ctx.passes {
             let mut ps = std::mem::take(&mut self.scratch);
-            let sub = (&self.cam[..st.t], &self.light[..st.s]);
+            // s = 1 may come without a light subpath: its sampled light point is the one vertex
+            let one = c.sampled.filter(|_| st.s == 1 && st.t >= 2).map(|v| [v]);
+            let ls: &[Vertex] = match &one {
+                Some(v) => &v[..],
+                None => &self.light[..st.s],
+            };
+            let sub = (&self.cam[..st.t], ls);
             connection_passes(self.ctx.scene, set, sub, c, &mut ps);
             if c.film.is_some() {
                 self.passes.splat_values.extend_from_slice(&ps.values);
