@@ -9,7 +9,8 @@ mod common;
 use common::{chi2_pvalue, chi2_sphere};
 use glam::{Vec2, Vec3};
 use penumbra::bsdf::{
-    Bsdf, Conductor, ConductorFresnel, Dielectric, Ggx, Principled, PrincipledParams, Transport,
+    Bsdf, Conductor, ConductorFresnel, Dielectric, Ggx, Mix, Principled, PrincipledParams,
+    Transport,
 };
 use penumbra::sampling::hash::Pcg32;
 
@@ -90,6 +91,62 @@ fn zoo() -> Vec<(&'static str, Bsdf)> {
             "principled textured base",
             principled(d).with_base_color(Vec3::new(0.1, 0.9, 0.4)),
         ),
+        (
+            "mix 0.7 lambert + 0.3 conductor",
+            Mix::build([
+                (0.7, Bsdf::Lambert { albedo: base }),
+                (
+                    0.3,
+                    Bsdf::Conductor(Conductor::new(
+                        Ggx::from_roughness(0.3, 0.0),
+                        ConductorFresnel::Schlick { f0: base },
+                        true,
+                    )),
+                ),
+            ]),
+        ),
+        (
+            "nested mix: smooth principled, mix(rough glass, lambert)",
+            Mix::build([
+                (
+                    0.4,
+                    principled(PrincipledParams {
+                        base_color: base,
+                        roughness: 0.0,
+                        ..d
+                    }),
+                ),
+                (
+                    0.6,
+                    Mix::build([
+                        (
+                            0.5,
+                            Bsdf::Dielectric(Dielectric::new(
+                                1.5,
+                                Ggx::from_roughness(0.3, 0.0),
+                                false,
+                                Vec3::ONE,
+                            )),
+                        ),
+                        (0.5, Bsdf::Lambert { albedo: base }),
+                    ]),
+                ),
+            ]),
+        ),
+        (
+            "add lambert + smooth mirror",
+            Mix::build([
+                (1.0, Bsdf::Lambert { albedo: base }),
+                (
+                    1.0,
+                    Bsdf::Conductor(Conductor::new(
+                        Ggx::from_roughness(0.0, 0.0),
+                        ConductorFresnel::Schlick { f0: base },
+                        true,
+                    )),
+                ),
+            ]),
+        ),
     ]
 }
 
@@ -126,7 +183,9 @@ fn diffuse_plus_rest_is_the_whole_in_evaluation() {
                 } else {
                     Vec3::ZERO
                 };
-                let fr = rest.map_or(Vec3::ZERO, |r| r.eval_mode(wo, wi, mode));
+                let fr = rest
+                    .as_ref()
+                    .map_or(Vec3::ZERO, |r| r.eval_mode(wo, wi, mode));
                 close(
                     b.eval_mode(wo, wi, mode),
                     fd + fr,

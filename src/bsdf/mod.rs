@@ -5,6 +5,7 @@
 //! - [`Bsdf::Conductor`]: GGX metal with energy compensation, or a mirror.
 //! - [`Bsdf::Dielectric`]: smooth / rough glass, or a thin-walled sheet.
 //! - [`Bsdf::Principled`]: the Cycles-style layered lobe set.
+//! - [`Bsdf::Mix`]: a weighted sum of the others (Mix / Add Shader).
 //!
 //! Transmission: `wi` may be on the other side of the surface; the relative
 //! IOR crossed is `BsdfSample::eta`. [`Transport`] selects radiance (camera
@@ -17,6 +18,7 @@ pub mod dielectric;
 pub mod frame;
 pub mod fresnel;
 pub mod microfacet;
+pub mod mix;
 pub mod principled;
 pub mod tables;
 
@@ -25,6 +27,7 @@ pub use dielectric::Dielectric;
 pub use frame::Frame;
 pub use fresnel::ConductorFresnel;
 pub use microfacet::Ggx;
+pub use mix::Mix;
 pub use principled::{Principled, PrincipledParams};
 
 use crate::Rgb;
@@ -51,7 +54,7 @@ pub enum Lobe {
     Singular,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Bsdf {
     /// Ideal diffuse reflection, shaded from whichever side the viewer is on.
     Lambert { albedo: Rgb },
@@ -61,6 +64,9 @@ pub enum Bsdf {
     Dielectric(Dielectric),
     /// Layered Principled-style lobe set.
     Principled(Principled),
+    /// A weighted sum of leaf BSDFs (Mix Shader, Add Shader); shared, so a static mix is
+    /// borrowed from its material and a per-hit one costs one allocation.
+    Mix(std::sync::Arc<Mix>),
 }
 
 /// A sampled direction. `wi` may be on either side (transmission): the
@@ -87,6 +93,10 @@ impl Bsdf {
             Bsdf::Conductor(c) => c.albedo(),
             Bsdf::Dielectric(d) => d.albedo(),
             Bsdf::Principled(p) => p.albedo(),
+            Bsdf::Mix(m) => m
+                .parts()
+                .iter()
+                .fold(Rgb::ZERO, |a, (w, b)| a + *w * b.albedo()),
         }
     }
 
@@ -97,6 +107,7 @@ impl Bsdf {
             Bsdf::Conductor(c) => !c.is_delta(),
             Bsdf::Dielectric(d) => !d.is_delta(),
             Bsdf::Principled(p) => p.has_smooth(),
+            Bsdf::Mix(m) => m.parts().iter().any(|(_, b)| b.has_smooth()),
         }
     }
 
@@ -110,6 +121,10 @@ impl Bsdf {
             Bsdf::Lambert { albedo } => *albedo,
             Bsdf::Conductor(_) | Bsdf::Dielectric(_) => Rgb::ZERO,
             Bsdf::Principled(p) => p.diffuse_albedo(view),
+            Bsdf::Mix(m) => m
+                .parts()
+                .iter()
+                .fold(Rgb::ZERO, |a, (w, b)| a + *w * b.diffuse_albedo(view)),
         }
     }
 
@@ -132,6 +147,7 @@ impl Bsdf {
             Bsdf::Lambert { albedo } => albedo.max_element() > 0.0,
             Bsdf::Conductor(_) | Bsdf::Dielectric(_) => false,
             Bsdf::Principled(p) => p.diffuse_albedo(Vec3::Z).max_element() > 0.0,
+            Bsdf::Mix(m) => m.parts().iter().any(|(_, b)| b.has_diffuse()),
         }
     }
 
@@ -139,8 +155,9 @@ impl Bsdf {
     pub fn without_diffuse(&self) -> Option<Bsdf> {
         match self {
             Bsdf::Lambert { .. } => None,
-            Bsdf::Conductor(_) | Bsdf::Dielectric(_) => Some(*self),
+            Bsdf::Conductor(_) | Bsdf::Dielectric(_) => Some(self.clone()),
             Bsdf::Principled(p) => p.without_diffuse().map(Bsdf::Principled),
+            Bsdf::Mix(m) => m.map(Bsdf::without_diffuse),
         }
     }
 
@@ -148,19 +165,21 @@ impl Bsdf {
     pub fn only_delta(&self) -> Option<Bsdf> {
         match self {
             Bsdf::Lambert { .. } => None,
-            Bsdf::Conductor(c) => c.is_delta().then_some(*self),
-            Bsdf::Dielectric(d) => d.is_delta().then_some(*self),
+            Bsdf::Conductor(c) => c.is_delta().then(|| self.clone()),
+            Bsdf::Dielectric(d) => d.is_delta().then(|| self.clone()),
             Bsdf::Principled(p) => p.only_delta().map(Bsdf::Principled),
+            Bsdf::Mix(m) => m.map(Bsdf::only_delta),
         }
     }
 
     /// The non-delta lobes only (None: there are none).
     pub fn only_smooth(&self) -> Option<Bsdf> {
         match self {
-            Bsdf::Lambert { .. } => Some(*self),
-            Bsdf::Conductor(c) => (!c.is_delta()).then_some(*self),
-            Bsdf::Dielectric(d) => (!d.is_delta()).then_some(*self),
+            Bsdf::Lambert { .. } => Some(self.clone()),
+            Bsdf::Conductor(c) => (!c.is_delta()).then(|| self.clone()),
+            Bsdf::Dielectric(d) => (!d.is_delta()).then(|| self.clone()),
             Bsdf::Principled(p) => p.only_smooth().map(Bsdf::Principled),
+            Bsdf::Mix(m) => m.map(Bsdf::only_smooth),
         }
     }
 
@@ -173,6 +192,7 @@ impl Bsdf {
             Bsdf::Conductor(c) => c.is_delta() as u8 as f32,
             Bsdf::Dielectric(d) => d.is_delta() as u8 as f32,
             Bsdf::Principled(p) => p.delta_probability(wo),
+            Bsdf::Mix(m) => m.delta_probability(wo),
         }
     }
 
@@ -186,6 +206,11 @@ impl Bsdf {
             Bsdf::Dielectric(d) if !d.is_delta() => d.ggx.table_roughness(),
             Bsdf::Conductor(_) | Bsdf::Dielectric(_) => 1.0,
             Bsdf::Principled(p) => p.glossy_roughness(),
+            Bsdf::Mix(m) => m
+                .parts()
+                .iter()
+                .map(|(_, b)| b.glossy_roughness())
+                .fold(1.0, f32::min),
         }
     }
 
@@ -200,12 +225,24 @@ impl Bsdf {
                 ConductorFresnel::Schlick { .. } => {
                     Bsdf::Conductor(k.with_schlick_f0(c.clamp(Rgb::ZERO, Rgb::ONE)))
                 }
-                _ => *self,
+                _ => self.clone(),
             },
             Bsdf::Principled(p) => {
                 Bsdf::Principled(p.with_base_color(c.clamp(Rgb::ZERO, Rgb::ONE)))
             }
-            Bsdf::Dielectric(_) => *self,
+            Bsdf::Dielectric(_) => self.clone(),
+            Bsdf::Mix(m) => m
+                .map(|b| Some(b.with_base_color(c)))
+                .unwrap_or_else(|| self.clone()),
+        }
+    }
+
+    /// True if some leaf is a dielectric interface (glass).
+    pub fn has_dielectric(&self) -> bool {
+        match self {
+            Bsdf::Dielectric(_) => true,
+            Bsdf::Mix(m) => m.parts().iter().any(|(_, b)| b.has_dielectric()),
+            _ => false,
         }
     }
 
@@ -217,6 +254,7 @@ impl Bsdf {
             Bsdf::Conductor(_) => false,
             Bsdf::Dielectric(d) => d.is_black(),
             Bsdf::Principled(p) => p.is_black(),
+            Bsdf::Mix(m) => m.parts().iter().all(|(_, b)| b.is_black()),
         }
     }
 
@@ -238,6 +276,7 @@ impl Bsdf {
             Bsdf::Conductor(c) => c.eval(wo, wi),
             Bsdf::Dielectric(d) => d.eval(wo, wi, mode),
             Bsdf::Principled(p) => p.eval(wo, wi, mode),
+            Bsdf::Mix(m) => m.eval(wo, wi, mode),
         }
     }
 
@@ -254,6 +293,7 @@ impl Bsdf {
             Bsdf::Conductor(c) => c.pdf(wo, wi),
             Bsdf::Dielectric(d) => d.pdf(wo, wi),
             Bsdf::Principled(p) => p.pdf(wo, wi),
+            Bsdf::Mix(m) => m.pdf(wo, wi),
         }
     }
 
@@ -268,6 +308,7 @@ impl Bsdf {
             Bsdf::Conductor(_) | Bsdf::Dielectric(_) => Lobe::Glossy,
             Bsdf::Principled(p) if p.picks_diffuse(wo, uc) => Lobe::Diffuse,
             Bsdf::Principled(_) => Lobe::Glossy,
+            Bsdf::Mix(m) => m.sampled_lobe(wo, uc, delta),
         }
     }
 
@@ -296,6 +337,10 @@ impl Bsdf {
             }
             Bsdf::Dielectric(d) => d.sample(wo, uc, u, mode)?,
             Bsdf::Principled(p) => p.sample(wo, uc, u, mode)?,
+            Bsdf::Mix(m) => {
+                let s = m.sample(wo, uc, u, mode)?;
+                (s.wi, s.f, s.pdf, s.delta, s.eta)
+            }
         };
         if !(pdf > 0.0) || !pdf.is_finite() || !f.is_finite() {
             return None;

@@ -15,7 +15,7 @@ impl RenderScene<'_> {
         let specular = self
             .materials
             .iter()
-            .any(|m| !m.bsdf.has_smooth() || matches!(m.bsdf, crate::bsdf::Bsdf::Dielectric(_)));
+            .any(|m| !m.bsdf.has_smooth() || m.bsdf.has_dielectric());
         let rough = self.materials.iter().any(|m| m.bsdf.has_smooth());
         !self.lights.is_empty() && specular && rough
     }
@@ -135,7 +135,7 @@ impl RenderScene<'_> {
             "lights_at_infinity": self.lights.lights.iter().filter(|l| l.is_infinite()).count(),
             "specular": self.materials.iter().any(|m| !m.bsdf.has_smooth()),
             "glossy": self.materials.iter().any(|m| m.bsdf.has_smooth() && !matches!(m.bsdf, crate::bsdf::Bsdf::Lambert { .. })),
-            "transmission": self.materials.iter().any(|m| matches!(m.bsdf, crate::bsdf::Bsdf::Dielectric(_))),
+            "transmission": self.materials.iter().any(|m| m.bsdf.has_dielectric()),
             "caustic_paths": self.caustic_paths(),
             "specular_views_rough": self.specular_views_rough(),
             "lights_behind_specular": self.lights_behind_specular(),

@@ -161,6 +161,9 @@ pub struct Material {
     pub roughness_texture: Option<(usize, std::sync::Arc<Vec<Bsdf>>)>,
     /// A node program driving some BSDF inputs per hit, and how to rebuild the BSDF.
     pub program: Option<Arc<MaterialProgram>>,
+    /// A Mix / Add Shader or Transparent BSDF ([`super::closure`]); `bsdf` then holds the
+    /// mix at its constant factor.
+    pub closure: Option<Arc<super::closure::Closure>>,
 }
 
 /// A material's node program and the constant parameters its BSDF is rebuilt from.
@@ -266,9 +269,9 @@ impl MaterialProgram {
                 } else {
                     0.5
                 };
-                levels[(r * ROUGHNESS_LEVELS as f32).round() as usize]
+                levels[(r * ROUGHNESS_LEVELS as f32).round() as usize].clone()
             }
-            None => *base,
+            None => base.clone(),
         };
         if p.has(Slot::Metallic)
             && let Bsdf::Principled(q) = &bsdf
@@ -387,6 +390,7 @@ impl Material {
             alpha_texture: None,
             roughness_texture: None,
             program: None,
+            closure: None,
         }
     }
 
@@ -400,8 +404,15 @@ impl Material {
         } else {
             ty
         };
+        if let Some(kind) = super::closure::Kind::of(&ty) {
+            return super::closure::from_dict(name, v, kind);
+        }
         let Some(&(_, keys)) = MATERIAL_TYPES.iter().find(|(t, _)| *t == ty) else {
-            let names: Vec<&str> = MATERIAL_TYPES.iter().map(|(t, _)| *t).collect();
+            let names: Vec<&str> = MATERIAL_TYPES
+                .iter()
+                .map(|(t, _)| *t)
+                .chain(["mix", "add", "transparent"])
+                .collect();
             return Err(d.err(
                 "type",
                 &format!(
@@ -547,6 +558,7 @@ impl Material {
             alpha_texture: texture_id(&d, v, "alpha_texture")?,
             roughness_texture: None,
             program,
+            closure: None,
         }
         .with_roughness_texture(name, v, texture_id(&d, v, "roughness_texture")?)
     }
@@ -573,6 +585,14 @@ impl Material {
         Ok(self)
     }
 
+    /// True if the BSDF is the same at every hit (no texture, program or driven mix).
+    pub fn is_static(&self) -> bool {
+        self.roughness_texture.is_none()
+            && self.base_color_texture.is_none()
+            && self.program.is_none()
+            && self.closure.as_ref().is_none_or(|c| !c.is_dynamic())
+    }
+
     pub fn is_emissive(&self) -> bool {
         self.emission.max_element() > 0.0
     }
@@ -586,6 +606,7 @@ impl Material {
                 || self
                     .program
                     .as_ref()
-                    .is_some_and(|p| p.program.has(Slot::Alpha)))
+                    .is_some_and(|p| p.program.has(Slot::Alpha))
+                || self.closure.as_ref().is_some_and(|c| c.has_transparent()))
     }
 }

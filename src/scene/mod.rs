@@ -3,6 +3,7 @@
 //! name the object.
 
 pub mod camera;
+pub mod closure;
 pub mod diagnose;
 pub mod dict;
 pub mod light;

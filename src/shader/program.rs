@@ -17,15 +17,18 @@ pub enum Slot {
     Alpha,
     /// The shading normal (world space).
     Normal,
+    /// A Mix Shader's factor (mix materials).
+    Fac,
 }
 
 impl Slot {
-    pub const ALL: [Slot; 5] = [
+    pub const ALL: [Slot; 6] = [
         Slot::BaseColor,
         Slot::Roughness,
         Slot::Metallic,
         Slot::Alpha,
         Slot::Normal,
+        Slot::Fac,
     ];
     pub fn name(self) -> &'static str {
         match self {
@@ -34,6 +37,7 @@ impl Slot {
             Slot::Metallic => "metallic",
             Slot::Alpha => "alpha",
             Slot::Normal => "normal",
+            Slot::Fac => "fac",
         }
     }
     pub fn ty(self) -> Ty {

@@ -17,8 +17,8 @@ pub fn scatter_kind(bsdf: &Bsdf, wo: Vec3, wi: Vec3, delta: bool) -> RayKind {
     match bsdf {
         Bsdf::Lambert { .. } => RayKind::Diffuse,
         Bsdf::Conductor(_) | Bsdf::Dielectric(_) => RayKind::Glossy,
-        Bsdf::Principled(_) if delta => RayKind::Glossy,
-        Bsdf::Principled(_) => RayKind::Diffuse,
+        Bsdf::Principled(_) | Bsdf::Mix(_) if delta => RayKind::Glossy,
+        Bsdf::Principled(_) | Bsdf::Mix(_) => RayKind::Diffuse,
     }
 }
 

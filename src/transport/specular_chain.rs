@@ -25,7 +25,7 @@ use crate::world::{Interaction, RenderScene};
 use glam::Vec3;
 
 /// The first non-specular vertex of a camera path.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct VisiblePoint {
     pub si: Interaction,
     pub bsdf: Bsdf,
@@ -42,7 +42,7 @@ pub struct VisiblePoint {
 }
 
 /// A camera path's result.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct EyePath {
     /// Emission seen along the specular chain, including at the visible point.
     pub le: Rgb,

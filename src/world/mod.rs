@@ -50,7 +50,7 @@ pub struct RenderScene<'a> {
 /// densities); the value is a function of its key, so the memo changes no result.
 type ProgramMemo = Option<(u64, u32, HitRef, Bsdf)>;
 thread_local! {
-    static PROGRAM_MEMO: std::cell::Cell<ProgramMemo> = const { std::cell::Cell::new(None) };
+    static PROGRAM_MEMO: std::cell::RefCell<ProgramMemo> = const { std::cell::RefCell::new(None) };
 }
 static SCENE_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
@@ -266,7 +266,8 @@ impl<'a> RenderScene<'a> {
         if !m.is_cutout() {
             return 1.0;
         }
-        if let Some(p) = &m.program {
+        let dynamic_mix = m.closure.as_ref().filter(|c| c.is_dynamic());
+        if m.program.is_some() || dynamic_mix.is_some() {
             let hit = HitRef {
                 instance,
                 prim,
@@ -274,7 +275,12 @@ impl<'a> RenderScene<'a> {
                 b2,
             };
             let sp = self.shade_point(uv_at(mesh, t, b1, b2), hit);
-            return (m.alpha * p.alpha(&sp, &self.scene.textures)).clamp(0.0, 1.0);
+            if let Some(c) = dynamic_mix {
+                return c.coverage_at(&sp, &self.scene.textures);
+            }
+            if let Some(p) = &m.program {
+                return (m.alpha * p.alpha(&sp, &self.scene.textures)).clamp(0.0, 1.0);
+            }
         }
         let tex = m
             .alpha_texture
@@ -328,10 +334,7 @@ impl<'a> RenderScene<'a> {
     #[inline]
     pub fn bsdf_ref_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Cow<'_, Bsdf> {
         let mat = &self.materials[m as usize];
-        if mat.roughness_texture.is_none()
-            && mat.base_color_texture.is_none()
-            && mat.program.is_none()
-        {
+        if mat.is_static() {
             Cow::Borrowed(&mat.bsdf)
         } else {
             Cow::Owned(self.bsdf_at(m, uv, hit))
@@ -343,18 +346,43 @@ impl<'a> RenderScene<'a> {
     #[inline]
     pub fn bsdf_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Bsdf {
         let mat = &self.materials[m as usize];
-        if let Some(p) = &mat.program {
-            if let Some((id, mm, h, b)) = PROGRAM_MEMO.get()
-                && id == self.id
-                && mm == m
-                && h == hit
-                && hit != HitRef::NONE
-            {
+        if mat.program.is_some() || mat.closure.as_ref().is_some_and(|c| c.is_dynamic()) {
+            let memo = PROGRAM_MEMO.with_borrow(|memo| match memo {
+                Some((id, mm, h, b))
+                    if *id == self.id && *mm == m && *h == hit && hit != HitRef::NONE =>
+                {
+                    Some(b.clone())
+                }
+                _ => None,
+            });
+            if let Some(b) = memo {
                 return b;
             }
-            let b = p.bsdf(&mat.bsdf, &self.shade_point(uv, hit), &self.scene.textures);
-            PROGRAM_MEMO.set(Some((self.id, m, hit, b)));
+            let b = self.material_bsdf(mat, uv, &self.shade_point(uv, hit));
+            PROGRAM_MEMO.set(Some((self.id, m, hit, b.clone())));
             return b;
+        }
+        self.material_bsdf(mat, uv, &crate::shader::ShadePoint::default())
+    }
+
+    /// Material `mat`'s BSDF at a hit (`sp`: what its programs read there; unread by static
+    /// materials).
+    fn material_bsdf(
+        &self,
+        mat: &crate::scene::Material,
+        uv: Vec2,
+        sp: &crate::shader::ShadePoint,
+    ) -> Bsdf {
+        if let Some(c) = &mat.closure {
+            if !c.is_dynamic() {
+                return mat.bsdf.clone();
+            }
+            return c.bsdf_at(sp, &self.scene.textures, &|child| {
+                self.material_bsdf(child, uv, sp)
+            });
+        }
+        if let Some(p) = &mat.program {
+            return p.bsdf(&mat.bsdf, sp, &self.scene.textures);
         }
         let bsdf = match &mat.roughness_texture {
             Some((t, levels)) => match self.scene.textures.get(*t) {
@@ -365,11 +393,11 @@ impl<'a> RenderScene<'a> {
                     } else {
                         0.5
                     };
-                    levels[(r * ROUGHNESS_LEVELS as f32).round() as usize]
+                    levels[(r * ROUGHNESS_LEVELS as f32).round() as usize].clone()
                 }
-                None => mat.bsdf,
+                None => mat.bsdf.clone(),
             },
-            None => mat.bsdf,
+            None => mat.bsdf.clone(),
         };
         match mat
             .base_color_texture

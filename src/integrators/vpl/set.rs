@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// A virtual point light: the light-subpath vertex (its `beta` already divided by the
 /// number of light paths), its BSDF, and its path length from the light in segments.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Vpl {
     pub v: Vertex,
     pub bsdf: Bsdf,

@@ -1,0 +1,291 @@
+//! Shader mixes: the material types `mix` (Blender's Mix Shader), `add` (Add Shader) and
+//! `transparent` (Transparent BSDF).
+//!
+//! ```json
+//! {"type": "mix", "fac": 0.3, "shaders": [{"type": "diffuse"}, {"type": "conductor"}]}
+//! {"type": "mix", "shaders": [A, B], "nodes": [...], "inputs": {"fac": [3, "fac"]}}
+//! {"type": "add", "shaders": [A, B]}
+//! ```
+//! `shaders` are material dicts of any type, mixes included (nested mixes flatten into one
+//! [`crate::bsdf::Mix`]); a mix is (1 − fac)·A + fac·B, fac clamped to [0, 1] as Cycles
+//! does; an add is A + B (not clamped: it may reflect more than it receives, as in Cycles).
+//! A `transparent` leaf lets rays pass: its weight w in the mix makes the material a
+//! cut-out of coverage 1 − w (stochastic, as `alpha`), the other leaves scaled by 1 / (1 − w)
+//! where the ray stops, so the expected result is the mix. Emission of the leaves is mixed
+//! with the same weights (a constant `fac` only: a per-hit factor on an emissive leaf is
+//! refused as not built yet).
+
+use super::Material;
+use super::dict::Dict;
+use crate::bsdf::{Bsdf, Mix};
+use crate::shader::{Program, ShadePoint, Slot};
+use crate::texture::Texture;
+use crate::{Result, invalid};
+use glam::Vec3;
+use serde_json::Value;
+use std::sync::Arc;
+
+/// Keys of a `mix` / `add` material.
+pub const MIX_KEYS: &[&str] = &["type", "shaders", "fac", "nodes", "inputs"];
+/// Keys of a `transparent` material.
+pub const TRANSPARENT_KEYS: &[&str] = &["type"];
+
+/// How a closure combines its two shaders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Mix,
+    Add,
+    Transparent,
+}
+
+/// A mix / add of two materials, or a transparent leaf.
+#[derive(Clone, Debug)]
+pub struct Closure {
+    pub kind: Kind,
+    pub children: Vec<Material>,
+    /// The constant factor (mix).
+    pub fac: f32,
+    /// A program driving `fac` per hit.
+    pub program: Option<Program>,
+}
+
+impl Kind {
+    pub fn of(ty: &str) -> Option<Kind> {
+        match ty {
+            "mix" => Some(Kind::Mix),
+            "add" => Some(Kind::Add),
+            "transparent" => Some(Kind::Transparent),
+            _ => None,
+        }
+    }
+}
+
+/// A leaf's weight in the flattened mix: BSDF leaves and the transparent share.
+struct Weights {
+    parts: Vec<(f32, Bsdf)>,
+    transparent: f32,
+}
+
+impl Closure {
+    /// Does the closure change per hit (a driven factor, or a child with a program or texture)?
+    pub fn is_dynamic(&self) -> bool {
+        self.program.is_some() || self.children.iter().any(|c| !c.is_static())
+    }
+
+    /// The two weights at factor `fac`.
+    fn weights(&self, fac: f32) -> [f32; 2] {
+        match self.kind {
+            Kind::Mix => {
+                let f = if fac.is_finite() {
+                    fac.clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                [1.0 - f, f]
+            }
+            Kind::Add | Kind::Transparent => [1.0, 1.0],
+        }
+    }
+
+    /// The factor at `sp` (the constant without a program).
+    fn fac_at(&self, sp: Option<&ShadePoint>, textures: &[Arc<Texture>]) -> f32 {
+        match (&self.program, sp) {
+            (Some(p), Some(sp)) => p.eval(sp, textures)[Slot::Fac as usize].x,
+            _ => self.fac,
+        }
+    }
+
+    /// Flatten into weighted leaves: `leaf` gives a child's own BSDF (static, or at the hit).
+    fn collect(
+        &self,
+        w: f32,
+        sp: Option<&ShadePoint>,
+        textures: &[Arc<Texture>],
+        leaf: &dyn Fn(&Material) -> Bsdf,
+        out: &mut Weights,
+    ) {
+        if self.kind == Kind::Transparent {
+            out.transparent += w;
+            return;
+        }
+        let ws = self.weights(self.fac_at(sp, textures));
+        for (c, wc) in self.children.iter().zip(ws) {
+            let wc = w * wc;
+            if !(wc > 0.0) {
+                continue;
+            }
+            match &c.closure {
+                Some(cl) => cl.collect(wc, sp, textures, leaf, out),
+                None => out.parts.push((wc, leaf(c))),
+            }
+        }
+    }
+
+    /// (BSDF where the ray stops, coverage): the leaves scaled by 1 / coverage.
+    fn resolve(
+        &self,
+        sp: Option<&ShadePoint>,
+        textures: &[Arc<Texture>],
+        leaf: &dyn Fn(&Material) -> Bsdf,
+    ) -> (Bsdf, f32) {
+        let mut w = Weights {
+            parts: Vec::new(),
+            transparent: 0.0,
+        };
+        self.collect(1.0, sp, textures, leaf, &mut w);
+        let coverage = (1.0 - w.transparent).clamp(0.0, 1.0);
+        let scale = if coverage > 0.0 { 1.0 / coverage } else { 0.0 };
+        let parts = w.parts.into_iter().map(|(x, b)| (x * scale, b));
+        (Mix::build(parts), coverage)
+    }
+
+    /// The static BSDF and coverage (a driven factor taken at its constant value).
+    pub fn static_bsdf(&self) -> (Bsdf, f32) {
+        self.resolve(None, &[], &|m| m.bsdf.clone())
+    }
+
+    /// The BSDF at a hit; `leaf` gives a child's BSDF there.
+    pub fn bsdf_at(
+        &self,
+        sp: &ShadePoint,
+        textures: &[Arc<Texture>],
+        leaf: &dyn Fn(&Material) -> Bsdf,
+    ) -> Bsdf {
+        self.resolve(Some(sp), textures, leaf).0
+    }
+
+    /// The coverage at a hit.
+    pub fn coverage_at(&self, sp: &ShadePoint, textures: &[Arc<Texture>]) -> f32 {
+        (1.0 - self.transparent_share(Some(sp), textures, 1.0)).clamp(0.0, 1.0)
+    }
+
+    fn transparent_share(&self, sp: Option<&ShadePoint>, textures: &[Arc<Texture>], w: f32) -> f32 {
+        if self.kind == Kind::Transparent {
+            return w;
+        }
+        let ws = self.weights(self.fac_at(sp, textures));
+        self.children
+            .iter()
+            .zip(ws)
+            .filter_map(|(c, wc)| {
+                c.closure
+                    .as_ref()
+                    .map(|cl| cl.transparent_share(sp, textures, w * wc))
+            })
+            .sum()
+    }
+
+    /// Whether some leaf is transparent.
+    pub fn has_transparent(&self) -> bool {
+        self.kind == Kind::Transparent
+            || self
+                .children
+                .iter()
+                .any(|c| c.closure.as_ref().is_some_and(|cl| cl.has_transparent()))
+    }
+
+    /// The mixed emission (constant weights).
+    fn emission(&self) -> Vec3 {
+        let ws = self.weights(self.fac);
+        self.children
+            .iter()
+            .zip(ws)
+            .map(|(c, w)| w * c.emission)
+            .fold(Vec3::ZERO, |a, x| a + x)
+    }
+}
+
+/// A `mix`, `add` or `transparent` material.
+pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
+    let what = format!("material \"{name}\"");
+    let keys = if kind == Kind::Transparent {
+        TRANSPARENT_KEYS
+    } else {
+        MIX_KEYS
+    };
+    if let Some(map) = v.as_object() {
+        for k in map.keys() {
+            if !keys.contains(&k.as_str()) {
+                return Err(invalid!(
+                    "{what}: key '{k}' does not apply to a {} material (valid keys: {})",
+                    v.get("type").and_then(Value::as_str).unwrap_or("?"),
+                    keys.join(", ")
+                ));
+            }
+        }
+    }
+    let d = Dict::new(what.clone(), v, keys)?;
+    let mut children = Vec::new();
+    if kind != Kind::Transparent {
+        let Some(list) = v.get("shaders").and_then(Value::as_array) else {
+            return Err(d.err("shaders", "must be a list of two material dicts"));
+        };
+        if list.len() != 2 {
+            return Err(d.err(
+                "shaders",
+                &format!("must be a list of two material dicts, got {}", list.len()),
+            ));
+        }
+        for (i, c) in list.iter().enumerate() {
+            let m = Material::from_dict(&format!("{name}/shader {i}"), c)?;
+            if m.alpha < 1.0 || m.alpha_texture.is_some() || m.is_cutout() {
+                return Err(invalid!(
+                    "{what}: shader {i} has an alpha (cut-outs inside a mix are not built yet; mix with a transparent shader instead)"
+                ));
+            }
+            children.push(m);
+        }
+    }
+    let fac = if kind == Kind::Mix {
+        d.f32_or("fac", 0.5)?
+    } else {
+        if v.get("fac").is_some() {
+            return Err(d.err("fac", "applies to a mix material only"));
+        }
+        0.0
+    };
+    let program = match (v.get("nodes"), v.get("inputs")) {
+        (None, None) => None,
+        (nodes, inputs) => {
+            if kind != Kind::Mix {
+                return Err(invalid!(
+                    "{what}: 'nodes' / 'inputs' apply to a mix material only"
+                ));
+            }
+            let empty = Value::Array(vec![]);
+            let p = Program::compile(
+                &what,
+                nodes.unwrap_or(&empty),
+                inputs.unwrap_or(&Value::Null),
+                &[Slot::Fac],
+                usize::MAX,
+            )?;
+            p.has(Slot::Fac).then_some(p)
+        }
+    };
+    let closure = Closure {
+        kind,
+        children,
+        fac,
+        program,
+    };
+    let emission = closure.emission();
+    if closure.program.is_some() && emission.max_element() > 0.0 {
+        return Err(invalid!(
+            "{what}: an emissive shader under a mix with a per-hit factor is not built yet"
+        ));
+    }
+    let (bsdf, alpha) = closure.static_bsdf();
+    let mut m = Material::default_diffuse();
+    m.name = name.to_string();
+    m.bsdf = bsdf;
+    m.alpha = if closure.program.is_some() {
+        1.0
+    } else {
+        alpha
+    };
+    m.emission = emission;
+    m.emission_two_sided = closure.children.iter().any(|c| c.emission_two_sided);
+    m.closure = Some(Arc::new(closure));
+    Ok(m)
+}
