@@ -4,8 +4,9 @@ BSDF inputs fed by texture / math / colour nodes become a node program evaluated
 (``penumbra.node_program``, shared with other front ends); a plain Image Texture keeps the
 texture keys.
 
-Principled BSDF, Diffuse, Glossy/Anisotropic, Metallic, Glass, Emission and Mix
-Shader (the heavier input, with a warning). The Principled parameters go
+Principled BSDF, Diffuse, Glossy/Anisotropic, Metallic, Glass, Emission, Transparent,
+Mix Shader and Add Shader (``penumbra.closures``: real mixes, the factor constant or a node
+program per hit). The Principled parameters go
 through ``penumbra.materials_usd.to_engine_dict`` — the very rule the USD
 loader applies to Blender's MaterialX export — so both transfers agree.
 Anything else: grey diffuse and one warning per material.
@@ -20,6 +21,7 @@ import numpy as np
 
 from .deps import penumbra  # noqa: F401
 from penumbra.materials_usd import Surface, to_engine_dict
+from penumbra import closures
 from penumbra.node_program import ProgramBuilder, program_input
 from penumbra.textures import srgb_to_linear
 
@@ -108,15 +110,23 @@ class MaterialConverter:
     def _shader(self, node, mat, notes) -> dict:
         t = node.bl_idname if node is not None else None
         if t == "ShaderNodeMixShader":
-            fac = _float(node.inputs[0])
-            a, b = _source(node.inputs[1]), _source(node.inputs[2])
-            pick, other = (b, a) if fac >= 0.5 else (a, b)
+            a, b = (self._shader_or_nothing(_source(node.inputs[k]), mat, notes) for k in (1, 2))
+            nodes, link = None, None
             if node.inputs[0].is_linked:
-                notes.append("Mix Shader factor is linked (its default value is used)")
-            notes.append(f"Mix Shader approximated by its heavier input ({pick.name if pick else 'nothing'})")
-            if pick is None:
-                return {"type": "diffuse", "base_color": [0.0, 0.0, 0.0]}
-            return self._shader(pick, mat, notes)
+                pb = self._builder(mat)
+                link = program_input(pb, node.inputs[0])
+                nodes = pb.nodes
+            return closures.mix(a, b, _float(node.inputs[0]), nodes, link, note=notes.append)
+        if t == "ShaderNodeAddShader":
+            a, b = (self._shader_or_nothing(_source(node.inputs[k]), mat, notes) for k in (0, 1))
+            return closures.add(a, b, note=notes.append)
+        if t == "ShaderNodeBsdfTransparent":
+            if min(_color(node.inputs["Color"])) < 1.0:
+                notes.append("Transparent BSDF colour is not supported (white used)")
+            return dict(closures.TRANSPARENT)
+        if t == "ShaderNodeHoldout":
+            notes.append("Holdout is not supported (transparent used)")
+            return dict(closures.TRANSPARENT)
         if t == "ShaderNodeBsdfPrincipled":
             return self._principled(node, mat, notes)
         if t == "ShaderNodeBsdfDiffuse":
@@ -155,6 +165,14 @@ class MaterialConverter:
         notes.append(f"unsupported shader '{node.name if node else '?'}' ({t}); grey diffuse used")
         return dict(FALLBACK)
 
+    def _shader_or_nothing(self, node, mat, notes) -> dict:
+        """A mix input's shader dict (an unlinked input adds nothing, as in Cycles)."""
+        return dict(closures.NOTHING) if node is None else self._shader(node, mat, notes)
+
+    def _builder(self, mat):
+        return ProgramBuilder(f"material '{mat.name}'", self.warn, image_texture=lambda n: self.texture_id(
+            n.image, f"node '{n.name}'", channel="rgba", extension=n.extension))
+
     def _program(self, mat, d, sockets) -> bool:
         """Route the linked BSDF inputs `sockets` (slot -> socket) through a node program
         when any of them is fed by more than a plain Image Texture (which the texture keys
@@ -167,8 +185,7 @@ class MaterialConverter:
         linked = {k: s for k, s in sockets.items() if s is not None and s.is_linked}
         if not linked or all(plain_image(s) for s in linked.values()):
             return False
-        b = ProgramBuilder(f"material '{mat.name}'", self.warn, image_texture=lambda n: self.texture_id(
-            n.image, f"node '{n.name}'", channel="rgba", extension=n.extension))
+        b = self._builder(mat)
         inputs = {}
         for slot, sock in linked.items():
             v = program_input(b, sock)

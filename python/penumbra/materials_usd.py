@@ -155,6 +155,9 @@ def read_material(mat, time, warn: Callable[[str], None],
     None, having warned); without it a textured base colour is a warning and 0.8 grey.
     """
     key = str(mat.GetPath())
+    closure = _closure_source(mat)
+    if closure is not None:
+        return _read_closure(closure, key, time, warn, texture)
     shader, skipped = _pick_shader(mat)
     if skipped and shader is not None:
         warn(f"{key}: surface shader {skipped} is not supported; using its {shader.GetIdAttr().Get()}")
@@ -165,6 +168,65 @@ def read_material(mat, time, warn: Callable[[str], None],
         warn(f"{key}: no UsdPreviewSurface or MaterialX (OpenPBR / Standard Surface) surface shader; "
              "using the default grey material")
         return None
+    return _read_surface(shader, key, time, warn, texture)
+
+
+#: MaterialX shader mixes (penumbra.closures): mix·fg + (1 − mix)·bg, in1 + in2
+MIX_SURFACE, ADD_SURFACE = "ND_mix_surfaceshader", "ND_add_surfaceshader"
+
+
+def _closure_source(mat):
+    """The MaterialX mix / add of surface shaders on ``mat``'s surface output, or None."""
+    for context in ("mtlx", ""):
+        out = mat.GetSurfaceOutput(context)
+        if out and out.HasConnectedSource():
+            shader, _, _ = mat.ComputeSurfaceSource(context)
+            if shader and shader.GetIdAttr().Get() in (MIX_SURFACE, ADD_SURFACE):
+                return shader
+    return None
+
+
+def _read_closure(shader, key, time, warn, texture, depth: int = 0) -> dict:
+    """A mix / add of surface shaders (nested ones too) as the engine's mix dict, each side
+    read as a surface of its own; the mix factor is a constant (a connected one is warned)."""
+    from pxr import UsdShade
+
+    from . import closures
+
+    sid = shader.GetIdAttr().Get()
+    notes: list = []
+
+    def side(name):
+        inp = shader.GetInput(name)
+        src = inp.GetConnectedSource() if inp and inp.HasConnectedSource() else None
+        if not src or depth > 16:
+            return dict(closures.NOTHING)
+        sh = UsdShade.Shader(src[0].GetPrim())
+        if sh and sh.GetIdAttr().Get() in (MIX_SURFACE, ADD_SURFACE):
+            return _read_closure(sh, key, time, warn, texture, depth + 1)
+        if sh and sh.GetIdAttr().Get() in MATERIALX_SURFACES:
+            return _read_surface(sh, key, time, warn, texture)
+        notes.append(f"{name} is {sh.GetIdAttr().Get() if sh else '?'} (nothing used)")
+        return dict(closures.NOTHING)
+
+    if sid == ADD_SURFACE:
+        d = closures.add(side("in1"), side("in2"), note=notes.append)
+    else:
+        inp = shader.GetInput("mix")
+        fac = 0.0
+        if inp and inp.HasConnectedSource():
+            notes.append("a connected mix factor (its default value is used)")
+        if inp and inp.Get(time) is not None:
+            fac = float(inp.Get(time))
+        # mix·fg + (1 − mix)·bg = (1 − fac)·bg + fac·fg
+        d = closures.mix(side("bg"), side("fg"), fac, note=notes.append)
+    if notes:
+        warn(f"{key}: not supported yet, ignored: {'; '.join(notes)}")
+    return d
+
+
+def _read_surface(shader, key, time, warn, texture) -> dict:
+    """The engine dict of one surface shader of material ``key``."""
     sid = shader.GetIdAttr().Get()
     inputs = _Inputs(shader, time)
     if sid == OPENPBR:

@@ -117,6 +117,11 @@ OUTPUTS = {
     "color_attribute": ("color", "vector", "fac", "alpha"),
 }
 
+# view-dependent nodes (src/shader/nodes/view.rs): they read the incoming ray direction
+NODE_TYPES.update({"ShaderNodeFresnel": "fresnel", "ShaderNodeLayerWeight": "layer_weight"})
+INPUTS.update({"fresnel": ("ior", "normal"), "layer_weight": ("blend", "normal")})
+OUTPUTS.update({"fresnel": ("fac",), "layer_weight": ("fresnel", "facing")})
+
 
 def socket_keys(sockets) -> list:
     """(socket, key) for the enabled sockets: the name lower-cased, spaces as '_', repeats

@@ -187,6 +187,7 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
                 prim: tri.t as u32,
                 b1: tb.x,
                 b2: tb.y,
+                dir: 0,
             };
             let bsdf = scene.bsdf_at(tri.material, uv, hit);
             let albedo = bsdf.diffuse_albedo(Vec3::Z);

@@ -228,7 +228,8 @@ pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
         }
         for (i, c) in list.iter().enumerate() {
             let m = Material::from_dict(&format!("{name}/shader {i}"), c)?;
-            if m.alpha < 1.0 || m.alpha_texture.is_some() || m.is_cutout() {
+            if m.closure.is_none() && (m.alpha < 1.0 || m.alpha_texture.is_some() || m.is_cutout())
+            {
                 return Err(invalid!(
                     "{what}: shader {i} has an alpha (cut-outs inside a mix are not built yet; mix with a transparent shader instead)"
                 ));

@@ -396,6 +396,13 @@ impl Material {
 
     pub fn from_dict(name: &str, v: &Value) -> Result<Self> {
         let what = format!("material \"{name}\"");
+        if let Some(kind) = v
+            .get("type")
+            .and_then(Value::as_str)
+            .and_then(super::closure::Kind::of)
+        {
+            return super::closure::from_dict(name, v, kind);
+        }
         // the union of keys first (not a dict, unknown key), then the type's own keys
         let d = Dict::new(what.clone(), v, MATERIAL_KEYS)?;
         let ty = d.str_or("type", "diffuse")?;
@@ -404,9 +411,6 @@ impl Material {
         } else {
             ty
         };
-        if let Some(kind) = super::closure::Kind::of(&ty) {
-            return super::closure::from_dict(name, v, kind);
-        }
         let Some(&(_, keys)) = MATERIAL_TYPES.iter().find(|(t, _)| *t == ty) else {
             let names: Vec<&str> = MATERIAL_TYPES
                 .iter()

@@ -54,6 +54,12 @@ pub struct ShadePoint {
     pub dodu: Vec3,
     pub dodv: Vec3,
     pub generated_scale: Vec3,
+    /// Unit direction toward where the ray came from (Blender's Incoming: the camera, or
+    /// the previous path vertex; on light paths toward the light); the shading normal when
+    /// no ray is known.
+    pub incoming: Vec3,
+    /// The ray hit the back (clockwise side) of the face.
+    pub backfacing: bool,
 }
 
 impl ShadePoint {

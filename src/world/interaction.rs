@@ -11,6 +11,9 @@ pub struct HitRef {
     pub prim: u32,
     pub b1: f32,
     pub b2: f32,
+    /// The direction of the ray that found the point, octahedral-encoded (0: none, e.g.
+    /// surfels): what view-dependent nodes (Fresnel, Layer Weight) read.
+    pub dir: u32,
 }
 
 impl HitRef {
@@ -20,7 +23,38 @@ impl HitRef {
         prim: 0,
         b1: 0.0,
         b2: 0.0,
+        dir: 0,
     };
+
+    /// Octahedral encoding of a unit direction (16 bits per axis; never 0).
+    pub fn encode_dir(d: Vec3) -> u32 {
+        let d = d / (d.x.abs() + d.y.abs() + d.z.abs());
+        let (mut x, mut y) = (d.x, d.y);
+        if d.z < 0.0 {
+            (x, y) = (
+                (1.0 - d.y.abs()) * d.x.signum(),
+                (1.0 - d.x.abs()) * d.y.signum(),
+            );
+        }
+        let q = |v: f32| ((v.clamp(-1.0, 1.0) * 0.5 + 0.5) * 65534.0).round() as u32 + 1;
+        (q(x) << 16) | q(y)
+    }
+
+    /// The ray direction (None without one).
+    pub fn ray_dir(&self) -> Option<Vec3> {
+        if self.dir == 0 {
+            return None;
+        }
+        let u = |q: u32| (q.saturating_sub(1) as f32 / 65534.0) * 2.0 - 1.0;
+        let (x, y) = (u(self.dir >> 16), u(self.dir & 0xffff));
+        let z = 1.0 - x.abs() - y.abs();
+        let (x, y) = if z < 0.0 {
+            ((1.0 - y.abs()) * x.signum(), (1.0 - x.abs()) * y.signum())
+        } else {
+            (x, y)
+        };
+        Vec3::new(x, y, z).try_normalize()
+    }
 }
 
 /// A surface point where a ray stopped.

@@ -181,6 +181,7 @@ impl<'a> RenderScene<'a> {
             prim: h.prim,
             b1: h.b1,
             b2: h.b2,
+            dir: HitRef::encode_dir(d),
         };
         // a node program's normal map / bump, kept valid for this view
         let ns = match &self.materials[material as usize].program {
@@ -259,7 +260,7 @@ impl<'a> RenderScene<'a> {
 
     /// Coverage of triangle `prim` of instance `instance` at barycentrics (b1, b2): the
     /// material's alpha times its alpha texture (1 for opaque and emissive materials).
-    pub fn coverage(&self, instance: u32, prim: u32, b1: f32, b2: f32) -> f32 {
+    pub fn coverage(&self, d: Vec3, instance: u32, prim: u32, b1: f32, b2: f32) -> f32 {
         let mesh = &self.scene.meshes[self.accel.instances[instance as usize].mesh];
         let t = prim as usize;
         let m = &self.materials[(mesh.material(t) as usize).min(self.materials.len() - 1)];
@@ -273,6 +274,7 @@ impl<'a> RenderScene<'a> {
                 prim,
                 b1,
                 b2,
+                dir: HitRef::encode_dir(d),
             };
             let sp = self.shade_point(uv_at(mesh, t, b1, b2), hit);
             if let Some(c) = dynamic_mix {
@@ -294,7 +296,7 @@ impl<'a> RenderScene<'a> {
     /// decides the same way (closest-hit and shadow queries agree; no thread dependence).
     #[inline]
     fn stops(&self, o: Vec3, d: Vec3, instance: u32, prim: u32, b1: f32, b2: f32) -> bool {
-        let c = self.coverage(instance, prim, b1, b2);
+        let c = self.coverage(d, instance, prim, b1, b2);
         if c >= 1.0 {
             return true;
         }
@@ -447,6 +449,15 @@ impl RenderScene<'_> {
             None => (b - a).cross(c - a),
         };
         sp.normal = Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero();
+        // the view: toward where the ray came from (the shading normal without a ray)
+        let ng = Vec3::from(inst.normal_matrix * Vec3A::from((b - a).cross(c - a)));
+        match hit.ray_dir() {
+            Some(d) => {
+                sp.incoming = -d;
+                sp.backfacing = ng.dot(d) > 0.0;
+            }
+            None => sp.incoming = sp.normal,
+        }
         if let Some([ca, cb, cc]) = mesh.colors.corners(t, idx) {
             sp.color = ca * b0 + cb * hit.b1 + cc * hit.b2;
         }

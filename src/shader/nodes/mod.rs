@@ -13,6 +13,7 @@ pub mod noise;
 pub mod normal;
 pub mod perlin;
 pub mod ramp;
+pub mod view;
 pub mod voronoi;
 pub mod wave;
 pub mod white_noise;
@@ -128,6 +129,9 @@ pub enum Node {
     },
     /// The mesh's colour attribute (Blender's Color Attribute and Attribute nodes).
     ColorAttribute,
+    /// View-dependent ([`view`]): Fresnel and Layer Weight.
+    Fresnel,
+    LayerWeight,
     Wave {
         kind: wave::WaveKind,
         profile: wave::Profile,
@@ -143,6 +147,8 @@ pub enum Node {
 
 /// Node types by their JSON name (Blender's node, snake case).
 pub const NODE_TYPES: &[&str] = &[
+    "fresnel",
+    "layer_weight",
     "value",
     "rgb",
     "tex_coord",
@@ -417,6 +423,8 @@ impl Node {
                 &["dimensions"],
             ),
             "color_attribute" => (Node::ColorAttribute, &["attribute_name"]),
+            "fresnel" => (Node::Fresnel, &[]),
+            "layer_weight" => (Node::LayerWeight, &[]),
             "tex_magic" => {
                 let depth = match p.v.get("turbulence_depth") {
                     None | Some(Value::Null) => 2,
@@ -585,6 +593,8 @@ impl Node {
                 vec![i("strength", F, f(1.0)), i("color", C, c(0.5, 0.5, 1.0))]
             }
             Node::ColorAttribute => vec![],
+            Node::Fresnel => vec![i("ior", F, f(1.5)), i("normal", V, Default::Normal)],
+            Node::LayerWeight => vec![i("blend", F, f(0.5)), i("normal", V, Default::Normal)],
             Node::Magic { .. } => vec![
                 i("vector", V, Default::Generated),
                 i("scale", F, f(5.0)),
@@ -639,6 +649,8 @@ impl Node {
             Node::WhiteNoise { .. } => &[("value", F), ("color", C)],
             Node::NormalMap { .. } | Node::Bump { .. } => &[("normal", V)],
             Node::ColorAttribute => &[("color", C), ("vector", V), ("fac", F), ("alpha", F)],
+            Node::Fresnel => &[("fac", F)],
+            Node::LayerWeight => &[("fresnel", F), ("facing", F)],
             Node::Wave { .. } | Node::Magic { .. } => &[("color", C), ("fac", F)],
         }
     }
@@ -810,6 +822,11 @@ impl Node {
                 o[1] = c;
                 o[2] = s(0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z);
                 o[3] = s(1.0);
+            }
+            Node::Fresnel => o[0] = s(view::fresnel(x[0].x, x[1], sp)),
+            Node::LayerWeight => {
+                let (f, facing) = view::layer_weight(x[0].x, x[1], sp);
+                (o[0], o[1]) = (s(f), s(facing));
             }
             // the program evaluates Bump itself (it needs the height at shifted points)
             Node::Bump { .. } => o[0] = x[3],

@@ -1,0 +1,57 @@
+"""Shader mixes as engine material dicts: Mix Shader, Add Shader, Transparent BSDF.
+
+Shared by the Blender add-on (``blender_addon/materials.py``) and the MaterialX route
+(``mtlx_program.py``: ``ND_mix_surfaceshader`` / ``ND_add_surfaceshader``) so both produce
+the same dict. The engine's rules (README, "Shader mixes"): a ``mix`` is (1 − fac)·A + fac·B
+with fac clamped to [0, 1], an ``add`` is A + B (not clamped, as in Cycles), and a
+``transparent`` leaf becomes stochastic cut-out coverage. A per-hit factor comes as a node
+program (``nodes`` + ``inputs: {"fac": link}``).
+"""
+
+from __future__ import annotations
+
+#: the closure of an unlinked shader socket: nothing (Cycles adds no closure)
+NOTHING = {"type": "diffuse", "base_color": [0.0, 0.0, 0.0]}
+TRANSPARENT = {"type": "transparent"}
+
+
+def emits(d: dict) -> bool:
+    """Whether a material dict (a mix included) emits anything."""
+    if any(float(x) > 0 for x in d.get("emission", [0.0])):
+        return True
+    return any(emits(c) for c in d.get("shaders", []))
+
+
+def leaf(d: dict, note=None) -> dict:
+    """A shader inside a mix: a constant alpha α becomes mix(transparent, shader, α) (the
+    engine's cut-outs are per material); a textured / programmed alpha is dropped (noted)."""
+    d = dict(d)
+    alpha = float(d.pop("alpha", 1.0))
+    if d.pop("alpha_texture", None) is not None or "alpha" in d.get("inputs", {}):
+        d.get("inputs", {}).pop("alpha", None)
+        if note is not None:
+            note("a textured Alpha inside a Mix / Add Shader is not supported (opaque used)")
+    if alpha < 1.0:
+        return {"type": "mix", "shaders": [dict(TRANSPARENT), d], "fac": max(alpha, 0.0)}
+    return d
+
+
+def mix(a: dict, b: dict, fac: float, nodes=None, fac_link=None, note=None) -> dict:
+    """(1 − fac)·a + fac·b; ``fac_link`` (a program link into ``nodes``) drives the factor
+    per hit. An emissive side under a driven factor keeps the constant factor (the engine
+    has no per-hit emission yet): ``note`` is told."""
+    a, b = leaf(a, note), leaf(b, note)
+    d = {"type": "mix", "shaders": [a, b], "fac": min(max(float(fac), 0.0), 1.0)}
+    if fac_link is not None:
+        if emits(a) or emits(b):
+            if note is not None:
+                note("Mix Shader factor is linked above an emitting shader (its default value is used)")
+        else:
+            d["nodes"] = list(nodes or [])
+            d["inputs"] = {"fac": fac_link}
+    return d
+
+
+def add(a: dict, b: dict, note=None) -> dict:
+    """a + b."""
+    return {"type": "add", "shaders": [leaf(a, note), leaf(b, note)]}

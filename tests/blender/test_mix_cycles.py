@@ -1,0 +1,130 @@
+"""Shader mixes render like Cycles: four planes under a white sky, seen from above by an
+orthographic camera — a Mix Shader (fac 0.3) of a Diffuse and a Principled BSDF, a Mix
+Shader whose factor is a checker (per hit), an Add Shader of two Diffuse BSDFs, and a Mix
+of a Transparent BSDF and a Diffuse one (fac 0.4: coverage 0.4 over the sky). Penumbra
+(the add-on's export, path tracing) against Cycles at the same settings: the mean of each
+plane's inner region within 2 % per channel; the checker's cells correlate."""
+
+import numpy as np
+import pytest
+
+bpy = pytest.importorskip("bpy")
+
+import scenes  # noqa: E402
+
+N = 48
+SPP = 64
+POS = {"mix": (-0.55, 0.55), "checker": (0.55, 0.55), "add": (-0.55, -0.55), "transparent": (0.55, -0.55)}
+
+
+def _diffuse(tree, color):
+    d = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    d.inputs["Color"].default_value = (*color, 1)
+    return d.outputs[0]
+
+
+def _principled(tree, color, rough):
+    p = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    p.inputs["Base Color"].default_value = (*color, 1)
+    p.inputs["Roughness"].default_value = rough
+    return p.outputs[0]
+
+
+def _mix(tree, fac, a, b):
+    m = tree.nodes.new("ShaderNodeMixShader")
+    if isinstance(fac, float):
+        m.inputs[0].default_value = fac
+    else:
+        tree.links.new(fac, m.inputs[0])
+    tree.links.new(a, m.inputs[1])
+    tree.links.new(b, m.inputs[2])
+    return m.outputs[0]
+
+
+def _shader(name, tree, tc):
+    if name == "mix":
+        return _mix(tree, 0.3, _diffuse(tree, (0.8, 0.3, 0.1)), _principled(tree, (0.2, 0.4, 0.8), 0.4))
+    if name == "checker":
+        ck = tree.nodes.new("ShaderNodeTexChecker")
+        ck.inputs["Scale"].default_value = 3.0
+        tree.links.new(tc.outputs["UV"], ck.inputs["Vector"])
+        return _mix(tree, ck.outputs["Fac"], _diffuse(tree, (0.1, 0.6, 0.1)),
+                    _principled(tree, (0.9, 0.8, 0.7), 0.3))
+    if name == "add":
+        a = tree.nodes.new("ShaderNodeAddShader")
+        tree.links.new(_diffuse(tree, (0.3, 0.2, 0.1)), a.inputs[0])
+        tree.links.new(_diffuse(tree, (0.4, 0.4, 0.5)), a.inputs[1])
+        return a.outputs[0]
+    t = tree.nodes.new("ShaderNodeBsdfTransparent")
+    return _mix(tree, 0.4, t.outputs[0], _diffuse(tree, (0.8, 0.8, 0.8)))
+
+
+def _scene(engine):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    for name, (x, y) in POS.items():
+        bpy.ops.mesh.primitive_plane_add(size=1.0, location=(x, y, 0))
+        obj = bpy.context.active_object
+        mat = bpy.data.materials.new(name)
+        if bpy.app.version < (5, 0, 0):
+            mat.use_nodes = True
+        tree = mat.node_tree
+        tree.nodes.clear()
+        out = tree.nodes.new("ShaderNodeOutputMaterial")
+        tc = tree.nodes.new("ShaderNodeTexCoord")
+        tree.links.new(_shader(name, tree, tc), out.inputs["Surface"])
+        obj.data.materials.append(mat)
+    cd = bpy.data.cameras.new("cam")
+    cd.type = "ORTHO"
+    cd.ortho_scale = 2.2
+    co = bpy.data.objects.new("cam", cd)
+    co.location = (0, 0, 3)
+    scene.collection.objects.link(co)
+    scene.camera = co
+    scenes.white_sky(scene, 1.0)
+    r = scene.render
+    r.engine = engine
+    r.resolution_x = r.resolution_y = N
+    r.resolution_percentage = 100
+    scenes.exr_output(r)
+    scene.view_settings.view_transform = "Standard"
+    if engine == "CYCLES":
+        scene.cycles.samples = SPP
+        scene.cycles.use_denoising = False
+        scene.cycles.device = "CPU"
+        scene.cycles.seed = 3
+    else:
+        scene.penumbra.method = "pt"
+        scene.penumbra.samples = SPP
+
+
+def _regions():
+    c = (np.arange(N) + 0.5) / N * 2.2 - 1.1
+    x, y = np.meshgrid(c, -c)
+    return {k: (np.abs(x - px) < 0.4) & (np.abs(y - py) < 0.4) for k, (px, py) in POS.items()}
+
+
+@pytest.fixture(scope="module")
+def renders(addon, tmp_path_factory):
+    d = tmp_path_factory.mktemp("mix")
+    out = {}
+    for engine in ("CYCLES", "PENUMBRA"):
+        _scene(engine)
+        out[engine] = scenes.render_exr(d / f"{engine}.exr")[..., :3]
+    return out
+
+
+@pytest.mark.parametrize("region", list(POS))
+def test_region_mean_within_2_percent_of_cycles(renders, region):
+    m = _regions()[region]
+    ours = renders["PENUMBRA"][m].mean(axis=0)
+    cyc = renders["CYCLES"][m].mean(axis=0)
+    print(region, ours, cyc, ours / cyc - 1)
+    assert np.all(np.abs(ours / cyc - 1) < 0.02), f"{region}: penumbra {ours} vs Cycles {cyc}"
+
+
+def test_checker_factor_is_per_hit(renders):
+    m = _regions()["checker"]
+    a = renders["PENUMBRA"][m][:, 0]
+    b = renders["CYCLES"][m][:, 0]
+    assert a.std() > 0.1 and np.corrcoef(a, b)[0, 1] > 0.9
