@@ -162,7 +162,8 @@ def test_materials_lights_camera_variety(addon, tmp_path):
     assert img[..., :3].mean() > 0.05
     r = report()
     assert r["blender"]["lights"] == 2 + 4 + 1
-    assert any("Mix Shader" in w for w in r["blender"]["warnings"])
+    # a real mix now (penumbra.closures): nothing to warn about
+    assert not any("Mix Shader" in w for w in r["blender"]["warnings"]), r["blender"]["warnings"]
     cam.type, cam.ortho_scale = "ORTHO", 8.0
     img = scenes.render_png(tmp_path / "o.png")
     assert img[..., :3].mean() > 0.05

@@ -73,12 +73,12 @@ def test_materialx_mix_is_the_converter_mix(usda):
         uniform token info:id = "ND_mix_surfaceshader"
         token inputs:fg.connect = </M/Red.outputs:out>
         token inputs:bg.connect = </M/Blue.outputs:out>
-        float inputs:mix = 0.3
+        float inputs:mix = 0.25
         token outputs:out
     }"""
     d, mat = _one(_stage(usda, "Mix", mix + red + blue))
     # mix·fg + (1 − mix)·bg
-    assert mat == closures.mix(alone_b, alone_r, 0.3)
+    assert mat == closures.mix(alone_b, alone_r, 0.25)
     add = """
     def Shader "Add"
     {
@@ -88,7 +88,7 @@ def test_materialx_mix_is_the_converter_mix(usda):
         token outputs:out
     }"""
     d, mat = _one(_stage(usda, "Add", add + mix + red + blue))
-    assert mat == closures.add(alone_r, closures.mix(alone_b, alone_r, 0.3))
+    assert mat == closures.add(alone_r, closures.mix(alone_b, alone_r, 0.25))
     scene = d.build()  # the engine takes it
     res = penumbra.render(scene, "pt", spp=2, size=(8, 8), seed=1)
     assert np.isfinite(np.asarray(res.image)).all()
