@@ -128,3 +128,62 @@ def test_checker_factor_is_per_hit(renders):
     a = renders["PENUMBRA"][m][:, 0]
     b = renders["CYCLES"][m][:, 0]
     assert a.std() > 0.1 and np.corrcoef(a, b)[0, 1] > 0.9
+
+
+def _view_scene(engine, node):
+    """A UV sphere (smooth) seen from above by an orthographic camera under a white sky,
+    Mix Shader of a black and a white Diffuse BSDF whose factor is a Fresnel / Layer Weight
+    output: the image is the factor (times the sky)."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=96, ring_count=48, radius=1.0)
+    obj = bpy.context.active_object
+    bpy.ops.object.shade_smooth()
+    mat = bpy.data.materials.new("view")
+    if bpy.app.version < (5, 0, 0):
+        mat.use_nodes = True
+    tree = mat.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    kind, output, value = node
+    n = tree.nodes.new(kind)
+    n.inputs[0].default_value = value
+    tree.links.new(_mix(tree, n.outputs[output], _diffuse(tree, (0, 0, 0)), _diffuse(tree, (1, 1, 1))),
+                   out.inputs["Surface"])
+    obj.data.materials.append(mat)
+    cd = bpy.data.cameras.new("cam")
+    cd.type = "ORTHO"
+    cd.ortho_scale = 2.2
+    co = bpy.data.objects.new("cam", cd)
+    co.location = (0, 0, 3)
+    scene.collection.objects.link(co)
+    scene.camera = co
+    scenes.white_sky(scene, 1.0)
+    r = scene.render
+    r.engine = engine
+    r.resolution_x = r.resolution_y = 32
+    r.resolution_percentage = 100
+    scenes.exr_output(r)
+    scene.view_settings.view_transform = "Standard"
+    if engine == "CYCLES":
+        scene.cycles.samples = 16
+        scene.cycles.use_denoising = False
+        scene.cycles.device = "CPU"
+    else:
+        scene.penumbra.method = "pt"
+        scene.penumbra.samples = 16
+
+
+@pytest.mark.parametrize("node", [("ShaderNodeFresnel", "Fac", 1.45), ("ShaderNodeLayerWeight", "Fresnel", 0.3),
+                                  ("ShaderNodeLayerWeight", "Facing", 0.3)])
+def test_view_nodes_match_cycles(addon, tmp_path, node):
+    img = {}
+    for engine in ("CYCLES", "PENUMBRA"):
+        _view_scene(engine, node)
+        img[engine] = scenes.render_exr(tmp_path / f"{engine}.exr")[..., 0]
+    c = (np.arange(32) + 0.5) / 32 * 2.2 - 1.1
+    x, y = np.meshgrid(c, c)
+    inner = x * x + y * y < 0.6  # away from the silhouette's partly covered pixels
+    a, b = img["PENUMBRA"][inner], img["CYCLES"][inner]
+    print(node, a.mean(), b.mean(), np.abs(a - b).max())
+    assert abs(a.mean() / b.mean() - 1) < 0.02 and np.abs(a - b).max() < 0.03
