@@ -285,3 +285,25 @@ fn fresnel_and_layer_weight_read_the_view() {
         assert!(worst < 0.02, "{node} {out}: worst error {worst}");
     }
 }
+
+#[test]
+fn light_path_reads_the_ray_kind() {
+    // a plane seen directly: is_camera_ray = 1 → white (the sky's 0.2 + the sun), a mirror
+    // of it would be black; is_shadow_ray = 0 where a camera ray hits → the first shader
+    let mat = |out: &str| {
+        json!({"type": "mix", "shaders": [{"base_color": [0, 0, 0]}, {"base_color": [0.8, 0.8, 0.8]}],
+            "nodes": [{"type": "light_path"}], "inputs": {"fac": [0, out]}})
+    };
+    let white = mean_rgb(&image(json!({"base_color": [0.8, 0.8, 0.8]}), 16, 1));
+    let cam = mean_rgb(&image(mat("is_camera_ray"), 16, 1));
+    let shadow = mean_rgb(&image(mat("is_shadow_ray"), 16, 1));
+    assert!(
+        (cam[0] - white[0]).abs() < 1e-6 * white[0],
+        "{cam:?} vs {white:?}"
+    );
+    let black = mean_rgb(&image(json!({"base_color": [0, 0, 0]}), 16, 1));
+    assert!(
+        (shadow[0] - black[0]).abs() < 1e-6 && white[0] > black[0] + 0.1,
+        "{shadow:?} vs {black:?}"
+    );
+}

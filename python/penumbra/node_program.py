@@ -118,9 +118,12 @@ OUTPUTS = {
 }
 
 # view-dependent nodes (src/shader/nodes/view.rs): they read the incoming ray direction
-NODE_TYPES.update({"ShaderNodeFresnel": "fresnel", "ShaderNodeLayerWeight": "layer_weight"})
-INPUTS.update({"fresnel": ("ior", "normal"), "layer_weight": ("blend", "normal")})
-OUTPUTS.update({"fresnel": ("fac",), "layer_weight": ("fresnel", "facing")})
+NODE_TYPES.update({"ShaderNodeFresnel": "fresnel", "ShaderNodeLayerWeight": "layer_weight",
+                   "ShaderNodeLightPath": "light_path"})
+INPUTS.update({"fresnel": ("ior", "normal"), "layer_weight": ("blend", "normal"), "light_path": ()})
+OUTPUTS.update({"fresnel": ("fac",), "layer_weight": ("fresnel", "facing"),
+                "light_path": ("is_camera_ray", "is_shadow_ray", "is_diffuse_ray", "is_glossy_ray",
+                               "is_transmission_ray", "is_reflection_ray")})
 
 
 def socket_keys(sockets) -> list:

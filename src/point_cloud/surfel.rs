@@ -188,6 +188,7 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
                 b1: tb.x,
                 b2: tb.y,
                 dir: 0,
+                kind: 0,
             };
             let bsdf = scene.bsdf_at(tri.material, uv, hit);
             let albedo = bsdf.diffuse_albedo(Vec3::Z);

@@ -60,6 +60,8 @@ pub struct ShadePoint {
     pub incoming: Vec3,
     /// The ray hit the back (clockwise side) of the face.
     pub backfacing: bool,
+    /// The kind of ray that found the point (None: no ray, e.g. surfels, `eval_nodes`).
+    pub ray: Option<crate::scene::RayKind>,
 }
 
 impl ShadePoint {

@@ -14,6 +14,9 @@ pub struct HitRef {
     /// The direction of the ray that found the point, octahedral-encoded (0: none, e.g.
     /// surfels): what view-dependent nodes (Fresnel, Layer Weight) read.
     pub dir: u32,
+    /// The kind of that ray (index in [`crate::scene::RayKind::ALL`] + 1; 0: none): what
+    /// the Light Path node reads.
+    pub kind: u8,
 }
 
 impl HitRef {
@@ -24,7 +27,23 @@ impl HitRef {
         b1: 0.0,
         b2: 0.0,
         dir: 0,
+        kind: 0,
     };
+
+    /// The ray kind encoded for [`HitRef::kind`].
+    pub fn encode_kind(k: crate::scene::RayKind) -> u8 {
+        crate::scene::RayKind::ALL
+            .iter()
+            .position(|x| *x == k)
+            .map_or(0, |i| i as u8 + 1)
+    }
+
+    /// The kind of the ray that found the point (None without one).
+    pub fn ray_kind(&self) -> Option<crate::scene::RayKind> {
+        (self.kind as usize)
+            .checked_sub(1)
+            .and_then(|i| crate::scene::RayKind::ALL.get(i).copied())
+    }
 
     /// Octahedral encoding of a unit direction (16 bits per axis; never 0).
     pub fn encode_dir(d: Vec3) -> u32 {

@@ -127,7 +127,7 @@ impl<'a> RenderScene<'a> {
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, kind: RayKind) -> Option<Interaction> {
         let mesh_hit = if self.cutout || self.masked {
             self.accel.intersect_filtered(o, d, tmax, |i, p, b1, b2| {
-                self.sees(i, kind) && self.stops(o, d, i, p, b1, b2)
+                self.sees(i, kind) && self.stops(o, d, kind, i, p, b1, b2)
             })
         } else {
             self.accel.intersect(o, d, tmax)
@@ -182,6 +182,7 @@ impl<'a> RenderScene<'a> {
             b1: h.b1,
             b2: h.b2,
             dir: HitRef::encode_dir(d),
+            kind: HitRef::encode_kind(kind),
         };
         // a node program's normal map / bump, kept valid for this view
         let ns = match &self.materials[material as usize].program {
@@ -251,7 +252,7 @@ impl<'a> RenderScene<'a> {
     fn mesh_blocks(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
         if self.cutout || self.masked {
             self.accel.occluded_filtered(o, d, tmax, |i, p, b1, b2| {
-                self.sees(i, RayKind::Shadow) && self.stops(o, d, i, p, b1, b2)
+                self.sees(i, RayKind::Shadow) && self.stops(o, d, RayKind::Shadow, i, p, b1, b2)
             })
         } else {
             self.accel.occluded(o, d, tmax)
@@ -260,7 +261,16 @@ impl<'a> RenderScene<'a> {
 
     /// Coverage of triangle `prim` of instance `instance` at barycentrics (b1, b2): the
     /// material's alpha times its alpha texture (1 for opaque and emissive materials).
-    pub fn coverage(&self, d: Vec3, instance: u32, prim: u32, b1: f32, b2: f32) -> f32 {
+    /// `d`, `kind`: the ray asking (view-dependent and Light Path nodes read them).
+    pub fn coverage(
+        &self,
+        d: Vec3,
+        kind: RayKind,
+        instance: u32,
+        prim: u32,
+        b1: f32,
+        b2: f32,
+    ) -> f32 {
         let mesh = &self.scene.meshes[self.accel.instances[instance as usize].mesh];
         let t = prim as usize;
         let m = &self.materials[(mesh.material(t) as usize).min(self.materials.len() - 1)];
@@ -275,6 +285,7 @@ impl<'a> RenderScene<'a> {
                 b1,
                 b2,
                 dir: HitRef::encode_dir(d),
+                kind: HitRef::encode_kind(kind),
             };
             let sp = self.shade_point(uv_at(mesh, t, b1, b2), hit);
             if let Some(c) = dynamic_mix {
@@ -295,8 +306,18 @@ impl<'a> RenderScene<'a> {
     /// 1 − coverage, decided by a hash of the ray and the triangle — the same ray always
     /// decides the same way (closest-hit and shadow queries agree; no thread dependence).
     #[inline]
-    fn stops(&self, o: Vec3, d: Vec3, instance: u32, prim: u32, b1: f32, b2: f32) -> bool {
-        let c = self.coverage(d, instance, prim, b1, b2);
+    #[allow(clippy::too_many_arguments)]
+    fn stops(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        kind: RayKind,
+        instance: u32,
+        prim: u32,
+        b1: f32,
+        b2: f32,
+    ) -> bool {
+        let c = self.coverage(d, kind, instance, prim, b1, b2);
         if c >= 1.0 {
             return true;
         }
@@ -458,6 +479,7 @@ impl RenderScene<'_> {
             }
             None => sp.incoming = sp.normal,
         }
+        sp.ray = hit.ray_kind();
         if let Some([ca, cb, cc]) = mesh.colors.corners(t, idx) {
             sp.color = ca * b0 + cb * hit.b1 + cc * hit.b2;
         }

@@ -132,6 +132,8 @@ pub enum Node {
     /// View-dependent ([`view`]): Fresnel and Layer Weight.
     Fresnel,
     LayerWeight,
+    /// Light Path: the kind of the ray that found the point.
+    LightPath,
     Wave {
         kind: wave::WaveKind,
         profile: wave::Profile,
@@ -149,6 +151,7 @@ pub enum Node {
 pub const NODE_TYPES: &[&str] = &[
     "fresnel",
     "layer_weight",
+    "light_path",
     "value",
     "rgb",
     "tex_coord",
@@ -425,6 +428,7 @@ impl Node {
             "color_attribute" => (Node::ColorAttribute, &["attribute_name"]),
             "fresnel" => (Node::Fresnel, &[]),
             "layer_weight" => (Node::LayerWeight, &[]),
+            "light_path" => (Node::LightPath, &[]),
             "tex_magic" => {
                 let depth = match p.v.get("turbulence_depth") {
                     None | Some(Value::Null) => 2,
@@ -595,6 +599,7 @@ impl Node {
             Node::ColorAttribute => vec![],
             Node::Fresnel => vec![i("ior", F, f(1.5)), i("normal", V, Default::Normal)],
             Node::LayerWeight => vec![i("blend", F, f(0.5)), i("normal", V, Default::Normal)],
+            Node::LightPath => vec![],
             Node::Magic { .. } => vec![
                 i("vector", V, Default::Generated),
                 i("scale", F, f(5.0)),
@@ -651,6 +656,7 @@ impl Node {
             Node::ColorAttribute => &[("color", C), ("vector", V), ("fac", F), ("alpha", F)],
             Node::Fresnel => &[("fac", F)],
             Node::LayerWeight => &[("fresnel", F), ("facing", F)],
+            Node::LightPath => &view::LIGHT_PATH_OUTPUTS,
             Node::Wave { .. } | Node::Magic { .. } => &[("color", C), ("fac", F)],
         }
     }
@@ -827,6 +833,11 @@ impl Node {
             Node::LayerWeight => {
                 let (f, facing) = view::layer_weight(x[0].x, x[1], sp);
                 (o[0], o[1]) = (s(f), s(facing));
+            }
+            Node::LightPath => {
+                for (k, v) in view::light_path(sp).into_iter().enumerate() {
+                    o[k] = s(v);
+                }
             }
             // the program evaluates Bump itself (it needs the height at shifted points)
             Node::Bump { .. } => o[0] = x[3],

@@ -54,6 +54,32 @@ pub fn layer_weight(blend: f32, n: Vec3, sp: &ShadePoint) -> (f32, f32) {
     (fres, 1.0 - facing)
 }
 
+/// Light Path outputs the engine knows (ray depths and lengths are not carried).
+pub const LIGHT_PATH_OUTPUTS: [(&str, crate::shader::Ty); 6] = [
+    ("is_camera_ray", crate::shader::Ty::Float),
+    ("is_shadow_ray", crate::shader::Ty::Float),
+    ("is_diffuse_ray", crate::shader::Ty::Float),
+    ("is_glossy_ray", crate::shader::Ty::Float),
+    ("is_transmission_ray", crate::shader::Ty::Float),
+    ("is_reflection_ray", crate::shader::Ty::Float),
+];
+
+/// Light Path: 1 / 0 per output of [`LIGHT_PATH_OUTPUTS`] from the ray kind (all 0 without
+/// a ray). A reflection ray is a diffuse or glossy one, as in Cycles.
+pub fn light_path(sp: &ShadePoint) -> [f32; 6] {
+    use crate::scene::RayKind as K;
+    let k = sp.ray;
+    let is = |x: K| (k == Some(x)) as u8 as f32;
+    [
+        is(K::Camera),
+        is(K::Shadow),
+        is(K::Diffuse),
+        is(K::Glossy),
+        is(K::Transmission),
+        (is(K::Diffuse) + is(K::Glossy)).min(1.0),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
