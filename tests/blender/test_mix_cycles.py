@@ -187,3 +187,73 @@ def test_view_nodes_match_cycles(addon, tmp_path, node):
     a, b = img["PENUMBRA"][inner], img["CYCLES"][inner]
     print(node, a.mean(), b.mean(), np.abs(a - b).max())
     assert abs(a.mean() / b.mean() - 1) < 0.02 and np.abs(a - b).max() < 0.03
+
+
+def _shadowless_scene(engine):
+    """A floor under a tilted sun and, above it, a red quad invisible to shadow rays: Mix
+    Shader (fac = Light Path Is Shadow Ray) of a Diffuse and a Transparent BSDF."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    for name, size, z in (("floor", 2.0, 0.0), ("blocker", 0.6, 0.5)):
+        bpy.ops.mesh.primitive_plane_add(size=size, location=(0, 0, z))
+        obj = bpy.context.active_object
+        mat = bpy.data.materials.new(name)
+        if bpy.app.version < (5, 0, 0):
+            mat.use_nodes = True
+        tree = mat.node_tree
+        tree.nodes.clear()
+        out = tree.nodes.new("ShaderNodeOutputMaterial")
+        if name == "floor":
+            sh = _diffuse(tree, (0.8, 0.8, 0.8))
+        else:
+            lp = tree.nodes.new("ShaderNodeLightPath")
+            t = tree.nodes.new("ShaderNodeBsdfTransparent")
+            sh = _mix(tree, lp.outputs["Is Shadow Ray"], _diffuse(tree, (0.8, 0.1, 0.1)), t.outputs[0])
+        tree.links.new(sh, out.inputs["Surface"])
+        obj.data.materials.append(mat)
+    cd = bpy.data.cameras.new("cam")
+    cd.type = "ORTHO"
+    cd.ortho_scale = 2.2
+    co = bpy.data.objects.new("cam", cd)
+    co.location = (0, 0, 3)
+    scene.collection.objects.link(co)
+    scene.camera = co
+    sd = bpy.data.lights.new("sun", "SUN")
+    sd.energy = 3.0
+    sd.angle = 0.02
+    so = bpy.data.objects.new("sun", sd)
+    so.rotation_euler = (0.6, 0.0, 0.0)
+    scene.collection.objects.link(so)
+    r = scene.render
+    r.engine = engine
+    r.resolution_x = r.resolution_y = 32
+    r.resolution_percentage = 100
+    scenes.exr_output(r)
+    scene.view_settings.view_transform = "Standard"
+    if engine == "CYCLES":
+        scene.cycles.samples = 16
+        scene.cycles.use_denoising = False
+        scene.cycles.device = "CPU"
+    else:
+        scene.penumbra.method = "pt"
+        scene.penumbra.samples = 16
+
+
+def test_light_path_shadow_ray_matches_cycles(addon, tmp_path):
+    img = {}
+    for engine in ("CYCLES", "PENUMBRA"):
+        _shadowless_scene(engine)
+        img[engine] = scenes.render_exr(tmp_path / f"{engine}.exr")[..., :3]
+    c = (np.arange(32) + 0.5) / 32 * 2.2 - 1.1
+    x, y = np.meshgrid(c, -c)
+    blocker = (np.abs(x) < 0.15) & (np.abs(y) < 0.15)  # away from the edges (pixel filters differ)
+    floor = (np.abs(x) < 0.9) & (np.abs(y) < 0.9) & ~((np.abs(x) < 0.35) & (np.abs(y) < 0.35))
+    for name, m in (("blocker", blocker), ("floor", floor)):
+        a, b = img["PENUMBRA"][m].mean(axis=0), img["CYCLES"][m].mean(axis=0)
+        print(name, a, b)
+        assert np.all(np.abs(a / b - 1) < 0.02), f"{name}: penumbra {a} vs Cycles {b}"
+    # the floor is evenly lit: no shadow anywhere (the quad is invisible to shadow rays)
+    # (green: the red quad's bounce light tints the floor's red channel; away from its edges)
+    open_floor = floor & ~((np.abs(x) < 0.45) & (np.abs(y) < 0.45))
+    f = img["PENUMBRA"][open_floor][:, 1]
+    assert f.min() > 0.95 * f.max(), (f.min(), f.max())
