@@ -158,6 +158,15 @@ def curve_table(mapping):
     return {"table": table, "min_x": float(lo), "max_x": float(hi), "extrapolate": extend == "EXTRAPOLATED"}
 
 
+# view-dependent nodes (src/shader/nodes/view.rs): they read the incoming ray direction
+NODE_TYPES.update({"ShaderNodeFresnel": "fresnel", "ShaderNodeLayerWeight": "layer_weight",
+                   "ShaderNodeLightPath": "light_path"})
+INPUTS.update({"fresnel": ("ior", "normal"), "layer_weight": ("blend", "normal"), "light_path": ()})
+OUTPUTS.update({"fresnel": ("fac",), "layer_weight": ("fresnel", "facing"),
+                "light_path": ("is_camera_ray", "is_shadow_ray", "is_diffuse_ray", "is_glossy_ray",
+                               "is_transmission_ray", "is_reflection_ray")})
+
+
 def socket_keys(sockets) -> list:
     """(socket, key) for the enabled sockets: the name lower-cased, spaces as '_', repeats
     numbered as Blender's identifiers (value, value_001, …)."""

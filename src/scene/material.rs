@@ -161,6 +161,9 @@ pub struct Material {
     pub roughness_texture: Option<(usize, std::sync::Arc<Vec<Bsdf>>)>,
     /// A node program driving some BSDF inputs per hit, and how to rebuild the BSDF.
     pub program: Option<Arc<MaterialProgram>>,
+    /// A Mix / Add Shader or Transparent BSDF ([`super::closure`]); `bsdf` then holds the
+    /// mix at its constant factor.
+    pub closure: Option<Arc<super::closure::Closure>>,
 }
 
 /// A material's node program and the constant parameters its BSDF is rebuilt from.
@@ -266,9 +269,9 @@ impl MaterialProgram {
                 } else {
                     0.5
                 };
-                levels[(r * ROUGHNESS_LEVELS as f32).round() as usize]
+                levels[(r * ROUGHNESS_LEVELS as f32).round() as usize].clone()
             }
-            None => *base,
+            None => base.clone(),
         };
         if p.has(Slot::Metallic)
             && let Bsdf::Principled(q) = &bsdf
@@ -387,11 +390,19 @@ impl Material {
             alpha_texture: None,
             roughness_texture: None,
             program: None,
+            closure: None,
         }
     }
 
     pub fn from_dict(name: &str, v: &Value) -> Result<Self> {
         let what = format!("material \"{name}\"");
+        if let Some(kind) = v
+            .get("type")
+            .and_then(Value::as_str)
+            .and_then(super::closure::Kind::of)
+        {
+            return super::closure::from_dict(name, v, kind);
+        }
         // the union of keys first (not a dict, unknown key), then the type's own keys
         let d = Dict::new(what.clone(), v, MATERIAL_KEYS)?;
         let ty = d.str_or("type", "diffuse")?;
@@ -401,7 +412,11 @@ impl Material {
             ty
         };
         let Some(&(_, keys)) = MATERIAL_TYPES.iter().find(|(t, _)| *t == ty) else {
-            let names: Vec<&str> = MATERIAL_TYPES.iter().map(|(t, _)| *t).collect();
+            let names: Vec<&str> = MATERIAL_TYPES
+                .iter()
+                .map(|(t, _)| *t)
+                .chain(["mix", "add", "transparent"])
+                .collect();
             return Err(d.err(
                 "type",
                 &format!(
@@ -547,6 +562,7 @@ impl Material {
             alpha_texture: texture_id(&d, v, "alpha_texture")?,
             roughness_texture: None,
             program,
+            closure: None,
         }
         .with_roughness_texture(name, v, texture_id(&d, v, "roughness_texture")?)
     }
@@ -573,6 +589,14 @@ impl Material {
         Ok(self)
     }
 
+    /// True if the BSDF is the same at every hit (no texture, program or driven mix).
+    pub fn is_static(&self) -> bool {
+        self.roughness_texture.is_none()
+            && self.base_color_texture.is_none()
+            && self.program.is_none()
+            && self.closure.as_ref().is_none_or(|c| !c.is_dynamic())
+    }
+
     pub fn is_emissive(&self) -> bool {
         self.emission.max_element() > 0.0
     }
@@ -586,6 +610,7 @@ impl Material {
                 || self
                     .program
                     .as_ref()
-                    .is_some_and(|p| p.program.has(Slot::Alpha)))
+                    .is_some_and(|p| p.program.has(Slot::Alpha))
+                || self.closure.as_ref().is_some_and(|c| c.has_transparent()))
     }
 }

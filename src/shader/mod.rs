@@ -66,6 +66,14 @@ pub struct ShadePoint {
     /// World-space width of a pixel at the hit (the camera's pixel spread at the hit's
     /// distance); zero: unknown (Bump then steps a fixed 10⁻³ in UV).
     pub footprint: f32,
+    /// Unit direction toward where the ray came from (Blender's Incoming: the camera, or
+    /// the previous path vertex; on light paths toward the light); the shading normal when
+    /// no ray is known.
+    pub incoming: Vec3,
+    /// The ray hit the back (clockwise side) of the face.
+    pub backfacing: bool,
+    /// The kind of ray that found the point (None: no ray, e.g. surfels, `eval_nodes`).
+    pub ray: Option<crate::scene::RayKind>,
 }
 
 impl ShadePoint {

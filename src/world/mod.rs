@@ -50,7 +50,7 @@ pub struct RenderScene<'a> {
 /// densities); the value is a function of its key, so the memo changes no result.
 type ProgramMemo = Option<(u64, u32, HitRef, Bsdf)>;
 thread_local! {
-    static PROGRAM_MEMO: std::cell::Cell<ProgramMemo> = const { std::cell::Cell::new(None) };
+    static PROGRAM_MEMO: std::cell::RefCell<ProgramMemo> = const { std::cell::RefCell::new(None) };
 }
 static SCENE_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
@@ -152,7 +152,7 @@ impl<'a> RenderScene<'a> {
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, kind: RayKind) -> Option<Interaction> {
         let mesh_hit = if self.cutout || self.masked {
             self.accel.intersect_filtered(o, d, tmax, |i, p, b1, b2| {
-                self.sees(i, kind) && self.stops(o, d, i, p, b1, b2)
+                self.sees(i, kind) && self.stops(o, d, kind, i, p, b1, b2)
             })
         } else {
             self.accel.intersect(o, d, tmax)
@@ -206,6 +206,8 @@ impl<'a> RenderScene<'a> {
             prim: h.prim,
             b1: h.b1,
             b2: h.b2,
+            dir: HitRef::encode_dir(d),
+            kind: HitRef::encode_kind(kind),
         };
         // a node program's normal map / bump, kept valid for this view
         let ns = match &self.materials[material as usize].program {
@@ -275,7 +277,7 @@ impl<'a> RenderScene<'a> {
     fn mesh_blocks(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
         if self.cutout || self.masked {
             self.accel.occluded_filtered(o, d, tmax, |i, p, b1, b2| {
-                self.sees(i, RayKind::Shadow) && self.stops(o, d, i, p, b1, b2)
+                self.sees(i, RayKind::Shadow) && self.stops(o, d, RayKind::Shadow, i, p, b1, b2)
             })
         } else {
             self.accel.occluded(o, d, tmax)
@@ -284,22 +286,39 @@ impl<'a> RenderScene<'a> {
 
     /// Coverage of triangle `prim` of instance `instance` at barycentrics (b1, b2): the
     /// material's alpha times its alpha texture (1 for opaque and emissive materials).
-    pub fn coverage(&self, instance: u32, prim: u32, b1: f32, b2: f32) -> f32 {
+    /// `d`, `kind`: the ray asking (view-dependent and Light Path nodes read them).
+    pub fn coverage(
+        &self,
+        d: Vec3,
+        kind: RayKind,
+        instance: u32,
+        prim: u32,
+        b1: f32,
+        b2: f32,
+    ) -> f32 {
         let mesh = &self.scene.meshes[self.accel.instances[instance as usize].mesh];
         let t = prim as usize;
         let m = &self.materials[(mesh.material(t) as usize).min(self.materials.len() - 1)];
         if !m.is_cutout() {
             return 1.0;
         }
-        if let Some(p) = &m.program {
+        let dynamic_mix = m.closure.as_ref().filter(|c| c.is_dynamic());
+        if m.program.is_some() || dynamic_mix.is_some() {
             let hit = HitRef {
                 instance,
                 prim,
                 b1,
                 b2,
+                dir: HitRef::encode_dir(d),
+                kind: HitRef::encode_kind(kind),
             };
             let sp = self.shade_point(uv_at(mesh, t, b1, b2), hit);
-            return (m.alpha * p.alpha(&sp, &self.scene.textures)).clamp(0.0, 1.0);
+            if let Some(c) = dynamic_mix {
+                return c.coverage_at(&sp, &self.scene.textures);
+            }
+            if let Some(p) = &m.program {
+                return (m.alpha * p.alpha(&sp, &self.scene.textures)).clamp(0.0, 1.0);
+            }
         }
         let tex = m
             .alpha_texture
@@ -312,8 +331,18 @@ impl<'a> RenderScene<'a> {
     /// 1 − coverage, decided by a hash of the ray and the triangle — the same ray always
     /// decides the same way (closest-hit and shadow queries agree; no thread dependence).
     #[inline]
-    fn stops(&self, o: Vec3, d: Vec3, instance: u32, prim: u32, b1: f32, b2: f32) -> bool {
-        let c = self.coverage(instance, prim, b1, b2);
+    #[allow(clippy::too_many_arguments)]
+    fn stops(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        kind: RayKind,
+        instance: u32,
+        prim: u32,
+        b1: f32,
+        b2: f32,
+    ) -> bool {
+        let c = self.coverage(d, kind, instance, prim, b1, b2);
         if c >= 1.0 {
             return true;
         }
@@ -353,10 +382,7 @@ impl<'a> RenderScene<'a> {
     #[inline]
     pub fn bsdf_ref_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Cow<'_, Bsdf> {
         let mat = &self.materials[m as usize];
-        if mat.roughness_texture.is_none()
-            && mat.base_color_texture.is_none()
-            && mat.program.is_none()
-        {
+        if mat.is_static() {
             Cow::Borrowed(&mat.bsdf)
         } else {
             Cow::Owned(self.bsdf_at(m, uv, hit))
@@ -368,18 +394,43 @@ impl<'a> RenderScene<'a> {
     #[inline]
     pub fn bsdf_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Bsdf {
         let mat = &self.materials[m as usize];
-        if let Some(p) = &mat.program {
-            if let Some((id, mm, h, b)) = PROGRAM_MEMO.get()
-                && id == self.id
-                && mm == m
-                && h == hit
-                && hit != HitRef::NONE
-            {
+        if mat.program.is_some() || mat.closure.as_ref().is_some_and(|c| c.is_dynamic()) {
+            let memo = PROGRAM_MEMO.with_borrow(|memo| match memo {
+                Some((id, mm, h, b))
+                    if *id == self.id && *mm == m && *h == hit && hit != HitRef::NONE =>
+                {
+                    Some(b.clone())
+                }
+                _ => None,
+            });
+            if let Some(b) = memo {
                 return b;
             }
-            let b = p.bsdf(&mat.bsdf, &self.shade_point(uv, hit), &self.scene.textures);
-            PROGRAM_MEMO.set(Some((self.id, m, hit, b)));
+            let b = self.material_bsdf(mat, uv, &self.shade_point(uv, hit));
+            PROGRAM_MEMO.set(Some((self.id, m, hit, b.clone())));
             return b;
+        }
+        self.material_bsdf(mat, uv, &crate::shader::ShadePoint::default())
+    }
+
+    /// Material `mat`'s BSDF at a hit (`sp`: what its programs read there; unread by static
+    /// materials).
+    fn material_bsdf(
+        &self,
+        mat: &crate::scene::Material,
+        uv: Vec2,
+        sp: &crate::shader::ShadePoint,
+    ) -> Bsdf {
+        if let Some(c) = &mat.closure {
+            if !c.is_dynamic() {
+                return mat.bsdf.clone();
+            }
+            return c.bsdf_at(sp, &self.scene.textures, &|child| {
+                self.material_bsdf(child, uv, sp)
+            });
+        }
+        if let Some(p) = &mat.program {
+            return p.bsdf(&mat.bsdf, sp, &self.scene.textures);
         }
         let bsdf = match &mat.roughness_texture {
             Some((t, levels)) => match self.scene.textures.get(*t) {
@@ -390,11 +441,11 @@ impl<'a> RenderScene<'a> {
                     } else {
                         0.5
                     };
-                    levels[(r * ROUGHNESS_LEVELS as f32).round() as usize]
+                    levels[(r * ROUGHNESS_LEVELS as f32).round() as usize].clone()
                 }
-                None => mat.bsdf,
+                None => mat.bsdf.clone(),
             },
-            None => mat.bsdf,
+            None => mat.bsdf.clone(),
         };
         match mat
             .base_color_texture
@@ -445,6 +496,16 @@ impl RenderScene<'_> {
         };
         sp.normal = Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero();
         sp.object_normal = n.normalize_or_zero();
+        // the view: toward where the ray came from (the shading normal without a ray)
+        let ng = Vec3::from(inst.normal_matrix * Vec3A::from((b - a).cross(c - a)));
+        match hit.ray_dir() {
+            Some(d) => {
+                sp.incoming = -d;
+                sp.backfacing = ng.dot(d) > 0.0;
+            }
+            None => sp.incoming = sp.normal,
+        }
+        sp.ray = hit.ray_kind();
         if let Some([ca, cb, cc]) = mesh.colors.corners(t, idx) {
             sp.color = ca * b0 + cb * hit.b1 + cc * hit.b2;
         }

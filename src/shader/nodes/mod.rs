@@ -13,6 +13,7 @@ pub mod noise;
 pub mod normal;
 pub mod perlin;
 pub mod ramp;
+pub mod view;
 pub mod voronoi;
 pub mod wave;
 pub mod white_noise;
@@ -135,6 +136,11 @@ pub enum Node {
     },
     /// The mesh's colour attribute (Blender's Color Attribute and Attribute nodes).
     ColorAttribute,
+    /// View-dependent ([`view`]): Fresnel and Layer Weight.
+    Fresnel,
+    LayerWeight,
+    /// Light Path: the kind of the ray that found the point.
+    LightPath,
     Wave {
         kind: wave::WaveKind,
         profile: wave::Profile,
@@ -165,6 +171,9 @@ pub enum Node {
 
 /// Node types by their JSON name (Blender's node, snake case).
 pub const NODE_TYPES: &[&str] = &[
+    "fresnel",
+    "layer_weight",
+    "light_path",
     "value",
     "rgb",
     "tex_coord",
@@ -446,6 +455,9 @@ impl Node {
                 &["dimensions"],
             ),
             "color_attribute" => (Node::ColorAttribute, &["attribute_name"]),
+            "fresnel" => (Node::Fresnel, &[]),
+            "layer_weight" => (Node::LayerWeight, &[]),
+            "light_path" => (Node::LightPath, &[]),
             "tex_magic" => {
                 let depth = match p.v.get("turbulence_depth") {
                     None | Some(Value::Null) => 2,
@@ -643,6 +655,9 @@ impl Node {
                 vec![i("strength", F, f(1.0)), i("color", C, c(0.5, 0.5, 1.0))]
             }
             Node::ColorAttribute => vec![],
+            Node::Fresnel => vec![i("ior", F, f(1.5)), i("normal", V, Default::Normal)],
+            Node::LayerWeight => vec![i("blend", F, f(0.5)), i("normal", V, Default::Normal)],
+            Node::LightPath => vec![],
             Node::Magic { .. } => vec![
                 i("vector", V, Default::Generated),
                 i("scale", F, f(5.0)),
@@ -721,6 +736,9 @@ impl Node {
             Node::WhiteNoise { .. } => &[("value", F), ("color", C)],
             Node::NormalMap { .. } | Node::Bump { .. } => &[("normal", V)],
             Node::ColorAttribute => &[("color", C), ("vector", V), ("fac", F), ("alpha", F)],
+            Node::Fresnel => &[("fac", F)],
+            Node::LayerWeight => &[("fresnel", F), ("facing", F)],
+            Node::LightPath => &view::LIGHT_PATH_OUTPUTS,
             Node::Wave { .. } | Node::Magic { .. } => &[("color", C), ("fac", F)],
             Node::Brick(_) => &[("color", C), ("fac", F)],
             Node::Blackbody | Node::Wavelength | Node::RgbCurves(_) => &[("color", C)],
@@ -913,6 +931,16 @@ impl Node {
                 o[1] = c;
                 o[2] = s(0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z);
                 o[3] = s(1.0);
+            }
+            Node::Fresnel => o[0] = s(view::fresnel(x[0].x, x[1], sp)),
+            Node::LayerWeight => {
+                let (f, facing) = view::layer_weight(x[0].x, x[1], sp);
+                (o[0], o[1]) = (s(f), s(facing));
+            }
+            Node::LightPath => {
+                for (k, v) in view::light_path(sp).into_iter().enumerate() {
+                    o[k] = s(v);
+                }
             }
             // the program evaluates Bump itself (it needs the height at shifted points)
             Node::Bump { .. } => o[0] = x[3],
