@@ -413,7 +413,10 @@ mod tests {
         let s = SpatialPicker::build(&ls, &[1.0, 1.0]).unwrap();
         let near_a = s.pmf(Vec3::new(1.0, 0.0, 0.0), Vec3::X, 0);
         // the tree gives the near light > 95 %; a quarter of the choices are by power (1/2)
-        assert!(near_a > BY_POWER * 0.5 + (1.0 - BY_POWER) * 0.95, "{near_a}");
+        assert!(
+            near_a > BY_POWER * 0.5 + (1.0 - BY_POWER) * 0.95,
+            "{near_a}"
+        );
         assert!((s.pmf(Vec3::new(5.0, 0.0, 0.0), Vec3::Y, 0) - 0.5).abs() < 1e-6);
     }
 }
