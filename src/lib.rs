@@ -23,6 +23,7 @@ pub mod metrics;
 pub mod params;
 pub mod photon_map;
 pub mod point_cloud;
+pub mod ray_kind;
 pub mod render;
 pub mod sampling;
 pub mod scene;

@@ -7,48 +7,7 @@ use super::dict::Dict;
 use crate::Result;
 use serde_json::Value;
 
-/// What a ray is for, as the previous vertex made it: from the camera, after a diffuse,
-/// glossy (reflection) or transmission (refraction) bounce, or a shadow ray.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum RayKind {
-    Camera,
-    Diffuse,
-    Glossy,
-    Transmission,
-    Shadow,
-}
-
-impl RayKind {
-    pub const ALL: [RayKind; 5] = [
-        RayKind::Camera,
-        RayKind::Diffuse,
-        RayKind::Glossy,
-        RayKind::Transmission,
-        RayKind::Shadow,
-    ];
-
-    /// The dictionary key (and Blender's `visible_<key>` suffix).
-    pub fn key(self) -> &'static str {
-        match self {
-            RayKind::Camera => "camera",
-            RayKind::Diffuse => "diffuse",
-            RayKind::Glossy => "glossy",
-            RayKind::Transmission => "transmission",
-            RayKind::Shadow => "shadow",
-        }
-    }
-
-    #[inline]
-    fn bit(self) -> u8 {
-        match self {
-            RayKind::Camera => 1,
-            RayKind::Diffuse => 2,
-            RayKind::Glossy => 4,
-            RayKind::Transmission => 8,
-            RayKind::Shadow => 16,
-        }
-    }
-}
+pub use crate::ray_kind::RayKind;
 
 /// A set of ray kinds that see something (a bit mask).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

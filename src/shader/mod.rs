@@ -73,7 +73,7 @@ pub struct ShadePoint {
     /// The ray hit the back (clockwise side) of the face.
     pub backfacing: bool,
     /// The kind of ray that found the point (None: no ray, e.g. surfels, `eval_nodes`).
-    pub ray: Option<crate::scene::RayKind>,
+    pub ray: Option<crate::ray_kind::RayKind>,
 }
 
 impl ShadePoint {

@@ -67,7 +67,7 @@ pub const LIGHT_PATH_OUTPUTS: [(&str, crate::shader::Ty); 6] = [
 /// Light Path: 1 / 0 per output of [`LIGHT_PATH_OUTPUTS`] from the ray kind (all 0 without
 /// a ray). A reflection ray is a diffuse or glossy one, as in Cycles.
 pub fn light_path(sp: &ShadePoint) -> [f32; 6] {
-    use crate::scene::RayKind as K;
+    use crate::ray_kind::RayKind as K;
     let k = sp.ray;
     let is = |x: K| (k == Some(x)) as u8 as f32;
     [
