@@ -4,17 +4,8 @@
 //! so channel 0 equals the float noise. No coordinate wrap (MaterialX has none).
 
 use super::hash::{hash_uint2, hash_uint3};
+use super::perlin::{fade, negate_if};
 use glam::Vec3;
-
-#[inline]
-fn fade(t: f32) -> f32 {
-    t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
-}
-
-#[inline]
-fn negate_if(v: f32, c: u32) -> f32 {
-    if c != 0 { -v } else { v }
-}
 
 /// MaterialX's floor: int(x) − 1 below zero (so −1.0 → −2, fraction 1).
 #[inline]

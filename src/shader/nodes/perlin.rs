@@ -6,12 +6,12 @@ use super::hash::{hash_uint, hash_uint2, hash_uint3, hash_uint4};
 use glam::{Vec2, Vec3, Vec4};
 
 #[inline]
-fn fade(t: f32) -> f32 {
+pub(super) fn fade(t: f32) -> f32 {
     t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
 }
 
 #[inline]
-fn negate_if(v: f32, c: u32) -> f32 {
+pub(super) fn negate_if(v: f32, c: u32) -> f32 {
     if c != 0 { -v } else { v }
 }
 
