@@ -239,8 +239,7 @@ def _read_surface(shader, key, time, warn, texture) -> dict:
     if sid == ND_SURFACE:
         from .materials_usd_surface import read as read_nd_surface
 
-        blender = mat.GetPrim().HasAttribute("userProperties:blender:data_name")
-        surface, inputs, base = read_nd_surface(shader, time, _Inputs, Surface, blender)
+        surface, inputs, base = read_nd_surface(shader, time, _Inputs, Surface, _blender_written(shader))
     elif sid == OPENPBR:
         surface = _openpbr(inputs)
     elif sid == STANDARD_SURFACE:
@@ -407,6 +406,16 @@ def _data_texture(inputs, name: str, texture, key: str) -> Optional[int]:
     inputs.textured = [n for n in inputs.textured if n != name]
     inputs.notes.extend(ref.notes)
     return texture(ref, key)
+
+
+def _blender_written(shader) -> bool:
+    """Blender's exporter marks each Material it writes (``userProperties:blender:data_name``)."""
+    prim = shader.GetPrim()
+    while prim and not prim.IsPseudoRoot():
+        if prim.HasAttribute("userProperties:blender:data_name"):
+            return True
+        prim = prim.GetParent()
+    return False
 
 
 def _pick_shader(mat):
