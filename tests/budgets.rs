@@ -355,8 +355,15 @@ fn a_huge_mesh_keeps_the_time_budget() {
             match &r {
                 Ok(out) => assert!(out.rgba.iter().all(|v| v.is_finite())),
                 Err(e) => {
+                    // refused up front by the probe (naming the mesh and its size), or, when
+                    // the probe let it start, stopped between the build's pieces
                     let e = e.to_string();
-                    for w in ["BVH", "mesh 'grid'", "`time`", "triangles"] {
+                    let words: &[&str] = if e.contains("ran out") {
+                        &["BVH", "`time`"]
+                    } else {
+                        &["BVH", "mesh 'grid'", "`time`", "triangles"]
+                    };
+                    for w in words {
                         assert!(e.contains(w), "'{w}' not in: {e}");
                     }
                 }
