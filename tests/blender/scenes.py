@@ -236,3 +236,32 @@ def exr_output(r):
     r.image_settings.color_depth = "32"
     r.image_settings.color_mode = "RGBA"
     r.image_settings.exr_codec = "ZIP"
+
+
+def ortho_top_view(scene, engine: str, n: int, spp: int, seed=None):
+    """An orthographic camera 2.2 m wide looking down from 3 m, a white sky of strength 1, an
+    n×n EXR at `spp` samples of `engine` ("CYCLES": CPU, no denoising, `seed` if given;
+    otherwise Penumbra `pt`): the set-up of the region-mean comparisons with Cycles."""
+    cd = bpy.data.cameras.new("cam")
+    cd.type = "ORTHO"
+    cd.ortho_scale = 2.2
+    co = bpy.data.objects.new("cam", cd)
+    co.location = (0, 0, 3)
+    scene.collection.objects.link(co)
+    scene.camera = co
+    white_sky(scene, 1.0)
+    r = scene.render
+    r.engine = engine
+    r.resolution_x = r.resolution_y = n
+    r.resolution_percentage = 100
+    exr_output(r)
+    scene.view_settings.view_transform = "Standard"
+    if engine == "CYCLES":
+        scene.cycles.samples = spp
+        scene.cycles.use_denoising = False
+        scene.cycles.device = "CPU"
+        if seed is not None:
+            scene.cycles.seed = seed
+    else:
+        scene.penumbra.method = "pt"
+        scene.penumbra.samples = spp

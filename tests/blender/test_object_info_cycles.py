@@ -58,27 +58,7 @@ def _scene(engine):
         ob.color = color
         ob.pass_index = index
         ob.data.materials.append(mat)
-    cd = bpy.data.cameras.new("cam")
-    cd.type = "ORTHO"
-    cd.ortho_scale = 2.2
-    co = bpy.data.objects.new("cam", cd)
-    co.location = (0, 0, 3)
-    scene.collection.objects.link(co)
-    scene.camera = co
-    scenes.white_sky(scene, 1.0)
-    r = scene.render
-    r.engine = engine
-    r.resolution_x = r.resolution_y = N
-    r.resolution_percentage = 100
-    scenes.exr_output(r)
-    scene.view_settings.view_transform = "Standard"
-    if engine == "CYCLES":
-        scene.cycles.samples = SPP
-        scene.cycles.use_denoising = False
-        scene.cycles.device = "CPU"
-    else:
-        scene.penumbra.method = "pt"
-        scene.penumbra.samples = SPP
+    scenes.ortho_top_view(scene, engine, N, SPP)
 
 
 def test_object_info_renders_like_cycles(addon, tmp_path):
