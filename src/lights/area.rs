@@ -43,7 +43,7 @@ impl Emitter {
     }
 
     #[inline]
-    fn emits(&self, w_out: Vec3) -> bool {
+    pub(super) fn emits(&self, w_out: Vec3) -> bool {
         let c = self.n.dot(w_out);
         c > 0.0 || (self.two_sided && c < 0.0)
     }

@@ -64,13 +64,17 @@ pub enum Light {
         radiance: Rgb,
         two_sided: bool,
     },
-    /// An emissive mesh triangle; `n` is its front (counter-clockwise) normal.
+    /// An emissive mesh triangle; `n` is its front (counter-clockwise) normal. With
+    /// `shaded`, a node program gives the radiance per point
+    /// ([`crate::world::RenderScene::light_le`]) and `radiance` is its estimated mean
+    /// (for the choice by power only).
     Triangle {
         p: [Vec3; 3],
         n: Vec3,
         area: f32,
         radiance: Rgb,
         two_sided: bool,
+        shaded: Option<ShadedRef>,
     },
     /// Spot light at `pos` around axis `dir`: intensity `intensity` (W/sr) on
     /// the axis, zero beyond the half-angle (cos_half), with a smoothstep
@@ -96,6 +100,15 @@ pub enum Light {
         radius: f32,
         map: Option<std::sync::Arc<envmap::EnvMap>>,
     },
+}
+
+/// The mesh triangle an emissive triangle light stands for, when a node program drives its
+/// emission: where its program reads UVs, positions, normals.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShadedRef {
+    pub instance: u32,
+    pub prim: u32,
+    pub material: u32,
 }
 
 /// Mean of the RGB channels (scalar power for light selection).
@@ -128,6 +141,25 @@ impl Light {
             Light::Distant {
                 irradiance, radius, ..
             } => distant::power(*irradiance, *radius),
+        }
+    }
+
+    /// The triangle and mesh point of an emitter whose radiance a node program gives.
+    pub fn shaded(&self) -> Option<(&[Vec3; 3], ShadedRef)> {
+        match self {
+            Light::Triangle {
+                p, shaded: Some(s), ..
+            } => Some((p, *s)),
+            _ => None,
+        }
+    }
+
+    /// Does the light emit toward `w_out`: for an area light, toward its front (either side
+    /// when two-sided); other lights: true.
+    pub fn emits_toward(&self, w_out: Vec3) -> bool {
+        match self.emitter() {
+            Some(e) => e.emits(w_out),
+            None => true,
         }
     }
 

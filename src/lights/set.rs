@@ -28,6 +28,8 @@ pub struct LightSet {
     /// Lights at infinity that escaping rays can see (environment, sun discs).
     pub infinite: Vec<u32>,
     pub emissive_triangles: usize,
+    /// Emissive triangles whose radiance a node program gives (light indices).
+    pub shaded: Vec<u32>,
 }
 
 const NONE: u32 = u32::MAX;
@@ -151,6 +153,7 @@ impl LightSet {
         }
         let mut tri_light = Vec::with_capacity(instances.len());
         let mut emissive_triangles = 0;
+        let mut shaded = Vec::new();
         for (ii, inst) in instances.iter().enumerate() {
             let mesh = &scene.meshes[inst.mesh];
             let tri_options = LightOptions {
@@ -183,12 +186,27 @@ impl LightSet {
                     continue;
                 }
                 map[t] = lights.len() as u32;
+                // per-point emission: the mean is estimated once the render scene exists
+                // (`set_estimates`); until then the triangle counts as unit radiance
+                let shaded = mat.has_shaded_emission().then(|| {
+                    shaded.push(lights.len() as u32);
+                    super::ShadedRef {
+                        instance: ii as u32,
+                        prim: t as u32,
+                        material: mesh.material(t),
+                    }
+                });
                 lights.push(Light::Triangle {
                     p,
                     n,
                     area,
-                    radiance: mat.emission,
+                    radiance: if shaded.is_some() {
+                        crate::Rgb::ONE
+                    } else {
+                        mat.emission
+                    },
                     two_sided: mat.emission_two_sided,
+                    shaded,
                 });
                 names.push(format!("{}[{}]#{}", mesh.name, ii, t));
                 options.push(tri_options);
@@ -266,7 +284,23 @@ impl LightSet {
             environment,
             infinite,
             emissive_triangles,
+            shaded,
         }
+    }
+
+    /// Give the emissive triangles whose radiance a node program drives their estimated
+    /// mean radiance (light index, radiance), and choose by the new powers — both choices,
+    /// by power ([`Self::choose`]) and by place ([`Self::choose_at`]), read the same
+    /// powers, so a light's probability is the same whether it is sampled or hit.
+    pub fn set_estimates(&mut self, estimates: &[(u32, crate::Rgb)]) {
+        for &(i, e) in estimates {
+            if let Some(Light::Triangle { radiance, .. }) = self.lights.get_mut(i as usize) {
+                *radiance = e;
+            }
+        }
+        let powers: Vec<f32> = self.lights.iter().map(|l| l.power()).collect();
+        self.dist = Distribution1D::new(&powers);
+        self.spatial = super::spatial::SpatialPicker::build(&self.lights, &powers);
     }
 
     pub fn is_empty(&self) -> bool {

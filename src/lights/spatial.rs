@@ -347,6 +347,7 @@ mod tests {
                 area: 0.03,
                 radiance: Rgb::splat(1.0 + i as f32),
                 two_sided: i % 4 == 0,
+                shaded: None,
             });
         }
         v.push(Light::Point {

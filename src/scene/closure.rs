@@ -12,8 +12,8 @@
 //! A `transparent` leaf lets rays pass: its weight w in the mix makes the material a
 //! cut-out of coverage 1 − w (stochastic, as `alpha`), the other leaves scaled by 1 / (1 − w)
 //! where the ray stops, so the expected result is the mix. Emission of the leaves is mixed
-//! with the same weights (a constant `fac` only: a per-hit factor on an emissive leaf is
-//! refused as not built yet).
+//! with the same weights; under a per-hit factor (or a leaf with per-point emission) the
+//! mix emits per point ([`Closure::emission_at`], [`super::emission`]).
 
 use super::Material;
 use super::dict::Dict;
@@ -184,6 +184,25 @@ impl Closure {
                 .any(|c| c.closure.as_ref().is_some_and(|cl| cl.has_transparent()))
     }
 
+    /// Whether the mixed emission changes per point: a per-hit factor over an emissive leaf,
+    /// or a leaf whose own emission a program drives.
+    pub fn has_shaded_emission(&self) -> bool {
+        self.children.iter().any(|c| c.has_shaded_emission())
+            || (self.program.is_some() && self.children.iter().any(|c| c.is_emissive()))
+    }
+
+    /// The mixed emission at `sp`: each leaf's emission there times its weight at the
+    /// factor there (Cycles weighs the emission closure as any other).
+    pub fn emission_at(&self, sp: &ShadePoint, textures: &[Arc<Texture>]) -> Vec3 {
+        let ws = self.weights(self.fac_at(Some(sp), textures));
+        self.children
+            .iter()
+            .zip(ws)
+            .filter(|(_, w)| *w > 0.0)
+            .map(|(c, w)| w * c.emission_at(sp, textures))
+            .fold(Vec3::ZERO, |a, x| a + x)
+    }
+
     /// The mixed emission (constant weights).
     fn emission(&self) -> Vec3 {
         let ws = self.weights(self.fac);
@@ -271,11 +290,6 @@ pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
         program,
     };
     let emission = closure.emission();
-    if closure.program.is_some() && emission.max_element() > 0.0 {
-        return Err(invalid!(
-            "{what}: an emissive shader under a mix with a per-hit factor is not built yet"
-        ));
-    }
     let (bsdf, alpha) = closure.static_bsdf();
     let mut m = Material::default_diffuse();
     m.name = name.to_string();

@@ -26,7 +26,7 @@
 //! | `transmission` | principled | in [0, 1]; glass lobe, tinted by √base_color per crossing | `0` |
 //! | `coat`, `coat_roughness`, `coat_ior` | principled | clear-coat weight in [0, 1], roughness in [0, 1], IOR > 0 | `0`, `0.03`, `1.5` |
 //! | `nodes` | all | a node program (see [`crate::shader`]): a list of node dicts | — |
-//! | `inputs` | all | which program outputs drive `base_color` (diffuse, conductor, principled), `roughness` (conductor, dielectric, principled; quantised to 1/64 and at least 0.02, as `roughness_texture`), `metallic` (principled), `alpha` (all), `normal` (all; world space, corrected for the view as [`crate::shader::valid_normal`]): `{"base_color": [node, "output"], …}`; replaces the key | — |
+//! | `inputs` | all | which program outputs drive `base_color` (diffuse, conductor, principled), `roughness` (conductor, dielectric, principled; quantised to 1/64 and at least 0.02, as `roughness_texture`), `metallic` (principled), `alpha` (all), `normal` (all; world space, corrected for the view as [`crate::shader::valid_normal`]), `emission` (all; emitted radiance per point, see [`super::emission`]): `{"base_color": [node, "output"], …}`; replaces the key | — |
 
 use super::dict::Dict;
 use crate::bsdf::{
@@ -236,15 +236,22 @@ pub enum Template {
 /// Program inputs of each material type.
 fn slots_of(ty: &str) -> &'static [Slot] {
     match ty {
-        "diffuse" => &[Slot::BaseColor, Slot::Alpha, Slot::Normal],
-        "conductor" => &[Slot::BaseColor, Slot::Roughness, Slot::Alpha, Slot::Normal],
-        "dielectric" => &[Slot::Roughness, Slot::Alpha, Slot::Normal],
+        "diffuse" => &[Slot::BaseColor, Slot::Alpha, Slot::Normal, Slot::Emission],
+        "conductor" => &[
+            Slot::BaseColor,
+            Slot::Roughness,
+            Slot::Alpha,
+            Slot::Normal,
+            Slot::Emission,
+        ],
+        "dielectric" => &[Slot::Roughness, Slot::Alpha, Slot::Normal, Slot::Emission],
         _ => &[
             Slot::BaseColor,
             Slot::Roughness,
             Slot::Metallic,
             Slot::Alpha,
             Slot::Normal,
+            Slot::Emission,
         ],
     }
 }
@@ -552,10 +559,21 @@ impl Material {
                 }))
             }
         };
+        let mut emission = d.color_or("emission", Vec3::ZERO)?;
+        let mut program = program;
+        if let Some(p) = &program
+            && let Some(c) = p.program.slot_constant(Slot::Emission)
+        {
+            // a constant emission input is the constant emission (no per-point radiance)
+            emission = super::emission::sanitize(c);
+            let mut q = (**p).clone();
+            q.program.clear(Slot::Emission);
+            program = Some(Arc::new(q));
+        }
         Material {
             name: name.to_string(),
             bsdf,
-            emission: d.color_or("emission", Vec3::ZERO)?,
+            emission,
             emission_two_sided: d.bool_or("emission_two_sided", false)?,
             alpha: unit_or(&d, "alpha", 1.0)?,
             base_color_texture: texture_id(&d, v, "base_color_texture")?,
@@ -597,8 +615,10 @@ impl Material {
             && self.closure.as_ref().is_none_or(|c| !c.is_dynamic())
     }
 
+    /// Emits light: a constant emission > 0, or one a node program drives
+    /// ([`Self::has_shaded_emission`]).
     pub fn is_emissive(&self) -> bool {
-        self.emission.max_element() > 0.0
+        self.emission.max_element() > 0.0 || self.has_shaded_emission()
     }
 
     /// Whether rays may pass through this material (a cut-out). Emissive materials stay

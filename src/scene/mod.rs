@@ -6,6 +6,7 @@ pub mod camera;
 pub mod closure;
 pub mod diagnose;
 pub mod dict;
+pub mod emission;
 pub mod light;
 pub mod material;
 pub mod mesh;

@@ -19,16 +19,19 @@ pub enum Slot {
     Normal,
     /// A Mix Shader's factor (mix materials).
     Fac,
+    /// Emitted radiance, W/(m²·sr) (an Emission shader's Color × Strength).
+    Emission,
 }
 
 impl Slot {
-    pub const ALL: [Slot; 6] = [
+    pub const ALL: [Slot; 7] = [
         Slot::BaseColor,
         Slot::Roughness,
         Slot::Metallic,
         Slot::Alpha,
         Slot::Normal,
         Slot::Fac,
+        Slot::Emission,
     ];
     pub fn name(self) -> &'static str {
         match self {
@@ -38,11 +41,12 @@ impl Slot {
             Slot::Alpha => "alpha",
             Slot::Normal => "normal",
             Slot::Fac => "fac",
+            Slot::Emission => "emission",
         }
     }
     pub fn ty(self) -> Ty {
         match self {
-            Slot::BaseColor => Ty::Color,
+            Slot::BaseColor | Slot::Emission => Ty::Color,
             Slot::Normal => Ty::Vector,
             _ => Ty::Float,
         }
@@ -379,6 +383,19 @@ impl Program {
     /// Whether the program drives `slot`.
     pub fn has(&self, slot: Slot) -> bool {
         self.slots[slot as usize].is_some()
+    }
+
+    /// The value of `slot` when it is a constant (the same at every point), else None.
+    pub fn slot_constant(&self, slot: Slot) -> Option<Vec3> {
+        match self.slots[slot as usize] {
+            Some(Operand::Const(c)) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Stop driving `slot` (its constant moved elsewhere).
+    pub fn clear(&mut self, slot: Slot) {
+        self.slots[slot as usize] = None;
     }
 
     /// Number of ops (after dead-node removal).

@@ -253,8 +253,7 @@ pub fn connect_over(
         }
         sampler.set_dimension(dim);
         let (li, pmf) = scene.lights.choose(sampler.next_1d())?;
-        let light_obj = &scene.lights.lights[li as usize];
-        let ls = light_obj.sample_li(pt.p, sampler.next_2d())?;
+        let ls = scene.sample_light_li(li, pt.p, sampler.next_2d())?;
         if ls.pdf <= 0.0 || ls.li.max_element() <= 0.0 {
             return None;
         }

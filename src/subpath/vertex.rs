@@ -195,7 +195,7 @@ impl Vertex {
             VertexKind::Surface | VertexKind::Light => match self.light {
                 Some(l) => {
                     let w = (toward.p - self.p).normalize_or_zero();
-                    lights.lights[l as usize].le(self.ng, w)
+                    scene.light_le(l, self.p, self.ng, w, None)
                 }
                 None => Rgb::ZERO,
             },
@@ -250,7 +250,7 @@ impl Vertex {
                 f
             }
             VertexKind::Light => match self.light {
-                Some(l) => scene.lights.lights[l as usize].le(self.ng, w),
+                Some(l) => scene.light_le(l, self.p, self.ng, w, None),
                 None => Rgb::ZERO,
             },
             _ => Rgb::ZERO,

@@ -37,7 +37,7 @@ impl LightStart {
 pub fn start_light_path(scene: &RenderScene, ul: f32, up: Vec2, ud: Vec2) -> Option<LightStart> {
     let (li, pmf) = scene.lights.choose(ul)?;
     let light = &scene.lights.lights[li as usize];
-    let es = light.sample_le(up, ud, scene.center)?;
+    let es = scene.sample_light_le(li, up, ud)?;
     if !(es.le.max_element() > 0.0) || !(es.pdf_pos > 0.0) || !(es.pdf_dir > 0.0) {
         return None;
     }

@@ -203,8 +203,7 @@ fn toward_light(
 ) -> Option<TowardLight> {
     let si = x.si;
     let (li, pmf) = scene.lights.choose_at(si.p, si.ng, ul)?;
-    let light = &scene.lights.lights[li as usize];
-    let ls = light.sample_li(si.p, u)?;
+    let ls = scene.sample_light_li(li, si.p, u)?;
     if !(ls.pdf > 0.0) || !(ls.li.max_element() > 0.0) {
         return None;
     }

@@ -13,6 +13,7 @@ use glam::{Vec2, Vec3, Vec3A};
 use std::borrow::Cow;
 
 mod catcher;
+mod emitter;
 mod interaction;
 pub use interaction::{HitRef, Interaction};
 
@@ -121,12 +122,15 @@ impl<'a> RenderScene<'a> {
         let visibility: Vec<ObjectVisibility> =
             scene.instances.iter().map(|i| i.visibility).collect();
         let masked = visibility.iter().any(|v| !v.rays.is_all());
-        let mesh_bounds = if materials.iter().any(|m| m.program.is_some()) {
+        let mesh_bounds = if materials
+            .iter()
+            .any(|m| m.program.is_some() || m.closure.is_some())
+        {
             scene.meshes.iter().map(generated_bounds).collect()
         } else {
             Vec::new()
         };
-        Ok(RenderScene {
+        let mut rs = RenderScene {
             mesh_bounds,
             id: SCENE_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             visibility,
@@ -144,7 +148,9 @@ impl<'a> RenderScene<'a> {
             degenerate_triangles,
             bad_normals: 0,
             cutout,
-        })
+        };
+        rs.estimate_shaded_emitters();
+        Ok(rs)
     }
 
     /// Closest surface along o + t·d, t in (0, tmax), that a ray of `kind` sees (objects
