@@ -64,11 +64,14 @@ fn dicts_and_errors() {
     assert!(e.contains("base_color"), "{e}");
     let e = err(json!({"type": "mix", "shaders": [{"alpha": 0.5}, {}]}));
     assert!(e.contains("alpha"), "{e}");
-    let e = err(
-        json!({"type": "mix", "shaders": [{"emission": [1, 1, 1]}, {}],
+    // a per-hit factor over an emissive leaf emits per point (tests/emission_program.rs)
+    let m = Material::from_dict(
+        "blend",
+        &json!({"type": "mix", "shaders": [{"emission": [1, 1, 1]}, {}],
         "nodes": [{"type": "tex_checker"}], "inputs": {"fac": [0, "fac"]}}),
-    );
-    assert!(e.contains("not built yet"), "{e}");
+    )
+    .unwrap();
+    assert!(m.is_emissive() && m.has_shaded_emission());
 }
 
 /// An inward sphere of material `mat`: every pixel converges to e / (1 − a).

@@ -245,6 +245,7 @@ fn chi2_light_sampling() {
         area: 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).length(),
         radiance: Vec3::ONE,
         two_sided: false,
+        shaded: None,
     };
     check("triangle light", light_chi2(&tri, Vec3::ZERO, 8));
 }
