@@ -4,7 +4,8 @@ BSDF inputs fed by texture / math / colour nodes become a node program evaluated
 (``penumbra.node_program``, shared with other front ends); a plain Image Texture keeps the
 texture keys.
 
-Principled BSDF, Diffuse, Glossy/Anisotropic, Metallic, Glass, Emission, Transparent,
+Principled BSDF, Diffuse, Glossy/Anisotropic, Metallic, Glass, Emission (Color / Strength
+driven by nodes: the program's ``emission`` input, per point), Transparent,
 Mix Shader and Add Shader (``penumbra.closures``: real mixes, the factor constant or a node
 program per hit). The Principled parameters go
 through ``penumbra.materials_usd.to_engine_dict`` — the very rule the USD
@@ -22,7 +23,7 @@ import numpy as np
 from .deps import penumbra  # noqa: F401
 from penumbra.materials_usd import Surface, to_engine_dict
 from penumbra import closures
-from penumbra.node_program import ProgramBuilder, program_input
+from penumbra.node_program import ProgramBuilder, emission_input, program_input
 from penumbra.textures import srgb_to_linear
 
 FALLBACK = {"type": "diffuse", "base_color": [0.8, 0.8, 0.8]}
@@ -160,8 +161,10 @@ class MaterialConverter:
         if t == "ShaderNodeEmission":
             c = _color(node.inputs["Color"])
             s = _float(node.inputs["Strength"])
-            return {"type": "diffuse", "base_color": [0.0, 0.0, 0.0],
-                    "emission": [max(0.0, x * s) for x in c], "emission_two_sided": True}
+            d = {"type": "diffuse", "base_color": [0.0, 0.0, 0.0],
+                 "emission": [max(0.0, x * s) for x in c], "emission_two_sided": True}
+            self._program(mat, d, {}, emission=(node.inputs["Color"], node.inputs["Strength"]))
+            return d
         notes.append(f"unsupported shader '{node.name if node else '?'}' ({t}); grey diffuse used")
         return dict(FALLBACK)
 
@@ -174,17 +177,20 @@ class MaterialConverter:
             n.image, f"node '{n.name}'", channel="rgba", extension=n.extension),
             material_index=getattr(mat, "pass_index", 0))
 
-    def _program(self, mat, d, sockets) -> bool:
+    def _program(self, mat, d, sockets, emission=None) -> bool:
         """Route the linked BSDF inputs `sockets` (slot -> socket) through a node program
         when any of them is fed by more than a plain Image Texture (which the texture keys
-        carry); returns whether a program was made (it then carries every linked input)."""
+        carry); returns whether a program was made (it then carries every linked input).
+        `emission`: the (Color, Strength) sockets of an emission; linked, they always make
+        a program (its ``emission`` input: Color × Strength per point)."""
         def plain_image(sock):
             src = _source(sock)
             return (src is not None and src.bl_idname == "ShaderNodeTexImage"
                     and not src.inputs["Vector"].is_linked)
 
         linked = {k: s for k, s in sockets.items() if s is not None and s.is_linked}
-        if not linked or all(plain_image(s) for s in linked.values()):
+        emits = emission is not None and any(s is not None and s.is_linked for s in emission)
+        if not emits and (not linked or all(plain_image(s) for s in linked.values())):
             return False
         b = self._builder(mat)
         inputs = {}
@@ -192,6 +198,10 @@ class MaterialConverter:
             v = program_input(b, sock)
             if v is not None:
                 inputs[slot] = v
+        if emits:
+            v = emission_input(b, *emission)
+            if v is not None:
+                inputs["emission"] = v
         if not inputs:
             return False
         d["nodes"] = b.nodes
@@ -219,17 +229,18 @@ class MaterialConverter:
             strength = _float(i["Emission Strength"])
             s.emission = [max(0.0, x * strength) for x in _color(i["Emission Color"])]
         d = to_engine_dict(s, node.name, notes)
-        programmed = self._program(mat, d, slots)
+        emission = (i["Emission Color"], i["Emission Strength"]) if "Emission Color" in i else None
+        programmed = self._program(mat, d, slots, emission=emission)
         for name in ("Metallic", "IOR", "Transmission Weight", "Coat Weight",
                      "Emission Color", "Emission Strength", "Normal"):
-            if programmed and name in ("Metallic", "Normal"):
+            if programmed and name in ("Metallic", "Normal", "Emission Color", "Emission Strength"):
                 continue
             if name in i and i[name].is_linked:
                 notes.append(f"'{name}' is linked (its default value is used)")
         for name, default in (("Subsurface Weight", 0.0), ("Sheen Weight", 0.0), ("Thin Film Thickness", 0.0)):
             if name in i and _float(i[name]) > default:
                 notes.append(f"{name} {_float(i[name]):g} not supported")
-        if any(x > 0 for x in d.get("emission", [0.0])):
+        if any(x > 0 for x in d.get("emission", [0.0])) or "emission" in d.get("inputs", {}):
             d["emission_two_sided"] = True  # Cycles' mesh emission is two-sided
         if not programmed:
             self._texture_on(i["Base Color"], d, notes)

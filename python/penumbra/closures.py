@@ -16,8 +16,8 @@ TRANSPARENT = {"type": "transparent"}
 
 
 def emits(d: dict) -> bool:
-    """Whether a material dict (a mix included) emits anything."""
-    if any(float(x) > 0 for x in d.get("emission", [0.0])):
+    """Whether a material dict (a mix included) emits anything (constant or per point)."""
+    if any(float(x) > 0 for x in d.get("emission", [0.0])) or "emission" in d.get("inputs", {}):
         return True
     return any(emits(c) for c in d.get("shaders", []))
 
@@ -38,17 +38,12 @@ def leaf(d: dict, note=None) -> dict:
 
 def mix(a: dict, b: dict, fac: float, nodes=None, fac_link=None, note=None) -> dict:
     """(1 − fac)·a + fac·b; ``fac_link`` (a program link into ``nodes``) drives the factor
-    per hit. An emissive side under a driven factor keeps the constant factor (the engine
-    has no per-hit emission yet): ``note`` is told."""
+    per hit (an emissive side's emission is then weighed per point, as Cycles does)."""
     a, b = leaf(a, note), leaf(b, note)
     d = {"type": "mix", "shaders": [a, b], "fac": min(max(float(fac), 0.0), 1.0)}
     if fac_link is not None:
-        if emits(a) or emits(b):
-            if note is not None:
-                note("Mix Shader factor is linked above an emitting shader (its default value is used)")
-        else:
-            d["nodes"] = list(nodes or [])
-            d["inputs"] = {"fac": fac_link}
+        d["nodes"] = list(nodes or [])
+        d["inputs"] = {"fac": fac_link}
     return d
 
 

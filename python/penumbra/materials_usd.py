@@ -247,7 +247,7 @@ def _read_surface(shader, key, time, warn, texture) -> dict:
     else:
         surface = _preview(inputs)
     programmed = sid == PREVIEW and texture is not None and any(
-        n in inputs.sources for n in ("metallic", "normal"))
+        n in inputs.sources for n in ("metallic", "normal", "emissiveColor"))
     if programmed and "metallic" in inputs.sources:
         surface.specular = True  # a textured metallic needs the Principled lobe set
     d = to_engine_dict(surface, key, inputs.notes)
@@ -305,9 +305,11 @@ def _preview_program(d: dict, inputs, texture, key: str):
     roughness and opacity textures move into it, metallic reads one raw channel, and the
     normal map's texture (raw, scale / bias applied in the program, so values in [-1, 1]
     survive) feeds a tangent-space Normal Map node."""
-    metal = normal = None
+    metal = normal = emissive = None
     if "metallic" in inputs.sources and d["type"] == "principled":
         metal = _data_texture(inputs, "metallic", texture, key)
+    if "emissiveColor" in inputs.sources:
+        emissive = _emission_texture(inputs, texture, key)
     if "normal" in inputs.sources:
         ref = inputs.texture_ref("normal")
         # a missing file stays the "normal map" note (its loader warning would repeat the
@@ -324,11 +326,11 @@ def _preview_program(d: dict, inputs, texture, key: str):
                 normal = (tid, scale, bias)
                 inputs.textured = [n for n in inputs.textured if n != "normal"]
                 inputs.notes[:] = [n for n in inputs.notes if n != "normal map"]
-    if metal is None and normal is None and not inputs.transforms:
+    if metal is None and normal is None and emissive is None and not inputs.transforms:
         return
     nodes, slots = [], {}
     source = {"base_color": "diffuseColor", "roughness": "roughness", "alpha": "opacity",
-              "metallic": "metallic", "normal": "normal"}
+              "metallic": "metallic", "normal": "normal", "emission": "emissiveColor"}
 
     def image(tid, slot):
         node = {"type": "tex_image", "texture": tid}
@@ -348,6 +350,8 @@ def _preview_program(d: dict, inputs, texture, key: str):
             image(d.pop(tkey), slot)
     if metal is not None:
         image(metal, "metallic")
+    if emissive is not None:
+        image(emissive, "emission")  # emissiveColor is radiance: the texel is the emission
     if normal is not None:
         tid, scale, bias = normal
         image(tid, "normal")
@@ -359,6 +363,18 @@ def _preview_program(d: dict, inputs, texture, key: str):
         nodes.append({"type": "normal_map", "inputs": {"color": [len(nodes) - 1, "vector"]}})
         slots["normal"] = [len(nodes) - 1, "normal"]
     d["nodes"], d["inputs"] = nodes, slots
+
+
+def _emission_texture(inputs, texture, key: str) -> Optional[int]:
+    """The texture id of a textured emissiveColor (its colour, scale / bias applied), or None."""
+    ref = inputs.texture_ref("emissiveColor")
+    if ref is None:
+        return None
+    inputs.notes.extend(ref.notes)
+    tid = texture(ref, key)
+    if tid is not None:
+        inputs.textured = [n for n in inputs.textured if n != "emissiveColor"]
+    return tid
 
 
 def _transform2d(reader, time) -> tuple:

@@ -45,17 +45,23 @@ from typing import Optional
 SLOTS = {
     "ND_open_pbr_surface_surfaceshader": {"base_color": "base_color", "roughness": "specular_roughness",
                                           "metallic": "base_metalness", "alpha": "geometry_opacity",
-                                          "normal": "geometry_normal"},
+                                          "normal": "geometry_normal", "emission": "emission_color"},
     "ND_standard_surface_surfaceshader": {"base_color": "base_color", "roughness": "specular_roughness",
-                                          "metallic": "metalness", "alpha": "opacity", "normal": "normal"},
+                                          "metallic": "metalness", "alpha": "opacity", "normal": "normal",
+                                          "emission": "emission_color"},
     "ND_UsdPreviewSurface_surfaceshader": {"base_color": "diffuseColor", "roughness": "roughness",
-                                           "metallic": "metallic", "alpha": "opacity", "normal": "normal"},
+                                           "metallic": "metallic", "alpha": "opacity", "normal": "normal",
+                                           "emission": "emissiveColor"},
 }
+# the scalar an emission colour is multiplied by (its strength), per surface
+_EMISSION_SCALE = {"ND_open_pbr_surface_surfaceshader": ("emission_luminance", 0.0),
+                   "ND_standard_surface_surfaceshader": ("emission", 0.0)}
 # which engine material types have a slot
 _SLOT_TYPES = {"base_color": ("diffuse", "conductor", "principled"),
                "roughness": ("conductor", "dielectric", "principled"),
                "metallic": ("principled",), "alpha": ("diffuse", "conductor", "dielectric", "principled"),
-               "normal": ("diffuse", "conductor", "dielectric", "principled")}
+               "normal": ("diffuse", "conductor", "dielectric", "principled"),
+               "emission": ("diffuse", "conductor", "dielectric", "principled")}
 
 _MATH = {"multiply": "multiply", "add": "add", "subtract": "subtract", "divide": "divide",
          "min": "minimum", "max": "maximum", "power": "power", "modulo": "floored_modulo",
@@ -77,8 +83,8 @@ def needs_program(shader, sid: str) -> bool:
         up = _upstream(shader.GetInput(name))
         if up is None:
             continue
-        if slot == "normal":
-            return True
+        if slot in ("normal", "emission"):
+            return True  # the static reading has no normal map nor emission texture
         depth = 0
         while up is not None and depth < 16:
             cat = _quick_category(up[0])
@@ -122,6 +128,16 @@ def mtlx_program(d: dict, shader, sid: str, inputs, texture, key: str):
         if abs(k - 1.0) > 1e-6:
             slots["base_color"] = [b.add("vector_math", {"vector": slots["base_color"], "scale": k},
                                          operation="scale"), "vector"]
+    if "emission" in slots and sid in _EMISSION_SCALE:
+        name, default = _EMISSION_SCALE[sid]
+        if _upstream(shader.GetInput(name)) is not None:
+            inputs.notes.append(f"{name} network (its constant value is used)")
+        k = inputs.float(name, default)
+        if k > 0.0:
+            slots["emission"] = [b.add("vector_math", {"vector": slots["emission"], "scale": k},
+                                       operation="scale"), "vector"]
+        else:
+            del slots["emission"]  # no strength: no emission
     if b.images:  # tiling and texture coordinates are done in the program
         inputs.notes[:] = [n for n in inputs.notes if not n.endswith((": uvtiling", ": uvoffset")) and not any(
             n.startswith((f"{node}: texcoord from", f"{node}: UV set")) for node in b.images)]

@@ -347,3 +347,20 @@ def program_input(builder: ProgramBuilder, sock):
         return None
     v = builder.input_value(sock)
     return v if isinstance(v, list) and len(v) == 2 and isinstance(v[1], str) else None
+
+
+def emission_input(builder: ProgramBuilder, color_sock, strength_sock):
+    """The program value for an emission: a link to Color × Strength (one ``vector_math``
+    multiply node; the unlinked one a constant), or None when neither socket is linked to
+    anything the engine evaluates (the constant emission then stands)."""
+    c = program_input(builder, color_sock) if color_sock is not None else None
+    s = program_input(builder, strength_sock) if strength_sock is not None else None
+    if c is None and s is None:
+        return None
+    if c is None:
+        c = _value(color_sock.default_value)[:3] if color_sock is not None else [1.0, 1.0, 1.0]
+    if s is None:
+        s = float(strength_sock.default_value) if strength_sock is not None else 1.0
+    builder.nodes.append({"type": "vector_math", "operation": "multiply", "name": "emission",
+                          "inputs": {"vector": c, "vector_001": s}})
+    return [len(builder.nodes) - 1, "vector"]

@@ -553,7 +553,7 @@ class _Reader:
         """On a ``doubleSided`` mesh an emissive material emits from both faces (as Blender, which
         writes doubleSided = 1, renders it in Cycles): a two-sided copy of material ``k``."""
         name, d = self.data.materials[k]
-        if "emission" not in d or d.get("emission_two_sided"):
+        if ("emission" not in d and "emission" not in d.get("inputs", {})) or d.get("emission_two_sided"):
             return k
         key = name + ":two_sided"
         if key not in self.material_index:
@@ -648,10 +648,11 @@ class _Reader:
             scale, bias = scale[:1], bias[:1]
         if (scale != 1).any() or (bias != 0).any():
             px = px * scale + bias
-        if px.min() < 0.0 or px.max() > 1.0:
-            self.warn(f"{material}: {ref.input} texture {ref.shown} has values outside [0, 1] "
-                      f"({px.min():g} .. {px.max():g}); clamped")
-            px = np.clip(px, 0.0, 1.0)
+        radiance = ref.input in ("emissiveColor", "emission_color", "emission")  # any value >= 0
+        if px.min() < 0.0 or (px.max() > 1.0 and not radiance):
+            self.warn(f"{material}: {ref.input} texture {ref.shown} has values outside "
+                      f"{'[0, inf)' if radiance else '[0, 1]'} ({px.min():g} .. {px.max():g}); clamped")
+            px = np.clip(px, 0.0, None if radiance else 1.0)
         name = f"{material}:{os.path.basename(ref.file)}"
         return self.add_texture(name, np.ascontiguousarray(px), ref.wrap, key=key)
 

@@ -20,11 +20,12 @@ def test_mix_add_transparent_dicts():
     # a driven factor carries the program
     d = closures.mix(A, B, 0.5, [{"type": "tex_checker"}], [0, "fac"])
     assert d["nodes"] == [{"type": "tex_checker"}] and d["inputs"] == {"fac": [0, "fac"]}
-    # ... unless a side emits (no per-hit emission yet): noted, constant factor
+    # ... over an emitting side too (the emission is weighed per point), with no note
     notes = []
     e = {"type": "diffuse", "base_color": [0, 0, 0], "emission": [1, 1, 1]}
     d = closures.mix(e, B, 0.5, [{"type": "tex_checker"}], [0, "fac"], note=notes.append)
-    assert "nodes" not in d and len(notes) == 1 and "emitting" in notes[0]
+    assert d["inputs"] == {"fac": [0, "fac"]} and not notes
+    assert closures.emits(d)
     # a constant alpha on a side becomes a mix with transparent
     d = closures.mix(dict(A, alpha=0.25), B, 0.5)
     assert d["shaders"][0] == {"type": "mix", "shaders": [closures.TRANSPARENT, A], "fac": 0.25}

@@ -1,0 +1,75 @@
+"""Emission from a node program through the USD route: a UsdPreviewSurface whose
+emissiveColor is a UsdUVTexture becomes the program's ``emission`` input; the camera sees the
+texels as radiance (a 2 × 1 texture, clamped: the outer quarters are its two texels)."""
+
+import copy
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pxr")
+pytest.importorskip("PIL")
+from PIL import Image  # noqa: E402
+
+from penumbra.usd import read_usd  # noqa: E402
+
+STAGE = """
+def Material "M"
+{
+    token outputs:surface.connect = </M/Preview.outputs:surface>
+    def Shader "Preview"
+    {
+        uniform token info:id = "UsdPreviewSurface"
+        color3f inputs:diffuseColor = (0, 0, 0)
+        color3f inputs:emissiveColor.connect = </M/Glow.outputs:rgb>
+        token outputs:surface
+    }
+    def Shader "Glow"
+    {
+        uniform token info:id = "UsdUVTexture"
+        asset inputs:file = @glow.png@
+        token inputs:sourceColorSpace = "raw"
+        token inputs:wrapS = "clamp"
+        token inputs:wrapT = "clamp"
+        float4 inputs:scale = (3, 3, 3, 1)
+        float2 inputs:st.connect = </M/uv.outputs:result>
+        float3 outputs:rgb
+    }
+    def Shader "uv"
+    {
+        uniform token info:id = "UsdPrimvarReader_float2"
+        string inputs:varname = "st"
+        float2 outputs:result
+    }
+}
+def Mesh "quad" (prepend apiSchemas = ["MaterialBindingAPI"])
+{
+    point3f[] points = [(0, 0, 0), (2, 0, 0), (2, 1, 0), (0, 1, 0)]
+    int[] faceVertexCounts = [4]
+    int[] faceVertexIndices = [0, 1, 2, 3]
+    texCoord2f[] primvars:st = [(0, 0), (1, 0), (1, 1), (0, 1)] (interpolation = "vertex")
+    rel material:binding = </M>
+}
+"""
+
+TEXELS = np.array([[[0, 0, 0], [255, 128, 64]]], np.uint8)
+
+
+def test_textured_emissive_color_is_emitted_per_point(usda, tmp_path):
+    import penumbra
+
+    Image.fromarray(TEXELS).save(tmp_path / "glow.png")
+    d = read_usd(usda(STAGE))
+    (_, mat), = d.materials
+    assert "emission" in mat["inputs"], mat
+    assert [n["type"] for n in mat["nodes"]] == ["tex_image"]
+    assert not any("emissiveColor" in w for w in d.warnings), d.warnings
+    d = copy.copy(d)
+    m = np.eye(4)
+    m[:3, 3] = [1.0, 0.5, 1.0]
+    d.camera = {"type": "orthographic", "transform": m, "ortho_size": 2.0, "fov_axis": "x"}
+    img = penumbra.render(d.build(), "pt", spp=4, size=(40, 20), seed=1).image[..., :3]
+    assert np.isfinite(img).all()
+    right = 3.0 * TEXELS[0, 1] / 255.0
+    np.testing.assert_allclose(img[:, 1:9], 0.0, atol=1e-6)
+    np.testing.assert_allclose(img[:, 31:39].reshape(-1, 3), np.broadcast_to(right, (160, 3)), rtol=1e-4)
