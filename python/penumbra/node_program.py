@@ -352,15 +352,20 @@ def program_input(builder: ProgramBuilder, sock):
 def emission_input(builder: ProgramBuilder, color_sock, strength_sock):
     """The program value for an emission: a link to Color × Strength (one ``vector_math``
     multiply node; the unlinked one a constant), or None when neither socket is linked to
-    anything the engine evaluates (the constant emission then stands)."""
+    anything the engine evaluates (the constant emission then stands), or the unlinked one is
+    zero (a textured Emission Color at Strength 0 emits nothing: no light is made)."""
     c = program_input(builder, color_sock) if color_sock is not None else None
     s = program_input(builder, strength_sock) if strength_sock is not None else None
     if c is None and s is None:
         return None
     if c is None:
         c = _value(color_sock.default_value)[:3] if color_sock is not None else [1.0, 1.0, 1.0]
+        if max(c) <= 0.0:
+            return None  # black: no emission wherever the strength goes
     if s is None:
         s = float(strength_sock.default_value) if strength_sock is not None else 1.0
+        if s <= 0.0:
+            return None  # strength 0 (Principled's default): no emission, no light
     builder.nodes.append({"type": "vector_math", "operation": "multiply", "name": "emission",
                           "inputs": {"vector": c, "vector_001": s}})
     return [len(builder.nodes) - 1, "vector"]

@@ -73,3 +73,46 @@ def test_textured_emissive_color_is_emitted_per_point(usda, tmp_path):
     right = 3.0 * TEXELS[0, 1] / 255.0
     np.testing.assert_allclose(img[:, 1:9], 0.0, atol=1e-6)
     np.testing.assert_allclose(img[:, 31:39].reshape(-1, 3), np.broadcast_to(right, (160, 3)), rtol=1e-4)
+
+
+class _Sock:
+    def __init__(self, name, value, link=None):
+        self.name = self.identifier = name
+        self.default_value = value
+        self.links = [link] if link else []
+        self.is_linked = link is not None
+        self.enabled = True
+
+
+class _Link:
+    def __init__(self, node, sock):
+        self.from_node, self.from_socket = node, sock
+
+
+class _Checker:
+    bl_idname = "ShaderNodeTexChecker"
+    name = "Checker"
+
+    def __init__(self):
+        self.inputs = [_Sock("Scale", 3.0)]
+        self.outputs = [_Sock("Color", (0, 0, 0, 1)), _Sock("Fac", 0.0)]
+
+
+def test_emission_input_is_color_times_strength_unless_zero():
+    from penumbra.node_program import ProgramBuilder, emission_input
+
+    ck = _Checker()
+    linked = _Sock("Color", (1, 1, 1, 1), _Link(ck, ck.outputs[0]))
+    b = ProgramBuilder("m", print)
+    v = emission_input(b, linked, _Sock("Strength", 2.5))
+    assert v == [1, "vector"] and b.nodes[0]["type"] == "tex_checker"
+    assert b.nodes[1]["operation"] == "multiply" and b.nodes[1]["inputs"] == {"vector": [0, "color"],
+                                                                               "vector_001": 2.5}
+    # nothing linked, or an unlinked zero: no program emission (no light is made)
+    assert emission_input(ProgramBuilder("m", print), _Sock("Color", (1, 1, 1, 1)), _Sock("Strength", 1.0)) is None
+    assert emission_input(ProgramBuilder("m", print), linked, _Sock("Strength", 0.0)) is None
+    fac = _Sock("Strength", 1.0, _Link(ck, ck.outputs[1]))
+    assert emission_input(ProgramBuilder("m", print), _Sock("Color", (0, 0, 0, 1)), fac) is None
+    b = ProgramBuilder("m", print)
+    assert emission_input(b, _Sock("Color", (0.5, 1, 1, 1)), fac) == [1, "vector"]
+    assert b.nodes[1]["inputs"] == {"vector": [0.5, 1.0, 1.0], "vector_001": [0, "fac"]}
