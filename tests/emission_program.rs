@@ -336,7 +336,7 @@ fn light_sample_and_hit_see_the_same_radiance_and_density() {
     let (mut nee, mut bsdf) = (Vec3::ZERO, Vec3::ZERO);
     let x = Vec3::new(0.2, -0.1, 0.0) - rs.camera.origin.as_vec3();
     let nx = Vec3::Z;
-    let samples = 40000;
+    let samples = 120000;
     for _ in 0..samples {
         let ul = lcg(&mut st);
         let u = Vec2::new(lcg(&mut st), lcg(&mut st));
@@ -454,5 +454,17 @@ fn driven_mix_weighs_the_emissive_leaf() {
                 );
             }
         }
+    }
+}
+
+#[test]
+fn renders_do_not_depend_on_the_thread_count() {
+    let (mut s, _) = lamp_over_floor(None);
+    s.set_camera(&look_at([0.3, -2.6, 1.6], [0.0, 0.0, 0.3], 50.0))
+        .unwrap();
+    for method in ["pt", "bdpt"] {
+        let a = render(&s, method, 16, 16, 4, 9, 1, json!({}));
+        let b = render(&s, method, 16, 16, 4, 9, 2, json!({}));
+        assert!(a.rgba == b.rgba, "{method}: 1 vs 2 threads differ");
     }
 }
