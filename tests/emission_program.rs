@@ -16,6 +16,9 @@ use serde_json::{Value, json};
 
 /// Emission strength of the textured lamp.
 const STRENGTH: f32 = 2.5;
+/// Albedo of the lamp over the floor (its underside sends the floor's light back: indirect
+/// light for the photon and VPL methods).
+const LAMP_ALBEDO: f32 = 0.6;
 
 /// A 4 × 4 RGB texture with strong contrast (a black texel included).
 fn lamp_texture() -> Texture {
@@ -38,9 +41,10 @@ fn lamp_texture() -> Texture {
     Texture::new("lamp", 4, 4, 3, d, "clamp").unwrap()
 }
 
-/// The lamp's material: Emission(Color = image, Strength = STRENGTH) on a black diffuse.
-fn lamp_material(t: usize) -> Value {
-    json!({"type": "diffuse", "base_color": [0, 0, 0],
+/// The lamp's material: Emission(Color = image, Strength = STRENGTH) on a diffuse of albedo
+/// `base`.
+fn lamp_material(t: usize, base: f32) -> Value {
+    json!({"type": "diffuse", "base_color": [base, base, base],
         "nodes": [{"type": "tex_image", "texture": t},
                   {"type": "vector_math", "operation": "multiply",
                    "inputs": {"vector": [0, "color"], "vector_001": [STRENGTH, STRENGTH, STRENGTH]}}],
@@ -68,7 +72,7 @@ fn camera_sees_texture_times_strength() {
     let tex = lamp_texture();
     let mut s = Scene::new();
     let t = s.add_texture(tex.clone());
-    s.add_material("lamp", &lamp_material(t)).unwrap();
+    s.add_material("lamp", &lamp_material(t, 0.0)).unwrap();
     let m = s.add_mesh(uv_quad("lamp"));
     s.add_instance(m, DMat4::IDENTITY, "lamp").unwrap();
     s.set_camera(&ortho_down(1.0, 2.0)).unwrap();
@@ -92,8 +96,8 @@ fn camera_sees_texture_times_strength() {
     assert!(worst < 2e-3, "worst relative error {worst}");
 }
 
-/// The lamp (1 × 1 m, centred at height 1, facing down; UV u along +x, v along −y) over a
-/// diffuse floor of albedo 0.5; `baked`: instead, `baked` × `baked` constant-emission
+/// The lamp (1 × 1 m, centred at height 1, facing down, albedo [`LAMP_ALBEDO`]; UV u along
+/// +x, v along −y) over a diffuse floor of albedo 0.5; `baked`: instead, `baked` × `baked` constant-emission
 /// sub-quads with the texture's mean over each.
 fn lamp_over_floor(baked: Option<usize>) -> (Scene, Texture) {
     let tex = lamp_texture();
@@ -112,7 +116,8 @@ fn lamp_over_floor(baked: Option<usize>) -> (Scene, Texture) {
         * DMat4::from_scale(DVec3::splat(0.5));
     match baked {
         None => {
-            s.add_material("lamp", &lamp_material(t)).unwrap();
+            s.add_material("lamp", &lamp_material(t, LAMP_ALBEDO))
+                .unwrap();
             let mut q = uv_quad("lamp");
             q.material_ids = vec![1; 2];
             let m = s.add_mesh(q);
@@ -127,7 +132,8 @@ fn lamp_over_floor(baked: Option<usize>) -> (Scene, Texture) {
                     let mat = s
                         .add_material(
                             &format!("lamp{a}_{b}"),
-                            &json!({"type": "diffuse", "base_color": [0, 0, 0],
+                            &json!({"type": "diffuse",
+                                    "base_color": [LAMP_ALBEDO, LAMP_ALBEDO, LAMP_ALBEDO],
                                     "emission": [e.x, e.y, e.z]}),
                         )
                         .unwrap();
@@ -466,5 +472,37 @@ fn renders_do_not_depend_on_the_thread_count() {
         let a = render(&s, method, 16, 16, 4, 9, 1, json!({}));
         let b = render(&s, method, 16, 16, 4, 9, 2, json!({}));
         assert!(a.rgba == b.rgba, "{method}: 1 vs 2 threads differ");
+    }
+}
+
+#[test]
+fn every_method_reads_the_program_emission() {
+    // the lamp over the floor through every method: finite, and the image mean near pt's
+    // (biased methods within 12 %): a method reading the estimate instead of the program,
+    // or no emission, is far off (the lamp's top is dark: its back faces the camera)
+    let (mut s, _) = lamp_over_floor(None);
+    s.set_camera(&look_at([0.3, -2.6, 1.6], [0.0, 0.0, 0.3], 50.0))
+        .unwrap();
+    let mean = |m: &str, spp: u32| {
+        let out = render(&s, m, 24, 24, spp, 4, 0, json!({}));
+        assert!(out.rgba.iter().all(|x| x.is_finite()), "{m}: NaN/Inf");
+        let v = mean_rgb(&out.rgba);
+        (v[0] + v[1] + v[2]) / 3.0
+    };
+    let pt = mean("pt", 64);
+    for (m, spp) in [
+        ("bdpt", 16),
+        ("lt", 32),
+        ("pm", 8),
+        ("ppm", 8),
+        ("sppm", 8),
+        ("vpl", 8),
+        ("ic", 8),
+        ("pbgi", 8),
+        ("mlt", 16),
+    ] {
+        let v = mean(m, spp);
+        println!("{m}: mean {v:.5} / pt {pt:.5} − 1 = {:+.4}", v / pt - 1.0);
+        assert!((v / pt - 1.0).abs() < 0.12, "{m}: mean {v} vs pt {pt}");
     }
 }
