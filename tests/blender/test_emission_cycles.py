@@ -1,5 +1,5 @@
 """Emission driven by nodes renders like Cycles: seen from above by an orthographic camera
-under a dim sky, a grey floor lit only by three emissive planes hanging over it — an Emission
+under a dim sky, a grey Diffuse floor lit only by three emissive planes hanging over it — an Emission
 shader whose Color is an Image Texture (4 × 4 float texels, Linear, Extend) at Strength 3, a
 Principled BSDF whose Emission Color is a checker (Strength 2), and a Mix Shader of a Diffuse
 and an Emission (4) whose factor is a gradient (per hit). Penumbra (the add-on's export,
@@ -15,7 +15,7 @@ bpy = pytest.importorskip("bpy")
 import scenes  # noqa: E402
 
 N = 48
-SPP = 256
+SPP = 512
 HEIGHT = 0.35
 LAMPS = {"image": (-0.5, 0.45), "checker": (0.5, 0.45), "mix": (0.0, -0.5)}
 LAMP_SIZE = 0.5
@@ -27,9 +27,11 @@ TEXELS = np.array([[(0.9, 0.2, 0.1), (0.1, 0.8, 0.3), (0.2, 0.3, 1.0), (1.0, 1.0
 
 def _image():
     img = bpy.data.images.new("texels", 4, 4, alpha=True, float_buffer=True)
+    img.colorspace_settings.name = "Linear Rec.709"  # before the pixels: it regenerates them
     rgba = np.concatenate([TEXELS, np.ones((4, 4, 1), np.float32)], axis=2)
     img.pixels.foreach_set(rgba[::-1].ravel())  # Blender's rows start at the bottom
-    img.colorspace_settings.name = "Linear Rec.709"
+    img.update()
+    img.pack()
     return img
 
 
@@ -78,7 +80,15 @@ def _scene(engine):
     scene = bpy.context.scene
     bpy.ops.mesh.primitive_plane_add(size=2.2, location=(0, 0, 0))
     floor = bpy.context.active_object
-    floor.data.materials.append(scenes.principled("floor", (0.8, 0.8, 0.8), 1.0))
+    fm = bpy.data.materials.new("floor")
+    if bpy.app.version < (5, 0, 0):
+        fm.use_nodes = True
+    ft = fm.node_tree
+    ft.nodes.clear()
+    fd = ft.nodes.new("ShaderNodeBsdfDiffuse")
+    fd.inputs["Color"].default_value = (0.8, 0.8, 0.8, 1)
+    ft.links.new(fd.outputs[0], ft.nodes.new("ShaderNodeOutputMaterial").inputs["Surface"])
+    floor.data.materials.append(fm)
     for name, (x, y) in LAMPS.items():
         bpy.ops.mesh.primitive_plane_add(size=LAMP_SIZE, location=(x, y, HEIGHT))
         obj = bpy.context.active_object
