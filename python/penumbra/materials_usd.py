@@ -291,6 +291,13 @@ def _read_surface(shader, key, time, warn, texture) -> dict:
                 mtlx_program(d, shader, sid, inputs, texture, key)
         except (TypeError, ValueError, IndexError, KeyError) as e:  # malformed values in the network
             inputs.notes.append(f"its MaterialX network ({type(e).__name__}: {e}; the constant values are used)")
+    if sid == ND_SURFACE and texture is not None:
+        from .mtlx_program import edf_program
+
+        try:
+            edf_program(d, shader, inputs, texture, key)
+        except (TypeError, ValueError, IndexError, KeyError) as e:  # malformed values in the network
+            inputs.notes.append(f"its emission network ({type(e).__name__}: {e}; the constant value is used)")
     if inputs.textured:
         names = ", ".join(inputs.textured)
         inputs.notes.append(f"textures (inputs {names} use the shader's default value)")

@@ -34,6 +34,8 @@ ND_SURFACE = "ND_surface"
 DIFFUSE_BSDFS = ("ND_oren_nayar_diffuse_bsdf", "ND_burley_diffuse_bsdf")
 CONDUCTOR = "ND_conductor_bsdf"
 EDFS = ("ND_uniform_edf",)
+#: the note of a textured edf colour that no program reads (mtlx_program.edf_program replaces it)
+TEXTURED_EMISSION = "a textured emission colour (its constant value is used)"
 
 
 def _closure(shader, name: str):
@@ -96,7 +98,7 @@ def read(shader, time, inputs_cls, surface_cls, blender_written: bool = False):
         e = inputs_cls(edf, time)
         s.emission = e.color("color", (1.0, 1.0, 1.0))
         if e.textured:
-            (inputs or own).notes.append("a textured emission colour (its constant value is used)")
+            (inputs or own).notes.append(TEXTURED_EMISSION)
         (inputs or own).notes.extend(e.notes)
     if inputs is None:
         inputs = own

@@ -153,6 +153,28 @@ def mtlx_program(d: dict, shader, sid: str, inputs, texture, key: str):
     d["nodes"], d["inputs"] = b.nodes, slots
 
 
+def edf_program(d: dict, shader, inputs, texture, key: str):
+    """ND_surface whose edf (ND_uniform_edf, Blender's Emission shader) has a colour network
+    (an image, a procedural): the program's ``emission`` input, per point; a plain texture
+    on the diffuse colour joins the program."""
+    from .materials_usd_surface import TEXTURED_EMISSION, _closure
+
+    edf, _ = _closure(shader, "edf")
+    if edf is None or _upstream(edf.GetInput("color")) is None:
+        return
+    b = _Builder(inputs, texture, key)
+    v = b.value(edf.GetInput("color"), "emission")
+    b.notes_to(inputs.notes)
+    if not (isinstance(v, list) and len(v) == 2 and isinstance(v[1], str)):
+        return
+    inputs.notes[:] = [n for n in inputs.notes if n != TEXTURED_EMISSION]
+    slots = {"emission": v}
+    for tkey, slot in (("base_color_texture", "base_color"), ("alpha_texture", "alpha")):
+        if d.get(tkey) is not None:
+            slots[slot] = [b.add("tex_image", {}, texture=d.pop(tkey)), "color"]
+    d["nodes"], d["inputs"] = b.nodes, slots
+
+
 class _Builder:
     def __init__(self, inputs, texture, key):
         self.inputs, self.texture, self.key = inputs, texture, key

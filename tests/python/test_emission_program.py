@@ -116,3 +116,70 @@ def test_emission_input_is_color_times_strength_unless_zero():
     b = ProgramBuilder("m", print)
     assert emission_input(b, _Sock("Color", (0.5, 1, 1, 1)), fac) == [1, "vector"]
     assert b.nodes[1]["inputs"] == {"vector": [0.5, 1.0, 1.0], "vector_001": [0, "fac"]}
+
+
+ND_STAGE = """
+def Material "Lamp"
+{
+    token outputs:mtlx:surface.connect = </Lamp/node.outputs:surface>
+    def Shader "node"
+    {
+        uniform token info:id = "ND_surface"
+        token inputs:edf.connect = </Lamp/Graph.outputs:edf>
+        token outputs:surface
+    }
+    def NodeGraph "Graph"
+    {
+        token outputs:edf.connect = </Lamp/Graph/edf.outputs:out>
+        def Shader "coords"
+        {
+            uniform token info:id = "ND_geompropvalue_vector2"
+            string inputs:geomprop = "st"
+            float2 outputs:out
+        }
+        def Shader "image"
+        {
+            uniform token info:id = "ND_image_color3"
+            asset inputs:file = @glow.png@ (colorSpace = "lin_rec709")
+            string inputs:uaddressmode = "clamp"
+            string inputs:vaddressmode = "clamp"
+            float2 inputs:texcoord.connect = </Lamp/Graph/coords.outputs:out>
+            color3f outputs:out
+        }
+        def Shader "edf"
+        {
+            uniform token info:id = "ND_uniform_edf"
+            color3f inputs:color.connect = </Lamp/Graph/image.outputs:out>
+            token outputs:out
+        }
+    }
+}
+def Mesh "quad" (prepend apiSchemas = ["MaterialBindingAPI"])
+{
+    point3f[] points = [(0, 0, 0), (2, 0, 0), (2, 1, 0), (0, 1, 0)]
+    int[] faceVertexCounts = [4]
+    int[] faceVertexIndices = [0, 1, 2, 3]
+    texCoord2f[] primvars:st = [(0, 0), (1, 0), (1, 1), (0, 1)] (interpolation = "vertex")
+    rel material:binding = </Lamp>
+}
+"""
+
+
+def test_materialx_emission_shader_with_an_image_is_emitted_per_point(usda, tmp_path):
+    """Blender's Emission shader as USD writes it (ND_surface ← ND_uniform_edf) with an image
+    on its colour: the program's emission input."""
+    import penumbra
+
+    Image.fromarray(TEXELS).save(tmp_path / "glow.png")
+    d = read_usd(usda(ND_STAGE))
+    (_, mat), = d.materials
+    assert "emission" in mat.get("inputs", {}), (mat, d.warnings)
+    assert not any("emission" in w for w in d.warnings), d.warnings
+    d = copy.copy(d)
+    m = np.eye(4)
+    m[:3, 3] = [1.0, 0.5, 1.0]
+    d.camera = {"type": "orthographic", "transform": m, "ortho_size": 2.0, "fov_axis": "x"}
+    img = penumbra.render(d.build(), "pt", spp=4, size=(40, 20), seed=1).image[..., :3]
+    np.testing.assert_allclose(img[:, 1:9], 0.0, atol=1e-6)
+    right = TEXELS[0, 1] / 255.0
+    np.testing.assert_allclose(img[:, 31:39].reshape(-1, 3), np.broadcast_to(right, (160, 3)), rtol=1e-4)
