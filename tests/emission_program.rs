@@ -337,6 +337,7 @@ fn light_sample_and_hit_see_the_same_radiance_and_density() {
     s.set_camera(&ortho_down(0.5, 2.0)).unwrap();
     let rs = RenderScene::build(&s, 8, 8);
     assert_eq!(rs.lights.shaded.len(), 2);
+    assert_eq!(rs.analysis()["emissive_triangles_per_point"], 2);
     let mut st = 5u64;
     let mut checked = 0;
     let (mut nee, mut bsdf) = (Vec3::ZERO, Vec3::ZERO);

@@ -130,6 +130,8 @@ impl RenderScene<'_> {
             "delta_lights": count(&|l| l.is_delta()),
             "area_lights": count(&|l| matches!(l, Light::Sphere{..} | Light::Rect{..} | Light::Disk{..})),
             "emissive_triangles": self.lights.emissive_triangles,
+            // of which a node program gives the radiance per point (src/world/emitter.rs)
+            "emissive_triangles_per_point": self.lights.shaded.len(),
             "environment": self.lights.environment.is_some(),
             "environment_map": self.scene.environment.as_ref().is_some_and(|e| e.texture.is_some()),
             "lights_at_infinity": self.lights.lights.iter().filter(|l| l.is_infinite()).count(),
