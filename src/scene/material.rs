@@ -607,11 +607,16 @@ impl Material {
         Ok(self)
     }
 
-    /// True if the BSDF is the same at every hit (no texture, program or driven mix).
+    /// True if the BSDF is the same at every hit (no texture, program or driven mix; a
+    /// program that drives the emission only leaves the BSDF static).
     pub fn is_static(&self) -> bool {
         self.roughness_texture.is_none()
             && self.base_color_texture.is_none()
-            && self.program.is_none()
+            && self.program.as_ref().is_none_or(|p| {
+                Slot::ALL
+                    .iter()
+                    .all(|&s| s == Slot::Emission || !p.program.has(s))
+            })
             && self.closure.as_ref().is_none_or(|c| !c.is_dynamic())
     }
 
