@@ -76,10 +76,23 @@ impl Grid {
         frame: &Frame,
         ng: Vec3,
         i: usize,
+        stream: (SamplerKind, u64, u64),
+    ) -> (PixelSampler, Option<Vec3>) {
+        self.ray_of_pass(frame, ng, (i, 0), stream)
+    }
+
+    /// [`Self::ray`] of cell `i` in pass `pass` of the grid (adaptive ray counts): sample
+    /// `i + pass·MN` of the stream, so each pass jitters the cells afresh.
+    pub fn ray_of_pass(
+        &self,
+        frame: &Frame,
+        ng: Vec3,
+        (i, pass): (usize, u32),
         (kind, key, seed): (SamplerKind, u64, u64),
     ) -> (PixelSampler, Option<Vec3>) {
         let (j, k) = self.cell(i);
-        let mut sampler = PixelSampler::new(kind, key, i as u32, seed);
+        let index = i as u32 + pass * self.len() as u32;
+        let mut sampler = PixelSampler::new(kind, key, index, seed);
         let w = frame.to_world(self.direction(j, k, sampler.next_2d()));
         (sampler, (w.dot(ng) > 0.0).then_some(w))
     }

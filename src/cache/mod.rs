@@ -6,12 +6,14 @@
 //! - [`octree`]: records by reach; lookup from the root down the child holding p.
 //! - [`store`]: the cache (records + octree, neighbour clamping, interpolation).
 //! - [`hemisphere`]: the M×N stratified hemisphere, its estimate and gradients.
+//! - [`adaptive`]: a record's ray count from its own noise (passes of its grid).
 //! - [`query`]: a lookup point with its gathering side and pixel footprint.
 //! - [`fill`]: the deterministic coarse-to-fine parallel fill.
 //! - [`file`]: records saved to and loaded from a cache file.
 //! - [`kept`]: records a render session keeps in memory between renders.
 //! - [`debug`]: per-pixel debug passes (records, used, computed).
 
+pub mod adaptive;
 pub mod debug;
 pub mod file;
 pub mod fill;

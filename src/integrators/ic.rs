@@ -50,6 +50,10 @@ method_params! {
     pub struct IcParams {
         /// Hemisphere rays per record, stratified M×N with N ≈ πM (the lecture's range is 500-5000).
         rays: i64 = 1024, [Some(8.0), Some(65536.0)];
+        /// Adaptive ray count: most passes of the M×N grid a record shoots (up to max_passes × rays). After each pass it shoots another while the standard deviation of its E (from pairs of neighbouring cells) exceeds record_noise × (E + its direct irradiance); 1 = every record shoots `rays`.
+        max_passes: i64 = 1, [Some(1.0), Some(64.0)];
+        /// For max_passes > 1: the standard deviation of a record's E aimed at, relative to E plus the direct irradiance there.
+        record_noise: f64 = 0.02, [Some(0.0), Some(1.0)];
         /// Radiance of a hemisphere ray (emission at its hit is never counted).
         secondary: SecondaryKind = SecondaryKind::Path, {
             /// Direct light at the ray's hit only (one diffuse bounce).
@@ -201,6 +205,10 @@ impl Ic {
             radius: self.radius,
             gradient_limit: self.p.gradient_limit,
             shrink_gradients: self.p.shrink_gradients,
+            passes: crate::cache::adaptive::Rule {
+                max_passes: self.p.max_passes as u32,
+                noise: self.p.record_noise as f32,
+            },
             sampler: ctx_sampler,
             seed,
             photons,

@@ -7,18 +7,24 @@
 use super::secondary::Secondary;
 use super::walk::{AtDiffuse, Endpoint, Limits, Walk, WalkOut};
 use crate::bsdf::{Bsdf, Frame};
+use crate::cache::adaptive::{Passes, Rule};
 use crate::cache::fill::{FillStats, fill};
 use crate::cache::hemisphere::{Estimate, Grid, RaySample, estimate};
 use crate::cache::query::Query;
-use crate::cache::record::Record;
+use crate::cache::record::{LUMINANCE, Record};
 use crate::cache::store::Cache;
 use crate::integrators::Stats;
 use crate::photon_map::{Kernel, KnnScratch, PhotonMap, SurfacePoint};
 use crate::sampling::dims;
 use crate::sampling::hash::mix64;
 use crate::sampling::sampler::SamplerKind;
+use crate::sampling::{PixelSampler, Sampler};
+use crate::transport::nee::direct_light_unweighted;
 use crate::world::RenderScene;
 use rayon::prelude::*;
+
+/// Next-event estimates of a record's direct irradiance (adaptive ray counts only).
+pub const DIRECT_SAMPLES: u32 = 8;
 
 /// Everything that decides a record, shared by all threads.
 pub struct Gatherer<'a> {
@@ -38,6 +44,8 @@ pub struct Gatherer<'a> {
     pub gradient_limit: bool,
     /// Shrink the records' gradients by their noise (not with the `direct` secondary).
     pub shrink_gradients: bool,
+    /// How many passes of the grid a record shoots (adaptive ray count).
+    pub passes: Rule,
     pub sampler: SamplerKind,
     pub seed: u64,
     /// For `secondary = photon`: the map of indirect light, its k nearest, and the rays
@@ -59,6 +67,8 @@ pub struct Counters {
 /// The rays of one record before its deeper-cache endpoints are resolved.
 pub struct Shot {
     pub samples: Vec<RaySample>,
+    /// Hemisphere rays shot (passes × MN).
+    pub rays: u64,
     pub ends: Vec<(u32, Endpoint)>,
     pub stats: Stats,
 }
@@ -68,7 +78,8 @@ impl Gatherer<'_> {
         self.secondary.cache_count()
     }
 
-    /// Trace the record's rays at `level` around (q.p, q.n).
+    /// Trace the record's rays at `level` around (q.p, q.n): passes of the grid while
+    /// [`Gatherer::passes`] asks for more (adaptive ray count), their cells averaged.
     pub fn shoot(&self, q: &Query, level: usize) -> Shot {
         let frame = Frame::from_normal(q.n);
         let policy = self.secondary.policy(level, self.count());
@@ -76,52 +87,93 @@ impl Gatherer<'_> {
         let mut stats = Stats::default();
         let mut ends = Vec::new();
         let mut scratch = KnnScratch::default();
-        let samples = (0..self.grid.len())
-            .map(|i| {
-                let (mut sampler, w) =
-                    self.grid
-                        .ray(&frame, q.ng, i, (self.sampler, key, self.seed));
-                let Some(w) = w else {
-                    return RaySample {
-                        l: crate::Rgb::ZERO,
-                        dist: f32::INFINITY,
+        let mut passes = Passes::new(self.grid);
+        let mut e_direct = None;
+        loop {
+            let pass = passes.count();
+            let samples = (0..self.grid.len())
+                .map(|i| {
+                    let (mut sampler, w) = self.grid.ray_of_pass(
+                        &frame,
+                        q.ng,
+                        (i, pass),
+                        (self.sampler, key, self.seed),
+                    );
+                    let Some(w) = w else {
+                        return RaySample {
+                            l: crate::Rgb::ZERO,
+                            dist: f32::INFINITY,
+                        };
                     };
-                };
-                let walk = Walk {
-                    scene: self.scene,
-                    count_first: self.count_emission,
-                    policy,
-                    lim: self.limits,
-                    cache_roughness: self.cache_roughness,
-                    cache: None,
-                };
-                let t = walk.trace(
-                    (q.si.spawn(w), w),
-                    (&mut sampler, dims::HEMISPHERE_RAY),
-                    mix64(key ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)),
-                    &mut stats,
-                    WalkOut::default(),
-                );
-                let mut l = t.l;
-                for e in t.endpoints() {
-                    match &self.photons {
-                        Some((map, k, _)) => {
-                            l += e.weight * photon_irradiance(map, *k, &e.query, &mut scratch)
+                    let walk = Walk {
+                        scene: self.scene,
+                        count_first: self.count_emission,
+                        policy,
+                        lim: self.limits,
+                        cache_roughness: self.cache_roughness,
+                        cache: None,
+                    };
+                    let index = i as u64 + pass as u64 * self.grid.len() as u64;
+                    let t = walk.trace(
+                        (q.si.spawn(w), w),
+                        (&mut sampler, dims::HEMISPHERE_RAY),
+                        mix64(key ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15)),
+                        &mut stats,
+                        WalkOut::default(),
+                    );
+                    let mut l = t.l;
+                    for e in t.endpoints() {
+                        match &self.photons {
+                            Some((map, k, _)) => {
+                                l += e.weight * photon_irradiance(map, *k, &e.query, &mut scratch)
+                            }
+                            None => ends.push((i as u32, *e)),
                         }
-                        None => ends.push((i as u32, *e)),
                     }
-                }
-                RaySample {
-                    l,
-                    dist: t.first_dist,
-                }
-            })
-            .collect();
+                    RaySample {
+                        l,
+                        dist: t.first_dist,
+                    }
+                })
+                .collect();
+            passes.add(samples);
+            if passes.count() >= self.passes.max_passes {
+                break;
+            }
+            let ed = *e_direct.get_or_insert_with(|| self.direct_irradiance(q, key, &mut stats));
+            if !self.passes.more(&passes, ed) {
+                break;
+            }
+        }
+        let count = passes.count();
+        if count > 1 {
+            // the cells hold the passes' mean: so does what the deeper cache adds
+            for (_, e) in &mut ends {
+                e.weight /= count as f32;
+            }
+        }
         Shot {
-            samples,
+            samples: passes.finish(),
+            rays: count as u64 * self.grid.len() as u64,
             ends,
             stats,
         }
+    }
+
+    /// The direct irradiance at a record (luminance; [`DIRECT_SAMPLES`] next-event
+    /// estimates for a white Lambertian surface): the light next to which the
+    /// record's noise is judged.
+    fn direct_irradiance(&self, q: &Query, key: u64, stats: &mut Stats) -> f32 {
+        let white = Bsdf::Lambert {
+            albedo: crate::Rgb::ONE,
+        };
+        let mut sum = crate::Rgb::ZERO;
+        for s in 0..DIRECT_SAMPLES {
+            let mut sp = PixelSampler::new(self.sampler, mix64(key ^ 0xd1ec_7e57), s, self.seed);
+            let u = (sp.next_1d(), sp.next_2d());
+            sum += direct_light_unweighted(self.scene, &q.si, &white, q.n, u, stats);
+        }
+        (sum * (std::f32::consts::PI / DIRECT_SAMPLES as f32)).dot(LUMINANCE)
     }
 
     /// The record from finished ray samples.
@@ -144,8 +196,8 @@ impl Gatherer<'_> {
         let mut shots: Vec<Shot> = queries.par_iter().map(|q| self.shoot(q, level)).collect();
         for s in &shots {
             acc.stats.add(&s.stats);
+            acc.record_rays += s.rays;
         }
-        acc.record_rays += (queries.len() * self.grid.len()) as u64;
         if let Some((next, rest)) = below.split_first_mut() {
             let next_kappa = next.kappa;
             let eq: Vec<Query> = shots
