@@ -203,7 +203,11 @@ mod tests {
         let mut one = Passes::new(grid);
         one.add(a.clone());
         let kept = one.finish();
-        assert!(kept.iter().zip(&a).all(|(x, y)| x.l == y.l && x.dist == y.dist));
+        assert!(
+            kept.iter()
+                .zip(&a)
+                .all(|(x, y)| x.l == y.l && x.dist == y.dist)
+        );
         let mut two = Passes::new(grid);
         two.add(a.clone());
         two.add(b.clone());

@@ -48,12 +48,12 @@ use walk::{AtDiffuse, Limits, Walk, WalkOut};
 method_params! {
     /// Irradiance caching.
     pub struct IcParams {
-        /// Hemisphere rays per record, stratified M×N with N ≈ πM (the lecture's range is 500-5000).
-        rays: i64 = 1024, [Some(8.0), Some(65536.0)];
+        /// Hemisphere rays per record, stratified M×N with N ≈ πM (the lecture's range is 500-5000; 512 measured best at equal time on the Principled Cornell box and sunlit room, where 1024 spent the time in the fill).
+        rays: i64 = 512, [Some(8.0), Some(65536.0)];
         /// Adaptive ray count: most passes of the M×N grid a record shoots (up to max_passes × rays). After each pass it shoots another while the standard deviation of its E (from pairs of neighbouring cells) exceeds record_noise × (E + its direct irradiance); 1 = every record shoots `rays`.
         max_passes: i64 = 1, [Some(1.0), Some(64.0)];
         /// For max_passes > 1: the standard deviation of a record's E aimed at, relative to E plus the direct irradiance there.
-        record_noise: f64 = 0.02, [Some(0.0), Some(1.0)];
+        record_noise: f64 = 0.05, [Some(0.0), Some(1.0)];
         /// Radiance of a hemisphere ray (emission at its hit is never counted).
         secondary: SecondaryKind = SecondaryKind::Path, {
             /// Direct light at the ray's hit only (one diffuse bounce).
@@ -96,8 +96,10 @@ method_params! {
         max_depth: i64 = -1, [Some(-1.0), Some(100000.0)];
         /// Glossy chains (rough metal, rough glass, Principled's specular layer) at least this rough (their smallest GGX roughness) read the cache at the diffuse surface they reach; smoother ones path trace there, as a sharp reflection would show the cache's interpolation.
         cache_roughness: f64 = 0.3, [Some(0.0), Some(1.0)];
-        /// Path length from which Russian roulette may end paths.
-        rr_depth: i64 = 5, [Some(1.0), Some(100000.0)];
+        /// Path length from which Russian roulette (by throughput) may end paths: camera paths, whose glossy rests (Principled's specular layer) would otherwise bounce on at a few percent throughput, and secondary paths, which the record averages. 2 = after the first bounce of the rest (pt uses 5).
+        rr_depth: i64 = 2, [Some(1.0), Some(100000.0)];
+        /// The same for the secondary paths of the hemisphere rays (secondary = path): roulette there adds noise to every record, which its rays then average.
+        secondary_rr_depth: i64 = 3, [Some(1.0), Some(100000.0)];
         /// Cache file: loaded (and only read) if it exists, else written after filling. Reuse across frames of a static scene; delete it when the scene changes.
         cache_file: String = String::new(), [None, None];
         /// Test only: hemisphere rays count emission at their first hit (E then includes direct light from emitters; the image counts that twice).
@@ -193,7 +195,10 @@ impl Ic {
             scene,
             grid: Grid::for_rays(self.p.rays as u32),
             secondary: self.secondary,
-            limits: self.limits(),
+            limits: Limits {
+                rr_depth: self.p.secondary_rr_depth,
+                ..self.limits()
+            },
             cache_roughness: self.p.cache_roughness as f32,
             count_emission: self.p.count_emission,
             r_min_px: self.p.r_min as f32,
@@ -273,7 +278,13 @@ impl Integrator for Ic {
                 fraction: 0.0,
                 info: json!({"phase": "ic: filling the cache"}),
             });
-            let lim = self.limits();
+            // the fill's walks look for query points: no roulette before a path's last
+            // possible endpoint (with `rr_depth` 2 they lost a third of the sunlit room's
+            // records, and its mean moved by up to −4 % from seed to seed)
+            let lim = Limits {
+                rr_depth: self.p.rr_depth.max(walk::MAX_ENDPOINTS as i64 + 1),
+                ..self.limits()
+            };
             let queries = fill::camera_queries(
                 ctx.sampler,
                 ctx.seed,
@@ -410,6 +421,17 @@ pub fn record_at(
     n: Vec3,
     seed: u64,
 ) -> Result<record::Record> {
+    record_and_rays_at(scene, params, p, n, seed).map(|(r, _)| r)
+}
+
+/// [`record_at`], and the hemisphere rays the record shot (adaptive ray counts).
+pub fn record_and_rays_at(
+    scene: &RenderScene,
+    params: &IcParams,
+    p: Vec3,
+    n: Vec3,
+    seed: u64,
+) -> Result<(record::Record, u64)> {
     let ic = Ic::new(params.clone())?;
     let g = ic.gatherer(scene, crate::sampling::sampler::SamplerKind::Sobol, seed);
     // a hit at p facing n (the scene's surface there is not needed)
@@ -428,5 +450,6 @@ pub fn record_at(
     let q = Query::new(si, -n, scene.camera.pixel_footprint(p.length()), seed);
     let mut below = ic.empty_caches(scene);
     let mut acc = Counters::default();
-    Ok(g.compute(&mut below[1..], 0, &[q], &mut acc).remove(0))
+    let rec = g.compute(&mut below[1..], 0, &[q], &mut acc).remove(0);
+    Ok((rec, acc.record_rays))
 }
