@@ -32,11 +32,11 @@ def make_sunlit_reference(spp=8192):
     np.savez_compressed(os.path.join(REFS, "sunlit-room-64-pt.npz"), mean=img, spp=spp)
 
 
-# Measured (64x64, seed 1; deterministic):
-#   cornell-box: ic 493k rays rel_mse 0.00103 (97 records), mean +0.6 %; pt at 3x the
-#     rays (62 spp, 1.49M) 0.00175.
-#   sunlit-room: ic (kappa 1.5) 777k rays rel_mse 0.0145 (98 records), mean +0.5 %; pt at
-#     3x the rays (73 spp, 2.36M) 0.0341.
+# Measured (64x64, seed 1; deterministic), session-9 defaults (rr_depth 2, secondary_rr_depth 3):
+#   cornell-box: ic 433k rays rel_mse 0.00175, mean -0.2 %; pt at 3x the rays (55 spp,
+#     1.33M) 0.00230 (before: ic 0.00103 with 493k rays, pt 0.00175).
+#   sunlit-room: ic (kappa 1.5) 657k rays rel_mse 0.0096, mean +0.9 %; pt at 3x the rays
+#     (61 spp, 1.97M) 0.0430 (before: 0.0145 with 777k rays, pt 0.0341).
 CASES = {
     "cornell-box": {"rays": 256, "r_max": 10.0},
     "sunlit-room": {"rays": 256, "r_max": 10.0, "kappa": 1.5},

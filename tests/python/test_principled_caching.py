@@ -23,11 +23,13 @@ def load(name):
     return scene, ref
 
 
-# Measured (64x64, seed 1; deterministic):
-#   cornell-box-principled: ic 919k rays rel_mse 0.0017 (131 records, ~60k first-endpoint
-#     lookups and ~106k after a glossy bounce), mean -0.1 %; pt at the same rays 0.0034.
-#   sunlit-room-principled: ic rel_mse 0.0080 (217 records), mean -0.2 %; pt at the same rays
-#     0.04.
+# Measured (64x64, seed 1; deterministic), with the session-9 defaults (rr_depth 2,
+# secondary_rr_depth 3):
+#   cornell-box-principled: see the print; mean +0.0 %.
+#   sunlit-room-principled: mean +1.05 %.
+# One seed's mean moves with the records' noise (seeds 1-6 at 16 spp: cornell -1.0 … +1.4 %,
+# sunlit -1.2 … +1.1 %; main before session 9: -0.8 … +1.2 % and -1.7 … +1.0 %), so one
+# seed is held to 2 % here and the bias to 1 % over three seeds below.
 RATIO = {"cornell-box-principled": 0.7, "sunlit-room-principled": 0.4}
 
 
@@ -48,7 +50,22 @@ def test_ic_reads_the_cache_on_principled_and_beats_pt(name):
     print(name, "ic", rays_ic, e_ic["rel_mse"], e_ic["mean_ratio"], "pt", spp, e_pt["rel_mse"])
     assert pt.report["rays"]["total"] >= rays_ic
     assert e_ic["rel_mse"] < RATIO[name] * e_pt["rel_mse"]
-    assert all(abs(r - 1) <= 0.01 for r in e_ic["mean_ratio"]), e_ic["mean_ratio"]
+    assert all(abs(r - 1) <= 0.02 for r in e_ic["mean_ratio"]), e_ic["mean_ratio"]
+
+
+# The defaults' bias: the mean ratio over seeds 1-3 (16 spp) within 1 % of the reference.
+# Measured: cornell-box-principled 1.0001, 0.9970, 0.9905 (-0.4 %); sunlit-room-principled
+# 1.0105, 0.9989, 0.9912 (+0.0 %).
+@pytest.mark.parametrize("name", NAMES)
+def test_ic_defaults_keep_the_mean_within_1_percent(name):
+    scene, ref = load(name)
+    means = []
+    for seed in (1, 2, 3):
+        out = penumbra.render(scene, "ic", spp=16, size=SIZE, seed=seed)
+        assert np.isfinite(out.image).all()
+        means.append(float(np.mean(penumbra.error_metrics(out.image[..., :3], ref)["mean_ratio"])))
+    print(name, "ic defaults, mean ratio per seed", means)
+    assert abs(np.mean(means) - 1) <= 0.01, means
 
 
 # sppm's mean moves with its photons: over seeds 1-4 at 16 passes, -1.3 % to -0.1 % on the
