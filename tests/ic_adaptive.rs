@@ -83,3 +83,29 @@ fn adaptive_counts_concentrate_rays_where_the_record_is_noisy() {
         "adaptive {adaptive} vs one pass {fixed}"
     );
 }
+
+#[test]
+fn adaptive_counts_are_deterministic_at_any_thread_count() {
+    let s = cornell();
+    let set = serde_json::json!({"rays": 64, "max_passes": 4, "record_noise": 0.02});
+    let a = render(&s, "ic", 24, 24, 2, 1, 1, set.clone());
+    let b = render(&s, "ic", 24, 24, 2, 1, 2, set.clone());
+    let one = render(&s, "ic", 24, 24, 2, 1, 2, serde_json::json!({"rays": 64}));
+    assert_eq!(a.rgba, b.rgba, "1 and 2 threads");
+    let rays = |o: &penumbra::render::RenderOutput| {
+        o.report["method_stats"]["record_rays"].as_u64().unwrap()
+    };
+    let per = |o: &penumbra::render::RenderOutput| {
+        rays(o) as f64
+            / o.report["method_stats"]["fill"][0]["computed"]
+                .as_f64()
+                .unwrap()
+    };
+    println!(
+        "rays per record: adaptive {:.1}, one pass {:.1}",
+        per(&a),
+        per(&one)
+    );
+    assert!(per(&a) > 1.5 * per(&one), "extra passes were shot");
+    assert!(a.rgba.iter().all(|v| v.is_finite()));
+}
