@@ -16,6 +16,10 @@ pub struct Query {
     /// World size of one pixel at `si.p` (R_min, R_max are multiples of it).
     pub footprint: f32,
     pub id: u64,
+    /// Found after a glossy bounce (a path's second or later diffuse-lobe vertex): its
+    /// light reaches the image through a glossy layer (irradiance caching may give such a
+    /// record fewer rays).
+    pub reflected: bool,
 }
 
 impl Query {
@@ -32,6 +36,7 @@ impl Query {
             ng,
             footprint,
             id,
+            reflected: false,
         }
     }
 }

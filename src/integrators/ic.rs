@@ -50,6 +50,8 @@ method_params! {
     pub struct IcParams {
         /// Hemisphere rays per record, stratified M×N with N ≈ πM (the lecture's range is 500-5000; 512 measured best at equal time on the Principled Cornell box and sunlit room, where 1024 spent the time in the fill).
         rays: i64 = 512, [Some(8.0), Some(65536.0)];
+        /// Hemisphere rays of a record made for a point the fill found only after a glossy bounce (a path's second or later diffuse-lobe vertex: its light reaches the image through a glossy layer of a few percent, so its noise matters less); the fill makes such records only where those of directly seen points leave gaps. 0 = `rays`.
+        glossy_rays: i64 = 128, [Some(0.0), Some(65536.0)];
         /// Adaptive ray count: most passes of the M×N grid a record shoots (up to max_passes × rays). After each pass it shoots another while the standard deviation of its E (from pairs of neighbouring cells) exceeds record_noise × (E + its direct irradiance); 1 = every record shoots `rays`.
         max_passes: i64 = 1, [Some(1.0), Some(64.0)];
         /// For max_passes > 1: the standard deviation of a record's E aimed at, relative to E plus the direct irradiance there.
@@ -194,6 +196,11 @@ impl Ic {
         Ok(Gatherer {
             scene,
             grid: Grid::for_rays(self.p.rays as u32),
+            glossy_grid: Grid::for_rays(if self.p.glossy_rays > 0 {
+                self.p.glossy_rays.max(8) as u32
+            } else {
+                self.p.rays as u32
+            }),
             secondary: self.secondary,
             limits: Limits {
                 rr_depth: self.p.secondary_rr_depth,
@@ -301,10 +308,20 @@ impl Integrator for Ic {
                     };
                     let t =
                         walk.trace((o, d), (sampler, dims::CAMERA), pid, st, WalkOut::default());
-                    t.endpoints().map(|e| e.query).collect::<Vec<_>>()
+                    t.endpoints()
+                        .enumerate()
+                        .map(|(k, e)| Query {
+                            reflected: k > 0,
+                            ..e.query
+                        })
+                        .collect::<Vec<_>>()
                 },
                 &mut acc.stats,
             );
+            // points seen directly first (coarse to fine), then those found after a glossy
+            // bounce: these make records only where the direct ones leave gaps
+            let mut queries = queries;
+            queries.sort_by_key(|q| q.reflected);
             // at most one record per query and cache level
             let record = std::mem::size_of::<crate::cache::record::Record>() as u64;
             let bytes = queries.len() as u64 * levels.len() as u64 * 2 * record;

@@ -25,11 +25,10 @@ def load(name):
 
 # Measured (64x64, seed 1; deterministic), with the session-9 defaults (rr_depth 2,
 # secondary_rr_depth 3):
-#   cornell-box-principled: see the print; mean +0.0 %.
-#   sunlit-room-principled: mean +1.05 %.
-# One seed's mean moves with the records' noise (seeds 1-6 at 16 spp: cornell -1.0 … +1.4 %,
-# sunlit -1.2 … +1.1 %; main before session 9: -0.8 … +1.2 % and -1.7 … +1.0 %), so one
-# seed is held to 2 % here and the bias to 1 % over three seeds below.
+#   cornell-box-principled: mean -0.05 %; sunlit-room-principled: mean -1.2 %.
+# One seed's mean moves with the records' noise (seeds 1-6 at 16 spp: cornell -0.7 … +1.5 %,
+# sunlit -2.1 … +1.1 %; main before session 9: -0.8 … +1.2 % and -1.7 … +1.0 %), so one
+# seed is held to 2 % here and the bias to 1 % over six seeds below.
 RATIO = {"cornell-box-principled": 0.7, "sunlit-room-principled": 0.4}
 
 
@@ -53,14 +52,15 @@ def test_ic_reads_the_cache_on_principled_and_beats_pt(name):
     assert all(abs(r - 1) <= 0.02 for r in e_ic["mean_ratio"]), e_ic["mean_ratio"]
 
 
-# The defaults' bias: the mean ratio over seeds 1-3 (16 spp) within 1 % of the reference.
-# Measured: cornell-box-principled 1.0001, 0.9970, 0.9905 (-0.4 %); sunlit-room-principled
-# 1.0105, 0.9989, 0.9912 (+0.0 %).
+# The defaults' bias: the mean ratio over seeds 1-6 (16 spp) within 1 % of the reference.
+# Measured: cornell-box-principled 0.9995 0.9970 0.9931 1.0145 1.0096 1.0079 (+0.36 %);
+# sunlit-room-principled 0.9883 1.0027 0.9842 0.9791 1.0105 0.9923 (-0.71 %; main before
+# session 9: -0.49 %).
 @pytest.mark.parametrize("name", NAMES)
 def test_ic_defaults_keep_the_mean_within_1_percent(name):
     scene, ref = load(name)
     means = []
-    for seed in (1, 2, 3):
+    for seed in range(1, 7):
         out = penumbra.render(scene, "ic", spp=16, size=SIZE, seed=seed)
         assert np.isfinite(out.image).all()
         means.append(float(np.mean(penumbra.error_metrics(out.image[..., :3], ref)["mean_ratio"])))
@@ -90,3 +90,19 @@ def test_smooth_chains_path_trace_and_the_setting_is_exposed():
     out = penumbra.render(scene, "ic", spp=2, size=(32, 32), seed=1, settings={"rays": 128, "cache_roughness": 1.0})
     ms = out.report["method_stats"]
     assert ms["lookups_after_glossy"] == 0 and ms["path_traced_smooth_chain"] > 0, ms
+
+
+# Points the fill finds only after a glossy bounce come after the directly seen ones and get
+# `glossy_rays` (128) instead of `rays`: measured on the sunlit room at 32x32, most records.
+def test_records_seen_only_through_a_glossy_bounce_get_fewer_rays():
+    scene, _ = load("sunlit-room-principled")
+    stats = {}
+    for g in (0, 128):
+        out = penumbra.render(scene, "ic", spp=1, size=(32, 32), seed=1, settings={"glossy_rays": g})
+        ms = out.report["method_stats"]
+        stats[g] = (ms["record_rays"], ms["fill"][0]["computed"], ms["rays_per_record"])
+    print(stats)
+    rays, computed, per = stats[0]
+    assert rays == computed * per, stats  # 0 = `rays` for every record
+    rays, computed, per = stats[128]
+    assert rays < 0.7 * computed * per, stats

@@ -30,6 +30,8 @@ pub const DIRECT_SAMPLES: u32 = 8;
 pub struct Gatherer<'a> {
     pub scene: &'a RenderScene<'a>,
     pub grid: Grid,
+    /// The grid of records for queries found after a glossy bounce ([`Query::reflected`]).
+    pub glossy_grid: Grid,
     pub secondary: Secondary,
     pub limits: Limits,
     /// Glossy chains at least this rough read deeper caches (see [`Walk`]).
@@ -87,18 +89,15 @@ impl Gatherer<'_> {
         let mut stats = Stats::default();
         let mut ends = Vec::new();
         let mut scratch = KnnScratch::default();
-        let mut passes = Passes::new(self.grid);
+        let grid = self.grid_for(q);
+        let mut passes = Passes::new(grid);
         let mut e_direct = None;
         loop {
             let pass = passes.count();
-            let samples = (0..self.grid.len())
+            let samples = (0..grid.len())
                 .map(|i| {
-                    let (mut sampler, w) = self.grid.ray_of_pass(
-                        &frame,
-                        q.ng,
-                        (i, pass),
-                        (self.sampler, key, self.seed),
-                    );
+                    let (mut sampler, w) =
+                        grid.ray_of_pass(&frame, q.ng, (i, pass), (self.sampler, key, self.seed));
                     let Some(w) = w else {
                         return RaySample {
                             l: crate::Rgb::ZERO,
@@ -113,7 +112,7 @@ impl Gatherer<'_> {
                         cache_roughness: self.cache_roughness,
                         cache: None,
                     };
-                    let index = i as u64 + pass as u64 * self.grid.len() as u64;
+                    let index = i as u64 + pass as u64 * grid.len() as u64;
                     let t = walk.trace(
                         (q.si.spawn(w), w),
                         (&mut sampler, dims::HEMISPHERE_RAY),
@@ -154,7 +153,7 @@ impl Gatherer<'_> {
         }
         Shot {
             samples: passes.finish(),
-            rays: count as u64 * self.grid.len() as u64,
+            rays: count as u64 * grid.len() as u64,
             ends,
             stats,
         }
@@ -176,10 +175,19 @@ impl Gatherer<'_> {
         (sum * (std::f32::consts::PI / DIRECT_SAMPLES as f32)).dot(LUMINANCE)
     }
 
+    /// The hemisphere grid of a record for `q`.
+    pub fn grid_for(&self, q: &Query) -> Grid {
+        if q.reflected {
+            self.glossy_grid
+        } else {
+            self.grid
+        }
+    }
+
     /// The record from finished ray samples.
     pub fn finish(&self, q: &Query, samples: &[RaySample]) -> Record {
         let shrink = self.shrink_gradients && self.secondary != Secondary::Direct;
-        let est: Estimate = estimate(self.grid, &Frame::from_normal(q.n), samples, shrink);
+        let est: Estimate = estimate(self.grid_for(q), &Frame::from_normal(q.n), samples, shrink);
         let r_px = (self.r_min_px, self.r_max_px);
         Record::for_query(q, &est, r_px, self.radius, self.gradient_limit)
     }
