@@ -23,11 +23,12 @@ def load(name):
     return scene, ref
 
 
-# Measured (64x64, seed 1; deterministic):
-#   cornell-box-principled: ic 919k rays rel_mse 0.0017 (131 records, ~60k first-endpoint
-#     lookups and ~106k after a glossy bounce), mean -0.1 %; pt at the same rays 0.0034.
-#   sunlit-room-principled: ic rel_mse 0.0080 (217 records), mean -0.2 %; pt at the same rays
-#     0.04.
+# Measured (64x64, seed 1; deterministic), with the session-9 defaults (rr_depth 2,
+# secondary_rr_depth 3):
+#   cornell-box-principled: mean -0.05 %; sunlit-room-principled: mean -1.2 %.
+# One seed's mean moves with the records' noise (seeds 1-6 at 16 spp: cornell -0.7 … +1.5 %,
+# sunlit -2.1 … +1.1 %; main before session 9: -0.8 … +1.2 % and -1.7 … +1.0 %), so one
+# seed is held to 2 % here and the bias to 1 % over six seeds below.
 RATIO = {"cornell-box-principled": 0.7, "sunlit-room-principled": 0.4}
 
 
@@ -48,7 +49,23 @@ def test_ic_reads_the_cache_on_principled_and_beats_pt(name):
     print(name, "ic", rays_ic, e_ic["rel_mse"], e_ic["mean_ratio"], "pt", spp, e_pt["rel_mse"])
     assert pt.report["rays"]["total"] >= rays_ic
     assert e_ic["rel_mse"] < RATIO[name] * e_pt["rel_mse"]
-    assert all(abs(r - 1) <= 0.01 for r in e_ic["mean_ratio"]), e_ic["mean_ratio"]
+    assert all(abs(r - 1) <= 0.02 for r in e_ic["mean_ratio"]), e_ic["mean_ratio"]
+
+
+# The defaults' bias: the mean ratio over seeds 1-6 (16 spp) within 1 % of the reference.
+# Measured: cornell-box-principled 0.9995 0.9970 0.9931 1.0145 1.0096 1.0079 (+0.36 %);
+# sunlit-room-principled 0.9883 1.0027 0.9842 0.9791 1.0105 0.9923 (-0.71 %; main before
+# session 9: -0.49 %).
+@pytest.mark.parametrize("name", NAMES)
+def test_ic_defaults_keep_the_mean_within_1_percent(name):
+    scene, ref = load(name)
+    means = []
+    for seed in range(1, 7):
+        out = penumbra.render(scene, "ic", spp=16, size=SIZE, seed=seed)
+        assert np.isfinite(out.image).all()
+        means.append(float(np.mean(penumbra.error_metrics(out.image[..., :3], ref)["mean_ratio"])))
+    print(name, "ic defaults, mean ratio per seed", means)
+    assert abs(np.mean(means) - 1) <= 0.01, means
 
 
 # sppm's mean moves with its photons: over seeds 1-4 at 16 passes, -1.3 % to -0.1 % on the
@@ -73,3 +90,19 @@ def test_smooth_chains_path_trace_and_the_setting_is_exposed():
     out = penumbra.render(scene, "ic", spp=2, size=(32, 32), seed=1, settings={"rays": 128, "cache_roughness": 1.0})
     ms = out.report["method_stats"]
     assert ms["lookups_after_glossy"] == 0 and ms["path_traced_smooth_chain"] > 0, ms
+
+
+# Points the fill finds only after a glossy bounce come after the directly seen ones and get
+# `glossy_rays` (128) instead of `rays`: measured on the sunlit room at 32x32, most records.
+def test_records_seen_only_through_a_glossy_bounce_get_fewer_rays():
+    scene, _ = load("sunlit-room-principled")
+    stats = {}
+    for g in (0, 128):
+        out = penumbra.render(scene, "ic", spp=1, size=(32, 32), seed=1, settings={"glossy_rays": g})
+        ms = out.report["method_stats"]
+        stats[g] = (ms["record_rays"], ms["fill"][0]["computed"], ms["rays_per_record"])
+    print(stats)
+    rays, computed, per = stats[0]
+    assert rays == computed * per, stats  # 0 = `rays` for every record
+    rays, computed, per = stats[128]
+    assert rays < 0.7 * computed * per, stats
