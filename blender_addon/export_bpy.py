@@ -19,6 +19,7 @@ import numpy as np
 from .deps import penumbra
 from .materials import MaterialConverter, image_pixels
 from .visibility import film_dict, light_options, object_visibility
+from .mesh_topology import send_edges
 from .object_info import object_info
 from penumbra.light_units import blender_light
 
@@ -246,6 +247,7 @@ def build_scene(depsgraph, width: int, height: int, warn, stats: dict, index: di
                     mids = np.full(len(idx), material_id(None), dtype=np.uint32)
                 meshes[key] = scene.add_mesh(obj.data.name if obj.data else obj.name, pos, idx,
                                              normals=nrm, uvs=uvs, material_ids=mids, colors=cols)
+                send_edges(scene, meshes[key], obj)
                 n_tri += len(idx)
         mid = meshes[key]
         if mid is None:

@@ -166,6 +166,15 @@ OUTPUTS.update({"fresnel": ("fac",), "layer_weight": ("fresnel", "facing"),
                 "light_path": ("is_camera_ray", "is_shadow_ray", "is_diffuse_ray", "is_glossy_ray",
                                "is_transmission_ray", "is_reflection_ray")})
 
+# nodes18: Texture Coordinate Camera / Window / Reflection, Geometry Incoming / Backfacing /
+# Parametric / Pointiness / Random Per Island (src/shader/nodes/geometry.rs)
+OUTPUTS.update({"tex_coord": OUTPUTS["tex_coord"] + ("camera", "window", "reflection"),
+                "geometry": OUTPUTS["geometry"] + ("incoming", "backfacing", "parametric", "pointiness",
+                                                   "random_per_island")})
+# Light Path's length and depths (exact on pt's camera paths; 0 where a method does not know)
+OUTPUTS["light_path"] = OUTPUTS["light_path"] + ("ray_length", "ray_depth", "diffuse_depth", "glossy_depth",
+                                                 "transmission_depth")
+
 
 def socket_keys(sockets) -> list:
     """(socket, key) for the enabled sockets: the name lower-cased, spaces as '_', repeats

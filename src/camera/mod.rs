@@ -146,4 +146,23 @@ impl Camera {
     pub fn forward(&self) -> Vec3 {
         -self.basis.z_axis
     }
+
+    /// Render-space point `p` in Cycles' camera space (x right, y up, z forward):
+    /// Texture Coordinate's Camera.
+    pub fn camera_space(&self, p: Vec3) -> Vec3 {
+        let l = self.basis.transpose() * p;
+        Vec3::new(l.x, l.y, -l.z)
+    }
+
+    /// Render-space point `p` projected onto the frame, x and y in [0, 1] from the bottom
+    /// left (Texture Coordinate's Window, Cycles' world-to-NDC; a thin lens projects as its
+    /// pinhole), z 0.
+    pub fn window(&self, p: Vec3) -> Vec3 {
+        let l = self.basis.transpose() * p;
+        let ndc = match self.lens {
+            Lens::Orthographic { half } => (Vec2::new(l.x, l.y) - self.shift) / half,
+            _ => (Vec2::new(l.x, l.y) / -l.z - self.shift) / self.tan_half,
+        };
+        (ndc * 0.5 + 0.5).extend(0.0)
+    }
 }

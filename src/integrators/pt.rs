@@ -98,7 +98,7 @@ impl PathTracer {
             if let Some(lp) = &lp {
                 lp.add(Symbol::Light, e, passes);
             }
-            let Some(bsdf) = scene.bsdf_ref(&si) else {
+            let Some(bsdf) = scene.bsdf_ref_on_path(&si, path.bounces) else {
                 break;
             };
             let bsdf: &crate::bsdf::Bsdf = &bsdf;

@@ -164,6 +164,35 @@ impl PyScene {
         })
     }
 
+    /// Mesh `mesh_id`'s source edges [E, 2] (vertex pairs, in the source's order) and
+    /// optionally its vertex normals [V, 3]: what the Geometry node's Random Per Island and
+    /// Pointiness are computed from, as Cycles does from Blender's mesh (without them: the
+    /// triangles' edges and angle-weighted normals).
+    #[pyo3(signature = (mesh_id, edges, vertex_normals=None))]
+    fn set_mesh_edges(
+        &mut self,
+        py: Python<'_>,
+        mesh_id: usize,
+        edges: &Bound<'_, PyAny>,
+        vertex_normals: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        self.version += 1;
+        let what = format!("mesh {mesh_id}");
+        let (e, es) = u32_array(py, edges, &format!("{what}: edges"))?;
+        check_last_dim(&es, &[&[2]], &format!("{what}: edges"))?;
+        let n = optional_f32(
+            py,
+            vertex_normals,
+            &[&[3]],
+            &format!("{what}: vertex_normals"),
+        )?;
+        guarded("set_mesh_edges", || {
+            self.inner
+                .set_mesh_edges(mesh_id, &e, n.as_deref())
+                .map_err(to_pyerr)
+        })
+    }
+
     /// The film: `transparent` (escaped camera rays give alpha 0), `filter` ("box",
     /// "blackman_harris"), `filter_width` (pixels).
     fn set_film(&mut self, params: &Bound<'_, PyAny>) -> PyResult<()> {

@@ -39,6 +39,11 @@ pub struct Mesh {
     pub material_ids: Vec<u32>,
     /// A colour attribute (vertex colours; node programs' Color Attribute), linear RGB.
     pub colors: Attr<Vec3>,
+    /// The source's edges and vertex normals (empty: from the triangles), and what is
+    /// derived from them ([`super::mesh_attributes`]).
+    pub edges: Vec<[u32; 2]>,
+    pub vertex_normals: Vec<Vec3>,
+    pub derived: std::sync::OnceLock<super::mesh_attributes::Derived>,
 }
 
 impl Mesh {
@@ -177,6 +182,9 @@ impl Mesh {
             uvs,
             material_ids,
             colors: Attr::None,
+            edges: Vec::new(),
+            vertex_normals: Vec::new(),
+            derived: Default::default(),
         })
     }
 

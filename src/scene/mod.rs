@@ -9,6 +9,7 @@ pub mod dict;
 pub mod light;
 pub mod material;
 pub mod mesh;
+pub mod mesh_attributes;
 pub mod object_info;
 pub use crate::texture;
 pub mod visibility;

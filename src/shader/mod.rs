@@ -74,6 +74,19 @@ pub struct ShadePoint {
     pub backfacing: bool,
     /// The kind of ray that found the point (None: no ray, e.g. surfels, `eval_nodes`).
     pub ray: Option<crate::ray_kind::RayKind>,
+    /// Texture Coordinate's Camera (camera space as Cycles': x right, y up, z forward) and
+    /// Window (x, y across the frame in [0, 1], z 0); filled for programs that read them.
+    pub camera: Vec3,
+    pub window: Vec3,
+    /// Geometry's Parametric ((1 − u − v, u, 0) over the triangle's corners), Pointiness and
+    /// Random Per Island (`scene::mesh_attributes`).
+    pub parametric: Vec3,
+    pub pointiness: f32,
+    pub random_per_island: f32,
+    /// Light Path's Ray Length (the hit's distance along its ray; 0 unknown) and the path's
+    /// bounce counts ([`nodes::view::PathDepth`]).
+    pub ray_length: f32,
+    pub path: nodes::view::PathDepth,
 }
 
 impl ShadePoint {

@@ -371,9 +371,20 @@ impl Program {
     /// Whether it reads the Geometry / Object Info data of a hit (world position, true
     /// normal, tangent, object data), which the renderer then fills in.
     pub fn reads_geometry(&self) -> bool {
-        self.ops
-            .iter()
-            .any(|o| matches!(o.node, Node::Geometry | Node::ObjectInfo { .. }))
+        self.ops.iter().any(|o| match o.node {
+            Node::Geometry | Node::ObjectInfo { .. } => true,
+            Node::TexCoord => o.used & super::nodes::geometry::TEX_COORD_CAMERA_BITS != 0,
+            _ => false,
+        })
+    }
+
+    /// Whether it reads Light Path's Ray Length or depths (then it is evaluated per path
+    /// vertex where a method knows them, [`crate::world::RenderScene::bsdf_ref_on_path`]).
+    pub fn reads_path(&self) -> bool {
+        self.ops.iter().any(|o| {
+            matches!(o.node, Node::LightPath)
+                && o.used & super::nodes::view::LIGHT_PATH_PATH_BITS != 0
+        })
     }
 
     /// Whether the program drives `slot`.

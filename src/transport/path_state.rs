@@ -30,6 +30,8 @@ pub struct PathState {
     last: (f32, bool, bool),
     /// The last scattering's f(wo, wi) ([`PathState::last_diffuse_share`]).
     last_f: Rgb,
+    /// Bounces so far by kind (Light Path's depths).
+    pub bounces: crate::shader::nodes::view::PathDepth,
 }
 
 impl PathState {
@@ -44,6 +46,7 @@ impl PathState {
             kind: RayKind::Camera,
             last: (0.0, false, false),
             last_f: Rgb::ZERO,
+            bounces: Default::default(),
         }
     }
 
@@ -102,6 +105,7 @@ impl PathState {
             delta: s.bs.delta,
         });
         self.kind = scatter_kind(x.bsdf, x.wo, s.bs.wi, s.bs.delta);
+        self.bounces = self.bounces.after(self.kind);
         self.last = (uc, s.bs.delta, x.wo.z * s.bs.wi.z < 0.0);
         self.last_f = s.bs.f;
         self.o = si.spawn(s.wi);

@@ -13,6 +13,7 @@ use glam::{Vec2, Vec3, Vec3A};
 use std::borrow::Cow;
 
 mod catcher;
+mod hit_attributes;
 mod interaction;
 pub use interaction::{HitRef, Interaction};
 
@@ -563,6 +564,7 @@ impl RenderScene<'_> {
             sp.object_info = i.info;
         }
         sp.object_info.location = Vec3::from(inst.to_render.translation) + origin;
+        self.hit_attributes(sp, hit);
     }
 }
 

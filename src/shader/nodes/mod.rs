@@ -21,6 +21,7 @@ pub mod white_noise;
 pub mod blackbody;
 pub mod brick;
 pub mod curves;
+pub mod geometry;
 pub mod mx_noise;
 pub mod object_info;
 pub mod wavelength;
@@ -156,7 +157,7 @@ pub enum Node {
     Blackbody,
     Wavelength,
     RgbCurves(Box<curves::CurveTable>),
-    /// Geometry's position, normal, tangent and true normal.
+    /// Geometry ([`geometry::GEOMETRY_OUTPUTS`]).
     Geometry,
     /// The material's pass index is the material's (fixed when the program is made).
     ObjectInfo {
@@ -708,7 +709,7 @@ impl Node {
     /// Output sockets.
     pub fn outputs(&self) -> &'static [Out] {
         match self {
-            Node::TexCoord => &[("generated", V), ("normal", V), ("uv", V), ("object", V)],
+            Node::TexCoord => &geometry::TEX_COORD_OUTPUTS,
             Node::Mapping(_) => &[("vector", V)],
             Node::Image { .. } => &[("color", C), ("alpha", F)],
             Node::Math { .. } => &[("value", F)],
@@ -743,12 +744,7 @@ impl Node {
             Node::Brick(_) => &[("color", C), ("fac", F)],
             Node::Blackbody | Node::Wavelength | Node::RgbCurves(_) => &[("color", C)],
             Node::MxNoise { .. } => &[("color", C), ("vector", V)],
-            Node::Geometry => &[
-                ("position", V),
-                ("normal", V),
-                ("tangent", V),
-                ("true_normal", V),
-            ],
+            Node::Geometry => &geometry::GEOMETRY_OUTPUTS,
             Node::ObjectInfo { .. } => &[
                 ("location", V),
                 ("color", C),
@@ -773,16 +769,7 @@ impl Node {
     ) {
         let s = Vec3::splat;
         match self {
-            Node::TexCoord => {
-                o[0] = sp.generated;
-                o[1] = if sp.object_normal == Vec3::ZERO {
-                    sp.normal
-                } else {
-                    sp.object_normal
-                };
-                o[2] = sp.uv.extend(0.0);
-                o[3] = sp.object;
-            }
+            Node::TexCoord => geometry::tex_coord(sp, used, o),
             Node::Mapping(t) => o[0] = mapping::mapping(*t, x[0], x[1], x[2], x[3]),
             Node::Image { texture } => {
                 let t = &textures[*texture];
@@ -968,12 +955,7 @@ impl Node {
                 o[0] = n * x[1] + s(x[2].x);
                 o[1] = o[0];
             }
-            Node::Geometry => {
-                o[0] = sp.position;
-                o[1] = sp.normal;
-                o[2] = sp.tangent;
-                o[3] = sp.true_normal;
-            }
+            Node::Geometry => geometry::geometry(sp, o),
             Node::ObjectInfo { material_index } => {
                 let oi = &sp.object_info;
                 o[0] = oi.location;

@@ -54,22 +54,60 @@ pub fn layer_weight(blend: f32, n: Vec3, sp: &ShadePoint) -> (f32, f32) {
     (fres, 1.0 - facing)
 }
 
-/// Light Path outputs the engine knows (ray depths and lengths are not carried).
-pub const LIGHT_PATH_OUTPUTS: [(&str, crate::shader::Ty); 6] = [
+/// Light Path outputs the engine knows (Is Singular / Volume Scatter Ray and Transparent
+/// Depth are not carried).
+pub const LIGHT_PATH_OUTPUTS: [(&str, crate::shader::Ty); 11] = [
     ("is_camera_ray", crate::shader::Ty::Float),
     ("is_shadow_ray", crate::shader::Ty::Float),
     ("is_diffuse_ray", crate::shader::Ty::Float),
     ("is_glossy_ray", crate::shader::Ty::Float),
     ("is_transmission_ray", crate::shader::Ty::Float),
     ("is_reflection_ray", crate::shader::Ty::Float),
+    ("ray_length", crate::shader::Ty::Float),
+    ("ray_depth", crate::shader::Ty::Float),
+    ("diffuse_depth", crate::shader::Ty::Float),
+    ("glossy_depth", crate::shader::Ty::Float),
+    ("transmission_depth", crate::shader::Ty::Float),
 ];
 
-/// Light Path: 1 / 0 per output of [`LIGHT_PATH_OUTPUTS`] from the ray kind (all 0 without
-/// a ray). A reflection ray is a diffuse or glossy one, as in Cycles.
-pub fn light_path(sp: &ShadePoint) -> [f32; 6] {
+/// Output bits of Light Path that read the path (length, depths): a program with them is
+/// evaluated per path vertex, not memoised per hit.
+pub const LIGHT_PATH_PATH_BITS: u32 = 0b111_1100_0000;
+
+/// How many bounces a camera path made before the ray that found a point (Cycles'
+/// `bounce`, `diffuse_bounce`, `glossy_bounce`, `transmission_bounce`). Known for `pt`'s
+/// own path vertices only; elsewhere all zero (a camera ray's first hit is exact).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PathDepth {
+    pub depth: u16,
+    pub diffuse: u16,
+    pub glossy: u16,
+    pub transmission: u16,
+}
+
+impl PathDepth {
+    /// The depths after one more bounce of kind `k`.
+    #[inline]
+    pub fn after(self, k: crate::ray_kind::RayKind) -> PathDepth {
+        use crate::ray_kind::RayKind as K;
+        let inc = |x: u16, y: bool| x.saturating_add(y as u16);
+        PathDepth {
+            depth: inc(self.depth, true),
+            diffuse: inc(self.diffuse, k == K::Diffuse),
+            glossy: inc(self.glossy, k == K::Glossy),
+            transmission: inc(self.transmission, k == K::Transmission),
+        }
+    }
+}
+
+/// Light Path: 1 / 0 per "Is … Ray" output of [`LIGHT_PATH_OUTPUTS`] from the ray kind (all
+/// 0 without a ray; a reflection ray is a diffuse or glossy one, as in Cycles), then the
+/// ray's length ([`ShadePoint::ray_length`]) and the path's depths.
+pub fn light_path(sp: &ShadePoint) -> [f32; 11] {
     use crate::ray_kind::RayKind as K;
     let k = sp.ray;
     let is = |x: K| (k == Some(x)) as u8 as f32;
+    let d = sp.path;
     [
         is(K::Camera),
         is(K::Shadow),
@@ -77,6 +115,11 @@ pub fn light_path(sp: &ShadePoint) -> [f32; 6] {
         is(K::Glossy),
         is(K::Transmission),
         (is(K::Diffuse) + is(K::Glossy)).min(1.0),
+        sp.ray_length,
+        d.depth as f32,
+        d.diffuse as f32,
+        d.glossy as f32,
+        d.transmission as f32,
     ]
 }
 
