@@ -46,7 +46,7 @@ def _scene(build, geometry):
     cd = bpy.data.cameras.new("cam")
     cd.lens = 35.0
     co = bpy.data.objects.new("cam", cd)
-    co.location = (1.2, -3.4, 2.6)
+    co.location = (0.8, -2.0, 1.6)
     scene.collection.objects.link(co)
     scenes.look_at(co, (0.1, 0.0, 0.0))
     scene.camera = co
@@ -57,6 +57,7 @@ def _scene(build, geometry):
     scene.world = w
     r = scene.render
     r.engine = "CYCLES"
+    r.film_transparent = True  # alpha: which pixel centres see the object
     r.resolution_x = r.resolution_y = N
     r.resolution_percentage = 100
     scenes.exr_output(r)
@@ -175,7 +176,8 @@ CASES = {
     "texcoord_normal_back": (_shown(TC, "Normal"), _plane(FLIPPED)),
     "parametric": (_shown(GEO, "Parametric", 0.8, 0.1), _plane(cuts=2)),
     "random_per_island": (_grey(GEO, "Random Per Island", 0.8, 0.1), _islands),
-    "pointiness": (_grey(GEO, "Pointiness"), _bumpy),
+    # Pointiness stays near 1/2 on a sphere: its deviation × 8
+    "pointiness": (_grey(GEO, "Pointiness", 8.0, -3.5), _bumpy),
 }
 
 
@@ -197,6 +199,7 @@ def test_output_matches_cycles(name, addon, tmp_path):
     assert cyc[hit].std(axis=0).max() > 0.01 or name.startswith(("backfacing", "normal", "true_normal",
                                                                    "texcoord_normal")), \
         f"{name}: the case should vary across the image"
-    assert np.median(err) < 1e-4, f"{name}: median error {np.median(err):.2e}"
+    # Parametric changes by ~0.3 per pixel: the samples' ±0.005-pixel jitter shows
+    assert np.median(err) < (1e-3 if name == "parametric" else 1e-4), f"{name}: median error {np.median(err):.2e}"
     # triangle / island edges can fall on either side at a pixel centre
     assert bad <= 0.03, f"{name}: {bad:.1%} of pixels differ by more than 2e-3 (max {err.max():.3f})"
