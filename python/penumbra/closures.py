@@ -23,17 +23,47 @@ def emits(d: dict) -> bool:
 
 
 def leaf(d: dict, note=None) -> dict:
-    """A shader inside a mix: a constant alpha α becomes mix(transparent, shader, α) (the
-    engine's cut-outs are per material); a textured / programmed alpha is dropped (noted)."""
+    """A shader inside a mix: its alpha becomes mix(transparent, shader, α) (the engine's
+    cut-outs are per material, not per leaf): a constant α as the factor, an alpha texture or
+    a programmed alpha as a per-hit factor (``_alpha_program``)."""
     d = dict(d)
     alpha = float(d.pop("alpha", 1.0))
-    if d.pop("alpha_texture", None) is not None or "alpha" in d.get("inputs", {}):
-        d.get("inputs", {}).pop("alpha", None)
+    driven = _alpha_program(d, alpha)
+    if driven is not None:
+        if not emits(d):
+            nodes, link = driven
+            return {"type": "mix", "shaders": [dict(TRANSPARENT), d], "fac": max(min(alpha, 1.0), 0.0),
+                    "nodes": nodes, "inputs": {"fac": link}}
         if note is not None:
-            note("a textured Alpha inside a Mix / Add Shader is not supported (opaque used)")
+            note("a textured Alpha on an emitting shader inside a Mix / Add Shader is not supported "
+                 "(opaque used)")
     if alpha < 1.0:
         return {"type": "mix", "shaders": [dict(TRANSPARENT), d], "fac": max(alpha, 0.0)}
     return d
+
+
+def _alpha_program(d: dict, alpha: float):
+    """(nodes, link) of the per-hit alpha of leaf ``d`` (removed from ``d``), or None when its
+    alpha is constant: an ``alpha_texture`` (its alpha channel × α, as the engine reads it), or
+    the leaf program's ``alpha`` input (the program's nodes copied for the factor)."""
+    tex = d.pop("alpha_texture", None)
+    inputs = dict(d.get("inputs", {}))
+    link = inputs.pop("alpha", None)
+    if tex is not None:
+        nodes = [{"type": "tex_image", "texture": tex}]
+        if alpha != 1.0:
+            nodes.append({"type": "math", "operation": "multiply", "inputs": {"value": [0, "alpha"], "value_001": alpha}})
+            return nodes, [1, "value"]
+        return nodes, [0, "alpha"]
+    if link is None:
+        return None
+    nodes = list(d.get("nodes", []))
+    if inputs:
+        d["inputs"] = inputs
+    else:
+        d.pop("inputs", None)
+        d.pop("nodes", None)
+    return (nodes, link) if isinstance(link, list) else None
 
 
 def mix(a: dict, b: dict, fac: float, nodes=None, fac_link=None, note=None) -> dict:

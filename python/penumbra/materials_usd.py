@@ -219,16 +219,33 @@ def _read_closure(shader, key, time, warn, texture, depth: int = 0) -> dict:
         d = closures.add(side("in1"), side("in2"), note=notes.append)
     else:
         inp = shader.GetInput("mix")
-        fac = 0.0
-        if inp and inp.HasConnectedSource():
-            notes.append("a connected mix factor (its default value is used)")
+        fac, nodes, link = 0.0, None, None
         if inp and inp.Get(time) is not None:
             fac = float(inp.Get(time))
+        if inp and inp.HasConnectedSource():
+            nodes, link, fac = _mix_factor(shader, inp, time, texture, key, fac, notes)
         # mix·fg + (1 − mix)·bg = (1 − fac)·bg + fac·fg
-        d = closures.mix(side("bg"), side("fg"), fac, note=notes.append)
+        d = closures.mix(side("bg"), side("fg"), fac, nodes, link, note=notes.append)
     if notes:
         warn(f"{key}: not supported yet, ignored: {'; '.join(notes)}")
     return d
+
+
+def _mix_factor(shader, inp, time, texture, key, fac, notes):
+    """(nodes, link, constant) of a connected ``ND_mix_surfaceshader`` factor: its network as
+    a node program (the one MaterialX network reader, ``mtlx_program``); a network of
+    constants gives its value, an unreadable one the input's own value (noted)."""
+    from .mtlx_program import _Builder
+
+    b = _Builder(_Inputs(shader, time), texture, key)
+    v = b.value(inp, "roughness")
+    b.notes_to(notes)
+    if isinstance(v, list) and len(v) == 2 and isinstance(v[1], str):
+        return b.nodes, v, fac
+    if v is not None and not isinstance(v, list):
+        return None, None, float(v)
+    notes.append("a connected mix factor (its default value is used)")
+    return None, None, fac
 
 
 def _read_surface(shader, key, time, warn, texture) -> dict:

@@ -82,6 +82,39 @@ pub struct Program {
     operands: Vec<Operand>,
     registers: usize,
     slots: [Option<Operand>; Slot::ALL.len()],
+    /// What it reads of a hit beyond the basics ([`Reads`]), found once at compile.
+    reads: Reads,
+}
+
+/// What a program reads of a hit beyond UV, coordinates and normal (bit flags).
+#[derive(Clone, Copy, Debug, Default)]
+struct Reads {
+    /// Geometry / Object Info data, or Texture Coordinate's Camera / Window.
+    geometry: bool,
+    /// Geometry's Pointiness or Random Per Island (the mesh's derived attributes).
+    mesh_attributes: bool,
+    /// Light Path's Ray Length or depths.
+    path: bool,
+}
+
+impl Reads {
+    fn of(ops: &[Op]) -> Reads {
+        use super::nodes::{geometry, view};
+        let mut r = Reads::default();
+        for o in ops {
+            match o.node {
+                Node::Geometry => {
+                    r.geometry = true;
+                    r.mesh_attributes |= o.used & geometry::GEOMETRY_MESH_BITS != 0;
+                }
+                Node::ObjectInfo { .. } => r.geometry = true,
+                Node::TexCoord => r.geometry |= o.used & geometry::TEX_COORD_CAMERA_BITS != 0,
+                Node::LightPath => r.path |= o.used & view::LIGHT_PATH_PATH_BITS != 0,
+                _ => {}
+            }
+        }
+        r
+    }
 }
 
 /// Register-file size for the stack-allocated fast path.
@@ -353,6 +386,7 @@ impl Program {
             }
         }
         Ok(Program {
+            reads: Reads::of(&ops),
             ops,
             operands,
             registers,
@@ -371,20 +405,18 @@ impl Program {
     /// Whether it reads the Geometry / Object Info data of a hit (world position, true
     /// normal, tangent, object data), which the renderer then fills in.
     pub fn reads_geometry(&self) -> bool {
-        self.ops.iter().any(|o| match o.node {
-            Node::Geometry | Node::ObjectInfo { .. } => true,
-            Node::TexCoord => o.used & super::nodes::geometry::TEX_COORD_CAMERA_BITS != 0,
-            _ => false,
-        })
+        self.reads.geometry
+    }
+
+    /// Whether it reads Geometry's Pointiness or Random Per Island.
+    pub fn reads_mesh_attributes(&self) -> bool {
+        self.reads.mesh_attributes
     }
 
     /// Whether it reads Light Path's Ray Length or depths (then it is evaluated per path
     /// vertex where a method knows them, [`crate::world::RenderScene::bsdf_ref_on_path`]).
     pub fn reads_path(&self) -> bool {
-        self.ops.iter().any(|o| {
-            matches!(o.node, Node::LightPath)
-                && o.used & super::nodes::view::LIGHT_PATH_PATH_BITS != 0
-        })
+        self.reads.path
     }
 
     /// Whether the program drives `slot`.

@@ -17,6 +17,14 @@ impl RenderScene<'_> {
         let inst = &self.accel.instances[hit.instance as usize];
         let mesh = &self.scene.meshes[inst.mesh];
         let t = hit.prim as usize;
+        let m = mesh.material(t).min(self.materials.len() as u32 - 1) as usize;
+        if !self.materials[m]
+            .program
+            .as_ref()
+            .is_some_and(|p| p.program.reads_mesh_attributes())
+        {
+            return;
+        }
         let d = mesh.derived();
         sp.random_per_island = d.island_random.get(t).copied().unwrap_or(0.0);
         let [a, b, c] = mesh.indices[t].map(|i| d.pointiness[i as usize]);

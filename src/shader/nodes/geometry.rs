@@ -33,6 +33,10 @@ pub const GEOMETRY_OUTPUTS: [(&str, Ty); 9] = [
     ("random_per_island", F),
 ];
 
+/// Output bits of Geometry computed from the mesh's connectivity (Pointiness, Random Per
+/// Island).
+pub const GEOMETRY_MESH_BITS: u32 = 0b1_1000_0000;
+
 /// Output bits of Texture Coordinate that need the camera (Camera, Window): the renderer
 /// fills [`ShadePoint::camera`] / [`ShadePoint::window`] only for programs reading them.
 pub const TEX_COORD_CAMERA_BITS: u32 = 0b11_0000;

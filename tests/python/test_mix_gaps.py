@@ -1,0 +1,88 @@
+"""Mix gaps closed in session 9 (issue #18): an alpha texture or a programmed alpha on a
+shader inside a mix becomes a per-hit mix with transparent, and a connected MaterialX
+``ND_mix_surfaceshader`` factor becomes a node program (both through penumbra.closures)."""
+
+import numpy as np
+
+import penumbra
+from penumbra import closures
+from penumbra.usd import read_usd
+from test_closures import _one, _stage, _std
+
+A = {"type": "diffuse", "base_color": [0.8, 0.2, 0.1]}
+B = {"type": "diffuse", "base_color": [0.1, 0.3, 0.8]}
+
+
+def test_an_alpha_texture_inside_a_mix_is_a_driven_mix_with_transparent():
+    d = closures.mix(dict(A, alpha_texture=3, alpha=0.5), B, 0.4)
+    left = d["shaders"][0]
+    assert left["type"] == "mix" and left["shaders"] == [closures.TRANSPARENT, A]
+    assert left["nodes"][0] == {"type": "tex_image", "texture": 3}
+    assert left["inputs"] == {"fac": [1, "value"]}  # texture alpha × 0.5
+    # a programmed alpha: the program's nodes drive the factor, the leaf keeps its other inputs
+    nodes = [{"type": "tex_coord"}, {"type": "tex_checker", "inputs": {"vector": [0, "uv"]}}]
+    prog = dict(A, nodes=nodes, inputs={"alpha": [1, "fac"], "base_color": [1, "color"]})
+    left = closures.mix(prog, B, 0.4)["shaders"][0]
+    assert left["inputs"] == {"fac": [1, "fac"]} and left["nodes"] == nodes
+    assert left["shaders"][1]["inputs"] == {"base_color": [1, "color"]}
+    notes = []
+    closures.mix(prog, B, 0.4, note=notes.append)
+    assert not notes
+
+
+def _coverage_scene(material, tex):
+    s = penumbra.Scene()
+    t = s.add_texture("a", np.array([[tex]], np.float32))
+    s.add_material("m", material(t))
+    p = np.array([[-2, -2, 0], [2, -2, 0], [2, 2, 0], [-2, 2, 0]], np.float32)
+    mid = s.add_mesh("q", p, np.array([[0, 1, 2], [0, 2, 3]], np.uint32))
+    s.add_instance(mid, np.eye(4), name="q")
+    s.set_environment({"color": [1.0, 1.0, 1.0]})
+    m = np.eye(4)
+    m[2, 3] = 2.0
+    s.set_camera({"type": "pinhole", "transform": m.tolist(), "fov": 40.0})
+    return s
+
+
+def test_the_mix_renders_as_the_leaf_with_its_alpha_texture():
+    # mix(A with alpha texture 0.3, A with it too) = A with alpha 0.3: 0.3·(A under the sky) + 0.7·sky
+    plain = _coverage_scene(lambda t: dict(A, alpha_texture=t), 0.3)
+    mixed = _coverage_scene(lambda t: closures.mix(dict(A, alpha_texture=t), dict(A, alpha_texture=t), 0.5), 0.3)
+    opaque = _coverage_scene(lambda t: dict(A), 0.3)
+    img = {k: np.asarray(penumbra.render(s, "pt", spp=64, size=(16, 16), seed=2).image)[..., :3].mean(axis=(0, 1))
+           for k, s in (("plain", plain), ("mixed", mixed), ("opaque", opaque))}
+    assert np.allclose(img["mixed"], img["plain"], rtol=0.03), img
+    # and it is not the opaque leaf (the alpha was applied)
+    assert np.abs(img["mixed"] - img["opaque"]).max() > 0.2, img
+
+
+def test_a_connected_materialx_mix_factor_is_a_program(usda):
+    red, blue = _std("Red", "(0.8, 0.1, 0.1)", 0.4), _std("Blue", "(0.1, 0.2, 0.8)", 0.6)
+    mix = """
+    def Shader "Mix"
+    {
+        uniform token info:id = "ND_mix_surfaceshader"
+        token inputs:fg.connect = </M/Red.outputs:out>
+        token inputs:bg.connect = </M/Blue.outputs:out>
+        float inputs:mix = 0.25
+        float inputs:mix.connect = </M/Scale.outputs:out>
+        token outputs:out
+    }
+    def Shader "Scale"
+    {
+        uniform token info:id = "ND_multiply_float"
+        float inputs:in1 = 0.5
+        float inputs:in2.connect = </M/Pos.outputs:out>
+        float outputs:out
+    }
+    def Shader "Pos"
+    {
+        uniform token info:id = "ND_position_vector3"
+        float3 outputs:out
+    }"""
+    path = _stage(usda, "Mix", mix + red + blue)
+    d, mat = _one(path)
+    assert mat["type"] == "mix" and "nodes" in mat and "fac" in mat["inputs"], mat
+    assert not [w for w in d.warnings if "mix factor" in w], d.warnings
+    res = penumbra.render(d.build(), "pt", spp=2, size=(8, 8), seed=1)
+    assert np.isfinite(np.asarray(res.image)).all()
