@@ -277,10 +277,20 @@ impl Principled {
     /// The same lobe set with another base colour (textures).
     pub fn with_base_color(&self, c: Rgb) -> Principled {
         let mut p = *self;
-        p.base = c;
-        p.metal = self.metal.with_schlick_f0(c);
-        p.glass.tint = Rgb::new(c.x.sqrt(), c.y.sqrt(), c.z.sqrt());
+        p.set_base_color(c);
         p
+    }
+
+    /// [`Self::with_base_color`] in place (node programs: no copy of the lobe set).
+    pub fn set_base_color(&mut self, c: Rgb) {
+        self.base = c;
+        self.metal = self.metal.with_schlick_f0(c);
+        self.glass.tint = Rgb::new(c.x.sqrt(), c.y.sqrt(), c.z.sqrt());
+    }
+
+    /// [`Self::with_metallic`] in place.
+    pub fn set_metallic(&mut self, m: f32) {
+        self.metallic = m;
     }
 
     /// Layer weights for the view direction `view` (0 for lobes outside the mask).

@@ -273,19 +273,24 @@ impl MaterialProgram {
             }
             None => base.clone(),
         };
+        // (set in place: the lobe set is copied once, above)
         if p.has(Slot::Metallic)
-            && let Bsdf::Principled(q) = &bsdf
+            && let Bsdf::Principled(q) = &mut bsdf
         {
             let m = v[Slot::Metallic as usize].x;
-            bsdf = Bsdf::Principled(q.with_metallic(if m.is_finite() {
+            q.set_metallic(if m.is_finite() {
                 m.clamp(0.0, 1.0)
             } else {
                 0.0
-            }));
+            });
         }
         if p.has(Slot::BaseColor) {
             let c = v[Slot::BaseColor as usize];
-            bsdf = bsdf.with_base_color(if c.is_finite() { c } else { Vec3::ZERO });
+            let c = if c.is_finite() { c } else { Vec3::ZERO };
+            match &mut bsdf {
+                Bsdf::Principled(q) => q.set_base_color(c.clamp(Vec3::ZERO, Vec3::ONE)),
+                _ => bsdf = bsdf.with_base_color(c),
+            }
         }
         bsdf
     }

@@ -69,8 +69,9 @@ struct Op {
     /// First operand in `Program::operands`, and count.
     first: u32,
     count: u8,
-    /// First output register.
+    /// First output register, and the number of outputs.
     out: u16,
+    n_out: u8,
     /// Outputs read later (bit mask).
     used: u32,
 }
@@ -86,7 +87,7 @@ pub struct Program {
     reads: Reads,
 }
 
-/// What a program reads of a hit beyond UV, coordinates and normal (bit flags).
+/// What a program reads of a hit beyond UV, coordinates and normal.
 #[derive(Clone, Copy, Debug, Default)]
 struct Reads {
     /// Geometry / Object Info data, or Texture Coordinate's Camera / Window.
@@ -95,6 +96,8 @@ struct Reads {
     mesh_attributes: bool,
     /// Light Path's Ray Length or depths.
     path: bool,
+    /// The surface derivatives ∂p/∂u, ∂p/∂v (Normal Map, Bump).
+    frame: bool,
 }
 
 impl Reads {
@@ -110,6 +113,7 @@ impl Reads {
                 Node::ObjectInfo { .. } => r.geometry = true,
                 Node::TexCoord => r.geometry |= o.used & geometry::TEX_COORD_CAMERA_BITS != 0,
                 Node::LightPath => r.path |= o.used & view::LIGHT_PATH_PATH_BITS != 0,
+                Node::NormalMap { .. } | Node::Bump { .. } => r.frame = true,
                 _ => {}
             }
         }
@@ -376,6 +380,7 @@ impl Program {
                 first,
                 count: spec.len() as u8,
                 out: base[k],
+                n_out: node.outputs().len() as u8,
                 used: used[k],
             });
         }
@@ -406,6 +411,12 @@ impl Program {
     /// normal, tangent, object data), which the renderer then fills in.
     pub fn reads_geometry(&self) -> bool {
         self.reads.geometry
+    }
+
+    /// Whether it reads the surface derivatives (a normal map or bump: their tangent
+    /// frame and steps).
+    pub fn reads_frame(&self) -> bool {
+        self.reads.frame
     }
 
     /// Whether it reads Geometry's Pointiness or Random Per Island.
@@ -518,7 +529,7 @@ impl Program {
             for (xi, o) in x.iter_mut().zip(ins) {
                 *xi = Self::load(*o, regs, sp);
             }
-            let n = op.node.outputs().len();
+            let n = op.n_out as usize;
             let out = op.out as usize;
             let (_, rest) = regs.split_at_mut(out);
             op.node

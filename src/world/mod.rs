@@ -212,14 +212,17 @@ impl<'a> RenderScene<'a> {
         };
         // a node program's normal map / bump, kept valid for this view
         let ns = match &self.materials[material as usize].program {
-            Some(prog) => match prog.normal(&self.bump_point(uv, hit, p), &self.scene.textures) {
-                Some(n) => {
-                    let n = crate::shader::valid_normal(ng, -d, n, prog.validity());
-                    if n.dot(ng) < 0.0 { -n } else { n }
+            // (the hit's shade point only for a program that drives the normal)
+            Some(prog) if prog.program.has(crate::shader::Slot::Normal) => {
+                match prog.normal(&self.bump_point(uv, hit, p), &self.scene.textures) {
+                    Some(n) => {
+                        let n = crate::shader::valid_normal(ng, -d, n, prog.validity());
+                        if n.dot(ng) < 0.0 { -n } else { n }
+                    }
+                    None => ns,
                 }
-                None => ns,
-            },
-            None => ns,
+            }
+            _ => ns,
         };
         // holdout acts on camera rays only; other rays see the object as it is
         let holdout = kind == RayKind::Camera && self.visibility[h.instance as usize].holdout;
@@ -396,20 +399,24 @@ impl<'a> RenderScene<'a> {
     pub fn bsdf_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Bsdf {
         let mat = &self.materials[m as usize];
         if mat.program.is_some() || mat.closure.as_ref().is_some_and(|c| c.is_dynamic()) {
-            let memo = PROGRAM_MEMO.with_borrow(|memo| match memo {
-                Some((id, mm, h, b))
-                    if *id == self.id && *mm == m && *h == hit && hit != HitRef::NONE =>
+            // one thread-local access for the look-up and the store (each costs a
+            // __tls_get_addr in the Python extension)
+            return PROGRAM_MEMO.with(|cell| {
+                let Ok(mut memo) = cell.try_borrow_mut() else {
+                    return self.material_bsdf(mat, uv, &self.shade_point(uv, hit));
+                };
+                if let Some((id, mm, h, b)) = memo.as_ref()
+                    && *id == self.id
+                    && *mm == m
+                    && *h == hit
+                    && hit != HitRef::NONE
                 {
-                    Some(b.clone())
+                    return b.clone();
                 }
-                _ => None,
+                let b = self.material_bsdf(mat, uv, &self.shade_point(uv, hit));
+                *memo = Some((self.id, m, hit, b.clone()));
+                b
             });
-            if let Some(b) = memo {
-                return b;
-            }
-            let b = self.material_bsdf(mat, uv, &self.shade_point(uv, hit));
-            PROGRAM_MEMO.set(Some((self.id, m, hit, b.clone())));
-            return b;
         }
         self.material_bsdf(mat, uv, &crate::shader::ShadePoint::default())
     }
@@ -511,6 +518,15 @@ impl RenderScene<'_> {
             sp.color = ca * b0 + cb * hit.b1 + cc * hit.b2;
         }
         // ∂p/∂u, ∂p/∂v from the triangle's UVs (its barycentric axes without UVs)
+        let m = mesh.material(t).min(self.materials.len() as u32 - 1) as usize;
+        let program = self.materials[m].program.as_ref().map(|p| &p.program);
+        // the surface derivatives only for programs that bump or normal-map (and mixes)
+        if program.is_some_and(|p| !p.reads_frame()) {
+            if program.is_some_and(|p| p.reads_geometry()) {
+                self.geometry_outputs(&mut sp, hit, [a, b, c]);
+            }
+            return sp;
+        }
         let [ua, ub, uc] = mesh
             .uvs
             .corners(t, idx)
@@ -527,12 +543,7 @@ impl RenderScene<'_> {
         if let Some(&(_, inv)) = self.mesh_bounds.get(inst.mesh) {
             sp.generated_scale = inv;
         }
-        let m = mesh.material(t).min(self.materials.len() as u32 - 1) as usize;
-        if self.materials[m]
-            .program
-            .as_ref()
-            .is_some_and(|p| p.program.reads_geometry())
-        {
+        if program.is_some_and(|p| p.reads_geometry()) {
             self.geometry_outputs(&mut sp, hit, [a, b, c]);
         }
         sp
