@@ -98,22 +98,38 @@ struct Reads {
     path: bool,
     /// The surface derivatives ∂p/∂u, ∂p/∂v (Normal Map, Bump).
     frame: bool,
+    /// The shading normal or the view (incoming direction, back-facing).
+    view: bool,
 }
 
 impl Reads {
-    fn of(ops: &[Op]) -> Reads {
+    fn of(ops: &[Op], operands: &[Operand], slots: &[Option<Operand>]) -> Reads {
         use super::nodes::{geometry, view};
-        let mut r = Reads::default();
+        let mut r = Reads {
+            view: operands
+                .iter()
+                .chain(slots.iter().flatten())
+                .any(|o| matches!(o, Operand::Normal)),
+            ..<Reads as std::default::Default>::default()
+        };
         for o in ops {
             match o.node {
                 Node::Geometry => {
                     r.geometry = true;
+                    r.view = true;
                     r.mesh_attributes |= o.used & geometry::GEOMETRY_MESH_BITS != 0;
                 }
                 Node::ObjectInfo { .. } => r.geometry = true,
-                Node::TexCoord => r.geometry |= o.used & geometry::TEX_COORD_CAMERA_BITS != 0,
+                Node::TexCoord => {
+                    r.geometry |= o.used & geometry::TEX_COORD_CAMERA_BITS != 0;
+                    r.view |= o.used & geometry::TEX_COORD_VIEW_BITS != 0;
+                }
+                Node::Fresnel | Node::LayerWeight => r.view = true,
                 Node::LightPath => r.path |= o.used & view::LIGHT_PATH_PATH_BITS != 0,
-                Node::NormalMap { .. } | Node::Bump { .. } => r.frame = true,
+                Node::NormalMap { .. } | Node::Bump { .. } => {
+                    r.frame = true;
+                    r.view = true;
+                }
                 _ => {}
             }
         }
@@ -391,7 +407,7 @@ impl Program {
             }
         }
         Ok(Program {
-            reads: Reads::of(&ops),
+            reads: Reads::of(&ops, &operands, &slots_out),
             ops,
             operands,
             registers,
@@ -417,6 +433,11 @@ impl Program {
     /// frame and steps).
     pub fn reads_frame(&self) -> bool {
         self.reads.frame
+    }
+
+    /// Whether it reads the shading normal or the view (incoming direction, back-facing).
+    pub fn reads_view(&self) -> bool {
+        self.reads.view
     }
 
     /// Whether it reads Geometry's Pointiness or Random Per Island.

@@ -498,28 +498,31 @@ impl RenderScene<'_> {
         if let Some(&(lo, inv)) = self.mesh_bounds.get(inst.mesh) {
             sp.generated = (sp.object - lo) * inv;
         }
-        let n = match mesh.normals.corners(t, idx) {
-            Some([na, nb, nc]) => na * b0 + nb * hit.b1 + nc * hit.b2,
-            None => (b - a).cross(c - a),
-        };
-        sp.normal = Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero();
-        sp.object_normal = n.normalize_or_zero();
-        // the view: toward where the ray came from (the shading normal without a ray)
-        let ng = Vec3::from(inst.normal_matrix * Vec3A::from((b - a).cross(c - a)));
-        match hit.ray_dir() {
-            Some(d) => {
-                sp.incoming = -d;
-                sp.backfacing = ng.dot(d) > 0.0;
+        let m = mesh.material(t).min(self.materials.len() as u32 - 1) as usize;
+        let program = self.materials[m].program.as_ref().map(|p| &p.program);
+        // the normal and the view only for programs that read them (and mixes)
+        if program.is_none_or(|p| p.reads_view()) {
+            let n = match mesh.normals.corners(t, idx) {
+                Some([na, nb, nc]) => na * b0 + nb * hit.b1 + nc * hit.b2,
+                None => (b - a).cross(c - a),
+            };
+            sp.normal = Vec3::from(inst.normal_matrix * Vec3A::from(n)).normalize_or_zero();
+            sp.object_normal = n.normalize_or_zero();
+            // the view: toward where the ray came from (the shading normal without a ray)
+            let ng = Vec3::from(inst.normal_matrix * Vec3A::from((b - a).cross(c - a)));
+            match hit.ray_dir() {
+                Some(d) => {
+                    sp.incoming = -d;
+                    sp.backfacing = ng.dot(d) > 0.0;
+                }
+                None => sp.incoming = sp.normal,
             }
-            None => sp.incoming = sp.normal,
         }
         sp.ray = hit.ray_kind();
         if let Some([ca, cb, cc]) = mesh.colors.corners(t, idx) {
             sp.color = ca * b0 + cb * hit.b1 + cc * hit.b2;
         }
-        // ∂p/∂u, ∂p/∂v from the triangle's UVs (its barycentric axes without UVs)
-        let m = mesh.material(t).min(self.materials.len() as u32 - 1) as usize;
-        let program = self.materials[m].program.as_ref().map(|p| &p.program);
+        // ∂p/∂u, ∂p/∂v from the triangle's UVs (its barycentric axes without UVs):
         // the surface derivatives only for programs that bump or normal-map (and mixes)
         if program.is_some_and(|p| !p.reads_frame()) {
             if program.is_some_and(|p| p.reads_geometry()) {

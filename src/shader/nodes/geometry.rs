@@ -37,6 +37,10 @@ pub const GEOMETRY_OUTPUTS: [(&str, Ty); 9] = [
 /// Island).
 pub const GEOMETRY_MESH_BITS: u32 = 0b1_1000_0000;
 
+/// Output bits of Texture Coordinate that read the shading normal or the view (Normal,
+/// Reflection).
+pub const TEX_COORD_VIEW_BITS: u32 = 0b100_0010;
+
 /// Output bits of Texture Coordinate that need the camera (Camera, Window): the renderer
 /// fills [`ShadePoint::camera`] / [`ShadePoint::window`] only for programs reading them.
 pub const TEX_COORD_CAMERA_BITS: u32 = 0b11_0000;
