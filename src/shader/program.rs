@@ -133,6 +133,8 @@ impl Reads {
                 _ => {}
             }
         }
+        // the Geometry outputs are filled together (the tangent reads the normal)
+        r.view |= r.geometry;
         r
     }
 }
