@@ -297,11 +297,23 @@ mod tests {
     }
 
     #[test]
-    fn flat_pointiness_is_a_half() {
-        // an interior vertex of a flat grid: edges around it cancel → acos(0)/π = 1/2
-        let m = quads(&[0.0]);
+    fn pointiness_is_a_half_on_flat_and_above_on_convex() {
+        // flat: every edge lies in the plane, ⟂ the normal → acos(0) / π = 1/2
+        let m = quads(&[0.0, 1.0]);
         for v in m.derived().pointiness.iter() {
-            assert!(v.is_finite() && (0.0..=1.0).contains(v));
+            assert!((v - 0.5).abs() < 1e-6, "{v}");
+        }
+        // a cube's corners: the edges lean away from the outward normal → above 1/2
+        let p: Vec<f32> = (0..8)
+            .flat_map(|i| [(i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32])
+            .collect();
+        let idx = [
+            0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4,
+            6, 1, 3, 5, 3, 7, 5,
+        ];
+        let cube = Mesh::new("cube", &p, &idx, None, None, None).unwrap();
+        for v in cube.derived().pointiness.iter() {
+            assert!(*v > 0.55 && *v < 1.0, "{v}");
         }
     }
 }
