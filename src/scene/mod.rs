@@ -10,6 +10,7 @@ pub mod emission;
 pub mod light;
 pub mod material;
 pub mod mesh;
+pub mod mesh_attributes;
 pub mod object_info;
 pub use crate::texture;
 pub mod visibility;

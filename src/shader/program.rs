@@ -73,8 +73,9 @@ struct Op {
     /// First operand in `Program::operands`, and count.
     first: u32,
     count: u8,
-    /// First output register.
+    /// First output register, and the number of outputs.
     out: u16,
+    n_out: u8,
     /// Outputs read later (bit mask).
     used: u32,
 }
@@ -86,6 +87,60 @@ pub struct Program {
     operands: Vec<Operand>,
     registers: usize,
     slots: [Option<Operand>; Slot::ALL.len()],
+    /// What it reads of a hit beyond the basics ([`Reads`]), found once at compile.
+    reads: Reads,
+}
+
+/// What a program reads of a hit beyond UV, coordinates and normal.
+#[derive(Clone, Copy, Debug, Default)]
+struct Reads {
+    /// Geometry / Object Info data, or Texture Coordinate's Camera / Window.
+    geometry: bool,
+    /// Geometry's Pointiness or Random Per Island (the mesh's derived attributes).
+    mesh_attributes: bool,
+    /// Light Path's Ray Length or depths.
+    path: bool,
+    /// The surface derivatives ∂p/∂u, ∂p/∂v (Normal Map, Bump).
+    frame: bool,
+    /// The shading normal or the view (incoming direction, back-facing).
+    view: bool,
+}
+
+impl Reads {
+    fn of(ops: &[Op], operands: &[Operand], slots: &[Option<Operand>]) -> Reads {
+        use super::nodes::{geometry, view};
+        let mut r = Reads {
+            view: operands
+                .iter()
+                .chain(slots.iter().flatten())
+                .any(|o| matches!(o, Operand::Normal)),
+            ..<Reads as std::default::Default>::default()
+        };
+        for o in ops {
+            match o.node {
+                Node::Geometry => {
+                    r.geometry = true;
+                    r.view = true;
+                    r.mesh_attributes |= o.used & geometry::GEOMETRY_MESH_BITS != 0;
+                }
+                Node::ObjectInfo { .. } => r.geometry = true,
+                Node::TexCoord => {
+                    r.geometry |= o.used & geometry::TEX_COORD_CAMERA_BITS != 0;
+                    r.view |= o.used & geometry::TEX_COORD_VIEW_BITS != 0;
+                }
+                Node::Fresnel | Node::LayerWeight => r.view = true,
+                Node::LightPath => r.path |= o.used & view::LIGHT_PATH_PATH_BITS != 0,
+                Node::NormalMap { .. } | Node::Bump { .. } => {
+                    r.frame = true;
+                    r.view = true;
+                }
+                _ => {}
+            }
+        }
+        // the Geometry outputs are filled together (the tangent reads the normal)
+        r.view |= r.geometry;
+        r
+    }
 }
 
 /// Register-file size for the stack-allocated fast path.
@@ -347,6 +402,7 @@ impl Program {
                 first,
                 count: spec.len() as u8,
                 out: base[k],
+                n_out: node.outputs().len() as u8,
                 used: used[k],
             });
         }
@@ -357,6 +413,7 @@ impl Program {
             }
         }
         Ok(Program {
+            reads: Reads::of(&ops, &operands, &slots_out),
             ops,
             operands,
             registers,
@@ -375,9 +432,29 @@ impl Program {
     /// Whether it reads the Geometry / Object Info data of a hit (world position, true
     /// normal, tangent, object data), which the renderer then fills in.
     pub fn reads_geometry(&self) -> bool {
-        self.ops
-            .iter()
-            .any(|o| matches!(o.node, Node::Geometry | Node::ObjectInfo { .. }))
+        self.reads.geometry
+    }
+
+    /// Whether it reads the surface derivatives (a normal map or bump: their tangent
+    /// frame and steps).
+    pub fn reads_frame(&self) -> bool {
+        self.reads.frame
+    }
+
+    /// Whether it reads the shading normal or the view (incoming direction, back-facing).
+    pub fn reads_view(&self) -> bool {
+        self.reads.view
+    }
+
+    /// Whether it reads Geometry's Pointiness or Random Per Island.
+    pub fn reads_mesh_attributes(&self) -> bool {
+        self.reads.mesh_attributes
+    }
+
+    /// Whether it reads Light Path's Ray Length or depths (then it is evaluated per path
+    /// vertex where a method knows them, [`crate::world::RenderScene::bsdf_ref_on_path`]).
+    pub fn reads_path(&self) -> bool {
+        self.reads.path
     }
 
     /// Whether the program drives `slot`.
@@ -492,7 +569,7 @@ impl Program {
             for (xi, o) in x.iter_mut().zip(ins) {
                 *xi = Self::load(*o, regs, sp);
             }
-            let n = op.node.outputs().len();
+            let n = op.n_out as usize;
             let out = op.out as usize;
             let (_, rest) = regs.split_at_mut(out);
             op.node
