@@ -28,6 +28,8 @@
 //! behind a doorway, a small reading lamp by the camera) the power choice gave the reading
 //! lamp 5 % of the samples.
 
+mod pair;
+
 use super::Light;
 use crate::light_tree::{LightTree, TreeLight};
 use crate::sampling::Distribution1D;
@@ -63,6 +65,9 @@ pub struct SpatialPicker {
     rest: Distribution1D,
     rest_index: Vec<u32>,
     rest_slot: Vec<u32>,
+    /// Per inner node: its two children's bounds as lanes ([`pair::importance_pair`]).
+    #[cfg(target_arch = "x86_64")]
+    pairs: Vec<pair::ChildPair>,
 }
 
 /// Where a light is for the tree: centre, radius of its extent, the normal of the one side
@@ -169,7 +174,36 @@ impl SpatialPicker {
                 }
             }
         }
+        #[cfg(target_arch = "x86_64")]
+        let pairs = {
+            let child = |i: u32| {
+                let node = &tree.nodes[i as usize];
+                pair::Child {
+                    centre: centre[i as usize],
+                    radius2: radius2[i as usize],
+                    axis: node.axis,
+                    intensity: node.intensity,
+                    cos_spread: node.cos_spread,
+                }
+            };
+            let leaf = pair::Child {
+                centre: Vec3::ZERO,
+                radius2: 0.0,
+                axis: Vec3::ZERO,
+                intensity: 0.0,
+                cos_spread: -2.0,
+            };
+            tree.nodes
+                .iter()
+                .map(|node| match node.children {
+                    Some([a, b]) => pair::ChildPair::new(&child(a), &child(b)),
+                    None => pair::ChildPair::new(&leaf, &leaf),
+                })
+                .collect()
+        };
         Some(SpatialPicker {
+            #[cfg(target_arch = "x86_64")]
+            pairs,
             tree,
             centre,
             radius2,
@@ -190,8 +224,25 @@ impl SpatialPicker {
         })
     }
 
+    /// The importance of inner node `i`'s children `ch` at `x`: both in one evaluation
+    /// where SSE is there ([`pair`]: the same bits), else one after the other.
+    #[inline]
+    fn importance_of_children(&self, i: usize, ch: [u32; 2], x: Vec3, n: Vec3) -> [f32; 2] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let _ = ch;
+            pair::importance_pair(&self.pairs[i], x, n)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = i;
+            ch.map(|c| self.importance(c as usize, x, n))
+        }
+    }
+
     /// The importance of node `i` at `x` with normal `n` (no trigonometric calls: the angles
     /// are combined through their cosines and sines, as pbrt-v4's `LightBounds::Importance`).
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
     #[inline]
     fn importance(&self, i: usize, x: Vec3, n: Vec3) -> f32 {
         let node = &self.tree.nodes[i];
@@ -231,13 +282,10 @@ impl SpatialPicker {
         node.intensity * cone * recv / d2.max(1e-12)
     }
 
-    /// Probability of the first child of inner node `i` at `x`.
+    /// Probability of the first child `ch[0]` of inner node `i` at `x`.
     #[inline]
-    fn first(&self, [a, b]: [u32; 2], x: Vec3, n: Vec3) -> f32 {
-        let (ia, ib) = (
-            self.importance(a as usize, x, n),
-            self.importance(b as usize, x, n),
-        );
+    fn first(&self, i: usize, ch: [u32; 2], x: Vec3, n: Vec3) -> f32 {
+        let [ia, ib] = self.importance_of_children(i, ch, x, n);
         let s = ia + ib;
         if s > 0.0 && s.is_finite() {
             ia / s
@@ -276,7 +324,7 @@ impl SpatialPicker {
     fn walk(&self, x: Vec3, n: Vec3, mut u: f32) -> (usize, f32) {
         let (mut i, mut pmf) = (0usize, 1.0f32);
         while let Some(ch) = self.tree.nodes[i].children {
-            let pa = self.first(ch, x, n);
+            let pa = self.first(i, ch, x, n);
             if u < pa {
                 u = (u / pa).min(ONE_MINUS_EPS);
                 pmf *= pa;
@@ -299,7 +347,7 @@ impl SpatialPicker {
             let Some(ch) = self.tree.nodes[i].children else {
                 break;
             };
-            let pa = self.first(ch, x, n);
+            let pa = self.first(i, ch, x, n);
             if bits >> level & 1 == 0 {
                 pmf *= pa;
                 i = ch[0] as usize;
@@ -396,6 +444,36 @@ mod tests {
             // stratified u: far below the chi-square bound of 24 dof (p = 1e-3: 51)
             assert!(chi2 < 51.0, "chi2 {chi2}");
         }
+    }
+
+    /// Both children's importance in one evaluation is the scalar bound's, bit for bit,
+    /// at points near, inside and far from the nodes, for receiver normals of every side.
+    #[test]
+    fn paired_importance_is_the_scalar_one() {
+        let ls = lights();
+        let powers: Vec<f32> = ls.iter().map(|l| l.power()).collect();
+        let s = SpatialPicker::build(&ls, &powers).expect("a tree");
+        let mut rng = crate::sampling::hash::Pcg32::new(7, 1);
+        let mut checked = 0;
+        for k in 0..4000 {
+            let scale = [0.05, 1.0, 4.0, 100.0][k % 4];
+            let r = |rng: &mut crate::sampling::hash::Pcg32| (rng.next_f32() - 0.3) * scale;
+            let x = Vec3::new(2.0, 1.4, 0.4) + Vec3::new(r(&mut rng), r(&mut rng), r(&mut rng));
+            let n = Vec3::new(r(&mut rng), r(&mut rng), r(&mut rng)).normalize_or_zero();
+            for (i, node) in s.tree.nodes.iter().enumerate() {
+                if let Some(ch) = node.children {
+                    let pair = s.importance_of_children(i, ch, x, n);
+                    let one = ch.map(|c| s.importance(c as usize, x, n));
+                    assert_eq!(
+                        pair.map(f32::to_bits),
+                        one.map(f32::to_bits),
+                        "{x} {n} node {i}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 40_000);
     }
 
     #[test]

@@ -97,8 +97,12 @@ pub struct PixelSampler {
     /// `index.reverse_bits()`: the scrambles work in bit-reversed coordinates.
     index_reversed: u32,
     dim: u32,
-    /// Cached shuffled index (bit-reversed) of one 4-dimension group: (group, index).
-    group_cache: (u32, u32),
+    /// The 4-dimension group whose values `group_values` holds (u32::MAX: none yet).
+    group: u32,
+    /// The four values of `group`, computed together when the stream enters it: four
+    /// independent hash chains the processor overlaps, where one value at a time is one
+    /// serial chain per call.
+    group_values: [f32; 4],
 }
 
 impl PixelSampler {
@@ -113,7 +117,8 @@ impl PixelSampler {
             index,
             index_reversed: index.reverse_bits(),
             dim: 0,
-            group_cache: (u32::MAX, 0),
+            group: u32::MAX,
+            group_values: [0.0; 4],
         }
     }
 
@@ -170,6 +175,21 @@ impl PixelSampler {
         let scramble = mix32((self.key >> 32) as u32 ^ dim_hash(dim));
         u32_to_unit(owen_scramble_reversed(x_reversed, scramble).reverse_bits())
     }
+
+    /// The four values of group `group` ([`Self::sobol_value`] of its dimensions, the same
+    /// bits), each step over all four before the next.
+    #[inline]
+    fn sobol_group(&self, group: u32) -> [f32; 4] {
+        let index = self.shuffled_index(group);
+        let key = (self.key >> 32) as u32;
+        let dim0 = group.wrapping_mul(4);
+        let x: [u32; 4] = std::array::from_fn(|j| sobol_reversed(index, j));
+        let scramble: [u32; 4] =
+            std::array::from_fn(|j| mix32(key ^ dim_hash(dim0.wrapping_add(j as u32))));
+        std::array::from_fn(|j| {
+            u32_to_unit(owen_scramble_reversed(x[j], scramble[j]).reverse_bits())
+        })
+    }
 }
 
 impl Sampler for PixelSampler {
@@ -191,10 +211,11 @@ impl Sampler for PixelSampler {
             SamplerKind::Independent => self.value(dim),
             SamplerKind::Sobol => {
                 let group = dim / 4;
-                if self.group_cache.0 != group {
-                    self.group_cache = (group, self.shuffled_index(group));
+                if self.group != group {
+                    self.group = group;
+                    self.group_values = self.sobol_group(group);
                 }
-                self.sobol_value(dim, self.group_cache.1)
+                self.group_values[(dim % 4) as usize]
             }
         }
     }
@@ -203,6 +224,19 @@ impl Sampler for PixelSampler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A group's values computed together are the values one at a time.
+    #[test]
+    fn group_values_are_the_single_values() {
+        for (pixel, index) in [(0u64, 0u32), (17, 3), (123_456, 1001), (u64::MAX, u32::MAX)] {
+            let mut s = PixelSampler::new(SamplerKind::Sobol, pixel, index, 42);
+            for dim in (0..(TABLE_DIMS as u32 + 40)).chain([1 << 20, (3 << 20) + 5]) {
+                s.set_dimension(dim);
+                let v = s.next_1d();
+                assert_eq!(v.to_bits(), s.value(dim).to_bits(), "dim {dim}");
+            }
+        }
+    }
 
     /// The tables hold the same hashes as the formulas (the samples are unchanged).
     #[test]

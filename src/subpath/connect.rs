@@ -381,22 +381,20 @@ pub fn mis_weight_over(
     if let (Some(qm), Some(q)) = (qs_minus, qs) {
         qs_minus.as_mut().unwrap().pdf_rev = q.pdf(scene, pt.as_ref(), &qm);
     }
-    let cam = |i: usize| -> Vertex {
-        if Some(i) == t.checked_sub(1) {
-            pt.unwrap()
-        } else if Some(i) == t.checked_sub(2) {
-            pt_minus.unwrap()
-        } else {
-            camera[i]
+    // the path's vertices by index, the four updated ones in place of the subpaths' own
+    // (borrowed: a vertex is ~140 bytes and the loops below read three of its fields)
+    let cam = |i: usize| -> &Vertex {
+        match (pt.as_ref(), pt_minus.as_ref()) {
+            (Some(p), _) if i + 1 == t => p,
+            (_, Some(pm)) if i + 2 == t => pm,
+            _ => &camera[i],
         }
     };
-    let lig = |i: usize| -> Vertex {
-        if Some(i) == s.checked_sub(1) {
-            qs.unwrap()
-        } else if Some(i) == s.checked_sub(2) {
-            qs_minus.unwrap()
-        } else {
-            light[i]
+    let lig = |i: usize| -> &Vertex {
+        match (qs.as_ref(), qs_minus.as_ref()) {
+            (Some(q), _) if i + 1 == s => q,
+            (_, Some(qm)) if i + 2 == s => qm,
+            _ => &light[i],
         }
     };
     // each other strategy's density relative to this one's, times their counts' ratio

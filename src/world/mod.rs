@@ -201,16 +201,24 @@ impl<'a> RenderScene<'a> {
         };
         let uv = uv_at(mesh, t, h.b1, h.b2);
         let material = mesh.material(t).min(self.materials.len() as u32 - 1);
+        let mat = &self.materials[material as usize];
+        // the ray's direction and kind only for materials whose shading reads them (node
+        // programs, driven mixes): the encoding is not free and plain scenes never decode it
+        let (dir, kind_code) = if reads_hit(mat) {
+            (HitRef::encode_dir(d), HitRef::encode_kind(kind))
+        } else {
+            (0, 0)
+        };
         let hit = HitRef {
             instance: h.instance,
             prim: h.prim,
             b1: h.b1,
             b2: h.b2,
-            dir: HitRef::encode_dir(d),
-            kind: HitRef::encode_kind(kind),
+            dir,
+            kind: kind_code,
         };
         // a node program's normal map / bump, kept valid for this view
-        let ns = match &self.materials[material as usize].program {
+        let ns = match &mat.program {
             Some(prog) => match prog.normal(&self.bump_point(uv, hit, p), &self.scene.textures) {
                 Some(n) => {
                     let n = crate::shader::valid_normal(ng, -d, n, prog.validity());
@@ -394,7 +402,7 @@ impl<'a> RenderScene<'a> {
     #[inline]
     pub fn bsdf_at(&self, m: u32, uv: Vec2, hit: HitRef) -> Bsdf {
         let mat = &self.materials[m as usize];
-        if mat.program.is_some() || mat.closure.as_ref().is_some_and(|c| c.is_dynamic()) {
+        if reads_hit(mat) {
             let memo = PROGRAM_MEMO.with_borrow(|memo| match memo {
                 Some((id, mm, h, b))
                     if *id == self.id && *mm == m && *h == hit && hit != HitRef::NONE =>
@@ -564,6 +572,13 @@ impl RenderScene<'_> {
         }
         sp.object_info.location = Vec3::from(inst.to_render.translation) + origin;
     }
+}
+
+/// Does material `m`'s shading read the hit point ([`RenderScene::shade_point`]: a node
+/// program or a mix driven per hit)? Only then does a hit carry the ray's direction and kind.
+#[inline]
+fn reads_hit(m: &Material) -> bool {
+    m.program.is_some() || m.closure.as_ref().is_some_and(|c| c.is_dynamic())
 }
 
 /// Texture coordinates of triangle `t` of `mesh` at barycentrics (b1, b2) (the barycentrics
