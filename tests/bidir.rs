@@ -77,12 +77,25 @@ fn check_split(rs: &RenderScene, path: &[Vertex]) {
     let subset = Strategies {
         max_connection_length: 3,
         light_paths: 0.4,
+        light_choice_by_place: false,
+    };
+    // s = 1 choosing its light by where the camera vertex is (bdpt's default)
+    let by_place = Strategies {
+        light_choice_by_place: true,
+        ..subset
+    };
+    let all_by_place = Strategies {
+        light_choice_by_place: true,
+        ..Strategies::ALL
     };
     for (h, set) in [
         (Heuristic::Balance, Strategies::ALL),
         (Heuristic::Power, Strategies::ALL),
         (Heuristic::Balance, subset),
         (Heuristic::Power, subset),
+        (Heuristic::Balance, by_place),
+        (Heuristic::Power, by_place),
+        (Heuristic::Power, all_by_place),
     ] {
         let mut sum = 0.0f64;
         let mut ws = Vec::new();
@@ -111,7 +124,8 @@ fn check_split(rs: &RenderScene, path: &[Vertex]) {
         // a subset leaves the end strategies of a long path, whose density ratio is a
         // product over every vertex (single precision: measured ≤ 6.7e-3 off at 9 vertices,
         // where the full set is ≤ 5e-4 off)
-        let tol = if set == Strategies::ALL { 1e-3 } else { 1e-2 };
+        let full = set.max_connection_length == usize::MAX && set.light_paths == 1.0;
+        let tol = if full { 1e-3 } else { 1e-2 };
         assert!(
             (sum - 1.0).abs() < tol,
             "{h:?} {set:?}: weights of a {n}-vertex path sum to {sum}: {ws:?}"

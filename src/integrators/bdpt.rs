@@ -82,6 +82,7 @@ impl Bdpt {
                 self.p.connection_length as usize
             },
             light_paths: self.p.light_paths as f32,
+            light_choice_by_place: true,
         }
     }
 

@@ -28,7 +28,7 @@
 //! behind a doorway, a small reading lamp by the camera) the power choice gave the reading
 //! lamp 5 % of the samples.
 
-mod pair;
+mod lanes;
 
 use super::Light;
 use crate::light_tree::{LightTree, TreeLight};
@@ -65,9 +65,13 @@ pub struct SpatialPicker {
     rest: Distribution1D,
     rest_index: Vec<u32>,
     rest_slot: Vec<u32>,
-    /// Per inner node: its two children's bounds as lanes ([`pair::importance_pair`]).
+    /// Per node: its four grandchildren's bounds as lanes (the first child's children in
+    /// lanes 0 and 1, the second's in 2 and 3; a leaf child's lanes unused), and the root's
+    /// children in lanes 0 and 1 ([`lanes::importance4`]).
     #[cfg(target_arch = "x86_64")]
-    pairs: Vec<pair::ChildPair>,
+    grand: Vec<lanes::Lanes>,
+    #[cfg(target_arch = "x86_64")]
+    root: lanes::Lanes,
 }
 
 /// Where a light is for the tree: centre, radius of its extent, the normal of the one side
@@ -175,10 +179,17 @@ impl SpatialPicker {
             }
         }
         #[cfg(target_arch = "x86_64")]
-        let pairs = {
+        let (grand, root) = {
+            let unused = lanes::Child {
+                centre: Vec3::ZERO,
+                radius2: 0.0,
+                axis: Vec3::ZERO,
+                intensity: 0.0,
+                cos_spread: -2.0,
+            };
             let child = |i: u32| {
                 let node = &tree.nodes[i as usize];
-                pair::Child {
+                lanes::Child {
                     centre: centre[i as usize],
                     radius2: radius2[i as usize],
                     axis: node.axis,
@@ -186,24 +197,28 @@ impl SpatialPicker {
                     cos_spread: node.cos_spread,
                 }
             };
-            let leaf = pair::Child {
-                centre: Vec3::ZERO,
-                radius2: 0.0,
-                axis: Vec3::ZERO,
-                intensity: 0.0,
-                cos_spread: -2.0,
+            // the two children of node i (unused lanes for a leaf)
+            let kids = |i: u32| match tree.nodes[i as usize].children {
+                Some([a, b]) => [child(a), child(b)],
+                None => [unused; 2],
             };
-            tree.nodes
-                .iter()
-                .map(|node| match node.children {
-                    Some([a, b]) => pair::ChildPair::new(&child(a), &child(b)),
-                    None => pair::ChildPair::new(&leaf, &leaf),
+            let grand = (0..n as u32)
+                .map(|i| match tree.nodes[i as usize].children {
+                    Some([a, b]) => {
+                        let ([a0, a1], [b0, b1]) = (kids(a), kids(b));
+                        lanes::Lanes::new([&a0, &a1, &b0, &b1])
+                    }
+                    None => lanes::Lanes::new([&unused, &unused, &unused, &unused]),
                 })
-                .collect()
+                .collect();
+            let [r0, r1] = kids(0);
+            (grand, lanes::Lanes::new([&r0, &r1, &r0, &r1]))
         };
         Some(SpatialPicker {
             #[cfg(target_arch = "x86_64")]
-            pairs,
+            grand,
+            #[cfg(target_arch = "x86_64")]
+            root,
             tree,
             centre,
             radius2,
@@ -224,19 +239,44 @@ impl SpatialPicker {
         })
     }
 
-    /// The importance of inner node `i`'s children `ch` at `x`: both in one evaluation
-    /// where SSE is there ([`pair`]: the same bits), else one after the other.
+    /// The importance of the root's two children at `x` (the root an inner node).
     #[inline]
-    fn importance_of_children(&self, i: usize, ch: [u32; 2], x: Vec3, n: Vec3) -> [f32; 2] {
+    fn root_children(&self, x: Vec3, n: Vec3) -> [f32; 2] {
         #[cfg(target_arch = "x86_64")]
         {
-            let _ = ch;
-            pair::importance_pair(&self.pairs[i], x, n)
+            let [a, b, _, _] = lanes::importance4(&self.root, x, n);
+            [a, b]
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            let _ = i;
-            ch.map(|c| self.importance(c as usize, x, n))
+            self.children_of(0, x, n)
+        }
+    }
+
+    /// The importance of inner node `i`'s four grandchildren at `x`: its first child's two
+    /// children, then its second's (unused values for a leaf child). One SSE evaluation
+    /// where there is SSE ([`lanes`]: the same bits as [`Self::importance`]).
+    #[inline]
+    fn grandchildren(&self, i: usize, x: Vec3, n: Vec3) -> [f32; 4] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            lanes::importance4(&self.grand[i], x, n)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let [a, b] = self.tree.nodes[i].children.unwrap_or([i as u32; 2]);
+            let [a0, a1] = self.children_of(a as usize, x, n);
+            let [b0, b1] = self.children_of(b as usize, x, n);
+            [a0, a1, b0, b1]
+        }
+    }
+
+    /// The importance of node `i`'s two children one after the other (zero for a leaf).
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    fn children_of(&self, i: usize, x: Vec3, n: Vec3) -> [f32; 2] {
+        match self.tree.nodes[i].children {
+            Some(ch) => ch.map(|c| self.importance(c as usize, x, n)),
+            None => [0.0; 2],
         }
     }
 
@@ -282,15 +322,25 @@ impl SpatialPicker {
         node.intensity * cone * recv / d2.max(1e-12)
     }
 
-    /// Probability of the first child `ch[0]` of inner node `i` at `x`.
+    /// Probability of the first of two children with importance `ia`, `ib`.
     #[inline]
-    fn first(&self, i: usize, ch: [u32; 2], x: Vec3, n: Vec3) -> f32 {
-        let [ia, ib] = self.importance_of_children(i, ch, x, n);
+    fn first([ia, ib]: [f32; 2]) -> f32 {
         let s = ia + ib;
         if s > 0.0 && s.is_finite() {
             ia / s
         } else {
             0.5
+        }
+    }
+
+    /// Importance of the children of the child `second` (0 or 1) of a node, from that
+    /// node's grandchildren.
+    #[inline]
+    fn half(grand: [f32; 4], second: bool) -> [f32; 2] {
+        if second {
+            [grand[2], grand[3]]
+        } else {
+            [grand[0], grand[1]]
         }
     }
 
@@ -320,19 +370,31 @@ impl SpatialPicker {
         BY_POWER * self.by_power.pmf(k) + (1.0 - BY_POWER) * p_tree
     }
 
-    /// Down the tree with `u`: (tree light, its probability in the tree).
+    /// Down the tree with `u`: (tree light, its probability in the tree). At each inner node
+    /// its children's importance is known (from the level above) and its grandchildren's is
+    /// computed before the choice between the children, not after it.
     fn walk(&self, x: Vec3, n: Vec3, mut u: f32) -> (usize, f32) {
         let (mut i, mut pmf) = (0usize, 1.0f32);
-        while let Some(ch) = self.tree.nodes[i].children {
-            let pa = self.first(i, ch, x, n);
-            if u < pa {
-                u = (u / pa).min(ONE_MINUS_EPS);
-                pmf *= pa;
-                i = ch[0] as usize;
-            } else {
+        let Some(mut ch) = self.tree.nodes[0].children else {
+            return (self.tree.nodes[0].rep as usize, pmf);
+        };
+        let mut imp = self.root_children(x, n);
+        loop {
+            let grand = self.grandchildren(i, x, n);
+            let pa = Self::first(imp);
+            let second = !(u < pa);
+            if second {
                 u = ((u - pa) / (1.0 - pa)).min(ONE_MINUS_EPS);
                 pmf *= 1.0 - pa;
-                i = ch[1] as usize;
+            } else {
+                u = (u / pa).min(ONE_MINUS_EPS);
+                pmf *= pa;
+            }
+            i = ch[second as usize] as usize;
+            imp = Self::half(grand, second);
+            match self.tree.nodes[i].children {
+                Some(c) => ch = c,
+                None => break,
             }
         }
         (self.tree.nodes[i].rep as usize, pmf)
@@ -343,18 +405,21 @@ impl SpatialPicker {
     fn tree_pmf(&self, x: Vec3, n: Vec3, k: usize) -> f32 {
         let (bits, depth) = self.path[k];
         let (mut i, mut pmf) = (0usize, 1.0f32);
+        if depth == 0 || self.tree.nodes[0].children.is_none() {
+            return pmf;
+        }
+        let mut imp = self.root_children(x, n);
         for level in 0..depth {
             let Some(ch) = self.tree.nodes[i].children else {
                 break;
             };
-            let pa = self.first(i, ch, x, n);
-            if bits >> level & 1 == 0 {
-                pmf *= pa;
-                i = ch[0] as usize;
-            } else {
-                pmf *= 1.0 - pa;
-                i = ch[1] as usize;
+            let second = bits >> level & 1 == 1;
+            let pa = Self::first(imp);
+            pmf *= if second { 1.0 - pa } else { pa };
+            if level + 1 < depth {
+                imp = Self::half(self.grandchildren(i, x, n), second);
             }
+            i = ch[second as usize] as usize;
         }
         pmf
     }
@@ -446,34 +511,40 @@ mod tests {
         }
     }
 
-    /// Both children's importance in one evaluation is the scalar bound's, bit for bit,
-    /// at points near, inside and far from the nodes, for receiver normals of every side.
+    /// Four nodes' importance in one evaluation is the scalar bound's, bit for bit, at
+    /// points near, inside and far from the nodes, for receiver normals of every side.
     #[test]
-    fn paired_importance_is_the_scalar_one() {
+    fn importance_by_lanes_is_the_scalar_one() {
         let ls = lights();
         let powers: Vec<f32> = ls.iter().map(|l| l.power()).collect();
         let s = SpatialPicker::build(&ls, &powers).expect("a tree");
         let mut rng = crate::sampling::hash::Pcg32::new(7, 1);
         let mut checked = 0;
+        let bits = |v: &[f32]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
         for k in 0..4000 {
             let scale = [0.05, 1.0, 4.0, 100.0][k % 4];
             let r = |rng: &mut crate::sampling::hash::Pcg32| (rng.next_f32() - 0.3) * scale;
             let x = Vec3::new(2.0, 1.4, 0.4) + Vec3::new(r(&mut rng), r(&mut rng), r(&mut rng));
             let n = Vec3::new(r(&mut rng), r(&mut rng), r(&mut rng)).normalize_or_zero();
+            assert_eq!(bits(&s.root_children(x, n)), bits(&s.children_of(0, x, n)));
             for (i, node) in s.tree.nodes.iter().enumerate() {
-                if let Some(ch) = node.children {
-                    let pair = s.importance_of_children(i, ch, x, n);
-                    let one = ch.map(|c| s.importance(c as usize, x, n));
-                    assert_eq!(
-                        pair.map(f32::to_bits),
-                        one.map(f32::to_bits),
-                        "{x} {n} node {i}"
-                    );
-                    checked += 1;
+                let Some([a, b]) = node.children else {
+                    continue;
+                };
+                let g = s.grandchildren(i, x, n);
+                for (c, lanes) in [(a, &g[..2]), (b, &g[2..])] {
+                    if s.tree.nodes[c as usize].children.is_some() {
+                        assert_eq!(
+                            bits(lanes),
+                            bits(&s.children_of(c as usize, x, n)),
+                            "{x} {n} node {c}"
+                        );
+                        checked += 1;
+                    }
                 }
             }
         }
-        assert!(checked > 40_000);
+        assert!(checked > 40_000, "{checked}");
     }
 
     #[test]

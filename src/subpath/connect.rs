@@ -34,13 +34,19 @@ pub struct Strategies {
     /// this probability and divides what it gives by it): the count of every strategy that
     /// uses a light-subpath vertex (t = 1, and s ≥ 2).
     pub light_paths: f32,
+    /// s = 1 chooses its light by where the camera vertex is, as `pt`'s next-event estimation
+    /// ([`crate::lights::LightSet::choose_at`]), instead of by power as light subpaths
+    /// start; the weights count that strategy's density with this choice
+    /// ([`choice_by_place`]).
+    pub light_choice_by_place: bool,
 }
 
 impl Strategies {
-    /// Every (s, t), once each.
+    /// Every (s, t), once each (s = 1 choosing its light by power).
     pub const ALL: Strategies = Strategies {
         max_connection_length: usize::MAX,
         light_paths: 1.0,
+        light_choice_by_place: false,
     };
 
     /// Is strategy (s, t) one of them, on a path whose vertex z₁ (the one after the light)
@@ -252,7 +258,13 @@ pub fn connect_over(
             return None;
         }
         sampler.set_dimension(dim);
-        let (li, pmf) = scene.lights.choose(sampler.next_1d())?;
+        let by_place = mis.is_some_and(|(_, set)| set.light_choice_by_place);
+        let ul = sampler.next_1d();
+        let (li, pmf) = if by_place {
+            scene.lights.choose_at(pt.p, pt.ng, ul)?
+        } else {
+            scene.lights.choose(ul)?
+        };
         let light_obj = &scene.lights.lights[li as usize];
         let ls = light_obj.sample_li(pt.p, sampler.next_2d())?;
         if ls.pdf <= 0.0 || ls.li.max_element() <= 0.0 {
@@ -287,6 +299,7 @@ pub fn connect_over(
             return None;
         }
         let mut lv = lv;
+        // the density by power (the weights scale it for a choice by place)
         lv.pdf_fwd = lv.pdf_light_origin(scene, pt);
         value = v;
         sampled = Some(lv);
@@ -406,6 +419,24 @@ pub fn mis_weight_over(
         cam(t - 2)
     };
     let z1_connectible = z1.connectible(scene);
+    // s = 1 choosing its light by place (for t ≥ 2; (1, 1) joins the light subpath's own
+    // start): its density is the one by power (which the ratios below use) times `k`
+    let k = if set.light_choice_by_place {
+        let y0 = if s >= 1 { lig(0) } else { cam(t - 1) };
+        let k = choice_by_place(scene, y0, z1);
+        match heuristic {
+            Heuristic::Balance => k,
+            Heuristic::Power => k * k,
+        }
+    } else {
+        1.0
+    };
+    let by_place = |s2: usize, t2: usize| s2 == 1 && t2 >= 2;
+    let place = |s2: usize, t2: usize| match (by_place(s, t), by_place(s2, t2)) {
+        (false, true) => k,
+        (true, false) => 1.0 / k,
+        _ => 1.0,
+    };
     let own = set.count(s, t, z1_connectible);
     let counted = |s2: usize, t2: usize| {
         let n = set.count(s2, t2, z1_connectible);
@@ -427,7 +458,7 @@ pub fn mis_weight_over(
         // t' = 1 cannot reach a vertex at infinity (the lens is not sampled toward it)
         let impossible = i == 1 && v.is_infinite(scene);
         if !v.delta && !cam(i - 1).delta && !impossible {
-            sum += ri * counted(s + t - i, i);
+            sum += ri * counted(s + t - i, i) * place(s + t - i, i);
         }
     }
     ri = 1.0;
@@ -440,9 +471,39 @@ pub fn mis_weight_over(
             v.is_delta_light(scene)
         };
         if !v.delta && !delta_before {
-            sum += ri * counted(i, s + t - i);
+            sum += ri * counted(i, s + t - i) * place(i, s + t - i);
         }
     }
     let w = 1.0 / (1.0 + sum);
     if w.is_finite() { w } else { 0.0 }
+}
+
+/// How much more likely light vertex `y0` is under s = 1's choice by place at `z1` (the
+/// vertex it joins) than under the choice by power light subpaths start with: the ratio of
+/// the two light-origin densities (over every light at infinity for an escaped ray; 1 when
+/// the power density is zero or the set chooses by power everywhere).
+pub fn choice_by_place(scene: &RenderScene, y0: &Vertex, z1: &Vertex) -> f32 {
+    let lights = &scene.lights;
+    let ratio = |by_place: f32, by_power: f32| {
+        let r = by_place / by_power;
+        if by_power > 0.0 && r.is_finite() {
+            r
+        } else {
+            1.0
+        }
+    };
+    let at = |l: u32| lights.pmf_at(z1.p, z1.ng, l);
+    if y0.kind == VertexKind::Environment {
+        let (mut place, mut power) = (0.0, 0.0);
+        for &e in &lights.infinite {
+            let d = lights.lights[e as usize].pdf_le(Vec3::ZERO, y0.wo).1;
+            place += at(e) * d;
+            power += lights.pmf(e) * d;
+        }
+        return ratio(place, power);
+    }
+    match y0.light {
+        Some(l) => ratio(at(l), lights.pmf(l)),
+        None => 1.0,
+    }
 }

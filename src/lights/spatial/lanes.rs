@@ -1,21 +1,23 @@
-//! The importance of an inner node's two children in one evaluation: the two children are
-//! two lanes of SSE registers, so the chain of divisions and square roots
-//! ([`super::SpatialPicker`]'s bound: distance, sphere angle, receiver and cone cosines) is
-//! paid once per tree level instead of twice. Every lane operation is the scalar one
-//! (IEEE-exact `sqrtps`, `divps`, the same products and sums in the same order, branches as
-//! selects), so the values — and the light choice and its probability — are bit for bit
-//! those of the scalar [`super::SpatialPicker::importance`] (tested).
+//! The importance of four tree nodes in one evaluation: the nodes are the four lanes of SSE
+//! registers, so the chain of divisions and square roots of [`super::SpatialPicker`]'s bound
+//! (distance, sphere angle, receiver and cone cosines) is paid once for four nodes. The walk
+//! down the tree evaluates, at each inner node, its four grandchildren while it decides
+//! between its two children (whose importance the level above computed): the evaluation
+//! does not wait for the decision, so one level costs about one decision, not one
+//! evaluation and a decision. Every lane operation is the scalar one (IEEE-exact `sqrtps`,
+//! `divps`, the same products and sums in the same order, branches as selects), so the
+//! values — the light choice and its probability — are bit for bit those of the scalar
+//! [`super::SpatialPicker::importance`] (tested).
 
 use glam::Vec3;
 
 /// The share of importance a node keeps when its lights face away from x.
 const CONE_FLOOR: f32 = super::CONE_FLOOR;
 
-/// What [`importance_pair`] reads of the two children of one inner node, lane 0 the first
-/// child, lane 1 the second (lanes 2 and 3 repeat them).
+/// What [`importance4`] reads of four nodes, one a lane.
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
-pub(super) struct ChildPair {
+pub(super) struct Lanes {
     cx: std::arch::x86_64::__m128,
     cy: std::arch::x86_64::__m128,
     cz: std::arch::x86_64::__m128,
@@ -30,7 +32,8 @@ pub(super) struct ChildPair {
     bounded: std::arch::x86_64::__m128,
 }
 
-/// One child's data for [`ChildPair::new`].
+/// One node's data for [`Lanes::new`].
+#[derive(Clone, Copy)]
 pub(super) struct Child {
     pub centre: Vec3,
     pub radius2: f32,
@@ -40,11 +43,11 @@ pub(super) struct Child {
 }
 
 #[cfg(target_arch = "x86_64")]
-impl ChildPair {
-    pub(super) fn new(a: &Child, b: &Child) -> ChildPair {
+impl Lanes {
+    pub(super) fn new([a, b, c, d]: [&Child; 4]) -> Lanes {
         use std::arch::x86_64::*;
         // SAFETY: SSE is part of the x86_64 baseline (every x86_64 processor has it)
-        let lanes = |f: &dyn Fn(&Child) -> f32| unsafe { _mm_setr_ps(f(a), f(b), f(a), f(b)) };
+        let lanes = |f: &dyn Fn(&Child) -> f32| unsafe { _mm_setr_ps(f(a), f(b), f(c), f(d)) };
         // the scalar bound's per-node constants, computed as it computes them
         let cos_o = |c: &Child| c.cos_spread.min(1.0);
         let sin_o = |c: &Child| (1.0 - cos_o(c) * cos_o(c)).max(0.0).sqrt();
@@ -55,7 +58,7 @@ impl ChildPair {
                 0.0
             }
         };
-        ChildPair {
+        Lanes {
             cx: lanes(&|c| c.centre.x),
             cy: lanes(&|c| c.centre.y),
             cz: lanes(&|c| c.centre.z),
@@ -71,11 +74,11 @@ impl ChildPair {
     }
 }
 
-/// The importance of both children at `x` (receiver normal `n`): the scalar bound's value
+/// The importance of the four nodes at `x` (receiver normal `n`): the scalar bound's value
 /// for each, bit for bit.
 #[cfg(target_arch = "x86_64")]
 #[inline]
-pub(super) fn importance_pair(c: &ChildPair, x: Vec3, n: Vec3) -> [f32; 2] {
+pub(super) fn importance4(c: &Lanes, x: Vec3, n: Vec3) -> [f32; 4] {
     // SAFETY: SSE and SSE2 are part of the x86_64 baseline (every x86_64 processor has them);
     // no memory is read through pointers
     unsafe { importance_lanes(c, x, n) }
@@ -84,7 +87,7 @@ pub(super) fn importance_pair(c: &ChildPair, x: Vec3, n: Vec3) -> [f32; 2] {
 #[cfg(target_arch = "x86_64")]
 #[inline]
 #[target_feature(enable = "sse2")]
-fn importance_lanes(c: &ChildPair, x: Vec3, n: Vec3) -> [f32; 2] {
+fn importance_lanes(c: &Lanes, x: Vec3, n: Vec3) -> [f32; 4] {
     use std::arch::x86_64::*;
     let (add, sub, mul, div) = (_mm_add_ps, _mm_sub_ps, _mm_mul_ps, _mm_div_ps);
     // f32::max / f32::min against a constant: `maxps`/`minps` with the constant second
@@ -127,8 +130,8 @@ fn importance_lanes(c: &ChildPair, x: Vec3, n: Vec3) -> [f32; 2] {
     let cone = select(c.bounded, select(full, one, cone_far), one);
     let far = div(mul(mul(c.intensity, cone), recv), max(d2, tiny));
     let out = select(inside, near, far);
-    [
-        _mm_cvtss_f32(out),
-        _mm_cvtss_f32(_mm_shuffle_ps::<0b01>(out, out)),
-    ]
+    let mut v = [0.0f32; 4];
+    // SAFETY: `v` is 16 bytes, written unaligned
+    unsafe { _mm_storeu_ps(v.as_mut_ptr(), out) };
+    v
 }
