@@ -70,6 +70,8 @@ pub struct SpatialPicker {
     /// children in lanes 0 and 1 ([`lanes::importance4`]).
     #[cfg(target_arch = "x86_64")]
     grand: Vec<lanes::Lanes>,
+    /// Per node: some child of it is an inner node (it has grandchildren to evaluate).
+    has_grand: Vec<bool>,
     #[cfg(target_arch = "x86_64")]
     root: lanes::Lanes,
 }
@@ -214,7 +216,12 @@ impl SpatialPicker {
             let [r0, r1] = kids(0);
             (grand, lanes::Lanes::new([&r0, &r1, &r0, &r1]))
         };
+        let inner = |c: u32| tree.nodes[c as usize].children.is_some();
+        let has_grand = (tree.nodes.iter())
+            .map(|node| node.children.is_some_and(|[a, b]| inner(a) || inner(b)))
+            .collect();
         Some(SpatialPicker {
+            has_grand,
             #[cfg(target_arch = "x86_64")]
             grand,
             #[cfg(target_arch = "x86_64")]
@@ -380,7 +387,12 @@ impl SpatialPicker {
         };
         let mut imp = self.root_children(x, n);
         loop {
-            let grand = self.grandchildren(i, x, n);
+            // (not when both children are lights: nothing below them to choose)
+            let grand = if self.has_grand[i] {
+                self.grandchildren(i, x, n)
+            } else {
+                [0.0; 4]
+            };
             let pa = Self::first(imp);
             let second = !(u < pa);
             if second {
