@@ -28,6 +28,8 @@
 //! behind a doorway, a small reading lamp by the camera) the power choice gave the reading
 //! lamp 5 % of the samples.
 
+mod lanes;
+
 use super::Light;
 use crate::light_tree::{LightTree, TreeLight};
 use crate::sampling::Distribution1D;
@@ -63,6 +65,15 @@ pub struct SpatialPicker {
     rest: Distribution1D,
     rest_index: Vec<u32>,
     rest_slot: Vec<u32>,
+    /// Per node: its four grandchildren's bounds as lanes (the first child's children in
+    /// lanes 0 and 1, the second's in 2 and 3; a leaf child's lanes unused), and the root's
+    /// children in lanes 0 and 1 ([`lanes::importance4`]).
+    #[cfg(target_arch = "x86_64")]
+    grand: Vec<lanes::Lanes>,
+    /// Per node: some child of it is an inner node (it has grandchildren to evaluate).
+    has_grand: Vec<bool>,
+    #[cfg(target_arch = "x86_64")]
+    root: lanes::Lanes,
 }
 
 /// Where a light is for the tree: centre, radius of its extent, the normal of the one side
@@ -169,7 +180,52 @@ impl SpatialPicker {
                 }
             }
         }
+        #[cfg(target_arch = "x86_64")]
+        let (grand, root) = {
+            let unused = lanes::Child {
+                centre: Vec3::ZERO,
+                radius2: 0.0,
+                axis: Vec3::ZERO,
+                intensity: 0.0,
+                cos_spread: -2.0,
+            };
+            let child = |i: u32| {
+                let node = &tree.nodes[i as usize];
+                lanes::Child {
+                    centre: centre[i as usize],
+                    radius2: radius2[i as usize],
+                    axis: node.axis,
+                    intensity: node.intensity,
+                    cos_spread: node.cos_spread,
+                }
+            };
+            // the two children of node i (unused lanes for a leaf)
+            let kids = |i: u32| match tree.nodes[i as usize].children {
+                Some([a, b]) => [child(a), child(b)],
+                None => [unused; 2],
+            };
+            let grand = (0..n as u32)
+                .map(|i| match tree.nodes[i as usize].children {
+                    Some([a, b]) => {
+                        let ([a0, a1], [b0, b1]) = (kids(a), kids(b));
+                        lanes::Lanes::new([&a0, &a1, &b0, &b1])
+                    }
+                    None => lanes::Lanes::new([&unused, &unused, &unused, &unused]),
+                })
+                .collect();
+            let [r0, r1] = kids(0);
+            (grand, lanes::Lanes::new([&r0, &r1, &r0, &r1]))
+        };
+        let inner = |c: u32| tree.nodes[c as usize].children.is_some();
+        let has_grand = (tree.nodes.iter())
+            .map(|node| node.children.is_some_and(|[a, b]| inner(a) || inner(b)))
+            .collect();
         Some(SpatialPicker {
+            has_grand,
+            #[cfg(target_arch = "x86_64")]
+            grand,
+            #[cfg(target_arch = "x86_64")]
+            root,
             tree,
             centre,
             radius2,
@@ -190,8 +246,50 @@ impl SpatialPicker {
         })
     }
 
+    /// The importance of the root's two children at `x` (the root an inner node).
+    #[inline]
+    fn root_children(&self, x: Vec3, n: Vec3) -> [f32; 2] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let [a, b, _, _] = lanes::importance4(&self.root, x, n);
+            [a, b]
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self.children_of(0, x, n)
+        }
+    }
+
+    /// The importance of inner node `i`'s four grandchildren at `x`: its first child's two
+    /// children, then its second's (unused values for a leaf child). One SSE evaluation
+    /// where there is SSE ([`lanes`]: the same bits as [`Self::importance`]).
+    #[inline]
+    fn grandchildren(&self, i: usize, x: Vec3, n: Vec3) -> [f32; 4] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            lanes::importance4(&self.grand[i], x, n)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let [a, b] = self.tree.nodes[i].children.unwrap_or([i as u32; 2]);
+            let [a0, a1] = self.children_of(a as usize, x, n);
+            let [b0, b1] = self.children_of(b as usize, x, n);
+            [a0, a1, b0, b1]
+        }
+    }
+
+    /// The importance of node `i`'s two children one after the other (zero for a leaf).
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    fn children_of(&self, i: usize, x: Vec3, n: Vec3) -> [f32; 2] {
+        match self.tree.nodes[i].children {
+            Some(ch) => ch.map(|c| self.importance(c as usize, x, n)),
+            None => [0.0; 2],
+        }
+    }
+
     /// The importance of node `i` at `x` with normal `n` (no trigonometric calls: the angles
     /// are combined through their cosines and sines, as pbrt-v4's `LightBounds::Importance`).
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
     #[inline]
     fn importance(&self, i: usize, x: Vec3, n: Vec3) -> f32 {
         let node = &self.tree.nodes[i];
@@ -231,18 +329,25 @@ impl SpatialPicker {
         node.intensity * cone * recv / d2.max(1e-12)
     }
 
-    /// Probability of the first child of inner node `i` at `x`.
+    /// Probability of the first of two children with importance `ia`, `ib`.
     #[inline]
-    fn first(&self, [a, b]: [u32; 2], x: Vec3, n: Vec3) -> f32 {
-        let (ia, ib) = (
-            self.importance(a as usize, x, n),
-            self.importance(b as usize, x, n),
-        );
+    fn first([ia, ib]: [f32; 2]) -> f32 {
         let s = ia + ib;
         if s > 0.0 && s.is_finite() {
             ia / s
         } else {
             0.5
+        }
+    }
+
+    /// Importance of the children of the child `second` (0 or 1) of a node, from that
+    /// node's grandchildren.
+    #[inline]
+    fn half(grand: [f32; 4], second: bool) -> [f32; 2] {
+        if second {
+            [grand[2], grand[3]]
+        } else {
+            [grand[0], grand[1]]
         }
     }
 
@@ -272,19 +377,36 @@ impl SpatialPicker {
         BY_POWER * self.by_power.pmf(k) + (1.0 - BY_POWER) * p_tree
     }
 
-    /// Down the tree with `u`: (tree light, its probability in the tree).
+    /// Down the tree with `u`: (tree light, its probability in the tree). At each inner node
+    /// its children's importance is known (from the level above) and its grandchildren's is
+    /// computed before the choice between the children, not after it.
     fn walk(&self, x: Vec3, n: Vec3, mut u: f32) -> (usize, f32) {
         let (mut i, mut pmf) = (0usize, 1.0f32);
-        while let Some(ch) = self.tree.nodes[i].children {
-            let pa = self.first(ch, x, n);
-            if u < pa {
-                u = (u / pa).min(ONE_MINUS_EPS);
-                pmf *= pa;
-                i = ch[0] as usize;
+        let Some(mut ch) = self.tree.nodes[0].children else {
+            return (self.tree.nodes[0].rep as usize, pmf);
+        };
+        let mut imp = self.root_children(x, n);
+        loop {
+            // (not when both children are lights: nothing below them to choose)
+            let grand = if self.has_grand[i] {
+                self.grandchildren(i, x, n)
             } else {
+                [0.0; 4]
+            };
+            let pa = Self::first(imp);
+            let second = !(u < pa);
+            if second {
                 u = ((u - pa) / (1.0 - pa)).min(ONE_MINUS_EPS);
                 pmf *= 1.0 - pa;
-                i = ch[1] as usize;
+            } else {
+                u = (u / pa).min(ONE_MINUS_EPS);
+                pmf *= pa;
+            }
+            i = ch[second as usize] as usize;
+            imp = Self::half(grand, second);
+            match self.tree.nodes[i].children {
+                Some(c) => ch = c,
+                None => break,
             }
         }
         (self.tree.nodes[i].rep as usize, pmf)
@@ -295,18 +417,21 @@ impl SpatialPicker {
     fn tree_pmf(&self, x: Vec3, n: Vec3, k: usize) -> f32 {
         let (bits, depth) = self.path[k];
         let (mut i, mut pmf) = (0usize, 1.0f32);
+        if depth == 0 || self.tree.nodes[0].children.is_none() {
+            return pmf;
+        }
+        let mut imp = self.root_children(x, n);
         for level in 0..depth {
             let Some(ch) = self.tree.nodes[i].children else {
                 break;
             };
-            let pa = self.first(ch, x, n);
-            if bits >> level & 1 == 0 {
-                pmf *= pa;
-                i = ch[0] as usize;
-            } else {
-                pmf *= 1.0 - pa;
-                i = ch[1] as usize;
+            let second = bits >> level & 1 == 1;
+            let pa = Self::first(imp);
+            pmf *= if second { 1.0 - pa } else { pa };
+            if level + 1 < depth {
+                imp = Self::half(self.grandchildren(i, x, n), second);
             }
+            i = ch[second as usize] as usize;
         }
         pmf
     }
@@ -397,6 +522,42 @@ mod tests {
             // stratified u: far below the chi-square bound of 24 dof (p = 1e-3: 51)
             assert!(chi2 < 51.0, "chi2 {chi2}");
         }
+    }
+
+    /// Four nodes' importance in one evaluation is the scalar bound's, bit for bit, at
+    /// points near, inside and far from the nodes, for receiver normals of every side.
+    #[test]
+    fn importance_by_lanes_is_the_scalar_one() {
+        let ls = lights();
+        let powers: Vec<f32> = ls.iter().map(|l| l.power()).collect();
+        let s = SpatialPicker::build(&ls, &powers).expect("a tree");
+        let mut rng = crate::sampling::hash::Pcg32::new(7, 1);
+        let mut checked = 0;
+        let bits = |v: &[f32]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+        for k in 0..4000 {
+            let scale = [0.05, 1.0, 4.0, 100.0][k % 4];
+            let r = |rng: &mut crate::sampling::hash::Pcg32| (rng.next_f32() - 0.3) * scale;
+            let x = Vec3::new(2.0, 1.4, 0.4) + Vec3::new(r(&mut rng), r(&mut rng), r(&mut rng));
+            let n = Vec3::new(r(&mut rng), r(&mut rng), r(&mut rng)).normalize_or_zero();
+            assert_eq!(bits(&s.root_children(x, n)), bits(&s.children_of(0, x, n)));
+            for (i, node) in s.tree.nodes.iter().enumerate() {
+                let Some([a, b]) = node.children else {
+                    continue;
+                };
+                let g = s.grandchildren(i, x, n);
+                for (c, lanes) in [(a, &g[..2]), (b, &g[2..])] {
+                    if s.tree.nodes[c as usize].children.is_some() {
+                        assert_eq!(
+                            bits(lanes),
+                            bits(&s.children_of(c as usize, x, n)),
+                            "{x} {n} node {c}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 40_000, "{checked}");
     }
 
     #[test]
