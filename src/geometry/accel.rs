@@ -7,18 +7,17 @@
 use super::blas::{Blas, positive_zeros};
 use super::node_test::NodeRay;
 use super::traverse::{Leaves, traverse};
+use super::wide_build;
+use super::wide_node::WideNode;
 use crate::Result;
 use crate::budget::{BuildCheck, NoCheck, build};
 use crate::scene::Mesh;
 use glam::{Affine3A, DMat4, DVec3, Mat3A, Vec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::builder::build_cwbvh;
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 use std::sync::Arc;
-use std::time::Duration;
 
 pub struct RenderInstance {
     pub mesh: usize,
@@ -78,7 +77,8 @@ pub struct Accel {
     /// with a render session that keeps them between renders.
     pub blas: Vec<Arc<Blas>>,
     pub instances: Vec<RenderInstance>,
-    tlas: CwBvh,
+    /// TLAS nodes (float 8-wide) whose leaf slots index `tlas_inst`.
+    tlas: Vec<WideNode>,
     /// Power-of-two scale of the TLAS space (see `blas::traversal_scale`).
     tlas_scale: f32,
     /// TLAS slot → instance index.
@@ -288,20 +288,8 @@ impl Accel {
             .iter()
             .map(|b| Aabb::new(b.min * tlas_scale, b.max * tlas_scale))
             .collect();
-        let tlas = if boxes.is_empty() {
-            CwBvh::default()
-        } else {
-            build_cwbvh(
-                &boxes,
-                BvhBuildParams::fast_build(),
-                &mut Duration::default(),
-            )
-        };
-        let tlas_inst = tlas
-            .primitive_indices
-            .iter()
-            .map(|&p| ids[p as usize])
-            .collect();
+        let (tlas, slots) = wide_build::build(&boxes, BvhBuildParams::fast_build());
+        let tlas_inst = slots.iter().map(|&p| ids[p as usize]).collect();
         Accel {
             baked,
             baked_map,
@@ -335,7 +323,7 @@ impl Accel {
                 .iter()
                 .zip(&other.blas)
                 .all(|(a, b)| a.same_layout(b))
-            && self.tlas.nodes == other.tlas.nodes
+            && self.tlas == other.tlas
             && self.tlas_inst == other.tlas_inst
     }
 
@@ -344,7 +332,7 @@ impl Accel {
             + self.baked.bytes()
             + self.baked_map.len() * 8
             + self.instances.len() * std::mem::size_of::<RenderInstance>()
-            + self.tlas.nodes.len() * 80
+            + self.tlas.len() * std::mem::size_of::<WideNode>()
     }
 
     /// Closest hit with t in (0, tmax). `dir` need not be normalised.
@@ -391,12 +379,7 @@ impl Accel {
             best,
         };
         let tm = best.map_or(tmax, |h| h.t) * k;
-        traverse(
-            &self.tlas.nodes,
-            &NodeRay::new(o * k, d, 0.0),
-            tm,
-            &mut leaves,
-        );
+        traverse(&self.tlas, &NodeRay::new(o * k, d, 0.0), tm, &mut leaves);
         leaves.best
     }
 
@@ -433,7 +416,7 @@ impl Accel {
             keep,
         };
         traverse(
-            &self.tlas.nodes,
+            &self.tlas,
             &NodeRay::new(o * k, d, 0.0),
             tmax * k,
             &mut leaves,

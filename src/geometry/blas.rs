@@ -6,18 +6,17 @@ use super::packet::{PacketRay, TriPacket, intersect4};
 use super::simd4::prefetch_all;
 use super::traverse::{Leaves, traverse};
 use super::triangle::TriHit;
+use super::wide_build;
+use super::wide_node::WideNode;
 use crate::scene::Mesh;
 use glam::Vec3A;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::builder::build_cwbvh;
-use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::triangle::Triangle;
-use std::time::Duration;
 
 pub struct Blas {
-    /// CwBvh nodes whose leaf bases index `packets` slots (see `leaf_layout`).
-    nodes: Vec<CwBvhNode>,
+    /// Float 8-wide nodes whose leaf bases index `packets` slots (see `leaf_layout`).
+    nodes: Vec<WideNode>,
     /// Triangle vertices in leaf order, four per packet.
     packets: Vec<TriPacket>,
     /// Original triangle index per slot.
@@ -108,15 +107,12 @@ impl Blas {
                 Aabb::new(b.min - Vec3A::splat(pad), b.max + Vec3A::splat(pad))
             })
             .collect();
-        let mut bvh = build_cwbvh(
-            &boxes,
-            BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        );
+        let (mut nodes, prim_indices) = wide_build::build(&boxes, BvhBuildParams::medium_build());
+        drop(boxes);
         let verts: Vec<[Vec3A; 3]> = tris.iter().map(|t| [t.v0, t.v1, t.v2]).collect();
-        let layout = pack_leaves(&mut bvh, &verts, &ids);
+        let layout = pack_leaves(&mut nodes, &prim_indices, &verts, &ids);
         Blas {
-            nodes: bvh.nodes,
+            nodes,
             packets: layout.packets,
             prim: layout.ids,
             count: verts.len(),
@@ -160,7 +156,7 @@ impl Blas {
 
     /// Bytes held by the BVH nodes and the leaf packets.
     pub fn bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<CwBvhNode>()
+        self.nodes.len() * std::mem::size_of::<WideNode>()
             + self.packets.len() * std::mem::size_of::<TriPacket>()
             + self.prim.len() * 4
     }

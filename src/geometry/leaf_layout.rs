@@ -1,12 +1,12 @@
-//! Triangles stored in the leaves' own order: every CwBvh node's leaf
-//! children (≤ 24 primitives, contiguous from its `primitive_base_idx`) get
+//! Triangles stored in the leaves' own order: every wide node's leaf
+//! children (≤ 24 primitives, contiguous from its `prim_base`) get
 //! their vertices copied into 4-wide packets starting at a packet boundary,
 //! and the node's base is rewritten to that slot. A hit then needs no index
 //! indirection; slot → original triangle is one array.
 
 use super::packet::TriPacket;
+use super::wide_node::WideNode;
 use glam::Vec3A;
-use obvhs::cwbvh::CwBvh;
 
 pub struct LeafLayout {
     pub packets: Vec<TriPacket>,
@@ -14,22 +14,27 @@ pub struct LeafLayout {
     pub ids: Vec<u32>,
 }
 
-/// Rewrites `bvh.nodes[..].primitive_base_idx` and the leaf children's
-/// offsets to slots of the returned layout. `tris[p]` and `ids[p]` are
-/// primitive p of the build. A node's leaf children (1–3 triangles each) are
+/// Rewrites the nodes' `prim_base` and the leaf children's offsets to slots
+/// of the returned layout. `prim_indices` is the build's primitive per leaf
+/// slot; `tris[p]` and `ids[p]` are primitive p of the build. A node's leaf children (1–3 triangles each) are
 /// placed first-fit, largest first, into its packets so that no child
 /// straddles two packets: a hit child costs one packet test.
-pub fn pack_leaves(bvh: &mut CwBvh, tris: &[[Vec3A; 3]], ids: &[u32]) -> LeafLayout {
+pub fn pack_leaves(
+    nodes: &mut [WideNode],
+    prim_indices: &[u32],
+    tris: &[[Vec3A; 3]],
+    ids: &[u32],
+) -> LeafLayout {
     let mut packets: Vec<TriPacket> = Vec::with_capacity(tris.len() / 2 + 1);
     let mut slot_ids = Vec::with_capacity(tris.len() * 2 + 4);
-    for n in bvh.nodes.iter_mut() {
+    for n in nodes.iter_mut() {
         // (size, child) of the leaf children, largest first (fixed arrays: no
         // allocation per node)
         let mut leaves = [(0u32, 0usize); 8];
         let mut count = 0;
         for c in 0..8 {
-            if n.child_meta[c] != 0 && n.imask & (1 << c) == 0 {
-                leaves[count] = ((n.child_meta[c] >> 5).count_ones(), c);
+            if n.meta[c] != 0 && n.imask & (1 << c) == 0 {
+                leaves[count] = ((n.meta[c] >> 5).count_ones(), c);
                 count += 1;
             }
         }
@@ -41,7 +46,7 @@ pub fn pack_leaves(bvh: &mut CwBvh, tris: &[[Vec3A; 3]], ids: &[u32]) -> LeafLay
         let first = packets.len();
         let mut fill = [0u32; 8];
         let mut packets_here = 0;
-        let old = n.primitive_base_idx as usize;
+        let old = n.prim_base as usize;
         for &(size, c) in leaves.iter() {
             let k = match fill[..packets_here].iter().position(|&f| f + size <= 4) {
                 Some(k) => k,
@@ -52,18 +57,18 @@ pub fn pack_leaves(bvh: &mut CwBvh, tris: &[[Vec3A; 3]], ids: &[u32]) -> LeafLay
                     packets_here - 1
                 }
             };
-            let m = n.child_meta[c];
+            let m = n.meta[c];
             let from = old + (m & 31) as usize;
             let lane0 = fill[k] as usize;
             for i in 0..size as usize {
-                let p = bvh.primitive_indices[from + i] as usize;
+                let p = prim_indices[from + i] as usize;
                 packets[first + k].set(lane0 + i, tris[p]);
                 slot_ids[(first + k) * 4 + lane0 + i] = ids[p];
             }
-            n.child_meta[c] = (m & 0b1110_0000) | (4 * k + lane0) as u8;
+            n.meta[c] = (m & 0b1110_0000) | (4 * k + lane0) as u8;
             fill[k] += size;
         }
-        n.primitive_base_idx = (first * 4) as u32;
+        n.prim_base = (first * 4) as u32;
     }
     LeafLayout {
         packets,

@@ -10,6 +10,8 @@ mod packet;
 mod simd4;
 mod traverse;
 pub mod triangle;
+mod wide_build;
+mod wide_node;
 
 pub use accel::{Accel, Hit};
 pub use offset::{HIT_ERROR, offset_point, offset_ray_origin};

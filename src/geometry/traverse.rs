@@ -1,12 +1,13 @@
-//! Our own traversal of obvhs's CwBvh layout: a stack of (node, entry t),
+//! Our own traversal of the float 8-wide nodes (`wide_node`, built from
+//! obvhs's CwBvh and keeping its slot order): a stack of (node, entry t),
 //! children pushed far to near in the order the ray's octant gives (obvhs
 //! arranges each node's slots so that slot ⊕ octant runs near to far), entries
 //! behind the current closest hit dropped when popped, and each node's leaf
 //! children handed to the caller at once as one bit set of primitive slots.
 
-use super::node_test::{NodeRay, child_hits};
+use super::node_test::NodeRay;
 use super::simd4::prefetch_all;
-use obvhs::cwbvh::node::CwBvhNode;
+use super::wide_node::{WideNode, child_hits};
 
 /// What a traversal does at the leaves.
 pub trait Leaves {
@@ -35,11 +36,11 @@ fn by_octant(mut m: u32, octant: u32) -> u32 {
 
 /// The child test: eight lanes at once where the caller is compiled for AVX2.
 #[inline(always)]
-fn node_hits<const AVX2: bool>(n: &CwBvhNode, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -> u32 {
+fn node_hits<const AVX2: bool>(n: &WideNode, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -> u32 {
     #[cfg(target_arch = "x86_64")]
     if AVX2 {
         // SAFETY: AVX2 is true only inside `traverse_modern`.
-        return unsafe { super::node_test::child_hits8(n, r, tmax, tnear) };
+        return unsafe { super::wide_node::child_hits8(n, r, tmax, tnear) };
     }
     child_hits(n, r, tmax, tnear)
 }
@@ -49,7 +50,7 @@ fn node_hits<const AVX2: bool>(n: &CwBvhNode, r: &NodeRay, tmax: f32, tnear: &mu
 /// BMI) the same code is compiled for those instructions and chosen at run
 /// time; the arithmetic is the same IEEE operations (no fused multiply-add).
 #[inline(always)]
-pub fn traverse<L: Leaves>(nodes: &[CwBvhNode], r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
+pub fn traverse<L: Leaves>(nodes: &[WideNode], r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
     #[cfg(target_arch = "x86_64")]
     if modern_x86() {
         // SAFETY: the CPU has the features `traverse_modern` is compiled for.
@@ -61,7 +62,7 @@ pub fn traverse<L: Leaves>(nodes: &[CwBvhNode], r: &NodeRay, tmax: f32, leaves: 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn traverse_modern<L: Leaves>(
-    nodes: &[CwBvhNode],
+    nodes: &[WideNode],
     r: &NodeRay,
     tmax: f32,
     leaves: &mut L,
@@ -92,7 +93,7 @@ fn modern_x86() -> bool {
 
 #[inline(always)]
 fn traverse_body<L: Leaves, const AVX2: bool>(
-    nodes: &[CwBvhNode],
+    nodes: &[WideNode],
     r: &NodeRay,
     mut tmax: f32,
     leaves: &mut L,
@@ -115,7 +116,7 @@ fn traverse_body<L: Leaves, const AVX2: bool>(
             let i = 31 - order.leading_zeros();
             order &= !(1 << i);
             let c = i ^ r.octant;
-            let child = n.child_base_idx + (imask & ((1 << c) - 1)).count_ones();
+            let child = n.child_base + (imask & ((1 << c) - 1)).count_ones();
             prefetch_all(&nodes[child as usize]);
             stack[sp].write((child, tnear[c as usize]));
             sp += 1;
@@ -126,10 +127,10 @@ fn traverse_body<L: Leaves, const AVX2: bool>(
             while leaf != 0 {
                 let c = leaf.trailing_zeros() as usize;
                 leaf &= leaf - 1;
-                let m = n.child_meta[c] as u32;
+                let m = n.meta[c] as u32;
                 bits |= (m >> 5) << (m & 31);
             }
-            if bits != 0 && leaves.visit(n.primitive_base_idx, bits, &mut tmax) {
+            if bits != 0 && leaves.visit(n.prim_base, bits, &mut tmax) {
                 return true;
             }
         }
