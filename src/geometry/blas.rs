@@ -7,16 +7,34 @@ use super::simd4::prefetch_all;
 use super::traverse::{Leaves, traverse};
 use super::triangle::TriHit;
 use super::wide_build;
-use super::wide_node::WideNode;
+use super::wide_node::{WideNode, quantise};
 use crate::scene::Mesh;
 use glam::Vec3A;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
+use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::triangle::Triangle;
+use rayon::prelude::*;
+
+/// Above this many bytes of float nodes a BLAS keeps its nodes in obvhs's
+/// quantised layout (80 instead of 256 bytes a node). Float boxes cost fewer
+/// operations per node and are tighter, so a BVH whose nodes stay in cache is
+/// faster with them (measured −15…−20 % CPU on 100k triangles); at 1M
+/// triangles (27 MB of float nodes against this machine's 16 MB L3)
+/// incoherent rays were 15–35 % slower with them, and the quantised nodes
+/// (8.5 MB) win.
+const FLOAT_NODES_MAX_BYTES: usize = 8 << 20;
+
+/// A BLAS's nodes (same tree either way, see `wide_node`).
+#[derive(PartialEq)]
+enum Nodes {
+    Float(Vec<WideNode>),
+    Quantised(Vec<CwBvhNode>),
+}
 
 pub struct Blas {
-    /// Float 8-wide nodes whose leaf bases index `packets` slots (see `leaf_layout`).
-    nodes: Vec<WideNode>,
+    /// 8-wide nodes whose leaf bases index `packets` slots (see `leaf_layout`).
+    nodes: Nodes,
     /// Triangle vertices in leaf order, four per packet.
     packets: Vec<TriPacket>,
     /// Original triangle index per slot.
@@ -111,6 +129,11 @@ impl Blas {
         drop(boxes);
         let verts: Vec<[Vec3A; 3]> = tris.iter().map(|t| [t.v0, t.v1, t.v2]).collect();
         let layout = pack_leaves(&mut nodes, &prim_indices, &verts, &ids);
+        let nodes = if nodes.len() * std::mem::size_of::<WideNode>() <= FLOAT_NODES_MAX_BYTES {
+            Nodes::Float(nodes)
+        } else {
+            Nodes::Quantised(nodes.par_iter().map(quantise).collect())
+        };
         Blas {
             nodes,
             packets: layout.packets,
@@ -124,7 +147,7 @@ impl Blas {
 
     pub fn empty() -> Blas {
         Blas {
-            nodes: vec![],
+            nodes: Nodes::Float(vec![]),
             packets: vec![],
             prim: vec![],
             count: 0,
@@ -136,6 +159,14 @@ impl Blas {
 
     pub fn is_empty(&self) -> bool {
         self.count == 0
+    }
+
+    #[inline(always)]
+    fn traverse<L: Leaves>(&self, r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
+        match &self.nodes {
+            Nodes::Float(n) => traverse(n, r, tmax, leaves),
+            Nodes::Quantised(n) => traverse(n, r, tmax, leaves),
+        }
     }
 
     /// Fetch the packets a leaf visit will test.
@@ -156,9 +187,11 @@ impl Blas {
 
     /// Bytes held by the BVH nodes and the leaf packets.
     pub fn bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<WideNode>()
-            + self.packets.len() * std::mem::size_of::<TriPacket>()
-            + self.prim.len() * 4
+        let nodes = match &self.nodes {
+            Nodes::Float(n) => std::mem::size_of_val(&n[..]),
+            Nodes::Quantised(n) => std::mem::size_of_val(&n[..]),
+        };
+        nodes + self.packets.len() * std::mem::size_of::<TriPacket>() + self.prim.len() * 4
     }
 
     /// Closest hit with t in (tmin, tmax).
@@ -190,12 +223,7 @@ impl Blas {
             keep,
             best: None,
         };
-        traverse(
-            &self.nodes,
-            &NodeRay::new(org, dir, tmin * k),
-            tmax * k,
-            &mut c,
-        );
+        self.traverse(&NodeRay::new(org, dir, tmin * k), tmax * k, &mut c);
         c.best.map(|mut b| {
             b.hit.t /= k;
             b
@@ -229,12 +257,7 @@ impl Blas {
             tmin: tmin * k,
             keep,
         };
-        traverse(
-            &self.nodes,
-            &NodeRay::new(org, dir, tmin * k),
-            tmax * k,
-            &mut a,
-        )
+        self.traverse(&NodeRay::new(org, dir, tmin * k), tmax * k, &mut a)
     }
 }
 
@@ -287,7 +310,6 @@ struct Any<'a, K> {
 impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
-        self.blas.prefetch(base, bits);
         self.blas.prefetch(base, bits);
         while bits != 0 {
             let j = bits.trailing_zeros() / 4;

@@ -32,6 +32,19 @@ mod imp {
         pub fn store(self, a: &mut [f32; 4]) {
             unsafe { _mm_storeu_ps(a.as_mut_ptr(), self.0) }
         }
+        /// Eight bytes (`u64`, little endian) as two lane groups: bytes 0–3, 4–7.
+        #[inline(always)]
+        pub fn from_bytes8(b: u64) -> (F4, F4) {
+            unsafe {
+                let v = _mm_cvtsi64_si128(b as i64);
+                let z = _mm_setzero_si128();
+                let w = _mm_unpacklo_epi8(v, z);
+                (
+                    F4(_mm_cvtepi32_ps(_mm_unpacklo_epi16(w, z))),
+                    F4(_mm_cvtepi32_ps(_mm_unpackhi_epi16(w, z))),
+                )
+            }
+        }
         /// Lane-wise `if self > b { self } else { b }`: a NaN in `self` yields `b`.
         #[inline(always)]
         pub fn max(self, b: F4) -> F4 {
@@ -127,6 +140,11 @@ mod imp {
         #[inline(always)]
         pub fn store(self, a: &mut [f32; 4]) {
             *a = self.0
+        }
+        #[inline(always)]
+        pub fn from_bytes8(b: u64) -> (F4, F4) {
+            let x = b.to_le_bytes().map(|v| v as f32);
+            (F4([x[0], x[1], x[2], x[3]]), F4([x[4], x[5], x[6], x[7]]))
         }
         #[inline(always)]
         pub fn max(self, b: F4) -> F4 {

@@ -1,5 +1,5 @@
-//! Our own traversal of the float 8-wide nodes (`wide_node`, built from
-//! obvhs's CwBvh and keeping its slot order): a stack of (node, entry t),
+//! Our own traversal of 8-wide nodes (`wide_node::Node8`: float boxes, or
+//! obvhs's quantised CwBvh layout; both with obvhs's slot order): a stack of (node, entry t),
 //! children pushed far to near in the order the ray's octant gives (obvhs
 //! arranges each node's slots so that slot ⊕ octant runs near to far), entries
 //! behind the current closest hit dropped when popped, and each node's leaf
@@ -7,7 +7,7 @@
 
 use super::node_test::NodeRay;
 use super::simd4::prefetch_all;
-use super::wide_node::{WideNode, child_hits};
+use super::wide_node::Node8;
 
 /// What a traversal does at the leaves.
 pub trait Leaves {
@@ -34,40 +34,29 @@ fn by_octant(mut m: u32, octant: u32) -> u32 {
     m
 }
 
-/// The child test: eight lanes at once where the caller is compiled for AVX2.
-#[inline(always)]
-fn node_hits<const AVX2: bool>(n: &WideNode, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -> u32 {
-    #[cfg(target_arch = "x86_64")]
-    if AVX2 {
-        // SAFETY: AVX2 is true only inside `traverse_modern`.
-        return unsafe { super::wide_node::child_hits8(n, r, tmax, tnear) };
-    }
-    child_hits(n, r, tmax, tnear)
-}
-
 /// Traverse `nodes` (root at 0) with the ray in (r.tmin, tmax). Returns true if
 /// the leaves ended it early. On x86_64 CPUs with AVX2 (and POPCNT, LZCNT,
 /// BMI) the same code is compiled for those instructions and chosen at run
 /// time; the arithmetic is the same IEEE operations (no fused multiply-add).
 #[inline(always)]
-pub fn traverse<L: Leaves>(nodes: &[WideNode], r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
+pub fn traverse<N: Node8, L: Leaves>(nodes: &[N], r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
     #[cfg(target_arch = "x86_64")]
     if modern_x86() {
         // SAFETY: the CPU has the features `traverse_modern` is compiled for.
         return unsafe { traverse_modern(nodes, r, tmax, leaves) };
     }
-    traverse_body::<L, false>(nodes, r, tmax, leaves)
+    traverse_body::<N, L, false>(nodes, r, tmax, leaves)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
-unsafe fn traverse_modern<L: Leaves>(
-    nodes: &[WideNode],
+unsafe fn traverse_modern<N: Node8, L: Leaves>(
+    nodes: &[N],
     r: &NodeRay,
     tmax: f32,
     leaves: &mut L,
 ) -> bool {
-    traverse_body::<L, true>(nodes, r, tmax, leaves)
+    traverse_body::<N, L, true>(nodes, r, tmax, leaves)
 }
 
 /// Whether this CPU runs `traverse_modern` (detected once).
@@ -92,8 +81,8 @@ fn modern_x86() -> bool {
 }
 
 #[inline(always)]
-fn traverse_body<L: Leaves, const AVX2: bool>(
-    nodes: &[WideNode],
+fn traverse_body<N: Node8, L: Leaves, const AVX2: bool>(
+    nodes: &[N],
     r: &NodeRay,
     mut tmax: f32,
     leaves: &mut L,
@@ -107,8 +96,8 @@ fn traverse_body<L: Leaves, const AVX2: bool>(
     let mut node = 0u32;
     loop {
         let n = &nodes[node as usize];
-        let hits = node_hits::<AVX2>(n, r, tmax, &mut tnear);
-        let imask = n.imask as u32;
+        let hits = n.hits::<AVX2>(r, tmax, &mut tnear);
+        let imask = n.imask();
         // inner children, far first so the nearest is popped next; their
         // nodes are fetched while the leaves are tested
         let mut order = by_octant(hits & imask, r.octant);
@@ -116,7 +105,7 @@ fn traverse_body<L: Leaves, const AVX2: bool>(
             let i = 31 - order.leading_zeros();
             order &= !(1 << i);
             let c = i ^ r.octant;
-            let child = n.child_base + (imask & ((1 << c) - 1)).count_ones();
+            let child = n.child_base() + (imask & ((1 << c) - 1)).count_ones();
             prefetch_all(&nodes[child as usize]);
             stack[sp].write((child, tnear[c as usize]));
             sp += 1;
@@ -127,10 +116,10 @@ fn traverse_body<L: Leaves, const AVX2: bool>(
             while leaf != 0 {
                 let c = leaf.trailing_zeros() as usize;
                 leaf &= leaf - 1;
-                let m = n.meta[c] as u32;
+                let m = n.meta(c);
                 bits |= (m >> 5) << (m & 31);
             }
-            if bits != 0 && leaves.visit(n.prim_base, bits, &mut tmax) {
+            if bits != 0 && leaves.visit(n.prim_base(), bits, &mut tmax) {
                 return true;
             }
         }

@@ -406,7 +406,7 @@ impl Emit<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::wide_node::widen;
+    use crate::geometry::wide_node::{quantise, widen};
     use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 
     /// Boxes of a random soup (an LCG: no dependency), some of them equal.
@@ -449,6 +449,7 @@ mod tests {
                 assert_eq!(nodes.len(), theirs.len(), "n = {n}");
                 for (i, (a, b)) in nodes.iter().zip(&theirs).enumerate() {
                     assert_eq!(a, b, "node {i} of {n}");
+                    assert!(quantise(a) == cw.nodes[i], "quantised node {i} of {n}");
                 }
             }
         }

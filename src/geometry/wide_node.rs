@@ -7,8 +7,10 @@
 
 use super::node_test::NodeRay;
 use super::simd4::F4;
+use glam::Vec3A;
+use obvhs::cwbvh::node::CwBvhNode;
 #[cfg(test)]
-use obvhs::{aabb::Aabb, cwbvh::CwBvh, cwbvh::node::CwBvhNode};
+use obvhs::{aabb::Aabb, cwbvh::CwBvh};
 #[cfg(test)]
 use rayon::prelude::*;
 
@@ -38,6 +40,14 @@ pub(super) const EMPTY: WideNode = WideNode {
 };
 
 impl WideNode {
+    #[inline]
+    fn child_min(&self, c: usize) -> Vec3A {
+        Vec3A::new(self.b[0][0][c], self.b[0][1][c], self.b[0][2][c])
+    }
+    #[inline]
+    fn child_max(&self, c: usize) -> Vec3A {
+        Vec3A::new(self.b[1][0][c], self.b[1][1][c], self.b[1][2][c])
+    }
     #[cfg(test)]
     fn set(&mut self, c: usize, b: &Aabb) {
         for axis in 0..3 {
@@ -140,5 +150,117 @@ pub unsafe fn child_hits8(n: &WideNode, r: &NodeRay, tmax: f32, tnear: &mut [f32
         }
         _mm256_storeu_ps(tnear.as_mut_ptr(), near);
         _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32
+    }
+}
+
+/// The node in obvhs's quantised CwBvh form (80 bytes, two cache lines):
+/// boxes `p + 2^e · q` with q in bytes, rounded outwards, by obvhs's own
+/// formulas, so it is the node obvhs's conversion makes. The node's box is the
+/// union of its children's (exact: min and max do not round).
+pub fn quantise(w: &WideNode) -> CwBvhNode {
+    let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
+    for c in 0..8 {
+        lo = lo.min(w.child_min(c));
+        hi = hi.max(w.child_max(c));
+    }
+    let e = ((hi - lo).max(Vec3A::splat(1e-20)) * (1.0 / 255.0))
+        .log2()
+        .ceil()
+        .exp2();
+    let rcp_e = 1.0 / e;
+    let mut n = CwBvhNode {
+        p: lo.into(),
+        e: [0, 1, 2].map(|a| (e[a].to_bits() >> 23) as u8),
+        imask: w.imask,
+        child_base_idx: w.child_base,
+        primitive_base_idx: w.prim_base,
+        child_meta: w.meta,
+        ..Default::default()
+    };
+    for c in 0..8 {
+        if w.b[0][0][c] > w.b[1][0][c] {
+            continue; // empty slot
+        }
+        #[allow(clippy::identity_op)] // obvhs subtracts a padding of 0.0
+        let qmin = ((w.child_min(c) - lo - 0.0) * rcp_e)
+            .floor()
+            .clamp(Vec3A::ZERO, Vec3A::splat(255.0));
+        let qmax = ((w.child_max(c) - lo + 0.0) * rcp_e)
+            .ceil()
+            .clamp(Vec3A::ZERO, Vec3A::splat(255.0));
+        n.child_min_x[c] = qmin.x as u8;
+        n.child_min_y[c] = qmin.y as u8;
+        n.child_min_z[c] = qmin.z as u8;
+        n.child_max_x[c] = qmax.x as u8;
+        n.child_max_y[c] = qmax.y as u8;
+        n.child_max_z[c] = qmax.z as u8;
+    }
+    n
+}
+
+/// A node layout the traversal runs over.
+pub trait Node8 {
+    /// Bit c set for each child slot c whose box the ray enters before
+    /// `tmax`, `tnear[c]` where it enters; `AVX2` only in code compiled for it.
+    fn hits<const AVX2: bool>(&self, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -> u32;
+    fn imask(&self) -> u32;
+    fn child_base(&self) -> u32;
+    fn prim_base(&self) -> u32;
+    fn meta(&self, c: usize) -> u32;
+}
+
+impl Node8 for WideNode {
+    #[inline(always)]
+    fn hits<const AVX2: bool>(&self, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -> u32 {
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: AVX2 is true only inside `traverse_modern`.
+            return unsafe { child_hits8(self, r, tmax, tnear) };
+        }
+        child_hits(self, r, tmax, tnear)
+    }
+    #[inline(always)]
+    fn imask(&self) -> u32 {
+        self.imask as u32
+    }
+    #[inline(always)]
+    fn child_base(&self) -> u32 {
+        self.child_base
+    }
+    #[inline(always)]
+    fn prim_base(&self) -> u32 {
+        self.prim_base
+    }
+    #[inline(always)]
+    fn meta(&self, c: usize) -> u32 {
+        self.meta[c] as u32
+    }
+}
+
+impl Node8 for CwBvhNode {
+    #[inline(always)]
+    fn hits<const AVX2: bool>(&self, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -> u32 {
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: AVX2 is true only inside `traverse_modern`.
+            return unsafe { super::node_test::child_hits8(self, r, tmax, tnear) };
+        }
+        super::node_test::child_hits(self, r, tmax, tnear)
+    }
+    #[inline(always)]
+    fn imask(&self) -> u32 {
+        self.imask as u32
+    }
+    #[inline(always)]
+    fn child_base(&self) -> u32 {
+        self.child_base_idx
+    }
+    #[inline(always)]
+    fn prim_base(&self) -> u32 {
+        self.primitive_base_idx
+    }
+    #[inline(always)]
+    fn meta(&self, c: usize) -> u32 {
+        self.child_meta[c] as u32
     }
 }
