@@ -232,5 +232,8 @@ pub fn prefetch_all<T>(p: &T) {
         prefetch(a.wrapping_add(off));
         off += 64;
     }
-    prefetch(a.wrapping_add(n - 1));
+    // the last byte's line, unless lines and `T` line up (a constant)
+    if !(std::mem::align_of::<T>() % 64 == 0 && n % 64 == 0) {
+        prefetch(a.wrapping_add(n - 1));
+    }
 }
