@@ -98,21 +98,17 @@ fn traverse_body<N: Node8, L: Leaves, const AVX2: bool>(
         let n = &nodes[node as usize];
         let hits = n.hits::<AVX2>(r, tmax, &mut tnear);
         let imask = n.imask();
-        // inner children, far first onto the stack, the nearest kept to go
-        // to next; their nodes are fetched while the leaves are tested
+        // inner children, far first so the nearest is popped next; their
+        // nodes are fetched while the leaves are tested
         let mut order = by_octant(hits & imask, r.octant);
-        let mut next = None;
         while order != 0 {
             let i = 31 - order.leading_zeros();
             order &= !(1 << i);
             let c = i ^ r.octant;
             let child = n.child_base() + (imask & ((1 << c) - 1)).count_ones();
             prefetch_all(&nodes[child as usize]);
-            if let Some(e) = next {
-                stack[sp].write(e);
-                sp += 1;
-            }
-            next = Some((child, tnear[c as usize]));
+            stack[sp].write((child, tnear[c as usize]));
+            sp += 1;
         }
         let mut leaf = hits & !imask;
         if leaf != 0 {
@@ -126,12 +122,6 @@ fn traverse_body<N: Node8, L: Leaves, const AVX2: bool>(
             if bits != 0 && leaves.visit(n.prim_base(), bits, &mut tmax) {
                 return true;
             }
-        }
-        if let Some((c, t)) = next
-            && t <= tmax
-        {
-            node = c;
-            continue;
         }
         loop {
             if sp == 0 {
