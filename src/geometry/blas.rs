@@ -2,7 +2,7 @@
 
 use super::leaf_layout::pack_leaves;
 use super::node_test::NodeRay;
-use super::packet::{PacketRay, TriPacket, intersect4};
+use super::packet::{PacketHits, PacketRay, TriPacket, intersect4};
 use super::simd4::prefetch_all;
 use super::traverse::{Leaves, traverse};
 use super::triangle::TriHit;
@@ -219,6 +219,7 @@ impl Blas {
         let mut c = Closest {
             blas: self,
             ray: PacketRay::new(org, dir),
+            hits: PacketHits::default(),
             tmin: tmin * k,
             keep,
             best: None,
@@ -254,6 +255,7 @@ impl Blas {
         let mut a = Any {
             blas: self,
             ray: PacketRay::new(org, dir),
+            hits: PacketHits::default(),
             tmin: tmin * k,
             keep,
         };
@@ -266,6 +268,7 @@ impl Blas {
 struct Closest<'a, K> {
     blas: &'a Blas,
     ray: PacketRay,
+    hits: PacketHits,
     tmin: f32,
     keep: K,
     best: Option<BlasHit>,
@@ -280,7 +283,15 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
             let lanes = (bits >> (4 * j)) & 0xf;
             bits &= !(0xf << (4 * j));
             let pi = (base / 4 + j) as usize;
-            let h = intersect4(&self.ray, &self.blas.packets[pi], lanes, self.tmin, *tmax);
+            let h = &mut self.hits;
+            intersect4(
+                &self.ray,
+                &self.blas.packets[pi],
+                lanes,
+                self.tmin,
+                *tmax,
+                h,
+            );
             let mut m = h.mask;
             while m != 0 {
                 let i = m.trailing_zeros() as usize;
@@ -303,6 +314,7 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
 struct Any<'a, K> {
     blas: &'a Blas,
     ray: PacketRay,
+    hits: PacketHits,
     tmin: f32,
     keep: K,
 }
@@ -316,7 +328,15 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
             let lanes = (bits >> (4 * j)) & 0xf;
             bits &= !(0xf << (4 * j));
             let pi = (base / 4 + j) as usize;
-            let h = intersect4(&self.ray, &self.blas.packets[pi], lanes, self.tmin, *tmax);
+            let h = &mut self.hits;
+            intersect4(
+                &self.ray,
+                &self.blas.packets[pi],
+                lanes,
+                self.tmin,
+                *tmax,
+                h,
+            );
             let mut m = h.mask;
             while m != 0 {
                 let i = m.trailing_zeros() as usize;

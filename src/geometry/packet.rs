@@ -63,7 +63,9 @@ impl PacketRay {
     }
 }
 
-/// Hits of one packet: lanes in `mask`, with their t and barycentrics.
+/// Hits of one packet: lanes in `mask`, with their t and barycentrics
+/// (written in place by [`intersect4`]: no copies of it per packet).
+#[derive(Default)]
 pub struct PacketHits {
     pub mask: u32,
     pub t: [f32; 4],
@@ -82,9 +84,16 @@ impl PacketHits {
     }
 }
 
-/// Test the `active` lanes (bit i = lane i) with t in (tmin, tmax).
+/// Test the `active` lanes (bit i = lane i) with t in (tmin, tmax), into `h`.
 #[inline(always)]
-pub fn intersect4(r: &PacketRay, p: &TriPacket, active: u32, tmin: f32, tmax: f32) -> PacketHits {
+pub fn intersect4(
+    r: &PacketRay,
+    p: &TriPacket,
+    active: u32,
+    tmin: f32,
+    tmax: f32,
+    h: &mut PacketHits,
+) {
     let (kx, ky, kz) = (r.sr.kx, r.sr.ky, r.sr.kz);
     let rel = |vert: usize| {
         let v = &p.v[vert];
@@ -109,12 +118,7 @@ pub fn intersect4(r: &PacketRay, p: &TriPacket, active: u32, tmin: f32, tmax: f3
     let t = tt * inv;
     let inside = t.gt(F4::splat(tmin)).and(t.lt(F4::splat(tmax)));
     let ok = inside.and_not(neg.and(pos)).and_not(det.eq(zero));
-    let mut h = PacketHits {
-        mask: ok.bits() & active & !exact_zero,
-        t: [0.0; 4],
-        b1: [0.0; 4],
-        b2: [0.0; 4],
-    };
+    h.mask = ok.bits() & active & !exact_zero;
     t.store(&mut h.t);
     (v * inv).store(&mut h.b1);
     (w * inv).store(&mut h.b2);
@@ -130,5 +134,4 @@ pub fn intersect4(r: &PacketRay, p: &TriPacket, active: u32, tmin: f32, tmax: f3
             h.b2[i] = s.b2;
         }
     }
-    h
 }
