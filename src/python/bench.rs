@@ -13,7 +13,9 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// Ray-casting benchmark harness over the renderer's own two-level structure
-/// (one identity instance).
+/// (one identity instance; or `transforms`, N local-to-world 4×4 matrices:
+/// N instances of the mesh sharing one BVH under the TLAS, or with `flatten`
+/// N transformed copies baked into one BVH).
 #[pyclass(module = "penumbra._core")]
 pub struct RayBench {
     accel: Accel,
@@ -28,23 +30,48 @@ pub struct RayBench {
 #[pymethods]
 impl RayBench {
     #[new]
+    #[pyo3(signature = (positions, indices, transforms=None, flatten=false))]
     fn new(
         py: Python<'_>,
         positions: &Bound<'_, PyAny>,
         indices: &Bound<'_, PyAny>,
+        transforms: Option<&Bound<'_, PyAny>>,
+        flatten: bool,
     ) -> PyResult<Self> {
         let (p, ps) = f32_array(py, positions, "positions")?;
         check_last_dim(&ps, &[&[3]], "positions")?;
         let (i, is) = u32_array(py, indices, "indices")?;
         check_last_dim(&is, &[&[3]], "indices")?;
         let mesh = Mesh::new("bench", &p, &i, None, None, None).map_err(to_pyerr)?;
-        let triangle_count = mesh.triangle_count();
+        let mats = match transforms {
+            None => vec![DMat4::IDENTITY],
+            Some(t) => {
+                let (m, ms) = f32_array(py, t, "transforms")?;
+                if ms.len() != 3 || ms[1] != 4 || ms[2] != 4 || ms[0] == 0 {
+                    return Err(PyValueError::new_err(
+                        "transforms must have shape (N, 4, 4), N >= 1",
+                    ));
+                }
+                m.chunks(16)
+                    .map(|c| {
+                        let a: [f64; 16] = std::array::from_fn(|i| c[i] as f64);
+                        DMat4::from_cols_array(&a).transpose()
+                    })
+                    .collect()
+            }
+        };
+        let triangle_count = mesh.triangle_count() * mats.len();
+        let meshes = if flatten {
+            vec![mesh; mats.len()]
+        } else {
+            vec![mesh]
+        };
+        let instances = (mats.iter().enumerate())
+            .map(|(i, m)| RenderInstance::new(if flatten { i } else { 0 }, *m, DVec3::ZERO))
+            .collect();
         let (accel, build_seconds) = py.detach(|| {
             let t = Instant::now();
-            let accel = Accel::new(
-                std::slice::from_ref(&mesh),
-                vec![RenderInstance::new(0, DMat4::IDENTITY, DVec3::ZERO)],
-            );
+            let accel = Accel::new(&meshes, instances);
             (accel, t.elapsed().as_secs_f64())
         });
         let bvh_bytes = accel.bytes();
