@@ -270,6 +270,72 @@ def bench_rays(sizes, n_rays, reps, threads_all):
 # (c) path tracing against Mitsuba
 
 
+def _instance_grid(k: int, rng):
+    """k^3 local-to-world matrices: a copy of the mesh (in [-1, 1]^3) scaled by
+    0.45 and randomly rotated in each unit cell of a k x k x k grid."""
+    mats = []
+    for i in range(k):
+        for j in range(k):
+            for l in range(k):
+                q = rng.standard_normal(4)
+                w, x, y, z = q / np.linalg.norm(q)
+                r = np.array(
+                    [
+                        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+                    ]
+                )
+                m = np.eye(4)
+                m[:3, :3] = 0.45 * r
+                m[:3, 3] = [i - (k - 1) / 2, j - (k - 1) / 2, l - (k - 1) / 2]
+                mats.append(m)
+    return np.array(mats, np.float32)
+
+
+def bench_instancing(cases, n_rays, reps):
+    """Two-level (N instances sharing one BVH under the TLAS) against the same
+    geometry flattened into one BVH, same incoherent rays, one thread, CPU time."""
+    from penumbra import _core  # noqa: PLC0415
+
+    rng = np.random.default_rng(3)
+    rows = []
+    for tris, k in cases:
+        pos, idx = make_mesh(tris)
+        mats = _instance_grid(k, rng)
+        o = rng.uniform(-k / 2, k / 2, (n_rays, 3)).astype(np.float32)
+        d = rng.standard_normal((n_rays, 3))
+        d = (d / np.linalg.norm(d, axis=1, keepdims=True)).astype(np.float32)
+        secs, ts = {}, {}
+        for flat in (False, True):
+            rb = _core.RayBench(pos, idx, transforms=mats, flatten=flat)
+            for occl in (False, True):
+                best = np.inf
+                for _ in range(reps):
+                    c0 = time.process_time()
+                    t, _p, _s = rb.trace(o, d, occlusion=occl, threads=1)
+                    best = min(best, time.process_time() - c0)
+                secs[flat, occl], ts[flat, occl] = best, np.asarray(t)
+        for occl in (False, True):
+            a, b = ts[False, occl], ts[True, occl]
+            fa, fb = np.isfinite(a), np.isfinite(b)
+            diff = np.zeros_like(a)
+            both = fa & fb
+            diff[both] = a[both] - b[both]
+            close = np.abs(diff) <= 1e-5 * k
+            rows.append(
+                {
+                    "instances": len(mats),
+                    "triangles_per_instance": len(idx),
+                    "query": "occlusion" if occl else "closest",
+                    "instanced_s": secs[False, occl],
+                    "flattened_s": secs[True, occl],
+                    "agree": float(np.mean((fa == fb) & close)),
+                }
+            )
+    return rows
+
+
 def _pen_render(scene, spp, size, seed):
     import penumbra  # noqa: PLC0415
 
@@ -446,6 +512,21 @@ def tables(res):
                 f"{b['penumbra_bytes_per_tri']:.1f} | {b['embree_build_s']:.3f} |"
             )
         lines.append("")
+    if "instancing" in res:
+        lines.append("## (a2) Instancing: two-level against flattened, CPU s per ray set (1 thread)\n")
+        lines.append(
+            "k^3 instances of one mesh in a grid (scaled, randomly rotated), incoherent rays in the grid; "
+            "'flattened' bakes every copy into one BVH. agree = same hit/miss and |t difference| <= 1e-5 of "
+            "the grid size (the two round the geometry differently).\n"
+        )
+        lines.append("| instances | triangles each | query | instanced s | flattened s | instanced / flattened | agree |")
+        lines.append("|---:|---:|---|---:|---:|---:|---:|")
+        for r in res["instancing"]:
+            lines.append(
+                f"| {r['instances']:,} | {r['triangles_per_instance']:,} | {r['query']} | {r['instanced_s']:.3f} | "
+                f"{r['flattened_s']:.3f} | {r['instanced_s'] / r['flattened_s']:.2f} | {100 * r['agree']:.3f}% |"
+            )
+        lines.append("")
     for pt in res.get("pt", []):
         ref = pt["reference"]
         w, h = pt["size"]
@@ -527,6 +608,9 @@ def main(argv=None):
         print("(a)/(b) ray casting ...", file=sys.stderr, flush=True)
         res["n_rays"] = n_rays
         res["rays"], res["builds"] = bench_rays(sizes, n_rays, 2 if args.quick else 5, threads_all)
+        print("(a2) instancing ...", file=sys.stderr, flush=True)
+        cases = [(1000, 4), (30, 6)] if args.quick else [(1000, 10), (125_000, 2), (30, 30)]
+        res["instancing"] = bench_instancing(cases, 1 << (14 if args.quick else 18), 2 if args.quick else 3)
     if not args.skip_pt:
         print("(c) path tracing ...", file=sys.stderr, flush=True)
         variants = ["scalar_rgb", "llvm_ad_rgb"]
