@@ -274,10 +274,10 @@ impl Layout<'_> {
     fn order(&self, node: usize, ch: [u32; 8], k: usize) -> [u32; 8] {
         let p = self.bvh2.nodes[node].aabb().center();
         let mut cost = [[f32::MAX; 8]; 8];
-        for s in 0..8 {
-            let d = octant_direction(s);
-            for c in 0..k {
-                cost[c][s] = d.dot(self.bvh2.nodes[ch[c] as usize].aabb().center() - p);
+        for (row, &child) in cost.iter_mut().zip(&ch[..k]) {
+            let v = self.bvh2.nodes[child as usize].aabb().center() - p;
+            for (s, x) in row.iter_mut().enumerate() {
+                *x = octant_direction(s).dot(v);
             }
         }
         let mut slot_of = [usize::MAX; 8];
