@@ -218,7 +218,7 @@ impl Blas {
         let (org, k) = (org * self.scale, self.scale);
         let mut c = Closest {
             blas: self,
-            ray: PacketRay::new(org, dir),
+            ray: LazyRay::new(org, dir),
             hits: PacketHits::default(),
             tmin: tmin * k,
             keep,
@@ -254,7 +254,7 @@ impl Blas {
         let (org, k) = (org * self.scale, self.scale);
         let mut a = Any {
             blas: self,
-            ray: PacketRay::new(org, dir),
+            ray: LazyRay::new(org, dir),
             hits: PacketHits::default(),
             tmin: tmin * k,
             keep,
@@ -263,11 +263,37 @@ impl Blas {
     }
 }
 
+/// The sheared ray of the triangle test, made at the first leaf visit: a ray
+/// that enters an instance's box but reaches no leaf of its BLAS (loose boxes
+/// of rotated instances) does not pay for it.
+struct LazyRay {
+    org: Vec3A,
+    dir: Vec3A,
+    ray: Option<PacketRay>,
+}
+
+impl LazyRay {
+    #[inline(always)]
+    fn new(org: Vec3A, dir: Vec3A) -> LazyRay {
+        LazyRay {
+            org,
+            dir,
+            ray: None,
+        }
+    }
+
+    #[inline(always)]
+    fn get(&mut self) -> &PacketRay {
+        let (org, dir) = (self.org, self.dir);
+        self.ray.get_or_insert_with(|| PacketRay::new(org, dir))
+    }
+}
+
 /// Closest-hit leaves: every packet of the node's hit leaves, the nearest
 /// accepted lane lowering tmax.
 struct Closest<'a, K> {
     blas: &'a Blas,
-    ray: PacketRay,
+    ray: LazyRay,
     hits: PacketHits,
     tmin: f32,
     keep: K,
@@ -285,7 +311,7 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
             let pi = (base / 4 + j) as usize;
             let h = &mut self.hits;
             intersect4(
-                &self.ray,
+                self.ray.get(),
                 &self.blas.packets[pi],
                 lanes,
                 self.tmin,
@@ -313,7 +339,7 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
 /// Any-hit leaves: stop at the first accepted lane.
 struct Any<'a, K> {
     blas: &'a Blas,
-    ray: PacketRay,
+    ray: LazyRay,
     hits: PacketHits,
     tmin: f32,
     keep: K,
@@ -330,7 +356,7 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
             let pi = (base / 4 + j) as usize;
             let h = &mut self.hits;
             intersect4(
-                &self.ray,
+                self.ray.get(),
                 &self.blas.packets[pi],
                 lanes,
                 self.tmin,
