@@ -609,7 +609,7 @@ def main(argv=None):
         res["n_rays"] = n_rays
         res["rays"], res["builds"] = bench_rays(sizes, n_rays, 2 if args.quick else 5, threads_all)
         print("(a2) instancing ...", file=sys.stderr, flush=True)
-        cases = [(1000, 4), (30, 6)] if args.quick else [(1000, 10), (125_000, 2), (30, 30)]
+        cases = [(1000, 4), (30, 6)] if args.quick else [(1000, 10), (125_000, 2), (30, 30), (1000, 4)]
         res["instancing"] = bench_instancing(cases, 1 << (14 if args.quick else 18), 2 if args.quick else 3)
     if not args.skip_pt:
         print("(c) path tracing ...", file=sys.stderr, flush=True)
