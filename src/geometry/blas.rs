@@ -2,22 +2,39 @@
 
 use super::leaf_layout::pack_leaves;
 use super::node_test::NodeRay;
-use super::packet::{PacketRay, TriPacket, intersect4};
+use super::packet::{PacketHits, PacketRay, TriPacket, intersect4};
 use super::simd4::prefetch_all;
 use super::traverse::{Leaves, traverse};
 use super::triangle::TriHit;
+use super::wide_build;
+use super::wide_node::{WideNode, quantise};
 use crate::scene::Mesh;
 use glam::Vec3A;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::builder::build_cwbvh;
 use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::triangle::Triangle;
-use std::time::Duration;
+use rayon::prelude::*;
+
+/// Above this many bytes of float nodes a BLAS keeps its nodes in obvhs's
+/// quantised layout (80 instead of 256 bytes a node). Float boxes cost fewer
+/// operations per node and are tighter, so a BVH whose nodes stay in cache is
+/// faster with them (measured −15…−20 % CPU on 100k triangles); at 1M
+/// triangles (27 MB of float nodes against this machine's 16 MB L3)
+/// incoherent rays were 15–35 % slower with them, and the quantised nodes
+/// (8.5 MB) win.
+const FLOAT_NODES_MAX_BYTES: usize = 8 << 20;
+
+/// A BLAS's nodes (same tree either way, see `wide_node`).
+#[derive(PartialEq)]
+enum Nodes {
+    Float(Vec<WideNode>),
+    Quantised(Vec<CwBvhNode>),
+}
 
 pub struct Blas {
-    /// CwBvh nodes whose leaf bases index `packets` slots (see `leaf_layout`).
-    nodes: Vec<CwBvhNode>,
+    /// 8-wide nodes whose leaf bases index `packets` slots (see `leaf_layout`).
+    nodes: Nodes,
     /// Triangle vertices in leaf order, four per packet.
     packets: Vec<TriPacket>,
     /// Original triangle index per slot.
@@ -108,15 +125,17 @@ impl Blas {
                 Aabb::new(b.min - Vec3A::splat(pad), b.max + Vec3A::splat(pad))
             })
             .collect();
-        let mut bvh = build_cwbvh(
-            &boxes,
-            BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        );
+        let (mut nodes, prim_indices) = wide_build::build(&boxes, BvhBuildParams::medium_build());
+        drop(boxes);
         let verts: Vec<[Vec3A; 3]> = tris.iter().map(|t| [t.v0, t.v1, t.v2]).collect();
-        let layout = pack_leaves(&mut bvh, &verts, &ids);
+        let layout = pack_leaves(&mut nodes, &prim_indices, &verts, &ids);
+        let nodes = if nodes.len() * std::mem::size_of::<WideNode>() <= FLOAT_NODES_MAX_BYTES {
+            Nodes::Float(nodes)
+        } else {
+            Nodes::Quantised(nodes.par_iter().map(quantise).collect())
+        };
         Blas {
-            nodes: bvh.nodes,
+            nodes,
             packets: layout.packets,
             prim: layout.ids,
             count: verts.len(),
@@ -128,7 +147,7 @@ impl Blas {
 
     pub fn empty() -> Blas {
         Blas {
-            nodes: vec![],
+            nodes: Nodes::Float(vec![]),
             packets: vec![],
             prim: vec![],
             count: 0,
@@ -140,6 +159,14 @@ impl Blas {
 
     pub fn is_empty(&self) -> bool {
         self.count == 0
+    }
+
+    #[inline(always)]
+    fn traverse<L: Leaves>(&self, r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
+        match &self.nodes {
+            Nodes::Float(n) => traverse(n, r, tmax, leaves),
+            Nodes::Quantised(n) => traverse(n, r, tmax, leaves),
+        }
     }
 
     /// Fetch the packets a leaf visit will test.
@@ -160,9 +187,11 @@ impl Blas {
 
     /// Bytes held by the BVH nodes and the leaf packets.
     pub fn bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<CwBvhNode>()
-            + self.packets.len() * std::mem::size_of::<TriPacket>()
-            + self.prim.len() * 4
+        let nodes = match &self.nodes {
+            Nodes::Float(n) => std::mem::size_of_val(&n[..]),
+            Nodes::Quantised(n) => std::mem::size_of_val(&n[..]),
+        };
+        nodes + self.packets.len() * std::mem::size_of::<TriPacket>() + self.prim.len() * 4
     }
 
     /// Closest hit with t in (tmin, tmax).
@@ -189,17 +218,13 @@ impl Blas {
         let (org, k) = (org * self.scale, self.scale);
         let mut c = Closest {
             blas: self,
-            ray: PacketRay::new(org, dir),
+            ray: LazyRay::new(org, dir),
+            hits: PacketHits::default(),
             tmin: tmin * k,
             keep,
             best: None,
         };
-        traverse(
-            &self.nodes,
-            &NodeRay::new(org, dir, tmin * k),
-            tmax * k,
-            &mut c,
-        );
+        self.traverse(&NodeRay::new(org, dir, tmin * k), tmax * k, &mut c);
         c.best.map(|mut b| {
             b.hit.t /= k;
             b
@@ -229,16 +254,38 @@ impl Blas {
         let (org, k) = (org * self.scale, self.scale);
         let mut a = Any {
             blas: self,
-            ray: PacketRay::new(org, dir),
+            ray: LazyRay::new(org, dir),
+            hits: PacketHits::default(),
             tmin: tmin * k,
             keep,
         };
-        traverse(
-            &self.nodes,
-            &NodeRay::new(org, dir, tmin * k),
-            tmax * k,
-            &mut a,
-        )
+        self.traverse(&NodeRay::new(org, dir, tmin * k), tmax * k, &mut a)
+    }
+}
+
+/// The sheared ray of the triangle test, made at the first leaf visit: a ray
+/// that enters an instance's box but reaches no leaf of its BLAS (loose boxes
+/// of rotated instances) does not pay for it.
+struct LazyRay {
+    org: Vec3A,
+    dir: Vec3A,
+    ray: Option<PacketRay>,
+}
+
+impl LazyRay {
+    #[inline(always)]
+    fn new(org: Vec3A, dir: Vec3A) -> LazyRay {
+        LazyRay {
+            org,
+            dir,
+            ray: None,
+        }
+    }
+
+    #[inline(always)]
+    fn get(&mut self) -> &PacketRay {
+        let (org, dir) = (self.org, self.dir);
+        self.ray.get_or_insert_with(|| PacketRay::new(org, dir))
     }
 }
 
@@ -246,7 +293,8 @@ impl Blas {
 /// accepted lane lowering tmax.
 struct Closest<'a, K> {
     blas: &'a Blas,
-    ray: PacketRay,
+    ray: LazyRay,
+    hits: PacketHits,
     tmin: f32,
     keep: K,
     best: Option<BlasHit>,
@@ -261,7 +309,15 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
             let lanes = (bits >> (4 * j)) & 0xf;
             bits &= !(0xf << (4 * j));
             let pi = (base / 4 + j) as usize;
-            let h = intersect4(&self.ray, &self.blas.packets[pi], lanes, self.tmin, *tmax);
+            let h = &mut self.hits;
+            intersect4(
+                self.ray.get(),
+                &self.blas.packets[pi],
+                lanes,
+                self.tmin,
+                *tmax,
+                h,
+            );
             let mut m = h.mask;
             while m != 0 {
                 let i = m.trailing_zeros() as usize;
@@ -283,7 +339,8 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
 /// Any-hit leaves: stop at the first accepted lane.
 struct Any<'a, K> {
     blas: &'a Blas,
-    ray: PacketRay,
+    ray: LazyRay,
+    hits: PacketHits,
     tmin: f32,
     keep: K,
 }
@@ -292,13 +349,20 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
         self.blas.prefetch(base, bits);
-        self.blas.prefetch(base, bits);
         while bits != 0 {
             let j = bits.trailing_zeros() / 4;
             let lanes = (bits >> (4 * j)) & 0xf;
             bits &= !(0xf << (4 * j));
             let pi = (base / 4 + j) as usize;
-            let h = intersect4(&self.ray, &self.blas.packets[pi], lanes, self.tmin, *tmax);
+            let h = &mut self.hits;
+            intersect4(
+                self.ray.get(),
+                &self.blas.packets[pi],
+                lanes,
+                self.tmin,
+                *tmax,
+                h,
+            );
             let mut m = h.mask;
             while m != 0 {
                 let i = m.trailing_zeros() as usize;
