@@ -73,6 +73,13 @@ pub fn child_hits(n: &CwBvhNode, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) -
         f0 = (fa * sa + oa).min(f0);
         f1 = (fb * sa + oa).min(f1);
     }
+    hits_of_halves(n0, n1, f0, f1, tnear)
+}
+
+/// The eight children's entry distances (two halves of four) into `tnear`, and the mask of
+/// the children whose slab interval is not empty.
+#[inline(always)]
+pub fn hits_of_halves(n0: F4, n1: F4, f0: F4, f1: F4, tnear: &mut [f32; 8]) -> u32 {
     let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
     n0.store(&mut a);
     n1.store(&mut b);

@@ -120,12 +120,7 @@ pub fn child_hits(n: &WideNode, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8]) ->
         f0 = ((half(far, 0) - o) * inv).min(f0);
         f1 = ((half(far, 1) - o) * inv).min(f1);
     }
-    let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
-    n0.store(&mut a);
-    n1.store(&mut b);
-    tnear[..4].copy_from_slice(&a);
-    tnear[4..].copy_from_slice(&b);
-    n0.le(f0).bits() | n1.le(f1).bits() << 4
+    super::node_test::hits_of_halves(n0, n1, f0, f1, tnear)
 }
 
 /// [`child_hits`] with all eight children in one AVX2 step: the same
