@@ -305,10 +305,7 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
         self.blas.prefetch(base, bits);
         while bits != 0 {
-            let j = bits.trailing_zeros() / 4;
-            let lanes = (bits >> (4 * j)) & 0xf;
-            bits &= !(0xf << (4 * j));
-            let pi = (base / 4 + j) as usize;
+            let (pi, lanes) = take_packet(base, &mut bits);
             let h = &mut self.hits;
             intersect4(
                 self.ray.get(),
@@ -336,6 +333,16 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
     }
 }
 
+/// The next packet of a leaf's lane mask (four bits per packet): its index and its lanes,
+/// cleared from `bits`.
+#[inline(always)]
+fn take_packet(base: u32, bits: &mut u32) -> (usize, u32) {
+    let j = bits.trailing_zeros() / 4;
+    let lanes = (*bits >> (4 * j)) & 0xf;
+    *bits &= !(0xf << (4 * j));
+    ((base / 4 + j) as usize, lanes)
+}
+
 /// Any-hit leaves: stop at the first accepted lane.
 struct Any<'a, K> {
     blas: &'a Blas,
@@ -350,10 +357,7 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
         self.blas.prefetch(base, bits);
         while bits != 0 {
-            let j = bits.trailing_zeros() / 4;
-            let lanes = (bits >> (4 * j)) & 0xf;
-            bits &= !(0xf << (4 * j));
-            let pi = (base / 4 + j) as usize;
+            let (pi, lanes) = take_packet(base, &mut bits);
             let h = &mut self.hits;
             intersect4(
                 self.ray.get(),
