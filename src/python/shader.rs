@@ -16,8 +16,12 @@ use pyo3::types::PyDict;
 /// (raw values: not clamped to the BSDF's ranges; floats repeated over the 3 columns).
 #[pyfunction]
 /// `position`, `true_normal`, `tangent` [N, 3] and `object_info` (a dict as
-/// `Scene.set_instance_info` takes, plus `location`) feed the Geometry and Object Info nodes.
-#[pyo3(signature = (material, uv, generated=None, object=None, normal=None, dpdu=None, dpdv=None, position=None, true_normal=None, tangent=None, object_info=None))]
+/// `Scene.set_instance_info` takes, plus `location`) feed the Geometry and Object Info nodes;
+/// `incoming`, `parametric` [N, 3] and `backfacing`, `pointiness`, `random_per_island` [N]
+/// (backfacing: nonzero = true) the Geometry node's other outputs, `camera`, `window`
+/// [N, 3] Texture Coordinate's Camera and Window (zero when absent; `incoming` is the
+/// normal when absent).
+#[pyo3(signature = (material, uv, generated=None, object=None, normal=None, dpdu=None, dpdv=None, position=None, true_normal=None, tangent=None, object_info=None, incoming=None, parametric=None, camera=None, window=None, backfacing=None, pointiness=None, random_per_island=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn eval_nodes<'py>(
     py: Python<'py>,
@@ -32,27 +36,38 @@ pub fn eval_nodes<'py>(
     true_normal: Option<&Bound<'py, PyAny>>,
     tangent: Option<&Bound<'py, PyAny>>,
     object_info: Option<&Bound<'py, PyAny>>,
+    incoming: Option<&Bound<'py, PyAny>>,
+    parametric: Option<&Bound<'py, PyAny>>,
+    camera: Option<&Bound<'py, PyAny>>,
+    window: Option<&Bound<'py, PyAny>>,
+    backfacing: Option<&Bound<'py, PyAny>>,
+    pointiness: Option<&Bound<'py, PyAny>>,
+    random_per_island: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let v = to_json(material, "material")?;
     let (uv, shape) = f32_array(py, uv, "uv")?;
     check_last_dim(&shape, &[&[2]], "uv")?;
     let n = uv.len() / 2;
-    let vec3 = |a: Option<&Bound<'py, PyAny>>, what: &str| -> PyResult<Vec<f32>> {
+    // an optional per-point input of `dim` floats ([N, 3] or [N]), zero when absent
+    let points = |a: Option<&Bound<'py, PyAny>>, what: &str, dim: usize| -> PyResult<Vec<f32>> {
         match a {
-            None => Ok(vec![0.0; 3 * n]),
+            None => Ok(vec![0.0; dim * n]),
             Some(a) => {
                 let (x, s) = f32_array(py, a, what)?;
-                check_last_dim(&s, &[&[3]], what)?;
-                if x.len() != 3 * n {
+                if dim == 3 {
+                    check_last_dim(&s, &[&[3]], what)?;
+                }
+                if x.len() != dim * n {
                     return Err(pyo3::exceptions::PyValueError::new_err(format!(
                         "{what}: {} points, uv has {n}",
-                        x.len() / 3
+                        x.len() / dim
                     )));
                 }
                 Ok(x)
             }
         }
     };
+    let vec3 = |a, what| points(a, what, 3);
     let (g, o, nn) = (
         vec3(generated, "generated")?,
         vec3(object, "object")?,
@@ -63,6 +78,21 @@ pub fn eval_nodes<'py>(
         vec3(position, "position")?,
         vec3(true_normal, "true_normal")?,
         vec3(tangent, "tangent")?,
+    );
+    let (inc, par, cam, win) = (
+        // toward the viewer: the normal when not given (as for surfels)
+        match incoming {
+            Some(_) => vec3(incoming, "incoming")?,
+            None => nn.clone(),
+        },
+        vec3(parametric, "parametric")?,
+        vec3(camera, "camera")?,
+        vec3(window, "window")?,
+    );
+    let (back, point, island) = (
+        points(backfacing, "backfacing", 1)?,
+        points(pointiness, "pointiness", 1)?,
+        points(random_per_island, "random_per_island", 1)?,
     );
     let info = match object_info {
         Some(d) => Some(to_json(d, "object_info")?),
@@ -99,6 +129,13 @@ pub fn eval_nodes<'py>(
                 true_normal: at(&ng, i),
                 tangent: at(&tg, i),
                 object_info: oi,
+                incoming: at(&inc, i),
+                parametric: at(&par, i),
+                camera: at(&cam, i),
+                window: at(&win, i),
+                backfacing: back[i] != 0.0,
+                pointiness: point[i],
+                random_per_island: island[i],
                 ..Default::default()
             };
             let r = p.program.eval(&sp, &[]);
