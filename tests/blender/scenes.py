@@ -238,10 +238,9 @@ def exr_output(r):
     r.image_settings.exr_codec = "ZIP"
 
 
-def ortho_top_view(scene, engine: str, n: int, spp: int, seed=None):
-    """An orthographic camera 2.2 m wide looking down from 3 m, a white sky of strength 1, an
-    n×n EXR at `spp` samples of `engine` ("CYCLES": CPU, no denoising, `seed` if given;
-    otherwise Penumbra `pt`): the set-up of the region-mean comparisons with Cycles."""
+def ortho_top_camera(scene):
+    """An orthographic camera 2.2 m wide looking down from 3 m (the region-mean comparisons'
+    view)."""
     cd = bpy.data.cameras.new("cam")
     cd.type = "ORTHO"
     cd.ortho_scale = 2.2
@@ -249,7 +248,11 @@ def ortho_top_view(scene, engine: str, n: int, spp: int, seed=None):
     co.location = (0, 0, 3)
     scene.collection.objects.link(co)
     scene.camera = co
-    white_sky(scene, 1.0)
+
+
+def comparison_render(scene, engine: str, n: int, spp: int, seed=None):
+    """An n×n EXR at `spp` samples of `engine` ("CYCLES": CPU, no denoising, `seed` if given;
+    otherwise Penumbra `pt`), Standard view transform."""
     r = scene.render
     r.engine = engine
     r.resolution_x = r.resolution_y = n
@@ -265,3 +268,11 @@ def ortho_top_view(scene, engine: str, n: int, spp: int, seed=None):
     else:
         scene.penumbra.method = "pt"
         scene.penumbra.samples = spp
+
+
+def ortho_top_view(scene, engine: str, n: int, spp: int, seed=None):
+    """[`ortho_top_camera`], a white sky of strength 1 and [`comparison_render`]: the set-up
+    of the region-mean comparisons with Cycles."""
+    ortho_top_camera(scene)
+    white_sky(scene, 1.0)
+    comparison_render(scene, engine, n, spp, seed)

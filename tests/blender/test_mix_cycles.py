@@ -130,27 +130,7 @@ def _view_scene(engine, node):
     tree.links.new(_mix(tree, n.outputs[output], _diffuse(tree, (0, 0, 0)), _diffuse(tree, (1, 1, 1))),
                    out.inputs["Surface"])
     obj.data.materials.append(mat)
-    cd = bpy.data.cameras.new("cam")
-    cd.type = "ORTHO"
-    cd.ortho_scale = 2.2
-    co = bpy.data.objects.new("cam", cd)
-    co.location = (0, 0, 3)
-    scene.collection.objects.link(co)
-    scene.camera = co
-    scenes.white_sky(scene, 1.0)
-    r = scene.render
-    r.engine = engine
-    r.resolution_x = r.resolution_y = 32
-    r.resolution_percentage = 100
-    scenes.exr_output(r)
-    scene.view_settings.view_transform = "Standard"
-    if engine == "CYCLES":
-        scene.cycles.samples = 16
-        scene.cycles.use_denoising = False
-        scene.cycles.device = "CPU"
-    else:
-        scene.penumbra.method = "pt"
-        scene.penumbra.samples = 16
+    scenes.ortho_top_view(scene, engine, 32, 16)
 
 
 @pytest.mark.parametrize("node", [("ShaderNodeFresnel", "Fac", 1.45), ("ShaderNodeLayerWeight", "Fresnel", 0.3),
@@ -190,32 +170,14 @@ def _shadowless_scene(engine):
             sh = _mix(tree, lp.outputs["Is Shadow Ray"], _diffuse(tree, (0.8, 0.1, 0.1)), t.outputs[0])
         tree.links.new(sh, out.inputs["Surface"])
         obj.data.materials.append(mat)
-    cd = bpy.data.cameras.new("cam")
-    cd.type = "ORTHO"
-    cd.ortho_scale = 2.2
-    co = bpy.data.objects.new("cam", cd)
-    co.location = (0, 0, 3)
-    scene.collection.objects.link(co)
-    scene.camera = co
+    scenes.ortho_top_camera(scene)
     sd = bpy.data.lights.new("sun", "SUN")
     sd.energy = 3.0
     sd.angle = 0.02
     so = bpy.data.objects.new("sun", sd)
     so.rotation_euler = (0.6, 0.0, 0.0)
     scene.collection.objects.link(so)
-    r = scene.render
-    r.engine = engine
-    r.resolution_x = r.resolution_y = 32
-    r.resolution_percentage = 100
-    scenes.exr_output(r)
-    scene.view_settings.view_transform = "Standard"
-    if engine == "CYCLES":
-        scene.cycles.samples = 16
-        scene.cycles.use_denoising = False
-        scene.cycles.device = "CPU"
-    else:
-        scene.penumbra.method = "pt"
-        scene.penumbra.samples = 16
+    scenes.comparison_render(scene, engine, 32, 16)
 
 
 def test_light_path_shadow_ray_matches_cycles(addon, tmp_path):

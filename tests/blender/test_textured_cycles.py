@@ -151,32 +151,14 @@ def _sun_scene(engine):
     scene = bpy.context.scene
     _plane("bumped", -0.55, _bumped)
     _plane("normal_mapped", 0.55, _normal_mapped)
-    cd = bpy.data.cameras.new("cam")
-    cd.type = "ORTHO"
-    cd.ortho_scale = 2.2
-    co = bpy.data.objects.new("cam", cd)
-    co.location = (0, 0, 3)
-    scene.collection.objects.link(co)
-    scene.camera = co
+    scenes.ortho_top_camera(scene)
     sd = bpy.data.lights.new("sun", "SUN")
     sd.energy = 3.0
     sd.angle = 0.02
     so = bpy.data.objects.new("sun", sd)
     so.rotation_euler = (0.7, 0.0, 0.5)
     scene.collection.objects.link(so)
-    r = scene.render
-    r.engine = engine
-    r.resolution_x = r.resolution_y = N
-    r.resolution_percentage = 100
-    scenes.exr_output(r)
-    scene.view_settings.view_transform = "Standard"
-    if engine == "CYCLES":
-        scene.cycles.samples = SPP
-        scene.cycles.use_denoising = False
-        scene.cycles.device = "CPU"
-    else:
-        scene.penumbra.method = "pt"
-        scene.penumbra.samples = SPP
+    scenes.comparison_render(scene, engine, N, SPP)
 
 
 @pytest.fixture(scope="module")
