@@ -270,6 +270,16 @@ def comparison_render(scene, engine: str, n: int, spp: int, seed=None):
         scene.penumbra.samples = spp
 
 
+def render_both(build, d):
+    """`build(engine)` then render, for Cycles and Penumbra: {engine: RGB [n, n, 3]} (EXRs in
+    the folder `d`)."""
+    out = {}
+    for engine in ("CYCLES", "PENUMBRA"):
+        build(engine)
+        out[engine] = render_exr(d / f"{engine}.exr")[..., :3]
+    return out
+
+
 def ortho_top_view(scene, engine: str, n: int, spp: int, seed=None):
     """[`ortho_top_camera`], a white sky of strength 1 and [`comparison_render`]: the set-up
     of the region-mean comparisons with Cycles."""

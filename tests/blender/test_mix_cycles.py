@@ -86,11 +86,7 @@ def _regions():
 @pytest.fixture(scope="module")
 def renders(addon, tmp_path_factory):
     d = tmp_path_factory.mktemp("mix")
-    out = {}
-    for engine in ("CYCLES", "PENUMBRA"):
-        _scene(engine)
-        out[engine] = scenes.render_exr(d / f"{engine}.exr")[..., :3]
-    return out
+    return scenes.render_both(_scene, d)
 
 
 @pytest.mark.parametrize("region", list(POS))

@@ -62,10 +62,7 @@ def _scene(engine):
 
 
 def test_object_info_renders_like_cycles(addon, tmp_path):
-    out = {}
-    for engine in ("CYCLES", "PENUMBRA"):
-        _scene(engine)
-        out[engine] = scenes.render_exr(tmp_path / f"{engine}.exr")[..., :3]
+    out = scenes.render_both(_scene, tmp_path)
     c = (np.arange(N) + 0.5) / N * 2.2 - 1.1
     x, y = np.meshgrid(c, -c)
     inner = np.abs(y) < 0.4

@@ -92,11 +92,7 @@ def _regions():
 @pytest.fixture(scope="module")
 def renders(addon, tmp_path_factory):
     d = tmp_path_factory.mktemp("textured")
-    out = {}
-    for engine in ("CYCLES", "PENUMBRA"):
-        _scene(engine)
-        out[engine] = scenes.render_exr(d / f"{engine}.exr")[..., :3]
-    return out
+    return scenes.render_both(_scene, d)
 
 
 @pytest.mark.parametrize("region", ["diffuse", "principled"])
@@ -164,11 +160,7 @@ def _sun_scene(engine):
 @pytest.fixture(scope="module")
 def sun_renders(addon, tmp_path_factory):
     d = tmp_path_factory.mktemp("bumped")
-    out = {}
-    for engine in ("CYCLES", "PENUMBRA"):
-        _sun_scene(engine)
-        out[engine] = scenes.render_exr(d / f"{engine}.exr")[..., :3]
-    return out
+    return scenes.render_both(_sun_scene, d)
 
 
 @pytest.mark.parametrize("region", ["diffuse", "principled"])
@@ -234,10 +226,7 @@ def _vertex_color_scene(engine):
 def test_vertex_colours_like_cycles(addon, tmp_path):
     """A Color Attribute (four corner colours) as a Diffuse colour under a white sky: each
     quadrant's mean within 2 % of Cycles, and the colours really vary."""
-    out = {}
-    for engine in ("CYCLES", "PENUMBRA"):
-        _vertex_color_scene(engine)
-        out[engine] = scenes.render_exr(tmp_path / f"{engine}.exr")[..., :3]
+    out = scenes.render_both(_vertex_color_scene, tmp_path)
     for qy in (slice(0, 16), slice(16, 32)):
         for qx in (slice(0, 16), slice(16, 32)):
             a = out["PENUMBRA"][qy, qx].mean(axis=(0, 1))
