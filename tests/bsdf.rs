@@ -1083,3 +1083,53 @@ fn material_dicts() {
         assert!(e.starts_with("material \"x\""), "{e}");
     }
 }
+
+/// `eval_pdf` is the three calls it stands for, bit for bit (value in both transport modes,
+/// both directions' densities), for every BSDF of the zoos and a mix, over directions on
+/// both sides, grazing ones and the pole.
+#[test]
+fn eval_pdf_is_eval_and_both_pdfs() {
+    let mut rng = Pcg32::new(7, 11);
+    let mut zoo = all_zoo();
+    let d = PrincipledParams::default();
+    zoo.push((
+        "principled coat=0.6 metallic=0.4 transmission=0.2".into(),
+        principled(PrincipledParams {
+            coat: 0.6,
+            metallic: 0.4,
+            transmission: 0.2,
+            roughness: 0.35,
+            ..d
+        }),
+    ));
+    let parts = zoo.iter().map(|(_, b)| (0.3, b.clone())).take(3);
+    zoo.push(("mix".into(), penumbra::bsdf::Mix::build(parts)));
+    let mut dirs = vec![Vec3::Z, -Vec3::Z, dir(89.9, 10.0), dir(90.1, 200.0)];
+    for _ in 0..60 {
+        let z = 2.0 * rng.next_f32() - 1.0;
+        let phi = 2.0 * std::f32::consts::PI * rng.next_f32();
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        dirs.push(Vec3::new(r * phi.cos(), r * phi.sin(), z));
+    }
+    let mut checked = 0;
+    for (name, b) in &zoo {
+        for &wo in &dirs {
+            for &wi in &dirs {
+                for mode in [Transport::Radiance, Transport::Importance] {
+                    let (f, p, pr) = b.eval_pdf(wo, wi, mode);
+                    let f0 = b.eval_mode(wo, wi, mode);
+                    let (p0, pr0) = (b.pdf(wo, wi), b.pdf(wi, wo));
+                    let same = f.to_array().map(f32::to_bits) == f0.to_array().map(f32::to_bits)
+                        && p.to_bits() == p0.to_bits()
+                        && pr.to_bits() == pr0.to_bits();
+                    assert!(
+                        same,
+                        "{name}: wo {wo} wi {wi} {mode:?}: eval_pdf ({f}, {p}, {pr}) vs ({f0}, {p0}, {pr0})"
+                    );
+                    checked += (f0.max_element() > 0.0) as usize;
+                }
+            }
+        }
+    }
+    assert!(checked > 10_000, "only {checked} non-zero values compared");
+}

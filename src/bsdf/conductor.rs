@@ -85,8 +85,13 @@ impl Conductor {
 
     /// Lobe-selection weights (single scattering, multiple scattering) at wo.
     fn weights(&self, wo: Vec3) -> (f32, f32) {
+        self.weights_e(wo, self.e(wo))
+    }
+
+    /// [`Self::weights`] with E(wo) given.
+    #[inline]
+    fn weights_e(&self, wo: Vec3, e: f32) -> (f32, f32) {
         let mu_o = wo.z.abs();
-        let e = self.e(wo);
         let ss = self.fresnel.eval(mu_o).element_sum() / 3.0 * e;
         let ms = self.ms_albedo * (1.0 - e);
         (ss.max(1e-6), ms.max(0.0))
@@ -150,6 +155,44 @@ impl Conductor {
             0.0
         };
         (1.0 - p_ms) * p_ss + p_ms * p_c
+    }
+
+    /// (eval(wo, wi), pdf(wo, wi), pdf(wi, wo)) in one pass, bit for bit the three calls'
+    /// values (the half vector, D, Λ and the albedos E(wo), E(wi) computed once).
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Rgb, f32, f32) {
+        if self.is_delta() {
+            return (Rgb::ZERO, 0.0, 0.0);
+        }
+        // wo and wi on one side flip alike whichever of them leads
+        let (wo, wi, _) = Self::upper(wo, wi);
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return (Rgb::ZERO, 0.0, 0.0);
+        }
+        let (fwd, p_ss_rev) = self.ggx.reflection_pair(wo, wi);
+        let (e_o, e_i) = (self.e(wo), self.e(wi));
+        let f = fwd.map_or(Rgb::ZERO, |(f, c, _)| {
+            let ms = if self.ms_scale == Rgb::ZERO {
+                Rgb::ZERO
+            } else {
+                self.ms_scale * ((1.0 - e_o) * (1.0 - e_i))
+            };
+            self.fresnel.eval(c) * f + ms
+        });
+        let pdf = |(ws, wm): (f32, f32), p_ss: f32, to: Vec3| {
+            let p_ms = wm / (ws + wm);
+            let p_c = if p_ms > 0.0 {
+                self.lobe.map_or(0.0, |t| t.pdf_ms(to))
+            } else {
+                0.0
+            };
+            (1.0 - p_ms) * p_ss + p_ms * p_c
+        };
+        let p_ss = fwd.map_or(0.0, |(_, _, p)| p);
+        (
+            f,
+            pdf(self.weights_e(wo, e_o), p_ss, wi),
+            pdf(self.weights_e(wi, e_i), p_ss_rev, wo),
+        )
     }
 
     /// Returns (wi, f, pdf, delta).

@@ -140,6 +140,38 @@ impl Ggx {
         Some((f, c, pdf))
     }
 
+    /// [`Ggx::reflection`] at (wo, wi) and the pdf of [`Ggx::reflection`] at (wi, wo)
+    /// together (the half vector, D and both Λ computed once), bit for bit the two calls'
+    /// values: (forward (f, wo·h, pdf), reverse pdf; 0 where that call gives None).
+    #[inline]
+    pub fn reflection_pair(&self, wo: Vec3, wi: Vec3) -> (Option<(f32, f32, f32)>, f32) {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return (None, 0.0);
+        }
+        let h = wo + wi;
+        let l2 = h.length_squared();
+        if l2 <= 0.0 {
+            return (None, 0.0);
+        }
+        let h = h / l2.sqrt();
+        let (c, c_rev) = (wo.dot(h), wi.dot(h));
+        if c <= 0.0 && c_rev <= 0.0 {
+            return (None, 0.0);
+        }
+        let d = self.d(h);
+        let (lo, li) = (self.lambda(wo), self.lambda(wi));
+        let fwd = (c > 0.0).then(|| {
+            let f = d * (1.0 / (1.0 + lo + li)) / (4.0 * wo.z * wi.z);
+            (f, c, (1.0 / (1.0 + lo)) * d / (4.0 * wo.z))
+        });
+        let rev = if c_rev > 0.0 {
+            (1.0 / (1.0 + li)) * d / (4.0 * wi.z)
+        } else {
+            0.0
+        };
+        (fwd, rev)
+    }
+
     /// Sample a reflected direction for wo (wo.z > 0): (wi, wo·h); None below the horizon.
     #[inline]
     pub fn sample_reflection(&self, wo: Vec3, u: Vec2) -> Option<(Vec3, f32)> {

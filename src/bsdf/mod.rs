@@ -297,6 +297,33 @@ impl Bsdf {
         }
     }
 
+    /// `(eval_mode(wo, wi, mode), pdf(wo, wi), pdf(wi, wo))` — the value and both
+    /// directions' densities, as a bidirectional connection reads them — bit for bit the
+    /// three calls' values, in one pass where the BSDF shares work between them
+    /// (Principled, conductors: layer albedos, half vector, D and Λ once).
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3, mode: Transport) -> (Rgb, f32, f32) {
+        match self {
+            Bsdf::Lambert { albedo } => {
+                if wo.z * wi.z > 0.0 {
+                    (
+                        *albedo * FRAC_1_PI,
+                        wi.z.abs() * FRAC_1_PI,
+                        wo.z.abs() * FRAC_1_PI,
+                    )
+                } else {
+                    (Rgb::ZERO, 0.0, 0.0)
+                }
+            }
+            Bsdf::Conductor(c) => c.eval_pdf(wo, wi),
+            Bsdf::Principled(p) => p.eval_pdf(wo, wi, mode),
+            Bsdf::Dielectric(_) | Bsdf::Mix(_) => (
+                self.eval_mode(wo, wi, mode),
+                self.pdf(wo, wi),
+                self.pdf(wi, wo),
+            ),
+        }
+    }
+
     /// The kind of lobe lobe sample `uc` picked for a sample from wo (`delta`: the sample's
     /// own flag).
     pub fn sampled_lobe(&self, wo: Vec3, uc: f32, delta: bool) -> Lobe {

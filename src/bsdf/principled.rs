@@ -109,6 +109,12 @@ impl Layer {
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
         self.ggx.reflection(wo, wi).map_or(0.0, |(_, _, p)| p)
     }
+    /// (eval(wo, wi), pdf(wo, wi), pdf(wi, wo)) bit for bit, sharing the half vector.
+    fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Rgb, f32, f32) {
+        let (fwd, rev) = self.ggx.reflection_pair(wo, wi);
+        let (f, p) = fwd.map_or((0.0, 0.0), |(f, c, p)| (f * self.fresnel(c), p));
+        (Rgb::splat(f), p, rev)
+    }
 }
 
 const COAT: usize = 0;
@@ -117,6 +123,16 @@ const GLASS: usize = 2;
 const SPEC: usize = 3;
 const DIFFUSE: usize = 4;
 const N_LOBES: usize = 5;
+
+/// The layer weights at a view direction and the two layer albedos they came from.
+#[derive(Clone, Copy, Debug)]
+struct Layering {
+    w: [f32; N_LOBES],
+    /// E_coat(view) (0 without a coat).
+    e_coat: f32,
+    /// E_spec(view).
+    e_spec: f32,
+}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Principled {
@@ -295,11 +311,23 @@ impl Principled {
 
     /// Layer weights for the view direction `view` (0 for lobes outside the mask).
     fn weights(&self, view: Vec3) -> [f32; N_LOBES] {
+        self.layering(view).w
+    }
+
+    /// The layer weights at `view` with the coat's and the specular layer's albedos there
+    /// (the lobe probabilities read them again).
+    fn layering(&self, view: Vec3) -> Layering {
+        let e_coat = if self.coat > 0.0 {
+            self.coat_layer.albedo(view)
+        } else {
+            0.0
+        };
         let below = if self.coat > 0.0 {
-            1.0 - self.coat * self.coat_layer.albedo(view)
+            1.0 - self.coat * e_coat
         } else {
             1.0
         };
+        let e_spec = self.spec.albedo(view);
         let dielectric = below * (1.0 - self.metallic);
         let spec = dielectric * (1.0 - self.transmission);
         let mut w = [
@@ -307,7 +335,7 @@ impl Principled {
             below * self.metallic,
             dielectric * self.transmission,
             spec,
-            spec * (1.0 - self.spec.albedo(view)),
+            spec * (1.0 - e_spec),
         ];
         // a part of the lobe set keeps the layering of the whole
         for (i, wi) in w.iter_mut().enumerate() {
@@ -315,25 +343,30 @@ impl Principled {
                 *wi = 0.0;
             }
         }
-        w
+        Layering { w, e_coat, e_spec }
     }
 
     /// Lobe-selection probabilities at wo (their estimated albedos), normalised.
     fn probabilities(&self, wo: Vec3) -> Option<[f32; N_LOBES]> {
-        let w = self.weights(wo);
-        let est = [
-            self.coat_layer.albedo(wo),
-            self.metal.albedo_estimate(wo),
-            self.glass.albedo_estimate(wo),
-            self.spec.albedo(wo),
-            self.base.element_sum() / 3.0,
-        ];
+        self.probabilities_with(wo, &self.layering(wo))
+    }
+
+    /// [`Self::probabilities`] with the layering at wo given; only active lobes' albedos
+    /// are estimated.
+    fn probabilities_with(&self, wo: Vec3, l: &Layering) -> Option<[f32; N_LOBES]> {
         let active = self.lobe_active();
+        let est = |i: usize| match i {
+            COAT => l.e_coat,
+            METAL => self.metal.albedo_estimate(wo),
+            GLASS => self.glass.albedo_estimate(wo),
+            SPEC => l.e_spec,
+            _ => self.base.element_sum() / 3.0,
+        };
         let mut p = [0.0f32; N_LOBES];
         let mut sum = 0.0;
         for i in 0..N_LOBES {
             p[i] = if active[i] {
-                (w[i] * est[i]).max(0.0)
+                (l.w[i] * est(i)).max(0.0)
             } else {
                 0.0
             };
@@ -393,7 +426,11 @@ impl Principled {
 
     pub fn eval(&self, wo: Vec3, wi: Vec3, mode: Transport) -> Rgb {
         let view = if mode == Transport::Radiance { wo } else { wi };
-        let w = self.weights(view);
+        self.eval_with(&self.weights(view), wo, wi, mode)
+    }
+
+    /// [`Self::eval`] with the layer weights at the view direction given.
+    fn eval_with(&self, w: &[f32; N_LOBES], wo: Vec3, wi: Vec3, mode: Transport) -> Rgb {
         let d = self.lobe_delta();
         let mut f = Rgb::ZERO;
         if w[GLASS] > 0.0 && !d[GLASS] {
@@ -415,6 +452,71 @@ impl Principled {
             }
         }
         f
+    }
+
+    /// `(eval(wo, wi, mode), pdf(wo, wi), pdf(wi, wo))` in one pass, bit for bit the three
+    /// calls' values: the layerings at wo and wi and each microfacet lobe's half vector,
+    /// D and Λ are computed once (a bidirectional connection reads all three).
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3, mode: Transport) -> (Rgb, f32, f32) {
+        let (lo, li) = (self.layering(wo), self.layering(wi));
+        let w = if mode == Transport::Radiance {
+            lo.w
+        } else {
+            li.w
+        };
+        let none = [0.0f32; N_LOBES];
+        let po = self.probabilities_with(wo, &lo).unwrap_or(none);
+        let pi = self.probabilities_with(wi, &li).unwrap_or(none);
+        let d = self.lobe_delta();
+        let (mut f, mut pf, mut pr) = (Rgb::ZERO, 0.0f32, 0.0f32);
+        if !d[GLASS] {
+            if w[GLASS] > 0.0 {
+                f += w[GLASS] * self.glass.eval(wo, wi, mode);
+            }
+            if po[GLASS] > 0.0 {
+                pf += po[GLASS] * self.glass.pdf(wo, wi);
+            }
+            if pi[GLASS] > 0.0 {
+                pr += pi[GLASS] * self.glass.pdf(wi, wo);
+            }
+        }
+        if wo.z * wi.z > 0.0 {
+            // both sides flip alike (wo and wi are on the same side)
+            let (wo, wi) = flip_to(wo, wi);
+            // one lobe's (f, pdf, reverse pdf), added where its weight / probabilities are
+            let mut add = |lobe: usize, (fl, pl, plr): (Rgb, f32, f32)| {
+                if w[lobe] > 0.0 {
+                    f += w[lobe] * fl;
+                }
+                if po[lobe] > 0.0 {
+                    pf += po[lobe] * pl;
+                }
+                if pi[lobe] > 0.0 {
+                    pr += pi[lobe] * plr;
+                }
+            };
+            let used =
+                |lobe: usize| !d[lobe] && (w[lobe] > 0.0 || po[lobe] > 0.0 || pi[lobe] > 0.0);
+            if used(COAT) {
+                add(COAT, self.coat_layer.eval_pdf(wo, wi));
+            }
+            if used(METAL) {
+                add(METAL, self.metal.eval_pdf(wo, wi));
+            }
+            if used(SPEC) {
+                add(SPEC, self.spec.eval_pdf(wo, wi));
+            }
+            if w[DIFFUSE] > 0.0 {
+                f += self.base * (w[DIFFUSE] * FRAC_1_PI);
+            }
+            if po[DIFFUSE] > 0.0 {
+                pf += po[DIFFUSE] * wi.z * FRAC_1_PI;
+            }
+            if pi[DIFFUSE] > 0.0 {
+                pr += pi[DIFFUSE] * wo.z * FRAC_1_PI;
+            }
+        }
+        (f, pf, pr)
     }
 
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
@@ -466,7 +568,8 @@ impl Principled {
         if wo.z == 0.0 {
             return None;
         }
-        let p = self.probabilities(wo)?;
+        let l = self.layering(wo);
+        let p = self.probabilities_with(wo, &l)?;
         let (lobe, lo) = pick_lobe(&p, uc)?;
         let uc2 = ((uc - lo) / p[lobe]).clamp(0.0, 1.0 - f32::EPSILON / 2.0);
         let sign = wo.z.signum();
@@ -519,6 +622,11 @@ impl Principled {
         } else {
             1.0
         };
-        Some((wi, self.eval(wo, wi, mode), pdf, false, eta))
+        let w = if mode == Transport::Radiance {
+            l.w
+        } else {
+            self.weights(wi)
+        };
+        Some((wi, self.eval_with(&w, wo, wi, mode), pdf, false, eta))
     }
 }

@@ -16,8 +16,8 @@ use crate::sampling::dims;
 use crate::subpath::connect::Connection;
 use crate::subpath::passes::connection_passes;
 use crate::subpath::{
-    Heuristic, Limits, RouletteScale, Strategies, Strategy, Vertex, camera_subpath, connect_over,
-    light_subpath,
+    Heuristic, Limits, Memo, RouletteScale, Strategies, Strategy, Vertex, camera_subpath,
+    connect_over, light_subpath,
 };
 use crate::{Result, Rgb};
 use glam::Vec3;
@@ -200,6 +200,7 @@ impl PixelIntegrator for Bdpt {
                 scratch: PassSample::new(ctx.passes.map_or(0, |p| p.len())),
                 l: Rgb::ZERO,
             };
+            let memo = &mut Memo::default();
             for t in 1..=cam.len() {
                 // s = 1 samples its own light point: it needs no light subpath
                 for s in 0..=light.len().max(1) {
@@ -221,9 +222,16 @@ impl PixelIntegrator for Bdpt {
                     } else {
                         dims::BDPT_S1 + dims::CONNECTION * t as u32
                     };
-                    let Some(mut c) =
-                        connect_over(scene, light, cam, st, (&mut *sampler, dim), mis, stats)
-                    else {
+                    let Some(mut c) = connect_over(
+                        scene,
+                        light,
+                        cam,
+                        st,
+                        (&mut *sampler, dim),
+                        mis,
+                        memo,
+                        stats,
+                    ) else {
                         continue;
                     };
                     if set.light_paths < 1.0 && (s >= 2 || t == 1) {

@@ -560,6 +560,29 @@ mod tests {
         assert!(checked > 40_000, "{checked}");
     }
 
+    /// The probability `choose` returns with its light is `pmf` of that light, bit for bit
+    /// (bdpt's s = 1 weight reads the one instead of computing the other).
+    #[test]
+    fn chosen_probability_is_the_pmf_bit_for_bit() {
+        let ls = lights();
+        let powers: Vec<f32> = ls.iter().map(|l| l.power()).collect();
+        let s = SpatialPicker::build(&ls, &powers).expect("a tree");
+        let mut rng = crate::sampling::hash::Pcg32::new(9, 2);
+        let mut checked = 0;
+        for k in 0..20_000 {
+            let scale = [0.05, 1.0, 4.0, 100.0][k % 4];
+            let r = |rng: &mut crate::sampling::hash::Pcg32| (rng.next_f32() - 0.3) * scale;
+            let x = Vec3::new(2.0, 1.4, 0.4) + Vec3::new(r(&mut rng), r(&mut rng), r(&mut rng));
+            let n = Vec3::new(r(&mut rng), r(&mut rng), r(&mut rng)).normalize_or_zero();
+            let u = rng.next_f32();
+            if let Some((li, pmf)) = s.choose(x, n, u) {
+                assert_eq!(pmf.to_bits(), s.pmf(x, n, li).to_bits(), "{x} {n} u {u}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 15_000, "{checked}");
+    }
+
     #[test]
     fn nearer_lights_are_chosen_more_often() {
         let a = Light::Sphere {

@@ -4,7 +4,7 @@
 //! a product of reverse/forward density ratios along the path.
 
 use super::Heuristic;
-use super::vertex::{Vertex, VertexKind};
+use super::vertex::{EndPdf, Vertex, VertexKind};
 use crate::Rgb;
 use crate::bsdf::Bsdf;
 use crate::geometry::{HIT_ERROR, offset_point};
@@ -107,15 +107,53 @@ pub fn join(
     (qs, bq): (&Vertex, &Bsdf),
     (pt, bp): (&Vertex, &Bsdf),
 ) -> Option<Join> {
+    let g = geometry_term(qs, pt)?;
+    let f = qs.beta * qs.f_with(scene, bq, pt, true) * pt.f_with(scene, bp, qs, false) * pt.beta;
+    Some(Join { f, g })
+}
+
+/// [`join`] with both ends' BSDF densities from the same evaluations (for the MIS weight).
+fn join_with_ends(
+    scene: &RenderScene,
+    (qs, bq): (&Vertex, &Bsdf),
+    (pt, bp): (&Vertex, &Bsdf),
+) -> Option<(Join, Known)> {
+    let g = geometry_term(qs, pt)?;
+    let (fq, light) = qs.f_pdf_with(scene, bq, pt, true);
+    let (fp, camera) = pt.f_pdf_with(scene, bp, qs, false);
+    let f = qs.beta * fq * fp * pt.beta;
+    Some((
+        Join { f, g },
+        Known {
+            light,
+            camera,
+            choice: None,
+        },
+    ))
+}
+
+/// |cos| |cos| / d² between two vertices (shading normals); None when they coincide.
+#[inline]
+fn geometry_term(qs: &Vertex, pt: &Vertex) -> Option<f32> {
     let w = pt.p - qs.p;
     let d2 = w.length_squared();
     if !(d2 > 0.0) {
         return None;
     }
     let wn = w / d2.sqrt();
-    let g = qs.abs_cos(wn) * pt.abs_cos(wn) / d2;
-    let f = qs.beta * qs.f_with(scene, bq, pt, true) * pt.f_with(scene, bp, qs, false) * pt.beta;
-    Some(Join { f, g })
+    Some(qs.abs_cos(wn) * pt.abs_cos(wn) / d2)
+}
+
+/// What a connection computed that its MIS weight reads again: the BSDF densities at its
+/// end vertices where they are surfaces (`light`: the light subpath's end qs, `camera`:
+/// the camera subpath's end pt), from the evaluations that gave its value
+/// ([`Vertex::f_pdf`]), and for s = 1 choosing by place the probability of its light there
+/// (`choice`; [`crate::lights::LightSet::choose_at`] gives it as `pmf_at` would).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Known {
+    pub light: Option<EndPdf>,
+    pub camera: Option<EndPdf>,
+    pub choice: Option<f32>,
 }
 
 /// Is the segment between `a` and `b` unoccluded (`light`: the light `b` lies on, which
@@ -146,7 +184,8 @@ pub fn connect(
     stats: &mut Stats,
 ) -> Option<Connection> {
     let mis = heuristic.map(|h| (h, Strategies::ALL));
-    connect_over(scene, light, camera, st, (sampler, dim), mis, stats)
+    let memo = &mut Memo::default();
+    connect_over(scene, light, camera, st, (sampler, dim), mis, memo, stats)
 }
 
 /// The unoccluded value of a general connection (s ≥ 2, t ≥ 2): both throughputs, both
@@ -157,7 +196,7 @@ fn general_value(
     camera: &[Vertex],
     s: usize,
     t: usize,
-) -> Option<Rgb> {
+) -> Option<(Rgb, Known)> {
     let (qs, pt) = (&light[s - 1], &camera[t - 1]);
     if !qs.connectible(scene) || !pt.connectible(scene) {
         return None;
@@ -166,9 +205,9 @@ fn general_value(
         scene.bsdf_ref_at(qs.material?, qs.uv, qs.hit),
         scene.bsdf_ref_at(pt.material?, pt.uv, pt.hit),
     );
-    let j = join(scene, (qs, &bq), (pt, &bp))?;
+    let (j, ends) = join_with_ends(scene, (qs, &bq), (pt, &bp))?;
     let v = j.f * j.g;
-    (v.max_element() > 0.0).then_some(v)
+    (v.max_element() > 0.0).then_some((v, ends))
 }
 
 /// `value` weighted by MIS over `mis`'s strategies (None: weight 1); None when not finite.
@@ -181,13 +220,17 @@ fn weighted(
     value: Rgb,
     film: Option<Vec2>,
     sampled: Option<Vertex>,
+    (ends, memo): (Known, &mut Memo),
     mis: Option<(Heuristic, Strategies)>,
 ) -> Option<Connection> {
     if !value.is_finite() {
         return None;
     }
     let weight = match mis {
-        Some((h, set)) => mis_weight_over(scene, light, camera, sampled.as_ref(), st, h, set),
+        Some((h, set)) => {
+            let known = (sampled.as_ref(), ends, memo);
+            mis_weight_with(scene, light, camera, known, st, h, set)
+        }
         None => 1.0,
     };
     Some(Connection {
@@ -198,8 +241,19 @@ fn weighted(
     })
 }
 
+/// What the MIS weights of one sample's connections share, computed at the first that
+/// needs it: a new one for each pair of subpaths.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Memo {
+    /// [`choice_by_place`] of the light subpath's start (y₀ = light[0], z₁ = light[1]):
+    /// what every general connection's weight reads.
+    light_start: Option<f32>,
+}
+
 /// [`connect`] with MIS over a subset of the strategies (`mis`: the heuristic and the
-/// strategies the caller evaluates; None: weight 1).
+/// strategies the caller evaluates; None: weight 1). `memo`: shared by the connections
+/// of one pair of subpaths (a new [`Memo`] for each pair).
+#[allow(clippy::too_many_arguments)]
 pub fn connect_over(
     scene: &RenderScene,
     light: &[Vertex],
@@ -207,6 +261,7 @@ pub fn connect_over(
     st: Strategy,
     (sampler, dim): (&mut impl Sampler, u32),
     mis: Option<(Heuristic, Strategies)>,
+    memo: &mut Memo,
     stats: &mut Stats,
 ) -> Option<Connection> {
     let Strategy { s, t } = st;
@@ -215,6 +270,7 @@ pub fn connect_over(
     }
     let mut sampled: Option<Vertex> = None;
     let mut film = None;
+    let mut ends = Known::default();
     let value: Rgb;
     if s == 0 {
         let pt = &camera[t - 1];
@@ -234,7 +290,9 @@ pub fn connect_over(
         }
         let mut cv = Vertex::camera(cs.p, false);
         cv.beta = Rgb::splat(cs.we / cs.pdf);
-        let mut v = qs.beta * qs.f(scene, &cv, true) * cv.beta;
+        let (fq, end) = qs.f_pdf(scene, &cv, true);
+        ends.light = end;
+        let mut v = qs.beta * fq * cv.beta;
         if qs.is_on_surface() {
             v *= qs.ns.dot(cs.wi).abs();
         }
@@ -275,7 +333,10 @@ pub fn connect_over(
         } else {
             Vertex::light(li, ls.target, ls.n, Rgb::ONE, 0.0)
         };
-        let mut v = pt.beta * pt.f(scene, &lv, false) * ls.li * (1.0 / (pmf * ls.pdf));
+        let (fp, end) = pt.f_pdf(scene, &lv, false);
+        ends.camera = end;
+        ends.choice = by_place.then_some(pmf);
+        let mut v = pt.beta * fp * ls.li * (1.0 / (pmf * ls.pdf));
         if pt.is_on_surface() {
             v *= pt.ns.dot(ls.wi).abs();
         }
@@ -303,13 +364,24 @@ pub fn connect_over(
         value = v;
         sampled = Some(lv);
     } else {
-        let v = general_value(scene, light, camera, s, t)?;
+        let (v, e) = general_value(scene, light, camera, s, t)?;
         if !visible(scene, &light[s - 1], &camera[t - 1], None, stats) {
             return None;
         }
         value = v;
+        ends = e;
     }
-    weighted(scene, light, camera, st, value, film, sampled, mis)
+    weighted(
+        scene,
+        light,
+        camera,
+        st,
+        value,
+        film,
+        sampled,
+        (ends, memo),
+        mis,
+    )
 }
 
 /// MIS weight of strategy (s, t) for the path made of `light[..s]` and
@@ -346,6 +418,21 @@ pub fn mis_weight_over(
     heuristic: Heuristic,
     set: Strategies,
 ) -> f32 {
+    let known = (sampled, Known::default(), &mut Memo::default());
+    mis_weight_with(scene, light, camera, known, st, heuristic, set)
+}
+
+/// [`mis_weight_over`] with the end vertices' BSDF densities given where the connection
+/// evaluated them (`ends`; the others are evaluated here).
+fn mis_weight_with(
+    scene: &RenderScene,
+    light: &[Vertex],
+    camera: &[Vertex],
+    (sampled, ends, memo): (Option<&Vertex>, Known, &mut Memo),
+    st: Strategy,
+    heuristic: Heuristic,
+    set: Strategies,
+) -> f32 {
     let Strategy { s, t } = st;
     let pick = |v: f32| {
         let v = if v != 0.0 { v } else { 1.0 };
@@ -354,59 +441,85 @@ pub fn mis_weight_over(
             Heuristic::Power => v * v,
         }
     };
-    // the (up to) four vertices around the connection, with updated densities
+    // the (up to) four vertices around the connection (borrowed: a vertex is ~140 bytes);
+    // their updated reverse densities are kept beside them, and the two ends count as
+    // not delta
     // for (1, 1) the sampled vertex is the lens point: the light vertex is the subpath's own
-    let mut qs = (s > 0).then(|| match sampled {
-        Some(v) if s == 1 && t > 1 => *v,
-        _ => light[s - 1],
+    let qs = (s > 0).then(|| match sampled {
+        Some(v) if s == 1 && t > 1 => v,
+        _ => &light[s - 1],
     });
-    let mut pt = (t > 0).then(|| match sampled {
-        Some(v) if t == 1 => *v,
-        _ => camera[t - 1],
+    let pt = (t > 0).then(|| match sampled {
+        Some(v) if t == 1 => v,
+        _ => &camera[t - 1],
     });
-    let mut qs_minus = (s > 1).then(|| light[s - 2]);
-    let mut pt_minus = (t > 1).then(|| camera[t - 2]);
-    if let Some(p) = pt.as_mut() {
-        p.delta = false;
-    }
-    if let Some(q) = qs.as_mut() {
-        q.delta = false;
-    }
+    let qs_minus = (s > 1).then(|| &light[s - 2]);
+    let pt_minus = (t > 1).then(|| &camera[t - 2]);
+    // the connection's own BSDF densities where it has them (`fwd`: from the vertex's
+    // predecessor toward the other end, `rev`: back), as densities of the vertex reached
+    let (end_q, end_p) = (ends.light, ends.camera);
+    let own_rev = |v: Option<&Vertex>| v.map_or(0.0, |v| v.pdf_rev);
+    let (mut rev_pt, mut rev_pt_minus) = (own_rev(pt), own_rev(pt_minus));
+    let (mut rev_qs, mut rev_qs_minus) = (own_rev(qs), own_rev(qs_minus));
     if let Some(p) = pt {
-        let rev = match (qs.as_ref(), pt_minus.as_ref()) {
-            (Some(q), _) => q.pdf(scene, qs_minus.as_ref(), &p),
-            (None, Some(pm)) => p.pdf_light_origin(scene, pm),
-            (None, None) => 0.0,
+        rev_pt = match (qs, pt_minus, end_q) {
+            (Some(q), _, Some(e)) => q.convert_density(scene, e.fwd, p),
+            (Some(q), _, None) => q.pdf(scene, qs_minus, p),
+            (None, Some(pm), _) => p.pdf_light_origin(scene, pm),
+            (None, None, _) => 0.0,
         };
-        pt.as_mut().unwrap().pdf_rev = rev;
     }
     if let (Some(pm), Some(p)) = (pt_minus, pt) {
-        let rev = match qs.as_ref() {
-            Some(q) => p.pdf(scene, Some(q), &pm),
-            None => p.pdf_light(scene, &pm),
+        rev_pt_minus = match (qs, end_p) {
+            (Some(_), Some(e)) => p.convert_density(scene, e.rev, pm),
+            (Some(q), None) => p.pdf(scene, Some(q), pm),
+            (None, _) => p.pdf_light(scene, pm),
         };
-        pt_minus.as_mut().unwrap().pdf_rev = rev;
     }
     if let (Some(q), Some(p)) = (qs, pt) {
-        qs.as_mut().unwrap().pdf_rev = p.pdf(scene, pt_minus.as_ref(), &q);
+        rev_qs = match (end_p, pt_minus) {
+            (Some(e), Some(_)) => p.convert_density(scene, e.fwd, q),
+            _ => p.pdf(scene, pt_minus, q),
+        };
     }
     if let (Some(qm), Some(q)) = (qs_minus, qs) {
-        qs_minus.as_mut().unwrap().pdf_rev = q.pdf(scene, pt.as_ref(), &qm);
+        rev_qs_minus = match (end_q, pt) {
+            (Some(e), Some(_)) => q.convert_density(scene, e.rev, qm),
+            _ => q.pdf(scene, pt, qm),
+        };
     }
-    // the path's vertices by index, the four updated ones in place of the subpaths' own
-    // (borrowed: a vertex is ~140 bytes and the loops below read three of its fields)
+    // the path's vertices by index (the sampled one in place of the subpath's own), and
+    // their (reverse density, forward density, delta) with the four updated ones
     let cam = |i: usize| -> &Vertex {
-        match (pt.as_ref(), pt_minus.as_ref()) {
-            (Some(p), _) if i + 1 == t => p,
-            (_, Some(pm)) if i + 2 == t => pm,
+        match pt {
+            Some(p) if i + 1 == t => p,
             _ => &camera[i],
         }
     };
     let lig = |i: usize| -> &Vertex {
-        match (qs.as_ref(), qs_minus.as_ref()) {
-            (Some(q), _) if i + 1 == s => q,
-            (_, Some(qm)) if i + 2 == s => qm,
+        match qs {
+            Some(q) if i + 1 == s => q,
             _ => &light[i],
+        }
+    };
+    let cam_d = |i: usize| -> (f32, f32, bool) {
+        let v = cam(i);
+        if i + 1 == t {
+            (rev_pt, v.pdf_fwd, false)
+        } else if i + 2 == t {
+            (rev_pt_minus, v.pdf_fwd, v.delta)
+        } else {
+            (v.pdf_rev, v.pdf_fwd, v.delta)
+        }
+    };
+    let lig_d = |i: usize| -> (f32, f32, bool) {
+        let v = lig(i);
+        if i + 1 == s {
+            (rev_qs, v.pdf_fwd, false)
+        } else if i + 2 == s {
+            (rev_qs_minus, v.pdf_fwd, v.delta)
+        } else {
+            (v.pdf_rev, v.pdf_fwd, v.delta)
         }
     };
     // each other strategy's density relative to this one's, times their counts' ratio
@@ -422,7 +535,18 @@ pub fn mis_weight_over(
     // start): its density is the one by power (which the ratios below use) times `k`
     let k = if set.light_choice_by_place {
         let y0 = if s >= 1 { lig(0) } else { cam(t - 1) };
-        let k = choice_by_place(scene, y0, z1);
+        // for s ≥ 2, y₀ and z₁ are the light subpath's first two vertices
+        let k = if s >= 2 {
+            *memo
+                .light_start
+                .get_or_insert_with(|| choice_by_place(scene, y0, z1))
+        } else {
+            match (ends.choice, y0.light) {
+                // s = 1's own light, chosen at z₁ = pt: the probability it was chosen with
+                (Some(pmf), Some(l)) if s == 1 && t >= 2 => place_ratio(pmf, scene.lights.pmf(l)),
+                _ => choice_by_place(scene, y0, z1),
+            }
+        };
         match heuristic {
             Heuristic::Balance => k,
             Heuristic::Power => k * k,
@@ -452,24 +576,24 @@ pub fn mis_weight_over(
     let mut sum = 0.0f32;
     let mut ri = 1.0f32;
     for i in (1..t).rev() {
-        let v = cam(i);
-        ri *= pick(v.pdf_rev) / pick(v.pdf_fwd);
+        let (rev, fwd, delta) = cam_d(i);
+        ri *= pick(rev) / pick(fwd);
         // t' = 1 cannot reach a vertex at infinity (the lens is not sampled toward it)
-        let impossible = i == 1 && v.is_infinite(scene);
-        if !v.delta && !cam(i - 1).delta && !impossible {
+        let impossible = i == 1 && cam(i).is_infinite(scene);
+        if !delta && !cam_d(i - 1).2 && !impossible {
             sum += ri * counted(s + t - i, i) * place(s + t - i, i);
         }
     }
     ri = 1.0;
     for i in (0..s).rev() {
-        let v = lig(i);
-        ri *= pick(v.pdf_rev) / pick(v.pdf_fwd);
+        let (rev, fwd, delta) = lig_d(i);
+        ri *= pick(rev) / pick(fwd);
         let delta_before = if i > 0 {
-            lig(i - 1).delta
+            lig_d(i - 1).2
         } else {
-            v.is_delta_light(scene)
+            lig(i).is_delta_light(scene)
         };
-        if !v.delta && !delta_before {
+        if !delta && !delta_before {
             sum += ri * counted(i, s + t - i) * place(i, s + t - i);
         }
     }
@@ -483,14 +607,7 @@ pub fn mis_weight_over(
 /// the power density is zero or the set chooses by power everywhere).
 pub fn choice_by_place(scene: &RenderScene, y0: &Vertex, z1: &Vertex) -> f32 {
     let lights = &scene.lights;
-    let ratio = |by_place: f32, by_power: f32| {
-        let r = by_place / by_power;
-        if by_power > 0.0 && r.is_finite() {
-            r
-        } else {
-            1.0
-        }
-    };
+    let ratio = place_ratio;
     let at = |l: u32| lights.pmf_at(z1.p, z1.ng, l);
     if y0.kind == VertexKind::Environment {
         let (mut place, mut power) = (0.0, 0.0);
@@ -504,5 +621,17 @@ pub fn choice_by_place(scene: &RenderScene, y0: &Vertex, z1: &Vertex) -> f32 {
     match y0.light {
         Some(l) => ratio(at(l), lights.pmf(l)),
         None => 1.0,
+    }
+}
+
+/// The ratio of a light's density by place to its density by power (1 where the one by
+/// power is zero or the ratio is not finite).
+#[inline]
+fn place_ratio(by_place: f32, by_power: f32) -> f32 {
+    let r = by_place / by_power;
+    if by_power > 0.0 && r.is_finite() {
+        r
+    } else {
+        1.0
     }
 }

@@ -12,9 +12,10 @@ pub mod vertex;
 pub mod walk;
 
 pub use connect::{
-    Join, Strategies, Strategy, connect, connect_over, join, mis_weight, mis_weight_over, visible,
+    Join, Memo, Strategies, Strategy, connect, connect_over, join, mis_weight, mis_weight_over,
+    visible,
 };
-pub use vertex::{Vertex, VertexKind};
+pub use vertex::{EndPdf, Vertex, VertexKind};
 pub use walk::{Limits, RouletteScale, WalkStart, camera_subpath, light_subpath, random_walk};
 
 /// MIS heuristic for combining strategies.

@@ -226,34 +226,80 @@ impl Vertex {
     /// [`Vertex::f`] with the surface's BSDF given (`bsdf` is ignored at a light vertex):
     /// for callers that keep it (virtual point lights evaluate theirs many times).
     pub fn f_with(&self, scene: &RenderScene, bsdf: &Bsdf, next: &Vertex, importance: bool) -> Rgb {
-        let w = self.direction_to(scene, next);
         match self.kind {
             VertexKind::Surface => {
-                let frame = Frame::from_normal(self.ns);
-                let (wo, wi) = (frame.to_local(self.wo), frame.to_local(w));
-                // geometric and shading normals must agree on both sides
-                if self.wo.dot(self.ng) * wo.z <= 0.0 || w.dot(self.ng) * wi.z <= 0.0 {
+                let w = self.direction_to(scene, next);
+                let Some((wo, wi)) = self.local_pair(w) else {
                     return Rgb::ZERO;
-                }
-                let mut f = bsdf.eval_mode(
-                    wo,
-                    wi,
-                    if importance {
-                        Transport::Importance
-                    } else {
-                        Transport::Radiance
-                    },
-                );
+                };
+                let mut f = bsdf.eval_mode(wo, wi, transport_of(importance));
                 if importance {
                     f *= shading_correction(self.ng, self.ns, self.wo, w);
                 }
                 f
             }
+            _ => self.f_pdf_with(scene, bsdf, next, importance).0,
+        }
+    }
+
+    /// `wo` and the world direction `w` in the local shading frame; None where geometric
+    /// and shading normals disagree on either side.
+    #[inline]
+    fn local_pair(&self, w: Vec3) -> Option<(Vec3, Vec3)> {
+        let frame = Frame::from_normal(self.ns);
+        let (wo, wi) = (frame.to_local(self.wo), frame.to_local(w));
+        if self.wo.dot(self.ng) * wo.z <= 0.0 || w.dot(self.ng) * wi.z <= 0.0 {
+            None
+        } else {
+            Some((wo, wi))
+        }
+    }
+
+    /// [`Vertex::f`] and, at a surface, the solid-angle densities of the BSDF between the
+    /// direction the vertex was reached from (`wo`) and `next` (one BSDF pass,
+    /// [`Bsdf::eval_pdf`]): what the MIS weight of a connection through this vertex reads.
+    pub fn f_pdf(
+        &self,
+        scene: &RenderScene,
+        next: &Vertex,
+        importance: bool,
+    ) -> (Rgb, Option<EndPdf>) {
+        match (self.kind, self.material) {
+            (VertexKind::Surface, Some(m)) => self.f_pdf_with(
+                scene,
+                &scene.bsdf_ref_at(m, self.uv, self.hit),
+                next,
+                importance,
+            ),
+            _ => (self.f(scene, next, importance), None),
+        }
+    }
+
+    /// [`Vertex::f_pdf`] with the surface's BSDF given.
+    pub fn f_pdf_with(
+        &self,
+        scene: &RenderScene,
+        bsdf: &Bsdf,
+        next: &Vertex,
+        importance: bool,
+    ) -> (Rgb, Option<EndPdf>) {
+        let w = self.direction_to(scene, next);
+        match self.kind {
+            VertexKind::Surface => {
+                let Some((wo, wi)) = self.local_pair(w) else {
+                    return (Rgb::ZERO, None);
+                };
+                let (mut f, fwd, rev) = bsdf.eval_pdf(wo, wi, transport_of(importance));
+                if importance {
+                    f *= shading_correction(self.ng, self.ns, self.wo, w);
+                }
+                (f, Some(EndPdf { fwd, rev }))
+            }
             VertexKind::Light => match self.light {
-                Some(l) => scene.light_le(l, self.p, self.ng, w, None),
-                None => Rgb::ZERO,
+                Some(l) => (scene.light_le(l, self.p, self.ng, w, None), None),
+                None => (Rgb::ZERO, None),
             },
-            _ => Rgb::ZERO,
+            _ => (Rgb::ZERO, None),
         }
     }
 
@@ -363,4 +409,23 @@ impl Vertex {
         let w = self.direction_to(scene, next);
         lights.pmf(l) * light.pdf_le(self.ng, w).0
     }
+}
+
+/// The transport a vertex's BSDF evaluates in (light subpaths: importance).
+#[inline]
+fn transport_of(importance: bool) -> Transport {
+    if importance {
+        Transport::Importance
+    } else {
+        Transport::Radiance
+    }
+}
+
+/// The BSDF's solid-angle densities at a connection's surface vertex, from the evaluation
+/// that gave the connection's value: `fwd` of scattering from the direction the vertex
+/// was reached from toward the other end, `rev` the reverse (toward its predecessor).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EndPdf {
+    pub fwd: f32,
+    pub rev: f32,
 }
