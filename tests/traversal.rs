@@ -190,6 +190,25 @@ fn instanced_mesh_matches_brute_force() {
     check(&accel, &mesh, "instanced");
 }
 
+/// Many rotated, scaled instances: several share a TLAS leaf, which enters
+/// them nearest first by their own (tight) boxes and skips those the ray
+/// misses; the answers must still be brute force's.
+#[test]
+fn many_rotated_instances_match_brute_force() {
+    let mesh = soup(200, 13);
+    let mut inst = Vec::new();
+    for k in 0..27 {
+        let (i, j, l) = (k % 3, k / 3 % 3, k / 9);
+        let c = DVec3::new(i as f64 - 1.0, j as f64 - 1.0, l as f64 - 1.0) * 0.8;
+        let q = DQuat::from_euler(glam::EulerRot::XYZ, 0.7 * k as f64, 0.3 * k as f64, 1.1);
+        let t = DMat4::from_scale_rotation_translation(DVec3::splat(0.35), q, c);
+        inst.push(RenderInstance::new(0, t, DVec3::ZERO));
+    }
+    let accel = Accel::new(std::slice::from_ref(&mesh), inst);
+    assert_eq!(accel.shared_instances(), 27);
+    check(&accel, &mesh, "27 rotated instances");
+}
+
 /// The BVH build runs in parallel (obvhs's `parallel` feature: chunked PLOC, rdst radix
 /// sort, parallel reinsertion search): the BVH must be the same node for node for any
 /// thread count, or ties at shared edges (and so images) would depend on it. 600k

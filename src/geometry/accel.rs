@@ -83,6 +83,9 @@ pub struct Accel {
     tlas_scale: f32,
     /// TLAS slot → instance index.
     tlas_inst: Vec<u32>,
+    /// TLAS slot → the instance's box (min, max) in TLAS space: a TLAS leaf's
+    /// instances are entered nearest first and skipped when missed.
+    tlas_boxes: Vec<[Vec3A; 2]>,
     pub bounds: Aabb,
     /// Zero-area or non-finite triangles left out.
     pub degenerate: usize,
@@ -102,6 +105,21 @@ fn transform_aabb(b: &Aabb, m: &Affine3A) -> Aabb {
     let pad = out.min.abs().max(out.max.abs()).max_element() * 4.0e-7 + 1e-30;
     Aabb::new(out.min - Vec3A::splat(pad), out.max + Vec3A::splat(pad))
 }
+
+/// An instance's render-space box: the union of its BLAS's top-level child
+/// boxes, each transformed (tighter than the transformed root box when the
+/// instance is rotated: fewer rays enter instances they do not hit).
+fn instance_box(b: &Blas, m: &Affine3A) -> Aabb {
+    let mut out = Aabb::empty();
+    for c in b.top_boxes() {
+        out = out.union(&transform_aabb(&c, m));
+    }
+    out
+}
+
+/// Meshes with at least this many triangles are placed into render space in
+/// parallel (smaller ones are not worth a parallel job each).
+const PARALLEL_PLACING: usize = 16384;
 
 /// Estimated seconds of a BVH build over `tris`, from a build over the first
 /// [`build::PROBE`] (outside every traversal; only for builds a time budget must check).
@@ -180,23 +198,38 @@ impl Accel {
             }
             let mesh = &meshes[inst.mesh];
             check.between(&format!("placing {} triangles", tris.len()))?;
-            for (t, idx) in mesh.indices.iter().enumerate() {
+            let before = tris.len();
+            let place = |(t, idx): (usize, &[u32; 3])| {
                 let v = idx.map(|i| {
                     inst.to_render
                         .transform_point3a(Vec3A::from(mesh.positions[i as usize]))
                 });
                 let area2 = (v[1] - v[0]).cross(v[2] - v[0]).length_squared();
-                if !(area2 > 0.0 && area2.is_finite()) {
-                    degenerate += 1;
-                    continue;
+                (area2 > 0.0 && area2.is_finite()).then_some((
+                    Triangle {
+                        v0: v[0],
+                        v1: v[1],
+                        v2: v[2],
+                    },
+                    (ii as u32, t as u32),
+                ))
+            };
+            if mesh.indices.len() >= PARALLEL_PLACING {
+                let (t, m): (Vec<_>, Vec<_>) = mesh
+                    .indices
+                    .par_iter()
+                    .enumerate()
+                    .filter_map(place)
+                    .unzip();
+                tris.extend(t);
+                baked_map.extend(m);
+            } else {
+                for (t, m) in mesh.indices.iter().enumerate().filter_map(place) {
+                    tris.push(t);
+                    baked_map.push(m);
                 }
-                tris.push(Triangle {
-                    v0: v[0],
-                    v1: v[1],
-                    v2: v[2],
-                });
-                baked_map.push((ii as u32, t as u32));
             }
+            degenerate += mesh.indices.len() - (tris.len() - before);
         }
         let largest = (meshes.iter().zip(&uses))
             .filter(|(_, u)| **u == 1)
@@ -274,7 +307,7 @@ impl Accel {
             if !in_tlas(inst) || b.is_empty() {
                 continue;
             }
-            let wb = transform_aabb(&b.bounds, &inst.to_render);
+            let wb = instance_box(b, &inst.to_render);
             bounds = bounds.union(&wb);
             boxes.push(wb);
             ids.push(i as u32);
@@ -290,6 +323,9 @@ impl Accel {
             .collect();
         let (tlas, slots) = wide_build::build(&boxes, BvhBuildParams::fast_build());
         let tlas_inst = slots.iter().map(|&p| ids[p as usize]).collect();
+        let tlas_boxes = (slots.iter())
+            .map(|&p| [boxes[p as usize].min, boxes[p as usize].max])
+            .collect();
         Accel {
             baked,
             baked_map,
@@ -298,6 +334,7 @@ impl Accel {
             tlas,
             tlas_scale,
             tlas_inst,
+            tlas_boxes,
             bounds,
             degenerate,
         }
@@ -374,7 +411,9 @@ impl Accel {
             accel: self,
             o,
             d,
+            box_ray: BoxRay::new(o * k, d),
             k,
+            inv_k: 1.0 / k,
             keep,
             best,
         };
@@ -412,7 +451,8 @@ impl Accel {
             accel: self,
             o,
             d,
-            k,
+            box_ray: BoxRay::new(o * k, d),
+            inv_k: 1.0 / k,
             keep,
         };
         traverse(
@@ -439,7 +479,10 @@ struct TlasClosest<'a, K> {
     accel: &'a Accel,
     o: Vec3A,
     d: Vec3A,
+    box_ray: BoxRay,
     k: f32,
+    /// 1 / k: exact, k is a power of two.
+    inv_k: f32,
     keep: K,
     best: Option<Hit>,
 }
@@ -447,14 +490,33 @@ struct TlasClosest<'a, K> {
 impl<K: Fn(u32, u32, f32, f32) -> bool> Leaves for TlasClosest<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
+        // the leaf's instances whose own box the ray enters, nearest first (a
+        // near hit then cuts the farther instances short or skips them)
+        let mut near = [(0f32, 0u32); 24];
+        let mut n = 0;
         while bits != 0 {
-            let i = bits.trailing_zeros();
+            let slot = base + bits.trailing_zeros();
             bits &= bits - 1;
-            let (ii, blas, lo, ld) = self.accel.instance_ray(base + i, self.o, self.d);
+            let b = &self.accel.tlas_boxes[slot as usize];
+            if let Some(t) = self.box_ray.entry(b, *tmax) {
+                let mut j = n;
+                while j > 0 && near[j - 1].0 > t {
+                    near[j] = near[j - 1];
+                    j -= 1;
+                }
+                near[j] = (t, slot);
+                n += 1;
+            }
+        }
+        for &(t, slot) in &near[..n] {
+            if t > *tmax {
+                break;
+            }
+            let (ii, blas, lo, ld) = self.accel.instance_ray(slot, self.o, self.d);
             let keep = &self.keep;
-            if let Some(h) =
-                blas.closest_filtered(lo, ld, 0.0, *tmax / self.k, |p, b1, b2| keep(ii, p, b1, b2))
-            {
+            if let Some(h) = blas.closest_filtered(lo, ld, 0.0, *tmax * self.inv_k, |p, b1, b2| {
+                keep(ii, p, b1, b2)
+            }) {
                 self.best = Some(Hit {
                     instance: ii,
                     prim: h.prim,
@@ -474,7 +536,9 @@ struct TlasAny<'a, K> {
     accel: &'a Accel,
     o: Vec3A,
     d: Vec3A,
-    k: f32,
+    box_ray: BoxRay,
+    /// 1 / the TLAS scale: exact, the scale is a power of two.
+    inv_k: f32,
     keep: K,
 }
 
@@ -482,14 +546,53 @@ impl<K: Fn(u32, u32, f32, f32) -> bool> Leaves for TlasAny<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
         while bits != 0 {
-            let i = bits.trailing_zeros();
+            let slot = base + bits.trailing_zeros();
             bits &= bits - 1;
-            let (ii, blas, lo, ld) = self.accel.instance_ray(base + i, self.o, self.d);
+            if self
+                .box_ray
+                .entry(&self.accel.tlas_boxes[slot as usize], *tmax)
+                .is_none()
+            {
+                continue;
+            }
+            let (ii, blas, lo, ld) = self.accel.instance_ray(slot, self.o, self.d);
             let keep = &self.keep;
-            if blas.any_filtered(lo, ld, 0.0, *tmax / self.k, |p, b1, b2| keep(ii, p, b1, b2)) {
+            if blas.any_filtered(lo, ld, 0.0, *tmax * self.inv_k, |p, b1, b2| {
+                keep(ii, p, b1, b2)
+            }) {
                 return true;
             }
         }
         false
+    }
+}
+
+/// The TLAS-space ray for the instances' own boxes.
+struct BoxRay {
+    org: Vec3A,
+    inv: Vec3A,
+}
+
+impl BoxRay {
+    #[inline(always)]
+    fn new(org: Vec3A, dir: Vec3A) -> BoxRay {
+        BoxRay {
+            org,
+            inv: Vec3A::ONE / dir,
+        }
+    }
+
+    /// Where the ray enters box `b` (min, max) if it does before `tmax`
+    /// (the float nodes' slab test). A ray lying in a face's plane (a NaN
+    /// slab: zero direction component) may count as missing the box: the
+    /// boxes are padded, so no triangle lies in that plane.
+    #[inline(always)]
+    fn entry(&self, b: &[Vec3A; 2], tmax: f32) -> Option<f32> {
+        let t0 = (b[0] - self.org) * self.inv;
+        let t1 = (b[1] - self.org) * self.inv;
+        let (lo, hi) = (t0.min(t1), t0.max(t1));
+        let near = lo.x.max(lo.y).max(lo.z).max(0.0);
+        let far = hi.x.min(hi.y).min(hi.z).min(tmax);
+        if near > far { None } else { Some(near) }
     }
 }

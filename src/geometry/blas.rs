@@ -7,7 +7,7 @@ use super::simd4::prefetch_all;
 use super::traverse::{Leaves, traverse};
 use super::triangle::TriHit;
 use super::wide_build;
-use super::wide_node::{WideNode, quantise};
+use super::wide_node::{Node8, WideNode, quantise};
 use crate::scene::Mesh;
 use glam::Vec3A;
 use obvhs::BvhBuildParams;
@@ -72,23 +72,21 @@ pub struct BlasHit {
 
 impl Blas {
     pub fn build(mesh: &Mesh) -> Blas {
-        let mut tris = Vec::with_capacity(mesh.indices.len());
-        let mut ids = Vec::with_capacity(mesh.indices.len());
-        let mut degenerate = 0;
-        for (t, idx) in mesh.indices.iter().enumerate() {
-            let v = idx.map(|i| Vec3A::from(mesh.positions[i as usize]));
-            let area2 = (v[1] - v[0]).cross(v[2] - v[0]).length_squared();
-            if !(area2 > 0.0 && area2.is_finite()) {
-                degenerate += 1;
-                continue;
-            }
-            tris.push(Triangle {
-                v0: v[0],
-                v1: v[1],
-                v2: v[2],
-            });
-            ids.push(t as u32);
-        }
+        let (tris, ids): (Vec<Triangle>, Vec<u32>) = (mesh.indices.par_iter().enumerate())
+            .filter_map(|(t, idx)| {
+                let v = idx.map(|i| Vec3A::from(mesh.positions[i as usize]));
+                let area2 = (v[1] - v[0]).cross(v[2] - v[0]).length_squared();
+                (area2 > 0.0 && area2.is_finite()).then_some((
+                    Triangle {
+                        v0: v[0],
+                        v1: v[1],
+                        v2: v[2],
+                    },
+                    t as u32,
+                ))
+            })
+            .unzip();
+        let degenerate = mesh.indices.len() - tris.len();
         Self::from_triangles(tris, ids, degenerate)
     }
 
@@ -107,7 +105,7 @@ impl Blas {
         }
         let scale = traversal_scale(&bounds);
         let tris: Vec<Triangle> = tris
-            .iter()
+            .par_iter()
             .map(|t| Triangle {
                 v0: t.v0 * scale,
                 v1: t.v1 * scale,
@@ -118,7 +116,7 @@ impl Blas {
         // not conservative, and a ray through a shared vertex or edge that lies
         // exactly on a box face could otherwise skip the node.
         let boxes: Vec<Aabb> = tris
-            .iter()
+            .par_iter()
             .map(|t| {
                 let b = t.aabb();
                 let pad = b.min.abs().max(b.max.abs()).max_element() * 4.0e-7 + 1e-30;
@@ -127,8 +125,7 @@ impl Blas {
             .collect();
         let (mut nodes, prim_indices) = wide_build::build(&boxes, BvhBuildParams::medium_build());
         drop(boxes);
-        let verts: Vec<[Vec3A; 3]> = tris.iter().map(|t| [t.v0, t.v1, t.v2]).collect();
-        let layout = pack_leaves(&mut nodes, &prim_indices, &verts, &ids);
+        let layout = pack_leaves(&mut nodes, &prim_indices, &tris, &ids);
         let nodes = if nodes.len() * std::mem::size_of::<WideNode>() <= FLOAT_NODES_MAX_BYTES {
             Nodes::Float(nodes)
         } else {
@@ -138,7 +135,7 @@ impl Blas {
             nodes,
             packets: layout.packets,
             prim: layout.ids,
-            count: verts.len(),
+            count: tris.len(),
             bounds,
             degenerate,
             scale,
@@ -159,6 +156,28 @@ impl Blas {
 
     pub fn is_empty(&self) -> bool {
         self.count == 0
+    }
+
+    /// The boxes of the root's children, in the mesh's space (their union
+    /// holds every triangle; for tight instance boxes in the TLAS).
+    pub fn top_boxes(&self) -> Vec<Aabb> {
+        let inv = 1.0 / self.scale; // exact: a power of two
+        let scaled = |b: Aabb| Aabb::new(b.min * inv, b.max * inv);
+        match &self.nodes {
+            Nodes::Float(n) if !n.is_empty() => (0..8)
+                .filter(|&c| n[0].meta(c) != 0)
+                .map(|c| {
+                    let b = &n[0].b;
+                    let corner = |s: usize| Vec3A::new(b[s][0][c], b[s][1][c], b[s][2][c]);
+                    scaled(Aabb::new(corner(0), corner(1)))
+                })
+                .collect(),
+            Nodes::Quantised(n) if !n.is_empty() => (0..8)
+                .filter(|&c| n[0].meta(c) != 0)
+                .map(|c| scaled(n[0].child_aabb(c)))
+                .collect(),
+            _ => vec![self.bounds],
+        }
     }
 
     #[inline(always)]

@@ -23,9 +23,34 @@ pub fn build(boxes: &[Aabb], p: BvhBuildParams) -> (Vec<WideNode>, Vec<u32>) {
     if boxes.is_empty() {
         return (Vec::new(), Vec::new());
     }
+    let mut p = p;
+    // EXPERIMENT (temporary): PENUMBRA_BVH_EXP="search,threshold,reinsertion"
+    if boxes.len() > 100_000 {
+        if let Ok(v) = std::env::var("PENUMBRA_BVH_EXP") {
+            let f: Vec<&str> = v.split(',').collect();
+            p.ploc_search_distance = f[0].parse::<u32>().unwrap().into();
+            p.search_depth_threshold = f[1].parse().unwrap();
+            p.reinsertion_batch_ratio = f[2].parse().unwrap();
+        }
+    }
+    let t0 = std::time::Instant::now();
     let mut bvh2 = bvh2(boxes, p);
-    ReinsertionOptimizer::default().run(&mut bvh2, p.reinsertion_batch_ratio, None);
-    collapse(&bvh2, p.max_prims_per_leaf)
+    let t1 = t0.elapsed().as_secs_f64();
+    if p.reinsertion_batch_ratio > 0.0 {
+        ReinsertionOptimizer::default().run(&mut bvh2, p.reinsertion_batch_ratio, None);
+    }
+    let t2 = t0.elapsed().as_secs_f64();
+    let (out, sah) = collapse_with_cost(&bvh2, p.max_prims_per_leaf);
+    if boxes.len() > 100_000 && std::env::var("PENUMBRA_BVH_SAH").is_ok() {
+        let t3 = t0.elapsed().as_secs_f64();
+        eprintln!(
+            "BVHEXP n={} sah={sah} ploc={t1:.4} reins={:.4} collapse={:.4}",
+            boxes.len(),
+            t2 - t1,
+            t3 - t2
+        );
+    }
+    out
 }
 
 fn bvh2(boxes: &[Aabb], p: BvhBuildParams) -> Bvh2 {
@@ -41,7 +66,8 @@ fn bvh2(boxes: &[Aabb], p: BvhBuildParams) -> Bvh2 {
 const LEAF: u8 = 0;
 const INTERNAL: u8 = 1;
 const DISTRIBUTE: u8 = 2;
-const NONE: u8 = u8::MAX;
+/// No split found (a slot count of 0–6 is a split's side).
+const NONE: u8 = 7;
 /// A primitive's SAH cost relative to a node's (the CwBvh paper's value).
 const PRIM_COST: f32 = 0.3;
 /// Subtrees with fewer primitives are done on one thread (layout passes).
@@ -49,23 +75,37 @@ const SPLIT: u32 = 4096;
 /// The cost pass splits the BVH2's top levels over threads.
 const SPLIT_DEPTH: u32 = 10;
 
-#[derive(Clone, Copy, Default)]
-struct Decision {
-    cost: f32,
-    kind: u8,
-    left: u8,
-    right: u8,
+/// What a BVH2 node becomes for a given number of extra slots, in one byte
+/// (kind in bits 6–7, the slots given to the left child in bits 0–2 and to
+/// the right one in bits 3–5): the table is 7 bytes a node. The costs the
+/// choice was made by live only on the cost pass's stack.
+#[derive(Clone, Copy, Default, PartialEq, Debug)]
+struct Decision(u8);
+
+impl Decision {
+    fn new(kind: u8, left: u8, right: u8) -> Decision {
+        Decision(kind << 6 | right << 3 | left)
+    }
+    fn kind(self) -> u8 {
+        self.0 >> 6
+    }
+    fn left(self) -> usize {
+        (self.0 & 7) as usize
+    }
+    fn right(self) -> usize {
+        (self.0 >> 3 & 7) as usize
+    }
 }
 
 /// A slice written at disjoint indices from several threads.
-struct Shared<T>(*mut T);
+pub(super) struct Shared<T>(pub(super) *mut T);
 // SAFETY: each index is written by exactly one task (the one owning the
 // subtree it belongs to) and read only after every writer has joined.
 unsafe impl<T> Sync for Shared<T> {}
 unsafe impl<T> Send for Shared<T> {}
 impl<T> Shared<T> {
     /// SAFETY: `i` in bounds and written by this task only.
-    unsafe fn write(&self, i: usize, v: T) {
+    pub(super) unsafe fn write(&self, i: usize, v: T) {
         unsafe { self.0.add(i).write(v) }
     }
 }
@@ -73,22 +113,29 @@ impl<T> Shared<T> {
 /// The wide nodes (root at 0) and, per leaf slot, the BVH2 primitive index.
 /// `max_prims` (1–3) bounds a leaf child's primitives.
 pub fn collapse(bvh2: &Bvh2, max_prims: u32) -> (Vec<WideNode>, Vec<u32>) {
+    collapse_with_cost(bvh2, max_prims).0
+}
+
+/// [`collapse`] and the tree's SAH cost (the cost table's root value: node
+/// half areas plus 0.3 × primitive half areas) over the root's half area.
+pub fn collapse_with_cost(bvh2: &Bvh2, max_prims: u32) -> ((Vec<WideNode>, Vec<u32>), f32) {
     let n2 = bvh2.nodes.len();
     if n2 == 0 {
-        return (Vec::new(), Vec::new());
+        return ((Vec::new(), Vec::new()), 0.0);
     }
     let max_prims = max_prims.clamp(1, 3);
     let mut decisions = vec![[Decision::default(); 7]; n2];
     let mut prims = vec![0u32; n2];
-    {
+    let (_, root_cost) = {
         let c = Cost {
             bvh2,
             max_prims,
             dec: Shared(decisions.as_mut_ptr()),
             prims: Shared(prims.as_mut_ptr()),
         };
-        c.run(0, 0);
-    }
+        c.run(0, 0)
+    };
+    let sah = root_cost[0] / bvh2.nodes[0].aabb().half_area();
     let mut layout = Layout {
         bvh2,
         dec: &decisions,
@@ -109,7 +156,7 @@ pub fn collapse(bvh2: &Bvh2, max_prims: u32) -> (Vec<WideNode>, Vec<u32>) {
         };
         out.node(0, 0, 1, 0);
     }
-    (nodes, indices)
+    ((nodes, indices), sah)
 }
 
 /// The SAH cost table, bottom-up.
@@ -121,33 +168,27 @@ struct Cost<'a> {
 }
 
 impl Cost<'_> {
-    /// Fills `dec[node]` and `prims[node]` for the subtree; returns its primitive count.
-    fn run(&self, node: usize, depth: u32) -> u32 {
+    /// Fills `dec[node]` and `prims[node]` for the subtree; returns its
+    /// primitive count and its costs for 0–6 extra slots.
+    fn run(&self, node: usize, depth: u32) -> (u32, [f32; 7]) {
         let n = &self.bvh2.nodes[node];
         let half_area = n.aabb().half_area();
         let mut d = [Decision::default(); 7];
+        let mut cost = [0f32; 7];
         let count;
         if n.is_leaf() {
             assert!(n.prim_count == 1, "the BVH2 has one primitive per leaf");
             count = 1;
-            let cost = half_area * count as f32 * PRIM_COST;
-            d = [Decision {
-                cost,
-                kind: LEAF,
-                left: 0,
-                right: 0,
-            }; 7];
+            cost = [half_area * count as f32 * PRIM_COST; 7];
+            d = [Decision::new(LEAF, 0, 0); 7];
         } else {
             let (a, b) = (n.first_index as usize, n.first_index as usize + 1);
-            let (ca, cb) = if depth < SPLIT_DEPTH {
+            let ((ca, da), (cb, db)) = if depth < SPLIT_DEPTH {
                 rayon::join(|| self.run(a, depth + 1), || self.run(b, depth + 1))
             } else {
                 (self.run(a, depth + 1), self.run(b, depth + 1))
             };
             count = ca + cb;
-            // SAFETY: the children's rows were written by the calls above,
-            // which have returned.
-            let (da, db) = unsafe { (*self.dec.0.add(a), *self.dec.0.add(b)) };
             let cost_leaf = if count <= self.max_prims {
                 count as f32 * half_area * PRIM_COST
             } else {
@@ -155,44 +196,29 @@ impl Cost<'_> {
             };
             let (mut best, mut left, mut right) = (f32::INFINITY, NONE, NONE);
             for k in 0..7 {
-                let c = da[k].cost + db[6 - k].cost;
+                let c = da[k] + db[6 - k];
                 if c < best {
                     (best, left, right) = (c, k as u8, 6 - k as u8);
                 }
             }
             let cost_internal = best + half_area;
-            d[0] = if cost_leaf < cost_internal {
-                Decision {
-                    cost: cost_leaf,
-                    kind: LEAF,
-                    left,
-                    right,
-                }
+            (cost[0], d[0]) = if cost_leaf < cost_internal {
+                (cost_leaf, Decision::new(LEAF, left, right))
             } else {
-                Decision {
-                    cost: cost_internal,
-                    kind: INTERNAL,
-                    left,
-                    right,
-                }
+                (cost_internal, Decision::new(INTERNAL, left, right))
             };
             for i in 1..7 {
-                let (mut best, mut left, mut right) = (d[i - 1].cost, NONE, NONE);
+                let (mut best, mut left, mut right) = (cost[i - 1], NONE, NONE);
                 for k in 0..i {
-                    let c = da[k].cost + db[i - k - 1].cost;
+                    let c = da[k] + db[i - k - 1];
                     if c < best {
                         (best, left, right) = (c, k as u8, (i - k - 1) as u8);
                     }
                 }
-                d[i] = if left != NONE {
-                    Decision {
-                        cost: best,
-                        kind: DISTRIBUTE,
-                        left,
-                        right,
-                    }
+                (cost[i], d[i]) = if left != NONE {
+                    (best, Decision::new(DISTRIBUTE, left, right))
                 } else {
-                    d[i - 1]
+                    (cost[i - 1], d[i - 1])
                 };
             }
         }
@@ -201,7 +227,7 @@ impl Cost<'_> {
             self.dec.write(node, d);
             self.prims.write(node, count);
         }
-        count
+        (count, cost)
     }
 }
 
@@ -231,9 +257,9 @@ impl Layout<'_> {
             return;
         }
         let d = self.dec[node][i];
-        for (child, j) in [(n.first_index, d.left), (n.first_index + 1, d.right)] {
-            if self.dec[child as usize][j as usize].kind == DISTRIBUTE {
-                self.gather(child as usize, j as usize, out, k);
+        for (child, j) in [(n.first_index, d.left()), (n.first_index + 1, d.right())] {
+            if self.dec[child as usize][j].kind() == DISTRIBUTE {
+                self.gather(child as usize, j, out, k);
             } else {
                 out[*k] = child;
                 *k += 1;
@@ -242,7 +268,7 @@ impl Layout<'_> {
     }
 
     fn is_inner(&self, child: u32) -> bool {
-        self.dec[child as usize][0].kind == INTERNAL
+        self.dec[child as usize][0].kind() == INTERNAL
     }
 
     /// Wide nodes in the subtree of `node` (a wide node), filling `count8`.
