@@ -83,9 +83,6 @@ pub struct Accel {
     tlas_scale: f32,
     /// TLAS slot → instance index.
     tlas_inst: Vec<u32>,
-    /// TLAS slot → the instance's box (min, max) in TLAS space: a TLAS leaf's
-    /// instances are entered nearest first and skipped when missed.
-    tlas_boxes: Vec<[Vec3A; 2]>,
     pub bounds: Aabb,
     /// Zero-area or non-finite triangles left out.
     pub degenerate: usize,
@@ -323,9 +320,6 @@ impl Accel {
             .collect();
         let (tlas, slots) = wide_build::build(&boxes, BvhBuildParams::fast_build());
         let tlas_inst = slots.iter().map(|&p| ids[p as usize]).collect();
-        let tlas_boxes = (slots.iter())
-            .map(|&p| [boxes[p as usize].min, boxes[p as usize].max])
-            .collect();
         Accel {
             baked,
             baked_map,
@@ -334,7 +328,6 @@ impl Accel {
             tlas,
             tlas_scale,
             tlas_inst,
-            tlas_boxes,
             bounds,
             degenerate,
         }
@@ -411,7 +404,6 @@ impl Accel {
             accel: self,
             o,
             d,
-            box_ray: BoxRay::new(o * k, d),
             k,
             inv_k: 1.0 / k,
             keep,
@@ -451,7 +443,6 @@ impl Accel {
             accel: self,
             o,
             d,
-            box_ray: BoxRay::new(o * k, d),
             inv_k: 1.0 / k,
             keep,
         };
@@ -479,7 +470,6 @@ struct TlasClosest<'a, K> {
     accel: &'a Accel,
     o: Vec3A,
     d: Vec3A,
-    box_ray: BoxRay,
     k: f32,
     /// 1 / k: exact, k is a power of two.
     inv_k: f32,
@@ -490,29 +480,10 @@ struct TlasClosest<'a, K> {
 impl<K: Fn(u32, u32, f32, f32) -> bool> Leaves for TlasClosest<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
-        // the leaf's instances whose own box the ray enters, nearest first (a
-        // near hit then cuts the farther instances short or skips them)
-        let mut near = [(0f32, 0u32); 24];
-        let mut n = 0;
         while bits != 0 {
-            let slot = base + bits.trailing_zeros();
+            let i = bits.trailing_zeros();
             bits &= bits - 1;
-            let b = &self.accel.tlas_boxes[slot as usize];
-            if let Some(t) = self.box_ray.entry(b, *tmax) {
-                let mut j = n;
-                while j > 0 && near[j - 1].0 > t {
-                    near[j] = near[j - 1];
-                    j -= 1;
-                }
-                near[j] = (t, slot);
-                n += 1;
-            }
-        }
-        for &(t, slot) in &near[..n] {
-            if t > *tmax {
-                break;
-            }
-            let (ii, blas, lo, ld) = self.accel.instance_ray(slot, self.o, self.d);
+            let (ii, blas, lo, ld) = self.accel.instance_ray(base + i, self.o, self.d);
             let keep = &self.keep;
             if let Some(h) = blas.closest_filtered(lo, ld, 0.0, *tmax * self.inv_k, |p, b1, b2| {
                 keep(ii, p, b1, b2)
@@ -536,7 +507,6 @@ struct TlasAny<'a, K> {
     accel: &'a Accel,
     o: Vec3A,
     d: Vec3A,
-    box_ray: BoxRay,
     /// 1 / the TLAS scale: exact, the scale is a power of two.
     inv_k: f32,
     keep: K,
@@ -546,16 +516,9 @@ impl<K: Fn(u32, u32, f32, f32) -> bool> Leaves for TlasAny<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
         while bits != 0 {
-            let slot = base + bits.trailing_zeros();
+            let i = bits.trailing_zeros();
             bits &= bits - 1;
-            if self
-                .box_ray
-                .entry(&self.accel.tlas_boxes[slot as usize], *tmax)
-                .is_none()
-            {
-                continue;
-            }
-            let (ii, blas, lo, ld) = self.accel.instance_ray(slot, self.o, self.d);
+            let (ii, blas, lo, ld) = self.accel.instance_ray(base + i, self.o, self.d);
             let keep = &self.keep;
             if blas.any_filtered(lo, ld, 0.0, *tmax * self.inv_k, |p, b1, b2| {
                 keep(ii, p, b1, b2)
@@ -564,35 +527,5 @@ impl<K: Fn(u32, u32, f32, f32) -> bool> Leaves for TlasAny<'_, K> {
             }
         }
         false
-    }
-}
-
-/// The TLAS-space ray for the instances' own boxes.
-struct BoxRay {
-    org: Vec3A,
-    inv: Vec3A,
-}
-
-impl BoxRay {
-    #[inline(always)]
-    fn new(org: Vec3A, dir: Vec3A) -> BoxRay {
-        BoxRay {
-            org,
-            inv: Vec3A::ONE / dir,
-        }
-    }
-
-    /// Where the ray enters box `b` (min, max) if it does before `tmax`
-    /// (the float nodes' slab test). A ray lying in a face's plane (a NaN
-    /// slab: zero direction component) may count as missing the box: the
-    /// boxes are padded, so no triangle lies in that plane.
-    #[inline(always)]
-    fn entry(&self, b: &[Vec3A; 2], tmax: f32) -> Option<f32> {
-        let t0 = (b[0] - self.org) * self.inv;
-        let t1 = (b[1] - self.org) * self.inv;
-        let (lo, hi) = (t0.min(t1), t0.max(t1));
-        let near = lo.x.max(lo.y).max(lo.z).max(0.0);
-        let far = hi.x.min(hi.y).min(hi.z).min(tmax);
-        if near > far { None } else { Some(near) }
     }
 }

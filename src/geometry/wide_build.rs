@@ -23,34 +23,9 @@ pub fn build(boxes: &[Aabb], p: BvhBuildParams) -> (Vec<WideNode>, Vec<u32>) {
     if boxes.is_empty() {
         return (Vec::new(), Vec::new());
     }
-    let mut p = p;
-    // EXPERIMENT (temporary): PENUMBRA_BVH_EXP="search,threshold,reinsertion"
-    if boxes.len() > 100_000 {
-        if let Ok(v) = std::env::var("PENUMBRA_BVH_EXP") {
-            let f: Vec<&str> = v.split(',').collect();
-            p.ploc_search_distance = f[0].parse::<u32>().unwrap().into();
-            p.search_depth_threshold = f[1].parse().unwrap();
-            p.reinsertion_batch_ratio = f[2].parse().unwrap();
-        }
-    }
-    let t0 = std::time::Instant::now();
     let mut bvh2 = bvh2(boxes, p);
-    let t1 = t0.elapsed().as_secs_f64();
-    if p.reinsertion_batch_ratio > 0.0 {
-        ReinsertionOptimizer::default().run(&mut bvh2, p.reinsertion_batch_ratio, None);
-    }
-    let t2 = t0.elapsed().as_secs_f64();
-    let (out, sah) = collapse_with_cost(&bvh2, p.max_prims_per_leaf);
-    if boxes.len() > 100_000 && std::env::var("PENUMBRA_BVH_SAH").is_ok() {
-        let t3 = t0.elapsed().as_secs_f64();
-        eprintln!(
-            "BVHEXP n={} sah={sah} ploc={t1:.4} reins={:.4} collapse={:.4}",
-            boxes.len(),
-            t2 - t1,
-            t3 - t2
-        );
-    }
-    out
+    ReinsertionOptimizer::default().run(&mut bvh2, p.reinsertion_batch_ratio, None);
+    collapse(&bvh2, p.max_prims_per_leaf)
 }
 
 fn bvh2(boxes: &[Aabb], p: BvhBuildParams) -> Bvh2 {
@@ -113,29 +88,22 @@ impl<T> Shared<T> {
 /// The wide nodes (root at 0) and, per leaf slot, the BVH2 primitive index.
 /// `max_prims` (1–3) bounds a leaf child's primitives.
 pub fn collapse(bvh2: &Bvh2, max_prims: u32) -> (Vec<WideNode>, Vec<u32>) {
-    collapse_with_cost(bvh2, max_prims).0
-}
-
-/// [`collapse`] and the tree's SAH cost (the cost table's root value: node
-/// half areas plus 0.3 × primitive half areas) over the root's half area.
-pub fn collapse_with_cost(bvh2: &Bvh2, max_prims: u32) -> ((Vec<WideNode>, Vec<u32>), f32) {
     let n2 = bvh2.nodes.len();
     if n2 == 0 {
-        return ((Vec::new(), Vec::new()), 0.0);
+        return (Vec::new(), Vec::new());
     }
     let max_prims = max_prims.clamp(1, 3);
     let mut decisions = vec![[Decision::default(); 7]; n2];
     let mut prims = vec![0u32; n2];
-    let (_, root_cost) = {
+    {
         let c = Cost {
             bvh2,
             max_prims,
             dec: Shared(decisions.as_mut_ptr()),
             prims: Shared(prims.as_mut_ptr()),
         };
-        c.run(0, 0)
-    };
-    let sah = root_cost[0] / bvh2.nodes[0].aabb().half_area();
+        c.run(0, 0);
+    }
     let mut layout = Layout {
         bvh2,
         dec: &decisions,
@@ -156,7 +124,7 @@ pub fn collapse_with_cost(bvh2: &Bvh2, max_prims: u32) -> ((Vec<WideNode>, Vec<u
         };
         out.node(0, 0, 1, 0);
     }
-    ((nodes, indices), sah)
+    (nodes, indices)
 }
 
 /// The SAH cost table, bottom-up.
