@@ -103,6 +103,21 @@ fn transform_aabb(b: &Aabb, m: &Affine3A) -> Aabb {
     Aabb::new(out.min - Vec3A::splat(pad), out.max + Vec3A::splat(pad))
 }
 
+/// An instance's render-space box: the union of its BLAS's top-level child
+/// boxes, each transformed (tighter than the transformed root box when the
+/// instance is rotated: fewer rays enter instances they do not hit).
+fn instance_box(b: &Blas, m: &Affine3A) -> Aabb {
+    let mut out = Aabb::empty();
+    for c in b.top_boxes() {
+        out = out.union(&transform_aabb(&c, m));
+    }
+    out
+}
+
+/// Meshes with at least this many triangles are placed into render space in
+/// parallel (smaller ones are not worth a parallel job each).
+const PARALLEL_PLACING: usize = 16384;
+
 /// Estimated seconds of a BVH build over `tris`, from a build over the first
 /// [`build::PROBE`] (outside every traversal; only for builds a time budget must check).
 fn probe_secs(tris: &[Triangle]) -> f64 {
@@ -180,23 +195,38 @@ impl Accel {
             }
             let mesh = &meshes[inst.mesh];
             check.between(&format!("placing {} triangles", tris.len()))?;
-            for (t, idx) in mesh.indices.iter().enumerate() {
+            let before = tris.len();
+            let place = |(t, idx): (usize, &[u32; 3])| {
                 let v = idx.map(|i| {
                     inst.to_render
                         .transform_point3a(Vec3A::from(mesh.positions[i as usize]))
                 });
                 let area2 = (v[1] - v[0]).cross(v[2] - v[0]).length_squared();
-                if !(area2 > 0.0 && area2.is_finite()) {
-                    degenerate += 1;
-                    continue;
+                (area2 > 0.0 && area2.is_finite()).then_some((
+                    Triangle {
+                        v0: v[0],
+                        v1: v[1],
+                        v2: v[2],
+                    },
+                    (ii as u32, t as u32),
+                ))
+            };
+            if mesh.indices.len() >= PARALLEL_PLACING {
+                let (t, m): (Vec<_>, Vec<_>) = mesh
+                    .indices
+                    .par_iter()
+                    .enumerate()
+                    .filter_map(place)
+                    .unzip();
+                tris.extend(t);
+                baked_map.extend(m);
+            } else {
+                for (t, m) in mesh.indices.iter().enumerate().filter_map(place) {
+                    tris.push(t);
+                    baked_map.push(m);
                 }
-                tris.push(Triangle {
-                    v0: v[0],
-                    v1: v[1],
-                    v2: v[2],
-                });
-                baked_map.push((ii as u32, t as u32));
             }
+            degenerate += mesh.indices.len() - (tris.len() - before);
         }
         let largest = (meshes.iter().zip(&uses))
             .filter(|(_, u)| **u == 1)
@@ -274,7 +304,7 @@ impl Accel {
             if !in_tlas(inst) || b.is_empty() {
                 continue;
             }
-            let wb = transform_aabb(&b.bounds, &inst.to_render);
+            let wb = instance_box(b, &inst.to_render);
             bounds = bounds.union(&wb);
             boxes.push(wb);
             ids.push(i as u32);
@@ -375,6 +405,7 @@ impl Accel {
             o,
             d,
             k,
+            inv_k: 1.0 / k,
             keep,
             best,
         };
@@ -412,7 +443,7 @@ impl Accel {
             accel: self,
             o,
             d,
-            k,
+            inv_k: 1.0 / k,
             keep,
         };
         traverse(
@@ -440,6 +471,8 @@ struct TlasClosest<'a, K> {
     o: Vec3A,
     d: Vec3A,
     k: f32,
+    /// 1 / k: exact, k is a power of two.
+    inv_k: f32,
     keep: K,
     best: Option<Hit>,
 }
@@ -452,9 +485,9 @@ impl<K: Fn(u32, u32, f32, f32) -> bool> Leaves for TlasClosest<'_, K> {
             bits &= bits - 1;
             let (ii, blas, lo, ld) = self.accel.instance_ray(base + i, self.o, self.d);
             let keep = &self.keep;
-            if let Some(h) =
-                blas.closest_filtered(lo, ld, 0.0, *tmax / self.k, |p, b1, b2| keep(ii, p, b1, b2))
-            {
+            if let Some(h) = blas.closest_filtered(lo, ld, 0.0, *tmax * self.inv_k, |p, b1, b2| {
+                keep(ii, p, b1, b2)
+            }) {
                 self.best = Some(Hit {
                     instance: ii,
                     prim: h.prim,
@@ -474,7 +507,8 @@ struct TlasAny<'a, K> {
     accel: &'a Accel,
     o: Vec3A,
     d: Vec3A,
-    k: f32,
+    /// 1 / the TLAS scale: exact, the scale is a power of two.
+    inv_k: f32,
     keep: K,
 }
 
@@ -486,7 +520,9 @@ impl<K: Fn(u32, u32, f32, f32) -> bool> Leaves for TlasAny<'_, K> {
             bits &= bits - 1;
             let (ii, blas, lo, ld) = self.accel.instance_ray(base + i, self.o, self.d);
             let keep = &self.keep;
-            if blas.any_filtered(lo, ld, 0.0, *tmax / self.k, |p, b1, b2| keep(ii, p, b1, b2)) {
+            if blas.any_filtered(lo, ld, 0.0, *tmax * self.inv_k, |p, b1, b2| {
+                keep(ii, p, b1, b2)
+            }) {
                 return true;
             }
         }
