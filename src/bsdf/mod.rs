@@ -121,10 +121,7 @@ impl Bsdf {
             Bsdf::Lambert { albedo } => *albedo,
             Bsdf::Conductor(_) | Bsdf::Dielectric(_) => Rgb::ZERO,
             Bsdf::Principled(p) => p.diffuse_albedo(view),
-            Bsdf::Mix(m) => m
-                .parts()
-                .iter()
-                .fold(Rgb::ZERO, |a, (w, b)| a + *w * b.diffuse_albedo(view)),
+            Bsdf::Mix(m) => m.diffuse_albedo(view),
         }
     }
 

@@ -14,10 +14,17 @@
 //! where the ray stops, so the expected result is the mix. Emission of the leaves is mixed
 //! with the same weights; under a per-hit factor (or a leaf with per-point emission) the
 //! mix emits per point ([`Closure::emission_at`], [`super::emission`]).
+//!
+//! A leaf whose program drives its `normal` (a Normal Map / Bump on one shader of the mix)
+//! keeps that normal for itself: at a hit it is corrected for the view as a material's own
+//! normal is ([`crate::shader::valid_normal`], with the leaf's validity), turned toward the
+//! geometric normal's side and given to [`crate::bsdf::Mix::build_framed`] in the hit's
+//! shading frame, so the leaf is evaluated about it while the other leaves keep the hit's
+//! normal (every Cycles closure has its own N).
 
 use super::Material;
 use super::dict::Dict;
-use crate::bsdf::{Bsdf, Mix};
+use crate::bsdf::{Bsdf, Frame, Mix};
 use crate::shader::{Program, ShadePoint, Slot};
 use crate::texture::Texture;
 use crate::{Result, invalid};
@@ -47,6 +54,8 @@ pub struct Closure {
     pub fac: f32,
     /// A program driving `fac` per hit.
     pub program: Option<Program>,
+    /// Some leaf (at any depth) has a program that drives its own normal.
+    pub leaf_normals: bool,
 }
 
 impl Kind {
@@ -62,7 +71,7 @@ impl Kind {
 
 /// A leaf's weight in the flattened mix: BSDF leaves and the transparent share.
 struct Weights {
-    parts: Vec<(f32, Bsdf)>,
+    parts: Vec<(f32, Bsdf, Option<Vec3>)>,
     transparent: f32,
 }
 
@@ -116,7 +125,10 @@ impl Closure {
             }
             match &c.closure {
                 Some(cl) => cl.collect(wc, sp, textures, leaf, out),
-                None => out.parts.push((wc, leaf(c))),
+                None => {
+                    let n = sp.and_then(|sp| leaf_normal(c, sp, textures));
+                    out.parts.push((wc, leaf(c), n))
+                }
             }
         }
     }
@@ -135,8 +147,8 @@ impl Closure {
         self.collect(1.0, sp, textures, leaf, &mut w);
         let coverage = (1.0 - w.transparent).clamp(0.0, 1.0);
         let scale = if coverage > 0.0 { 1.0 / coverage } else { 0.0 };
-        let parts = w.parts.into_iter().map(|(x, b)| (x * scale, b));
-        (Mix::build(parts), coverage)
+        let parts = w.parts.into_iter().map(|(x, b, n)| (x * scale, b, n));
+        (Mix::build_framed(parts), coverage)
     }
 
     /// The static BSDF and coverage (a driven factor taken at its constant value).
@@ -214,6 +226,41 @@ impl Closure {
     }
 }
 
+/// Leaf `c`'s own shading normal at `sp`, in the hit's shading frame (None: its program
+/// drives no normal, or the shade point has no geometric normal). The hit's normal is the
+/// one the intersection gives a mix: the interpolated normal on the geometric side.
+fn leaf_normal(c: &Material, sp: &ShadePoint, textures: &[Arc<Texture>]) -> Option<Vec3> {
+    let prog = c.program.as_ref()?;
+    let n = prog.normal(sp, textures)?;
+    let ng = sp.true_normal;
+    if ng == Vec3::ZERO {
+        return None;
+    }
+    let ns = if sp.normal.is_finite() && sp.normal != Vec3::ZERO {
+        if sp.normal.dot(ng) < 0.0 {
+            -sp.normal
+        } else {
+            sp.normal
+        }
+    } else {
+        ng
+    };
+    let n = crate::shader::valid_normal(ng, sp.incoming, n, prog.validity());
+    let n = if n.dot(ng) < 0.0 { -n } else { n };
+    Frame::from_normal(ns).to_local(n).try_normalize()
+}
+
+/// Whether a leaf of `children` (at any depth) has a program that drives its normal.
+fn any_leaf_normal(children: &[Material]) -> bool {
+    children.iter().any(|c| match &c.closure {
+        Some(cl) => cl.leaf_normals,
+        None => c
+            .program
+            .as_ref()
+            .is_some_and(|p| p.program.has(Slot::Normal)),
+    })
+}
+
 /// A `mix`, `add` or `transparent` material.
 pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
     let what = format!("material \"{name}\"");
@@ -285,6 +332,7 @@ pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
     };
     let closure = Closure {
         kind,
+        leaf_normals: any_leaf_normal(&children),
         children,
         fac,
         program,

@@ -524,6 +524,17 @@ impl RenderScene<'_> {
             sp.object_normal = n.normalize_or_zero();
             // the view: toward where the ray came from (the shading normal without a ray)
             let ng = Vec3::from(inst.normal_matrix * Vec3A::from((b - a).cross(c - a)));
+            // a mix whose leaves have their own normals: the geometric normal they are
+            // corrected over, and the footprint a Bump takes its step from
+            if self.materials[m]
+                .closure
+                .as_ref()
+                .is_some_and(|c| c.leaf_normals)
+            {
+                sp.true_normal = ng.normalize_or_zero();
+                let p = inst.to_render.transform_point3(sp.object);
+                sp.footprint = self.camera.pixel_footprint(p.length());
+            }
             match hit.ray_dir() {
                 Some(d) => {
                     sp.incoming = -d;
