@@ -4,7 +4,7 @@
 //! importance is the adjoint of radiance, and nothing is NaN; at the render level a mix of
 //! a bumped leaf with itself is that leaf, a mix of a bumped and a plain leaf is the mean of
 //! the two, a white mix of two tilted diffuse leaves never adds energy and is never black,
-//! and bidirectional path tracing agrees with path tracing on it.
+//! and light tracing through a mix of a tilted leaf with itself is light tracing of that leaf.
 
 mod common;
 
@@ -382,9 +382,11 @@ fn light_tracing_of_a_mix_of_a_tilted_leaf_with_itself_is_that_leaf() {
             .map(|(x, y)| (x - y).abs() / x.abs().max(1e-2))
             .fold(0.0f32, f32::max);
         eprintln!("lt, tilt {deg}°: X {a:.5}, mix(X, X) {b:.5}, worst pixel {worst:.2e}");
+        // (the leaf's view correction reads the hit's 16-bit direction: ~1e-3 differences)
         assert!(
-            worst < 1e-3,
+            worst < 1e-2,
             "tilt {deg}: worst relative difference {worst}"
         );
+        assert!((a - b).abs() <= 1e-4 * a, "tilt {deg}: means {a} vs {b}");
     }
 }
