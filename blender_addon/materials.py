@@ -142,7 +142,8 @@ class MaterialConverter:
             if "Anisotropy" in node.inputs and _float(node.inputs["Anisotropy"]) > 0:
                 d["anisotropic"] = _unit(_float(node.inputs["Anisotropy"]))
             if not self._program(mat, d, {"base_color": node.inputs["Color"],
-                                          "roughness": node.inputs["Roughness"]}):
+                                          "roughness": node.inputs["Roughness"],
+                                          "normal": node.inputs.get("Normal")}):
                 self._texture_on(node.inputs["Color"], d, notes)
             return d
         if t == "ShaderNodeBsdfMetallic":

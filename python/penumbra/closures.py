@@ -5,7 +5,9 @@ Shared by the Blender add-on (``blender_addon/materials.py``) and the MaterialX 
 the same dict. The engine's rules (README, "Shader mixes"): a ``mix`` is (1 − fac)·A + fac·B
 with fac clamped to [0, 1], an ``add`` is A + B (not clamped, as in Cycles), and a
 ``transparent`` leaf becomes stochastic cut-out coverage. A per-hit factor comes as a node
-program (``nodes`` + ``inputs: {"fac": link}``).
+program (``nodes`` + ``inputs: {"fac": link}``). A leaf's own ``normal`` program input (a
+Normal Map / Bump on one shader of the mix) stays on the leaf: the engine evaluates that leaf
+about its own normal, the others about the hit's (as Cycles gives every closure its own N).
 """
 
 from __future__ import annotations
@@ -25,18 +27,17 @@ def emits(d: dict) -> bool:
 def leaf(d: dict, note=None) -> dict:
     """A shader inside a mix: its alpha becomes mix(transparent, shader, α) (the engine's
     cut-outs are per material, not per leaf): a constant α as the factor, an alpha texture or
-    a programmed alpha as a per-hit factor (``_alpha_program``)."""
+    a programmed alpha as a per-hit factor (``_alpha_program``). ``note`` is kept for the
+    callers (nothing is dropped here any more)."""
     d = dict(d)
     alpha = float(d.pop("alpha", 1.0))
     driven = _alpha_program(d, alpha)
     if driven is not None:
-        if not emits(d):
-            nodes, link = driven
-            return {"type": "mix", "shaders": [dict(TRANSPARENT), d], "fac": max(min(alpha, 1.0), 0.0),
-                    "nodes": nodes, "inputs": {"fac": link}}
-        if note is not None:
-            note("a textured Alpha on an emitting shader inside a Mix / Add Shader is not supported "
-                 "(opaque used)")
+        # (an emitting leaf too: the engine passes rays straight through the transparent
+        # share of an emitter and weighs its emission by the alpha, as Cycles)
+        nodes, link = driven
+        return {"type": "mix", "shaders": [dict(TRANSPARENT), d], "fac": max(min(alpha, 1.0), 0.0),
+                "nodes": nodes, "inputs": {"fac": link}}
     if alpha < 1.0:
         return {"type": "mix", "shaders": [dict(TRANSPARENT), d], "fac": max(alpha, 0.0)}
     return d

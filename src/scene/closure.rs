@@ -11,7 +11,10 @@
 //! does; an add is A + B (not clamped: it may reflect more than it receives, as in Cycles).
 //! A `transparent` leaf lets rays pass: its weight w in the mix makes the material a
 //! cut-out of coverage 1 − w (stochastic, as `alpha`), the other leaves scaled by 1 / (1 − w)
-//! where the ray stops, so the expected result is the mix. Emission of the leaves is mixed
+//! where the ray stops, so the expected result is the mix. In a mix that emits (an emitter
+//! stays opaque: light sampling knows nothing of coverage) the transparent share is instead
+//! a delta leaf passing rays straight through, as Cycles' transparent closure: the emission
+//! weighed by the rest, the surface's BSDF by the rest, the background by the share. Emission of the leaves is mixed
 //! with the same weights; under a per-hit factor (or a leaf with per-point emission) the
 //! mix emits per point ([`Closure::emission_at`], [`super::emission`]).
 //!
@@ -24,7 +27,7 @@
 
 use super::Material;
 use super::dict::Dict;
-use crate::bsdf::{Bsdf, Frame, Mix};
+use crate::bsdf::{Bsdf, Dielectric, Frame, Ggx, Mix};
 use crate::shader::{Program, ShadePoint, Slot};
 use crate::texture::Texture;
 use crate::{Result, invalid};
@@ -56,6 +59,9 @@ pub struct Closure {
     pub program: Option<Program>,
     /// Some leaf (at any depth) has a program that drives its own normal.
     pub leaf_normals: bool,
+    /// Some leaf emits (constant or per point): a transparent share is then a pass-through
+    /// leaf, not cut-out coverage.
+    pub emits: bool,
 }
 
 impl Kind {
@@ -145,6 +151,14 @@ impl Closure {
             transparent: 0.0,
         };
         self.collect(1.0, sp, textures, leaf, &mut w);
+        if self.emits && w.transparent > 0.0 {
+            // an emitter stays opaque (its light sampling knows nothing of coverage): its
+            // transparent share lets rays straight through as a delta leaf instead, as
+            // Cycles' transparent closure does, beside its emission weighed by the rest
+            let mut parts = w.parts;
+            parts.push((w.transparent, pass_through(), None));
+            return (Mix::build_framed(parts), 1.0);
+        }
         let coverage = (1.0 - w.transparent).clamp(0.0, 1.0);
         let scale = if coverage > 0.0 { 1.0 / coverage } else { 0.0 };
         let parts = w.parts.into_iter().map(|(x, b, n)| (x * scale, b, n));
@@ -250,6 +264,18 @@ fn leaf_normal(c: &Material, sp: &ShadePoint, textures: &[Arc<Texture>]) -> Opti
     Frame::from_normal(ns).to_local(n).try_normalize()
 }
 
+/// What a transparent share of an emitter becomes: a straight pass-through (a smooth,
+/// thin-walled interface of index 1 and white tint: transmittance 1 along −wo, nothing
+/// reflected).
+fn pass_through() -> Bsdf {
+    Bsdf::Dielectric(Dielectric::new(
+        1.0,
+        Ggx::from_roughness(0.0, 0.0),
+        true,
+        crate::Rgb::ONE,
+    ))
+}
+
 /// Whether a leaf of `children` (at any depth) has a program that drives its normal.
 fn any_leaf_normal(children: &[Material]) -> bool {
     children.iter().any(|c| match &c.closure {
@@ -333,6 +359,7 @@ pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
     let closure = Closure {
         kind,
         leaf_normals: any_leaf_normal(&children),
+        emits: children.iter().any(|c| c.is_emissive()),
         children,
         fac,
         program,

@@ -86,3 +86,41 @@ def test_a_connected_materialx_mix_factor_is_a_program(usda):
     assert not [w for w in d.warnings if "mix factor" in w], d.warnings
     res = penumbra.render(d.build(), "pt", spp=2, size=(8, 8), seed=1)
     assert np.isfinite(np.asarray(res.image)).all()
+
+
+def _tilted(color, deg):
+    s, c = np.sin(np.radians(deg)), np.cos(np.radians(deg))
+    return dict(color, nodes=[{"type": "normal_map", "inputs": {"color": [0.5 + 0.5 * s, 0.5, 0.5 + 0.5 * c]}}],
+                inputs={"normal": [0, "normal"]})
+
+
+def _sky_plane(material):
+    s = penumbra.Scene()
+    s.add_material("m", material)
+    p = np.array([[-2, -2, 0], [2, -2, 0], [2, 2, 0], [-2, 2, 0]], np.float32)
+    uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32)
+    mid = s.add_mesh("q", p, np.array([[0, 1, 2], [0, 2, 3]], np.uint32), uvs=uv)
+    s.add_instance(mid, np.eye(4), name="q")
+    s.set_environment({"color": [1.0, 1.0, 1.0]})
+    m = np.eye(4)
+    m[2, 3] = 2.0
+    s.set_camera({"type": "pinhole", "transform": m.tolist(), "fov": 40.0})
+    return s
+
+
+def test_a_normal_map_on_one_shader_of_a_mix_is_that_shaders_own():
+    # the converter keeps the leaf's normal input on the leaf
+    d = closures.mix(_tilted(A, 60), B, 0.5)
+    assert d["shaders"][0]["inputs"] == {"normal": [0, "normal"]} and "inputs" not in d["shaders"][1]
+
+    def mean(mat, seed=3):
+        return np.asarray(penumbra.render(_sky_plane(mat), "pt", spp=32, size=(16, 16), seed=seed,
+                                          threads=1).image)[..., :3].mean(axis=(0, 1))
+    alone, twice = mean(_tilted(A, 60)), mean(closures.mix(_tilted(A, 60), _tilted(A, 60), 0.5))
+    flat = mean(closures.mix(A, B, 0.5))
+    half = mean(closures.mix(_tilted(A, 60), B, 0.5))
+    # mix(X, X) is X (same paths), and the tilt shows (a tilted leaf loses the sky below the horizon)
+    assert np.allclose(alone, twice, rtol=1e-3), (alone, twice)
+    assert np.all(alone < mean(A) - 0.03), (alone, mean(A))
+    # only the tilted side changes: mix(X_tilted, B) − mix(X, B) = (X_tilted − X) / 2
+    assert np.allclose(half - flat, 0.5 * (alone - mean(A)), atol=0.01), (half, flat, alone)
