@@ -121,6 +121,31 @@ def test_a_normal_map_on_one_shader_of_a_mix_is_that_shaders_own():
     half = mean(closures.mix(_tilted(A, 60), B, 0.5))
     # mix(X, X) is X (same paths), and the tilt shows (a tilted leaf loses the sky below the horizon)
     assert np.allclose(alone, twice, rtol=1e-3), (alone, twice)
-    assert np.all(alone < mean(A) - 0.03), (alone, mean(A))
+    assert np.all(alone < 0.9 * mean(A)), (alone, mean(A))
     # only the tilted side changes: mix(X_tilted, B) − mix(X, B) = (X_tilted − X) / 2
     assert np.allclose(half - flat, 0.5 * (alone - mean(A)), atol=0.01), (half, flat, alone)
+
+
+def test_a_textured_alpha_on_an_emitting_shader_inside_a_mix_lets_the_sky_through():
+    # the converter makes the same per-hit mix with transparent as for a plain shader …
+    glow = {"type": "diffuse", "base_color": [0.0, 0.0, 0.0], "emission": [2.0, 2.0, 2.0],
+            "emission_two_sided": True}
+    notes = []
+    d = closures.mix(dict(glow, alpha_texture=0, alpha=1.0), dict(glow), 0.0, note=notes.append)
+    left = d["shaders"][0]
+    assert left["type"] == "mix" and left["shaders"][0] == closures.TRANSPARENT and not notes
+
+    # … and the engine passes rays straight through the emitter's transparent share:
+    # α·Le + (1 − α)·sky = 0.3·2 + 0.7·1 = 1.3 (before: opaque, 0.6)
+    s = penumbra.Scene()
+    t = s.add_texture("a", np.array([[0.3]], np.float32))
+    s.add_material("m", closures.mix(dict(glow, alpha_texture=t), B, 0.0))
+    p = np.array([[-2, -2, 0], [2, -2, 0], [2, 2, 0], [-2, 2, 0]], np.float32)
+    mid = s.add_mesh("q", p, np.array([[0, 1, 2], [0, 2, 3]], np.uint32))
+    s.add_instance(mid, np.eye(4), name="q")
+    s.set_environment({"color": [1.0, 1.0, 1.0]})
+    m = np.eye(4)
+    m[2, 3] = 2.0
+    s.set_camera({"type": "pinhole", "transform": m.tolist(), "fov": 40.0})
+    img = np.asarray(penumbra.render(s, "pt", spp=16, size=(16, 16), seed=2, threads=1).image)[..., :3]
+    assert np.allclose(img.mean(axis=(0, 1)), 1.3, rtol=0.01), img.mean(axis=(0, 1))
