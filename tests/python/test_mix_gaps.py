@@ -149,3 +149,29 @@ def test_a_textured_alpha_on_an_emitting_shader_inside_a_mix_lets_the_sky_throug
     s.set_camera({"type": "pinhole", "transform": m.tolist(), "fov": 40.0})
     img = np.asarray(penumbra.render(s, "pt", spp=16, size=(16, 16), seed=2, threads=1).image)[..., :3]
     assert np.allclose(img.mean(axis=(0, 1)), 1.3, rtol=0.01), img.mean(axis=(0, 1))
+
+
+def test_a_materialx_normal_map_on_one_side_of_a_mix_stays_on_that_side(usda):
+    red = _std("Red", "(0.8, 0.1, 0.1)", 0.4).replace(
+        "        token outputs:out", "        float3 inputs:normal.connect = </M/NM.outputs:out>\n        token outputs:out")
+    nm = """
+    def Shader "NM"
+    {
+        uniform token info:id = "ND_normalmap_float"
+        float3 inputs:in = (0.7, 0.5, 0.9)
+        float3 outputs:out
+    }"""
+    mix = """
+    def Shader "Mix"
+    {
+        uniform token info:id = "ND_mix_surfaceshader"
+        token inputs:fg.connect = </M/Red.outputs:out>
+        token inputs:bg.connect = </M/Blue.outputs:out>
+        float inputs:mix = 0.25
+        token outputs:out
+    }"""
+    d, mat = _one(_stage(usda, "Mix", mix + red + _std("Blue", "(0.1, 0.2, 0.8)", 0.6) + nm))
+    bg, fg = mat["shaders"]
+    assert "inputs" not in bg
+    assert fg["inputs"] == {"normal": [0, "normal"]} and fg["nodes"][0]["type"] == "normal_map"
+    assert not [w for w in d.warnings if "normal" in w.lower()], d.warnings
