@@ -390,3 +390,28 @@ fn light_tracing_of_a_mix_of_a_tilted_leaf_with_itself_is_that_leaf() {
         assert!((a - b).abs() <= 1e-4 * a, "tilt {deg}: means {a} vs {b}");
     }
 }
+
+#[test]
+fn a_leaf_reading_geometry_inside_a_mix_sees_it() {
+    // (before, the shade point filled Geometry / Object Info only for a material's own
+    // program: inside a mix the position was 0 and the plane black)
+    let x = json!({"type": "diffuse", "base_color": [0.5, 0.5, 0.5],
+        "nodes": [{"type": "geometry"},
+            {"type": "vector_math", "operation": "absolute", "inputs": {"vector": [0, "position"]}}],
+        "inputs": {"base_color": [1, "vector"]}});
+    let one = img(x.clone(), "pt", 4, 2);
+    let two = img(
+        json!({"type": "mix", "fac": 0.5, "shaders": [x.clone(), x]}),
+        "pt",
+        4,
+        2,
+    );
+    let (a, b) = (mean_rgb(&one), mean_rgb(&two));
+    eprintln!("geometry leaf: alone {a:?}, mix(X, X) {b:?}");
+    for c in 0..3 {
+        assert!(
+            (a[c] - b[c]).abs() <= 1e-4 * a[c].max(1e-3),
+            "{a:?} vs {b:?}"
+        );
+    }
+}

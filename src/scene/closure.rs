@@ -59,6 +59,9 @@ pub struct Closure {
     pub program: Option<Program>,
     /// Some leaf (at any depth) has a program that drives its own normal.
     pub leaf_normals: bool,
+    /// Some leaf (at any depth) has a program that reads Geometry / Object Info outputs
+    /// (the shade point then computes them for the mix).
+    pub leaf_geometry: bool,
     /// Some leaf emits (constant or per point): a transparent share is then a pass-through
     /// leaf, not cut-out coverage.
     pub emits: bool,
@@ -287,6 +290,17 @@ fn any_leaf_normal(children: &[Material]) -> bool {
     })
 }
 
+/// Whether a leaf of `children` (at any depth) has a program that reads Geometry outputs.
+fn any_leaf_geometry(children: &[Material]) -> bool {
+    children.iter().any(|c| match &c.closure {
+        Some(cl) => cl.leaf_geometry,
+        None => c
+            .program
+            .as_ref()
+            .is_some_and(|p| p.program.reads_geometry()),
+    })
+}
+
 /// A `mix`, `add` or `transparent` material.
 pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
     let what = format!("material \"{name}\"");
@@ -359,6 +373,7 @@ pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
     let closure = Closure {
         kind,
         leaf_normals: any_leaf_normal(&children),
+        leaf_geometry: any_leaf_geometry(&children),
         emits: children.iter().any(|c| c.is_emissive()),
         children,
         fac,

@@ -514,6 +514,15 @@ impl RenderScene<'_> {
         }
         let m = mesh.material(t).min(self.materials.len() as u32 - 1) as usize;
         let program = self.materials[m].program.as_ref().map(|p| &p.program);
+        // Geometry / Object Info outputs: for a program that reads them, or a mix whose
+        // leaves' programs do
+        let reads_geometry = match program {
+            Some(p) => p.reads_geometry(),
+            None => self.materials[m]
+                .closure
+                .as_ref()
+                .is_some_and(|c| c.leaf_geometry),
+        };
         // the normal and the view only for programs that read them (and mixes)
         if program.is_none_or(|p| p.reads_view()) {
             let n = match mesh.normals.corners(t, idx) {
@@ -550,7 +559,7 @@ impl RenderScene<'_> {
         // ∂p/∂u, ∂p/∂v from the triangle's UVs (its barycentric axes without UVs):
         // the surface derivatives only for programs that bump or normal-map (and mixes)
         if program.is_some_and(|p| !p.reads_frame()) {
-            if program.is_some_and(|p| p.reads_geometry()) {
+            if reads_geometry {
                 self.geometry_outputs(&mut sp, hit, [a, b, c]);
             }
             return sp;
@@ -571,7 +580,7 @@ impl RenderScene<'_> {
         if let Some(&(_, inv)) = self.mesh_bounds.get(inst.mesh) {
             sp.generated_scale = inv;
         }
-        if program.is_some_and(|p| p.reads_geometry()) {
+        if reads_geometry {
             self.geometry_outputs(&mut sp, hit, [a, b, c]);
         }
         sp
