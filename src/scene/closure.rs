@@ -11,13 +11,23 @@
 //! does; an add is A + B (not clamped: it may reflect more than it receives, as in Cycles).
 //! A `transparent` leaf lets rays pass: its weight w in the mix makes the material a
 //! cut-out of coverage 1 − w (stochastic, as `alpha`), the other leaves scaled by 1 / (1 − w)
-//! where the ray stops, so the expected result is the mix. Emission of the leaves is mixed
+//! where the ray stops, so the expected result is the mix. In a mix that emits (an emitter
+//! stays opaque: light sampling knows nothing of coverage) the transparent share is instead
+//! a delta leaf passing rays straight through, as Cycles' transparent closure: the emission
+//! weighed by the rest, the surface's BSDF by the rest, the background by the share. Emission of the leaves is mixed
 //! with the same weights; under a per-hit factor (or a leaf with per-point emission) the
 //! mix emits per point ([`Closure::emission_at`], [`super::emission`]).
+//!
+//! A leaf whose program drives its `normal` (a Normal Map / Bump on one shader of the mix)
+//! keeps that normal for itself: at a hit it is corrected for the view as a material's own
+//! normal is ([`crate::shader::valid_normal`], with the leaf's validity), turned toward the
+//! geometric normal's side and given to [`crate::bsdf::Mix::build_framed`] in the hit's
+//! shading frame, so the leaf is evaluated about it while the other leaves keep the hit's
+//! normal (every Cycles closure has its own N).
 
 use super::Material;
 use super::dict::Dict;
-use crate::bsdf::{Bsdf, Mix};
+use crate::bsdf::{Bsdf, Dielectric, Frame, Ggx, Mix};
 use crate::shader::{Program, ShadePoint, Slot};
 use crate::texture::Texture;
 use crate::{Result, invalid};
@@ -47,6 +57,14 @@ pub struct Closure {
     pub fac: f32,
     /// A program driving `fac` per hit.
     pub program: Option<Program>,
+    /// Some leaf (at any depth) has a program that drives its own normal.
+    pub leaf_normals: bool,
+    /// Some leaf (at any depth) has a program that reads Geometry / Object Info outputs
+    /// (the shade point then computes them for the mix).
+    pub leaf_geometry: bool,
+    /// Some leaf emits (constant or per point): a transparent share is then a pass-through
+    /// leaf, not cut-out coverage.
+    pub emits: bool,
 }
 
 impl Kind {
@@ -62,7 +80,7 @@ impl Kind {
 
 /// A leaf's weight in the flattened mix: BSDF leaves and the transparent share.
 struct Weights {
-    parts: Vec<(f32, Bsdf)>,
+    parts: Vec<(f32, Bsdf, Option<Vec3>)>,
     transparent: f32,
 }
 
@@ -116,7 +134,10 @@ impl Closure {
             }
             match &c.closure {
                 Some(cl) => cl.collect(wc, sp, textures, leaf, out),
-                None => out.parts.push((wc, leaf(c))),
+                None => {
+                    let n = sp.and_then(|sp| leaf_normal(c, sp, textures));
+                    out.parts.push((wc, leaf(c), n))
+                }
             }
         }
     }
@@ -133,10 +154,18 @@ impl Closure {
             transparent: 0.0,
         };
         self.collect(1.0, sp, textures, leaf, &mut w);
+        if self.emits && w.transparent > 0.0 {
+            // an emitter stays opaque (its light sampling knows nothing of coverage): its
+            // transparent share lets rays straight through as a delta leaf instead, as
+            // Cycles' transparent closure does, beside its emission weighed by the rest
+            let mut parts = w.parts;
+            parts.push((w.transparent, pass_through(), None));
+            return (Mix::build_framed(parts), 1.0);
+        }
         let coverage = (1.0 - w.transparent).clamp(0.0, 1.0);
         let scale = if coverage > 0.0 { 1.0 / coverage } else { 0.0 };
-        let parts = w.parts.into_iter().map(|(x, b)| (x * scale, b));
-        (Mix::build(parts), coverage)
+        let parts = w.parts.into_iter().map(|(x, b, n)| (x * scale, b, n));
+        (Mix::build_framed(parts), coverage)
     }
 
     /// The static BSDF and coverage (a driven factor taken at its constant value).
@@ -214,6 +243,64 @@ impl Closure {
     }
 }
 
+/// Leaf `c`'s own shading normal at `sp`, in the hit's shading frame (None: its program
+/// drives no normal, or the shade point has no geometric normal). The hit's normal is the
+/// one the intersection gives a mix: the interpolated normal on the geometric side.
+fn leaf_normal(c: &Material, sp: &ShadePoint, textures: &[Arc<Texture>]) -> Option<Vec3> {
+    let prog = c.program.as_ref()?;
+    let n = prog.normal(sp, textures)?;
+    let ng = sp.true_normal;
+    if ng == Vec3::ZERO {
+        return None;
+    }
+    let ns = if sp.normal.is_finite() && sp.normal != Vec3::ZERO {
+        if sp.normal.dot(ng) < 0.0 {
+            -sp.normal
+        } else {
+            sp.normal
+        }
+    } else {
+        ng
+    };
+    let n = crate::shader::valid_normal(ng, sp.incoming, n, prog.validity());
+    let n = if n.dot(ng) < 0.0 { -n } else { n };
+    Frame::from_normal(ns).to_local(n).try_normalize()
+}
+
+/// What a transparent share of an emitter becomes: a straight pass-through (a smooth,
+/// thin-walled interface of index 1 and white tint: transmittance 1 along −wo, nothing
+/// reflected).
+fn pass_through() -> Bsdf {
+    Bsdf::Dielectric(Dielectric::new(
+        1.0,
+        Ggx::from_roughness(0.0, 0.0),
+        true,
+        crate::Rgb::ONE,
+    ))
+}
+
+/// Whether a leaf of `children` (at any depth) has a program that drives its normal.
+fn any_leaf_normal(children: &[Material]) -> bool {
+    children.iter().any(|c| match &c.closure {
+        Some(cl) => cl.leaf_normals,
+        None => c
+            .program
+            .as_ref()
+            .is_some_and(|p| p.program.has(Slot::Normal)),
+    })
+}
+
+/// Whether a leaf of `children` (at any depth) has a program that reads Geometry outputs.
+fn any_leaf_geometry(children: &[Material]) -> bool {
+    children.iter().any(|c| match &c.closure {
+        Some(cl) => cl.leaf_geometry,
+        None => c
+            .program
+            .as_ref()
+            .is_some_and(|p| p.program.reads_geometry()),
+    })
+}
+
 /// A `mix`, `add` or `transparent` material.
 pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
     let what = format!("material \"{name}\"");
@@ -285,6 +372,9 @@ pub fn from_dict(name: &str, v: &Value, kind: Kind) -> Result<Material> {
     };
     let closure = Closure {
         kind,
+        leaf_normals: any_leaf_normal(&children),
+        leaf_geometry: any_leaf_geometry(&children),
+        emits: children.iter().any(|c| c.is_emissive()),
         children,
         fac,
         program,

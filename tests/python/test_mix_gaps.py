@@ -86,3 +86,92 @@ def test_a_connected_materialx_mix_factor_is_a_program(usda):
     assert not [w for w in d.warnings if "mix factor" in w], d.warnings
     res = penumbra.render(d.build(), "pt", spp=2, size=(8, 8), seed=1)
     assert np.isfinite(np.asarray(res.image)).all()
+
+
+def _tilted(color, deg):
+    s, c = np.sin(np.radians(deg)), np.cos(np.radians(deg))
+    return dict(color, nodes=[{"type": "normal_map", "inputs": {"color": [0.5 + 0.5 * s, 0.5, 0.5 + 0.5 * c]}}],
+                inputs={"normal": [0, "normal"]})
+
+
+def _sky_plane(material):
+    s = penumbra.Scene()
+    s.add_material("m", material)
+    p = np.array([[-2, -2, 0], [2, -2, 0], [2, 2, 0], [-2, 2, 0]], np.float32)
+    uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32)
+    mid = s.add_mesh("q", p, np.array([[0, 1, 2], [0, 2, 3]], np.uint32), uvs=uv)
+    s.add_instance(mid, np.eye(4), name="q")
+    s.set_environment({"color": [1.0, 1.0, 1.0]})
+    m = np.eye(4)
+    m[2, 3] = 2.0
+    s.set_camera({"type": "pinhole", "transform": m.tolist(), "fov": 40.0})
+    return s
+
+
+def test_a_normal_map_on_one_shader_of_a_mix_is_that_shaders_own():
+    # the converter keeps the leaf's normal input on the leaf
+    d = closures.mix(_tilted(A, 60), B, 0.5)
+    assert d["shaders"][0]["inputs"] == {"normal": [0, "normal"]} and "inputs" not in d["shaders"][1]
+
+    def mean(mat, seed=3):
+        return np.asarray(penumbra.render(_sky_plane(mat), "pt", spp=32, size=(16, 16), seed=seed,
+                                          threads=1).image)[..., :3].mean(axis=(0, 1))
+    alone, twice = mean(_tilted(A, 60)), mean(closures.mix(_tilted(A, 60), _tilted(A, 60), 0.5))
+    flat = mean(closures.mix(A, B, 0.5))
+    half = mean(closures.mix(_tilted(A, 60), B, 0.5))
+    # mix(X, X) is X (same paths), and the tilt shows (a tilted leaf loses the sky below the horizon)
+    assert np.allclose(alone, twice, rtol=1e-3), (alone, twice)
+    assert np.all(alone < 0.9 * mean(A)), (alone, mean(A))
+    # only the tilted side changes: mix(X_tilted, B) − mix(X, B) = (X_tilted − X) / 2
+    assert np.allclose(half - flat, 0.5 * (alone - mean(A)), atol=0.01), (half, flat, alone)
+
+
+def test_a_textured_alpha_on_an_emitting_shader_inside_a_mix_lets_the_sky_through():
+    # the converter makes the same per-hit mix with transparent as for a plain shader …
+    glow = {"type": "diffuse", "base_color": [0.0, 0.0, 0.0], "emission": [2.0, 2.0, 2.0],
+            "emission_two_sided": True}
+    notes = []
+    d = closures.mix(dict(glow, alpha_texture=0, alpha=1.0), dict(glow), 0.0, note=notes.append)
+    left = d["shaders"][0]
+    assert left["type"] == "mix" and left["shaders"][0] == closures.TRANSPARENT and not notes
+
+    # … and the engine passes rays straight through the emitter's transparent share:
+    # α·Le + (1 − α)·sky = 0.3·2 + 0.7·1 = 1.3 (before: opaque, 0.6)
+    s = penumbra.Scene()
+    t = s.add_texture("a", np.array([[0.3]], np.float32))
+    s.add_material("m", closures.mix(dict(glow, alpha_texture=t), B, 0.0))
+    p = np.array([[-2, -2, 0], [2, -2, 0], [2, 2, 0], [-2, 2, 0]], np.float32)
+    mid = s.add_mesh("q", p, np.array([[0, 1, 2], [0, 2, 3]], np.uint32))
+    s.add_instance(mid, np.eye(4), name="q")
+    s.set_environment({"color": [1.0, 1.0, 1.0]})
+    m = np.eye(4)
+    m[2, 3] = 2.0
+    s.set_camera({"type": "pinhole", "transform": m.tolist(), "fov": 40.0})
+    img = np.asarray(penumbra.render(s, "pt", spp=16, size=(16, 16), seed=2, threads=1).image)[..., :3]
+    assert np.allclose(img.mean(axis=(0, 1)), 1.3, rtol=0.01), img.mean(axis=(0, 1))
+
+
+def test_a_materialx_normal_map_on_one_side_of_a_mix_stays_on_that_side(usda):
+    red = _std("Red", "(0.8, 0.1, 0.1)", 0.4).replace(
+        "        token outputs:out", "        float3 inputs:normal.connect = </M/NM.outputs:out>\n        token outputs:out")
+    nm = """
+    def Shader "NM"
+    {
+        uniform token info:id = "ND_normalmap_float"
+        float3 inputs:in = (0.7, 0.5, 0.9)
+        float3 outputs:out
+    }"""
+    mix = """
+    def Shader "Mix"
+    {
+        uniform token info:id = "ND_mix_surfaceshader"
+        token inputs:fg.connect = </M/Red.outputs:out>
+        token inputs:bg.connect = </M/Blue.outputs:out>
+        float inputs:mix = 0.25
+        token outputs:out
+    }"""
+    d, mat = _one(_stage(usda, "Mix", mix + red + _std("Blue", "(0.1, 0.2, 0.8)", 0.6) + nm))
+    bg, fg = mat["shaders"]
+    assert "inputs" not in bg
+    assert fg["inputs"] == {"normal": [0, "normal"]} and fg["nodes"][0]["type"] == "normal_map"
+    assert not [w for w in d.warnings if "normal" in w.lower()], d.warnings
