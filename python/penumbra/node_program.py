@@ -171,9 +171,11 @@ OUTPUTS.update({"fresnel": ("fac",), "layer_weight": ("fresnel", "facing"),
 OUTPUTS.update({"tex_coord": OUTPUTS["tex_coord"] + ("camera", "window", "reflection"),
                 "geometry": OUTPUTS["geometry"] + ("incoming", "backfacing", "parametric", "pointiness",
                                                    "random_per_island")})
-# Light Path's length and depths (exact on pt's camera paths; 0 where a method does not know)
+# Light Path's length and depths (every method's camera paths; light paths count from the light),
+# then Is Singular Ray, Is Volume Scatter Ray (always 0: no volumes) and Transparent Depth
 OUTPUTS["light_path"] = OUTPUTS["light_path"] + ("ray_length", "ray_depth", "diffuse_depth", "glossy_depth",
-                                                 "transmission_depth")
+                                                 "transmission_depth", "is_singular_ray",
+                                                 "is_volume_scatter_ray", "transparent_depth")
 
 
 def socket_keys(sockets) -> list:

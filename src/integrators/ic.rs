@@ -305,6 +305,7 @@ impl Integrator for Ic {
                         lim,
                         cache_roughness: self.p.cache_roughness as f32,
                         cache: None,
+                        hemisphere: false,
                     };
                     let t =
                         walk.trace((o, d), (sampler, dims::CAMERA), pid, st, WalkOut::default());

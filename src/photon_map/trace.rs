@@ -262,11 +262,15 @@ pub fn trace_path<S: Sampler>(
     let mut bounces = 0usize;
     let mut specular_chain = true;
     let mut history = Symbols::new(start.infinite);
+    // Light Path's depths on a light path (from the light, Ray Depth from 1)
+    let mut depth = crate::shader::nodes::view::PathDepth::OFF_CAMERA;
     loop {
         out.rays += 1;
-        let Some(si) = scene.intersect(o, d, f32::INFINITY, crate::scene::RayKind::Diffuse) else {
+        let Some(mut si) = scene.intersect(o, d, f32::INFINITY, crate::scene::RayKind::Diffuse)
+        else {
             return;
         };
+        si.on_path(depth);
         // an analytic light's shape absorbs
         let Some(m) = si.material else { return };
         let bsdf = scene.bsdf_at(m, si.uv, si.hit);
@@ -307,6 +311,7 @@ pub fn trace_path<S: Sampler>(
             return;
         };
         let (w, wi, bs) = (s.weight, s.wi, s.bs);
+        depth = s.depth_after(&x);
         // Russian roulette by the scattering albedo of this bounce: the
         // surviving photon keeps (about) its power
         let q = survival_by_albedo(w);

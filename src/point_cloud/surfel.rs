@@ -187,8 +187,8 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
                 prim: tri.t as u32,
                 b1: tb.x,
                 b2: tb.y,
-                dir: 0,
-                kind: 0,
+                path: crate::shader::nodes::view::PathDepth::OFF_CAMERA,
+                ..HitRef::NONE
             };
             let bsdf = scene.bsdf_at(tri.material, uv, hit);
             let albedo = bsdf.diffuse_albedo(Vec3::Z);

@@ -207,12 +207,15 @@ impl Vertex {
     /// correction in importance mode), the emitted radiance at a light vertex.
     pub fn f(&self, scene: &RenderScene, next: &Vertex, importance: bool) -> Rgb {
         match (self.kind, self.material) {
-            (VertexKind::Surface, Some(m)) => self.f_with(
-                scene,
-                &scene.bsdf_ref_at(m, self.uv, self.hit),
-                next,
-                importance,
-            ),
+            (VertexKind::Surface, Some(m)) => {
+                // joined to the camera (lt, bdpt's t = 1): the point as the camera sees it
+                let hit = if next.kind == VertexKind::Camera {
+                    self.hit.seen_from(next.p, self.p)
+                } else {
+                    self.hit
+                };
+                self.f_with(scene, &scene.bsdf_ref_at(m, self.uv, hit), next, importance)
+            }
             (VertexKind::Surface, None) => Rgb::ZERO,
             _ => self.f_with(
                 scene,

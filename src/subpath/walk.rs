@@ -80,16 +80,19 @@ pub fn random_walk(
     let mut pdf_fwd = pdf_dir;
     let mut bounces = 0usize;
     let mut eta_scale = 1.0f32;
+    // where the walk stands (Light Path's depths: from the camera or from the light)
+    use crate::shader::nodes::view::PathDepth;
+    let (mut depth, mut kind) = if mode == Transport::Radiance {
+        (PathDepth::default(), crate::scene::RayKind::Camera)
+    } else {
+        (PathDepth::OFF_CAMERA, crate::scene::RayKind::Diffuse)
+    };
     while path.len() < max_vertices {
         stats.rays += 1;
         let prev_idx = path.len() - 1;
-        // the camera's first segment is a camera ray; later ones are taken as diffuse
-        let kind = if mode == Transport::Radiance && bounces == 0 {
-            crate::scene::RayKind::Camera
-        } else {
-            crate::scene::RayKind::Diffuse
-        };
-        let Some(si) = scene.intersect(o, d, f32::INFINITY, kind) else {
+        // the camera's first segment is a camera ray, later ones are of the kind of the
+        // scattering that made them (as pt's); a light walk's rays are diffuse
+        let Some(mut si) = scene.intersect(o, d, f32::INFINITY, kind) else {
             if mode == Transport::Radiance && !scene.lights.infinite.is_empty() {
                 let mut v = Vertex::camera(o + d, false);
                 v.kind = VertexKind::Environment;
@@ -101,6 +104,9 @@ pub fn random_walk(
             }
             break;
         };
+        let passed = si.passed();
+        si.on_path(depth);
+        depth = depth.through(passed);
         let mut v = Vertex::surface(&si, -d, beta);
         v.pdf_fwd = path[prev_idx].convert_density(scene, pdf_fwd, &v);
         path.push(v);
@@ -121,6 +127,11 @@ pub fn random_walk(
             break;
         };
         let (bs, wi) = (s.bs, s.wi);
+        let scattered = crate::transport::scatter_kind(bsdf, wo, bs.wi, bs.delta);
+        depth = depth.after(scattered, bs.delta);
+        if mode == Transport::Radiance {
+            kind = scattered; // light walks' rays stay diffuse (visibility)
+        }
         beta *= s.weight;
         if mode == Transport::Radiance {
             eta_scale *= bs.eta * bs.eta;

@@ -80,10 +80,16 @@ impl PathState {
         emitted_radiance_after(scene, si, self.d, self.prev, Some(self.depth as u32))
     }
 
-    /// The closest surface this path's ray sees (ray visibility by its kind).
+    /// The closest surface this path's ray sees (ray visibility by its kind), with the
+    /// path's depths stamped on it (Light Path); the transparent surfaces the ray passed
+    /// count on.
     #[inline]
-    pub fn intersect(&self, scene: &RenderScene) -> Option<Interaction> {
-        scene.intersect(self.o, self.d, f32::INFINITY, self.kind)
+    pub fn intersect(&mut self, scene: &RenderScene) -> Option<Interaction> {
+        let mut si = scene.intersect(self.o, self.d, f32::INFINITY, self.kind)?;
+        let passed = si.passed();
+        si.on_path(self.bounces);
+        self.bounces = self.bounces.through(passed);
+        Some(si)
     }
 
     /// Continue from `x` (reached along this path's ray) by sampling its BSDF (the sampler
@@ -105,7 +111,7 @@ impl PathState {
             delta: s.bs.delta,
         });
         self.kind = scatter_kind(x.bsdf, x.wo, s.bs.wi, s.bs.delta);
-        self.bounces = self.bounces.after(self.kind);
+        self.bounces = self.bounces.after(self.kind, s.bs.delta);
         self.last = (uc, s.bs.delta, x.wo.z * s.bs.wi.z < 0.0);
         self.last_f = s.bs.f;
         self.o = si.spawn(s.wi);

@@ -35,6 +35,21 @@ pub struct Scattered {
     pub weight: Rgb,
 }
 
+impl Scattered {
+    /// The kind of the ray this continuation makes from `x` ([`super::scatter_kind`]).
+    #[inline]
+    pub fn kind(&self, x: &ShadingPoint) -> crate::scene::RayKind {
+        super::scatter_kind(x.bsdf, x.wo, self.bs.wi, self.bs.delta)
+    }
+
+    /// Where the ray this continuation makes from `x` stands on its path (Light Path's
+    /// depths): `x`'s own, one bounce on.
+    #[inline]
+    pub fn depth_after(&self, x: &ShadingPoint) -> crate::shader::nodes::view::PathDepth {
+        x.si.hit.path.after(self.kind(x), self.bs.delta)
+    }
+}
+
 /// Sample the BSDF at `x` with lobe sample `uc` and direction sample `u`. None when the
 /// BSDF gives nothing, the pdf is not positive, or either direction fails the side test.
 #[inline]

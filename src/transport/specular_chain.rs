@@ -21,6 +21,7 @@ use crate::lpe::{Symbol, Symbols};
 use crate::sampling::Sampler;
 use crate::sampling::dims::{MAX_SPECULAR, SPECULAR_BOUNCE};
 use crate::scene::RayKind;
+use crate::shader::nodes::view::PathDepth;
 use crate::world::{Interaction, RenderScene};
 use glam::Vec3;
 
@@ -51,13 +52,13 @@ pub struct EyePath {
     pub aov: PixelSample,
 }
 
-/// Follow the ray (o, d) through delta bounces; dimensions from `dim0`.
+/// Follow the ray (o, d) through delta bounces; dimensions from `dim0`; `depth`: where the
+/// ray stands on its camera path (Light Path's depths; zero for a camera ray).
 /// With `emission` false, emitters met are not counted (final-gather rays:
 /// that light is next-event estimation's or the caustic map's).
 pub fn trace_eye(
     scene: &RenderScene,
-    o: Vec3,
-    d: Vec3,
+    (o, d, depth): (Vec3, Vec3, PathDepth),
     sampler: &mut impl Sampler,
     dim0: u32,
     emission: bool,
@@ -65,7 +66,7 @@ pub fn trace_eye(
 ) -> EyePath {
     trace_eye_with(
         scene,
-        (o, d),
+        (o, d, depth),
         sampler,
         dim0,
         emission,
@@ -78,7 +79,7 @@ pub fn trace_eye(
 /// the emitter's symbol (light passes).
 pub fn trace_eye_with(
     scene: &RenderScene,
-    (mut o, mut d): (Vec3, Vec3),
+    (mut o, mut d, mut depth): (Vec3, Vec3, PathDepth),
     sampler: &mut impl Sampler,
     dim0: u32,
     emission: bool,
@@ -89,14 +90,15 @@ pub fn trace_eye_with(
     let mut chain = Symbols::new(false);
     let mut beta = Rgb::ONE;
     let mut distance = 0.0f32;
+    // a camera ray, or a final-gather ray (taken as diffuse)
+    let mut kind = if depth.depth == 0 {
+        RayKind::Camera
+    } else {
+        RayKind::Diffuse
+    };
     for bounce in 0..=MAX_SPECULAR {
         stats.rays += 1;
-        let kind = if bounce == 0 {
-            RayKind::Camera
-        } else {
-            RayKind::Glossy
-        };
-        let Some(si) = scene.intersect(o, d, f32::INFINITY, kind) else {
+        let Some(mut si) = scene.intersect(o, d, f32::INFINITY, kind) else {
             if emission {
                 let e = beta * unweighted_emission(scene, None, d);
                 out.le += e;
@@ -104,6 +106,7 @@ pub fn trace_eye_with(
             }
             break;
         };
+        si.on_path(depth);
         distance += si.t;
         if bounce == 0 {
             aov::first_hit(scene, &si, &mut out.aov);
@@ -156,6 +159,8 @@ pub fn trace_eye_with(
         if !(beta.max_element() > 0.0) || !beta.is_finite() {
             break;
         }
+        kind = s.kind(&x);
+        depth = s.depth_after(&x);
         chain.push_back(Symbol::scatter(Lobe::Singular, x.wo.z * s.bs.wi.z < 0.0));
         o = si.spawn(s.wi);
         d = s.wi;
@@ -185,5 +190,13 @@ pub fn camera_path_with(
 ) -> EyePath {
     let super::CameraRay { o, d, .. } = super::camera_ray(scene, px.as_vec2(), sampler);
     let dim = crate::sampling::dims::CAMERA;
-    trace_eye_with(scene, (o, d), sampler, dim, true, stats, emitted)
+    trace_eye_with(
+        scene,
+        (o, d, PathDepth::default()),
+        sampler,
+        dim,
+        true,
+        stats,
+        emitted,
+    )
 }

@@ -77,6 +77,7 @@ impl RenderScene<'_> {
             b2: b.y,
             dir: HitRef::encode_dir(-w_out),
             kind: kind.map_or(0, HitRef::encode_kind),
+            ..HitRef::NONE
         };
         let sp = self.shade_point(uv_at(mesh, s.prim as usize, b.x, b.y), hit);
         let m = (s.material as usize).min(self.materials.len() - 1);

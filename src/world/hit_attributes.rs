@@ -33,26 +33,15 @@ impl RenderScene<'_> {
 }
 
 impl RenderScene<'_> {
-    /// [`Self::bsdf_ref`] at a vertex of a camera path whose bounce counts are `depth`: a
-    /// node program reading Light Path's Ray Length or depths sees them (and the hit's
-    /// distance along its ray) and is evaluated afresh, not memoised per hit. Other
-    /// materials, and the ones inside a mix, are [`Self::bsdf_ref`]'s.
+    /// [`Self::bsdf_ref`] at a vertex of a camera path whose bounce counts are `depth`. The
+    /// depths are on the hit already ([`super::Interaction::on_path`], stamped where the
+    /// path traced its ray: [`crate::transport::PathState::intersect`]), so this is
+    /// [`Self::bsdf_ref`]; kept for `pt`'s call.
     pub fn bsdf_ref_on_path(
         &self,
         si: &super::Interaction,
-        depth: crate::shader::nodes::view::PathDepth,
+        _depth: crate::shader::nodes::view::PathDepth,
     ) -> Option<std::borrow::Cow<'_, crate::bsdf::Bsdf>> {
-        let m = si.material?;
-        let mat = &self.materials[m as usize];
-        if si.holdout
-            || mat.closure.is_some()
-            || !mat.program.as_ref().is_some_and(|p| p.program.reads_path())
-        {
-            return self.bsdf_ref(si);
-        }
-        let mut sp = self.shade_point(si.uv, si.hit);
-        sp.ray_length = si.t;
-        sp.path = depth;
-        Some(std::borrow::Cow::Owned(self.material_bsdf(mat, si.uv, &sp)))
+        self.bsdf_ref(si)
     }
 }

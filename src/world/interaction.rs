@@ -17,6 +17,11 @@ pub struct HitRef {
     /// The kind of that ray (index in [`crate::scene::RayKind::ALL`] + 1; 0: none): what
     /// the Light Path node reads.
     pub kind: u8,
+    /// The ray's length to the point (from its origin, or from the last transparent surface
+    /// it passed), and where the ray stands on its path (Light Path's depths, stamped by
+    /// the method that traced the ray: [`Interaction::on_path`]; zero where none is known).
+    pub length: f32,
+    pub path: crate::shader::nodes::view::PathDepth,
 }
 
 impl HitRef {
@@ -28,7 +33,33 @@ impl HitRef {
         b2: 0.0,
         dir: 0,
         kind: 0,
+        length: 0.0,
+        path: crate::shader::nodes::view::PathDepth {
+            depth: 0,
+            diffuse: 0,
+            glossy: 0,
+            transmission: 0,
+            transparent: 0,
+            singular: false,
+        },
     };
+
+    /// This point as a camera sees it from `eye` (a light vertex joined to the camera):
+    /// a camera ray of that length and direction, depths 0. Unchanged for a material that
+    /// reads no ray.
+    pub fn seen_from(self, eye: Vec3, p: Vec3) -> HitRef {
+        if self.dir == 0 {
+            return self;
+        }
+        let w = p - eye;
+        HitRef {
+            dir: HitRef::encode_dir(w.normalize_or_zero()),
+            kind: HitRef::encode_kind(crate::scene::RayKind::Camera),
+            length: w.length(),
+            path: Default::default(),
+            ..self
+        }
+    }
 
     /// The ray kind encoded for [`HitRef::kind`].
     pub fn encode_kind(k: crate::scene::RayKind) -> u8 {
@@ -100,6 +131,20 @@ pub struct Interaction {
 }
 
 impl Interaction {
+    /// Stamp the path the ray that found this point belongs to (Light Path's depths); the
+    /// ray's own transparent pass-throughs are added on. Once per hit.
+    #[inline]
+    pub fn on_path(&mut self, depth: crate::shader::nodes::view::PathDepth) {
+        self.hit.path = depth.through(self.hit.path.transparent);
+    }
+
+    /// The transparent surfaces the ray passed before this point (counted only in scenes
+    /// where some material reads the path; read it before [`Self::on_path`]).
+    #[inline]
+    pub fn passed(&self) -> u8 {
+        self.hit.path.transparent
+    }
+
     /// Ray origin for leaving toward `w` (offset to the side of `w`).
     #[inline]
     pub fn spawn(&self, w: Vec3) -> Vec3 {

@@ -16,6 +16,7 @@ mod catcher;
 mod emitter;
 mod hit_attributes;
 mod interaction;
+mod passes;
 pub use interaction::{HitRef, Interaction};
 
 pub struct RenderScene<'a> {
@@ -45,6 +46,9 @@ pub struct RenderScene<'a> {
     mesh_bounds: Vec<(Vec3, Vec3)>,
     /// Distinguishes render scenes in the per-thread memo of node-program BSDFs.
     id: u64,
+    /// Some material reads Light Path's depths and some is a cut-out: rays count the
+    /// transparent surfaces they pass ([`passes`]).
+    counts_passes: bool,
 }
 
 /// Each thread's last node-program BSDF: (scene id, material, hit) → BSDF. The first hit
@@ -120,6 +124,7 @@ impl<'a> RenderScene<'a> {
             materials.push(Material::default_diffuse());
         }
         let cutout = materials.iter().any(|m| m.is_cutout());
+        let counts_passes = cutout && materials.iter().any(reads_path);
         let visibility: Vec<ObjectVisibility> =
             scene.instances.iter().map(|i| i.visibility).collect();
         let masked = visibility.iter().any(|v| !v.rays.is_all());
@@ -132,6 +137,7 @@ impl<'a> RenderScene<'a> {
             Vec::new()
         };
         let mut rs = RenderScene {
+            counts_passes,
             mesh_bounds,
             id: SCENE_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             visibility,
@@ -157,12 +163,26 @@ impl<'a> RenderScene<'a> {
     /// Closest surface along o + t·d, t in (0, tmax), that a ray of `kind` sees (objects
     /// and lights invisible to it are passed through); `d` is unit length.
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, kind: RayKind) -> Option<Interaction> {
-        let mesh_hit = if self.cutout || self.masked {
-            self.accel.intersect_filtered(o, d, tmax, |i, p, b1, b2| {
-                self.sees(i, kind) && self.stops(o, d, kind, i, p, b1, b2)
-            })
-        } else {
-            self.accel.intersect(o, d, tmax)
+        if self.counts_passes {
+            return self.intersect_counting(o, d, tmax, kind);
+        }
+        self.intersect_after(o, d, tmax, kind, None)
+    }
+
+    /// [`Self::intersect`] with the closest mesh hit found (`passed`: the transparent
+    /// surfaces the ray went through, and the distance of the last, when counted).
+    #[inline(always)]
+    fn intersect_after(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+        kind: RayKind,
+        passed: Option<(Option<crate::geometry::Hit>, u8, f32)>,
+    ) -> Option<Interaction> {
+        let (mesh_hit, n_passed, t_passed) = match passed {
+            Some(p) => p,
+            None => (self.closest_mesh_hit(o, d, tmax, kind), 0, 0.0),
         };
         let tm = mesh_hit.map_or(tmax, |h| h.t);
         if self.lights.has_analytic()
@@ -223,6 +243,12 @@ impl<'a> RenderScene<'a> {
             b2: h.b2,
             dir,
             kind: kind_code,
+            // the length from the last transparent surface passed, as Cycles' ray restarts
+            length: h.t - t_passed,
+            path: crate::shader::nodes::view::PathDepth {
+                transparent: n_passed,
+                ..Default::default()
+            },
         };
         // a node program's normal map / bump, kept valid for this view
         let ns = match &mat.program {
@@ -259,6 +285,24 @@ impl<'a> RenderScene<'a> {
                     + inst.shift
                     + p.abs().max_element()),
         })
+    }
+
+    /// The closest mesh hit a ray of `kind` sees (cut-outs and visibility masks applied).
+    #[inline]
+    fn closest_mesh_hit(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmax: f32,
+        kind: RayKind,
+    ) -> Option<crate::geometry::Hit> {
+        if self.cutout || self.masked {
+            self.accel.intersect_filtered(o, d, tmax, |i, p, b1, b2| {
+                self.sees(i, kind) && self.stops(o, d, kind, i, p, b1, b2)
+            })
+        } else {
+            self.accel.intersect(o, d, tmax)
+        }
     }
 
     /// Is the segment from `o` to `target` blocked (the target's own light excluded)?
@@ -329,6 +373,7 @@ impl<'a> RenderScene<'a> {
                 b2,
                 dir: HitRef::encode_dir(d),
                 kind: HitRef::encode_kind(kind),
+                ..HitRef::NONE
             };
             let sp = self.shade_point(uv_at(mesh, t, b1, b2), hit);
             if let Some(c) = dynamic_mix {
@@ -533,6 +578,8 @@ impl RenderScene<'_> {
             }
         }
         sp.ray = hit.ray_kind();
+        sp.ray_length = hit.length;
+        sp.path = hit.path;
         if let Some([ca, cb, cc]) = mesh.colors.corners(t, idx) {
             sp.color = ca * b0 + cb * hit.b1 + cc * hit.b2;
         }
@@ -601,6 +648,13 @@ impl RenderScene<'_> {
 #[inline]
 fn reads_hit(m: &Material) -> bool {
     m.program.is_some() || m.closure.as_ref().is_some_and(|c| c.is_dynamic())
+}
+
+/// Does material `m` read Light Path's length or depths (a program that does, or a mix
+/// driven per hit, whose leaves may)? Rays then count their transparent pass-throughs.
+fn reads_path(m: &Material) -> bool {
+    m.program.as_ref().is_some_and(|p| p.program.reads_path())
+        || m.closure.as_ref().is_some_and(|c| c.is_dynamic())
 }
 
 /// Texture coordinates of triangle `t` of `mesh` at barycentrics (b1, b2) (the barycentrics

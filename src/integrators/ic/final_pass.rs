@@ -48,6 +48,7 @@ impl PixelIntegrator for FinalPass<'_> {
             lim: self.ic.limits(),
             cache_roughness: self.ic.params().cache_roughness as f32,
             cache: Some(&self.levels[0]),
+            hemisphere: false,
         };
         let passes = job.passes;
         let wo = WalkOut {

@@ -111,6 +111,7 @@ impl Gatherer<'_> {
                         lim: self.limits,
                         cache_roughness: self.cache_roughness,
                         cache: None,
+                        hemisphere: true,
                     };
                     let index = i as u64 + pass as u64 * grid.len() as u64;
                     let t = walk.trace(

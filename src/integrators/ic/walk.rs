@@ -108,6 +108,9 @@ pub struct Walk<'a> {
     /// a hit adds its value, a miss path traces on from there (a record for a point seen
     /// only through a glossy bounce is not worth its rays). None: every endpoint is returned.
     pub cache: Option<&'a Cache>,
+    /// The walk starts with a record's hemisphere ray (a diffuse ray one bounce from the
+    /// record's point, which Light Path's depths take as seen by the camera), not a camera ray.
+    pub hemisphere: bool,
 }
 
 impl Walk<'_> {
@@ -141,6 +144,7 @@ fn trace(
         lim,
         cache_roughness,
         cache,
+        hemisphere,
     } = *w;
     let lights = &scene.lights;
     let mut out = Traced {
@@ -156,6 +160,10 @@ fn trace(
     let mut caching = policy == AtDiffuse::Gather;
     let mut chain_roughness = 1.0f32;
     let mut path = PathState::new(o, d);
+    if hemisphere {
+        path.kind = crate::scene::RayKind::Diffuse;
+        path.bounces = path.bounces.after(path.kind, false);
+    }
     let (mut lp, pout) = match passes {
         Some((set, out)) => (Some(CameraPasses::new(set)), Some(out)),
         None => (None, None),

@@ -220,8 +220,7 @@ impl Pass<'_> {
             let (w, wi) = (s.weight, s.wi);
             let hit = trace_eye(
                 ctx.scene,
-                vp.si.spawn(wi),
-                wi,
+                (vp.si.spawn(wi), wi, s.depth_after(&x)),
                 sampler,
                 dim + 4,
                 false,

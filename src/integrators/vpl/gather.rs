@@ -185,9 +185,10 @@ impl Gather<'_> {
         }
         stats.rays += 1;
         let kind = scatter_kind(r.bsdf, x.wo, s.bs.wi, false);
-        let Some(hit) = scene.intersect(si.spawn(s.wi), s.wi, f32::INFINITY, kind) else {
+        let Some(mut hit) = scene.intersect(si.spawn(s.wi), s.wi, f32::INFINITY, kind) else {
             return Rgb::ZERO;
         };
+        hit.on_path(s.depth_after(&x));
         let Some(bsdf) = scene.bsdf(&hit) else {
             return Rgb::ZERO;
         };

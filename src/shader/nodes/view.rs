@@ -54,9 +54,9 @@ pub fn layer_weight(blend: f32, n: Vec3, sp: &ShadePoint) -> (f32, f32) {
     (fres, 1.0 - facing)
 }
 
-/// Light Path outputs the engine knows (Is Singular / Volume Scatter Ray and Transparent
-/// Depth are not carried).
-pub const LIGHT_PATH_OUTPUTS: [(&str, crate::shader::Ty); 11] = [
+/// Light Path outputs, Blender's names (appended over the sessions: a program's register
+/// layout keeps the old ones in place).
+pub const LIGHT_PATH_OUTPUTS: [(&str, crate::shader::Ty); 14] = [
     ("is_camera_ray", crate::shader::Ty::Float),
     ("is_shadow_ray", crate::shader::Ty::Float),
     ("is_diffuse_ray", crate::shader::Ty::Float),
@@ -68,42 +68,90 @@ pub const LIGHT_PATH_OUTPUTS: [(&str, crate::shader::Ty); 11] = [
     ("diffuse_depth", crate::shader::Ty::Float),
     ("glossy_depth", crate::shader::Ty::Float),
     ("transmission_depth", crate::shader::Ty::Float),
+    ("is_singular_ray", crate::shader::Ty::Float),
+    ("is_volume_scatter_ray", crate::shader::Ty::Float),
+    ("transparent_depth", crate::shader::Ty::Float),
 ];
 
-/// Output bits of Light Path that read the path (length, depths): a program with them is
-/// evaluated per path vertex, not memoised per hit.
-pub const LIGHT_PATH_PATH_BITS: u32 = 0b111_1100_0000;
+/// Output bits of Light Path that read the path (length, depths, singular, transparent
+/// depth): a hit of a program with them carries its path's [`PathDepth`] (stamped by the
+/// method that traced it, [`crate::world::Interaction::on_path`]).
+pub const LIGHT_PATH_PATH_BITS: u32 = 0b10_1111_1100_0000;
 
-/// How many bounces a camera path made before the ray that found a point (Cycles'
-/// `bounce`, `diffuse_bounce`, `glossy_bounce`, `transmission_bounce`). Known for `pt`'s
-/// own path vertices only; elsewhere all zero (a camera ray's first hit is exact).
+/// Where the ray that found a point stands on its path (Cycles' `bounce`,
+/// `diffuse_bounce`, `glossy_bounce`, `transmission_bounce`, `transparent_bounce` and
+/// `PATH_RAY_SINGULAR`). Counted on every path that has a defined depth:
+/// - camera paths of every method (pt, bdpt's and mlt's camera subpaths, the camera and
+///   final-gather paths of ic / photon / vpl / pbgi, ao's camera hits): bounces since the
+///   camera, as Cycles;
+/// - light subpaths (lt, bdpt, mlt, the photon / vpl light paths): Cycles has none, and a
+///   light vertex's depth seen from the camera is not known while the light path is
+///   traced. Ray Depth there is 1 + the bounces since the light ([`PathDepth::OFF_CAMERA`]),
+///   Diffuse / Glossy / Transmission Depth the bounces since the light by kind, and the ray
+///   is a diffuse ray; where a light vertex is joined to the camera (lt, bdpt's t = 1) it
+///   reads as the camera sees it: a camera ray, depths 0. So outputs that tell "seen by
+///   the camera" from "not" agree with `pt` in every method; finer depth switches agree on
+///   camera paths only (measured in tests/light_path18.rs);
+/// - surfels (pbgi's point cloud): [`PathDepth::OFF_CAMERA`].
+///
+/// Saturating counts (255 at most). Transparent pass-throughs (cut-outs, alpha, per-hit
+/// transparent mixes) count in `transparent` only and keep the ray's kind and singular
+/// flag, as Cycles' transparent bounces do.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PathDepth {
-    pub depth: u16,
-    pub diffuse: u16,
-    pub glossy: u16,
-    pub transmission: u16,
+    pub depth: u8,
+    pub diffuse: u8,
+    pub glossy: u8,
+    pub transmission: u8,
+    pub transparent: u8,
+    /// The last bounce sampled a delta (singular) lobe.
+    pub singular: bool,
 }
 
 impl PathDepth {
-    /// The depths after one more bounce of kind `k`.
+    /// Where a light path's first ray stands (and a point lit for a cache of its own, e.g.
+    /// a surfel): Ray Depth 1, other depths 0. A light-path vertex not joined to the
+    /// camera is at least one bounce from it, so "seen by the camera" switches (Ray Depth
+    /// 0, Is Camera Ray) read the same on light paths as on camera paths.
+    pub const OFF_CAMERA: PathDepth = PathDepth {
+        depth: 1,
+        diffuse: 0,
+        glossy: 0,
+        transmission: 0,
+        transparent: 0,
+        singular: false,
+    };
+
+    /// The depths after one more bounce of kind `k`; `delta`: sampled from a delta lobe.
     #[inline]
-    pub fn after(self, k: crate::ray_kind::RayKind) -> PathDepth {
+    pub fn after(self, k: crate::ray_kind::RayKind, delta: bool) -> PathDepth {
         use crate::ray_kind::RayKind as K;
-        let inc = |x: u16, y: bool| x.saturating_add(y as u16);
+        let inc = |x: u8, y: bool| x.saturating_add(y as u8);
         PathDepth {
             depth: inc(self.depth, true),
             diffuse: inc(self.diffuse, k == K::Diffuse),
             glossy: inc(self.glossy, k == K::Glossy),
             transmission: inc(self.transmission, k == K::Transmission),
+            transparent: self.transparent,
+            singular: delta,
+        }
+    }
+
+    /// The depths after `n` more transparent pass-throughs.
+    #[inline]
+    pub fn through(self, n: u8) -> PathDepth {
+        PathDepth {
+            transparent: self.transparent.saturating_add(n),
+            ..self
         }
     }
 }
 
 /// Light Path: 1 / 0 per "Is … Ray" output of [`LIGHT_PATH_OUTPUTS`] from the ray kind (all
 /// 0 without a ray; a reflection ray is a diffuse or glossy one, as in Cycles), then the
-/// ray's length ([`ShadePoint::ray_length`]) and the path's depths.
-pub fn light_path(sp: &ShadePoint) -> [f32; 11] {
+/// ray's length ([`ShadePoint::ray_length`]) and the path's depths. Is Volume Scatter Ray
+/// is always 0: the engine has no volumes.
+pub fn light_path(sp: &ShadePoint) -> [f32; 14] {
     use crate::ray_kind::RayKind as K;
     let k = sp.ray;
     let is = |x: K| (k == Some(x)) as u8 as f32;
@@ -120,6 +168,9 @@ pub fn light_path(sp: &ShadePoint) -> [f32; 11] {
         d.diffuse as f32,
         d.glossy as f32,
         d.transmission as f32,
+        d.singular as u8 as f32,
+        0.0,
+        d.transparent as f32,
     ]
 }
 

@@ -58,8 +58,9 @@ pub fn trace_role(
     (toward, away): (&Vertex, &Vertex),
     mode: Transport,
 ) -> Option<(Vertex, Interaction, Option<Vec3>)> {
-    let si = scene.intersect(o, d, f32::INFINITY, kind)?;
+    let mut si = scene.intersect(o, d, f32::INFINITY, kind)?;
     si.material?;
+    si.hit.path = old.hit.path; // the role's place on its path (Light Path's depths)
     let mut v = Vertex::surface(&si, -d, crate::Rgb::ONE);
     v.delta = old.delta;
     let next = if old.delta {
