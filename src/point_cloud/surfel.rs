@@ -187,6 +187,8 @@ pub fn sample(scene: &RenderScene, density: Density, seed: u64) -> Vec<Surfel> {
                 prim: tri.t as u32,
                 b1: tb.x,
                 b2: tb.y,
+                // a surfel is lit for diffuse gathers (Light Path: a diffuse ray off the camera)
+                kind: HitRef::encode_kind(crate::scene::RayKind::Diffuse),
                 path: crate::shader::nodes::view::PathDepth::OFF_CAMERA,
                 ..HitRef::NONE
             };

@@ -92,7 +92,8 @@ pub const LIGHT_PATH_PATH_BITS: u32 = 0b10_1111_1100_0000;
 ///   reads as the camera sees it: a camera ray, depths 0. So outputs that tell "seen by
 ///   the camera" from "not" agree with `pt` in every method; finer depth switches agree on
 ///   camera paths only (measured in tests/light_path18.rs);
-/// - surfels (pbgi's point cloud): [`PathDepth::OFF_CAMERA`].
+/// - surfels (pbgi's point cloud): a diffuse ray at [`PathDepth::OFF_CAMERA`] (the cloud's
+///   bounces are one radiance, not told apart by depth).
 ///
 /// Saturating counts (255 at most). Transparent pass-throughs (cut-outs, alpha, per-hit
 /// transparent mixes) count in `transparent` only and keep the ray's kind and singular
