@@ -195,7 +195,9 @@ impl Vertex {
             VertexKind::Surface | VertexKind::Light => match self.light {
                 Some(l) => {
                     let w = (toward.p - self.p).normalize_or_zero();
-                    scene.light_le(l, self.p, self.ng, w, None)
+                    // a camera subpath's hit: the ray that found it (Light Path)
+                    let seen = (self.kind == VertexKind::Surface).then_some(&self.hit);
+                    scene.light_le(l, self.p, self.ng, w, seen)
                 }
                 None => Rgb::ZERO,
             },
@@ -253,7 +255,15 @@ impl Vertex {
                 f
             }
             VertexKind::Light => match self.light {
-                Some(l) => scene.light_le(l, self.p, self.ng, w, None),
+                Some(l) => {
+                    // joined to the camera (lt's t = 1): the light as the camera sees it
+                    let seen = (next.kind == VertexKind::Camera).then(|| HitRef {
+                        kind: HitRef::encode_kind(crate::scene::RayKind::Camera),
+                        length: (next.p - self.p).length(),
+                        ..HitRef::NONE
+                    });
+                    scene.light_le(l, self.p, self.ng, w, seen.as_ref())
+                }
                 None => Rgb::ZERO,
             },
             _ => Rgb::ZERO,

@@ -84,7 +84,7 @@ pub fn emitted_radiance_after(
         return Rgb::ZERO;
     }
     let origin = prev.map_or(si.p - d * si.t, |v| v.p);
-    let le = scene.light_le(li, si.p, si.ng, -d, si.hit.ray_kind()) * lights.falloff(li, origin);
+    let le = scene.light_le(li, si.p, si.ng, -d, Some(&si.hit)) * lights.falloff(li, origin);
     if le.max_element() <= 0.0 {
         return Rgb::ZERO;
     }
@@ -120,7 +120,7 @@ pub fn unweighted_emission(scene: &RenderScene, si: Option<&Interaction>, d: Vec
             l
         }
         Some(si) => si.light.map_or(Rgb::ZERO, |li| {
-            scene.light_le(li, si.p, si.ng, -d, si.hit.ray_kind())
+            scene.light_le(li, si.p, si.ng, -d, Some(&si.hit))
         }),
     }
 }

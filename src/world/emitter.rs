@@ -12,7 +12,6 @@ use crate::Rgb;
 use crate::lights::emit::EmissionSample;
 use crate::lights::{LightSample, ShadedRef};
 use crate::sampling::warp;
-use crate::scene::RayKind;
 use glam::{Vec2, Vec3};
 
 /// Most program runs the estimate of all emitters' means may take (points per triangle
@@ -26,9 +25,10 @@ const ESTIMATE_FLOOR: f32 = 0.01;
 
 impl RenderScene<'_> {
     /// Radiance light `li` emits at its point `q` toward `w_out` (unit); `n`: the surface
-    /// normal there (analytic shapes), `kind`: the ray that found the point (None for a
-    /// sampled point). For an emissive triangle with a program, the program at `q`.
-    pub fn light_le(&self, li: u32, q: Vec3, n: Vec3, w_out: Vec3, kind: Option<RayKind>) -> Rgb {
+    /// normal there (analytic shapes), `seen`: the hit of the ray that found the point (its
+    /// kind, length and path, which Light Path reads; None for a sampled point). For an
+    /// emissive triangle with a program, the program at `q`.
+    pub fn light_le(&self, li: u32, q: Vec3, n: Vec3, w_out: Vec3, seen: Option<&HitRef>) -> Rgb {
         let light = &self.lights.lights[li as usize];
         match light.shaded() {
             None => light.le(n, w_out),
@@ -37,7 +37,7 @@ impl RenderScene<'_> {
                     return Rgb::ZERO;
                 }
                 let b = barycentrics(tri, q);
-                self.shaded_le(s, b, w_out, kind)
+                self.shaded_le(s, b, w_out, seen)
             }
         }
     }
@@ -64,8 +64,9 @@ impl RenderScene<'_> {
         Some(es)
     }
 
-    /// The program's emission at barycentrics `b` of the triangle `s`, seen along `w_out`.
-    fn shaded_le(&self, s: ShadedRef, b: Vec2, w_out: Vec3, kind: Option<RayKind>) -> Rgb {
+    /// The program's emission at barycentrics `b` of the triangle `s`, seen along `w_out`
+    /// by the ray whose hit is `seen` (None: a sampled point).
+    fn shaded_le(&self, s: ShadedRef, b: Vec2, w_out: Vec3, seen: Option<&HitRef>) -> Rgb {
         let Some(inst) = self.accel.instances.get(s.instance as usize) else {
             return Rgb::ZERO;
         };
@@ -76,7 +77,9 @@ impl RenderScene<'_> {
             b1: b.x,
             b2: b.y,
             dir: HitRef::encode_dir(-w_out),
-            kind: kind.map_or(0, HitRef::encode_kind),
+            kind: seen.map_or(0, |h| h.kind),
+            length: seen.map_or(0.0, |h| h.length),
+            path: seen.map_or(HitRef::NONE.path, |h| h.path),
             ..HitRef::NONE
         };
         let sp = self.shade_point(uv_at(mesh, s.prim as usize, b.x, b.y), hit);
