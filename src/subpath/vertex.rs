@@ -212,7 +212,7 @@ impl Vertex {
             (VertexKind::Surface, Some(m)) => {
                 // joined to the camera (lt, bdpt's t = 1): the point as the camera sees it
                 let hit = if next.kind == VertexKind::Camera {
-                    self.hit.seen_from(next.p, self.p)
+                    self.seen_by(scene, next)
                 } else {
                     self.hit
                 };
@@ -226,6 +226,21 @@ impl Vertex {
                 importance,
             ),
         }
+    }
+
+    /// This vertex's hit as the camera vertex `eye` sees it (lt, bdpt's t = 1): a camera
+    /// ray, depths 0, through the transparent surfaces between them (counted as the
+    /// join's shadow ray decides them, [`super::connect::visible`]).
+    /// (Unchanged at a surface whose material reads no ray.)
+    fn seen_by(&self, scene: &RenderScene, eye: &Vertex) -> HitRef {
+        if self.kind == VertexKind::Surface && self.hit.dir == 0 {
+            return self.hit;
+        }
+        let mut h = self.hit.seen_from(eye.p, self.p);
+        let o = super::connect::spawn_toward(self, eye.p);
+        let target = super::connect::spawn_toward(eye, self.p);
+        h.path.transparent = scene.passes_between(o, target);
+        h
     }
 
     /// [`Vertex::f`] with the surface's BSDF given (`bsdf` is ignored at a light vertex):
@@ -257,11 +272,7 @@ impl Vertex {
             VertexKind::Light => match self.light {
                 Some(l) => {
                     // joined to the camera (lt's t = 1): the light as the camera sees it
-                    let seen = (next.kind == VertexKind::Camera).then(|| HitRef {
-                        kind: HitRef::encode_kind(crate::scene::RayKind::Camera),
-                        length: (next.p - self.p).length(),
-                        ..HitRef::NONE
-                    });
+                    let seen = (next.kind == VertexKind::Camera).then(|| self.seen_by(scene, next));
                     scene.light_le(l, self.p, self.ng, w, seen.as_ref())
                 }
                 None => Rgb::ZERO,

@@ -45,12 +45,8 @@ impl HitRef {
     };
 
     /// This point as a camera sees it from `eye` (a light vertex joined to the camera):
-    /// a camera ray of that length and direction, depths 0. Unchanged for a material that
-    /// reads no ray.
+    /// a camera ray of that length and direction, depths 0.
     pub fn seen_from(self, eye: Vec3, p: Vec3) -> HitRef {
-        if self.dir == 0 {
-            return self;
-        }
         let w = p - eye;
         HitRef {
             dir: HitRef::encode_dir(w.normalize_or_zero()),

@@ -46,6 +46,27 @@ impl RenderScene<'_> {
         self.intersect_after(o, d, tmax, kind, Some((hit, n, last)))
     }
 
+    /// The transparent surfaces the segment from `o` to `target` passes, decided as the
+    /// shadow ray [`Self::occluded_to`] along it decides them (a camera joined to a light
+    /// path's vertex sees it through them); 0 unless counted.
+    pub fn passes_between(&self, o: Vec3, target: Vec3) -> u8 {
+        if !self.counts_passes {
+            return 0;
+        }
+        let d = target - o;
+        let passed: RefCell<Vec<(u32, u32)>> = RefCell::new(Vec::new());
+        self.accel.intersect_filtered(o, d, 1.0, |i, p, b1, b2| {
+            if self.sees(i, RayKind::Shadow) && !self.stops(o, d, RayKind::Shadow, i, p, b1, b2) {
+                let mut v = passed.borrow_mut();
+                if v.len() < MAX_PASSES && !v.contains(&(i, p)) {
+                    v.push((i, p));
+                }
+            }
+            false // every surface on the segment is looked at
+        });
+        passed.into_inner().len().min(u8::MAX as usize) as u8
+    }
+
     /// Distance along (o, d) to barycentrics (b1, b2) of triangle `prim` of `instance`.
     fn distance_to(&self, o: Vec3, d: Vec3, instance: u32, prim: u32, b1: f32, b2: f32) -> f32 {
         let inst = &self.accel.instances[instance as usize];
