@@ -199,8 +199,7 @@ fn geometry_and_object_info_reach_the_hit() {
         prim: 0,
         b1: 0.25,
         b2: 0.5,
-        dir: 0,
-        kind: 0,
+        ..HitRef::NONE
     };
     let pa = rs.shade_point(glam::Vec2::ZERO, hit(a as u32));
     let pb = rs.shade_point(glam::Vec2::ZERO, hit(b as u32));
@@ -264,8 +263,7 @@ fn texture_coordinate_normal_is_in_object_space() {
         prim: 1,
         b1: 0.3,
         b2: 0.3,
-        dir: 0,
-        kind: 0,
+        ..HitRef::NONE
     };
     let sp = rs.shade_point(glam::Vec2::ZERO, hit);
     assert!((sp.normal - Vec3::Z).length() > 0.5);

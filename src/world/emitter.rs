@@ -80,7 +80,6 @@ impl RenderScene<'_> {
             kind: seen.map_or(0, |h| h.kind),
             length: seen.map_or(0.0, |h| h.length),
             path: seen.map_or(HitRef::NONE.path, |h| h.path),
-            ..HitRef::NONE
         };
         let sp = self.shade_point(uv_at(mesh, s.prim as usize, b.x, b.y), hit);
         let m = (s.material as usize).min(self.materials.len() - 1);

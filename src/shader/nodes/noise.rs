@@ -14,11 +14,25 @@ pub struct NoiseParams {
 }
 
 fn offset1(seed: f32) -> f32 {
-    100.0 + float_to_float(seed) * 100.0
+    OFFSETS.get_or_init(offsets).0[seed as usize]
 }
 
+/// Cycles' `random_float_offset(seed, i)` = 100 + 100 · hash(seed, i), for the seeds and
+/// axes the Noise Texture uses (0–5, 0–3), hashed once instead of per evaluation.
 fn offset(seed: f32, i: f32) -> f32 {
-    100.0 + float2_to_float(seed, i) * 100.0
+    OFFSETS.get_or_init(offsets).1[seed as usize][i as usize]
+}
+
+/// (1D offsets, nD offsets) for seeds 0–5.
+type Offsets = ([f32; 6], [[f32; 4]; 6]);
+static OFFSETS: std::sync::OnceLock<Offsets> = std::sync::OnceLock::new();
+
+fn offsets() -> Offsets {
+    let one = std::array::from_fn(|s| 100.0 + float_to_float(s as f32) * 100.0);
+    let n = std::array::from_fn(|s| {
+        std::array::from_fn(|i| 100.0 + float2_to_float(s as f32, i as f32) * 100.0)
+    });
+    (one, n)
 }
 
 fn value<P: Snoise>(p: P, n: &NoiseParams) -> f32 {

@@ -130,8 +130,13 @@ fn perlin_4d(x: f32, y: f32, z: f32, w: f32) -> f32 {
     lerp(tri(0), tri(1), s)
 }
 
+/// Cycles' `ensure_finite(fmodf(p, 100000)) + correction`: the remainder is `p` itself
+/// below 100000 (fmod is exact), so the library call is made only above.
 #[inline]
 fn wrap(p: f32) -> f32 {
+    if p.abs() < 100_000.0 {
+        return p;
+    }
     let correction = if p.abs() >= 1_000_000.0 { 0.5 } else { 0.0 };
     p % 100_000.0 + correction
 }

@@ -45,6 +45,25 @@ impl Metric {
             Metric::Chebychev => d.max_element(),
         }
     }
+
+    /// A monotone stand-in for [`Self::distance`] to compare cells by: the squared length
+    /// for Euclidean (√ is monotone and correctly rounded, so the nearest cells are the
+    /// same; [`Self::distance_of_key`] gives the distance), the distance itself otherwise.
+    #[inline]
+    fn key(self, a: Vec3, b: Vec3) -> f32 {
+        match self {
+            Metric::Euclidean => (a - b).length_squared(),
+            _ => self.distance(a, b),
+        }
+    }
+
+    #[inline]
+    fn distance_of_key(self, k: f32) -> f32 {
+        match self {
+            Metric::Euclidean => k.sqrt(),
+            _ => k,
+        }
+    }
 }
 
 pub struct VoronoiParams {
@@ -97,7 +116,7 @@ fn octave(v: &VoronoiParams, coord: Vec3) -> Cell {
                     jitter(c)
                 };
                 let pp = off.as_vec3() + h * v.randomness;
-                let d = v.metric.distance(pp, local);
+                let d = v.metric.key(pp, local);
                 if d < d1 {
                     (d2, o2, p2) = (d1, o1, p1);
                     (d1, o1, p1) = (d, off, pp);
@@ -112,7 +131,7 @@ fn octave(v: &VoronoiParams, coord: Vec3) -> Cell {
         Feature::F2 => (d2, o2, p2),
     };
     Cell {
-        distance: d,
+        distance: v.metric.distance_of_key(d),
         color: jitter(cell + o),
         position: p + cell_f,
     }
