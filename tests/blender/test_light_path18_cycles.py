@@ -5,8 +5,8 @@ by the orthographic comparison camera through:
 - transparent depth: two cut-out planes (Mix Shader of Transparent 0.6 and a black Diffuse),
   one over x < 0, one over y < 0. A quadrant behind k of them shows 0.6^k · (0.25 + k):
   0.25, 0.75, 0.75, 0.81 (0.25, 0.15, 0.15, 0.09 if the pass-throughs were not counted);
-- is singular ray: a smooth glass plane (IOR 1.45) over x < 0, seen head-on. The ground
-  seen through it (a delta transmission) emits 1.25, elsewhere 0.25.
+- is singular ray: a smooth glass slab (IOR 1.45) over x < 0, seen head-on. The ground
+  seen through it (delta transmissions) emits 1.25, elsewhere 0.25.
 Penumbra (the add-on's export, pt) against Cycles: each region's mean within 2 %."""
 
 import numpy as np
@@ -17,7 +17,7 @@ bpy = pytest.importorskip("bpy")
 import scenes  # noqa: E402
 
 N = 32
-SPP = 64
+SPP = 256  # our cut-outs pass or stop per ray: a region's mean has 0.4 % noise here
 
 
 def _material(name):
@@ -66,6 +66,9 @@ def _set_up(engine):
     scenes.ortho_top_camera(scene)
     _black_world(scene)
     scenes.comparison_render(scene, engine, N, SPP, seed=5)
+    scene.cycles.transparent_max_bounces = 8
+    scene.cycles.max_bounces = 8
+    scene.cycles.transmission_bounces = 8
 
 
 def _transparent(engine):
@@ -95,7 +98,12 @@ def _singular(engine):
     g.inputs["IOR"].default_value = 1.45
     g.inputs["Color"].default_value = (1, 1, 1, 1)
     tree.links.new(g.outputs[0], out.inputs["Surface"])
-    _plane("glass", 1.0, (-0.75, 0, 0.5), mat, scale=(1.5, 3.0, 1.0))
+    # a closed slab (a single glass plane would put the ground inside the glass: our
+    # radiance carries the η² of crossing, Cycles' does not)
+    bpy.ops.mesh.primitive_cube_add(size=1.0, location=(-0.75, 0, 0.5))
+    slab = bpy.context.active_object
+    slab.scale = (1.5, 3.0, 0.1)
+    slab.data.materials.append(mat)
     _set_up(engine)
 
 
@@ -130,6 +138,7 @@ def test_transparent_depth_matches_cycles(addon, tmp_path):
 
 def test_is_singular_ray_matches_cycles(addon, tmp_path):
     out = scenes.render_both(_singular, tmp_path)
-    # through the glass: the transmitted share (1 − F at normal incidence, 0.966) of 1.25
+    # through the slab: the transmitted share of 1.25, (1 − F) / (1 + F) over its
+    # reflections at normal incidence (F = 0.034): 1.168 (0.234 if the rays were not singular)
     f = ((1.45 - 1) / (1.45 + 1)) ** 2
-    _compare(out, {"none": 0.25, "x<0": (1 - f) * 1.25})
+    _compare(out, {"none": 0.25, "x<0": (1 - f) / (1 + f) * 1.25})
