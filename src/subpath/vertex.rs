@@ -195,7 +195,9 @@ impl Vertex {
             VertexKind::Surface | VertexKind::Light => match self.light {
                 Some(l) => {
                     let w = (toward.p - self.p).normalize_or_zero();
-                    scene.light_le(l, self.p, self.ng, w, None)
+                    // a camera subpath's hit: the ray that found it (Light Path)
+                    let seen = (self.kind == VertexKind::Surface).then_some(&self.hit);
+                    scene.light_le(l, self.p, self.ng, w, seen)
                 }
                 None => Rgb::ZERO,
             },
@@ -207,12 +209,10 @@ impl Vertex {
     /// correction in importance mode), the emitted radiance at a light vertex.
     pub fn f(&self, scene: &RenderScene, next: &Vertex, importance: bool) -> Rgb {
         match (self.kind, self.material) {
-            (VertexKind::Surface, Some(m)) => self.f_with(
-                scene,
-                &scene.bsdf_ref_at(m, self.uv, self.hit),
-                next,
-                importance,
-            ),
+            (VertexKind::Surface, Some(m)) => {
+                let hit = self.hit_toward(scene, next);
+                self.f_with(scene, &scene.bsdf_ref_at(m, self.uv, hit), next, importance)
+            }
             (VertexKind::Surface, None) => Rgb::ZERO,
             _ => self.f_with(
                 scene,
@@ -221,6 +221,31 @@ impl Vertex {
                 importance,
             ),
         }
+    }
+
+    /// The hit a surface vertex shades with toward `next`: joined to the camera (lt,
+    /// bdpt's t = 1) the point as the camera sees it, else the ray that found it.
+    fn hit_toward(&self, scene: &RenderScene, next: &Vertex) -> HitRef {
+        if next.kind == VertexKind::Camera {
+            self.seen_by(scene, next)
+        } else {
+            self.hit
+        }
+    }
+
+    /// This vertex's hit as the camera vertex `eye` sees it (lt, bdpt's t = 1): a camera
+    /// ray, depths 0, through the transparent surfaces between them (counted as the
+    /// join's shadow ray decides them, [`super::connect::visible`]).
+    /// (Unchanged at a surface whose material reads no ray.)
+    fn seen_by(&self, scene: &RenderScene, eye: &Vertex) -> HitRef {
+        if self.kind == VertexKind::Surface && self.hit.dir == 0 {
+            return self.hit;
+        }
+        let mut h = self.hit.seen_from(eye.p, self.p);
+        let o = super::connect::spawn_toward(self, eye.p);
+        let target = super::connect::spawn_toward(eye, self.p);
+        h.path.transparent = scene.passes_between(o, target);
+        h
     }
 
     /// [`Vertex::f`] with the surface's BSDF given (`bsdf` is ignored at a light vertex):
@@ -265,12 +290,10 @@ impl Vertex {
         importance: bool,
     ) -> (Rgb, Option<EndPdf>) {
         match (self.kind, self.material) {
-            (VertexKind::Surface, Some(m)) => self.f_pdf_with(
-                scene,
-                &scene.bsdf_ref_at(m, self.uv, self.hit),
-                next,
-                importance,
-            ),
+            (VertexKind::Surface, Some(m)) => {
+                let hit = self.hit_toward(scene, next);
+                self.f_pdf_with(scene, &scene.bsdf_ref_at(m, self.uv, hit), next, importance)
+            }
             _ => (self.f(scene, next, importance), None),
         }
     }
@@ -296,7 +319,11 @@ impl Vertex {
                 (f, Some(EndPdf { fwd, rev }))
             }
             VertexKind::Light => match self.light {
-                Some(l) => (scene.light_le(l, self.p, self.ng, w, None), None),
+                Some(l) => {
+                    // joined to the camera (lt's t = 1): the light as the camera sees it
+                    let seen = (next.kind == VertexKind::Camera).then(|| self.seen_by(scene, next));
+                    (scene.light_le(l, self.p, self.ng, w, seen.as_ref()), None)
+                }
                 None => (Rgb::ZERO, None),
             },
             _ => (Rgb::ZERO, None),
