@@ -45,11 +45,13 @@ impl HitRef {
     };
 
     /// This point as a camera sees it from `eye` (a light vertex joined to the camera):
-    /// a camera ray of that length and direction, depths 0.
+    /// a camera ray of that length, depths 0. The direction stays the one the point was
+    /// reached along (the BSDF's `wo` there): the shading frames of the material and of
+    /// the leaves of a mix are corrected toward it, and both must agree with the vertex's
+    /// own frame (mix(X, X) = X under light tracing).
     pub fn seen_from(self, eye: Vec3, p: Vec3) -> HitRef {
         let w = p - eye;
         HitRef {
-            dir: HitRef::encode_dir(w.normalize_or_zero()),
             kind: HitRef::encode_kind(crate::scene::RayKind::Camera),
             length: w.length(),
             path: Default::default(),
