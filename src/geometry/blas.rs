@@ -1,5 +1,6 @@
 //! One BVH per mesh, in the mesh's local space (shared by all its instances).
 
+use super::hybrid_nodes::HybridNodes;
 use super::leaf_layout::pack_leaves;
 use super::node_test::NodeRay;
 use super::packet::{PacketHits, PacketRay, TriPacket, intersect4};
@@ -30,6 +31,11 @@ const FLOAT_NODES_MAX_BYTES: usize = 8 << 20;
 enum Nodes {
     Float(Vec<WideNode>),
     Quantised(Vec<CwBvhNode>),
+    Hybrid(HybridNodes),
+}
+
+fn env_bytes(name: &str) -> Option<usize> {
+    std::env::var(name).ok().and_then(|v| v.parse().ok())
 }
 
 pub struct Blas {
@@ -129,8 +135,11 @@ impl Blas {
         drop(boxes);
         let verts: Vec<[Vec3A; 3]> = tris.iter().map(|t| [t.v0, t.v1, t.v2]).collect();
         let layout = pack_leaves(&mut nodes, &prim_indices, &verts, &ids);
-        let nodes = if nodes.len() * std::mem::size_of::<WideNode>() <= FLOAT_NODES_MAX_BYTES {
+        let fmax = env_bytes("PEN_FLOAT_MAX").unwrap_or(FLOAT_NODES_MAX_BYTES);
+        let nodes = if nodes.len() * std::mem::size_of::<WideNode>() <= fmax {
             Nodes::Float(nodes)
+        } else if let Some(top) = env_bytes("PEN_TOP") {
+            Nodes::Hybrid(HybridNodes::new(&nodes, top))
         } else {
             Nodes::Quantised(nodes.par_iter().map(quantise).collect())
         };
@@ -164,8 +173,9 @@ impl Blas {
     #[inline(always)]
     fn traverse<L: Leaves>(&self, r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
         match &self.nodes {
-            Nodes::Float(n) => traverse(n, r, tmax, leaves),
-            Nodes::Quantised(n) => traverse(n, r, tmax, leaves),
+            Nodes::Float(n) => traverse(&n[..], r, tmax, leaves),
+            Nodes::Quantised(n) => traverse(&n[..], r, tmax, leaves),
+            Nodes::Hybrid(n) => traverse(n, r, tmax, leaves),
         }
     }
 
@@ -190,6 +200,7 @@ impl Blas {
         let nodes = match &self.nodes {
             Nodes::Float(n) => std::mem::size_of_val(&n[..]),
             Nodes::Quantised(n) => std::mem::size_of_val(&n[..]),
+            Nodes::Hybrid(n) => n.bytes(),
         };
         nodes + self.packets.len() * std::mem::size_of::<TriPacket>() + self.prim.len() * 4
     }
@@ -304,11 +315,12 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
         self.blas.prefetch(base, bits);
+        let ray = self.ray.get();
         while bits != 0 {
             let (pi, lanes) = take_packet(base, &mut bits);
             let h = &mut self.hits;
             intersect4(
-                self.ray.get(),
+                ray,
                 &self.blas.packets[pi],
                 lanes,
                 self.tmin,
@@ -356,11 +368,12 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
         self.blas.prefetch(base, bits);
+        let ray = self.ray.get();
         while bits != 0 {
             let (pi, lanes) = take_packet(base, &mut bits);
             let h = &mut self.hits;
             intersect4(
-                self.ray.get(),
+                ray,
                 &self.blas.packets[pi],
                 lanes,
                 self.tmin,

@@ -4,6 +4,7 @@
 pub mod accel;
 pub mod blas;
 mod leaf_layout;
+mod hybrid_nodes;
 mod node_test;
 pub mod offset;
 mod packet;

@@ -110,14 +110,15 @@ pub fn intersect4(
     let w = bx * ay - by * ax;
     let zero = F4::splat(0.0);
     let exact_zero = u.eq(zero).or(v.eq(zero)).or(w.eq(zero)).bits() & active;
-    let neg = u.lt(zero).or(v.lt(zero)).or(w.lt(zero));
-    let pos = u.gt(zero).or(v.gt(zero)).or(w.gt(zero));
+    // some edge function < 0 and some > 0 (a NaN one makes t NaN, rejected
+    // below either way)
+    let mixed = u.min(v).min(w).lt(zero).and(u.max(v).max(w).gt(zero));
     let det = u + v + w;
     let tt = u * (r.sz * az) + v * (r.sz * bz) + w * (r.sz * cz);
     let inv = F4::splat(1.0) / det;
     let t = tt * inv;
     let inside = t.gt(F4::splat(tmin)).and(t.lt(F4::splat(tmax)));
-    let ok = inside.and_not(neg.and(pos)).and_not(det.eq(zero));
+    let ok = inside.and_not(mixed).and_not(det.eq(zero));
     h.mask = ok.bits() & active & !exact_zero;
     t.store(&mut h.t);
     (v * inv).store(&mut h.b1);

@@ -9,6 +9,69 @@ use super::node_test::NodeRay;
 use super::simd4::prefetch_all;
 use super::wide_node::Node8;
 
+/// One node visit: which children the ray enters, and the node's fields.
+pub struct Step {
+    /// Bit c: the ray enters child slot c.
+    pub hits: u32,
+    /// Bit c: slot c is an inner node.
+    pub imask: u32,
+    /// First node of the inner children.
+    pub child_base: u32,
+    /// First primitive slot of the leaf children.
+    pub prim_base: u32,
+    /// CwBvh child meta, byte c for slot c (see `WideNode::meta`).
+    pub meta: u64,
+}
+
+/// A tree of 8-wide nodes the traversal runs over (root at node 0).
+pub trait Tree {
+    fn is_empty(&self) -> bool;
+    /// Test node `node`'s children (`AVX2` only in code compiled for it);
+    /// `tnear[c]` is where the ray enters child c.
+    fn step<const AVX2: bool>(&self, node: u32, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8])
+    -> Step;
+    /// Start fetching node `node`.
+    fn prefetch(&self, node: u32);
+}
+
+/// The visit of one node of layout `N`.
+#[inline(always)]
+pub fn node_step<N: Node8, const AVX2: bool>(
+    n: &N,
+    r: &NodeRay,
+    tmax: f32,
+    tnear: &mut [f32; 8],
+) -> Step {
+    Step {
+        hits: n.hits::<AVX2>(r, tmax, tnear),
+        imask: n.imask(),
+        child_base: n.child_base(),
+        prim_base: n.prim_base(),
+        meta: n.meta8(),
+    }
+}
+
+impl<N: Node8> Tree for [N] {
+    #[inline(always)]
+    fn is_empty(&self) -> bool {
+        <[N]>::is_empty(self)
+    }
+    #[inline(always)]
+    fn step<const AVX2: bool>(
+        &self,
+        node: u32,
+        r: &NodeRay,
+        tmax: f32,
+        tnear: &mut [f32; 8],
+    ) -> Step {
+        node_step::<N, AVX2>(&self[node as usize], r, tmax, tnear)
+    }
+    #[inline(always)]
+    fn prefetch(&self, node: u32) {
+        prefetch_all(&self[node as usize]);
+    }
+}
+
 /// What a traversal does at the leaves.
 pub trait Leaves {
     /// Test the primitives in slots `base + i` for every bit i of `bits`
@@ -39,24 +102,24 @@ fn by_octant(mut m: u32, octant: u32) -> u32 {
 /// BMI) the same code is compiled for those instructions and chosen at run
 /// time; the arithmetic is the same IEEE operations (no fused multiply-add).
 #[inline(always)]
-pub fn traverse<N: Node8, L: Leaves>(nodes: &[N], r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
+pub fn traverse<T: Tree + ?Sized, L: Leaves>(nodes: &T, r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
     #[cfg(target_arch = "x86_64")]
     if modern_x86() {
         // SAFETY: the CPU has the features `traverse_modern` is compiled for.
         return unsafe { traverse_modern(nodes, r, tmax, leaves) };
     }
-    traverse_body::<N, L, false>(nodes, r, tmax, leaves)
+    traverse_body::<T, L, false>(nodes, r, tmax, leaves)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
-unsafe fn traverse_modern<N: Node8, L: Leaves>(
-    nodes: &[N],
+unsafe fn traverse_modern<T: Tree + ?Sized, L: Leaves>(
+    nodes: &T,
     r: &NodeRay,
     tmax: f32,
     leaves: &mut L,
 ) -> bool {
-    traverse_body::<N, L, true>(nodes, r, tmax, leaves)
+    traverse_body::<T, L, true>(nodes, r, tmax, leaves)
 }
 
 /// Whether this CPU runs `traverse_modern` (detected once).
@@ -81,8 +144,8 @@ fn modern_x86() -> bool {
 }
 
 #[inline(always)]
-fn traverse_body<N: Node8, L: Leaves, const AVX2: bool>(
-    nodes: &[N],
+fn traverse_body<T: Tree + ?Sized, L: Leaves, const AVX2: bool>(
+    nodes: &T,
     r: &NodeRay,
     mut tmax: f32,
     leaves: &mut L,
@@ -95,31 +158,29 @@ fn traverse_body<N: Node8, L: Leaves, const AVX2: bool>(
     let mut tnear = [0f32; 8];
     let mut node = 0u32;
     loop {
-        let n = &nodes[node as usize];
-        let hits = n.hits::<AVX2>(r, tmax, &mut tnear);
-        let imask = n.imask();
+        let s = nodes.step::<AVX2>(node, r, tmax, &mut tnear);
         // inner children, far first so the nearest is popped next; their
         // nodes are fetched while the leaves are tested
-        let mut order = by_octant(hits & imask, r.octant);
+        let mut order = by_octant(s.hits & s.imask, r.octant);
         while order != 0 {
             let i = 31 - order.leading_zeros();
             order &= !(1 << i);
             let c = i ^ r.octant;
-            let child = n.child_base() + (imask & ((1 << c) - 1)).count_ones();
-            prefetch_all(&nodes[child as usize]);
+            let child = s.child_base + (s.imask & ((1 << c) - 1)).count_ones();
+            nodes.prefetch(child);
             stack[sp].write((child, tnear[c as usize]));
             sp += 1;
         }
-        let mut leaf = hits & !imask;
+        let mut leaf = s.hits & !s.imask;
         if leaf != 0 {
             let mut bits = 0u32;
             while leaf != 0 {
-                let c = leaf.trailing_zeros() as usize;
+                let c = leaf.trailing_zeros();
                 leaf &= leaf - 1;
-                let m = n.meta(c);
+                let m = (s.meta >> (8 * c)) as u32 & 0xff;
                 bits |= (m >> 5) << (m & 31);
             }
-            if bits != 0 && leaves.visit(n.prim_base(), bits, &mut tmax) {
+            if bits != 0 && leaves.visit(s.prim_base, bits, &mut tmax) {
                 return true;
             }
         }
@@ -135,5 +196,26 @@ fn traverse_body<N: Node8, L: Leaves, const AVX2: bool>(
                 break;
             }
         }
+    }
+}
+
+impl<N: Node8> Tree for Vec<N> {
+    #[inline(always)]
+    fn is_empty(&self) -> bool {
+        <[N]>::is_empty(self)
+    }
+    #[inline(always)]
+    fn step<const AVX2: bool>(
+        &self,
+        node: u32,
+        r: &NodeRay,
+        tmax: f32,
+        tnear: &mut [f32; 8],
+    ) -> Step {
+        self[..].step::<AVX2>(node, r, tmax, tnear)
+    }
+    #[inline(always)]
+    fn prefetch(&self, node: u32) {
+        self[..].prefetch(node);
     }
 }

@@ -201,7 +201,8 @@ pub trait Node8 {
     fn imask(&self) -> u32;
     fn child_base(&self) -> u32;
     fn prim_base(&self) -> u32;
-    fn meta(&self, c: usize) -> u32;
+    /// The eight slots' meta bytes, slot c in byte c.
+    fn meta8(&self) -> u64;
 }
 
 impl Node8 for WideNode {
@@ -227,8 +228,8 @@ impl Node8 for WideNode {
         self.prim_base
     }
     #[inline(always)]
-    fn meta(&self, c: usize) -> u32 {
-        self.meta[c] as u32
+    fn meta8(&self) -> u64 {
+        u64::from_le_bytes(self.meta)
     }
 }
 
@@ -255,7 +256,7 @@ impl Node8 for CwBvhNode {
         self.primitive_base_idx
     }
     #[inline(always)]
-    fn meta(&self, c: usize) -> u32 {
-        self.child_meta[c] as u32
+    fn meta8(&self) -> u64 {
+        u64::from_le_bytes(self.child_meta)
     }
 }
