@@ -4,7 +4,7 @@ use super::hybrid_nodes::HybridNodes;
 use super::leaf_layout::pack_leaves;
 use super::node_test::NodeRay;
 use super::packet::{PacketHits, PacketRay, TriPacket, intersect4};
-use super::simd4::prefetch_all;
+use super::simd4::prefetch_lines;
 use super::traverse::{Leaves, traverse};
 use super::triangle::TriHit;
 use super::wide_build;
@@ -185,7 +185,7 @@ impl Blas {
         while bits != 0 {
             let j = bits.trailing_zeros() / 4;
             bits &= !(0xf << (4 * j));
-            prefetch_all(&self.packets[(base / 4 + j) as usize]);
+            prefetch_lines(self.packets.as_ptr().wrapping_add((base / 4 + j) as usize));
         }
     }
 
@@ -319,17 +319,10 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
         while bits != 0 {
             let (pi, lanes) = take_packet(base, &mut bits);
             let h = &mut self.hits;
-            intersect4(
-                ray,
-                &self.blas.packets[pi],
-                lanes,
-                self.tmin,
-                *tmax,
-                h,
-            );
+            intersect4(ray, &self.blas.packets[pi], lanes, self.tmin, *tmax, h);
             let mut m = h.mask;
             while m != 0 {
-                let i = m.trailing_zeros() as usize;
+                let i = m.trailing_zeros() as usize & 3;
                 m &= m - 1;
                 let prim = self.blas.prim[pi * 4 + i];
                 if h.t[i] < *tmax && (self.keep)(prim, h.b1[i], h.b2[i]) {
@@ -372,17 +365,10 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
         while bits != 0 {
             let (pi, lanes) = take_packet(base, &mut bits);
             let h = &mut self.hits;
-            intersect4(
-                ray,
-                &self.blas.packets[pi],
-                lanes,
-                self.tmin,
-                *tmax,
-                h,
-            );
+            intersect4(ray, &self.blas.packets[pi], lanes, self.tmin, *tmax, h);
             let mut m = h.mask;
             while m != 0 {
-                let i = m.trailing_zeros() as usize;
+                let i = m.trailing_zeros() as usize & 3;
                 m &= m - 1;
                 if (self.keep)(self.blas.prim[pi * 4 + i], h.b1[i], h.b2[i]) {
                     return true;

@@ -9,7 +9,7 @@
 //! nodes below `split` are float, the others quantised.
 
 use super::node_test::NodeRay;
-use super::simd4::prefetch_all;
+use super::simd4::prefetch_lines;
 use super::traverse::{Step, Tree, node_step};
 use super::wide_node::{WideNode, quantise};
 use obvhs::cwbvh::node::CwBvhNode;
@@ -91,9 +91,13 @@ impl Tree for HybridNodes {
     #[inline(always)]
     fn prefetch(&self, node: u32) {
         if node < self.split {
-            prefetch_all(&self.float[node as usize]);
+            prefetch_lines(self.float.as_ptr().wrapping_add(node as usize));
         } else {
-            prefetch_all(&self.quant[(node - self.split) as usize]);
+            prefetch_lines(
+                self.quant
+                    .as_ptr()
+                    .wrapping_add((node - self.split) as usize),
+            );
         }
     }
 }
@@ -120,6 +124,9 @@ mod tests {
         assert_eq!(prims, [100, 101, 102, 103, 104, 105]);
         let bases: Vec<u32> = b.iter().map(|x| x.child_base).collect();
         assert_eq!(bases[..3], [1, 3, 4]);
-        assert_eq!(b.iter().map(|x| x.imask).collect::<Vec<_>>(), [0b10_0010, 1, 0b11, 0, 0, 0]);
+        assert_eq!(
+            b.iter().map(|x| x.imask).collect::<Vec<_>>(),
+            [0b10_0010, 1, 0b11, 0, 0, 0]
+        );
     }
 }

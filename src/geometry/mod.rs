@@ -3,8 +3,8 @@
 
 pub mod accel;
 pub mod blas;
-mod leaf_layout;
 mod hybrid_nodes;
+mod leaf_layout;
 mod node_test;
 pub mod offset;
 mod packet;

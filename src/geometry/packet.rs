@@ -125,7 +125,7 @@ pub fn intersect4(
     (w * inv).store(&mut h.b2);
     let mut z = exact_zero;
     while z != 0 {
-        let i = z.trailing_zeros() as usize;
+        let i = z.trailing_zeros() as usize & 3;
         z &= z - 1;
         let tri = [p.vertex(0, i), p.vertex(1, i), p.vertex(2, i)];
         if let Some(s) = intersect(&r.sr, tri[0], tri[1], tri[2], tmin, tmax) {

@@ -222,10 +222,11 @@ pub fn prefetch<T>(p: *const T) {
     let _ = p;
 }
 
-/// Prefetch every cache line of `*p` (a loop of constant length: unrolled).
+/// Prefetch every cache line of the `T` at `p` (a loop of constant length:
+/// unrolled), which need not be valid (a prefetch never faults): no bounds check for an index about to be used.
 #[inline(always)]
-pub fn prefetch_all<T>(p: &T) {
-    let a = p as *const T as *const u8;
+pub fn prefetch_lines<T>(p: *const T) {
+    let a = p as *const u8;
     let n = std::mem::size_of::<T>();
     let mut off = 0;
     while off < n {

@@ -6,7 +6,7 @@
 //! children handed to the caller at once as one bit set of primitive slots.
 
 use super::node_test::NodeRay;
-use super::simd4::prefetch_all;
+use super::simd4::prefetch_lines;
 use super::wide_node::Node8;
 
 /// One node visit: which children the ray enters, and the node's fields.
@@ -28,9 +28,14 @@ pub trait Tree {
     fn is_empty(&self) -> bool;
     /// Test node `node`'s children (`AVX2` only in code compiled for it);
     /// `tnear[c]` is where the ray enters child c.
-    fn step<const AVX2: bool>(&self, node: u32, r: &NodeRay, tmax: f32, tnear: &mut [f32; 8])
-    -> Step;
-    /// Start fetching node `node`.
+    fn step<const AVX2: bool>(
+        &self,
+        node: u32,
+        r: &NodeRay,
+        tmax: f32,
+        tnear: &mut [f32; 8],
+    ) -> Step;
+    /// Start fetching node `node` (an index past the end is harmless).
     fn prefetch(&self, node: u32);
 }
 
@@ -68,7 +73,7 @@ impl<N: Node8> Tree for [N] {
     }
     #[inline(always)]
     fn prefetch(&self, node: u32) {
-        prefetch_all(&self[node as usize]);
+        prefetch_lines(self.as_ptr().wrapping_add(node as usize));
     }
 }
 
@@ -102,7 +107,12 @@ fn by_octant(mut m: u32, octant: u32) -> u32 {
 /// BMI) the same code is compiled for those instructions and chosen at run
 /// time; the arithmetic is the same IEEE operations (no fused multiply-add).
 #[inline(always)]
-pub fn traverse<T: Tree + ?Sized, L: Leaves>(nodes: &T, r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
+pub fn traverse<T: Tree + ?Sized, L: Leaves>(
+    nodes: &T,
+    r: &NodeRay,
+    tmax: f32,
+    leaves: &mut L,
+) -> bool {
     #[cfg(target_arch = "x86_64")]
     if modern_x86() {
         // SAFETY: the CPU has the features `traverse_modern` is compiled for.
@@ -168,7 +178,7 @@ fn traverse_body<T: Tree + ?Sized, L: Leaves, const AVX2: bool>(
             let c = i ^ r.octant;
             let child = s.child_base + (s.imask & ((1 << c) - 1)).count_ones();
             nodes.prefetch(child);
-            stack[sp].write((child, tnear[c as usize]));
+            stack[sp].write((child, tnear[(c & 7) as usize]));
             sp += 1;
         }
         let mut leaf = s.hits & !s.imask;
