@@ -8,34 +8,30 @@ use super::simd4::prefetch_lines;
 use super::traverse::{Leaves, traverse};
 use super::triangle::TriHit;
 use super::wide_build;
-use super::wide_node::{WideNode, quantise};
+use super::wide_node::WideNode;
 use crate::scene::Mesh;
 use glam::Vec3A;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::triangle::Triangle;
-use rayon::prelude::*;
 
-/// Above this many bytes of float nodes a BLAS keeps its nodes in obvhs's
-/// quantised layout (80 instead of 256 bytes a node). Float boxes cost fewer
+/// Above this many bytes of float nodes a BLAS keeps only its top nodes float
+/// and quantises the rest (`HybridNodes`). Float boxes cost fewer
 /// operations per node and are tighter, so a BVH whose nodes stay in cache is
 /// faster with them (measured −15…−20 % CPU on 100k triangles); at 1M
 /// triangles (27 MB of float nodes against this machine's 16 MB L3)
-/// incoherent rays were 15–35 % slower with them, and the quantised nodes
-/// (8.5 MB) win.
+/// incoherent rays were 15–35 % slower with them than with quantised nodes (8.5 MB).
 const FLOAT_NODES_MAX_BYTES: usize = 8 << 20;
+
+/// Float nodes kept at the top of a larger BVH (breadth first): at 1M
+/// triangles 16 384 of ≈ 105 000 nodes (see `HybridNodes`).
+const FLOAT_TOP_BYTES: usize = 4 << 20;
 
 /// A BLAS's nodes (same tree either way, see `wide_node`).
 #[derive(PartialEq)]
 enum Nodes {
     Float(Vec<WideNode>),
-    Quantised(Vec<CwBvhNode>),
     Hybrid(HybridNodes),
-}
-
-fn env_bytes(name: &str) -> Option<usize> {
-    std::env::var(name).ok().and_then(|v| v.parse().ok())
 }
 
 pub struct Blas {
@@ -100,6 +96,24 @@ impl Blas {
 
     /// Build from world triangles directly (benchmarks, tests).
     pub fn from_triangles(tris: Vec<Triangle>, ids: Vec<u32>, degenerate: usize) -> Blas {
+        Self::from_triangles_in(
+            tris,
+            ids,
+            degenerate,
+            FLOAT_NODES_MAX_BYTES,
+            FLOAT_TOP_BYTES,
+        )
+    }
+
+    /// [`Blas::from_triangles`] with float nodes up to `float_max` bytes of
+    /// them, else float nodes for the top `float_top` bytes and quantised below.
+    fn from_triangles_in(
+        tris: Vec<Triangle>,
+        ids: Vec<u32>,
+        degenerate: usize,
+        float_max: usize,
+        float_top: usize,
+    ) -> Blas {
         let mut bounds = Aabb::empty();
         for t in &tris {
             bounds.extend(t.v0).extend(t.v1).extend(t.v2);
@@ -135,13 +149,10 @@ impl Blas {
         drop(boxes);
         let verts: Vec<[Vec3A; 3]> = tris.iter().map(|t| [t.v0, t.v1, t.v2]).collect();
         let layout = pack_leaves(&mut nodes, &prim_indices, &verts, &ids);
-        let fmax = env_bytes("PEN_FLOAT_MAX").unwrap_or(FLOAT_NODES_MAX_BYTES);
-        let nodes = if nodes.len() * std::mem::size_of::<WideNode>() <= fmax {
+        let nodes = if nodes.len() * std::mem::size_of::<WideNode>() <= float_max {
             Nodes::Float(nodes)
-        } else if let Some(top) = env_bytes("PEN_TOP") {
-            Nodes::Hybrid(HybridNodes::new(&nodes, top))
         } else {
-            Nodes::Quantised(nodes.par_iter().map(quantise).collect())
+            Nodes::Hybrid(HybridNodes::new(&nodes, float_top))
         };
         Blas {
             nodes,
@@ -174,7 +185,6 @@ impl Blas {
     fn traverse<L: Leaves>(&self, r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
         match &self.nodes {
             Nodes::Float(n) => traverse(&n[..], r, tmax, leaves),
-            Nodes::Quantised(n) => traverse(&n[..], r, tmax, leaves),
             Nodes::Hybrid(n) => traverse(n, r, tmax, leaves),
         }
     }
@@ -199,7 +209,6 @@ impl Blas {
     pub fn bytes(&self) -> usize {
         let nodes = match &self.nodes {
             Nodes::Float(n) => std::mem::size_of_val(&n[..]),
-            Nodes::Quantised(n) => std::mem::size_of_val(&n[..]),
             Nodes::Hybrid(n) => n.bytes(),
         };
         nodes + self.packets.len() * std::mem::size_of::<TriPacket>() + self.prim.len() * 4
@@ -384,4 +393,57 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
 #[inline]
 pub fn positive_zeros(d: Vec3A) -> Vec3A {
     d + Vec3A::ZERO
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every layout finds the same closest hit (triangle and bit-identical t)
+    /// and the same occlusion: float nodes, quantised nodes (no float top),
+    /// and float top nodes over quantised ones.
+    #[test]
+    fn float_quantised_and_hybrid_nodes_give_the_same_hits() {
+        let mut seed = 7u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut tris = Vec::new();
+        for _ in 0..4000 {
+            let c = Vec3A::new(rnd(), rnd(), rnd()) * 10.0;
+            let v = |r: &mut dyn FnMut() -> f32| c + Vec3A::new(r(), r(), r()) * 0.4;
+            tris.push(Triangle {
+                v0: v(&mut rnd),
+                v1: v(&mut rnd),
+                v2: v(&mut rnd),
+            });
+        }
+        let ids: Vec<u32> = (0..tris.len() as u32).collect();
+        let float = Blas::from_triangles_in(tris.clone(), ids.clone(), 0, usize::MAX, 0);
+        let quant = Blas::from_triangles_in(tris.clone(), ids.clone(), 0, 0, 0);
+        let hybrid = Blas::from_triangles_in(tris, ids, 0, 0, 20 * 256);
+        assert!(matches!(float.nodes, Nodes::Float(_)));
+        assert!(matches!(&hybrid.nodes, Nodes::Hybrid(h) if h.float_nodes() == 20));
+        assert!(matches!(&quant.nodes, Nodes::Hybrid(h) if h.float_nodes() == 0));
+        let mut hits = 0;
+        for _ in 0..3000 {
+            let o = Vec3A::new(rnd(), rnd(), rnd()) * 12.0 - 1.0;
+            let d = Vec3A::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+            let want = float.closest(o, d, 0.0, f32::INFINITY);
+            let want_any = float.any(o, d, 0.0, 3.0);
+            hits += want.is_some() as usize;
+            for b in [&quant, &hybrid] {
+                let got = b.closest(o, d, 0.0, f32::INFINITY);
+                assert_eq!(
+                    got.map(|h| (h.prim, h.hit.t.to_bits())),
+                    want.map(|h| (h.prim, h.hit.t.to_bits()))
+                );
+                assert_eq!(b.any(o, d, 0.0, 3.0), want_any);
+            }
+        }
+        assert!(hits > 300, "{hits} hits: the test should hit often");
+    }
 }

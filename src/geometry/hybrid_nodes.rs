@@ -40,6 +40,12 @@ impl HybridNodes {
         }
     }
 
+    /// How many nodes are float.
+    #[cfg(test)]
+    pub fn float_nodes(&self) -> usize {
+        self.float.len()
+    }
+
     pub fn bytes(&self) -> usize {
         std::mem::size_of_val(&self.float[..]) + std::mem::size_of_val(&self.quant[..])
     }
