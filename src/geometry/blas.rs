@@ -424,9 +424,10 @@ mod tests {
         let ids: Vec<u32> = (0..tris.len() as u32).collect();
         let float = Blas::from_triangles_in(tris.clone(), ids.clone(), 0, usize::MAX, 0);
         let quant = Blas::from_triangles_in(tris.clone(), ids.clone(), 0, 0, 0);
+        // at most 20 float nodes: the root, its children, and whole blocks below
         let hybrid = Blas::from_triangles_in(tris, ids, 0, 0, 20 * 256);
         assert!(matches!(float.nodes, Nodes::Float(_)));
-        assert!(matches!(&hybrid.nodes, Nodes::Hybrid(h) if h.float_nodes() == 20));
+        assert!(matches!(&hybrid.nodes, Nodes::Hybrid(h) if (9..=20).contains(&h.float_nodes())));
         assert!(matches!(&quant.nodes, Nodes::Hybrid(h) if h.float_nodes() == 0));
         let mut hits = 0;
         for _ in 0..3000 {

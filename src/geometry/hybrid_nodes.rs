@@ -4,9 +4,11 @@
 //! visits are near the root, where a few float nodes stay in cache; the many
 //! deep nodes, which wait on memory, take a third of the bytes.
 //!
-//! The nodes are renumbered breadth first (each node's inner children stay
-//! contiguous, in slot order), so the top of the tree is one index range:
-//! nodes below `split` are float, the others quantised.
+//! The top nodes are taken breadth first, whole child blocks at a time, and
+//! put first; the other nodes follow in their build (depth-first) order, so a
+//! deep subtree stays together in memory. Each node's inner children stay
+//! contiguous, in slot order: nodes below `split` are float, the others
+//! quantised.
 
 use super::node_test::NodeRay;
 use super::simd4::prefetch_lines;
@@ -28,10 +30,9 @@ impl HybridNodes {
     /// The tree of `nodes` (root at 0), its first `float_bytes` of nodes in
     /// breadth-first order kept float.
     pub fn new(nodes: &[WideNode], float_bytes: usize) -> HybridNodes {
-        let bfs = breadth_first(nodes);
-        let split = (float_bytes / std::mem::size_of::<WideNode>()).min(bfs.len());
-        let quant = bfs[split..].par_iter().map(quantise).collect();
-        let mut float = bfs;
+        let (order, split) = top_first(nodes, float_bytes / std::mem::size_of::<WideNode>());
+        let quant = order[split..].par_iter().map(quantise).collect();
+        let mut float = order;
         float.truncate(split);
         HybridNodes {
             float,
@@ -51,28 +52,55 @@ impl HybridNodes {
     }
 }
 
-/// The same tree renumbered breadth first: node i's inner children are a
-/// contiguous block at its new `child_base`, in the same slot order.
-fn breadth_first(nodes: &[WideNode]) -> Vec<WideNode> {
-    let mut order: Vec<u32> = Vec::with_capacity(nodes.len());
-    let mut out: Vec<WideNode> = Vec::with_capacity(nodes.len());
+/// The same tree renumbered: the root and then whole child blocks breadth
+/// first while they fit in `max_top` nodes, then every other node in its
+/// old order. Returns the nodes and how many came from the top. Each node's
+/// inner children stay one contiguous block, in slot order.
+fn top_first(nodes: &[WideNode], max_top: usize) -> (Vec<WideNode>, usize) {
     if nodes.is_empty() {
-        return out;
+        return (vec![], 0);
     }
-    order.push(0);
+    let mut top: Vec<u32> = vec![0];
+    let mut in_top = vec![false; nodes.len()];
+    in_top[0] = true;
     let mut head = 0;
-    while head < order.len() {
-        let mut n = nodes[order[head] as usize];
+    while head < top.len() {
+        let n = &nodes[top[head] as usize];
         head += 1;
-        let first = order.len() as u32;
-        for k in 0..n.imask.count_ones() {
-            order.push(n.child_base + k);
+        let k = n.imask.count_ones();
+        if k == 0 {
+            continue;
         }
-        n.child_base = first;
-        out.push(n);
+        if top.len() + k as usize > max_top {
+            break;
+        }
+        for c in n.child_base..n.child_base + k {
+            top.push(c);
+            in_top[c as usize] = true;
+        }
     }
-    debug_assert_eq!(out.len(), nodes.len());
-    out
+    if max_top == 0 {
+        top.clear();
+        in_top[0] = false;
+    }
+    let split = top.len();
+    let mut order = top;
+    order.extend((0..nodes.len() as u32).filter(|&i| !in_top[i as usize]));
+    let mut new_of = vec![0u32; nodes.len()];
+    for (new, &old) in order.iter().enumerate() {
+        new_of[old as usize] = new as u32;
+    }
+    let out = order
+        .iter()
+        .map(|&old| {
+            let mut n = nodes[old as usize];
+            if n.imask != 0 {
+                n.child_base = new_of[n.child_base as usize];
+            }
+            n
+        })
+        .collect();
+    (out, split)
 }
 
 impl Tree for HybridNodes {
@@ -112,10 +140,10 @@ impl Tree for HybridNodes {
 mod tests {
     use super::*;
 
-    /// Breadth-first renumbering keeps the tree: the same nodes reached by the
-    /// same child slots, level by level.
+    /// Top-first renumbering keeps the tree: the same nodes reached by the
+    /// same child slots; the top breadth first, the rest in old order.
     #[test]
-    fn breadth_first_order_is_the_same_tree() {
+    fn top_first_order_is_the_same_tree() {
         // depth first as emitted: root's inner children A, B at 1, 2 (slots
         // 1 and 5); A's child C at 5, B's children D, E at 3, 4
         let mut d = [super::super::wide_node::EMPTY; 6];
@@ -125,14 +153,50 @@ mod tests {
             d[i].prim_base = prim[i];
             (d[i].imask, d[i].child_base) = kids[i];
         }
-        let b = breadth_first(&d);
-        let prims: Vec<u32> = b.iter().map(|x| x.prim_base).collect();
-        assert_eq!(prims, [100, 101, 102, 103, 104, 105]);
-        let bases: Vec<u32> = b.iter().map(|x| x.child_base).collect();
-        assert_eq!(bases[..3], [1, 3, 4]);
-        assert_eq!(
-            b.iter().map(|x| x.imask).collect::<Vec<_>>(),
-            [0b10_0010, 1, 0b11, 0, 0, 0]
-        );
+        let key = |b: &[WideNode]| -> Vec<(u32, u8, u32)> {
+            b.iter()
+                .map(|x| (x.prim_base, x.imask, x.child_base))
+                .collect()
+        };
+        // everything on top: breadth first
+        let (b, split) = top_first(&d, 6);
+        assert_eq!(split, 6);
+        let want = [
+            (100, 0b10_0010, 1),
+            (101, 1, 3),
+            (102, 0b11, 4),
+            (103, 0, 0),
+            (104, 0, 0),
+            (105, 0, 0),
+        ];
+        assert_eq!(key(&b), want);
+        // top = root, A, B, C (D, E's block does not fit): D, E follow in old order
+        let (b, split) = top_first(&d, 4);
+        assert_eq!(split, 4);
+        let want = [
+            (100, 0b10_0010, 1),
+            (101, 1, 3),
+            (102, 0b11, 4),
+            (103, 0, 0),
+            (104, 0, 0),
+            (105, 0, 0),
+        ];
+        assert_eq!(key(&b), want);
+        // top = root only: the rest in old order
+        let (b, split) = top_first(&d, 2);
+        assert_eq!(split, 1);
+        let want = [
+            (100, 0b10_0010, 1),
+            (101, 1, 5),
+            (102, 0b11, 3),
+            (104, 0, 0),
+            (105, 0, 0),
+            (103, 0, 0),
+        ];
+        assert_eq!(key(&b), want);
+        // no top: the old order
+        let (b, split) = top_first(&d, 0);
+        assert_eq!(split, 0);
+        assert_eq!(key(&b), key(&d));
     }
 }
