@@ -24,8 +24,11 @@ use obvhs::triangle::Triangle;
 const FLOAT_NODES_MAX_BYTES: usize = 8 << 20;
 
 /// Float nodes kept at the top of a larger BVH (breadth first): at 1M
-/// triangles 16 384 of ≈ 105 000 nodes (see `HybridNodes`).
-const FLOAT_TOP_BYTES: usize = 4 << 20;
+/// triangles ≤ 4096 of ≈ 105 000 nodes. Against the quantised-only layout,
+/// 1 MiB measured coherent 1M rows −10 % CPU and incoherent ones within
+/// noise (±4 %); 4 MiB won more on coherent rays but lost 7–11 % on incoherent
+/// ones (its 4-line nodes leave the L2).
+const FLOAT_TOP_BYTES: usize = 1 << 20;
 
 /// A BLAS's nodes (same tree either way, see `wide_node`).
 #[derive(PartialEq)]
