@@ -1,35 +1,41 @@
 //! One BVH per mesh, in the mesh's local space (shared by all its instances).
 
+use super::hybrid_nodes::HybridNodes;
 use super::leaf_layout::pack_leaves;
 use super::node_test::NodeRay;
 use super::packet::{PacketHits, PacketRay, TriPacket, intersect4};
-use super::simd4::prefetch_all;
+use super::simd4::prefetch_lines;
 use super::traverse::{Leaves, traverse};
 use super::triangle::TriHit;
 use super::wide_build;
-use super::wide_node::{Node8, WideNode, quantise};
+use super::wide_node::WideNode;
 use crate::scene::Mesh;
 use glam::Vec3A;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 
-/// Above this many bytes of float nodes a BLAS keeps its nodes in obvhs's
-/// quantised layout (80 instead of 256 bytes a node). Float boxes cost fewer
+/// Above this many bytes of float nodes a BLAS keeps only its top nodes float
+/// and quantises the rest (`HybridNodes`). Float boxes cost fewer
 /// operations per node and are tighter, so a BVH whose nodes stay in cache is
 /// faster with them (measured −15…−20 % CPU on 100k triangles); at 1M
 /// triangles (27 MB of float nodes against this machine's 16 MB L3)
-/// incoherent rays were 15–35 % slower with them, and the quantised nodes
-/// (8.5 MB) win.
+/// incoherent rays were 15–35 % slower with them than with quantised nodes (8.5 MB).
 const FLOAT_NODES_MAX_BYTES: usize = 8 << 20;
+
+/// Float nodes kept at the top of a larger BVH (breadth first): at 1M
+/// triangles ≤ 4096 of ≈ 105 000 nodes. Against the quantised-only layout,
+/// 1 MiB measured coherent 1M rows −10 % CPU and incoherent ones within
+/// noise (±4 %); 4 MiB won more on coherent rays but lost 7–11 % on incoherent
+/// ones (its 4-line nodes leave the L2).
+const FLOAT_TOP_BYTES: usize = 1 << 20;
 
 /// A BLAS's nodes (same tree either way, see `wide_node`).
 #[derive(PartialEq)]
 enum Nodes {
     Float(Vec<WideNode>),
-    Quantised(Vec<CwBvhNode>),
+    Hybrid(HybridNodes),
 }
 
 pub struct Blas {
@@ -92,6 +98,24 @@ impl Blas {
 
     /// Build from world triangles directly (benchmarks, tests).
     pub fn from_triangles(tris: Vec<Triangle>, ids: Vec<u32>, degenerate: usize) -> Blas {
+        Self::from_triangles_in(
+            tris,
+            ids,
+            degenerate,
+            FLOAT_NODES_MAX_BYTES,
+            FLOAT_TOP_BYTES,
+        )
+    }
+
+    /// [`Blas::from_triangles`] with float nodes up to `float_max` bytes of
+    /// them, else float nodes for the top `float_top` bytes and quantised below.
+    fn from_triangles_in(
+        tris: Vec<Triangle>,
+        ids: Vec<u32>,
+        degenerate: usize,
+        float_max: usize,
+        float_top: usize,
+    ) -> Blas {
         let mut bounds = Aabb::empty();
         for t in &tris {
             bounds.extend(t.v0).extend(t.v1).extend(t.v2);
@@ -126,10 +150,10 @@ impl Blas {
         let (mut nodes, prim_indices) = wide_build::build(&boxes, BvhBuildParams::medium_build());
         drop(boxes);
         let layout = pack_leaves(&mut nodes, &prim_indices, &tris, &ids);
-        let nodes = if nodes.len() * std::mem::size_of::<WideNode>() <= FLOAT_NODES_MAX_BYTES {
+        let nodes = if nodes.len() * std::mem::size_of::<WideNode>() <= float_max {
             Nodes::Float(nodes)
         } else {
-            Nodes::Quantised(nodes.par_iter().map(quantise).collect())
+            Nodes::Hybrid(HybridNodes::new(&nodes, float_top))
         };
         Blas {
             nodes,
@@ -163,19 +187,25 @@ impl Blas {
     pub fn top_boxes(&self) -> Vec<Aabb> {
         let inv = 1.0 / self.scale; // exact: a power of two
         let scaled = |b: Aabb| Aabb::new(b.min * inv, b.max * inv);
-        match &self.nodes {
-            Nodes::Float(n) if !n.is_empty() => (0..8)
-                .filter(|&c| n[0].meta(c) != 0)
+        let float = |n: &WideNode| -> Vec<Aabb> {
+            (0..8)
+                .filter(|&c| n.meta[c] != 0)
                 .map(|c| {
-                    let b = &n[0].b;
-                    let corner = |s: usize| Vec3A::new(b[s][0][c], b[s][1][c], b[s][2][c]);
+                    let corner = |s: usize| Vec3A::new(n.b[s][0][c], n.b[s][1][c], n.b[s][2][c]);
                     scaled(Aabb::new(corner(0), corner(1)))
                 })
-                .collect(),
-            Nodes::Quantised(n) if !n.is_empty() => (0..8)
-                .filter(|&c| n[0].meta(c) != 0)
-                .map(|c| scaled(n[0].child_aabb(c)))
-                .collect(),
+                .collect()
+        };
+        match &self.nodes {
+            Nodes::Float(n) if !n.is_empty() => float(&n[0]),
+            Nodes::Hybrid(h) => match h.root() {
+                Some(Ok(n)) => float(n),
+                Some(Err(q)) => (0..8)
+                    .filter(|&c| q.child_meta[c] != 0)
+                    .map(|c| scaled(q.child_aabb(c)))
+                    .collect(),
+                None => vec![self.bounds],
+            },
             _ => vec![self.bounds],
         }
     }
@@ -183,8 +213,8 @@ impl Blas {
     #[inline(always)]
     fn traverse<L: Leaves>(&self, r: &NodeRay, tmax: f32, leaves: &mut L) -> bool {
         match &self.nodes {
-            Nodes::Float(n) => traverse(n, r, tmax, leaves),
-            Nodes::Quantised(n) => traverse(n, r, tmax, leaves),
+            Nodes::Float(n) => traverse(&n[..], r, tmax, leaves),
+            Nodes::Hybrid(n) => traverse(n, r, tmax, leaves),
         }
     }
 
@@ -194,7 +224,7 @@ impl Blas {
         while bits != 0 {
             let j = bits.trailing_zeros() / 4;
             bits &= !(0xf << (4 * j));
-            prefetch_all(&self.packets[(base / 4 + j) as usize]);
+            prefetch_lines(self.packets.as_ptr().wrapping_add((base / 4 + j) as usize));
         }
     }
 
@@ -208,7 +238,7 @@ impl Blas {
     pub fn bytes(&self) -> usize {
         let nodes = match &self.nodes {
             Nodes::Float(n) => std::mem::size_of_val(&n[..]),
-            Nodes::Quantised(n) => std::mem::size_of_val(&n[..]),
+            Nodes::Hybrid(n) => n.bytes(),
         };
         nodes + self.packets.len() * std::mem::size_of::<TriPacket>() + self.prim.len() * 4
     }
@@ -323,20 +353,14 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Closest<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
         self.blas.prefetch(base, bits);
+        let ray = self.ray.get();
         while bits != 0 {
             let (pi, lanes) = take_packet(base, &mut bits);
             let h = &mut self.hits;
-            intersect4(
-                self.ray.get(),
-                &self.blas.packets[pi],
-                lanes,
-                self.tmin,
-                *tmax,
-                h,
-            );
+            intersect4(ray, &self.blas.packets[pi], lanes, self.tmin, *tmax, h);
             let mut m = h.mask;
             while m != 0 {
-                let i = m.trailing_zeros() as usize;
+                let i = m.trailing_zeros() as usize & 3;
                 m &= m - 1;
                 let prim = self.blas.prim[pi * 4 + i];
                 if h.t[i] < *tmax && (self.keep)(prim, h.b1[i], h.b2[i]) {
@@ -375,20 +399,14 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
     #[inline(always)]
     fn visit(&mut self, base: u32, mut bits: u32, tmax: &mut f32) -> bool {
         self.blas.prefetch(base, bits);
+        let ray = self.ray.get();
         while bits != 0 {
             let (pi, lanes) = take_packet(base, &mut bits);
             let h = &mut self.hits;
-            intersect4(
-                self.ray.get(),
-                &self.blas.packets[pi],
-                lanes,
-                self.tmin,
-                *tmax,
-                h,
-            );
+            intersect4(ray, &self.blas.packets[pi], lanes, self.tmin, *tmax, h);
             let mut m = h.mask;
             while m != 0 {
-                let i = m.trailing_zeros() as usize;
+                let i = m.trailing_zeros() as usize & 3;
                 m &= m - 1;
                 if (self.keep)(self.blas.prim[pi * 4 + i], h.b1[i], h.b2[i]) {
                     return true;
@@ -404,4 +422,73 @@ impl<K: Fn(u32, f32, f32) -> bool> Leaves for Any<'_, K> {
 #[inline]
 pub fn positive_zeros(d: Vec3A) -> Vec3A {
     d + Vec3A::ZERO
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every layout finds the same closest hit (triangle and bit-identical t)
+    /// and the same occlusion: float nodes, quantised nodes (no float top),
+    /// and float top nodes over quantised ones.
+    #[test]
+    fn float_quantised_and_hybrid_nodes_give_the_same_hits() {
+        let mut seed = 7u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut tris = Vec::new();
+        for _ in 0..4000 {
+            let c = Vec3A::new(rnd(), rnd(), rnd()) * 10.0;
+            let v = |r: &mut dyn FnMut() -> f32| c + Vec3A::new(r(), r(), r()) * 0.4;
+            tris.push(Triangle {
+                v0: v(&mut rnd),
+                v1: v(&mut rnd),
+                v2: v(&mut rnd),
+            });
+        }
+        let ids: Vec<u32> = (0..tris.len() as u32).collect();
+        let float = Blas::from_triangles_in(tris.clone(), ids.clone(), 0, usize::MAX, 0);
+        let quant = Blas::from_triangles_in(tris.clone(), ids.clone(), 0, 0, 0);
+        // at most 20 float nodes: the root, its children, and whole blocks below
+        let hybrid = Blas::from_triangles_in(tris, ids, 0, 0, 20 * 256);
+        assert!(matches!(float.nodes, Nodes::Float(_)));
+        assert!(matches!(&hybrid.nodes, Nodes::Hybrid(h) if (9..=20).contains(&h.float_nodes())));
+        assert!(matches!(&quant.nodes, Nodes::Hybrid(h) if h.float_nodes() == 0));
+        let mut hits = 0;
+        for _ in 0..3000 {
+            let o = Vec3A::new(rnd(), rnd(), rnd()) * 12.0 - 1.0;
+            let d = Vec3A::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+            let want = float.closest(o, d, 0.0, f32::INFINITY);
+            let want_any = float.any(o, d, 0.0, 3.0);
+            hits += want.is_some() as usize;
+            for b in [&quant, &hybrid] {
+                let got = b.closest(o, d, 0.0, f32::INFINITY);
+                assert_eq!(
+                    got.map(|h| (h.prim, h.hit.t.to_bits())),
+                    want.map(|h| (h.prim, h.hit.t.to_bits()))
+                );
+                assert_eq!(b.any(o, d, 0.0, 3.0), want_any);
+            }
+        }
+        assert!(hits > 300, "{hits} hits: the test should hit often");
+        // the TLAS's instance boxes: every layout's root children hold every triangle
+        for b in [&float, &quant, &hybrid] {
+            let boxes = b.top_boxes();
+            assert!(
+                (2..=8).contains(&boxes.len()),
+                "{} root children",
+                boxes.len()
+            );
+            let mut all = Aabb::empty();
+            for x in &boxes {
+                all = all.union(x);
+            }
+            let (lo, hi) = (all.min.cmple(b.bounds.min), all.max.cmpge(b.bounds.max));
+            assert!(lo.all() && hi.all(), "{all:?} vs the mesh's {:?}", b.bounds);
+        }
+    }
 }

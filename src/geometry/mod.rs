@@ -3,6 +3,7 @@
 
 pub mod accel;
 pub mod blas;
+mod hybrid_nodes;
 mod leaf_layout;
 mod node_test;
 pub mod offset;
