@@ -99,7 +99,8 @@ pub struct Join {
     pub g: f32,
 }
 
-/// Join light vertex `qs` (BSDF `bq`) to camera vertex `pt` (BSDF `bp`): None when they
+/// Join light vertex `qs` (BSDF `bq`; its shading normal [`Vertex::seen_from`] `pt`) to
+/// camera vertex `pt` (BSDF `bp`): None when they
 /// coincide. Visibility is the caller's ([`visible`]).
 #[inline]
 pub fn join(
@@ -107,12 +108,14 @@ pub fn join(
     (qs, bq): (&Vertex, &Bsdf),
     (pt, bp): (&Vertex, &Bsdf),
 ) -> Option<Join> {
+    let qs = &qs.seen_from(scene, (pt.p - qs.p).normalize_or_zero());
     let g = geometry_term(qs, pt)?;
     let f = qs.beta * qs.f_with(scene, bq, pt, true) * pt.f_with(scene, bp, qs, false) * pt.beta;
     Some(Join { f, g })
 }
 
-/// [`join`] with both ends' BSDF densities from the same evaluations (for the MIS weight).
+/// [`join`] with both ends' BSDF densities from the same evaluations (for the MIS weight);
+/// `qs` already [`Vertex::seen_from`] `pt` and `bq` its BSDF there.
 fn join_with_ends(
     scene: &RenderScene,
     (qs, bq): (&Vertex, &Bsdf),
@@ -201,6 +204,7 @@ fn general_value(
     if !qs.connectible(scene) || !pt.connectible(scene) {
         return None;
     }
+    let qs = &qs.seen_from(scene, (pt.p - qs.p).normalize_or_zero());
     let (bq, bp) = (
         scene.bsdf_ref_at(qs.material?, qs.uv, qs.hit),
         scene.bsdf_ref_at(pt.material?, pt.uv, pt.hit),
@@ -290,6 +294,7 @@ pub fn connect_over(
         }
         let mut cv = Vertex::camera(cs.p, false);
         cv.beta = Rgb::splat(cs.we / cs.pdf);
+        let qs = &qs.seen_from(scene, cs.wi);
         let (fq, end) = qs.f_pdf(scene, &cv, true);
         ends.light = end;
         let mut v = qs.beta * fq * cv.beta;

@@ -118,6 +118,26 @@ impl Vertex {
         }
     }
 
+    /// A light-subpath surface vertex as radiance leaving it toward `view` (unit) sees it:
+    /// a view-dependent shading normal (a normal map / bump kept valid for its viewer,
+    /// [`RenderScene::program_normal`]) and what view-dependent nodes read (the hit's ray
+    /// direction) taken for that view rather than for the light's ray that reached it. The
+    /// same vertex otherwise (itself where its material has neither).
+    pub fn seen_from(&self, scene: &RenderScene, view: Vec3) -> Vertex {
+        let mut v = *self;
+        let Some(m) = self.material.filter(|_| self.kind == VertexKind::Surface) else {
+            return v;
+        };
+        let mat = &scene.materials[m as usize];
+        if let Some(ns) = scene.program_normal(mat, (self.uv, self.hit, self.p), self.ng, view) {
+            v.ns = ns;
+        }
+        if self.hit.dir != 0 {
+            v.hit.dir = HitRef::encode_dir(-view);
+        }
+        v
+    }
+
     pub fn is_on_surface(&self) -> bool {
         self.ng != Vec3::ZERO && !self.is_infinite_any()
     }

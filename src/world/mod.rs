@@ -225,19 +225,7 @@ impl<'a> RenderScene<'a> {
             kind: kind_code,
         };
         // a node program's normal map / bump, kept valid for this view
-        let ns = match &mat.program {
-            // (the hit's shade point only for a program that drives the normal)
-            Some(prog) if prog.program.has(crate::shader::Slot::Normal) => {
-                match prog.normal(&self.bump_point(uv, hit, p), &self.scene.textures) {
-                    Some(n) => {
-                        let n = crate::shader::valid_normal(ng, -d, n, prog.validity());
-                        if n.dot(ng) < 0.0 { -n } else { n }
-                    }
-                    None => ns,
-                }
-            }
-            _ => ns,
-        };
+        let ns = self.program_normal(mat, (uv, hit, p), ng, -d).unwrap_or(ns);
         // holdout acts on camera rays only; other rays see the object as it is
         let holdout = kind == RayKind::Camera && self.visibility[h.instance as usize].holdout;
         Some(Interaction {
@@ -376,6 +364,28 @@ impl<'a> RenderScene<'a> {
                 .lights
                 .intersect(o, d, tmax * (1.0 - 1e-4), RayKind::Shadow)
                 .is_some_and(|(l, _, _)| Some(l) != light)
+    }
+
+    /// The shading normal material `mat`'s node program gives at a hit (`at`: its texture
+    /// coordinate, mesh point and position), kept valid for the unit direction `view`
+    /// toward the viewer (a normal map / bump bent back toward `ng` where needed, on `ng`'s
+    /// side); None when no program drives the normal. The view is the direction radiance
+    /// leaves along: the ray's origin for a camera path, the next vertex for a light path.
+    pub fn program_normal(
+        &self,
+        mat: &Material,
+        (uv, hit, p): (Vec2, HitRef, Vec3),
+        ng: Vec3,
+        view: Vec3,
+    ) -> Option<Vec3> {
+        // (the hit's shade point only for a program that drives the normal)
+        let prog = mat.program.as_ref()?;
+        if !prog.program.has(crate::shader::Slot::Normal) {
+            return None;
+        }
+        let n = prog.normal(&self.bump_point(uv, hit, p), &self.scene.textures)?;
+        let n = crate::shader::valid_normal(ng, view, n, prog.validity());
+        Some(if n.dot(ng) < 0.0 { -n } else { n })
     }
 
     /// The BSDF at a hit (with its textures applied).
