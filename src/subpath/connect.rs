@@ -100,8 +100,8 @@ pub struct Join {
 }
 
 /// Join light vertex `qs` (BSDF `bq`; its shading normal [`Vertex::seen_from`] `pt`) to
-/// camera vertex `pt` (BSDF `bp`): None when they
-/// coincide. Visibility is the caller's ([`visible`]).
+/// camera vertex `pt` (BSDF `bp`): None when they coincide. Visibility is the caller's
+/// ([`visible`]).
 #[inline]
 pub fn join(
     scene: &RenderScene,

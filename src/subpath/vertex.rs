@@ -128,12 +128,12 @@ impl Vertex {
         let Some(m) = self.material.filter(|_| self.kind == VertexKind::Surface) else {
             return v;
         };
-        let mat = &scene.materials[m as usize];
-        if let Some(ns) = scene.program_normal(mat, (self.uv, self.hit, self.p), self.ng, view) {
-            v.ns = ns;
-        }
         if self.hit.dir != 0 {
             v.hit.dir = HitRef::encode_dir(-view);
+        }
+        let mat = &scene.materials[m as usize];
+        if let Some(ns) = scene.program_normal(mat, (v.uv, v.hit, v.p), v.ng, view) {
+            v.ns = ns;
         }
         v
     }
