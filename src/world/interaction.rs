@@ -45,10 +45,10 @@ impl HitRef {
     };
 
     /// This point as a camera sees it from `eye` (a light vertex joined to the camera):
-    /// a camera ray of that length, depths 0. The direction stays the one the point was
-    /// reached along (the BSDF's `wo` there): the shading frames of the material and of
-    /// the leaves of a mix are corrected toward it, and both must agree with the vertex's
-    /// own frame (mix(X, X) = X under light tracing).
+    /// a camera ray of that length, depths 0. The direction stays the hit's: the one the
+    /// vertex's own frame was made valid for ([`crate::subpath::Vertex::seen_from`] has
+    /// already set it toward the camera at a join), which the leaves of a mix must share
+    /// (mix(X, X) = X under light tracing).
     pub fn seen_from(self, eye: Vec3, p: Vec3) -> HitRef {
         let w = p - eye;
         HitRef {
