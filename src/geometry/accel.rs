@@ -4,7 +4,7 @@
 //! camera sits at the origin (f64 → f32 after the shift keeps precision far
 //! from the world origin).
 
-use super::blas::{Blas, positive_zeros};
+use super::blas::{Blas, non_degenerate, positive_zeros};
 use super::node_test::NodeRay;
 use super::traverse::{Leaves, traverse};
 use super::wide_build;
@@ -201,15 +201,7 @@ impl Accel {
                     inst.to_render
                         .transform_point3a(Vec3A::from(mesh.positions[i as usize]))
                 });
-                let area2 = (v[1] - v[0]).cross(v[2] - v[0]).length_squared();
-                (area2 > 0.0 && area2.is_finite()).then_some((
-                    Triangle {
-                        v0: v[0],
-                        v1: v[1],
-                        v2: v[2],
-                    },
-                    (ii as u32, t as u32),
-                ))
+                non_degenerate(v).map(|tri| (tri, (ii as u32, t as u32)))
             };
             if mesh.indices.len() >= PARALLEL_PLACING {
                 let (t, m): (Vec<_>, Vec<_>) = mesh

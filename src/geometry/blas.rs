@@ -76,20 +76,23 @@ pub struct BlasHit {
     pub hit: TriHit,
 }
 
+/// The triangle of corners `v`, unless its area is zero or not finite (such
+/// triangles are left out of the BVH and counted as degenerate).
+pub fn non_degenerate(v: [Vec3A; 3]) -> Option<Triangle> {
+    let area2 = (v[1] - v[0]).cross(v[2] - v[0]).length_squared();
+    (area2 > 0.0 && area2.is_finite()).then_some(Triangle {
+        v0: v[0],
+        v1: v[1],
+        v2: v[2],
+    })
+}
+
 impl Blas {
     pub fn build(mesh: &Mesh) -> Blas {
         let (tris, ids): (Vec<Triangle>, Vec<u32>) = (mesh.indices.par_iter().enumerate())
             .filter_map(|(t, idx)| {
                 let v = idx.map(|i| Vec3A::from(mesh.positions[i as usize]));
-                let area2 = (v[1] - v[0]).cross(v[2] - v[0]).length_squared();
-                (area2 > 0.0 && area2.is_finite()).then_some((
-                    Triangle {
-                        v0: v[0],
-                        v1: v[1],
-                        v2: v[2],
-                    },
-                    t as u32,
-                ))
+                non_degenerate(v).map(|tri| (tri, t as u32))
             })
             .unzip();
         let degenerate = mesh.indices.len() - tris.len();
