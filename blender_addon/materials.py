@@ -156,9 +156,13 @@ class MaterialConverter:
                 self._texture_on(node.inputs["Base Color"], d, notes)
             return d
         if t == "ShaderNodeBsdfGlass":
-            return {"type": "dielectric", "ior": max(_float(node.inputs["IOR"]), 1e-3),
-                    "roughness": _unit(_float(node.inputs["Roughness"])),
-                    "transmission_color": _clamp01(_color(node.inputs["Color"]))}
+            d = {"type": "dielectric", "ior": max(_float(node.inputs["IOR"]), 1e-3),
+                 "roughness": _unit(_float(node.inputs["Roughness"])),
+                 "transmission_color": _clamp01(_color(node.inputs["Color"]))}
+            # a linked Roughness / Normal (normal map, bump) runs as the glass's program
+            self._program(mat, d, {"roughness": node.inputs["Roughness"],
+                                   "normal": node.inputs.get("Normal")})
+            return d
         if t == "ShaderNodeEmission":
             c = _color(node.inputs["Color"])
             s = _float(node.inputs["Strength"])
