@@ -108,7 +108,7 @@ pub fn join(
     (qs, bq): (&Vertex, &Bsdf),
     (pt, bp): (&Vertex, &Bsdf),
 ) -> Option<Join> {
-    let qs = &qs.seen_from(scene, (pt.p - qs.p).normalize_or_zero());
+    let qs: &Vertex = &qs.seen_from(scene, (pt.p - qs.p).normalize_or_zero());
     let g = geometry_term(qs, pt)?;
     let f = qs.beta * qs.f_with(scene, bq, pt, true) * pt.f_with(scene, bp, qs, false) * pt.beta;
     Some(Join { f, g })
@@ -204,7 +204,7 @@ fn general_value(
     if !qs.connectible(scene) || !pt.connectible(scene) {
         return None;
     }
-    let qs = &qs.seen_from(scene, (pt.p - qs.p).normalize_or_zero());
+    let qs: &Vertex = &qs.seen_from(scene, (pt.p - qs.p).normalize_or_zero());
     let (bq, bp) = (
         scene.bsdf_ref_at(qs.material?, qs.uv, qs.hit),
         scene.bsdf_ref_at(pt.material?, pt.uv, pt.hit),
@@ -294,7 +294,7 @@ pub fn connect_over(
         }
         let mut cv = Vertex::camera(cs.p, false);
         cv.beta = Rgb::splat(cs.we / cs.pdf);
-        let qs = &qs.seen_from(scene, cs.wi);
+        let qs: &Vertex = &qs.seen_from(scene, cs.wi);
         let (fq, end) = qs.f_pdf(scene, &cv, true);
         ends.light = end;
         let mut v = qs.beta * fq * cv.beta;

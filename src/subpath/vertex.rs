@@ -123,19 +123,28 @@ impl Vertex {
     /// [`RenderScene::program_normal`]) and what view-dependent nodes read (the hit's ray
     /// direction) taken for that view rather than for the light's ray that reached it. The
     /// same vertex otherwise (itself where its material has neither).
-    pub fn seen_from(&self, scene: &RenderScene, view: Vec3) -> Vertex {
-        let mut v = *self;
+    /// (Borrowed, without a copy, where neither changes.)
+    pub fn seen_from(&self, scene: &RenderScene, view: Vec3) -> std::borrow::Cow<'_, Vertex> {
+        use std::borrow::Cow;
         let Some(m) = self.material.filter(|_| self.kind == VertexKind::Surface) else {
-            return v;
+            return Cow::Borrowed(self);
         };
+        let mat = &scene.materials[m as usize];
+        let reads_normal = mat
+            .program
+            .as_ref()
+            .is_some_and(|p| p.program.has(crate::shader::Slot::Normal));
+        if self.hit.dir == 0 && !reads_normal {
+            return Cow::Borrowed(self);
+        }
+        let mut v = *self;
         if self.hit.dir != 0 {
             v.hit.dir = HitRef::encode_dir(-view);
         }
-        let mat = &scene.materials[m as usize];
         if let Some(ns) = scene.program_normal(mat, (v.uv, v.hit, v.p), v.ng, view) {
             v.ns = ns;
         }
-        v
+        Cow::Owned(v)
     }
 
     pub fn is_on_surface(&self) -> bool {
